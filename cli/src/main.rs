@@ -1,0 +1,66 @@
+//! `cdpr`: the command line of cdpr-mpc. Every subcommand is a thin front end
+//! over `cdpr-codegen` (parse → validate → model) and `cdpr-reference`.
+
+mod check;
+mod inspect;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "cdpr",
+    version,
+    about = "Model predictive controllers for cable-driven parallel robots"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Validate robot descriptions; print a summary of each valid one.
+    Check {
+        /// Robot description files (YAML).
+        #[arg(required = true)]
+        robots: Vec<PathBuf>,
+    },
+    /// Show the kinematics, the tension distribution and the MPC's QP at one pose.
+    Inspect {
+        /// Robot description file (YAML).
+        robot: PathBuf,
+        /// Pose: x,y,z,roll,pitch,yaw (m, rad), or x,y,angle for planar robots. Default: home.
+        #[arg(long, allow_hyphen_values = true)]
+        pose: Option<String>,
+        /// Print one JSON object instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Check { robots } => check::run(&robots),
+        Command::Inspect { robot, pose, json } => inspect::run(&robot, pose.as_deref(), json),
+    }
+}
+
+/// Load a description or print its problems; None means "exit with failure".
+pub fn load(path: &std::path::Path) -> Option<cdpr_codegen::Checked> {
+    match cdpr_codegen::check_file(path) {
+        Ok(checked) => Some(checked),
+        Err(diagnostics) => {
+            eprintln!("{diagnostics}");
+            let count = diagnostics.len();
+            eprintln!(
+                "error: {} has {count} problem{}",
+                path.display(),
+                if count == 1 { "" } else { "s" }
+            );
+            None
+        }
+    }
+}

@@ -1,0 +1,422 @@
+//! The robot description format: its fields, their help texts and defaults,
+//! and the decoding of a YAML tree into a [`RawDescription`].
+//!
+//! ```yaml
+//! name: hrpcable
+//! motion: spatial              # spatial: n = 6; planar: n = 3, points as [x, y]
+//! gravity: [0, 0, -9.81]       # m/s^2, base frame
+//! platform:
+//!   mass: 23.0305              # kg
+//!   center_of_mass: [0, 0, 0]  # m, platform frame (optional, default origin)
+//!   inertia: [2.2, 2.2, 2.2]   # kg m^2: [ixx, iyy, izz] or a full 3x3 (planar: also izz alone)
+//! cables:
+//!   - frame: [-4.1948, -1.7756, 3.0136]    # A_i, base frame, m
+//!     platform: [-0.2492, 0.2021, 0.1291]  # B_i, platform frame, m
+//! tension: { min: 100.0, max: 400.0 }      # N
+//! home: [0, 0, 1.2, 0, 0, 0]
+//! mpc:
+//!   dt: 0.01
+//!   prediction_horizon: 6
+//!   control_horizon: 3
+//!   weights: { state: [...2n values...], tension: 3.3e-3, tension_rate: 0.3 }
+//!   qp_max_iterations: 82          # optional, default 3·m·h_c + 10
+//!   previous_tension: commanded    # optional: commanded (default) | measured
+//! drives:                          # optional
+//!   drum_radius: 0.05              # m
+//!   gear_ratio: 10
+//!   max_motor_velocity: 400        # rad/s
+//! tension_loop:                    # optional
+//!   kp: 1.0e-3                     # (m/s)/N
+//!   ki: 1.0e-2                     # (m/s)/(N s)
+//!   integral_limit: 50             # N s
+//! forward_kinematics:              # optional
+//!   max_iterations: 30
+//!   tolerance: 1.0e-10             # m, rad
+//!   residual_limit: 0.01           # m
+//! ```
+
+use crate::diagnostics::Reporter;
+use crate::schema::{Decoder, Field, Section, Spanned};
+use crate::yaml::{Mark, Node, NodeKind};
+use cdpr_reference::robot::{Motion, PreviousTension};
+
+/// Defaults of the optional fields.
+pub mod defaults {
+    /// m.
+    pub const DRUM_RADIUS: f64 = 0.05;
+    /// Motor turns per drum turn.
+    pub const GEAR_RATIO: f64 = 10.0;
+    /// rad/s.
+    pub const MAX_MOTOR_VELOCITY: f64 = 400.0;
+    /// (m/s)/N.
+    pub const KP: f64 = 1.0e-3;
+    /// (m/s)/(N s).
+    pub const KI: f64 = 1.0e-2;
+    /// N s.
+    pub const INTEGRAL_LIMIT: f64 = 50.0;
+    /// Gauss-Newton iterations.
+    pub const FK_MAX_ITERATIONS: usize = 30;
+    /// m, rad.
+    pub const FK_TOLERANCE: f64 = 1.0e-10;
+    /// m.
+    pub const FK_RESIDUAL_LIMIT: f64 = 0.01;
+
+    /// Default QP iteration cap: 3·m·h_c + 10.
+    pub fn qp_max_iterations(qp_size: usize) -> usize {
+        3 * qp_size + 10
+    }
+}
+
+/// What a field may hold, for messages ("expected …"). Indices are ignored: `cables[3].frame` → `cables[].frame`.
+pub fn help(path: &str) -> &'static str {
+    let mut normal = String::with_capacity(path.len());
+    let mut in_index = false;
+    for c in path.chars() {
+        match c {
+            '[' => {
+                in_index = true;
+                normal.push('[');
+            }
+            ']' => {
+                in_index = false;
+                normal.push(']');
+            }
+            _ if in_index => {}
+            _ => normal.push(c),
+        }
+    }
+    match normal.as_str() {
+        "" => "a mapping with name, motion, gravity, platform, cables, tension, home and mpc",
+        "name" => "an identifier: ASCII letters, digits and _, not starting with a digit",
+        "motion" => "`spatial` (n = 6) or `planar` (n = 3)",
+        "gravity" => "[gx, gy, gz] in m/s² ([gx, gy] for planar motion)",
+        "platform" => "a mapping with mass, inertia and optionally center_of_mass",
+        "platform.mass" => "the platform mass in kg, a number > 0",
+        "platform.center_of_mass" => "[x, y, z] in m, platform frame ([x, y] for planar motion)",
+        "platform.inertia" | "platform.inertia[]" => "the inertia about the centre of mass in kg m²: [ixx, iyy, izz] or a symmetric positive definite 3x3 [[..], [..], [..]] (planar motion: also izz alone)",
+        "cables" => "a list of cables, each a mapping {frame: [..], platform: [..]}",
+        "cables[]" => "a mapping {frame: [..], platform: [..]}",
+        "cables[].frame" => "the drawing point A_i: [x, y, z] in m, base frame ([x, y] for planar motion)",
+        "cables[].platform" => "the attachment point B_i: [x, y, z] in m, platform frame ([x, y] for planar motion)",
+        "tension" => "a mapping {min: N, max: N}",
+        "tension.min" => "the minimum cable tension in N, a number >= 0 and below tension.max",
+        "tension.max" => "the maximum cable tension in N, a number above tension.min",
+        "home" => "the home pose: [x, y, z, roll, pitch, yaw] in m and rad ([x, y, angle] for planar motion)",
+        "mpc" => "a mapping with dt, prediction_horizon, control_horizon and weights",
+        "mpc.dt" => "the MPC sampling time in s, a number > 0",
+        "mpc.prediction_horizon" => "h_p, a whole number from 1 to 100",
+        "mpc.control_horizon" => "h_c, a whole number from 1 to h_p",
+        "mpc.weights" => "a mapping {state: [..], tension: .., tension_rate: ..}",
+        "mpc.weights.state" => "the K_Y diagonal: 2n numbers >= 0 (pose, then velocity)",
+        "mpc.weights.tension" => "K_U = tension · I, a number >= 0",
+        "mpc.weights.tension_rate" => "k_Δu, a number >= 0",
+        "mpc.qp_max_iterations" => "a whole number from 1 to 10000 (default 3·m·h_c + 10)",
+        "mpc.previous_tension" => "`commanded` (default) or `measured`",
+        "drives" => "a mapping with optional drum_radius, gear_ratio and max_motor_velocity",
+        "drives.drum_radius" => "the winch drum radius in m, a number > 0 (default 0.05)",
+        "drives.gear_ratio" => "motor turns per drum turn, a number > 0 (default 10)",
+        "drives.max_motor_velocity" => "the largest motor speed in rad/s, a number > 0 (default 400)",
+        "tension_loop" => "a mapping with optional kp, ki and integral_limit",
+        "tension_loop.kp" => "the proportional gain in (m/s)/N, a number >= 0 (default 1e-3)",
+        "tension_loop.ki" => "the integral gain in (m/s)/(N s), a number >= 0 (default 1e-2)",
+        "tension_loop.integral_limit" => "the bound on the tension-error integral in N s, a number >= 0 (default 50)",
+        "forward_kinematics" => "a mapping with optional max_iterations, tolerance and residual_limit",
+        "forward_kinematics.max_iterations" => "a whole number from 1 to 1000 (default 30)",
+        "forward_kinematics.tolerance" => "the Gauss-Newton step tolerance in m and rad, a number > 0 (default 1e-10)",
+        "forward_kinematics.residual_limit" => "the largest cable-length residual in m taken as consistent, a number > 0 (default 0.01)",
+        _ => "a value this field accepts",
+    }
+}
+
+const fn required(name: &'static str) -> Field {
+    Field {
+        name,
+        required: true,
+    }
+}
+const fn optional(name: &'static str) -> Field {
+    Field {
+        name,
+        required: false,
+    }
+}
+
+const TOP: &[Field] = &[
+    required("name"),
+    required("motion"),
+    required("gravity"),
+    required("platform"),
+    required("cables"),
+    required("tension"),
+    required("home"),
+    required("mpc"),
+    optional("drives"),
+    optional("tension_loop"),
+    optional("forward_kinematics"),
+];
+const PLATFORM: &[Field] = &[
+    required("mass"),
+    optional("center_of_mass"),
+    required("inertia"),
+];
+const CABLE: &[Field] = &[required("frame"), required("platform")];
+const TENSION: &[Field] = &[required("min"), required("max")];
+const MPC: &[Field] = &[
+    required("dt"),
+    required("prediction_horizon"),
+    required("control_horizon"),
+    required("weights"),
+    optional("qp_max_iterations"),
+    optional("previous_tension"),
+];
+const WEIGHTS: &[Field] = &[
+    required("state"),
+    required("tension"),
+    required("tension_rate"),
+];
+const DRIVES: &[Field] = &[
+    optional("drum_radius"),
+    optional("gear_ratio"),
+    optional("max_motor_velocity"),
+];
+const TENSION_LOOP: &[Field] = &[optional("kp"), optional("ki"), optional("integral_limit")];
+const FORWARD_KINEMATICS: &[Field] = &[
+    optional("max_iterations"),
+    optional("tolerance"),
+    optional("residual_limit"),
+];
+
+/// The inertia as written.
+#[derive(Clone, Debug, PartialEq)]
+pub enum RawInertia {
+    /// izz alone (planar robots).
+    Scalar(f64),
+    /// [ixx, iyy, izz].
+    Diagonal([f64; 3]),
+    /// A full 3x3, rows as written.
+    Full([[f64; 3]; 3]),
+}
+
+/// One cable as written.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RawCable {
+    /// Where its mapping starts.
+    pub mark: Mark,
+    /// A_i.
+    pub frame: Option<Spanned<Vec<f64>>>,
+    /// B_i.
+    pub platform: Option<Spanned<Vec<f64>>>,
+}
+
+type Num = Option<Spanned<f64>>;
+type Count = Option<Spanned<usize>>;
+type List = Option<Spanned<Vec<f64>>>;
+
+/// A description as written: every field that could be read, with its place.
+#[derive(Clone, Debug, Default, PartialEq)]
+#[allow(missing_docs)]
+pub struct RawDescription {
+    pub root: Mark,
+    pub name: Option<Spanned<String>>,
+    pub motion: Option<Spanned<Motion>>,
+    pub gravity: List,
+    pub platform: Option<Mark>,
+    pub mass: Num,
+    pub center_of_mass: List,
+    pub inertia: Option<Spanned<RawInertia>>,
+    pub cables: Option<Spanned<Vec<RawCable>>>,
+    pub tension: Option<Mark>,
+    pub tension_min: Num,
+    pub tension_max: Num,
+    pub home: List,
+    pub mpc: Option<Mark>,
+    pub dt: Num,
+    pub prediction_horizon: Count,
+    pub control_horizon: Count,
+    pub weights: Option<Mark>,
+    pub state_weights: List,
+    pub tension_weight: Num,
+    pub tension_rate_weight: Num,
+    pub qp_max_iterations: Count,
+    pub previous_tension: Option<Spanned<PreviousTension>>,
+    pub drum_radius: Num,
+    pub gear_ratio: Num,
+    pub max_motor_velocity: Num,
+    pub kp: Num,
+    pub ki: Num,
+    pub integral_limit: Num,
+    pub fk_max_iterations: Count,
+    pub fk_tolerance: Num,
+    pub fk_residual_limit: Num,
+}
+
+fn field_number(dec: &mut Decoder, s: &Section, key: &str) -> Num {
+    s.get(key).and_then(|n| dec.number(n, &s.path_of(key)))
+}
+fn field_count(dec: &mut Decoder, s: &Section, key: &str) -> Count {
+    s.get(key).and_then(|n| dec.count(n, &s.path_of(key)))
+}
+fn field_list(dec: &mut Decoder, s: &Section, key: &str) -> List {
+    s.get(key).and_then(|n| dec.numbers(n, &s.path_of(key)))
+}
+
+/// Decode a whole description; problems go to `report`.
+pub fn decode(root: &Node, report: &mut Reporter) -> RawDescription {
+    let mut dec = Decoder { report, help };
+    let mut raw = RawDescription {
+        root: root.mark,
+        ..RawDescription::default()
+    };
+    let Some(top) = dec.section(root, "", TOP) else {
+        return raw;
+    };
+    raw.name = top.get("name").and_then(|n| dec.string(n, "name"));
+    raw.motion = top.get("motion").and_then(|n| {
+        dec.choice(
+            n,
+            "motion",
+            &[("spatial", Motion::Spatial), ("planar", Motion::Planar)],
+        )
+    });
+    raw.gravity = field_list(&mut dec, &top, "gravity");
+    raw.home = field_list(&mut dec, &top, "home");
+
+    if let Some(p) = top
+        .get("platform")
+        .and_then(|n| dec.section(n, "platform", PLATFORM))
+    {
+        raw.platform = Some(p.mark);
+        raw.mass = field_number(&mut dec, &p, "mass");
+        raw.center_of_mass = field_list(&mut dec, &p, "center_of_mass");
+        raw.inertia = p.get("inertia").and_then(|n| inertia(&mut dec, n));
+    }
+    if let Some(list) = top.get("cables").and_then(|n| dec.list(n, "cables")) {
+        let mut cables = Vec::with_capacity(list.len());
+        for (i, node) in list.iter().enumerate() {
+            let path = format!("cables[{i}]");
+            let mut cable = RawCable {
+                mark: node.mark,
+                frame: None,
+                platform: None,
+            };
+            if let Some(c) = dec.section(node, &path, CABLE) {
+                cable.frame = field_list(&mut dec, &c, "frame");
+                cable.platform = field_list(&mut dec, &c, "platform");
+            }
+            cables.push(cable);
+        }
+        raw.cables = Some(Spanned {
+            value: cables,
+            mark: top.get("cables").map(|n| n.mark).unwrap_or_default(),
+        });
+    }
+    if let Some(t) = top
+        .get("tension")
+        .and_then(|n| dec.section(n, "tension", TENSION))
+    {
+        raw.tension = Some(t.mark);
+        raw.tension_min = field_number(&mut dec, &t, "min");
+        raw.tension_max = field_number(&mut dec, &t, "max");
+    }
+    if let Some(m) = top.get("mpc").and_then(|n| dec.section(n, "mpc", MPC)) {
+        raw.mpc = Some(m.mark);
+        raw.dt = field_number(&mut dec, &m, "dt");
+        raw.prediction_horizon = field_count(&mut dec, &m, "prediction_horizon");
+        raw.control_horizon = field_count(&mut dec, &m, "control_horizon");
+        raw.qp_max_iterations = field_count(&mut dec, &m, "qp_max_iterations");
+        raw.previous_tension = m.get("previous_tension").and_then(|n| {
+            dec.choice(
+                n,
+                "mpc.previous_tension",
+                &[
+                    ("commanded", PreviousTension::Commanded),
+                    ("measured", PreviousTension::Measured),
+                ],
+            )
+        });
+        if let Some(w) = m
+            .get("weights")
+            .and_then(|n| dec.section(n, "mpc.weights", WEIGHTS))
+        {
+            raw.weights = Some(w.mark);
+            raw.state_weights = field_list(&mut dec, &w, "state");
+            raw.tension_weight = field_number(&mut dec, &w, "tension");
+            raw.tension_rate_weight = field_number(&mut dec, &w, "tension_rate");
+        }
+    }
+    if let Some(d) = top
+        .get("drives")
+        .and_then(|n| dec.section(n, "drives", DRIVES))
+    {
+        raw.drum_radius = field_number(&mut dec, &d, "drum_radius");
+        raw.gear_ratio = field_number(&mut dec, &d, "gear_ratio");
+        raw.max_motor_velocity = field_number(&mut dec, &d, "max_motor_velocity");
+    }
+    if let Some(t) = top
+        .get("tension_loop")
+        .and_then(|n| dec.section(n, "tension_loop", TENSION_LOOP))
+    {
+        raw.kp = field_number(&mut dec, &t, "kp");
+        raw.ki = field_number(&mut dec, &t, "ki");
+        raw.integral_limit = field_number(&mut dec, &t, "integral_limit");
+    }
+    if let Some(f) = top
+        .get("forward_kinematics")
+        .and_then(|n| dec.section(n, "forward_kinematics", FORWARD_KINEMATICS))
+    {
+        raw.fk_max_iterations = field_count(&mut dec, &f, "max_iterations");
+        raw.fk_tolerance = field_number(&mut dec, &f, "tolerance");
+        raw.fk_residual_limit = field_number(&mut dec, &f, "residual_limit");
+    }
+    raw
+}
+
+/// `izz`, `[ixx, iyy, izz]` or `[[..], [..], [..]]`.
+fn inertia(dec: &mut Decoder, node: &Node) -> Option<Spanned<RawInertia>> {
+    let path = "platform.inertia";
+    let value = match &node.kind {
+        NodeKind::Scalar { .. } => RawInertia::Scalar(dec.number(node, path)?.value),
+        NodeKind::Sequence(rows)
+            if rows.iter().any(|r| matches!(r.kind, NodeKind::Sequence(_))) =>
+        {
+            if rows.len() != 3 {
+                dec.wrong(node.mark, path, format!("has {} rows", rows.len()));
+                return None;
+            }
+            let mut full = [[0.0; 3]; 3];
+            let mut ok = true;
+            for (i, row) in rows.iter().enumerate() {
+                let row_path = format!("{path}[{i}]");
+                match dec.numbers(row, &row_path) {
+                    Some(r) if r.value.len() == 3 => full[i].copy_from_slice(&r.value),
+                    Some(r) => {
+                        dec.element_wrong(
+                            row.mark,
+                            &row_path,
+                            path,
+                            format!("has {} values", r.value.len()),
+                        );
+                        ok = false;
+                    }
+                    None => ok = false,
+                }
+            }
+            if !ok {
+                return None;
+            }
+            RawInertia::Full(full)
+        }
+        _ => {
+            let d = dec.numbers(node, path)?;
+            if d.value.len() != 3 {
+                dec.wrong(node.mark, path, format!("has {} values", d.value.len()));
+                return None;
+            }
+            RawInertia::Diagonal([d.value[0], d.value[1], d.value[2]])
+        }
+    };
+    Some(Spanned {
+        value,
+        mark: node.mark,
+    })
+}

@@ -1,0 +1,125 @@
+//! # cdpr-codegen
+//!
+//! The one pipeline behind every front end (the `cdpr` CLI, the `build.rs`
+//! API and the proc-macro): **parse → validate → model → emit**.
+//!
+//! * parse: [`yaml`] reads the bytes into a tree that keeps positions;
+//! * validate: [`description`] decodes the fields, [`validate`] applies the
+//!   rules; every problem is collected as a [`Diagnostic`]
+//!   (`FILE:LINE:COL: error: <what is wrong>; <what is allowed>`) and the
+//!   pipeline stops before the model if there is any;
+//! * model: a validated [`cdpr_reference::robot::Robot`].
+//!
+//! ```
+//! let src = std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/../robots/hrpcable.yaml")).unwrap();
+//! let checked = cdpr_codegen::check_source("robots/hrpcable.yaml", &src).unwrap();
+//! assert_eq!(checked.robot.cable_count(), 8);
+//!
+//! let err = cdpr_codegen::check_source("bad.yaml", b"name: 3d\n").unwrap_err();
+//! assert!(err.to_string().starts_with("bad.yaml:1:7: error: `name` is `3d`"));
+//! ```
+
+pub mod description;
+pub mod diagnostics;
+pub mod schema;
+pub mod validate;
+pub mod yaml;
+
+pub use diagnostics::{Diagnostic, Diagnostics};
+
+use cdpr_reference::robot::Robot;
+use diagnostics::Reporter;
+use std::path::Path;
+use yaml::Mark;
+
+/// A robot that passed every rule.
+#[derive(Clone, Debug)]
+pub struct Checked {
+    /// The validated robot.
+    pub robot: Robot,
+    /// How far inside the tension limits the home pose can be held, N.
+    pub home_margin: f64,
+}
+
+fn line_col(text: &str, byte: usize) -> Mark {
+    let before = &text.as_bytes()[..byte.min(text.len())];
+    let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
+    let line_start = before
+        .iter()
+        .rposition(|&b| b == b'\n')
+        .map_or(0, |p| p + 1);
+    let col = String::from_utf8_lossy(&before[line_start..])
+        .chars()
+        .count()
+        + 1;
+    Mark { line, col }
+}
+
+/// Run parse and validate on the bytes of a description; `file` names it in messages.
+pub fn check_source(file: &str, bytes: &[u8]) -> Result<Checked, Diagnostics> {
+    let mut report = Reporter::new(file);
+    let text = match std::str::from_utf8(bytes) {
+        Ok(t) => t,
+        Err(e) => {
+            let valid = std::str::from_utf8(&bytes[..e.valid_up_to()]).unwrap_or("");
+            report.error(
+                line_col(valid, valid.len()),
+                format!(
+                    "the file is not UTF-8 text (invalid byte at offset {})",
+                    e.valid_up_to()
+                ),
+                "expected a YAML robot description in UTF-8",
+            );
+            return Err(report.finish());
+        }
+    };
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let root = match yaml::parse(text) {
+        Ok(Some(root)) => root,
+        Ok(None) => {
+            report.error(
+                Mark { line: 1, col: 1 },
+                "the file is empty (no YAML document)",
+                format!("expected {}", description::help("")),
+            );
+            return Err(report.finish());
+        }
+        Err(e) => {
+            report.error(
+                e.mark,
+                e.message,
+                format!("expected {}", description::help("")),
+            );
+            return Err(report.finish());
+        }
+    };
+    let raw = description::decode(&root, &mut report);
+    let robot = validate::build(&raw, &mut report);
+    let margin = robot
+        .as_ref()
+        .and_then(|r| validate::check_model(r, &raw, &mut report));
+    match (robot, margin) {
+        (Some(robot), Some(home_margin)) if report.count() == 0 => {
+            Ok(Checked { robot, home_margin })
+        }
+        _ => Err(report.finish()),
+    }
+}
+
+/// Read and check the description at `path` (named in messages as given).
+pub fn check_file(path: impl AsRef<Path>) -> Result<Checked, Diagnostics> {
+    let path = path.as_ref();
+    let shown = path.display().to_string();
+    match std::fs::read(path) {
+        Ok(bytes) => check_source(&shown, &bytes),
+        Err(e) => {
+            let mut report = Reporter::new(&shown);
+            report.error(
+                Mark { line: 1, col: 1 },
+                format!("cannot read the file: {e}"),
+                "expected a readable YAML robot description",
+            );
+            Err(report.finish())
+        }
+    }
+}

@@ -1,0 +1,493 @@
+//! Validation: the rules a description must satisfy, and the [`Robot`] it becomes.
+//!
+//! Rules run in two stages. The first checks each value on its own and
+//! against its neighbours (signs, sizes, dimensions, coincident points). If
+//! it finds nothing, the robot is built and the second stage checks what only
+//! the model can tell: every cable has a length at home, W has full rank n
+//! there, some tensions inside the limits hold the platform against gravity,
+//! and the QP Hessian is positive definite. Every problem of a stage is
+//! reported, each at the value it concerns.
+
+use crate::description::{defaults, help, RawDescription, RawInertia};
+use crate::diagnostics::Reporter;
+use crate::schema::Spanned;
+use crate::yaml::Mark;
+use cdpr_reference::discrete::discrete_model;
+use cdpr_reference::distribution::holding_margin;
+use cdpr_reference::kinematics::{cable_lengths, wrench_matrix};
+use cdpr_reference::prediction::{condensed_prediction, hold_reference, mpc_qp};
+use cdpr_reference::qp::cholesky::cholesky;
+use cdpr_reference::robot::*;
+use nalgebra::{DVector, Matrix3, Vector3};
+
+/// Most cables a description may have.
+pub const MAX_CABLES: usize = 32;
+/// Longest prediction horizon.
+pub const MAX_PREDICTION_HORIZON: usize = 100;
+/// Most QP variables m·h_c.
+pub const MAX_QP_SIZE: usize = 128;
+/// Largest |pitch| at home, rad (80°): the Euler-angle rate map is singular at 90°.
+pub const MAX_HOME_PITCH: f64 = 1.396_263_401_595_463_6;
+/// Points closer than this are coincident, m.
+pub const MIN_POINT_DISTANCE: f64 = 1e-6;
+/// W is rank deficient when σ_min / σ_max is below this.
+pub const MIN_RELATIVE_SINGULAR_VALUE: f64 = 1e-9;
+
+fn fmt_num(v: f64) -> String {
+    format!("{v}")
+}
+
+struct Rules<'r> {
+    report: &'r mut Reporter,
+}
+
+impl Rules<'_> {
+    fn wrong(&mut self, mark: Mark, path: &str, what: impl AsRef<str>) {
+        self.report.error(
+            mark,
+            format!("`{path}` {}", what.as_ref()),
+            format!("expected {}", help(path)),
+        );
+    }
+
+    fn positive(&mut self, v: &Option<Spanned<f64>>, path: &str) {
+        if let Some(s) = v {
+            if s.value <= 0.0 {
+                self.wrong(s.mark, path, format!("is {}", fmt_num(s.value)));
+            }
+        }
+    }
+
+    fn non_negative(&mut self, v: &Option<Spanned<f64>>, path: &str) {
+        if let Some(s) = v {
+            if s.value < 0.0 {
+                self.wrong(s.mark, path, format!("is {}", fmt_num(s.value)));
+            }
+        }
+    }
+
+    fn count_in(&mut self, v: &Option<Spanned<usize>>, path: &str, lo: usize, hi: usize) {
+        if let Some(s) = v {
+            if s.value < lo || s.value > hi {
+                self.wrong(s.mark, path, format!("is {}", s.value));
+            }
+        }
+    }
+
+    fn length(
+        &mut self,
+        v: &Option<Spanned<Vec<f64>>>,
+        path: &str,
+        len: usize,
+        motion: Motion,
+    ) -> bool {
+        match v {
+            Some(s) if s.value.len() != len => {
+                self.wrong(
+                    s.mark,
+                    path,
+                    format!(
+                        "has {} values, a {} robot needs {len}",
+                        s.value.len(),
+                        motion.name()
+                    ),
+                );
+                false
+            }
+            Some(_) => true,
+            None => false,
+        }
+    }
+}
+
+fn point(v: &[f64]) -> Vector3<f64> {
+    Vector3::new(v[0], v[1], v.get(2).copied().unwrap_or(0.0))
+}
+
+fn inertia_matrix(raw: &RawInertia) -> Matrix3<f64> {
+    match raw {
+        RawInertia::Scalar(izz) => Matrix3::from_diagonal(&Vector3::new(*izz, *izz, *izz)),
+        RawInertia::Diagonal(d) => Matrix3::from_diagonal(&Vector3::new(d[0], d[1], d[2])),
+        RawInertia::Full(rows) => Matrix3::from_fn(|i, j| rows[i][j]),
+    }
+}
+
+/// First-stage rules, then the robot if they all pass.
+pub fn build(raw: &RawDescription, report: &mut Reporter) -> Option<Robot> {
+    let before = report.count();
+    let mut r = Rules { report };
+    if let Some(name) = &raw.name {
+        let v = &name.value;
+        let ok = !v.is_empty()
+            && v.len() <= 64
+            && v.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'_')
+            && !v.as_bytes()[0].is_ascii_digit();
+        if !ok {
+            let shown: String = v.chars().take(40).collect();
+            r.wrong(name.mark, "name", format!("is `{shown}`"));
+        }
+    }
+    r.positive(&raw.mass, "platform.mass");
+    r.non_negative(&raw.tension_min, "tension.min");
+    if let (Some(lo), Some(hi)) = (&raw.tension_min, &raw.tension_max) {
+        if hi.value <= lo.value {
+            r.report.error(
+                hi.mark,
+                format!(
+                    "`tension.max` ({}) is not above `tension.min` ({})",
+                    fmt_num(hi.value),
+                    fmt_num(lo.value)
+                ),
+                format!("expected {}", help("tension.max")),
+            );
+        }
+    }
+    r.positive(&raw.dt, "mpc.dt");
+    r.count_in(
+        &raw.prediction_horizon,
+        "mpc.prediction_horizon",
+        1,
+        MAX_PREDICTION_HORIZON,
+    );
+    r.count_in(&raw.control_horizon, "mpc.control_horizon", 1, usize::MAX);
+    if let (Some(hp), Some(hc)) = (&raw.prediction_horizon, &raw.control_horizon) {
+        if hc.value > hp.value && hc.value >= 1 {
+            r.report.error(
+                hc.mark,
+                format!(
+                    "`mpc.control_horizon` ({}) exceeds `mpc.prediction_horizon` ({})",
+                    hc.value, hp.value
+                ),
+                format!("expected {}", help("mpc.control_horizon")),
+            );
+        }
+    }
+    r.count_in(&raw.qp_max_iterations, "mpc.qp_max_iterations", 1, 10_000);
+    r.non_negative(&raw.tension_weight, "mpc.weights.tension");
+    r.non_negative(&raw.tension_rate_weight, "mpc.weights.tension_rate");
+    r.positive(&raw.drum_radius, "drives.drum_radius");
+    r.positive(&raw.gear_ratio, "drives.gear_ratio");
+    r.positive(&raw.max_motor_velocity, "drives.max_motor_velocity");
+    r.non_negative(&raw.kp, "tension_loop.kp");
+    r.non_negative(&raw.ki, "tension_loop.ki");
+    r.non_negative(&raw.integral_limit, "tension_loop.integral_limit");
+    r.count_in(
+        &raw.fk_max_iterations,
+        "forward_kinematics.max_iterations",
+        1,
+        1000,
+    );
+    r.positive(&raw.fk_tolerance, "forward_kinematics.tolerance");
+    r.positive(&raw.fk_residual_limit, "forward_kinematics.residual_limit");
+    if let Some(w) = &raw.state_weights {
+        for (i, &v) in w.value.iter().enumerate() {
+            if v < 0.0 {
+                r.report.error(
+                    w.mark,
+                    format!("`mpc.weights.state[{i}]` is {}", fmt_num(v)),
+                    format!("expected {}", help("mpc.weights.state")),
+                );
+            }
+        }
+    }
+    let inertia = raw.inertia.as_ref().and_then(|s| check_inertia(&mut r, s));
+
+    // Everything below depends on the motion.
+    let motion = raw.motion.as_ref().map(|m| m.value);
+    let mut cable_count = None;
+    if let Some(motion) = motion {
+        let n = motion.dof();
+        let dim = motion.point_dim();
+        r.length(&raw.gravity, "gravity", dim, motion);
+        if raw.center_of_mass.is_some() {
+            r.length(&raw.center_of_mass, "platform.center_of_mass", dim, motion);
+        }
+        if r.length(&raw.home, "home", n, motion) && motion == Motion::Spatial {
+            let home = raw.home.as_ref().map(|h| h.value[4]).unwrap_or(0.0);
+            if home.abs() > MAX_HOME_PITCH {
+                let mark = raw.home.as_ref().map(|h| h.mark).unwrap_or_default();
+                r.report.error(
+                    mark,
+                    format!(
+                        "`home` has pitch {} rad, at or near the Euler-angle singularity (±90°)",
+                        fmt_num(home)
+                    ),
+                    "expected |pitch| <= 1.396 rad (80°) at home",
+                );
+            }
+        }
+        if r.length(&raw.state_weights, "mpc.weights.state", 2 * n, motion) {}
+        if let Some(cables) = &raw.cables {
+            let m = cables.value.len();
+            if m < n + 1 {
+                r.report.error(
+                    cables.mark,
+                    format!("`cables` has {m} cables, a {} robot needs at least n + 1 = {}", motion.name(), n + 1),
+                    "expected redundant actuation: more cables than degrees of freedom, so that every cable can stay taut",
+                );
+            } else if m > MAX_CABLES {
+                r.report.error(
+                    cables.mark,
+                    format!("`cables` has {m} cables"),
+                    format!("expected at most {MAX_CABLES} cables"),
+                );
+            } else {
+                cable_count = Some(m);
+            }
+            for (i, c) in cables.value.iter().enumerate() {
+                r.length(&c.frame, &format!("cables[{i}].frame"), dim, motion);
+                r.length(&c.platform, &format!("cables[{i}].platform"), dim, motion);
+            }
+            coincident(
+                &mut r,
+                cables.value.iter().map(|c| &c.frame),
+                "frame",
+                "drawing points",
+                dim,
+            );
+            coincident(
+                &mut r,
+                cables.value.iter().map(|c| &c.platform),
+                "platform",
+                "attachment points",
+                dim,
+            );
+        }
+        if let Some(RawInertia::Scalar(_)) = raw.inertia.as_ref().map(|s| &s.value) {
+            if motion == Motion::Spatial {
+                let mark = raw.inertia.as_ref().map(|s| s.mark).unwrap_or_default();
+                r.wrong(
+                    mark,
+                    "platform.inertia",
+                    "is a single number, a spatial robot needs three axes",
+                );
+            }
+        }
+    }
+    if let (Some(m), Some(hc)) = (cable_count, &raw.control_horizon) {
+        let size = m.saturating_mul(hc.value);
+        if size > MAX_QP_SIZE {
+            r.report.error(
+                hc.mark,
+                format!("`mpc.control_horizon` ({}) with {m} cables makes a QP of m·h_c = {size} variables", hc.value),
+                format!(
+                    "expected m·h_c <= {MAX_QP_SIZE}: the dense Hessian and the unrolled solver grow with (m·h_c)², \
+                     beyond that neither the control period nor the compile time stays reasonable"
+                ),
+            );
+        }
+    }
+    if report.count() > before {
+        return None;
+    }
+    assemble(raw, inertia?)
+}
+
+fn check_inertia(r: &mut Rules, s: &Spanned<RawInertia>) -> Option<Matrix3<f64>> {
+    let m = inertia_matrix(&s.value);
+    let path = "platform.inertia";
+    for i in 0..3 {
+        for j in (i + 1)..3 {
+            if (m[(i, j)] - m[(j, i)]).abs() > 1e-12 * m.amax().max(1.0) {
+                r.wrong(
+                    s.mark,
+                    path,
+                    format!(
+                        "is not symmetric: [{i}][{j}] = {} but [{j}][{i}] = {}",
+                        fmt_num(m[(i, j)]),
+                        fmt_num(m[(j, i)])
+                    ),
+                );
+                return None;
+            }
+        }
+    }
+    let smallest = m.symmetric_eigenvalues().min();
+    if !(smallest > 0.0) {
+        r.wrong(
+            s.mark,
+            path,
+            format!("is not positive definite: smallest eigenvalue {smallest:.6e}"),
+        );
+        return None;
+    }
+    Some(m)
+}
+
+fn coincident<'a>(
+    r: &mut Rules,
+    points: impl Iterator<Item = &'a Option<Spanned<Vec<f64>>>>,
+    field: &str,
+    what: &str,
+    dim: usize,
+) {
+    let pts: Vec<(usize, &Spanned<Vec<f64>>)> = points
+        .enumerate()
+        .filter_map(|(i, p)| p.as_ref().filter(|p| p.value.len() == dim).map(|p| (i, p)))
+        .collect();
+    for (k, (i, p)) in pts.iter().enumerate() {
+        if let Some((j, _)) = pts[..k]
+            .iter()
+            .find(|(_, q)| (point(&p.value) - point(&q.value)).norm() < MIN_POINT_DISTANCE)
+        {
+            r.report.error(
+                p.mark,
+                format!("`cables[{i}].{field}` coincides with `cables[{j}].{field}`"),
+                format!("expected distinct {what} (at least {MIN_POINT_DISTANCE:e} m apart)"),
+            );
+        }
+    }
+}
+
+fn or<T: Copy>(v: &Option<Spanned<T>>, default: T) -> T {
+    v.as_ref().map(|s| s.value).unwrap_or(default)
+}
+
+/// The robot, once the first stage found nothing (every required value is present).
+fn assemble(raw: &RawDescription, inertia: Matrix3<f64>) -> Option<Robot> {
+    let motion = raw.motion.as_ref()?.value;
+    let cables: Vec<Cable> = raw
+        .cables
+        .as_ref()?
+        .value
+        .iter()
+        .map(|c| {
+            Some(Cable {
+                frame: point(&c.frame.as_ref()?.value),
+                platform: point(&c.platform.as_ref()?.value),
+            })
+        })
+        .collect::<Option<_>>()?;
+    let control_horizon = raw.control_horizon.as_ref()?.value;
+    let qp_size = cables.len() * control_horizon;
+    Some(Robot {
+        name: raw.name.as_ref()?.value.clone(),
+        motion,
+        gravity: point(&raw.gravity.as_ref()?.value),
+        mass: raw.mass.as_ref()?.value,
+        center_of_mass: raw
+            .center_of_mass
+            .as_ref()
+            .map(|c| point(&c.value))
+            .unwrap_or_else(Vector3::zeros),
+        inertia,
+        cables,
+        tension_min: raw.tension_min.as_ref()?.value,
+        tension_max: raw.tension_max.as_ref()?.value,
+        home: DVector::from_vec(raw.home.as_ref()?.value.clone()),
+        mpc: MpcParams {
+            dt: raw.dt.as_ref()?.value,
+            prediction_horizon: raw.prediction_horizon.as_ref()?.value,
+            control_horizon,
+            state_weights: raw.state_weights.as_ref()?.value.clone(),
+            tension_weight: raw.tension_weight.as_ref()?.value,
+            tension_rate_weight: raw.tension_rate_weight.as_ref()?.value,
+            qp_max_iterations: or(&raw.qp_max_iterations, defaults::qp_max_iterations(qp_size)),
+            previous_tension: or(&raw.previous_tension, PreviousTension::Commanded),
+        },
+        drives: DriveParams {
+            drum_radius: or(&raw.drum_radius, defaults::DRUM_RADIUS),
+            gear_ratio: or(&raw.gear_ratio, defaults::GEAR_RATIO),
+            max_motor_velocity: or(&raw.max_motor_velocity, defaults::MAX_MOTOR_VELOCITY),
+        },
+        tension_loop: TensionLoopParams {
+            kp: or(&raw.kp, defaults::KP),
+            ki: or(&raw.ki, defaults::KI),
+            integral_limit: or(&raw.integral_limit, defaults::INTEGRAL_LIMIT),
+        },
+        forward_kinematics: ForwardKinematicsParams {
+            max_iterations: or(&raw.fk_max_iterations, defaults::FK_MAX_ITERATIONS),
+            tolerance: or(&raw.fk_tolerance, defaults::FK_TOLERANCE),
+            residual_limit: or(&raw.fk_residual_limit, defaults::FK_RESIDUAL_LIMIT),
+        },
+    })
+}
+
+/// Second-stage rules: what only the model can tell. Returns the tension margin at home (N).
+pub fn check_model(robot: &Robot, raw: &RawDescription, report: &mut Reporter) -> Option<f64> {
+    let home_mark = raw.home.as_ref().map(|h| h.mark).unwrap_or(raw.root);
+    let lengths = cable_lengths(robot, &robot.home);
+    let mut ok = true;
+    for (i, &l) in lengths.iter().enumerate() {
+        if !(l > MIN_POINT_DISTANCE) {
+            report.error(
+                home_mark,
+                format!("cable {i} has length {l:.3e} m at `home`: its attachment point lies on its drawing point"),
+                "expected every cable to have a length at home",
+            );
+            ok = false;
+        }
+    }
+    if !ok {
+        return None;
+    }
+    let w = wrench_matrix(robot, &robot.home);
+    let sv = w.singular_values();
+    let (smax, smin) = (sv.max(), sv.min());
+    let rank = sv
+        .iter()
+        .filter(|&&s| s > MIN_RELATIVE_SINGULAR_VALUE * smax)
+        .count();
+    if rank < robot.dof() {
+        report.error(
+            home_mark,
+            format!(
+                "the wrench matrix W has rank {rank} < n = {} at `home` (smallest singular value {smin:.3e})",
+                robot.dof()
+            ),
+            "expected cables whose forces and moments span every direction of motion at home",
+        );
+        return None;
+    }
+    let margin = holding_margin(robot, &robot.home);
+    match margin {
+        Some(m) if m >= 0.0 => {}
+        Some(m) => report.error(
+            home_mark,
+            format!(
+                "`home` is not wrench-feasible: holding the platform against gravity needs tensions at least {:.3} N outside [{}, {}] N",
+                -m,
+                fmt_num(robot.tension_min),
+                fmt_num(robot.tension_max)
+            ),
+            "expected a home pose that tensions inside the limits can hold",
+        ),
+        None => report.error(
+            home_mark,
+            "`home` is not wrench-feasible: no tensions balance gravity there",
+            "expected a home pose that tensions inside the limits can hold",
+        ),
+    }
+    let n = robot.dof();
+    let mut state = DVector::zeros(2 * n);
+    state.rows_mut(0, n).copy_from(&robot.home);
+    if let Ok(model) = discrete_model(robot, &state) {
+        let pred = condensed_prediction(
+            &model,
+            robot.mpc.prediction_horizon,
+            robot.mpc.control_horizon,
+        );
+        let z = DVector::from_element(robot.cable_count(), robot.tension_min);
+        let qp = mpc_qp(
+            robot,
+            &pred,
+            &state,
+            &hold_reference(robot, &robot.home),
+            &z,
+        );
+        if let Err(e) = cholesky(&qp.hessian) {
+            let mark = raw.weights.unwrap_or(raw.root);
+            report.error(
+                mark,
+                format!(
+                    "the QP Hessian H_c is not positive definite at home (Cholesky pivot {} of {} is {:.3e})",
+                    e.pivot,
+                    robot.qp_size(),
+                    e.value
+                ),
+                "expected `mpc.weights.tension` > 0 or `mpc.weights.tension_rate` > 0",
+            );
+        }
+    }
+    margin.filter(|m| *m >= 0.0)
+}

@@ -1,0 +1,309 @@
+//! The whole control period: measurements in, tension set-points and motor
+//! velocity commands out (the block diagram of the paper's Fig. 2).
+//!
+//! One [`Controller::step`]:
+//!
+//! 1. cable lengths from motor angles, `l = l_home + (r/G) q`, and length
+//!    rates `l̇ = (r/G) q̇`;
+//! 2. forward kinematics (warm-started from the last pose) and the twist
+//!    from l̇ = −Wᵀ ẋ;
+//! 3. the discrete model (eq. 3), the condensed prediction (eq. 4) and the QP
+//!    (eq. 11) with z = the previous set-point (or the measured tensions);
+//! 4. the active-set solve, warm-started from the last active set;
+//! 5. τ_d = the first m entries of U*, ẋ_MPC from y(t+Δt) = A y + B τ_d + v;
+//! 6. the tension loop (section III-B) gives the motor velocity commands.
+//!
+//! **Faults and the safe reaction.** A non-finite measurement or reference,
+//! a forward-kinematics failure, a singular model or a failed factorisation
+//! makes the step *hold*: τ_d stays at the last set-point (at start-up: the
+//! tension distribution at home), the feed-forward is zero, and the tension
+//! loop keeps the cables at τ_d (or, when the measured tensions themselves
+//! are not finite, the motors are commanded to stop). The status names the
+//! fault. When the QP's iteration cap is reached the feasible iterate is
+//! used (it is inside the limits) and the status says so. Every output is
+//! finite and every τ_d lies in [τ_min, τ_max].
+
+use crate::discrete::discrete_model;
+use crate::distribution::holding_tensions;
+use crate::forward_kinematics::{forward_kinematics, twist_from_length_rates};
+use crate::kinematics::{cable_lengths, wrench_matrix};
+use crate::prediction::{condensed_prediction, mpc_qp};
+use crate::qp::active_set::solve;
+use crate::qp::{Bound, QpStatus};
+use crate::robot::{PreviousTension, Robot};
+use crate::tension_loop::TensionLoop;
+use nalgebra::DVector;
+
+/// What the drives and load pins report.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Measurements {
+    /// Motor angles q, rad (zero at the home calibration).
+    pub motor_positions: DVector<f64>,
+    /// Motor velocities q̇, rad/s.
+    pub motor_velocities: DVector<f64>,
+    /// Measured cable tensions τ, N.
+    pub tensions: DVector<f64>,
+}
+
+/// How a step went.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum StepStatus {
+    /// The exact MPC optimum was applied.
+    Ok,
+    /// The QP hit its iteration cap; its feasible iterate was applied.
+    QpIterationLimit,
+    /// The QP's factorisation failed: hold.
+    QpNumericalFailure,
+    /// Forward kinematics failed (not converged, singular or inconsistent lengths): hold.
+    ForwardKinematicsFailed,
+    /// A measurement or the reference was NaN or infinite: hold.
+    NonFiniteInput,
+    /// The model could not be built (singular mass matrix or angle-rate map): hold.
+    ModelSingular,
+}
+
+impl StepStatus {
+    /// True for the statuses that make the step hold instead of applying the MPC.
+    pub fn is_fault(self) -> bool {
+        !matches!(self, StepStatus::Ok | StepStatus::QpIterationLimit)
+    }
+}
+
+/// Solver diagnostics of one step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Diagnostics {
+    /// Overall status.
+    pub status: StepStatus,
+    /// The QP's status (`None` when no QP was solved).
+    pub qp_status: Option<QpStatus>,
+    /// Active-set iterations.
+    pub qp_iterations: usize,
+    /// Active set of U* (m·h_c entries).
+    pub active_set: Vec<Bound>,
+    /// Gauss-Newton iterations of forward kinematics.
+    pub fk_iterations: usize,
+}
+
+/// What one step returns.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepOutput {
+    /// τ_d, N, each in [τ_min, τ_max].
+    pub tension_setpoints: DVector<f64>,
+    /// q̇_d, rad/s.
+    pub motor_velocity_commands: DVector<f64>,
+    /// ẋ_MPC, the twist the MPC predicts for t + Δt.
+    pub mpc_twist: DVector<f64>,
+    /// The pose from forward kinematics (the last good one on a fault).
+    pub pose: DVector<f64>,
+    /// The twist estimated from the motor velocities (zero on a fault).
+    pub twist: DVector<f64>,
+    /// Solver diagnostics.
+    pub diagnostics: Diagnostics,
+}
+
+/// The reference controller.
+#[derive(Clone, Debug)]
+pub struct Controller {
+    robot: Robot,
+    home_lengths: DVector<f64>,
+    hold_tensions: DVector<f64>,
+    last_pose: DVector<f64>,
+    last_setpoints: Option<DVector<f64>>,
+    active_set: Vec<Bound>,
+    tension_loop: TensionLoop,
+}
+
+impl Controller {
+    /// A controller at rest at home.
+    pub fn new(robot: Robot) -> Self {
+        let m = robot.cable_count();
+        let home_lengths = cable_lengths(&robot, &robot.home);
+        let midpoint = 0.5 * (robot.tension_min + robot.tension_max);
+        let hold_tensions = holding_tensions(&robot, &robot.home)
+            .unwrap_or_else(|| DVector::from_element(m, midpoint));
+        Controller {
+            last_pose: robot.home.clone(),
+            active_set: vec![Bound::Free; robot.qp_size()],
+            tension_loop: TensionLoop::new(m),
+            home_lengths,
+            hold_tensions,
+            last_setpoints: None,
+            robot,
+        }
+    }
+
+    /// The robot this controller was built for.
+    pub fn robot(&self) -> &Robot {
+        &self.robot
+    }
+
+    /// Set the warm start of the QP (for tests and replays).
+    pub fn set_active_set(&mut self, active_set: Vec<Bound>) {
+        if active_set.len() == self.active_set.len() {
+            self.active_set = active_set;
+        }
+    }
+
+    /// Set the previous set-point z (for tests and replays).
+    pub fn set_previous_setpoints(&mut self, setpoints: DVector<f64>) {
+        self.last_setpoints = Some(setpoints);
+    }
+
+    /// Set the forward-kinematics warm start.
+    pub fn set_last_pose(&mut self, pose: DVector<f64>) {
+        self.last_pose = pose;
+    }
+
+    /// Motor angles at which the cables have the lengths of `pose` (inverse of step 1).
+    pub fn motor_positions_at(&self, pose: &DVector<f64>) -> DVector<f64> {
+        (cable_lengths(&self.robot, pose) - &self.home_lengths)
+            / self.robot.drives.length_per_motor_radian()
+    }
+
+    /// One control period. `reference` is Y_d: the desired [pose; twist] at
+    /// t+Δt … t+h_pΔt (2n·h_p values).
+    pub fn step(&mut self, measurements: &Measurements, reference: &DVector<f64>) -> StepOutput {
+        match self.optimise(measurements, reference) {
+            Ok(output) => output,
+            Err((status, fk_iterations)) => self.hold(measurements, status, fk_iterations),
+        }
+    }
+
+    /// Steps 1-6; Err names the fault and the forward-kinematics iterations spent.
+    fn optimise(
+        &mut self,
+        measurements: &Measurements,
+        reference: &DVector<f64>,
+    ) -> Result<StepOutput, (StepStatus, usize)> {
+        let robot = &self.robot;
+        let (n, m) = (robot.dof(), robot.cable_count());
+        let inputs_finite = [
+            &measurements.motor_positions,
+            &measurements.motor_velocities,
+            &measurements.tensions,
+            reference,
+        ]
+        .iter()
+        .all(|v| v.iter().all(|x| x.is_finite()));
+        let sizes_ok = measurements.motor_positions.len() == m
+            && measurements.motor_velocities.len() == m
+            && measurements.tensions.len() == m
+            && reference.len() == 2 * n * robot.mpc.prediction_horizon;
+        if !inputs_finite || !sizes_ok {
+            return Err((StepStatus::NonFiniteInput, 0));
+        }
+        let per_radian = robot.drives.length_per_motor_radian();
+        let lengths = &self.home_lengths + &measurements.motor_positions * per_radian;
+        let fk = match forward_kinematics(robot, &lengths, &self.last_pose) {
+            Ok(fk) => fk,
+            Err(_) => return Err((StepStatus::ForwardKinematicsFailed, 0)),
+        };
+        let length_rates = &measurements.motor_velocities * per_radian;
+        let Some(twist) = twist_from_length_rates(robot, &fk.pose, &length_rates) else {
+            return Err((StepStatus::ForwardKinematicsFailed, fk.iterations));
+        };
+        let mut state = DVector::zeros(2 * n);
+        state.rows_mut(0, n).copy_from(&fk.pose);
+        state.rows_mut(n, n).copy_from(&twist);
+        let Ok(model) = discrete_model(robot, &state) else {
+            return Err((StepStatus::ModelSingular, fk.iterations));
+        };
+        let prediction = condensed_prediction(
+            &model,
+            robot.mpc.prediction_horizon,
+            robot.mpc.control_horizon,
+        );
+        let previous = match (robot.mpc.previous_tension, &self.last_setpoints) {
+            (PreviousTension::Commanded, Some(last)) => last.clone(),
+            _ => measurements
+                .tensions
+                .map(|t| t.clamp(robot.tension_min, robot.tension_max)),
+        };
+        let qp = mpc_qp(robot, &prediction, &state, reference, &previous);
+        let solution = solve(&qp, Some(&self.active_set), robot.mpc.qp_max_iterations);
+        let status = match solution.status {
+            QpStatus::Optimal => StepStatus::Ok,
+            QpStatus::IterationLimit => StepStatus::QpIterationLimit,
+            QpStatus::NumericalFailure { .. } | QpStatus::SolverFailure => {
+                self.last_pose = fk.pose;
+                return Err((StepStatus::QpNumericalFailure, fk.iterations));
+            }
+        };
+        let setpoints = DVector::from_fn(m, |i, _| {
+            solution.x[i].clamp(robot.tension_min, robot.tension_max)
+        });
+        let next = model.step(&state, &setpoints);
+        let mpc_twist = next.rows(n, n).into_owned();
+        let w = wrench_matrix(robot, &fk.pose);
+        let commands = self.tension_loop.update(
+            robot,
+            &setpoints,
+            &measurements.tensions,
+            &w,
+            &mpc_twist,
+            robot.mpc.dt,
+        );
+        self.active_set = solution.active_set.clone();
+        self.last_setpoints = Some(setpoints.clone());
+        self.last_pose = fk.pose.clone();
+        Ok(StepOutput {
+            tension_setpoints: setpoints,
+            motor_velocity_commands: commands,
+            mpc_twist,
+            pose: fk.pose,
+            twist,
+            diagnostics: Diagnostics {
+                status,
+                qp_status: Some(solution.status),
+                qp_iterations: solution.iterations,
+                active_set: solution.active_set,
+                fk_iterations: fk.iterations,
+            },
+        })
+    }
+
+    /// The safe reaction to a fault (see the module docs).
+    fn hold(
+        &mut self,
+        measurements: &Measurements,
+        status: StepStatus,
+        fk_iterations: usize,
+    ) -> StepOutput {
+        let robot = &self.robot;
+        let (n, m) = (robot.dof(), robot.cable_count());
+        let setpoints = self
+            .last_setpoints
+            .clone()
+            .unwrap_or_else(|| self.hold_tensions.clone());
+        let tensions_usable =
+            measurements.tensions.len() == m && measurements.tensions.iter().all(|t| t.is_finite());
+        let commands = if tensions_usable {
+            let w = wrench_matrix(robot, &self.last_pose);
+            self.tension_loop.update(
+                robot,
+                &setpoints,
+                &measurements.tensions,
+                &w,
+                &DVector::zeros(n),
+                robot.mpc.dt,
+            )
+        } else {
+            DVector::zeros(m)
+        };
+        self.last_setpoints = Some(setpoints.clone());
+        StepOutput {
+            tension_setpoints: setpoints,
+            motor_velocity_commands: commands,
+            mpc_twist: DVector::zeros(n),
+            pose: self.last_pose.clone(),
+            twist: DVector::zeros(n),
+            diagnostics: Diagnostics {
+                status,
+                qp_status: None,
+                qp_iterations: 0,
+                active_set: self.active_set.clone(),
+                fk_iterations,
+            },
+        }
+    }
+}

@@ -1,0 +1,133 @@
+//! Forward kinematics from measured cable lengths (section II and the appendix).
+//!
+//! With m > n cables the length equations l(x) = l_meas are over-determined;
+//! the pose is their least-squares solution, found by Gauss-Newton:
+//!
+//! ```text
+//! r_k = l(x_k) − l_meas,    J_k = ∂l/∂x (x_k) = −Wᵀ S_x
+//! Δ_k = argmin ‖J_k Δ + r_k‖          (QR: J = Q R, R Δ = −Qᵀ r)
+//! x_{k+1} = x_k + α Δ_k               (α halved, at most 8 times, while ‖r‖ grows)
+//! ```
+//!
+//! warm-started from the previous pose. It has converged when ‖Δ‖∞ is below
+//! the tolerance; the lengths are *inconsistent* (a broken sensor, a slack
+//! cable, a wrong calibration) when the converged residual still exceeds the
+//! residual limit. Both failures are reported, never a wrong pose.
+//!
+//! The twist follows from the length rates the same way: l̇ = −Wᵀ ẋ, solved
+//! in the least-squares sense by QR.
+
+use crate::kinematics::{cable_lengths, length_jacobian, wrench_matrix};
+use crate::robot::Robot;
+use nalgebra::{DMatrix, DVector};
+
+/// Why forward kinematics gave no pose.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ForwardKinematicsError {
+    /// An input was NaN or infinite.
+    #[error("a measured cable length is not finite")]
+    NonFiniteInput,
+    /// The iteration cap was reached.
+    #[error("Gauss-Newton did not converge in {iterations} iterations")]
+    NotConverged {
+        /// Iterations run.
+        iterations: usize,
+    },
+    /// The Jacobian lost rank (a singular pose).
+    #[error("the length Jacobian is rank deficient")]
+    Singular,
+    /// No pose explains the lengths.
+    #[error("the lengths are inconsistent: residual {residual:e} m exceeds {limit:e} m")]
+    Inconsistent {
+        /// Largest length residual at the fitted pose, m.
+        residual: f64,
+        /// The robot's residual limit, m.
+        limit: f64,
+    },
+}
+
+/// A fitted pose.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ForwardKinematicsSolution {
+    /// The pose (n).
+    pub pose: DVector<f64>,
+    /// Gauss-Newton iterations.
+    pub iterations: usize,
+    /// Largest length residual at `pose`, m.
+    pub residual: f64,
+}
+
+/// Least-squares solution of J Δ = b by Householder QR; None if J is rank deficient.
+pub fn least_squares(j: &DMatrix<f64>, b: &DVector<f64>) -> Option<DVector<f64>> {
+    let n = j.ncols();
+    let qr = j.clone().qr();
+    let qtb = qr.q().transpose() * b;
+    let r = qr.r();
+    let scale = (0..n).map(|k| r[(k, k)].abs()).fold(0.0, f64::max);
+    if (0..n).any(|k| !(r[(k, k)].abs() > 1e-12 * scale)) {
+        return None;
+    }
+    r.solve_upper_triangular(&qtb.rows(0, n).into_owned())
+}
+
+/// The pose whose cable lengths best match `lengths`, starting from `initial`.
+pub fn forward_kinematics(
+    robot: &Robot,
+    lengths: &DVector<f64>,
+    initial: &DVector<f64>,
+) -> Result<ForwardKinematicsSolution, ForwardKinematicsError> {
+    if lengths.iter().chain(initial.iter()).any(|v| !v.is_finite()) {
+        return Err(ForwardKinematicsError::NonFiniteInput);
+    }
+    let params = &robot.forward_kinematics;
+    let mut pose = initial.clone();
+    let mut residual = cable_lengths(robot, &pose) - lengths;
+    for iteration in 1..=params.max_iterations {
+        let jacobian = length_jacobian(robot, &pose);
+        let step =
+            least_squares(&jacobian, &(-&residual)).ok_or(ForwardKinematicsError::Singular)?;
+        let mut alpha = 1.0;
+        let mut candidate = &pose + &step;
+        let mut candidate_residual = cable_lengths(robot, &candidate) - lengths;
+        for _ in 0..8 {
+            if candidate_residual.norm() <= residual.norm() {
+                break;
+            }
+            alpha *= 0.5;
+            candidate = &pose + &step * alpha;
+            candidate_residual = cable_lengths(robot, &candidate) - lengths;
+        }
+        pose = candidate;
+        residual = candidate_residual;
+        if !residual.iter().all(|r| r.is_finite()) {
+            return Err(ForwardKinematicsError::NonFiniteInput);
+        }
+        if step.amax() * alpha <= params.tolerance {
+            let worst = residual.amax();
+            if worst > params.residual_limit {
+                return Err(ForwardKinematicsError::Inconsistent {
+                    residual: worst,
+                    limit: params.residual_limit,
+                });
+            }
+            return Ok(ForwardKinematicsSolution {
+                pose,
+                iterations: iteration,
+                residual: worst,
+            });
+        }
+    }
+    Err(ForwardKinematicsError::NotConverged {
+        iterations: params.max_iterations,
+    })
+}
+
+/// The twist ẋ that best explains the length rates: l̇ = −Wᵀ ẋ.
+pub fn twist_from_length_rates(
+    robot: &Robot,
+    pose: &DVector<f64>,
+    length_rates: &DVector<f64>,
+) -> Option<DVector<f64>> {
+    let w = wrench_matrix(robot, pose);
+    least_squares(&(-w.transpose()), length_rates)
+}

@@ -1,0 +1,58 @@
+//! # cdpr-reference
+//!
+//! A generic, runtime-sized implementation of the model predictive controller
+//! of Santos, Chemori and Gouttefarde, *Redundancy Resolution Integrated
+//! Model Predictive Control of CDPRs* (ICRA 2020), built on `nalgebra`, with
+//! Clarabel as an independent QP solver. It is the readable statement of the
+//! method that the generated, fully unrolled controllers are tested against.
+//!
+//! The MPC integrates tension distribution: the cable tension limits are the
+//! constraints of its one QP (eq. 11), never clipped afterwards.
+//!
+//! | module | what it computes | paper |
+//! |---|---|---|
+//! | [`rotation`] | Euler-angle convention, R(ψ), S(ψ) | footnote 1 |
+//! | [`kinematics`] | cable vectors, lengths, unit vectors, W(x) | section II |
+//! | [`dynamics`] | M(x), C(x,ẋ)ẋ, g(x) | eqs. 1-2 |
+//! | [`discrete`] | A, B, v | eq. 3 |
+//! | [`prediction`] | D, E, F, Q, z, H_c, d | eqs. 4-11 |
+//! | [`qp`] | active-set and Clarabel solvers of the box QP | eqs. 11-13 |
+//! | [`forward_kinematics`] | pose from cable lengths (Gauss-Newton + QR) | appendix |
+//! | [`tension_loop`] | PI + feed-forward motor velocity | section III-B |
+//! | [`distribution`] | static tension distribution, feasibility margin | — |
+//! | [`controller`] | the whole control period | Fig. 2 |
+//!
+//! ```
+//! use cdpr_reference::prelude::*;
+//! # let robot = cdpr_reference::examples::planar_robot();
+//! let mut controller = Controller::new(robot.clone());
+//! let at_rest = Measurements {
+//!     motor_positions: controller.motor_positions_at(&robot.home),
+//!     motor_velocities: nalgebra::DVector::zeros(robot.cable_count()),
+//!     tensions: nalgebra::DVector::from_element(robot.cable_count(), 50.0),
+//! };
+//! let out = controller.step(&at_rest, &hold_reference(&robot, &robot.home));
+//! assert_eq!(out.diagnostics.status, StepStatus::Ok);
+//! assert!(out.tension_setpoints.iter().all(|&t| t >= robot.tension_min && t <= robot.tension_max));
+//! ```
+
+pub mod controller;
+pub mod discrete;
+pub mod distribution;
+pub mod dynamics;
+pub mod examples;
+pub mod forward_kinematics;
+pub mod kinematics;
+pub mod prediction;
+pub mod qp;
+pub mod robot;
+pub mod rotation;
+pub mod tension_loop;
+
+/// The names most users need.
+pub mod prelude {
+    pub use crate::controller::{Controller, Diagnostics, Measurements, StepOutput, StepStatus};
+    pub use crate::prediction::hold_reference;
+    pub use crate::qp::{Bound, BoxQp, BoxQpSolver, QpSolution, QpStatus};
+    pub use crate::robot::{Cable, Motion, Robot};
+}

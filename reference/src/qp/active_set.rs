@@ -1,0 +1,184 @@
+//! Primal active-set method for the box QP (the paper's appendix, eq. 12;
+//! Nocedal & Wright, Algorithm 16.3), with proper add and drop rules.
+//!
+//! Every iterate U is feasible. The working set fixes some variables at a
+//! bound; one iteration solves the equality-constrained subproblem (12)
+//! for the free variables F with the others fixed:
+//!
+//! ```text
+//! H_FF U*_F = −d_F − H_{F,A} U_A        (Cholesky H_FF = L Lᵀ, then L s = r, Lᵀ U*_F = s)
+//! ```
+//!
+//! * **First iteration (warm start).** The working set is the previous
+//!   solution's active set (or empty). U*_F is projected onto the box (the
+//!   paper's eq. 13) and every variable the projection moves joins the
+//!   working set at that bound: a feasible start.
+//! * **Later iterations: add.** Move from U towards U* as far as the box
+//!   allows, U ← U + α (U* − U), α = min(1, ratio test). If a bound blocks
+//!   (α < 1), that variable joins the working set (the lowest index wins a tie).
+//! * **Drop.** When U = U* (α = 1 with no block), the multipliers of the
+//!   working set are λ_i = g_i (lower) and −g_i (upper), g = H U + d. If all are
+//!   ≥ −tol, U is the exact optimum; otherwise the most negative leaves the
+//!   working set.
+//!
+//! The objective strictly decreases between distinct working sets, so the
+//! method terminates; the iteration cap (EQP solves) bounds the work of a
+//! control period, and the iterate returned at the cap is still feasible.
+//! The tolerance `tol = 1e-10 · scale` ([`BoxQp::scale`]) is relative.
+
+use super::cholesky::{cholesky, cholesky_solve};
+use super::{Bound, BoxQp, BoxQpSolver, QpSolution, QpStatus};
+use nalgebra::{DMatrix, DVector};
+
+/// Relative tolerance on the multipliers.
+pub const MULTIPLIER_TOLERANCE: f64 = 1e-10;
+
+/// The active-set solver, with its iteration cap.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ActiveSetSolver {
+    /// Cap on EQP solves per QP.
+    pub max_iterations: usize,
+}
+
+impl BoxQpSolver for ActiveSetSolver {
+    fn solve_box_qp(&mut self, qp: &BoxQp, warm_start: Option<&[Bound]>) -> QpSolution {
+        solve(qp, warm_start, self.max_iterations)
+    }
+}
+
+/// Solve `qp` by the primal active-set method.
+///
+/// A warm start of the wrong length is ignored (cold start).
+pub fn solve(qp: &BoxQp, warm_start: Option<&[Bound]>, max_iterations: usize) -> QpSolution {
+    let n = qp.size();
+    let mut working: Vec<Bound> = match warm_start {
+        Some(w) if w.len() == n => w.to_vec(),
+        _ => vec![Bound::Free; n],
+    };
+    let mut x = DVector::zeros(n);
+    for i in 0..n {
+        x[i] = match working[i] {
+            Bound::Lower => qp.lower[i],
+            Bound::Upper => qp.upper[i],
+            Bound::Free => qp.lower[i].max(0.0).min(qp.upper[i]),
+        };
+    }
+    let mut first = true;
+    let mut iterations = 0;
+    let status = loop {
+        if iterations >= max_iterations {
+            break QpStatus::IterationLimit;
+        }
+        iterations += 1;
+        let free: Vec<usize> = (0..n).filter(|&i| working[i] == Bound::Free).collect();
+        let target = match equality_subproblem(qp, &free, &x) {
+            Ok(t) => t,
+            Err(pivot) => break QpStatus::NumericalFailure { pivot },
+        };
+        if first {
+            first = false;
+            let mut clamped = false;
+            for (k, &i) in free.iter().enumerate() {
+                let t = target[k];
+                if t < qp.lower[i] {
+                    x[i] = qp.lower[i];
+                    working[i] = Bound::Lower;
+                    clamped = true;
+                } else if t > qp.upper[i] {
+                    x[i] = qp.upper[i];
+                    working[i] = Bound::Upper;
+                    clamped = true;
+                } else {
+                    x[i] = t;
+                }
+            }
+            if clamped {
+                continue;
+            }
+        } else {
+            let mut alpha = 1.0;
+            let mut blocking = None;
+            for (k, &i) in free.iter().enumerate() {
+                let p = target[k] - x[i];
+                if p < 0.0 && target[k] < qp.lower[i] {
+                    let a = (qp.lower[i] - x[i]) / p;
+                    if a < alpha {
+                        alpha = a;
+                        blocking = Some((i, Bound::Lower));
+                    }
+                } else if p > 0.0 && target[k] > qp.upper[i] {
+                    let a = (qp.upper[i] - x[i]) / p;
+                    if a < alpha {
+                        alpha = a;
+                        blocking = Some((i, Bound::Upper));
+                    }
+                }
+            }
+            for (k, &i) in free.iter().enumerate() {
+                x[i] += alpha * (target[k] - x[i]);
+                x[i] = x[i].clamp(qp.lower[i], qp.upper[i]);
+            }
+            if let Some((i, bound)) = blocking {
+                x[i] = if bound == Bound::Lower {
+                    qp.lower[i]
+                } else {
+                    qp.upper[i]
+                };
+                working[i] = bound;
+                continue;
+            }
+        }
+        // U is the subproblem's optimum: check the multipliers of the working set.
+        let g = &qp.hessian * &x + &qp.gradient;
+        let tol = MULTIPLIER_TOLERANCE * qp.scale(&x);
+        let mut worst: Option<(usize, f64)> = None;
+        for i in 0..n {
+            let lambda = match working[i] {
+                Bound::Free => continue,
+                Bound::Lower => g[i],
+                Bound::Upper => -g[i],
+            };
+            if lambda < -tol && worst.is_none_or(|(_, w)| lambda < w) {
+                worst = Some((i, lambda));
+            }
+        }
+        match worst {
+            None => break QpStatus::Optimal,
+            Some((i, _)) => working[i] = Bound::Free,
+        }
+    };
+    QpSolution {
+        x,
+        active_set: working,
+        iterations,
+        status,
+    }
+}
+
+/// U*_F of eq. (12) for the free variables `free`, the others fixed at `x`.
+/// Err(pivot) when H_FF is not numerically positive definite.
+fn equality_subproblem(
+    qp: &BoxQp,
+    free: &[usize],
+    x: &DVector<f64>,
+) -> Result<DVector<f64>, usize> {
+    let nf = free.len();
+    if nf == 0 {
+        return Ok(DVector::zeros(0));
+    }
+    let mut is_free = vec![false; qp.size()];
+    for &i in free {
+        is_free[i] = true;
+    }
+    let h_ff = DMatrix::from_fn(nf, nf, |a, b| qp.hessian[(free[a], free[b])]);
+    let rhs = DVector::from_fn(nf, |a, _| {
+        let i = free[a];
+        let fixed: f64 = (0..qp.size())
+            .filter(|&j| !is_free[j])
+            .map(|j| qp.hessian[(i, j)] * x[j])
+            .sum();
+        -qp.gradient[i] - fixed
+    });
+    let l = cholesky(&h_ff).map_err(|e| e.pivot)?;
+    Ok(cholesky_solve(&l, &rhs))
+}

@@ -1,0 +1,203 @@
+//! The validated robot model every computation starts from.
+//!
+//! A [`Robot`] is what a robot description becomes once it has been parsed
+//! and validated (see the `cdpr-codegen` crate): plain numbers in SI units,
+//! no optional fields. Planar robots are stored in the same spatial form with
+//! every point in the plane z = 0; [`Motion`] says which degrees of freedom
+//! exist.
+
+use nalgebra::{DVector, Matrix3, Vector3};
+
+/// Which motions the platform has.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Motion {
+    /// n = 3: pose `[x, y, θ]`, θ about the base z axis; twist `[vx, vy, ωz]`.
+    Planar,
+    /// n = 6: pose `[x, y, z, φ, θ, ψ]` (roll-pitch-yaw, see [`crate::rotation`]);
+    /// twist `[vx, vy, vz, ωx, ωy, ωz]` (angular velocity in the base frame).
+    Spatial,
+}
+
+impl Motion {
+    /// Degrees of freedom n.
+    pub fn dof(self) -> usize {
+        match self {
+            Motion::Planar => 3,
+            Motion::Spatial => 6,
+        }
+    }
+
+    /// Rows of the 6-D spatial wrench/twist that this motion keeps:
+    /// the n-D quantities are `P · (6-D quantity)` with P selecting these rows.
+    pub fn spatial_rows(self) -> &'static [usize] {
+        match self {
+            Motion::Planar => &[0, 1, 5],
+            Motion::Spatial => &[0, 1, 2, 3, 4, 5],
+        }
+    }
+
+    /// Number of coordinates of a point in the description (2 or 3).
+    pub fn point_dim(self) -> usize {
+        match self {
+            Motion::Planar => 2,
+            Motion::Spatial => 3,
+        }
+    }
+
+    /// Name used in descriptions.
+    pub fn name(self) -> &'static str {
+        match self {
+            Motion::Planar => "planar",
+            Motion::Spatial => "spatial",
+        }
+    }
+}
+
+/// One cable: drawing point on the frame (A_i) and attachment point on the platform (B_i).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Cable {
+    /// A_i in the base frame, m (z = 0 for planar robots).
+    pub frame: Vector3<f64>,
+    /// B_i in the platform frame, m (z = 0 for planar robots).
+    pub platform: Vector3<f64>,
+}
+
+/// Which tension vector the rate term J_D (eq. 7) compares the first input with (z of eq. 9).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum PreviousTension {
+    /// The set-point the controller commanded at the previous step (noise-free; the default).
+    Commanded,
+    /// The tensions the load pins measure now.
+    Measured,
+}
+
+/// Parameters of the model predictive controller (section III-A).
+#[derive(Clone, Debug, PartialEq)]
+pub struct MpcParams {
+    /// Sampling time Δt of the discrete model (eq. 3), s.
+    pub dt: f64,
+    /// Prediction horizon h_p.
+    pub prediction_horizon: usize,
+    /// Control horizon h_c ≤ h_p.
+    pub control_horizon: usize,
+    /// Diagonal of K_Y for one predicted state (2n values: pose, then twist);
+    /// repeated over the prediction horizon.
+    pub state_weights: Vec<f64>,
+    /// K_U = `tension_weight` · I.
+    pub tension_weight: f64,
+    /// k_Δu of eq. 7.
+    pub tension_rate_weight: f64,
+    /// Cap on the active-set iterations (EQP solves) of one QP.
+    pub qp_max_iterations: usize,
+    /// What z (eq. 9) is built from.
+    pub previous_tension: PreviousTension,
+}
+
+/// Winch drives: motor angle q to cable length l.
+///
+/// `l_i = l_i(home) + direction_i · (drum_radius / gear_ratio) · q_i`:
+/// motor angle zero is the calibration at the home pose.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DriveParams {
+    /// Drum radius, m.
+    pub drum_radius: f64,
+    /// Gear reduction between motor and drum.
+    pub gear_ratio: f64,
+    /// Largest motor speed a command may ask for, rad/s.
+    pub max_motor_velocity: f64,
+}
+
+impl DriveParams {
+    /// Cable length paid out per radian of motor rotation, m/rad.
+    pub fn length_per_motor_radian(&self) -> f64 {
+        self.drum_radius / self.gear_ratio
+    }
+}
+
+/// Gains of the cable-tension loop (section III-B), in cable-length units.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TensionLoopParams {
+    /// Proportional gain, (m/s)/N: cable is reeled in at `kp` m/s per newton missing.
+    pub kp: f64,
+    /// Integral gain, (m/s)/(N s).
+    pub ki: f64,
+    /// Bound on |∫ e dt| per cable, N s (anti-windup).
+    pub integral_limit: f64,
+}
+
+/// Forward kinematics (Gauss-Newton on the cable lengths) settings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ForwardKinematicsParams {
+    /// Iteration cap.
+    pub max_iterations: usize,
+    /// Converged when the largest step component is below this (m and rad).
+    pub tolerance: f64,
+    /// Measured lengths are inconsistent when the fitted pose leaves a length
+    /// residual larger than this, m.
+    pub residual_limit: f64,
+}
+
+/// A validated robot.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Robot {
+    /// Name (an identifier).
+    pub name: String,
+    /// Planar (n = 3) or spatial (n = 6).
+    pub motion: Motion,
+    /// Gravity in the base frame, m/s² (z = 0 for planar robots).
+    pub gravity: Vector3<f64>,
+    /// Platform mass m_p, kg.
+    pub mass: f64,
+    /// Centre of mass in the platform frame, m.
+    pub center_of_mass: Vector3<f64>,
+    /// Inertia about the centre of mass, platform frame, kg m².
+    /// Planar robots use only `[2][2]` (izz).
+    pub inertia: Matrix3<f64>,
+    /// The m cables, in order.
+    pub cables: Vec<Cable>,
+    /// τ_min, N.
+    pub tension_min: f64,
+    /// τ_max, N.
+    pub tension_max: f64,
+    /// Home pose (n values).
+    pub home: DVector<f64>,
+    /// MPC parameters.
+    pub mpc: MpcParams,
+    /// Drive parameters.
+    pub drives: DriveParams,
+    /// Tension-loop gains.
+    pub tension_loop: TensionLoopParams,
+    /// Forward-kinematics settings.
+    pub forward_kinematics: ForwardKinematicsParams,
+}
+
+impl Robot {
+    /// Degrees of freedom n.
+    pub fn dof(&self) -> usize {
+        self.motion.dof()
+    }
+
+    /// Number of cables m.
+    pub fn cable_count(&self) -> usize {
+        self.cables.len()
+    }
+
+    /// Size 2n of one state y = [x; ẋ].
+    pub fn state_dim(&self) -> usize {
+        2 * self.dof()
+    }
+
+    /// Number of QP variables m·h_c.
+    pub fn qp_size(&self) -> usize {
+        self.cable_count() * self.mpc.control_horizon
+    }
+
+    /// A copy of this robot with other tension limits (the paper's reduced-τ_max experiment).
+    pub fn with_tension_limits(&self, min: f64, max: f64) -> Robot {
+        Robot {
+            tension_min: min,
+            tension_max: max,
+            ..self.clone()
+        }
+    }
+}
