@@ -19,6 +19,9 @@
 //! assert!(err.to_string().starts_with("bad.yaml:1:7: error: `name` is `3d`"));
 //! ```
 
+// `!(x > floor)` is how this crate rejects NaN along with small values.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod description;
 pub mod diagnostics;
 pub mod schema;
@@ -85,11 +88,7 @@ pub fn check_source(file: &str, bytes: &[u8]) -> Result<Checked, Diagnostics> {
             return Err(report.finish());
         }
         Err(e) => {
-            report.error(
-                e.mark,
-                e.message,
-                format!("expected {}", description::help("")),
-            );
+            report.error(e.mark, e.message, e.help);
             return Err(report.finish());
         }
     };

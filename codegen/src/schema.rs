@@ -112,9 +112,9 @@ impl Decoder<'_> {
     ) -> Option<Section<'n>> {
         let NodeKind::Mapping(pairs) = &node.kind else {
             let what = if path.is_empty() {
-                format!("the description is {}", node.describe())
+                format!("the description is {}, not a mapping", node.describe())
             } else {
-                format!("is {}", node.describe())
+                format!("is {}, not a mapping", node.describe())
             };
             if path.is_empty() {
                 let help = (self.help)("");

@@ -87,8 +87,9 @@ impl Rules<'_> {
                     s.mark,
                     path,
                     format!(
-                        "has {} values, a {} robot needs {len}",
+                        "has {} value{}, a {} robot needs {len}",
                         s.value.len(),
+                        if s.value.len() == 1 { "" } else { "s" },
                         motion.name()
                     ),
                 );
@@ -216,7 +217,7 @@ pub fn build(raw: &RawDescription, report: &mut Reporter) -> Option<Robot> {
                 );
             }
         }
-        if r.length(&raw.state_weights, "mpc.weights.state", 2 * n, motion) {}
+        r.length(&raw.state_weights, "mpc.weights.state", 2 * n, motion);
         if let Some(cables) = &raw.cables {
             let m = cables.value.len();
             if m < n + 1 {
@@ -408,11 +409,16 @@ pub fn check_model(robot: &Robot, raw: &RawDescription, report: &mut Reporter) -
     let home_mark = raw.home.as_ref().map(|h| h.mark).unwrap_or(raw.root);
     let lengths = cable_lengths(robot, &robot.home);
     let mut ok = true;
+    let cable_marks: Vec<Mark> = raw
+        .cables
+        .as_ref()
+        .map(|c| c.value.iter().map(|c| c.mark).collect())
+        .unwrap_or_default();
     for (i, &l) in lengths.iter().enumerate() {
         if !(l > MIN_POINT_DISTANCE) {
             report.error(
-                home_mark,
-                format!("cable {i} has length {l:.3e} m at `home`: its attachment point lies on its drawing point"),
+                cable_marks.get(i).copied().unwrap_or(home_mark),
+                format!("`cables[{i}]` has zero length at `home`: its attachment point lies on its drawing point"),
                 "expected every cable to have a length at home",
             );
             ok = false;

@@ -85,8 +85,10 @@ impl Node {
 pub struct SyntaxError {
     /// Where.
     pub mark: Mark,
-    /// What.
+    /// What is wrong.
     pub message: String,
+    /// What is allowed.
+    pub help: String,
 }
 
 enum Frame {
@@ -109,9 +111,13 @@ impl TreeBuilder {
         }
     }
 
-    fn fail(&mut self, mark: Mark, message: String) {
+    fn fail(&mut self, mark: Mark, message: &str, help: &str) {
         if self.error.is_none() {
-            self.error = Some(SyntaxError { mark, message });
+            self.error = Some(SyntaxError {
+                mark,
+                message: message.to_string(),
+                help: help.to_string(),
+            });
         }
     }
 }
@@ -134,7 +140,8 @@ impl MarkedEventReceiver for TreeBuilder {
                 if self.stack.len() >= MAX_DEPTH {
                     self.fail(
                         mark,
-                        format!("nesting deeper than {MAX_DEPTH} levels; a robot description needs at most 4"),
+                        &format!("nesting deeper than {MAX_DEPTH} levels"),
+                        "expected at most the 4 levels a robot description needs",
                     );
                     return;
                 }
@@ -151,6 +158,8 @@ impl MarkedEventReceiver for TreeBuilder {
                     mark: start,
                 }),
                 Some(Frame::Mapping(start, items)) => {
+                    // A block mapping's start event stands at its first `:`; its first key is where it starts.
+                    let start = items.first().map_or(start, |k| k.mark.min(start));
                     let mut pairs = Vec::with_capacity(items.len() / 2);
                     let mut it = items.into_iter();
                     while let (Some(k), Some(v)) = (it.next(), it.next()) {
@@ -165,7 +174,8 @@ impl MarkedEventReceiver for TreeBuilder {
             },
             Event::Alias(_) => self.fail(
                 mark,
-                "YAML aliases (*name) are not supported; write the value out".to_string(),
+                "YAML aliases (*name) are not supported",
+                "expected the value written out",
             ),
             _ => {}
         }
@@ -180,6 +190,7 @@ pub fn parse(source: &str) -> Result<Option<Node>, SyntaxError> {
         return Err(SyntaxError {
             mark: Mark::from_marker(*e.marker()),
             message: format!("invalid YAML: {}", e.info()),
+            help: "expected YAML: `key: value` lines, indented mappings, `[a, b]` lists and `- item` lists".to_string(),
         });
     }
     if let Some(error) = builder.error {
@@ -190,7 +201,8 @@ pub fn parse(source: &str) -> Result<Option<Node>, SyntaxError> {
     if let Some(second) = documents.next() {
         return Err(SyntaxError {
             mark: second.mark,
-            message: "a second YAML document; a description is one document".to_string(),
+            message: "a second YAML document begins here".to_string(),
+            help: "expected one document per description".to_string(),
         });
     }
     Ok(first)

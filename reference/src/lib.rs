@@ -36,6 +36,9 @@
 //! assert!(out.tension_setpoints.iter().all(|&t| t >= robot.tension_min && t <= robot.tension_max));
 //! ```
 
+// `!(x > floor)` is how this crate rejects NaN along with small values.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod controller;
 pub mod discrete;
 pub mod distribution;

@@ -1,0 +1,184 @@
+//! The `cdpr` binary as a user runs it.
+
+use serde_json::Value;
+use std::process::Command;
+
+fn cdpr(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_cdpr"))
+        .args(args)
+        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
+        .output()
+        .expect("cdpr runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn check_summarises_every_bundled_robot() {
+    let (code, out, err) = cdpr(&[
+        "check",
+        "robots/hrpcable.yaml",
+        "robots/planar4.yaml",
+        "robots/spatial7.yaml",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("robots/hrpcable.yaml: ok"), "{out}");
+    assert!(
+        out.contains("hrpcable (spatial, n = 6 DOF, m = 8 cables, redundancy 2)"),
+        "{out}"
+    );
+    assert!(out.contains("h_p = 6, h_c = 3, dt = 0.01 s"), "{out}");
+    assert!(
+        out.contains("24 variables (m·h_c), 48 bounds, tensions in [100, 400] N"),
+        "{out}"
+    );
+    assert!(
+        out.contains("planar4 (planar, n = 3 DOF, m = 4 cables, redundancy 1)"),
+        "{out}"
+    );
+    assert!(
+        out.contains("spatial7 (spatial, n = 6 DOF, m = 7 cables, redundancy 1)"),
+        "{out}"
+    );
+    assert!(out.contains("tension margin"), "{out}");
+}
+
+#[test]
+fn check_reports_every_problem_and_fails() {
+    let dir = std::env::temp_dir().join(format!("cdpr-cli-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("bad.yaml");
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../robots/planar4.yaml"
+    ))
+    .unwrap()
+    .replace("mass: 5.0", "mass: -5.0")
+    .replace("dt: 0.01", "dt: zero");
+    std::fs::write(&bad, text).unwrap();
+    let path = bad.to_string_lossy().into_owned();
+    let (code, out, err) = cdpr(&["check", &path]);
+    assert_eq!(code, 1);
+    assert_eq!(out, "");
+    let lines: Vec<&str> = err.lines().collect();
+    assert_eq!(
+        lines,
+        [
+            format!("{path}:8:9: error: `platform.mass` is -5; expected the platform mass in kg, a number > 0"),
+            format!("{path}:19:7: error: `mpc.dt` is `zero`, not a number; expected the MPC sampling time in s, a number > 0"),
+            format!("error: {path} has 2 problems"),
+        ]
+    );
+    let (code, _, err) = cdpr(&["check", "does/not/exist.yaml"]);
+    assert_eq!(code, 1);
+    assert!(
+        err.starts_with("does/not/exist.yaml:1:1: error: cannot read the file"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+fn matrix(v: &Value) -> Vec<Vec<f64>> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|r| {
+            r.as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_f64().unwrap())
+                .collect()
+        })
+        .collect()
+}
+
+fn vector(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+#[test]
+fn inspect_json_is_self_consistent() {
+    let (code, out, err) = cdpr(&[
+        "inspect",
+        "robots/hrpcable.yaml",
+        "--pose",
+        "0.5,-0.2,1.1,0.05,-0.03,0.1",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: Value = serde_json::from_str(&out).expect("one JSON object");
+    let lengths = vector(&v["cable_lengths"]);
+    assert_eq!(lengths.len(), 8);
+    assert!(lengths.iter().all(|l| *l > 3.0 && *l < 6.0), "{lengths:?}");
+    let w = matrix(&v["wrench_matrix"]);
+    assert_eq!((w.len(), w[0].len()), (6, 8));
+    // W τ balances gravity: W τ = −g = [0, 0, m g, 0, 0, 0] for c = 0.
+    let tau = vector(&v["tension_distribution"]);
+    for (i, row) in w.iter().enumerate() {
+        let f: f64 = row.iter().zip(&tau).map(|(a, b)| a * b).sum();
+        let expected = if i == 2 { 23.0305 * 9.81 } else { 0.0 };
+        assert!((f - expected).abs() < 1e-5, "row {i}: {f} vs {expected}");
+    }
+    assert!(tau
+        .iter()
+        .all(|t| (100.0 - 1e-9..=400.0 + 1e-9).contains(t)));
+    let qp = &v["qp"];
+    let h = matrix(&qp["hessian"]);
+    let d = vector(&qp["gradient"]);
+    let (lo, hi, u) = (
+        vector(&qp["lower"]),
+        vector(&qp["upper"]),
+        vector(&qp["solution"]),
+    );
+    assert_eq!(h.len(), 24);
+    for i in 0..24 {
+        for j in 0..24 {
+            assert!((h[i][j] - h[j][i]).abs() <= 1e-12 * h[i][i].abs().max(1.0));
+        }
+        assert!(lo[i] <= u[i] && u[i] <= hi[i]);
+        // KKT, recomputed from the printed numbers.
+        let g: f64 = h[i].iter().zip(&u).map(|(a, b)| a * b).sum::<f64>() + d[i];
+        let scale = d.iter().fold(1.0f64, |a, b| a.max(b.abs()));
+        if u[i] > lo[i] && u[i] < hi[i] {
+            assert!(g.abs() < 1e-8 * scale, "free variable {i} has gradient {g}");
+        }
+    }
+    assert_eq!(qp["status"], "Optimal");
+}
+
+#[test]
+fn inspect_reports_infeasible_poses_and_bad_poses() {
+    let (code, out, _) = cdpr(&[
+        "inspect",
+        "robots/hrpcable.yaml",
+        "--pose",
+        "0,0,2.5,0,0,0",
+        "--json",
+    ]);
+    assert_eq!(code, 0);
+    let v: Value = serde_json::from_str(&out).unwrap();
+    assert!(v["tension_distribution"].is_null());
+    assert!(v["tension_margin"].as_f64().unwrap() < 0.0);
+
+    let (code, out, _) = cdpr(&["inspect", "robots/planar4.yaml"]);
+    assert_eq!(code, 0);
+    assert!(
+        out.contains("planar4 at pose [0.000000, 0.000000, 0.000000]"),
+        "{out}"
+    );
+    assert!(out.contains("tension distribution (N)"), "{out}");
+
+    let (code, _, err) = cdpr(&["inspect", "robots/planar4.yaml", "--pose", "1,2"]);
+    assert_eq!(code, 1);
+    assert_eq!(
+        err.trim(),
+        "error: --pose `1,2` is not a pose of this planar robot; expected 3 finite numbers: x,y,angle (m, rad)"
+    );
+}

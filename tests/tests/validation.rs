@@ -1,0 +1,491 @@
+//! Every description rule, with the exact message it prints.
+//!
+//! Each case edits a valid description (robots/planar4.yaml or
+//! robots/hrpcable.yaml) and lists every line `cdpr check` must report.
+
+use cdpr_codegen::check_source;
+use cdpr_tests::root;
+
+fn bundled(name: &str) -> String {
+    std::fs::read_to_string(root().join("robots").join(name)).unwrap()
+}
+
+/// `base` with each `(from, to)` replaced once (each `from` must occur).
+fn edit(base: &str, edits: &[(&str, &str)]) -> String {
+    let mut s = base.to_string();
+    for (from, to) in edits {
+        assert!(s.contains(from), "`{from}` is not in the base description");
+        s = s.replacen(from, to, 1);
+    }
+    s
+}
+
+fn messages(bytes: &[u8]) -> Vec<String> {
+    match check_source("robot.yaml", bytes) {
+        Ok(_) => vec![],
+        Err(d) => d.iter().map(|d| d.to_string()).collect(),
+    }
+}
+
+#[track_caller]
+fn expect(bytes: impl AsRef<[u8]>, expected: &[&str]) {
+    let got = messages(bytes.as_ref());
+    if std::env::var_os("DUMP").is_some() {
+        let loc = std::panic::Location::caller();
+        println!("CASE {}\n{}\nEND", loc.line(), got.join("\n"));
+        return;
+    }
+    if got != expected {
+        panic!(
+            "messages differ\n--- got:\n{}\n--- expected:\n{}",
+            got.join("\n"),
+            expected.join("\n")
+        );
+    }
+}
+
+fn planar(edits: &[(&str, &str)]) -> String {
+    edit(&bundled("planar4.yaml"), edits)
+}
+
+fn spatial(edits: &[(&str, &str)]) -> String {
+    edit(&bundled("hrpcable.yaml"), edits)
+}
+
+#[test]
+fn bundled_descriptions_are_valid() {
+    for name in ["planar4.yaml", "hrpcable.yaml", "spatial7.yaml"] {
+        expect(bundled(name), &[]);
+    }
+}
+
+#[test]
+fn bytes_that_are_not_utf8() {
+    expect(b"name: ok\nmotion: \xff\xfe\n", &[
+            "robot.yaml:2:9: error: the file is not UTF-8 text (invalid byte at offset 17); expected a YAML robot description in UTF-8",
+        ]);
+}
+
+#[test]
+fn empty_file() {
+    expect(b"", &[
+            "robot.yaml:1:1: error: the file is empty (no YAML document); expected a mapping with name, motion, gravity, platform, cables, tension, home and mpc",
+        ]);
+    expect(b"# only a comment\n", &[
+            "robot.yaml:1:1: error: the file is empty (no YAML document); expected a mapping with name, motion, gravity, platform, cables, tension, home and mpc",
+        ]);
+}
+
+#[test]
+fn malformed_yaml() {
+    expect("name: [unclosed\nmotion: planar\n", &[
+            "robot.yaml:2:7: error: invalid YAML: illegal placement of ':' indicator; expected YAML: `key: value` lines, indented mappings, `[a, b]` lists and `- item` lists",
+        ]);
+}
+
+#[test]
+fn description_that_is_not_a_mapping() {
+    expect("- just\n- a list\n", &[
+            "robot.yaml:1:1: error: the description is a list of 2, not a mapping; expected a mapping with name, motion, gravity, platform, cables, tension, home and mpc",
+        ]);
+}
+
+#[test]
+fn aliases_and_second_documents() {
+    expect(
+        planar(&[
+            ("mass: 5.0", "mass: &m 5.0"),
+            ("inertia: 0.075", "inertia: *m"),
+        ]),
+        &[
+            "robot.yaml:10:12: error: YAML aliases (*name) are not supported; expected the value written out",
+        ],
+    );
+    expect(
+        planar(&[]) + "---\nname: again\n",
+        &["robot.yaml:30:1: error: a second YAML document begins here; expected one document per description"],
+    );
+}
+
+#[test]
+fn unknown_fields_with_suggestions() {
+    expect(
+        planar(&[
+            ("  mass: 5.0", "  masss: 5.0"),
+            ("name: planar4", "name: planar4\ncolour: red"),
+        ]),
+        &[
+            "robot.yaml:5:1: error: unknown field `colour` at the top level; expected one of name, motion, gravity, platform, cables, tension, home, mpc, drives, tension_loop, forward_kinematics",
+            "robot.yaml:9:3: error: unknown field `masss` in `platform` (did you mean `mass`?); expected one of mass, center_of_mass, inertia",
+            "robot.yaml:9:3: error: missing field `mass` in `platform`; expected the platform mass in kg, a number > 0",
+        ],
+    );
+}
+
+#[test]
+fn missing_fields() {
+    expect(
+        planar(&[
+            ("  mass: 5.0\n", ""),
+            ("tension: { min: 10.0, max: 200.0 }\n", ""),
+        ]),
+        &[
+            "robot.yaml:4:1: error: missing field `tension` at the top level; expected a mapping {min: N, max: N}",
+            "robot.yaml:8:3: error: missing field `mass` in `platform`; expected the platform mass in kg, a number > 0",
+        ],
+    );
+}
+
+#[test]
+fn duplicate_fields() {
+    expect(
+        planar(&[("  mass: 5.0", "  mass: 5.0\n  mass: 6.0")]),
+        &["robot.yaml:9:3: error: duplicate field `mass` in `platform`; expected each field once"],
+    );
+}
+
+#[test]
+fn wrong_types() {
+    expect(
+        planar(&[
+            ("mass: 5.0", "mass: heavy"),
+            ("gravity: [0, -9.81]", "gravity: down"),
+            ("dt: 0.01", "dt: \"0.01\""),
+            ("cables:\n", "cables:\n  - 3\n"),
+        ]),
+        &[
+            "robot.yaml:6:10: error: `gravity` is `down`, not a list of numbers; expected [gx, gy, gz] in m/s² ([gx, gy] for planar motion)",
+            "robot.yaml:8:9: error: `platform.mass` is `heavy`, not a number; expected the platform mass in kg, a number > 0",
+            "robot.yaml:12:5: error: `cables[0]` is `3`, not a mapping; expected a mapping {frame: [..], platform: [..]}",
+            "robot.yaml:20:7: error: `mpc.dt` is the string \"0.01\", not a number; expected the MPC sampling time in s, a number > 0",
+        ],
+    );
+}
+
+#[test]
+fn numbers_that_are_not_finite() {
+    expect(
+        planar(&[
+            ("mass: 5.0", "mass: .nan"),
+            ("gravity: [0, -9.81]", "gravity: [0, -.inf]"),
+            ("dt: 0.01", "dt: .inf"),
+        ]),
+        &[
+            "robot.yaml:6:14: error: `gravity[1]` is `-.inf`, not a finite number; expected [gx, gy, gz] in m/s² ([gx, gy] for planar motion)",
+            "robot.yaml:8:9: error: `platform.mass` is `.nan`, not a finite number; expected the platform mass in kg, a number > 0",
+            "robot.yaml:19:7: error: `mpc.dt` is `.inf`, not a finite number; expected the MPC sampling time in s, a number > 0",
+        ],
+    );
+}
+
+#[test]
+fn mass_must_be_positive() {
+    expect(planar(&[("mass: 5.0", "mass: 0")]), &[
+            "robot.yaml:8:9: error: `platform.mass` is 0; expected the platform mass in kg, a number > 0",
+        ]);
+    expect(planar(&[("mass: 5.0", "mass: -2.5")]), &[
+            "robot.yaml:8:9: error: `platform.mass` is -2.5; expected the platform mass in kg, a number > 0",
+        ]);
+}
+
+#[test]
+fn inertia_must_be_symmetric_positive_definite() {
+    expect(
+        spatial(&[(
+            "inertia: [2.2, 2.2, 2.2]",
+            "inertia: [[2.2, 0.1, 0], [0.2, 2.2, 0], [0, 0, 2.2]]",
+        )]),
+        &[
+            "robot.yaml:11:12: error: `platform.inertia` is not symmetric: [0][1] = 0.1 but [1][0] = 0.2; expected the inertia about the centre of mass in kg m²: [ixx, iyy, izz] or a symmetric positive definite 3x3 [[..], [..], [..]] (planar motion: also izz alone)",
+        ],
+    );
+    expect(
+        spatial(&[("inertia: [2.2, 2.2, 2.2]", "inertia: [2.2, -1.0, 2.2]")]),
+        &[
+            "robot.yaml:11:12: error: `platform.inertia` is not positive definite: smallest eigenvalue -1.000000e0; expected the inertia about the centre of mass in kg m²: [ixx, iyy, izz] or a symmetric positive definite 3x3 [[..], [..], [..]] (planar motion: also izz alone)",
+        ],
+    );
+    expect(
+        spatial(&[(
+            "inertia: [2.2, 2.2, 2.2]",
+            "inertia: [[1, 2, 0], [2, 1, 0], [0, 0, 1]]",
+        )]),
+        &[
+            "robot.yaml:11:12: error: `platform.inertia` is not positive definite: smallest eigenvalue -1.000000e0; expected the inertia about the centre of mass in kg m²: [ixx, iyy, izz] or a symmetric positive definite 3x3 [[..], [..], [..]] (planar motion: also izz alone)",
+        ],
+    );
+    expect(
+        spatial(&[("inertia: [2.2, 2.2, 2.2]", "inertia: 2.2")]),
+        &[
+            "robot.yaml:11:12: error: `platform.inertia` is a single number, a spatial robot needs three axes; expected the inertia about the centre of mass in kg m²: [ixx, iyy, izz] or a symmetric positive definite 3x3 [[..], [..], [..]] (planar motion: also izz alone)",
+        ],
+    );
+    expect(
+        spatial(&[("inertia: [2.2, 2.2, 2.2]", "inertia: [2.2, 2.2]")]),
+        &[
+            "robot.yaml:11:12: error: `platform.inertia` has 2 values; expected the inertia about the centre of mass in kg m²: [ixx, iyy, izz] or a symmetric positive definite 3x3 [[..], [..], [..]] (planar motion: also izz alone)",
+        ],
+    );
+    expect(planar(&[("inertia: 0.075", "inertia: -0.075")]), &[
+            "robot.yaml:10:12: error: `platform.inertia` is not positive definite: smallest eigenvalue -7.500000e-2; expected the inertia about the centre of mass in kg m²: [ixx, iyy, izz] or a symmetric positive definite 3x3 [[..], [..], [..]] (planar motion: also izz alone)",
+        ]);
+}
+
+#[test]
+fn too_few_and_too_many_cables() {
+    expect(
+        planar(&[("  - { frame: [-2.0, 1.5], platform: [-0.15, -0.15] }\n", "")]),
+        &[
+            "robot.yaml:12:3: error: `cables` has 3 cables, a planar robot needs at least n + 1 = 4; expected redundant actuation: more cables than degrees of freedom, so that every cable can stay taut",
+        ],
+    );
+    let many: String = (0..33)
+        .map(|i| {
+            format!(
+                "  - {{ frame: [{}, 3.0, 3.0], platform: [{}, 0.1, 0.1] }}\n",
+                i as f64 * 0.1,
+                i as f64 * 0.01
+            )
+        })
+        .collect();
+    let text = spatial(&[]);
+    let start = text.find("cables:\n").unwrap() + "cables:\n".len();
+    let end = text.find("tension:").unwrap();
+    expect(
+        format!("{}{}{}", &text[..start], many, &text[end..]),
+        &["robot.yaml:13:3: error: `cables` has 33 cables; expected at most 32 cables"],
+    );
+}
+
+#[test]
+fn coincident_points() {
+    expect(
+        planar(&[
+            (
+                "frame: [2.0, -1.5], platform: [0.15, 0.15]",
+                "frame: [-2.0, -1.5], platform: [0.15, 0.15]",
+            ),
+            (
+                "frame: [-2.0, 1.5], platform: [-0.15, -0.15]",
+                "frame: [-2.0, 1.5], platform: [0.15, -0.15]",
+            ),
+        ]),
+        &[
+            "robot.yaml:13:14: error: `cables[1].frame` coincides with `cables[0].frame`; expected distinct drawing points (at least 1e-6 m apart)",
+            "robot.yaml:15:37: error: `cables[3].platform` coincides with `cables[2].platform`; expected distinct attachment points (at least 1e-6 m apart)",
+        ],
+    );
+}
+
+#[test]
+fn points_of_the_wrong_dimension() {
+    expect(
+        planar(&[
+            (
+                "frame: [2.0, -1.5], platform",
+                "frame: [2.0, -1.5, 0.0], platform",
+            ),
+            ("gravity: [0, -9.81]", "gravity: [0, -9.81, 0]"),
+            ("home: [0, 0, 0]", "home: [0, 0]"),
+            ("center_of_mass: [0, 0]", "center_of_mass: [0]"),
+        ]),
+        &[
+            "robot.yaml:6:10: error: `gravity` has 3 values, a planar robot needs 2; expected [gx, gy, gz] in m/s² ([gx, gy] for planar motion)",
+            "robot.yaml:9:19: error: `platform.center_of_mass` has 1 value, a planar robot needs 2; expected [x, y, z] in m, platform frame ([x, y] for planar motion)",
+            "robot.yaml:13:14: error: `cables[1].frame` has 3 values, a planar robot needs 2; expected the drawing point A_i: [x, y, z] in m, base frame ([x, y] for planar motion)",
+            "robot.yaml:17:7: error: `home` has 2 values, a planar robot needs 3; expected the home pose: [x, y, z, roll, pitch, yaw] in m and rad ([x, y, angle] for planar motion)",
+        ],
+    );
+}
+
+#[test]
+fn tension_limits() {
+    expect(planar(&[("min: 10.0", "min: -1.0")]), &[
+            "robot.yaml:16:17: error: `tension.min` is -1; expected the minimum cable tension in N, a number >= 0 and below tension.max",
+        ]);
+    expect(planar(&[("max: 200.0", "max: 10.0")]), &[
+            "robot.yaml:16:28: error: `tension.max` (10) is not above `tension.min` (10); expected the maximum cable tension in N, a number above tension.min",
+        ]);
+}
+
+#[test]
+fn sampling_time_and_horizons() {
+    expect(planar(&[("dt: 0.01", "dt: 0")]), &[
+            "robot.yaml:19:7: error: `mpc.dt` is 0; expected the MPC sampling time in s, a number > 0",
+        ]);
+    expect(planar(&[("control_horizon: 3", "control_horizon: 8")]), &[
+            "robot.yaml:21:20: error: `mpc.control_horizon` (8) exceeds `mpc.prediction_horizon` (6); expected h_c, a whole number from 1 to h_p",
+        ]);
+    expect(
+        planar(&[
+            ("prediction_horizon: 6", "prediction_horizon: 0"),
+            ("control_horizon: 3", "control_horizon: 0"),
+        ]),
+        &[
+            "robot.yaml:20:23: error: `mpc.prediction_horizon` is 0; expected h_p, a whole number from 1 to 100",
+            "robot.yaml:21:20: error: `mpc.control_horizon` is 0; expected h_c, a whole number from 1 to h_p",
+        ],
+    );
+    expect(
+        planar(&[("prediction_horizon: 6", "prediction_horizon: 101")]),
+        &[
+            "robot.yaml:20:23: error: `mpc.prediction_horizon` is 101; expected h_p, a whole number from 1 to 100",
+        ],
+    );
+    expect(
+        planar(&[("control_horizon: 3", "control_horizon: 2.5")]),
+        &[
+            "robot.yaml:21:20: error: `mpc.control_horizon` is `2.5`, not a whole number; expected h_c, a whole number from 1 to h_p",
+        ],
+    );
+}
+
+#[test]
+fn problem_size_is_bounded() {
+    expect(
+        spatial(&[
+            ("prediction_horizon: 6", "prediction_horizon: 40"),
+            ("control_horizon: 3", "control_horizon: 17"),
+        ]),
+        &[
+            "robot.yaml:26:20: error: `mpc.control_horizon` (17) with 8 cables makes a QP of m·h_c = 136 variables; expected m·h_c <= 128: the dense Hessian and the unrolled solver grow with (m·h_c)², beyond that neither the control period nor the compile time stays reasonable",
+        ],
+    );
+}
+
+#[test]
+fn weights() {
+    expect(
+        planar(&[(
+            "state: [2e7, 2e7, 2e7, 1e-3, 1e-3, 1e-3]",
+            "state: [2e7, 2e7, 2e7, 1e-3, 1e-3]",
+        )]),
+        &[
+            "robot.yaml:23:12: error: `mpc.weights.state` has 5 values, a planar robot needs 6; expected the K_Y diagonal: 2n numbers >= 0 (pose, then velocity)",
+        ],
+    );
+    expect(
+        planar(&[
+            (
+                "state: [2e7, 2e7, 2e7, 1e-3, 1e-3, 1e-3]",
+                "state: [2e7, -2e7, 2e7, 1e-3, 1e-3, 1e-3]",
+            ),
+            ("tension: 3.3e-3", "tension: -1"),
+        ]),
+        &[
+            "robot.yaml:23:12: error: `mpc.weights.state[1]` is -20000000; expected the K_Y diagonal: 2n numbers >= 0 (pose, then velocity)",
+            "robot.yaml:24:14: error: `mpc.weights.tension` is -1; expected K_U = tension · I, a number >= 0",
+        ],
+    );
+    expect(
+        planar(&[
+            ("tension: 3.3e-3", "tension: 0"),
+            ("tension_rate: 0.3", "tension_rate: 0"),
+        ]),
+        &[
+            "robot.yaml:23:5: error: the QP Hessian H_c is not positive definite at home (Cholesky pivot 3 of 12 is -5.662e-14); expected `mpc.weights.tension` > 0 or `mpc.weights.tension_rate` > 0",
+        ],
+    );
+}
+
+#[test]
+fn name_and_motion() {
+    expect(planar(&[("name: planar4", "name: 4planar")]), &[
+            "robot.yaml:4:7: error: `name` is `4planar`; expected an identifier: ASCII letters, digits and _, not starting with a digit",
+        ]);
+    expect(planar(&[("motion: planar", "motion: planr")]), &[
+            "robot.yaml:5:9: error: `motion` is `planr` (did you mean `planar`?); expected `spatial` (n = 6) or `planar` (n = 3)",
+        ]);
+}
+
+#[test]
+fn home_pose() {
+    expect(
+        spatial(&[(
+            "home: [0, 0, 1.2, 0, 0, 0]",
+            "home: [0, 0, 1.2, 0, 1.5707963, 0]",
+        )]),
+        &[
+            "robot.yaml:22:7: error: `home` has pitch 1.5707963 rad, at or near the Euler-angle singularity (±90°); expected |pitch| <= 1.396 rad (80°) at home",
+        ],
+    );
+    expect(planar(&[("max: 200.0", "max: 20.0")]), &[
+            "robot.yaml:17:7: error: `home` is not wrench-feasible: holding the platform against gravity needs tensions at least 13.423 N outside [10, 20] N; expected a home pose that tensions inside the limits can hold",
+        ]);
+    expect(
+        spatial(&[("home: [0, 0, 1.2, 0, 0, 0]", "home: [0, 0, 2.5, 0, 0, 0]")]),
+        &[
+            "robot.yaml:22:7: error: `home` is not wrench-feasible: holding the platform against gravity needs tensions at least 173.240 N outside [100, 400] N; expected a home pose that tensions inside the limits can hold",
+        ],
+    );
+}
+
+#[test]
+fn wrench_matrix_must_have_full_rank() {
+    // Every cable points at the platform's centre: nothing holds the rotation.
+    expect(
+        planar(&[
+            ("platform: [-0.15, 0.15]", "platform: [-0.15, -0.1125]"),
+            ("platform: [0.15, 0.15]", "platform: [0.15, -0.1125]"),
+            ("platform: [0.15, -0.15]", "platform: [0.15, 0.1125]"),
+            ("platform: [-0.15, -0.15]", "platform: [-0.15, 0.1125]"),
+        ]),
+        &[
+            "robot.yaml:17:7: error: the wrench matrix W has rank 2 < n = 3 at `home` (smallest singular value 0.000e0); expected cables whose forces and moments span every direction of motion at home",
+        ],
+    );
+}
+
+#[test]
+fn cable_of_zero_length_at_home() {
+    expect(
+        planar(&[(
+            "frame: [2.0, -1.5], platform: [0.15, 0.15]",
+            "frame: [0.15, 0.15], platform: [0.15, 0.15]",
+        )]),
+        &[
+            "robot.yaml:13:5: error: `cables[1]` has zero length at `home`: its attachment point lies on its drawing point; expected every cable to have a length at home",
+        ],
+    );
+}
+
+#[test]
+fn optional_sections() {
+    expect(
+        planar(&[
+            (
+                "gear_ratio: 10",
+                "gear_ratio: 0\n  max_motor_velocity: -1\ntension_loop: { kp: -1, ki: 0, integral_limit: 1 }\nforward_kinematics: { max_iterations: 0, tolerance: 0, residual_limit: 0.01 }",
+            ),
+            ("tension_rate: 0.3", "tension_rate: 0.3\n  qp_max_iterations: 0\n  previous_tension: last"),
+        ]),
+        &[
+            "robot.yaml:26:22: error: `mpc.qp_max_iterations` is 0; expected a whole number from 1 to 10000 (default 3·m·h_c + 10)",
+            "robot.yaml:27:21: error: `mpc.previous_tension` is `last`; expected `commanded` (default) or `measured`",
+            "robot.yaml:30:15: error: `drives.gear_ratio` is 0; expected motor turns per drum turn, a number > 0 (default 10)",
+            "robot.yaml:31:23: error: `drives.max_motor_velocity` is -1; expected the largest motor speed in rad/s, a number > 0 (default 400)",
+            "robot.yaml:32:21: error: `tension_loop.kp` is -1; expected the proportional gain in (m/s)/N, a number >= 0 (default 1e-3)",
+            "robot.yaml:33:39: error: `forward_kinematics.max_iterations` is 0; expected a whole number from 1 to 1000 (default 30)",
+            "robot.yaml:33:53: error: `forward_kinematics.tolerance` is 0; expected the Gauss-Newton step tolerance in m and rad, a number > 0 (default 1e-10)",
+        ],
+    );
+}
+
+#[test]
+fn every_problem_is_reported_at_once() {
+    expect(
+        planar(&[
+            ("name: planar4", "name: planar-4"),
+            ("mass: 5.0", "mass: -5"),
+            ("dt: 0.01", "dt: -0.01"),
+            ("max: 200.0", "maxx: 200.0"),
+        ]),
+        &[
+            "robot.yaml:4:7: error: `name` is `planar-4`; expected an identifier: ASCII letters, digits and _, not starting with a digit",
+            "robot.yaml:8:9: error: `platform.mass` is -5; expected the platform mass in kg, a number > 0",
+            "robot.yaml:16:10: error: missing field `max` in `tension`; expected the maximum cable tension in N, a number above tension.min",
+            "robot.yaml:16:23: error: unknown field `maxx` in `tension` (did you mean `max`?); expected one of min, max",
+            "robot.yaml:19:7: error: `mpc.dt` is -0.01; expected the MPC sampling time in s, a number > 0",
+        ],
+    );
+}
