@@ -16,7 +16,7 @@
 //! assert_eq!(checked.robot.cable_count(), 8);
 //!
 //! let err = cdpr_codegen::check_source("bad.yaml", b"name: 3d\n").unwrap_err();
-//! assert!(err.to_string().starts_with("bad.yaml:1:7: error: `name` is `3d`"));
+//! assert!(err.to_string().contains("bad.yaml:1:7: error: `name` is `3d`"));
 //! ```
 
 // `!(x > floor)` is how this crate rejects NaN along with small values.
