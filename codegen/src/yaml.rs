@@ -182,16 +182,43 @@ impl MarkedEventReceiver for TreeBuilder {
     }
 }
 
+/// `mark`, or the end of the text when the parser points past it (errors at end of input).
+fn within(source: &str, mark: Mark) -> Mark {
+    let lines: Vec<&str> = source.split('\n').collect();
+    if mark.line <= lines.len() {
+        return mark;
+    }
+    let last = lines.last().map_or(0, |l| l.chars().count());
+    Mark {
+        line: lines.len(),
+        col: last + 1,
+    }
+}
+
 /// Parse one YAML document. `Ok(None)` for a stream with no document.
+///
+/// Events are pulled one at a time (the parser's own `load` recurses once per
+/// nesting level, which hostile input could use to exhaust the stack); reading
+/// stops at the first error, including nesting deeper than [`MAX_DEPTH`].
 pub fn parse(source: &str) -> Result<Option<Node>, SyntaxError> {
     let mut builder = TreeBuilder::default();
     let mut parser = Parser::new_from_str(source);
-    if let Err(e) = parser.load(&mut builder, true) {
-        return Err(SyntaxError {
-            mark: Mark::from_marker(*e.marker()),
-            message: format!("invalid YAML: {}", e.info()),
-            help: "expected YAML: `key: value` lines, indented mappings, `[a, b]` lists and `- item` lists".to_string(),
-        });
+    loop {
+        match parser.next_token() {
+            Ok((Event::StreamEnd, _)) => break,
+            Ok((event, marker)) => builder.on_event(event, marker),
+            Err(e) => {
+                return Err(SyntaxError {
+                    mark: within(source, Mark::from_marker(*e.marker())),
+                    message: format!("invalid YAML: {}", e.info()),
+                    help: "expected YAML: `key: value` lines, indented mappings, `[a, b]` lists and `- item` lists"
+                        .to_string(),
+                })
+            }
+        }
+        if builder.error.is_some() {
+            break;
+        }
     }
     if let Some(error) = builder.error {
         return Err(error);
