@@ -2,6 +2,7 @@
 //! over `cdpr-codegen` (parse → validate → model) and `cdpr-reference`.
 
 mod check;
+mod generate;
 mod inspect;
 
 use clap::{Parser, Subcommand};
@@ -27,6 +28,23 @@ enum Command {
         #[arg(required = true)]
         robots: Vec<PathBuf>,
     },
+    /// Emit the robot's fully unrolled no_std controller module (to stdout by default).
+    Generate {
+        /// Robot description file (YAML).
+        robot: PathBuf,
+        /// Write the module to this file (only if its contents change).
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+    },
+    /// Rewrite generated/ from every description in robots/.
+    Regen {
+        /// The repository root holding robots/ and generated/.
+        #[arg(long, default_value = ".")]
+        root: PathBuf,
+        /// Write nothing; exit 1 if generated/ is out of date.
+        #[arg(long)]
+        check: bool,
+    },
     /// Show the kinematics, the tension distribution and the MPC's QP at one pose.
     Inspect {
         /// Robot description file (YAML).
@@ -44,6 +62,8 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Check { robots } => check::run(&robots),
+        Command::Generate { robot, output } => generate::generate(&robot, output.as_deref()),
+        Command::Regen { root, check } => generate::regen(&root, check),
         Command::Inspect { robot, pose, json } => inspect::run(&robot, pose.as_deref(), json),
     }
 }

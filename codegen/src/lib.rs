@@ -8,7 +8,9 @@
 //!   rules; every problem is collected as a [`Diagnostic`]
 //!   (`FILE:LINE:COL: error: <what is wrong>; <what is allowed>`) and the
 //!   pipeline stops before the model if there is any;
-//! * model: a validated [`cdpr_reference::robot::Robot`].
+//! * model: a validated [`cdpr_reference::robot::Robot`];
+//! * emit: [`emit`] writes the robot's fully unrolled `no_std` controller
+//!   module, formatted with prettyplease, re-parsed with syn, deterministic.
 //!
 //! ```
 //! let src = std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/../robots/hrpcable.yaml")).unwrap();
@@ -24,6 +26,8 @@
 
 pub mod description;
 pub mod diagnostics;
+pub mod emit;
+pub mod regen;
 pub mod schema;
 pub mod validate;
 pub mod yaml;
@@ -120,5 +124,26 @@ pub fn check_file(path: impl AsRef<Path>) -> Result<Checked, Diagnostics> {
             );
             Err(report.finish())
         }
+    }
+}
+
+/// The generated controller module of the description in `bytes` (`file` names it
+/// in messages and in the `@generated` line).
+pub fn generate_source(file: &str, bytes: &[u8]) -> Result<String, Diagnostics> {
+    let checked = check_source(file, bytes)?;
+    emit::emit(&checked.robot, file).map_err(|e| {
+        let mut report = Reporter::new(file);
+        report.error(Mark { line: 1, col: 1 }, e.to_string(), "expected code that parses: this is a bug in cdpr-codegen");
+        report.finish()
+    })
+}
+
+/// [`generate_source`] on the file at `path`.
+pub fn generate_file(path: impl AsRef<Path>) -> Result<String, Diagnostics> {
+    let path = path.as_ref();
+    let shown = path.display().to_string();
+    match std::fs::read(path) {
+        Ok(bytes) => generate_source(&shown, &bytes),
+        Err(_) => check_file(path).map(|_| String::new()),
     }
 }

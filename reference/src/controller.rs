@@ -221,7 +221,13 @@ impl Controller {
         };
         let qp = mpc_qp(robot, &prediction, &state, reference, &previous);
         let solution = solve(&qp, Some(&self.active_set), robot.mpc.qp_max_iterations);
+        // Overflowing inputs can make H or d non-finite; never pass that on.
+        let finite = solution.x.iter().all(|x| x.is_finite());
         let status = match solution.status {
+            _ if !finite => {
+                self.last_pose = fk.pose;
+                return Err((StepStatus::QpNumericalFailure, fk.iterations));
+            }
             QpStatus::Optimal => StepStatus::Ok,
             QpStatus::IterationLimit => StepStatus::QpIterationLimit,
             QpStatus::NumericalFailure { .. } | QpStatus::SolverFailure => {

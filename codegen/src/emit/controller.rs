@@ -1,0 +1,195 @@
+//! Emits `Controller`: the whole control period, in the reference's order
+//! and with its fault reactions (`cdpr_reference::controller`).
+
+use super::tokens::u;
+use super::Ctx;
+use proc_macro2::TokenStream;
+use quote::quote;
+
+/// Emit the controller.
+pub fn emit(ctx: &Ctx) -> TokenStream {
+    let (n, m) = (ctx.n, ctx.m);
+    let mpc_twist = (0..n).map(|r| {
+        let rl = u(r);
+        let terms = (0..m).map(|i| {
+            let il = u(i);
+            quote!(prediction.b_v[#rl][#il] * setpoints[#il])
+        });
+        quote!(prediction.free_velocity[#rl] #(+ #terms)*)
+    });
+    let setpoints = (0..m).map(|i| {
+        let il = u(i);
+        quote!(clamp(solution.x[#il], TENSION_MIN, TENSION_MAX))
+    });
+    quote! {
+        /// The MPC of Fig. 2 for this robot: forward kinematics, the QP of eq. 11 solved
+        /// by the active-set method, and the tension loop, once per control period.
+        ///
+        /// Faults make the step hold (τ_d stays at the last set-point, or
+        /// HOLD_TENSIONS before the first; no feed-forward; the motors stop when the
+        /// load pins themselves are not finite), and the status names the fault.
+        /// Every output is finite and every τ_d lies in [TENSION_MIN, TENSION_MAX].
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct Controller {
+            last_pose: [f64; DOF],
+            last_setpoints: Option<[f64; CABLES]>,
+            active_set: [Bound; QP_SIZE],
+            integral: [f64; CABLES],
+        }
+
+        impl Default for Controller {
+            fn default() -> Self {
+                Self::new()
+            }
+        }
+
+        impl Controller {
+            /// A controller at rest at home.
+            pub const fn new() -> Self {
+                Controller {
+                    last_pose: HOME,
+                    last_setpoints: None,
+                    active_set: [Bound::Free; QP_SIZE],
+                    integral: [0.0; CABLES],
+                }
+            }
+
+            /// Set the QP's warm start (for tests and replays).
+            pub fn set_active_set(&mut self, active_set: [Bound; QP_SIZE]) {
+                self.active_set = active_set;
+            }
+
+            /// Set the previous set-point z (for tests and replays).
+            pub fn set_previous_setpoints(&mut self, setpoints: [f64; CABLES]) {
+                self.last_setpoints = Some(setpoints);
+            }
+
+            /// Set the forward-kinematics warm start.
+            pub fn set_last_pose(&mut self, pose: [f64; DOF]) {
+                self.last_pose = pose;
+            }
+
+            /// Motor angles at which the cables have the lengths of `pose`.
+            pub fn motor_positions_at(pose: &[f64; DOF]) -> [f64; CABLES] {
+                let mut q = difference(&cable_lengths(pose), &HOME_LENGTHS);
+                for v in q.iter_mut() {
+                    *v *= MOTOR_RADIANS_PER_LENGTH;
+                }
+                q
+            }
+
+            /// One control period. `reference` is Y_d: the desired [pose; twist] at
+            /// t+Δt … t+h_pΔt.
+            pub fn step(&mut self, measurements: &Measurements, reference: &[[f64; STATE_DIM]; PREDICTION_HORIZON]) -> StepOutput {
+                match self.optimise(measurements, reference) {
+                    Ok(output) => output,
+                    Err((status, fk_iterations)) => self.hold(measurements, status, fk_iterations),
+                }
+            }
+
+            fn optimise(
+                &mut self,
+                measurements: &Measurements,
+                reference: &[[f64; STATE_DIM]; PREDICTION_HORIZON],
+            ) -> Result<StepOutput, (StepStatus, u32)> {
+                let finite = all_finite(&measurements.motor_positions)
+                    && all_finite(&measurements.motor_velocities)
+                    && all_finite(&measurements.tensions)
+                    && reference.iter().all(all_finite);
+                if !finite {
+                    return Err((StepStatus::NonFiniteInput, 0));
+                }
+                let lengths = add_scaled(&HOME_LENGTHS, LENGTH_PER_MOTOR_RADIAN, &measurements.motor_positions);
+                let (pose, fk_iterations) = forward_kinematics(&lengths, &self.last_pose)
+                    .map_err(|_| (StepStatus::ForwardKinematicsFailed, 0))?;
+                let mut length_rates = measurements.motor_velocities;
+                for v in length_rates.iter_mut() {
+                    *v *= LENGTH_PER_MOTOR_RADIAN;
+                }
+                let geometry = cable_geometry(&pose).ok_or((StepStatus::ForwardKinematicsFailed, fk_iterations))?;
+                let w = geometry.wrench;
+                let mut minus_wt = [[0.0; DOF]; CABLES];
+                for (r, row) in w.iter().enumerate() {
+                    for (i, value) in row.iter().enumerate() {
+                        if let Some(slot) = minus_wt.get_mut(i).and_then(|t| t.get_mut(r)) {
+                            *slot = -*value;
+                        }
+                    }
+                }
+                let twist = least_squares(minus_wt, length_rates)
+                    .ok_or((StepStatus::ForwardKinematicsFailed, fk_iterations))?;
+                let (per_tension, free_accel) =
+                    accelerations(&pose, &twist, &w).ok_or((StepStatus::ModelSingular, fk_iterations))?;
+                let previous = match self.last_setpoints {
+                    Some(last) if !PREVIOUS_TENSION_MEASURED => last,
+                    _ => measurements.tensions.map(|t| clamp(t, TENSION_MIN, TENSION_MAX)),
+                };
+                let prediction = mpc_qp(&pose, &twist, &per_tension, &free_accel, reference, &previous)
+                    .ok_or((StepStatus::ModelSingular, fk_iterations))?;
+                let solution = solve_qp(&prediction, &self.active_set);
+                let status = match solution.status {
+                    _ if !all_finite(&solution.x) => {
+                        self.last_pose = pose;
+                        return Err((StepStatus::QpNumericalFailure, fk_iterations));
+                    }
+                    QpStatus::Optimal => StepStatus::Ok,
+                    QpStatus::IterationLimit => StepStatus::QpIterationLimit,
+                    QpStatus::NumericalFailure { .. } => {
+                        self.last_pose = pose;
+                        return Err((StepStatus::QpNumericalFailure, fk_iterations));
+                    }
+                };
+                let setpoints = [#(#setpoints),*];
+                let mpc_twist = [#(#mpc_twist),*];
+                let commands = tension_loop(&mut self.integral, &setpoints, &measurements.tensions, &w, &mpc_twist);
+                self.active_set = solution.active_set;
+                self.last_setpoints = Some(setpoints);
+                self.last_pose = pose;
+                Ok(StepOutput {
+                    tension_setpoints: setpoints,
+                    motor_velocity_commands: commands,
+                    mpc_twist,
+                    pose,
+                    twist,
+                    diagnostics: Diagnostics {
+                        status,
+                        qp_status: Some(solution.status),
+                        qp_iterations: solution.iterations,
+                        active_set: solution.active_set,
+                        fk_iterations,
+                    },
+                })
+            }
+
+            /// The safe reaction to a fault.
+            fn hold(&mut self, measurements: &Measurements, status: StepStatus, fk_iterations: u32) -> StepOutput {
+                let setpoints = self.last_setpoints.unwrap_or(HOLD_TENSIONS);
+                let commands = match cable_geometry(&self.last_pose) {
+                    Some(geometry) if all_finite(&measurements.tensions) => tension_loop(
+                        &mut self.integral,
+                        &setpoints,
+                        &measurements.tensions,
+                        &geometry.wrench,
+                        &[0.0; DOF],
+                    ),
+                    _ => [0.0; CABLES],
+                };
+                self.last_setpoints = Some(setpoints);
+                StepOutput {
+                    tension_setpoints: setpoints,
+                    motor_velocity_commands: commands,
+                    mpc_twist: [0.0; DOF],
+                    pose: self.last_pose,
+                    twist: [0.0; DOF],
+                    diagnostics: Diagnostics {
+                        status,
+                        qp_status: None,
+                        qp_iterations: 0,
+                        active_set: self.active_set,
+                        fk_iterations,
+                    },
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,112 @@
+//! Emits forward kinematics: Gauss-Newton on the cable-length equations,
+//! each step by QR least squares, with the reference's backtracking,
+//! tolerance, iteration cap and consistency check
+//! (`cdpr_reference::forward_kinematics`).
+
+use super::Ctx;
+use proc_macro2::TokenStream;
+use quote::quote;
+
+/// Emit `forward_kinematics` and the small array helpers it uses.
+pub fn emit(_ctx: &Ctx) -> TokenStream {
+    quote! {
+        /// x − y.
+        #[inline(always)]
+        fn difference<const K: usize>(x: &[f64; K], y: &[f64; K]) -> [f64; K] {
+            let mut out = *x;
+            for (o, v) in out.iter_mut().zip(y.iter()) {
+                *o -= *v;
+            }
+            out
+        }
+
+        /// x + a·y.
+        #[inline(always)]
+        fn add_scaled<const K: usize>(x: &[f64; K], a: f64, y: &[f64; K]) -> [f64; K] {
+            let mut out = *x;
+            for (o, v) in out.iter_mut().zip(y.iter()) {
+                *o += a * *v;
+            }
+            out
+        }
+
+        /// Σ x_i².
+        #[inline(always)]
+        fn squared_norm<const K: usize>(x: &[f64; K]) -> f64 {
+            x.iter().fold(0.0, |acc, v| acc + v * v)
+        }
+
+        /// max |x_i|.
+        #[inline(always)]
+        fn max_abs<const K: usize>(x: &[f64; K]) -> f64 {
+            x.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)))
+        }
+
+        /// Every entry finite.
+        #[inline(always)]
+        fn all_finite<const K: usize>(x: &[f64; K]) -> bool {
+            x.iter().all(|v| v.is_finite())
+        }
+
+        /// v clamped to [lo, hi]; NaN becomes lo.
+        #[inline(always)]
+        fn clamp(v: f64, lo: f64, hi: f64) -> f64 {
+            v.max(lo).min(hi)
+        }
+
+        /// Why forward kinematics gave no pose.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        enum FkError {
+            NonFinite,
+            NotConverged,
+            Singular,
+            Inconsistent,
+        }
+
+        /// Gauss-Newton on l(x) = `lengths` from `initial`: Δ = argmin ‖∂l/∂x Δ + r‖,
+        /// the step halved (at most 8 times) while ‖r‖ grows; converged when
+        /// max |αΔ| ≤ FK_TOLERANCE, inconsistent when max |r| > FK_RESIDUAL_LIMIT.
+        fn forward_kinematics(lengths: &[f64; CABLES], initial: &[f64; DOF]) -> Result<([f64; DOF], u32), FkError> {
+            if !all_finite(lengths) || !all_finite(initial) {
+                return Err(FkError::NonFinite);
+            }
+            let mut pose = *initial;
+            let mut residual = difference(&cable_lengths(&pose), lengths);
+            let mut iteration = 0u32;
+            while iteration < FK_MAX_ITERATIONS {
+                iteration += 1;
+                let geometry = cable_geometry(&pose).ok_or(FkError::Singular)?;
+                let jacobian = length_jacobian(&pose, &geometry.wrench);
+                let mut rhs = residual;
+                for r in rhs.iter_mut() {
+                    *r = -*r;
+                }
+                let step = least_squares(jacobian, rhs).ok_or(FkError::Singular)?;
+                let mut alpha = 1.0;
+                let mut candidate = add_scaled(&pose, 1.0, &step);
+                let mut candidate_residual = difference(&cable_lengths(&candidate), lengths);
+                let current = squared_norm(&residual);
+                for _ in 0..8 {
+                    if squared_norm(&candidate_residual) <= current {
+                        break;
+                    }
+                    alpha *= 0.5;
+                    candidate = add_scaled(&pose, alpha, &step);
+                    candidate_residual = difference(&cable_lengths(&candidate), lengths);
+                }
+                pose = candidate;
+                residual = candidate_residual;
+                if !all_finite(&residual) {
+                    return Err(FkError::NonFinite);
+                }
+                if max_abs(&step) * alpha <= FK_TOLERANCE {
+                    if max_abs(&residual) > FK_RESIDUAL_LIMIT {
+                        return Err(FkError::Inconsistent);
+                    }
+                    return Ok((pose, iteration));
+                }
+            }
+            Err(FkError::NotConverged)
+        }
+    }
+}

@@ -1,0 +1,243 @@
+//! Emits R(ψ), the cable vectors, lengths, the wrench matrix W(x), S(ψ)⁻¹
+//! and the length Jacobian ∂l/∂x = −Wᵀ S_x (see `cdpr_reference::kinematics`).
+
+use super::tokens::{combo, u};
+use super::Ctx;
+use proc_macro2::TokenStream;
+use quote::{format_ident, quote};
+
+/// Emit the kinematics functions.
+pub fn emit(ctx: &Ctx) -> TokenStream {
+    if ctx.spatial() {
+        spatial(ctx)
+    } else {
+        planar(ctx)
+    }
+}
+
+fn spatial(ctx: &Ctx) -> TokenStream {
+    let m = ctx.m;
+    let mut vectors = Vec::new();
+    let mut names_cable = Vec::new();
+    let mut names_arm = Vec::new();
+    for (i, cable) in ctx.robot.cables.iter().enumerate() {
+        let arm = format_ident!("arm_{}", i);
+        let cab = format_ident!("cable_{}", i);
+        let arm_rows = (0..3).map(|a| {
+            let a_l = u(a);
+            combo(
+                0.0,
+                (0..3)
+                    .map(|k| {
+                        let k_l = u(k);
+                        (cable.platform[k], quote!(r[#a_l][#k_l]))
+                    })
+                    .collect(),
+            )
+        });
+        let cab_rows = (0..3).map(|a| {
+            let a_l = u(a);
+            combo(
+                cable.frame[a],
+                vec![(-1.0, quote!(pose[#a_l])), (-1.0, quote!(#arm[#a_l]))],
+            )
+        });
+        vectors.push(quote! {
+            let #arm = [#(#arm_rows),*];
+            let #cab = [#(#cab_rows),*];
+        });
+        names_cable.push(cab);
+        names_arm.push(arm);
+    }
+    let lengths = (0..m).map(|i| {
+        let i = u(i);
+        quote!(libm::sqrt(cable[#i][0] * cable[#i][0] + cable[#i][1] * cable[#i][1] + cable[#i][2] * cable[#i][2]))
+    });
+    let columns = (0..m).map(|i| {
+        let il = u(i);
+        let l = format_ident!("length_{}", i);
+        quote! {
+            let #l = libm::sqrt(cable[#il][0] * cable[#il][0] + cable[#il][1] * cable[#il][1] + cable[#il][2] * cable[#il][2]);
+            if !(#l > MIN_CABLE_LENGTH) {
+                return None;
+            }
+            let inv = 1.0 / #l;
+            let unit = [cable[#il][0] * inv, cable[#il][1] * inv, cable[#il][2] * inv];
+            wrench[0][#il] = unit[0];
+            wrench[1][#il] = unit[1];
+            wrench[2][#il] = unit[2];
+            wrench[3][#il] = arm[#il][1] * unit[2] - arm[#il][2] * unit[1];
+            wrench[4][#il] = arm[#il][2] * unit[0] - arm[#il][0] * unit[2];
+            wrench[5][#il] = arm[#il][0] * unit[1] - arm[#il][1] * unit[0];
+        }
+    });
+    let jacobian_rows = (0..m).map(|i| {
+        let il = u(i);
+        quote! {
+            [
+                -w[0][#il],
+                -w[1][#il],
+                -w[2][#il],
+                -(w[3][#il] * s[0][0] + w[4][#il] * s[1][0] + w[5][#il] * s[2][0]),
+                -(w[3][#il] * s[0][1] + w[4][#il] * s[1][1]),
+                -w[5][#il],
+            ]
+        }
+    });
+    quote! {
+        /// R(ψ) = Rz(ψ₃)·Ry(ψ₂)·Rx(ψ₁): roll-pitch-yaw about fixed axes.
+        #[inline(always)]
+        fn rotation(pose: &[f64; DOF]) -> [[f64; 3]; 3] {
+            let (s1, c1) = (libm::sin(pose[3]), libm::cos(pose[3]));
+            let (s2, c2) = (libm::sin(pose[4]), libm::cos(pose[4]));
+            let (s3, c3) = (libm::sin(pose[5]), libm::cos(pose[5]));
+            [
+                [c3 * c2, c3 * s2 * s1 - s3 * c1, c3 * s2 * c1 + s3 * s1],
+                [s3 * c2, s3 * s2 * s1 + c3 * c1, s3 * s2 * c1 - c3 * s1],
+                [-s2, c2 * s1, c2 * c1],
+            ]
+        }
+
+        /// Cable vectors L_i = A_i − p − R b_i and lever arms R b_i (section II),
+        /// with A_i and b_i as literals.
+        #[inline(always)]
+        fn cable_vectors(pose: &[f64; DOF], r: &[[f64; 3]; 3]) -> ([[f64; 3]; CABLES], [[f64; 3]; CABLES]) {
+            #(#vectors)*
+            ([#(#names_cable),*], [#(#names_arm),*])
+        }
+
+        /// Cable lengths l_i = ‖L_i‖, m.
+        fn cable_lengths(pose: &[f64; DOF]) -> [f64; CABLES] {
+            let r = rotation(pose);
+            let (cable, _) = cable_vectors(pose, &r);
+            [#(#lengths),*]
+        }
+
+        /// The geometry at one pose.
+        #[derive(Clone, Copy)]
+        struct Geometry {
+            wrench: [[f64; CABLES]; DOF],
+        }
+
+        /// Inverse kinematics and the wrench matrix W(x) (section II): column i is
+        /// [u_i; (R b_i) × u_i], u_i = L_i / l_i. None when a cable has no length.
+        fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
+            let r = rotation(pose);
+            let (cable, arm) = cable_vectors(pose, &r);
+            let mut wrench = [[0.0; CABLES]; DOF];
+            #(#columns)*
+            Some(Geometry { wrench })
+        }
+
+        /// S(ψ) (footnote 1): ω = S(ψ) dψ/dt.
+        #[inline(always)]
+        fn angle_rate_map(pose: &[f64; DOF]) -> [[f64; 3]; 3] {
+            let (s2, c2) = (libm::sin(pose[4]), libm::cos(pose[4]));
+            let (s3, c3) = (libm::sin(pose[5]), libm::cos(pose[5]));
+            [[c3 * c2, -s3, 0.0], [s3 * c2, c3, 0.0], [-s2, 0.0, 1.0]]
+        }
+
+        /// S(ψ)⁻¹: angle rates from the angular velocity. None at pitch ±90°.
+        #[inline(always)]
+        fn angle_rate_inverse(pose: &[f64; DOF]) -> Option<[[f64; 3]; 3]> {
+            let (s2, c2) = (libm::sin(pose[4]), libm::cos(pose[4]));
+            let (s3, c3) = (libm::sin(pose[5]), libm::cos(pose[5]));
+            if !(libm::fabs(c2) > 1e-9) {
+                return None;
+            }
+            let k = 1.0 / c2;
+            Some([
+                [c3 * k, s3 * k, 0.0],
+                [-s3, c3, 0.0],
+                [c3 * s2 * k, s3 * s2 * k, 1.0],
+            ])
+        }
+
+        /// ∂l/∂x = −Wᵀ S_x with S_x = diag(I₃, S(ψ)) (m × n), using S's zeros.
+        fn length_jacobian(pose: &[f64; DOF], w: &[[f64; CABLES]; DOF]) -> [[f64; DOF]; CABLES] {
+            let s = angle_rate_map(pose);
+            [#(#jacobian_rows),*]
+        }
+    }
+}
+
+fn planar(ctx: &Ctx) -> TokenStream {
+    let m = ctx.m;
+    let mut vectors = Vec::new();
+    let mut names_cable = Vec::new();
+    let mut names_arm = Vec::new();
+    for (i, cable) in ctx.robot.cables.iter().enumerate() {
+        let arm = format_ident!("arm_{}", i);
+        let cab = format_ident!("cable_{}", i);
+        let (bx, by) = (cable.platform[0], cable.platform[1]);
+        let ax = combo(0.0, vec![(bx, quote!(c)), (-by, quote!(s))]);
+        let ay = combo(0.0, vec![(bx, quote!(s)), (by, quote!(c))]);
+        let cx = combo(cable.frame[0], vec![(-1.0, quote!(pose[0])), (-1.0, quote!(#arm[0]))]);
+        let cy = combo(cable.frame[1], vec![(-1.0, quote!(pose[1])), (-1.0, quote!(#arm[1]))]);
+        vectors.push(quote! {
+            let #arm = [#ax, #ay];
+            let #cab = [#cx, #cy];
+        });
+        names_cable.push(cab);
+        names_arm.push(arm);
+    }
+    let lengths = (0..m).map(|i| {
+        let i = u(i);
+        quote!(libm::sqrt(cable[#i][0] * cable[#i][0] + cable[#i][1] * cable[#i][1]))
+    });
+    let columns = (0..m).map(|i| {
+        let il = u(i);
+        let l = format_ident!("length_{}", i);
+        quote! {
+            let #l = libm::sqrt(cable[#il][0] * cable[#il][0] + cable[#il][1] * cable[#il][1]);
+            if !(#l > MIN_CABLE_LENGTH) {
+                return None;
+            }
+            let inv = 1.0 / #l;
+            let unit = [cable[#il][0] * inv, cable[#il][1] * inv];
+            wrench[0][#il] = unit[0];
+            wrench[1][#il] = unit[1];
+            wrench[2][#il] = arm[#il][0] * unit[1] - arm[#il][1] * unit[0];
+        }
+    });
+    let jacobian_rows = (0..m).map(|i| {
+        let il = u(i);
+        quote!([-w[0][#il], -w[1][#il], -w[2][#il]])
+    });
+    quote! {
+        /// Cable vectors L_i = A_i − p − R b_i and lever arms R b_i (section II),
+        /// R the rotation by the pose angle, A_i and b_i as literals.
+        #[inline(always)]
+        fn cable_vectors(pose: &[f64; DOF]) -> ([[f64; 2]; CABLES], [[f64; 2]; CABLES]) {
+            let (s, c) = (libm::sin(pose[2]), libm::cos(pose[2]));
+            #(#vectors)*
+            ([#(#names_cable),*], [#(#names_arm),*])
+        }
+
+        /// Cable lengths l_i = ‖L_i‖, m.
+        fn cable_lengths(pose: &[f64; DOF]) -> [f64; CABLES] {
+            let (cable, _) = cable_vectors(pose);
+            [#(#lengths),*]
+        }
+
+        /// The geometry at one pose.
+        #[derive(Clone, Copy)]
+        struct Geometry {
+            wrench: [[f64; CABLES]; DOF],
+        }
+
+        /// Inverse kinematics and the wrench matrix W(x) (section II): column i is
+        /// [u_i; (R b_i) × u_i] restricted to fx, fy, mz. None when a cable has no length.
+        fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
+            let (cable, arm) = cable_vectors(pose);
+            let mut wrench = [[0.0; CABLES]; DOF];
+            #(#columns)*
+            Some(Geometry { wrench })
+        }
+
+        /// ∂l/∂x = −Wᵀ (S_x is the identity for planar motion), m × n.
+        fn length_jacobian(_pose: &[f64; DOF], w: &[[f64; CABLES]; DOF]) -> [[f64; DOF]; CABLES] {
+            [#(#jacobian_rows),*]
+        }
+    }
+}

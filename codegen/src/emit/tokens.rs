@@ -1,0 +1,96 @@
+//! Small builders for the tokens every emitter writes: literals, sums, products.
+
+use proc_macro2::{Literal, TokenStream};
+use quote::quote;
+
+/// A float literal that reads back to exactly `v` (shortest round-trip form).
+/// Negative values are parenthesised so they can stand anywhere.
+pub fn f(v: f64) -> TokenStream {
+    debug_assert!(v.is_finite());
+    let magnitude = v.abs();
+    let mut text = format!("{magnitude}");
+    if text.len() > 12 {
+        text = format!("{magnitude:e}");
+    }
+    if !text.contains('.') && !text.contains('e') {
+        text.push_str(".0");
+    }
+    let lit: Literal = text.parse().expect("a float literal");
+    if v.is_sign_negative() && v != 0.0 {
+        quote!((-#lit))
+    } else {
+        quote!(#lit)
+    }
+}
+
+/// An index literal.
+pub fn u(i: usize) -> Literal {
+    Literal::usize_unsuffixed(i)
+}
+
+/// `t0 + t1 + …`, or `0.0` for no terms.
+pub fn sum(terms: Vec<TokenStream>) -> TokenStream {
+    let mut it = terms.into_iter();
+    match it.next() {
+        None => quote!(0.0),
+        Some(first) => it.fold(first, |acc, t| quote!(#acc + #t)),
+    }
+}
+
+/// `coef · expr`, with the zero, one and minus-one cases written out; None when coef = 0.
+pub fn scaled(coef: f64, expr: TokenStream) -> Option<TokenStream> {
+    if coef == 0.0 {
+        None
+    } else if coef == 1.0 {
+        Some(expr)
+    } else if coef == -1.0 {
+        Some(quote!(-(#expr)))
+    } else {
+        let c = f(coef);
+        Some(quote!(#c * #expr))
+    }
+}
+
+/// A `[f64; N]` literal.
+pub fn array(values: &[f64]) -> TokenStream {
+    let items = values.iter().map(|&v| f(v));
+    quote!([#(#items),*])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn literals_round_trip() {
+        for v in [0.0, 1.0, -2.5, 1e-3, 2e7, 3.3e-3, 0.1 + 0.2, 1e-300, 123456789.125] {
+            let text = f(v).to_string().replace(['(', ')', ' '], "");
+            assert_eq!(text.parse::<f64>().unwrap(), v, "{text}");
+        }
+    }
+}
+
+/// `constant + Σ coef_k · expr_k`, written as a reader would: terms with a zero
+/// coefficient left out, unit coefficients dropped, negative ones subtracted.
+pub fn combo(constant: f64, terms: Vec<(f64, TokenStream)>) -> TokenStream {
+    let mut out: Option<TokenStream> = (constant != 0.0).then(|| f(constant));
+    for (coef, expr) in terms {
+        if coef == 0.0 {
+            continue;
+        }
+        let magnitude = coef.abs();
+        let term = if magnitude == 1.0 {
+            expr
+        } else {
+            let c = f(magnitude);
+            quote!(#c * #expr)
+        };
+        out = Some(match (out, coef < 0.0) {
+            (None, false) => term,
+            (None, true) => quote!(-#term),
+            (Some(acc), false) => quote!(#acc + #term),
+            (Some(acc), true) => quote!(#acc - #term),
+        });
+    }
+    out.unwrap_or_else(|| quote!(0.0))
+}
