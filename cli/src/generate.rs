@@ -1,6 +1,6 @@
 //! `cdpr generate` and `cdpr regen`.
 
-use cdpr_codegen::regen::{generated_files, write_if_changed, GeneratedFile};
+use cdpr_codegen::regen::{generated_files, stale_files, write_if_changed, GeneratedFile};
 use std::path::Path;
 use std::process::ExitCode;
 
@@ -53,11 +53,12 @@ pub fn regen(root: &Path, check: bool) -> ExitCode {
         }
     };
     if check {
-        let stale: Vec<&str> = files
+        let mut stale: Vec<String> = files
             .iter()
             .filter(|f| std::fs::read_to_string(root.join(&f.path)).ok().as_deref() != Some(f.contents.as_str()))
-            .map(|f| f.path.as_str())
+            .map(|f| f.path.clone())
             .collect();
+        stale.extend(stale_files(root, &files));
         if stale.is_empty() {
             println!("generated/ is up to date ({} files)", files.len());
             return ExitCode::SUCCESS;
@@ -67,6 +68,15 @@ pub fn regen(root: &Path, check: bool) -> ExitCode {
         }
         eprintln!("error: run `cdpr regen` (or `CDPR_BLESS=1 cargo test`) to update generated/");
         return ExitCode::FAILURE;
+    }
+    for path in stale_files(root, &files) {
+        match std::fs::remove_file(root.join(&path)) {
+            Ok(()) => println!("removed {path}"),
+            Err(e) => {
+                eprintln!("error: cannot remove {path}: {e}");
+                return ExitCode::FAILURE;
+            }
+        }
     }
     match write_if_changed(root, &files) {
         Ok(written) => {

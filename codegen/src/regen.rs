@@ -117,3 +117,18 @@ pub fn write_if_changed(root: &Path, files: &[GeneratedFile]) -> std::io::Result
     }
     Ok(written)
 }
+
+/// Files under `root/generated/src` that `files` does not list (left behind by
+/// a description that was removed or renamed), as root-relative paths, sorted.
+pub fn stale_files(root: &Path, files: &[GeneratedFile]) -> Vec<String> {
+    let Ok(entries) = std::fs::read_dir(root.join("generated/src")) else {
+        return Vec::new();
+    };
+    let mut stale: Vec<String> = entries
+        .filter_map(|e| e.ok())
+        .filter_map(|e| e.file_name().to_str().map(|n| format!("generated/src/{n}")))
+        .filter(|p| p.ends_with(".rs") && !files.iter().any(|f| &f.path == p))
+        .collect();
+    stale.sort();
+    stale
+}

@@ -515,6 +515,7 @@ fn accelerations(
     w: &[[f64; CABLES]; DOF],
 ) -> Option<([[f64; CABLES]; DOF], [f64; DOF])> {
     let r = rotation(pose);
+    // I_c = R I Rᵀ and I_c⁻¹ = R I⁻¹ Rᵀ (I, I⁻¹ literals).
     let inertia: [[f64; 3]; 3] = [
         [
             2.2 * r[0][0] * r[0][0] + 2.2 * r[0][1] * r[0][1] + 2.2 * r[0][2] * r[0][2],
@@ -573,6 +574,7 @@ fn accelerations(
         inertia[1][0] * omega[0] + inertia[1][1] * omega[1] + inertia[1][2] * omega[2],
         inertia[2][0] * omega[0] + inertia[2][1] * omega[1] + inertia[2][2] * omega[2],
     ];
+    // C ẋ = [0; ω × I_c ω] and g = [m_p g⃗; 0] for c = 0.
     let gyro = [
         omega[1] * h_omega[2] - omega[2] * h_omega[1],
         omega[2] * h_omega[0] - omega[0] * h_omega[2],
@@ -695,6 +697,7 @@ fn mpc_qp(
     let mut g_v = [[0.0; CABLES]; CABLES];
     let mut hessian = [[0.0; QP_SIZE]; QP_SIZE];
     let mut free_velocity = [0.0; DOF];
+    // eq. (3): velocity rows of B and v, B_v = Δt M⁻¹W and v_v = Δt M⁻¹(g − Cẋ)
     let t_inv = angle_rate_inverse(pose)?;
     b_v[0][0] = 0.01 * per_tension[0][0];
     b_v[0][1] = 0.01 * per_tension[0][1];
@@ -750,6 +753,7 @@ fn mpc_qp(
     b_v[5][6] = 0.01 * per_tension[5][6];
     b_v[5][7] = 0.01 * per_tension[5][7];
     v_v[5] = 0.01 * free_accel[5];
+    // eq. (3): pose rows of B and v, P = Δt T B_v and v_p = Δt T v_v, and Tν (T: twist to pose rate)
     p[0][0] = 0.01 * (b_v[0][0]);
     p[0][1] = 0.01 * (b_v[0][1]);
     p[0][2] = 0.01 * (b_v[0][2]);
@@ -818,6 +822,7 @@ fn mpc_qp(
         * (t_inv[2][0] * b_v[3][7] + t_inv[2][1] * b_v[4][7] + t_inv[2][2] * b_v[5][7]);
     v_p[5] = 0.01 * (t_inv[2][0] * v_v[3] + t_inv[2][1] * v_v[4] + t_inv[2][2] * v_v[5]);
     t_nu[5] = t_inv[2][0] * twist[3] + t_inv[2][1] * twist[4] + t_inv[2][2] * twist[5];
+    // eq. (4) with U = 0, minus Y_d: the free response's error e_k = D_k y + F_k − y_d,k
     let e_pose_1: [f64; DOF] = [
         pose[0] + 0.01 * t_nu[0] + v_p[0] - reference[0][0],
         pose[1] + 0.01 * t_nu[1] + v_p[1] - reference[0][1],
@@ -914,6 +919,7 @@ fn mpc_qp(
         twist[4] + 6.0 * v_v[4] - reference[5][10],
         twist[5] + 6.0 * v_v[5] - reference[5][11],
     ];
+    // eqs. (5), (11): K_Y-weighted error sums of each input block j, Σ_k α_kj e_k^p and Σ_k β_kj e_k^v
     let s_pose_0: [f64; DOF] = [
         20000000.0
             * (e_pose_1[0] + 2.0 * e_pose_2[0] + 3.0 * e_pose_3[0] + 4.0 * e_pose_4[0]
@@ -1004,6 +1010,7 @@ fn mpc_qp(
         0.0013 * (e_vel_3[4] + 2.0 * e_vel_4[4] + 3.0 * e_vel_5[4] + 4.0 * e_vel_6[4]),
         0.0006 * (e_vel_3[5] + 2.0 * e_vel_4[5] + 3.0 * e_vel_5[5] + 4.0 * e_vel_6[5]),
     ];
+    // eq. (11): d = Eᵀ K_Y (D y + F − Y_d) − k_Δu Qᵀ z
     gradient[0] = p[0][0] * s_pose_0[0] + b_v[0][0] * s_vel_0[0] + p[1][0] * s_pose_0[1]
         + b_v[1][0] * s_vel_0[1] + p[2][0] * s_pose_0[2] + b_v[2][0] * s_vel_0[2]
         + p[3][0] * s_pose_0[3] + b_v[3][0] * s_vel_0[3] + p[4][0] * s_pose_0[4]
@@ -1108,6 +1115,7 @@ fn mpc_qp(
         + b_v[1][7] * s_vel_2[1] + p[2][7] * s_pose_2[2] + b_v[2][7] * s_vel_2[2]
         + p[3][7] * s_pose_2[3] + b_v[3][7] * s_vel_2[3] + p[4][7] * s_pose_2[4]
         + b_v[4][7] * s_vel_2[4] + p[5][7] * s_pose_2[5] + b_v[5][7] * s_vel_2[5];
+    // eq. (11): Gram matrices G_P = Pᵀ diag(w_p) P and G_V = B_vᵀ diag(w_v) B_v
     g_p[0][0] = 20000000.0 * p[0][0] * p[0][0] + 20000000.0 * p[1][0] * p[1][0]
         + 33000000.0 * p[2][0] * p[2][0] + 20000000.0 * p[3][0] * p[3][0]
         + 20000000.0 * p[4][0] * p[4][0] + 20000000.0 * p[5][0] * p[5][0];
@@ -1324,8 +1332,8 @@ fn mpc_qp(
     g_v[7][7] = 0.0012 * b_v[0][7] * b_v[0][7] + 0.0006 * b_v[1][7] * b_v[1][7]
         + 0.0006 * b_v[2][7] * b_v[2][7] + 0.0006 * b_v[3][7] * b_v[3][7]
         + 0.0013 * b_v[4][7] * b_v[4][7] + 0.0006 * b_v[5][7] * b_v[5][7];
+    // eq. (11): H_c = Eᵀ K_Y E + K_U + k_Δu QᵀQ, block [j, l] = C₁ G_P + C₂ G_V + constant
     hessian[0][0] = 0.6033 + 91.0 * g_p[0][0] + 6.0 * g_v[0][0];
-    hessian[0][0] = hessian[0][0];
     hessian[0][1] = 91.0 * g_p[0][1] + 6.0 * g_v[0][1];
     hessian[1][0] = hessian[0][1];
     hessian[0][2] = 91.0 * g_p[0][2] + 6.0 * g_v[0][2];
@@ -1341,7 +1349,6 @@ fn mpc_qp(
     hessian[0][7] = 91.0 * g_p[0][7] + 6.0 * g_v[0][7];
     hessian[7][0] = hessian[0][7];
     hessian[1][1] = 0.6033 + 91.0 * g_p[1][1] + 6.0 * g_v[1][1];
-    hessian[1][1] = hessian[1][1];
     hessian[1][2] = 91.0 * g_p[1][2] + 6.0 * g_v[1][2];
     hessian[2][1] = hessian[1][2];
     hessian[1][3] = 91.0 * g_p[1][3] + 6.0 * g_v[1][3];
@@ -1355,7 +1362,6 @@ fn mpc_qp(
     hessian[1][7] = 91.0 * g_p[1][7] + 6.0 * g_v[1][7];
     hessian[7][1] = hessian[1][7];
     hessian[2][2] = 0.6033 + 91.0 * g_p[2][2] + 6.0 * g_v[2][2];
-    hessian[2][2] = hessian[2][2];
     hessian[2][3] = 91.0 * g_p[2][3] + 6.0 * g_v[2][3];
     hessian[3][2] = hessian[2][3];
     hessian[2][4] = 91.0 * g_p[2][4] + 6.0 * g_v[2][4];
@@ -1367,7 +1373,6 @@ fn mpc_qp(
     hessian[2][7] = 91.0 * g_p[2][7] + 6.0 * g_v[2][7];
     hessian[7][2] = hessian[2][7];
     hessian[3][3] = 0.6033 + 91.0 * g_p[3][3] + 6.0 * g_v[3][3];
-    hessian[3][3] = hessian[3][3];
     hessian[3][4] = 91.0 * g_p[3][4] + 6.0 * g_v[3][4];
     hessian[4][3] = hessian[3][4];
     hessian[3][5] = 91.0 * g_p[3][5] + 6.0 * g_v[3][5];
@@ -1377,7 +1382,6 @@ fn mpc_qp(
     hessian[3][7] = 91.0 * g_p[3][7] + 6.0 * g_v[3][7];
     hessian[7][3] = hessian[3][7];
     hessian[4][4] = 0.6033 + 91.0 * g_p[4][4] + 6.0 * g_v[4][4];
-    hessian[4][4] = hessian[4][4];
     hessian[4][5] = 91.0 * g_p[4][5] + 6.0 * g_v[4][5];
     hessian[5][4] = hessian[4][5];
     hessian[4][6] = 91.0 * g_p[4][6] + 6.0 * g_v[4][6];
@@ -1385,17 +1389,14 @@ fn mpc_qp(
     hessian[4][7] = 91.0 * g_p[4][7] + 6.0 * g_v[4][7];
     hessian[7][4] = hessian[4][7];
     hessian[5][5] = 0.6033 + 91.0 * g_p[5][5] + 6.0 * g_v[5][5];
-    hessian[5][5] = hessian[5][5];
     hessian[5][6] = 91.0 * g_p[5][6] + 6.0 * g_v[5][6];
     hessian[6][5] = hessian[5][6];
     hessian[5][7] = 91.0 * g_p[5][7] + 6.0 * g_v[5][7];
     hessian[7][5] = hessian[5][7];
     hessian[6][6] = 0.6033 + 91.0 * g_p[6][6] + 6.0 * g_v[6][6];
-    hessian[6][6] = hessian[6][6];
     hessian[6][7] = 91.0 * g_p[6][7] + 6.0 * g_v[6][7];
     hessian[7][6] = hessian[6][7];
     hessian[7][7] = 0.6033 + 91.0 * g_p[7][7] + 6.0 * g_v[7][7];
-    hessian[7][7] = hessian[7][7];
     hessian[0][8] = (-0.3) + 70.0 * g_p[0][0] + 5.0 * g_v[0][0];
     hessian[8][0] = hessian[0][8];
     hessian[0][9] = 70.0 * g_p[0][1] + 5.0 * g_v[0][1];
@@ -1653,7 +1654,6 @@ fn mpc_qp(
     hessian[7][23] = 105.0 * g_p[7][7] + 10.0 * g_v[7][7];
     hessian[23][7] = hessian[7][23];
     hessian[8][8] = 0.6033 + 55.0 * g_p[0][0] + 5.0 * g_v[0][0];
-    hessian[8][8] = hessian[8][8];
     hessian[8][9] = 55.0 * g_p[0][1] + 5.0 * g_v[0][1];
     hessian[9][8] = hessian[8][9];
     hessian[8][10] = 55.0 * g_p[0][2] + 5.0 * g_v[0][2];
@@ -1669,7 +1669,6 @@ fn mpc_qp(
     hessian[8][15] = 55.0 * g_p[0][7] + 5.0 * g_v[0][7];
     hessian[15][8] = hessian[8][15];
     hessian[9][9] = 0.6033 + 55.0 * g_p[1][1] + 5.0 * g_v[1][1];
-    hessian[9][9] = hessian[9][9];
     hessian[9][10] = 55.0 * g_p[1][2] + 5.0 * g_v[1][2];
     hessian[10][9] = hessian[9][10];
     hessian[9][11] = 55.0 * g_p[1][3] + 5.0 * g_v[1][3];
@@ -1683,7 +1682,6 @@ fn mpc_qp(
     hessian[9][15] = 55.0 * g_p[1][7] + 5.0 * g_v[1][7];
     hessian[15][9] = hessian[9][15];
     hessian[10][10] = 0.6033 + 55.0 * g_p[2][2] + 5.0 * g_v[2][2];
-    hessian[10][10] = hessian[10][10];
     hessian[10][11] = 55.0 * g_p[2][3] + 5.0 * g_v[2][3];
     hessian[11][10] = hessian[10][11];
     hessian[10][12] = 55.0 * g_p[2][4] + 5.0 * g_v[2][4];
@@ -1695,7 +1693,6 @@ fn mpc_qp(
     hessian[10][15] = 55.0 * g_p[2][7] + 5.0 * g_v[2][7];
     hessian[15][10] = hessian[10][15];
     hessian[11][11] = 0.6033 + 55.0 * g_p[3][3] + 5.0 * g_v[3][3];
-    hessian[11][11] = hessian[11][11];
     hessian[11][12] = 55.0 * g_p[3][4] + 5.0 * g_v[3][4];
     hessian[12][11] = hessian[11][12];
     hessian[11][13] = 55.0 * g_p[3][5] + 5.0 * g_v[3][5];
@@ -1705,7 +1702,6 @@ fn mpc_qp(
     hessian[11][15] = 55.0 * g_p[3][7] + 5.0 * g_v[3][7];
     hessian[15][11] = hessian[11][15];
     hessian[12][12] = 0.6033 + 55.0 * g_p[4][4] + 5.0 * g_v[4][4];
-    hessian[12][12] = hessian[12][12];
     hessian[12][13] = 55.0 * g_p[4][5] + 5.0 * g_v[4][5];
     hessian[13][12] = hessian[12][13];
     hessian[12][14] = 55.0 * g_p[4][6] + 5.0 * g_v[4][6];
@@ -1713,17 +1709,14 @@ fn mpc_qp(
     hessian[12][15] = 55.0 * g_p[4][7] + 5.0 * g_v[4][7];
     hessian[15][12] = hessian[12][15];
     hessian[13][13] = 0.6033 + 55.0 * g_p[5][5] + 5.0 * g_v[5][5];
-    hessian[13][13] = hessian[13][13];
     hessian[13][14] = 55.0 * g_p[5][6] + 5.0 * g_v[5][6];
     hessian[14][13] = hessian[13][14];
     hessian[13][15] = 55.0 * g_p[5][7] + 5.0 * g_v[5][7];
     hessian[15][13] = hessian[13][15];
     hessian[14][14] = 0.6033 + 55.0 * g_p[6][6] + 5.0 * g_v[6][6];
-    hessian[14][14] = hessian[14][14];
     hessian[14][15] = 55.0 * g_p[6][7] + 5.0 * g_v[6][7];
     hessian[15][14] = hessian[14][15];
     hessian[15][15] = 0.6033 + 55.0 * g_p[7][7] + 5.0 * g_v[7][7];
-    hessian[15][15] = hessian[15][15];
     hessian[8][16] = (-0.3) + 85.0 * g_p[0][0] + 10.0 * g_v[0][0];
     hessian[16][8] = hessian[8][16];
     hessian[8][17] = 85.0 * g_p[0][1] + 10.0 * g_v[0][1];
@@ -1853,7 +1846,6 @@ fn mpc_qp(
     hessian[15][23] = (-0.3) + 85.0 * g_p[7][7] + 10.0 * g_v[7][7];
     hessian[23][15] = hessian[15][23];
     hessian[16][16] = 0.3033 + 146.0 * g_p[0][0] + 30.0 * g_v[0][0];
-    hessian[16][16] = hessian[16][16];
     hessian[16][17] = 146.0 * g_p[0][1] + 30.0 * g_v[0][1];
     hessian[17][16] = hessian[16][17];
     hessian[16][18] = 146.0 * g_p[0][2] + 30.0 * g_v[0][2];
@@ -1869,7 +1861,6 @@ fn mpc_qp(
     hessian[16][23] = 146.0 * g_p[0][7] + 30.0 * g_v[0][7];
     hessian[23][16] = hessian[16][23];
     hessian[17][17] = 0.3033 + 146.0 * g_p[1][1] + 30.0 * g_v[1][1];
-    hessian[17][17] = hessian[17][17];
     hessian[17][18] = 146.0 * g_p[1][2] + 30.0 * g_v[1][2];
     hessian[18][17] = hessian[17][18];
     hessian[17][19] = 146.0 * g_p[1][3] + 30.0 * g_v[1][3];
@@ -1883,7 +1874,6 @@ fn mpc_qp(
     hessian[17][23] = 146.0 * g_p[1][7] + 30.0 * g_v[1][7];
     hessian[23][17] = hessian[17][23];
     hessian[18][18] = 0.3033 + 146.0 * g_p[2][2] + 30.0 * g_v[2][2];
-    hessian[18][18] = hessian[18][18];
     hessian[18][19] = 146.0 * g_p[2][3] + 30.0 * g_v[2][3];
     hessian[19][18] = hessian[18][19];
     hessian[18][20] = 146.0 * g_p[2][4] + 30.0 * g_v[2][4];
@@ -1895,7 +1885,6 @@ fn mpc_qp(
     hessian[18][23] = 146.0 * g_p[2][7] + 30.0 * g_v[2][7];
     hessian[23][18] = hessian[18][23];
     hessian[19][19] = 0.3033 + 146.0 * g_p[3][3] + 30.0 * g_v[3][3];
-    hessian[19][19] = hessian[19][19];
     hessian[19][20] = 146.0 * g_p[3][4] + 30.0 * g_v[3][4];
     hessian[20][19] = hessian[19][20];
     hessian[19][21] = 146.0 * g_p[3][5] + 30.0 * g_v[3][5];
@@ -1905,7 +1894,6 @@ fn mpc_qp(
     hessian[19][23] = 146.0 * g_p[3][7] + 30.0 * g_v[3][7];
     hessian[23][19] = hessian[19][23];
     hessian[20][20] = 0.3033 + 146.0 * g_p[4][4] + 30.0 * g_v[4][4];
-    hessian[20][20] = hessian[20][20];
     hessian[20][21] = 146.0 * g_p[4][5] + 30.0 * g_v[4][5];
     hessian[21][20] = hessian[20][21];
     hessian[20][22] = 146.0 * g_p[4][6] + 30.0 * g_v[4][6];
@@ -1913,17 +1901,15 @@ fn mpc_qp(
     hessian[20][23] = 146.0 * g_p[4][7] + 30.0 * g_v[4][7];
     hessian[23][20] = hessian[20][23];
     hessian[21][21] = 0.3033 + 146.0 * g_p[5][5] + 30.0 * g_v[5][5];
-    hessian[21][21] = hessian[21][21];
     hessian[21][22] = 146.0 * g_p[5][6] + 30.0 * g_v[5][6];
     hessian[22][21] = hessian[21][22];
     hessian[21][23] = 146.0 * g_p[5][7] + 30.0 * g_v[5][7];
     hessian[23][21] = hessian[21][23];
     hessian[22][22] = 0.3033 + 146.0 * g_p[6][6] + 30.0 * g_v[6][6];
-    hessian[22][22] = hessian[22][22];
     hessian[22][23] = 146.0 * g_p[6][7] + 30.0 * g_v[6][7];
     hessian[23][22] = hessian[22][23];
     hessian[23][23] = 0.3033 + 146.0 * g_p[7][7] + 30.0 * g_v[7][7];
-    hessian[23][23] = hessian[23][23];
+    // eq. (3): velocity rows of A y + v, for ẋ_MPC
     free_velocity[0] = twist[0] + v_v[0];
     free_velocity[1] = twist[1] + v_v[1];
     free_velocity[2] = twist[2] + v_v[2];
@@ -3421,6 +3407,7 @@ fn solve_qp(qp: &Prediction, warm: &[Bound; QP_SIZE]) -> QpSolution {
         for (f, w) in free.iter_mut().zip(working.iter()) {
             *f = *w == Bound::Free;
         }
+        // Right-hand side of eq. 12: −d_F − H_{F,A} U_A; fixed rows keep their bound.
         let mut fixed_x = [0.0; QP_SIZE];
         for ((fx, &xi), &fi) in fixed_x.iter_mut().zip(x.iter()).zip(free.iter()) {
             *fx = if fi { 0.0 } else { xi };
@@ -3444,6 +3431,7 @@ fn solve_qp(qp: &Prediction, warm: &[Bound; QP_SIZE]) -> QpSolution {
         };
         let target = solve_factored(&l, &inv, &rhs);
         if first {
+            // Warm start: project the subproblem's optimum onto the box (eq. 13).
             first = false;
             let mut clamped = false;
             for (((xi, wi), &ti), &fi) in x
@@ -3471,6 +3459,7 @@ fn solve_qp(qp: &Prediction, warm: &[Bound; QP_SIZE]) -> QpSolution {
                 continue;
             }
         } else {
+            // Add: step towards the subproblem's optimum until a bound blocks.
             let mut alpha = 1.0;
             let mut blocking: Option<(usize, Bound)> = None;
             for (i, ((&xi, &ti), &fi)) in x
@@ -3510,6 +3499,7 @@ fn solve_qp(qp: &Prediction, warm: &[Bound; QP_SIZE]) -> QpSolution {
                 continue;
             }
         }
+        // Drop: the multipliers of the working set, λ = ±(H U + d).
         let hx = hessian_times(h, &x);
         let x_norm = x.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)));
         let tol = 1e-10 * d_norm.max(h_norm * x_norm).max(1.0);
@@ -3881,8 +3871,9 @@ enum FkError {
     Inconsistent,
 }
 /// Gauss-Newton on l(x) = `lengths` from `initial`: Δ = argmin ‖∂l/∂x Δ + r‖,
-/// the step halved (at most 8 times) while ‖r‖ grows; converged when
-/// max |αΔ| ≤ FK_TOLERANCE, inconsistent when max |r| > FK_RESIDUAL_LIMIT.
+/// a step longer than 1e-6 halved (at most 8 times) while ‖r‖ grows
+/// (shorter ones are below the rounding of ‖r‖ and taken whole); converged
+/// when max |Δ| ≤ FK_TOLERANCE, inconsistent when max |r| > FK_RESIDUAL_LIMIT.
 fn forward_kinematics(
     lengths: &[f64; CABLES],
     initial: &[f64; DOF],
@@ -3902,12 +3893,13 @@ fn forward_kinematics(
             *r = -*r;
         }
         let step = least_squares(jacobian, rhs).ok_or(FkError::Singular)?;
+        let full_step = max_abs(&step);
         let mut alpha = 1.0;
         let mut candidate = add_scaled(&pose, 1.0, &step);
         let mut candidate_residual = difference(&cable_lengths(&candidate), lengths);
         let current = squared_norm(&residual);
         for _ in 0..8 {
-            if squared_norm(&candidate_residual) <= current {
+            if full_step <= 1e-6 || squared_norm(&candidate_residual) <= current {
                 break;
             }
             alpha *= 0.5;
@@ -3919,7 +3911,7 @@ fn forward_kinematics(
         if !all_finite(&residual) {
             return Err(FkError::NonFinite);
         }
-        if max_abs(&step) * alpha <= FK_TOLERANCE {
+        if full_step <= FK_TOLERANCE {
             if max_abs(&residual) > FK_RESIDUAL_LIMIT {
                 return Err(FkError::Inconsistent);
             }
@@ -4120,12 +4112,14 @@ impl Controller {
         measurements: &Measurements,
         reference: &[[f64; STATE_DIM]; PREDICTION_HORIZON],
     ) -> Result<StepOutput, (StepStatus, u32)> {
+        // Faults first: a NaN or infinity anywhere makes the step hold.
         let finite = all_finite(&measurements.motor_positions)
             && all_finite(&measurements.motor_velocities)
             && all_finite(&measurements.tensions) && reference.iter().all(all_finite);
         if !finite {
             return Err((StepStatus::NonFiniteInput, 0));
         }
+        // Cable lengths l = l_home + (r/G) q, then forward kinematics (appendix).
         let lengths = add_scaled(
             &HOME_LENGTHS,
             LENGTH_PER_MOTOR_RADIAN,
@@ -4133,6 +4127,7 @@ impl Controller {
         );
         let (pose, fk_iterations) = forward_kinematics(&lengths, &self.last_pose)
             .map_err(|_| (StepStatus::ForwardKinematicsFailed, 0))?;
+        // Twist from the length rates, l̇ = (r/G) q̇ = −Wᵀ ẋ (least squares).
         let mut length_rates = measurements.motor_velocities;
         for v in length_rates.iter_mut() {
             *v *= LENGTH_PER_MOTOR_RADIAN;
@@ -4150,8 +4145,10 @@ impl Controller {
         }
         let twist = least_squares(minus_wt, length_rates)
             .ok_or((StepStatus::ForwardKinematicsFailed, fk_iterations))?;
+        // Dynamics (eqs. 1-2): ẍ = M⁻¹W τ + M⁻¹(g − C ẋ).
         let (per_tension, free_accel) = accelerations(&pose, &twist, &w)
             .ok_or((StepStatus::ModelSingular, fk_iterations))?;
+        // z of eq. (9): the last set-point, or the measured tensions.
         let previous = match self.last_setpoints {
             Some(last) if !PREVIOUS_TENSION_MEASURED => last,
             _ => measurements.tensions.map(|t| clamp(t, TENSION_MIN, TENSION_MAX)),
@@ -4165,6 +4162,7 @@ impl Controller {
                 &previous,
             )
             .ok_or((StepStatus::ModelSingular, fk_iterations))?;
+        // U* of eq. (11) by the active-set method, warm-started from the last active set.
         let solution = solve_qp(&prediction, &self.active_set);
         let status = match solution.status {
             _ if !all_finite(&solution.x) => {
@@ -4178,6 +4176,7 @@ impl Controller {
                 return Err((StepStatus::QpNumericalFailure, fk_iterations));
             }
         };
+        // τ_d: the first m entries of U* (inside the limits up to rounding, clamped for that).
         let setpoints = [
             clamp(solution.x[0], TENSION_MIN, TENSION_MAX),
             clamp(solution.x[1], TENSION_MIN, TENSION_MAX),
@@ -4188,6 +4187,7 @@ impl Controller {
             clamp(solution.x[6], TENSION_MIN, TENSION_MAX),
             clamp(solution.x[7], TENSION_MIN, TENSION_MAX),
         ];
+        // ẋ_MPC: the velocity rows of y(t + Δt) = A y + B τ_d + v (eq. 3).
         let mpc_twist = [
             prediction.free_velocity[0] + prediction.b_v[0][0] * setpoints[0]
                 + prediction.b_v[0][1] * setpoints[1]
@@ -4238,6 +4238,7 @@ impl Controller {
                 + prediction.b_v[5][6] * setpoints[6]
                 + prediction.b_v[5][7] * setpoints[7],
         ];
+        // Tension loop (section III-B): motor velocities from ẋ_MPC and the tension error.
         let commands = tension_loop(
             &mut self.integral,
             &setpoints,

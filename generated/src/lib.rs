@@ -7,6 +7,8 @@
 #![no_std]
 #![allow(clippy::all, clippy::pedantic)]
 
+/// Generated from `robots/gantry8.yaml`.
+pub mod gantry8;
 /// Generated from `robots/hrpcable.yaml`.
 pub mod hrpcable;
 /// Generated from `robots/planar4.yaml`.
@@ -19,6 +21,7 @@ pub mod spatial7;
 #[macro_export]
 macro_rules! for_each_robot {
     ($callback:ident) => {
+        $callback!(gantry8, "robots/gantry8.yaml");
         $callback!(hrpcable, "robots/hrpcable.yaml");
         $callback!(planar4, "robots/planar4.yaml");
         $callback!(spatial7, "robots/spatial7.yaml");

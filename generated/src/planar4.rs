@@ -236,6 +236,7 @@ fn accelerations(
     w: &[[f64; CABLES]; DOF],
 ) -> Option<([[f64; CABLES]; DOF], [f64; DOF])> {
     let _ = (pose, twist);
+    // M = diag(m_p, m_p, izz), C ẋ = 0 and g = [m_p g⃗; 0] for c = 0.
     let mut per_tension = [[0.0; CABLES]; 3];
     per_tension[0][0] = w[0][0] * 0.2;
     per_tension[1][0] = w[1][0] * 0.2;
@@ -285,6 +286,7 @@ fn mpc_qp(
     let mut g_v = [[0.0; CABLES]; CABLES];
     let mut hessian = [[0.0; QP_SIZE]; QP_SIZE];
     let mut free_velocity = [0.0; DOF];
+    // eq. (3): velocity rows of B and v, B_v = Δt M⁻¹W and v_v = Δt M⁻¹(g − Cẋ)
     b_v[0][0] = 0.01 * per_tension[0][0];
     b_v[0][1] = 0.01 * per_tension[0][1];
     b_v[0][2] = 0.01 * per_tension[0][2];
@@ -300,6 +302,7 @@ fn mpc_qp(
     b_v[2][2] = 0.01 * per_tension[2][2];
     b_v[2][3] = 0.01 * per_tension[2][3];
     v_v[2] = 0.01 * free_accel[2];
+    // eq. (3): pose rows of B and v, P = Δt T B_v and v_p = Δt T v_v, and Tν (T: twist to pose rate)
     p[0][0] = 0.01 * (b_v[0][0]);
     p[0][1] = 0.01 * (b_v[0][1]);
     p[0][2] = 0.01 * (b_v[0][2]);
@@ -318,6 +321,7 @@ fn mpc_qp(
     p[2][3] = 0.01 * (b_v[2][3]);
     v_p[2] = 0.01 * (v_v[2]);
     t_nu[2] = twist[2];
+    // eq. (4) with U = 0, minus Y_d: the free response's error e_k = D_k y + F_k − y_d,k
     let e_pose_1: [f64; DOF] = [
         pose[0] + 0.01 * t_nu[0] + v_p[0] - reference[0][0],
         pose[1] + 0.01 * t_nu[1] + v_p[1] - reference[0][1],
@@ -378,6 +382,7 @@ fn mpc_qp(
         twist[1] + 6.0 * v_v[1] - reference[5][4],
         twist[2] + 6.0 * v_v[2] - reference[5][5],
     ];
+    // eqs. (5), (11): K_Y-weighted error sums of each input block j, Σ_k α_kj e_k^p and Σ_k β_kj e_k^v
     let s_pose_0: [f64; DOF] = [
         20000000.0
             * (e_pose_1[0] + 2.0 * e_pose_2[0] + 3.0 * e_pose_3[0] + 4.0 * e_pose_4[0]
@@ -429,6 +434,7 @@ fn mpc_qp(
         0.001 * (e_vel_3[1] + 2.0 * e_vel_4[1] + 3.0 * e_vel_5[1] + 4.0 * e_vel_6[1]),
         0.001 * (e_vel_3[2] + 2.0 * e_vel_4[2] + 3.0 * e_vel_5[2] + 4.0 * e_vel_6[2]),
     ];
+    // eq. (11): d = Eᵀ K_Y (D y + F − Y_d) − k_Δu Qᵀ z
     gradient[0] = p[0][0] * s_pose_0[0] + b_v[0][0] * s_vel_0[0] + p[1][0] * s_pose_0[1]
         + b_v[1][0] * s_vel_0[1] + p[2][0] * s_pose_0[2] + b_v[2][0] * s_vel_0[2]
         - 0.3 * previous[0];
@@ -457,6 +463,7 @@ fn mpc_qp(
         + b_v[1][2] * s_vel_2[1] + p[2][2] * s_pose_2[2] + b_v[2][2] * s_vel_2[2];
     gradient[11] = p[0][3] * s_pose_2[0] + b_v[0][3] * s_vel_2[0] + p[1][3] * s_pose_2[1]
         + b_v[1][3] * s_vel_2[1] + p[2][3] * s_pose_2[2] + b_v[2][3] * s_vel_2[2];
+    // eq. (11): Gram matrices G_P = Pᵀ diag(w_p) P and G_V = B_vᵀ diag(w_v) B_v
     g_p[0][0] = 20000000.0 * p[0][0] * p[0][0] + 20000000.0 * p[1][0] * p[1][0]
         + 20000000.0 * p[2][0] * p[2][0];
     g_v[0][0] = 0.001 * b_v[0][0] * b_v[0][0] + 0.001 * b_v[1][0] * b_v[1][0]
@@ -497,8 +504,8 @@ fn mpc_qp(
         + 20000000.0 * p[2][3] * p[2][3];
     g_v[3][3] = 0.001 * b_v[0][3] * b_v[0][3] + 0.001 * b_v[1][3] * b_v[1][3]
         + 0.001 * b_v[2][3] * b_v[2][3];
+    // eq. (11): H_c = Eᵀ K_Y E + K_U + k_Δu QᵀQ, block [j, l] = C₁ G_P + C₂ G_V + constant
     hessian[0][0] = 0.6033 + 91.0 * g_p[0][0] + 6.0 * g_v[0][0];
-    hessian[0][0] = hessian[0][0];
     hessian[0][1] = 91.0 * g_p[0][1] + 6.0 * g_v[0][1];
     hessian[1][0] = hessian[0][1];
     hessian[0][2] = 91.0 * g_p[0][2] + 6.0 * g_v[0][2];
@@ -506,17 +513,14 @@ fn mpc_qp(
     hessian[0][3] = 91.0 * g_p[0][3] + 6.0 * g_v[0][3];
     hessian[3][0] = hessian[0][3];
     hessian[1][1] = 0.6033 + 91.0 * g_p[1][1] + 6.0 * g_v[1][1];
-    hessian[1][1] = hessian[1][1];
     hessian[1][2] = 91.0 * g_p[1][2] + 6.0 * g_v[1][2];
     hessian[2][1] = hessian[1][2];
     hessian[1][3] = 91.0 * g_p[1][3] + 6.0 * g_v[1][3];
     hessian[3][1] = hessian[1][3];
     hessian[2][2] = 0.6033 + 91.0 * g_p[2][2] + 6.0 * g_v[2][2];
-    hessian[2][2] = hessian[2][2];
     hessian[2][3] = 91.0 * g_p[2][3] + 6.0 * g_v[2][3];
     hessian[3][2] = hessian[2][3];
     hessian[3][3] = 0.6033 + 91.0 * g_p[3][3] + 6.0 * g_v[3][3];
-    hessian[3][3] = hessian[3][3];
     hessian[0][4] = (-0.3) + 70.0 * g_p[0][0] + 5.0 * g_v[0][0];
     hessian[4][0] = hessian[0][4];
     hessian[0][5] = 70.0 * g_p[0][1] + 5.0 * g_v[0][1];
@@ -582,7 +586,6 @@ fn mpc_qp(
     hessian[3][11] = 105.0 * g_p[3][3] + 10.0 * g_v[3][3];
     hessian[11][3] = hessian[3][11];
     hessian[4][4] = 0.6033 + 55.0 * g_p[0][0] + 5.0 * g_v[0][0];
-    hessian[4][4] = hessian[4][4];
     hessian[4][5] = 55.0 * g_p[0][1] + 5.0 * g_v[0][1];
     hessian[5][4] = hessian[4][5];
     hessian[4][6] = 55.0 * g_p[0][2] + 5.0 * g_v[0][2];
@@ -590,17 +593,14 @@ fn mpc_qp(
     hessian[4][7] = 55.0 * g_p[0][3] + 5.0 * g_v[0][3];
     hessian[7][4] = hessian[4][7];
     hessian[5][5] = 0.6033 + 55.0 * g_p[1][1] + 5.0 * g_v[1][1];
-    hessian[5][5] = hessian[5][5];
     hessian[5][6] = 55.0 * g_p[1][2] + 5.0 * g_v[1][2];
     hessian[6][5] = hessian[5][6];
     hessian[5][7] = 55.0 * g_p[1][3] + 5.0 * g_v[1][3];
     hessian[7][5] = hessian[5][7];
     hessian[6][6] = 0.6033 + 55.0 * g_p[2][2] + 5.0 * g_v[2][2];
-    hessian[6][6] = hessian[6][6];
     hessian[6][7] = 55.0 * g_p[2][3] + 5.0 * g_v[2][3];
     hessian[7][6] = hessian[6][7];
     hessian[7][7] = 0.6033 + 55.0 * g_p[3][3] + 5.0 * g_v[3][3];
-    hessian[7][7] = hessian[7][7];
     hessian[4][8] = (-0.3) + 85.0 * g_p[0][0] + 10.0 * g_v[0][0];
     hessian[8][4] = hessian[4][8];
     hessian[4][9] = 85.0 * g_p[0][1] + 10.0 * g_v[0][1];
@@ -634,7 +634,6 @@ fn mpc_qp(
     hessian[7][11] = (-0.3) + 85.0 * g_p[3][3] + 10.0 * g_v[3][3];
     hessian[11][7] = hessian[7][11];
     hessian[8][8] = 0.3033 + 146.0 * g_p[0][0] + 30.0 * g_v[0][0];
-    hessian[8][8] = hessian[8][8];
     hessian[8][9] = 146.0 * g_p[0][1] + 30.0 * g_v[0][1];
     hessian[9][8] = hessian[8][9];
     hessian[8][10] = 146.0 * g_p[0][2] + 30.0 * g_v[0][2];
@@ -642,17 +641,15 @@ fn mpc_qp(
     hessian[8][11] = 146.0 * g_p[0][3] + 30.0 * g_v[0][3];
     hessian[11][8] = hessian[8][11];
     hessian[9][9] = 0.3033 + 146.0 * g_p[1][1] + 30.0 * g_v[1][1];
-    hessian[9][9] = hessian[9][9];
     hessian[9][10] = 146.0 * g_p[1][2] + 30.0 * g_v[1][2];
     hessian[10][9] = hessian[9][10];
     hessian[9][11] = 146.0 * g_p[1][3] + 30.0 * g_v[1][3];
     hessian[11][9] = hessian[9][11];
     hessian[10][10] = 0.3033 + 146.0 * g_p[2][2] + 30.0 * g_v[2][2];
-    hessian[10][10] = hessian[10][10];
     hessian[10][11] = 146.0 * g_p[2][3] + 30.0 * g_v[2][3];
     hessian[11][10] = hessian[10][11];
     hessian[11][11] = 0.3033 + 146.0 * g_p[3][3] + 30.0 * g_v[3][3];
-    hessian[11][11] = hessian[11][11];
+    // eq. (3): velocity rows of A y + v, for ẋ_MPC
     free_velocity[0] = twist[0] + v_v[0];
     free_velocity[1] = twist[1] + v_v[1];
     free_velocity[2] = twist[2] + v_v[2];
@@ -1022,6 +1019,7 @@ fn solve_qp(qp: &Prediction, warm: &[Bound; QP_SIZE]) -> QpSolution {
         for (f, w) in free.iter_mut().zip(working.iter()) {
             *f = *w == Bound::Free;
         }
+        // Right-hand side of eq. 12: −d_F − H_{F,A} U_A; fixed rows keep their bound.
         let mut fixed_x = [0.0; QP_SIZE];
         for ((fx, &xi), &fi) in fixed_x.iter_mut().zip(x.iter()).zip(free.iter()) {
             *fx = if fi { 0.0 } else { xi };
@@ -1045,6 +1043,7 @@ fn solve_qp(qp: &Prediction, warm: &[Bound; QP_SIZE]) -> QpSolution {
         };
         let target = solve_factored(&l, &inv, &rhs);
         if first {
+            // Warm start: project the subproblem's optimum onto the box (eq. 13).
             first = false;
             let mut clamped = false;
             for (((xi, wi), &ti), &fi) in x
@@ -1072,6 +1071,7 @@ fn solve_qp(qp: &Prediction, warm: &[Bound; QP_SIZE]) -> QpSolution {
                 continue;
             }
         } else {
+            // Add: step towards the subproblem's optimum until a bound blocks.
             let mut alpha = 1.0;
             let mut blocking: Option<(usize, Bound)> = None;
             for (i, ((&xi, &ti), &fi)) in x
@@ -1111,6 +1111,7 @@ fn solve_qp(qp: &Prediction, warm: &[Bound; QP_SIZE]) -> QpSolution {
                 continue;
             }
         }
+        // Drop: the multipliers of the working set, λ = ±(H U + d).
         let hx = hessian_times(h, &x);
         let x_norm = x.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)));
         let tol = 1e-10 * d_norm.max(h_norm * x_norm).max(1.0);
@@ -1273,8 +1274,9 @@ enum FkError {
     Inconsistent,
 }
 /// Gauss-Newton on l(x) = `lengths` from `initial`: Δ = argmin ‖∂l/∂x Δ + r‖,
-/// the step halved (at most 8 times) while ‖r‖ grows; converged when
-/// max |αΔ| ≤ FK_TOLERANCE, inconsistent when max |r| > FK_RESIDUAL_LIMIT.
+/// a step longer than 1e-6 halved (at most 8 times) while ‖r‖ grows
+/// (shorter ones are below the rounding of ‖r‖ and taken whole); converged
+/// when max |Δ| ≤ FK_TOLERANCE, inconsistent when max |r| > FK_RESIDUAL_LIMIT.
 fn forward_kinematics(
     lengths: &[f64; CABLES],
     initial: &[f64; DOF],
@@ -1294,12 +1296,13 @@ fn forward_kinematics(
             *r = -*r;
         }
         let step = least_squares(jacobian, rhs).ok_or(FkError::Singular)?;
+        let full_step = max_abs(&step);
         let mut alpha = 1.0;
         let mut candidate = add_scaled(&pose, 1.0, &step);
         let mut candidate_residual = difference(&cable_lengths(&candidate), lengths);
         let current = squared_norm(&residual);
         for _ in 0..8 {
-            if squared_norm(&candidate_residual) <= current {
+            if full_step <= 1e-6 || squared_norm(&candidate_residual) <= current {
                 break;
             }
             alpha *= 0.5;
@@ -1311,7 +1314,7 @@ fn forward_kinematics(
         if !all_finite(&residual) {
             return Err(FkError::NonFinite);
         }
-        if max_abs(&step) * alpha <= FK_TOLERANCE {
+        if full_step <= FK_TOLERANCE {
             if max_abs(&residual) > FK_RESIDUAL_LIMIT {
                 return Err(FkError::Inconsistent);
             }
@@ -1452,12 +1455,14 @@ impl Controller {
         measurements: &Measurements,
         reference: &[[f64; STATE_DIM]; PREDICTION_HORIZON],
     ) -> Result<StepOutput, (StepStatus, u32)> {
+        // Faults first: a NaN or infinity anywhere makes the step hold.
         let finite = all_finite(&measurements.motor_positions)
             && all_finite(&measurements.motor_velocities)
             && all_finite(&measurements.tensions) && reference.iter().all(all_finite);
         if !finite {
             return Err((StepStatus::NonFiniteInput, 0));
         }
+        // Cable lengths l = l_home + (r/G) q, then forward kinematics (appendix).
         let lengths = add_scaled(
             &HOME_LENGTHS,
             LENGTH_PER_MOTOR_RADIAN,
@@ -1465,6 +1470,7 @@ impl Controller {
         );
         let (pose, fk_iterations) = forward_kinematics(&lengths, &self.last_pose)
             .map_err(|_| (StepStatus::ForwardKinematicsFailed, 0))?;
+        // Twist from the length rates, l̇ = (r/G) q̇ = −Wᵀ ẋ (least squares).
         let mut length_rates = measurements.motor_velocities;
         for v in length_rates.iter_mut() {
             *v *= LENGTH_PER_MOTOR_RADIAN;
@@ -1482,8 +1488,10 @@ impl Controller {
         }
         let twist = least_squares(minus_wt, length_rates)
             .ok_or((StepStatus::ForwardKinematicsFailed, fk_iterations))?;
+        // Dynamics (eqs. 1-2): ẍ = M⁻¹W τ + M⁻¹(g − C ẋ).
         let (per_tension, free_accel) = accelerations(&pose, &twist, &w)
             .ok_or((StepStatus::ModelSingular, fk_iterations))?;
+        // z of eq. (9): the last set-point, or the measured tensions.
         let previous = match self.last_setpoints {
             Some(last) if !PREVIOUS_TENSION_MEASURED => last,
             _ => measurements.tensions.map(|t| clamp(t, TENSION_MIN, TENSION_MAX)),
@@ -1497,6 +1505,7 @@ impl Controller {
                 &previous,
             )
             .ok_or((StepStatus::ModelSingular, fk_iterations))?;
+        // U* of eq. (11) by the active-set method, warm-started from the last active set.
         let solution = solve_qp(&prediction, &self.active_set);
         let status = match solution.status {
             _ if !all_finite(&solution.x) => {
@@ -1510,12 +1519,14 @@ impl Controller {
                 return Err((StepStatus::QpNumericalFailure, fk_iterations));
             }
         };
+        // τ_d: the first m entries of U* (inside the limits up to rounding, clamped for that).
         let setpoints = [
             clamp(solution.x[0], TENSION_MIN, TENSION_MAX),
             clamp(solution.x[1], TENSION_MIN, TENSION_MAX),
             clamp(solution.x[2], TENSION_MIN, TENSION_MAX),
             clamp(solution.x[3], TENSION_MIN, TENSION_MAX),
         ];
+        // ẋ_MPC: the velocity rows of y(t + Δt) = A y + B τ_d + v (eq. 3).
         let mpc_twist = [
             prediction.free_velocity[0] + prediction.b_v[0][0] * setpoints[0]
                 + prediction.b_v[0][1] * setpoints[1]
@@ -1530,6 +1541,7 @@ impl Controller {
                 + prediction.b_v[2][2] * setpoints[2]
                 + prediction.b_v[2][3] * setpoints[3],
         ];
+        // Tension loop (section III-B): motor velocities from ẋ_MPC and the tension error.
         let commands = tension_loop(
             &mut self.integral,
             &setpoints,

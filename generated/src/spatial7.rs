@@ -477,6 +477,7 @@ fn accelerations(
     w: &[[f64; CABLES]; DOF],
 ) -> Option<([[f64; CABLES]; DOF], [f64; DOF])> {
     let r = rotation(pose);
+    // I_c = R I Rᵀ and I_c⁻¹ = R I⁻¹ Rᵀ (I, I⁻¹ literals).
     let inertia: [[f64; 3]; 3] = [
         [
             0.5 * r[0][0] * r[0][0] + 0.5 * r[0][1] * r[0][1] + 0.6 * r[0][2] * r[0][2],
@@ -526,6 +527,7 @@ fn accelerations(
         inertia[1][0] * omega[0] + inertia[1][1] * omega[1] + inertia[1][2] * omega[2],
         inertia[2][0] * omega[0] + inertia[2][1] * omega[1] + inertia[2][2] * omega[2],
     ];
+    // C ẋ = [0; ω × I_c ω] and g = [m_p g⃗; 0] for c = 0.
     let gyro = [
         omega[1] * h_omega[2] - omega[2] * h_omega[1],
         omega[2] * h_omega[0] - omega[0] * h_omega[2],
@@ -639,6 +641,7 @@ fn mpc_qp(
     let mut g_v = [[0.0; CABLES]; CABLES];
     let mut hessian = [[0.0; QP_SIZE]; QP_SIZE];
     let mut free_velocity = [0.0; DOF];
+    // eq. (3): velocity rows of B and v, B_v = Δt M⁻¹W and v_v = Δt M⁻¹(g − Cẋ)
     let t_inv = angle_rate_inverse(pose)?;
     b_v[0][0] = 0.01 * per_tension[0][0];
     b_v[0][1] = 0.01 * per_tension[0][1];
@@ -688,6 +691,7 @@ fn mpc_qp(
     b_v[5][5] = 0.01 * per_tension[5][5];
     b_v[5][6] = 0.01 * per_tension[5][6];
     v_v[5] = 0.01 * free_accel[5];
+    // eq. (3): pose rows of B and v, P = Δt T B_v and v_p = Δt T v_v, and Tν (T: twist to pose rate)
     p[0][0] = 0.01 * (b_v[0][0]);
     p[0][1] = 0.01 * (b_v[0][1]);
     p[0][2] = 0.01 * (b_v[0][2]);
@@ -749,6 +753,7 @@ fn mpc_qp(
         * (t_inv[2][0] * b_v[3][6] + t_inv[2][1] * b_v[4][6] + t_inv[2][2] * b_v[5][6]);
     v_p[5] = 0.01 * (t_inv[2][0] * v_v[3] + t_inv[2][1] * v_v[4] + t_inv[2][2] * v_v[5]);
     t_nu[5] = t_inv[2][0] * twist[3] + t_inv[2][1] * twist[4] + t_inv[2][2] * twist[5];
+    // eq. (4) with U = 0, minus Y_d: the free response's error e_k = D_k y + F_k − y_d,k
     let e_pose_1: [f64; DOF] = [
         pose[0] + 0.01 * t_nu[0] + v_p[0] - reference[0][0],
         pose[1] + 0.01 * t_nu[1] + v_p[1] - reference[0][1],
@@ -845,6 +850,7 @@ fn mpc_qp(
         twist[4] + 6.0 * v_v[4] - reference[5][10],
         twist[5] + 6.0 * v_v[5] - reference[5][11],
     ];
+    // eqs. (5), (11): K_Y-weighted error sums of each input block j, Σ_k α_kj e_k^p and Σ_k β_kj e_k^v
     let s_pose_0: [f64; DOF] = [
         20000000.0
             * (e_pose_1[0] + 2.0 * e_pose_2[0] + 3.0 * e_pose_3[0] + 4.0 * e_pose_4[0]
@@ -935,6 +941,7 @@ fn mpc_qp(
         0.0013 * (e_vel_3[4] + 2.0 * e_vel_4[4] + 3.0 * e_vel_5[4] + 4.0 * e_vel_6[4]),
         0.0006 * (e_vel_3[5] + 2.0 * e_vel_4[5] + 3.0 * e_vel_5[5] + 4.0 * e_vel_6[5]),
     ];
+    // eq. (11): d = Eᵀ K_Y (D y + F − Y_d) − k_Δu Qᵀ z
     gradient[0] = p[0][0] * s_pose_0[0] + b_v[0][0] * s_vel_0[0] + p[1][0] * s_pose_0[1]
         + b_v[1][0] * s_vel_0[1] + p[2][0] * s_pose_0[2] + b_v[2][0] * s_vel_0[2]
         + p[3][0] * s_pose_0[3] + b_v[3][0] * s_vel_0[3] + p[4][0] * s_pose_0[4]
@@ -1026,6 +1033,7 @@ fn mpc_qp(
         + b_v[1][6] * s_vel_2[1] + p[2][6] * s_pose_2[2] + b_v[2][6] * s_vel_2[2]
         + p[3][6] * s_pose_2[3] + b_v[3][6] * s_vel_2[3] + p[4][6] * s_pose_2[4]
         + b_v[4][6] * s_vel_2[4] + p[5][6] * s_pose_2[5] + b_v[5][6] * s_vel_2[5];
+    // eq. (11): Gram matrices G_P = Pᵀ diag(w_p) P and G_V = B_vᵀ diag(w_v) B_v
     g_p[0][0] = 20000000.0 * p[0][0] * p[0][0] + 20000000.0 * p[1][0] * p[1][0]
         + 33000000.0 * p[2][0] * p[2][0] + 20000000.0 * p[3][0] * p[3][0]
         + 20000000.0 * p[4][0] * p[4][0] + 20000000.0 * p[5][0] * p[5][0];
@@ -1194,8 +1202,8 @@ fn mpc_qp(
     g_v[6][6] = 0.0012 * b_v[0][6] * b_v[0][6] + 0.0006 * b_v[1][6] * b_v[1][6]
         + 0.0006 * b_v[2][6] * b_v[2][6] + 0.0006 * b_v[3][6] * b_v[3][6]
         + 0.0013 * b_v[4][6] * b_v[4][6] + 0.0006 * b_v[5][6] * b_v[5][6];
+    // eq. (11): H_c = Eᵀ K_Y E + K_U + k_Δu QᵀQ, block [j, l] = C₁ G_P + C₂ G_V + constant
     hessian[0][0] = 0.6033 + 91.0 * g_p[0][0] + 6.0 * g_v[0][0];
-    hessian[0][0] = hessian[0][0];
     hessian[0][1] = 91.0 * g_p[0][1] + 6.0 * g_v[0][1];
     hessian[1][0] = hessian[0][1];
     hessian[0][2] = 91.0 * g_p[0][2] + 6.0 * g_v[0][2];
@@ -1209,7 +1217,6 @@ fn mpc_qp(
     hessian[0][6] = 91.0 * g_p[0][6] + 6.0 * g_v[0][6];
     hessian[6][0] = hessian[0][6];
     hessian[1][1] = 0.6033 + 91.0 * g_p[1][1] + 6.0 * g_v[1][1];
-    hessian[1][1] = hessian[1][1];
     hessian[1][2] = 91.0 * g_p[1][2] + 6.0 * g_v[1][2];
     hessian[2][1] = hessian[1][2];
     hessian[1][3] = 91.0 * g_p[1][3] + 6.0 * g_v[1][3];
@@ -1221,7 +1228,6 @@ fn mpc_qp(
     hessian[1][6] = 91.0 * g_p[1][6] + 6.0 * g_v[1][6];
     hessian[6][1] = hessian[1][6];
     hessian[2][2] = 0.6033 + 91.0 * g_p[2][2] + 6.0 * g_v[2][2];
-    hessian[2][2] = hessian[2][2];
     hessian[2][3] = 91.0 * g_p[2][3] + 6.0 * g_v[2][3];
     hessian[3][2] = hessian[2][3];
     hessian[2][4] = 91.0 * g_p[2][4] + 6.0 * g_v[2][4];
@@ -1231,7 +1237,6 @@ fn mpc_qp(
     hessian[2][6] = 91.0 * g_p[2][6] + 6.0 * g_v[2][6];
     hessian[6][2] = hessian[2][6];
     hessian[3][3] = 0.6033 + 91.0 * g_p[3][3] + 6.0 * g_v[3][3];
-    hessian[3][3] = hessian[3][3];
     hessian[3][4] = 91.0 * g_p[3][4] + 6.0 * g_v[3][4];
     hessian[4][3] = hessian[3][4];
     hessian[3][5] = 91.0 * g_p[3][5] + 6.0 * g_v[3][5];
@@ -1239,17 +1244,14 @@ fn mpc_qp(
     hessian[3][6] = 91.0 * g_p[3][6] + 6.0 * g_v[3][6];
     hessian[6][3] = hessian[3][6];
     hessian[4][4] = 0.6033 + 91.0 * g_p[4][4] + 6.0 * g_v[4][4];
-    hessian[4][4] = hessian[4][4];
     hessian[4][5] = 91.0 * g_p[4][5] + 6.0 * g_v[4][5];
     hessian[5][4] = hessian[4][5];
     hessian[4][6] = 91.0 * g_p[4][6] + 6.0 * g_v[4][6];
     hessian[6][4] = hessian[4][6];
     hessian[5][5] = 0.6033 + 91.0 * g_p[5][5] + 6.0 * g_v[5][5];
-    hessian[5][5] = hessian[5][5];
     hessian[5][6] = 91.0 * g_p[5][6] + 6.0 * g_v[5][6];
     hessian[6][5] = hessian[5][6];
     hessian[6][6] = 0.6033 + 91.0 * g_p[6][6] + 6.0 * g_v[6][6];
-    hessian[6][6] = hessian[6][6];
     hessian[0][7] = (-0.3) + 70.0 * g_p[0][0] + 5.0 * g_v[0][0];
     hessian[7][0] = hessian[0][7];
     hessian[0][8] = 70.0 * g_p[0][1] + 5.0 * g_v[0][1];
@@ -1447,7 +1449,6 @@ fn mpc_qp(
     hessian[6][20] = 105.0 * g_p[6][6] + 10.0 * g_v[6][6];
     hessian[20][6] = hessian[6][20];
     hessian[7][7] = 0.6033 + 55.0 * g_p[0][0] + 5.0 * g_v[0][0];
-    hessian[7][7] = hessian[7][7];
     hessian[7][8] = 55.0 * g_p[0][1] + 5.0 * g_v[0][1];
     hessian[8][7] = hessian[7][8];
     hessian[7][9] = 55.0 * g_p[0][2] + 5.0 * g_v[0][2];
@@ -1461,7 +1462,6 @@ fn mpc_qp(
     hessian[7][13] = 55.0 * g_p[0][6] + 5.0 * g_v[0][6];
     hessian[13][7] = hessian[7][13];
     hessian[8][8] = 0.6033 + 55.0 * g_p[1][1] + 5.0 * g_v[1][1];
-    hessian[8][8] = hessian[8][8];
     hessian[8][9] = 55.0 * g_p[1][2] + 5.0 * g_v[1][2];
     hessian[9][8] = hessian[8][9];
     hessian[8][10] = 55.0 * g_p[1][3] + 5.0 * g_v[1][3];
@@ -1473,7 +1473,6 @@ fn mpc_qp(
     hessian[8][13] = 55.0 * g_p[1][6] + 5.0 * g_v[1][6];
     hessian[13][8] = hessian[8][13];
     hessian[9][9] = 0.6033 + 55.0 * g_p[2][2] + 5.0 * g_v[2][2];
-    hessian[9][9] = hessian[9][9];
     hessian[9][10] = 55.0 * g_p[2][3] + 5.0 * g_v[2][3];
     hessian[10][9] = hessian[9][10];
     hessian[9][11] = 55.0 * g_p[2][4] + 5.0 * g_v[2][4];
@@ -1483,7 +1482,6 @@ fn mpc_qp(
     hessian[9][13] = 55.0 * g_p[2][6] + 5.0 * g_v[2][6];
     hessian[13][9] = hessian[9][13];
     hessian[10][10] = 0.6033 + 55.0 * g_p[3][3] + 5.0 * g_v[3][3];
-    hessian[10][10] = hessian[10][10];
     hessian[10][11] = 55.0 * g_p[3][4] + 5.0 * g_v[3][4];
     hessian[11][10] = hessian[10][11];
     hessian[10][12] = 55.0 * g_p[3][5] + 5.0 * g_v[3][5];
@@ -1491,17 +1489,14 @@ fn mpc_qp(
     hessian[10][13] = 55.0 * g_p[3][6] + 5.0 * g_v[3][6];
     hessian[13][10] = hessian[10][13];
     hessian[11][11] = 0.6033 + 55.0 * g_p[4][4] + 5.0 * g_v[4][4];
-    hessian[11][11] = hessian[11][11];
     hessian[11][12] = 55.0 * g_p[4][5] + 5.0 * g_v[4][5];
     hessian[12][11] = hessian[11][12];
     hessian[11][13] = 55.0 * g_p[4][6] + 5.0 * g_v[4][6];
     hessian[13][11] = hessian[11][13];
     hessian[12][12] = 0.6033 + 55.0 * g_p[5][5] + 5.0 * g_v[5][5];
-    hessian[12][12] = hessian[12][12];
     hessian[12][13] = 55.0 * g_p[5][6] + 5.0 * g_v[5][6];
     hessian[13][12] = hessian[12][13];
     hessian[13][13] = 0.6033 + 55.0 * g_p[6][6] + 5.0 * g_v[6][6];
-    hessian[13][13] = hessian[13][13];
     hessian[7][14] = (-0.3) + 85.0 * g_p[0][0] + 10.0 * g_v[0][0];
     hessian[14][7] = hessian[7][14];
     hessian[7][15] = 85.0 * g_p[0][1] + 10.0 * g_v[0][1];
@@ -1601,7 +1596,6 @@ fn mpc_qp(
     hessian[13][20] = (-0.3) + 85.0 * g_p[6][6] + 10.0 * g_v[6][6];
     hessian[20][13] = hessian[13][20];
     hessian[14][14] = 0.3033 + 146.0 * g_p[0][0] + 30.0 * g_v[0][0];
-    hessian[14][14] = hessian[14][14];
     hessian[14][15] = 146.0 * g_p[0][1] + 30.0 * g_v[0][1];
     hessian[15][14] = hessian[14][15];
     hessian[14][16] = 146.0 * g_p[0][2] + 30.0 * g_v[0][2];
@@ -1615,7 +1609,6 @@ fn mpc_qp(
     hessian[14][20] = 146.0 * g_p[0][6] + 30.0 * g_v[0][6];
     hessian[20][14] = hessian[14][20];
     hessian[15][15] = 0.3033 + 146.0 * g_p[1][1] + 30.0 * g_v[1][1];
-    hessian[15][15] = hessian[15][15];
     hessian[15][16] = 146.0 * g_p[1][2] + 30.0 * g_v[1][2];
     hessian[16][15] = hessian[15][16];
     hessian[15][17] = 146.0 * g_p[1][3] + 30.0 * g_v[1][3];
@@ -1627,7 +1620,6 @@ fn mpc_qp(
     hessian[15][20] = 146.0 * g_p[1][6] + 30.0 * g_v[1][6];
     hessian[20][15] = hessian[15][20];
     hessian[16][16] = 0.3033 + 146.0 * g_p[2][2] + 30.0 * g_v[2][2];
-    hessian[16][16] = hessian[16][16];
     hessian[16][17] = 146.0 * g_p[2][3] + 30.0 * g_v[2][3];
     hessian[17][16] = hessian[16][17];
     hessian[16][18] = 146.0 * g_p[2][4] + 30.0 * g_v[2][4];
@@ -1637,7 +1629,6 @@ fn mpc_qp(
     hessian[16][20] = 146.0 * g_p[2][6] + 30.0 * g_v[2][6];
     hessian[20][16] = hessian[16][20];
     hessian[17][17] = 0.3033 + 146.0 * g_p[3][3] + 30.0 * g_v[3][3];
-    hessian[17][17] = hessian[17][17];
     hessian[17][18] = 146.0 * g_p[3][4] + 30.0 * g_v[3][4];
     hessian[18][17] = hessian[17][18];
     hessian[17][19] = 146.0 * g_p[3][5] + 30.0 * g_v[3][5];
@@ -1645,17 +1636,15 @@ fn mpc_qp(
     hessian[17][20] = 146.0 * g_p[3][6] + 30.0 * g_v[3][6];
     hessian[20][17] = hessian[17][20];
     hessian[18][18] = 0.3033 + 146.0 * g_p[4][4] + 30.0 * g_v[4][4];
-    hessian[18][18] = hessian[18][18];
     hessian[18][19] = 146.0 * g_p[4][5] + 30.0 * g_v[4][5];
     hessian[19][18] = hessian[18][19];
     hessian[18][20] = 146.0 * g_p[4][6] + 30.0 * g_v[4][6];
     hessian[20][18] = hessian[18][20];
     hessian[19][19] = 0.3033 + 146.0 * g_p[5][5] + 30.0 * g_v[5][5];
-    hessian[19][19] = hessian[19][19];
     hessian[19][20] = 146.0 * g_p[5][6] + 30.0 * g_v[5][6];
     hessian[20][19] = hessian[19][20];
     hessian[20][20] = 0.3033 + 146.0 * g_p[6][6] + 30.0 * g_v[6][6];
-    hessian[20][20] = hessian[20][20];
+    // eq. (3): velocity rows of A y + v, for ẋ_MPC
     free_velocity[0] = twist[0] + v_v[0];
     free_velocity[1] = twist[1] + v_v[1];
     free_velocity[2] = twist[2] + v_v[2];
@@ -2765,6 +2754,7 @@ fn solve_qp(qp: &Prediction, warm: &[Bound; QP_SIZE]) -> QpSolution {
         for (f, w) in free.iter_mut().zip(working.iter()) {
             *f = *w == Bound::Free;
         }
+        // Right-hand side of eq. 12: −d_F − H_{F,A} U_A; fixed rows keep their bound.
         let mut fixed_x = [0.0; QP_SIZE];
         for ((fx, &xi), &fi) in fixed_x.iter_mut().zip(x.iter()).zip(free.iter()) {
             *fx = if fi { 0.0 } else { xi };
@@ -2788,6 +2778,7 @@ fn solve_qp(qp: &Prediction, warm: &[Bound; QP_SIZE]) -> QpSolution {
         };
         let target = solve_factored(&l, &inv, &rhs);
         if first {
+            // Warm start: project the subproblem's optimum onto the box (eq. 13).
             first = false;
             let mut clamped = false;
             for (((xi, wi), &ti), &fi) in x
@@ -2815,6 +2806,7 @@ fn solve_qp(qp: &Prediction, warm: &[Bound; QP_SIZE]) -> QpSolution {
                 continue;
             }
         } else {
+            // Add: step towards the subproblem's optimum until a bound blocks.
             let mut alpha = 1.0;
             let mut blocking: Option<(usize, Bound)> = None;
             for (i, ((&xi, &ti), &fi)) in x
@@ -2854,6 +2846,7 @@ fn solve_qp(qp: &Prediction, warm: &[Bound; QP_SIZE]) -> QpSolution {
                 continue;
             }
         }
+        // Drop: the multipliers of the working set, λ = ±(H U + d).
         let hx = hessian_times(h, &x);
         let x_norm = x.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)));
         let tol = 1e-10 * d_norm.max(h_norm * x_norm).max(1.0);
@@ -3193,8 +3186,9 @@ enum FkError {
     Inconsistent,
 }
 /// Gauss-Newton on l(x) = `lengths` from `initial`: Δ = argmin ‖∂l/∂x Δ + r‖,
-/// the step halved (at most 8 times) while ‖r‖ grows; converged when
-/// max |αΔ| ≤ FK_TOLERANCE, inconsistent when max |r| > FK_RESIDUAL_LIMIT.
+/// a step longer than 1e-6 halved (at most 8 times) while ‖r‖ grows
+/// (shorter ones are below the rounding of ‖r‖ and taken whole); converged
+/// when max |Δ| ≤ FK_TOLERANCE, inconsistent when max |r| > FK_RESIDUAL_LIMIT.
 fn forward_kinematics(
     lengths: &[f64; CABLES],
     initial: &[f64; DOF],
@@ -3214,12 +3208,13 @@ fn forward_kinematics(
             *r = -*r;
         }
         let step = least_squares(jacobian, rhs).ok_or(FkError::Singular)?;
+        let full_step = max_abs(&step);
         let mut alpha = 1.0;
         let mut candidate = add_scaled(&pose, 1.0, &step);
         let mut candidate_residual = difference(&cable_lengths(&candidate), lengths);
         let current = squared_norm(&residual);
         for _ in 0..8 {
-            if squared_norm(&candidate_residual) <= current {
+            if full_step <= 1e-6 || squared_norm(&candidate_residual) <= current {
                 break;
             }
             alpha *= 0.5;
@@ -3231,7 +3226,7 @@ fn forward_kinematics(
         if !all_finite(&residual) {
             return Err(FkError::NonFinite);
         }
-        if max_abs(&step) * alpha <= FK_TOLERANCE {
+        if full_step <= FK_TOLERANCE {
             if max_abs(&residual) > FK_RESIDUAL_LIMIT {
                 return Err(FkError::Inconsistent);
             }
@@ -3418,12 +3413,14 @@ impl Controller {
         measurements: &Measurements,
         reference: &[[f64; STATE_DIM]; PREDICTION_HORIZON],
     ) -> Result<StepOutput, (StepStatus, u32)> {
+        // Faults first: a NaN or infinity anywhere makes the step hold.
         let finite = all_finite(&measurements.motor_positions)
             && all_finite(&measurements.motor_velocities)
             && all_finite(&measurements.tensions) && reference.iter().all(all_finite);
         if !finite {
             return Err((StepStatus::NonFiniteInput, 0));
         }
+        // Cable lengths l = l_home + (r/G) q, then forward kinematics (appendix).
         let lengths = add_scaled(
             &HOME_LENGTHS,
             LENGTH_PER_MOTOR_RADIAN,
@@ -3431,6 +3428,7 @@ impl Controller {
         );
         let (pose, fk_iterations) = forward_kinematics(&lengths, &self.last_pose)
             .map_err(|_| (StepStatus::ForwardKinematicsFailed, 0))?;
+        // Twist from the length rates, l̇ = (r/G) q̇ = −Wᵀ ẋ (least squares).
         let mut length_rates = measurements.motor_velocities;
         for v in length_rates.iter_mut() {
             *v *= LENGTH_PER_MOTOR_RADIAN;
@@ -3448,8 +3446,10 @@ impl Controller {
         }
         let twist = least_squares(minus_wt, length_rates)
             .ok_or((StepStatus::ForwardKinematicsFailed, fk_iterations))?;
+        // Dynamics (eqs. 1-2): ẍ = M⁻¹W τ + M⁻¹(g − C ẋ).
         let (per_tension, free_accel) = accelerations(&pose, &twist, &w)
             .ok_or((StepStatus::ModelSingular, fk_iterations))?;
+        // z of eq. (9): the last set-point, or the measured tensions.
         let previous = match self.last_setpoints {
             Some(last) if !PREVIOUS_TENSION_MEASURED => last,
             _ => measurements.tensions.map(|t| clamp(t, TENSION_MIN, TENSION_MAX)),
@@ -3463,6 +3463,7 @@ impl Controller {
                 &previous,
             )
             .ok_or((StepStatus::ModelSingular, fk_iterations))?;
+        // U* of eq. (11) by the active-set method, warm-started from the last active set.
         let solution = solve_qp(&prediction, &self.active_set);
         let status = match solution.status {
             _ if !all_finite(&solution.x) => {
@@ -3476,6 +3477,7 @@ impl Controller {
                 return Err((StepStatus::QpNumericalFailure, fk_iterations));
             }
         };
+        // τ_d: the first m entries of U* (inside the limits up to rounding, clamped for that).
         let setpoints = [
             clamp(solution.x[0], TENSION_MIN, TENSION_MAX),
             clamp(solution.x[1], TENSION_MIN, TENSION_MAX),
@@ -3485,6 +3487,7 @@ impl Controller {
             clamp(solution.x[5], TENSION_MIN, TENSION_MAX),
             clamp(solution.x[6], TENSION_MIN, TENSION_MAX),
         ];
+        // ẋ_MPC: the velocity rows of y(t + Δt) = A y + B τ_d + v (eq. 3).
         let mpc_twist = [
             prediction.free_velocity[0] + prediction.b_v[0][0] * setpoints[0]
                 + prediction.b_v[0][1] * setpoints[1]
@@ -3529,6 +3532,7 @@ impl Controller {
                 + prediction.b_v[5][5] * setpoints[5]
                 + prediction.b_v[5][6] * setpoints[6],
         ];
+        // Tension loop (section III-B): motor velocities from ẋ_MPC and the tension error.
         let commands = tension_loop(
             &mut self.integral,
             &setpoints,

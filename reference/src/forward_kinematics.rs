@@ -9,7 +9,12 @@
 //! x_{k+1} = x_k + α Δ_k               (α halved, at most 8 times, while ‖r‖ grows)
 //! ```
 //!
-//! warm-started from the previous pose. It has converged when ‖Δ‖∞ is below
+//! warm-started from the previous pose. The backtracking only runs for steps
+//! with ‖Δ‖∞ > [`LINE_SEARCH_THRESHOLD`]: closer to the solution the
+//! Gauss-Newton model is exact to round-off, the change in ‖r‖ is below its
+//! own rounding, and comparing norms would shrink good steps at random (with
+//! inconsistent lengths this stopped the iteration ~1e-8 away from the
+//! least-squares pose). It has converged when the full step ‖Δ‖∞ is below
 //! the tolerance; the lengths are *inconsistent* (a broken sensor, a slack
 //! cable, a wrong calibration) when the converged residual still exceeds the
 //! residual limit. Both failures are reported, never a wrong pose.
@@ -57,6 +62,9 @@ pub struct ForwardKinematicsSolution {
     pub residual: f64,
 }
 
+/// Steps shorter than this (m or rad, max norm) are taken whole.
+pub const LINE_SEARCH_THRESHOLD: f64 = 1e-6;
+
 /// Least-squares solution of J Δ = b by Householder QR; None if J is rank deficient.
 pub fn least_squares(j: &DMatrix<f64>, b: &DVector<f64>) -> Option<DVector<f64>> {
     let n = j.ncols();
@@ -86,11 +94,12 @@ pub fn forward_kinematics(
         let jacobian = length_jacobian(robot, &pose);
         let step =
             least_squares(&jacobian, &(-&residual)).ok_or(ForwardKinematicsError::Singular)?;
+        let full_step = step.amax();
         let mut alpha = 1.0;
         let mut candidate = &pose + &step;
         let mut candidate_residual = cable_lengths(robot, &candidate) - lengths;
         for _ in 0..8 {
-            if candidate_residual.norm() <= residual.norm() {
+            if full_step <= LINE_SEARCH_THRESHOLD || candidate_residual.norm() <= residual.norm() {
                 break;
             }
             alpha *= 0.5;
@@ -102,7 +111,7 @@ pub fn forward_kinematics(
         if !residual.iter().all(|r| r.is_finite()) {
             return Err(ForwardKinematicsError::NonFiniteInput);
         }
-        if step.amax() * alpha <= params.tolerance {
+        if full_step <= params.tolerance {
             let worst = residual.amax();
             if worst > params.residual_limit {
                 return Err(ForwardKinematicsError::Inconsistent {

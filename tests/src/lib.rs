@@ -1,6 +1,8 @@
 //! Shared helpers for the workspace tests: the bundled robots and random
 //! states across their workspaces.
 
+pub mod adapter;
+
 use cdpr_reference::robot::{Motion, Robot};
 use nalgebra::DVector;
 use rand::rngs::StdRng;

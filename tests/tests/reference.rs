@@ -154,7 +154,8 @@ fn active_set_matches_clarabel_and_satisfies_kkt() {
             // From tracking errors of millimetres to half a metre: a third saturate heavily.
             let reach = [0.002, 0.05, 0.5][k % 3];
             let qp = random_qp(&robot, &mut rng, reach);
-            let ours = active_set::solve(&qp, warm.as_deref(), robot.mpc.qp_max_iterations);
+            // Exactness is what is tested here, not the cap (gantry8 has a tight one).
+            let ours = active_set::solve(&qp, warm.as_deref(), 1000);
             assert_eq!(ours.status, QpStatus::Optimal, "{name}: QP {k} not solved");
             let kkt = qp.kkt_residual(&ours.x);
             assert!(kkt < 1e-9, "{name}: QP {k} KKT residual {kkt:e}");

@@ -50,7 +50,7 @@ pub fn emit(_ctx: &Ctx) -> TokenStream {
                 for (f, w) in free.iter_mut().zip(working.iter()) {
                     *f = *w == Bound::Free;
                 }
-                // Right-hand side of eq. 12: −d_F − H_{F,A} U_A; fixed rows keep their bound.
+                __cdpr_comment!("Right-hand side of eq. 12: −d_F − H_{F,A} U_A; fixed rows keep their bound.");
                 let mut fixed_x = [0.0; QP_SIZE];
                 for ((fx, &xi), &fi) in fixed_x.iter_mut().zip(x.iter()).zip(free.iter()) {
                     *fx = if fi { 0.0 } else { xi };
@@ -70,7 +70,7 @@ pub fn emit(_ctx: &Ctx) -> TokenStream {
                 };
                 let target = solve_factored(&l, &inv, &rhs);
                 if first {
-                    // Warm start: project the subproblem's optimum onto the box (eq. 13).
+                    __cdpr_comment!("Warm start: project the subproblem's optimum onto the box (eq. 13).");
                     first = false;
                     let mut clamped = false;
                     for (((xi, wi), &ti), &fi) in x
@@ -98,7 +98,7 @@ pub fn emit(_ctx: &Ctx) -> TokenStream {
                         continue;
                     }
                 } else {
-                    // Add: step towards the subproblem's optimum until a bound blocks.
+                    __cdpr_comment!("Add: step towards the subproblem's optimum until a bound blocks.");
                     let mut alpha = 1.0;
                     let mut blocking: Option<(usize, Bound)> = None;
                     for (i, ((&xi, &ti), &fi)) in x.iter().zip(target.iter()).zip(free.iter()).enumerate() {
@@ -133,7 +133,7 @@ pub fn emit(_ctx: &Ctx) -> TokenStream {
                         continue;
                     }
                 }
-                // Drop: the multipliers of the working set, λ = ±(H U + d).
+                __cdpr_comment!("Drop: the multipliers of the working set, λ = ±(H U + d).");
                 let hx = hessian_times(h, &x);
                 let x_norm = x.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)));
                 let tol = 1e-10 * d_norm.max(h_norm * x_norm).max(1.0);

@@ -92,6 +92,7 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
                 measurements: &Measurements,
                 reference: &[[f64; STATE_DIM]; PREDICTION_HORIZON],
             ) -> Result<StepOutput, (StepStatus, u32)> {
+                __cdpr_comment!("Faults first: a NaN or infinity anywhere makes the step hold.");
                 let finite = all_finite(&measurements.motor_positions)
                     && all_finite(&measurements.motor_velocities)
                     && all_finite(&measurements.tensions)
@@ -99,9 +100,11 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
                 if !finite {
                     return Err((StepStatus::NonFiniteInput, 0));
                 }
+                __cdpr_comment!("Cable lengths l = l_home + (r/G) q, then forward kinematics (appendix).");
                 let lengths = add_scaled(&HOME_LENGTHS, LENGTH_PER_MOTOR_RADIAN, &measurements.motor_positions);
                 let (pose, fk_iterations) = forward_kinematics(&lengths, &self.last_pose)
                     .map_err(|_| (StepStatus::ForwardKinematicsFailed, 0))?;
+                __cdpr_comment!("Twist from the length rates, l̇ = (r/G) q̇ = −Wᵀ ẋ (least squares).");
                 let mut length_rates = measurements.motor_velocities;
                 for v in length_rates.iter_mut() {
                     *v *= LENGTH_PER_MOTOR_RADIAN;
@@ -118,14 +121,17 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
                 }
                 let twist = least_squares(minus_wt, length_rates)
                     .ok_or((StepStatus::ForwardKinematicsFailed, fk_iterations))?;
+                __cdpr_comment!("Dynamics (eqs. 1-2): ẍ = M⁻¹W τ + M⁻¹(g − C ẋ).");
                 let (per_tension, free_accel) =
                     accelerations(&pose, &twist, &w).ok_or((StepStatus::ModelSingular, fk_iterations))?;
+                __cdpr_comment!("z of eq. (9): the last set-point, or the measured tensions.");
                 let previous = match self.last_setpoints {
                     Some(last) if !PREVIOUS_TENSION_MEASURED => last,
                     _ => measurements.tensions.map(|t| clamp(t, TENSION_MIN, TENSION_MAX)),
                 };
                 let prediction = mpc_qp(&pose, &twist, &per_tension, &free_accel, reference, &previous)
                     .ok_or((StepStatus::ModelSingular, fk_iterations))?;
+                __cdpr_comment!("U* of eq. (11) by the active-set method, warm-started from the last active set.");
                 let solution = solve_qp(&prediction, &self.active_set);
                 let status = match solution.status {
                     _ if !all_finite(&solution.x) => {
@@ -139,8 +145,11 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
                         return Err((StepStatus::QpNumericalFailure, fk_iterations));
                     }
                 };
+                __cdpr_comment!("τ_d: the first m entries of U* (inside the limits up to rounding, clamped for that).");
                 let setpoints = [#(#setpoints),*];
+                __cdpr_comment!("ẋ_MPC: the velocity rows of y(t + Δt) = A y + B τ_d + v (eq. 3).");
                 let mpc_twist = [#(#mpc_twist),*];
+                __cdpr_comment!("Tension loop (section III-B): motor velocities from ẋ_MPC and the tension error.");
                 let commands = tension_loop(&mut self.integral, &setpoints, &measurements.tensions, &w, &mpc_twist);
                 self.active_set = solution.active_set;
                 self.last_setpoints = Some(setpoints);

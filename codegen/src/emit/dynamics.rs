@@ -76,7 +76,7 @@ fn spatial_centred(ctx: &Ctx) -> TokenStream {
     });
     quote! {
         let r = rotation(pose);
-        // I_c = R I Rᵀ and I_c⁻¹ = R I⁻¹ Rᵀ (I, I⁻¹ literals).
+        __cdpr_comment!("I_c = R I Rᵀ and I_c⁻¹ = R I⁻¹ Rᵀ (I, I⁻¹ literals).");
         let inertia: [[f64; 3]; 3] = #inertia;
         let inverse: [[f64; 3]; 3] = #inverse;
         let omega = [twist[3], twist[4], twist[5]];
@@ -85,7 +85,7 @@ fn spatial_centred(ctx: &Ctx) -> TokenStream {
             inertia[1][0] * omega[0] + inertia[1][1] * omega[1] + inertia[1][2] * omega[2],
             inertia[2][0] * omega[0] + inertia[2][1] * omega[1] + inertia[2][2] * omega[2],
         ];
-        // C ẋ = [0; ω × I_c ω] and g = [m_p g⃗; 0] for c = 0.
+        __cdpr_comment!("C ẋ = [0; ω × I_c ω] and g = [m_p g⃗; 0] for c = 0.");
         let gyro = [
             omega[1] * h_omega[2] - omega[2] * h_omega[1],
             omega[2] * h_omega[0] - omega[0] * h_omega[2],
@@ -122,8 +122,10 @@ fn dense_solve(k: usize) -> TokenStream {
                 return None;
             }
             l[#jl][#jl] = libm::sqrt(pivot);
-            let inv = 1.0 / l[#jl][#jl];
         });
+        if j + 1 < k {
+            factor.push(quote!(let inv = 1.0 / l[#jl][#jl];));
+        }
         for i in (j + 1)..k {
             let il = u(i);
             let prods = (0..j).map(|p| {
@@ -206,14 +208,14 @@ fn spatial_offset(ctx: &Ctx) -> TokenStream {
         let m = #mass;
         let c: [f64; 3] = [#(#c_rows),*];
         let ic: [[f64; 3]; 3] = #inertia;
-        // H = I_c + m_p ĉ ĉᵀ = I_c + m_p (|c|² I − c cᵀ).
+        __cdpr_comment!("H = I_c + m_p ĉ ĉᵀ = I_c + m_p (|c|² I − c cᵀ).");
         let cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
         let h = [
             [ic[0][0] + m * (cc - c[0] * c[0]), ic[0][1] - m * c[0] * c[1], ic[0][2] - m * c[0] * c[2]],
             [ic[1][0] - m * c[1] * c[0], ic[1][1] + m * (cc - c[1] * c[1]), ic[1][2] - m * c[1] * c[2]],
             [ic[2][0] - m * c[2] * c[0], ic[2][1] - m * c[2] * c[1], ic[2][2] + m * (cc - c[2] * c[2])],
         ];
-        // M = [[m_p I, −m_p ĉ], [m_p ĉ, H]] (eq. 2).
+        __cdpr_comment!("M = [[m_p I, −m_p ĉ], [m_p ĉ, H]] (eq. 2).");
         let mass = [
             [m, 0.0, 0.0, 0.0, m * c[2], -m * c[1]],
             [0.0, m, 0.0, -m * c[2], 0.0, m * c[0]],
@@ -231,7 +233,7 @@ fn spatial_offset(ctx: &Ctx) -> TokenStream {
             h[2][0] * omega[0] + h[2][1] * omega[1] + h[2][2] * omega[2],
         ];
         let whw = [omega[1] * hw[2] - omega[2] * hw[1], omega[2] * hw[0] - omega[0] * hw[2], omega[0] * hw[1] - omega[1] * hw[0]];
-        // g = [m_p g⃗; c × m_p g⃗], C ẋ = [m_p ω×(ω×c); ω×Hω].
+        __cdpr_comment!("g = [m_p g⃗; c × m_p g⃗], C ẋ = [m_p ω×(ω×c); ω×Hω].");
         let weight = [m * #g0, m * #g1, m * #g2];
         let moment = [
             c[1] * weight[2] - c[2] * weight[1],
@@ -266,7 +268,7 @@ fn planar_centred(ctx: &Ctx) -> TokenStream {
     });
     quote! {
         let _ = (pose, twist);
-        // M = diag(m_p, m_p, izz), C ẋ = 0 and g = [m_p g⃗; 0] for c = 0.
+        __cdpr_comment!("M = diag(m_p, m_p, izz), C ẋ = 0 and g = [m_p g⃗; 0] for c = 0.");
         let mut per_tension = [[0.0; CABLES]; 3];
         #(#columns)*
         Some((per_tension, [#g0, #g1, 0.0]))
@@ -293,7 +295,7 @@ fn planar_offset(ctx: &Ctx) -> TokenStream {
             [-m * c[1], m * c[0], #izz + m * (c[0] * c[0] + c[1] * c[1])],
         ];
         let omega2 = twist[2] * twist[2];
-        // g − C ẋ with C ẋ = [−m_p ω² c; 0] and g = [m_p g⃗; m_p (c × g⃗)_z].
+        __cdpr_comment!("g − C ẋ with C ẋ = [−m_p ω² c; 0] and g = [m_p g⃗; m_p (c × g⃗)_z].");
         let free_force = [
             m * #g0 + m * omega2 * c[0],
             m * #g1 + m * omega2 * c[1],

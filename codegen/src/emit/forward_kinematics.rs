@@ -64,8 +64,9 @@ pub fn emit(_ctx: &Ctx) -> TokenStream {
         }
 
         /// Gauss-Newton on l(x) = `lengths` from `initial`: Δ = argmin ‖∂l/∂x Δ + r‖,
-        /// the step halved (at most 8 times) while ‖r‖ grows; converged when
-        /// max |αΔ| ≤ FK_TOLERANCE, inconsistent when max |r| > FK_RESIDUAL_LIMIT.
+        /// a step longer than 1e-6 halved (at most 8 times) while ‖r‖ grows
+        /// (shorter ones are below the rounding of ‖r‖ and taken whole); converged
+        /// when max |Δ| ≤ FK_TOLERANCE, inconsistent when max |r| > FK_RESIDUAL_LIMIT.
         fn forward_kinematics(lengths: &[f64; CABLES], initial: &[f64; DOF]) -> Result<([f64; DOF], u32), FkError> {
             if !all_finite(lengths) || !all_finite(initial) {
                 return Err(FkError::NonFinite);
@@ -82,12 +83,13 @@ pub fn emit(_ctx: &Ctx) -> TokenStream {
                     *r = -*r;
                 }
                 let step = least_squares(jacobian, rhs).ok_or(FkError::Singular)?;
+                let full_step = max_abs(&step);
                 let mut alpha = 1.0;
                 let mut candidate = add_scaled(&pose, 1.0, &step);
                 let mut candidate_residual = difference(&cable_lengths(&candidate), lengths);
                 let current = squared_norm(&residual);
                 for _ in 0..8 {
-                    if squared_norm(&candidate_residual) <= current {
+                    if full_step <= 1e-6 || squared_norm(&candidate_residual) <= current {
                         break;
                     }
                     alpha *= 0.5;
@@ -99,7 +101,7 @@ pub fn emit(_ctx: &Ctx) -> TokenStream {
                 if !all_finite(&residual) {
                     return Err(FkError::NonFinite);
                 }
-                if max_abs(&step) * alpha <= FK_TOLERANCE {
+                if full_step <= FK_TOLERANCE {
                     if max_abs(&residual) > FK_RESIDUAL_LIMIT {
                         return Err(FkError::Inconsistent);
                     }

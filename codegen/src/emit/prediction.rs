@@ -20,7 +20,7 @@
 //! with e_k the free response's error against Y_d. This equals the reference's
 //! explicit Eᵀ K_Y E (tested to rounding), at a fraction of the work.
 
-use super::tokens::{combo, f, u};
+use super::tokens::{combo, comment, f, u};
 use super::Ctx;
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
@@ -62,7 +62,7 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
     let rot0 = if ctx.spatial() { 3 } else { n };
 
     let mut body = Vec::new();
-    // eq. 3: B_v = Δt M⁻¹W, v_v = Δt M⁻¹(g − Cẋ); P and v_p = Δt T (·).
+    body.push(comment("eq. (3): velocity rows of B and v, B_v = Δt M⁻¹W and v_v = Δt M⁻¹(g − Cẋ)"));
     if ctx.spatial() {
         body.push(quote!(let t_inv = angle_rate_inverse(pose)?;));
     }
@@ -92,6 +92,7 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
             combo(0.0, terms)
         }
     };
+    body.push(comment("eq. (3): pose rows of B and v, P = Δt T B_v and v_p = Δt T v_v, and Tν (T: twist to pose rate)"));
     for row in 0..n {
         let rl = u(row);
         for i in 0..m {
@@ -113,7 +114,7 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
         });
         body.push(quote!(t_nu[#rl] = #tn;));
     }
-    // Free response errors e_k (eq. 4 with U = 0, minus Y_d), only where weighted.
+    body.push(comment("eq. (4) with U = 0, minus Y_d: the free response's error e_k = D_k y + F_k − y_d,k"));
     for k in 1..=hp {
         let kl = u(k - 1);
         let ep = format_ident!("e_pose_{}", k);
@@ -153,7 +154,7 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
             let #ev: [f64; DOF] = [#(#vel_rows),*];
         });
     }
-    // Weighted error sums per input block.
+    body.push(comment("eqs. (5), (11): K_Y-weighted error sums of each input block j, Σ_k α_kj e_k^p and Σ_k β_kj e_k^v"));
     for j in 0..hc {
         let sp = format_ident!("s_pose_{}", j);
         let sv = format_ident!("s_vel_{}", j);
@@ -194,7 +195,7 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
             let #sv: [f64; DOF] = [#(#vel_rows),*];
         });
     }
-    // Gradient d (eq. 11's d).
+    body.push(comment("eq. (11): d = Eᵀ K_Y (D y + F − Y_d) − k_Δu Qᵀ z"));
     let kd = r.mpc.tension_rate_weight;
     let ku = r.mpc.tension_weight;
     for j in 0..hc {
@@ -220,7 +221,7 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
             body.push(quote!(gradient[#idx] = #e;));
         }
     }
-    // Gram matrices G_P, G_V (upper triangles).
+    body.push(comment("eq. (11): Gram matrices G_P = Pᵀ diag(w_p) P and G_V = B_vᵀ diag(w_v) B_v"));
     for a in 0..m {
         for b in a..m {
             let (al, bl) = (u(a), u(b));
@@ -259,6 +260,7 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
             0.0
         }
     };
+    body.push(comment("eq. (11): H_c = Eᵀ K_Y E + K_U + k_Δu QᵀQ, block [j, l] = C₁ G_P + C₂ G_V + constant"));
     for j in 0..hc {
         for l in j..hc {
             for a in 0..m {
@@ -274,15 +276,17 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
                             (c2(j, l), quote!(g_v[#lol][#hil])),
                         ],
                     );
-                    let (ri, ci) = (u(j * m + a), u(l * m + b));
-                    body.push(quote! {
-                        hessian[#ri][#ci] = #e;
-                        hessian[#ci][#ri] = hessian[#ri][#ci];
-                    });
+                    let (row_index, col_index) = (j * m + a, l * m + b);
+                    let (ri, ci) = (u(row_index), u(col_index));
+                    body.push(quote!(hessian[#ri][#ci] = #e;));
+                    if row_index != col_index {
+                        body.push(quote!(hessian[#ci][#ri] = hessian[#ri][#ci];));
+                    }
                 }
             }
         }
     }
+    body.push(comment("eq. (3): velocity rows of A y + v, for ẋ_MPC"));
     for row in 0..n {
         let rl = u(row);
         body.push(quote!(free_velocity[#rl] = twist[#rl] + v_v[#rl];));

@@ -94,3 +94,64 @@ pub fn combo(constant: f64, terms: Vec<(f64, TokenStream)>) -> TokenStream {
     }
     out.unwrap_or_else(|| quote!(0.0))
 }
+
+/// The macro name that carries a comment through formatting.
+pub const COMMENT_MARKER: &str = "__cdpr_comment";
+
+/// A one-line `// text` comment before the next statement or item of the
+/// emitted code. Token streams hold no comments, so the text travels as a
+/// marker macro call that [`restore_comments`] turns back into a comment
+/// after prettyplease has laid the code out.
+pub fn comment(text: &str) -> TokenStream {
+    let marker = proc_macro2::Ident::new(COMMENT_MARKER, proc_macro2::Span::call_site());
+    quote!(#marker!(#text);)
+}
+
+/// Replace each formatted marker `__cdpr_comment!("text");` (on one line, or
+/// split by prettyplease over several) by `// text` at the marker's
+/// indentation. A marker that does not hold exactly one string literal is
+/// left as it is, for the caller's check to reject.
+pub fn restore_comments(formatted: &str) -> String {
+    let prefix = format!("{COMMENT_MARKER}!(");
+    let mut out = String::with_capacity(formatted.len());
+    let mut lines = formatted.lines();
+    while let Some(line) = lines.next() {
+        let trimmed = line.trim_start();
+        let Some(rest) = trimmed.strip_prefix(prefix.as_str()) else {
+            out.push_str(line);
+            out.push('\n');
+            continue;
+        };
+        let mut call = vec![line];
+        let mut inner = rest.to_string();
+        while !inner.trim_end().ends_with(");") {
+            match lines.next() {
+                Some(next) => {
+                    call.push(next);
+                    inner.push(' ');
+                    inner.push_str(next.trim());
+                }
+                None => break,
+            }
+        }
+        let literal = inner
+            .trim()
+            .strip_suffix(");")
+            .and_then(|lit| syn::parse_str::<syn::LitStr>(lit.trim()).ok());
+        match literal {
+            Some(text) => {
+                out.push_str(&line[..line.len() - trimmed.len()]);
+                out.push_str("// ");
+                out.push_str(&text.value());
+                out.push('\n');
+            }
+            None => {
+                for l in call {
+                    out.push_str(l);
+                    out.push('\n');
+                }
+            }
+        }
+    }
+    out
+}

@@ -156,7 +156,8 @@ pub fn solve(qp: &BoxQp, warm_start: Option<&[Bound]>, max_iterations: usize) ->
 }
 
 /// U*_F of eq. (12) for the free variables `free`, the others fixed at `x`.
-/// Err(pivot) when H_FF is not numerically positive definite.
+/// Err(i) when H_FF is not numerically positive definite, i being the QP
+/// variable whose pivot failed (not its position in the free block).
 fn equality_subproblem(
     qp: &BoxQp,
     free: &[usize],
@@ -179,6 +180,6 @@ fn equality_subproblem(
             .sum();
         -qp.gradient[i] - fixed
     });
-    let l = cholesky(&h_ff).map_err(|e| e.pivot)?;
+    let l = cholesky(&h_ff).map_err(|e| free[e.pivot])?;
     Ok(cholesky_solve(&l, &rhs))
 }

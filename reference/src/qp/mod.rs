@@ -98,7 +98,8 @@ pub enum QpStatus {
     IterationLimit,
     /// A factorisation failed (the free block of H is not numerically positive definite).
     NumericalFailure {
-        /// Pivot (within the free block) at which the Cholesky factorisation failed.
+        /// The QP variable (0-based, of all m·h_c) whose pivot failed in the
+        /// Cholesky factorisation of the free block.
         pivot: usize,
     },
     /// An external solver failed.

@@ -1,0 +1,159 @@
+//! One runtime-sized face for every generated controller, so that a test is
+//! written once against [`GeneratedController`] and runs on every robot
+//! through [`cdpr_generated::for_each_robot!`].
+
+use cdpr_reference::controller::{Measurements, StepStatus};
+
+use cdpr_reference::qp::{Bound, QpStatus};
+use nalgebra::DVector;
+
+/// What a generated step returned, in the reference's vocabulary.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GeneratedOutput {
+    /// τ_d, N.
+    pub tension_setpoints: DVector<f64>,
+    /// q̇_d, rad/s.
+    pub motor_velocity_commands: DVector<f64>,
+    /// ẋ_MPC.
+    pub mpc_twist: DVector<f64>,
+    /// Forward-kinematics pose.
+    pub pose: DVector<f64>,
+    /// Estimated twist.
+    pub twist: DVector<f64>,
+    /// Overall status.
+    pub status: StepStatus,
+    /// The QP's status.
+    pub qp_status: Option<QpStatus>,
+    /// Active-set iterations.
+    pub qp_iterations: usize,
+    /// Active set of U*.
+    pub active_set: Vec<Bound>,
+    /// Gauss-Newton iterations.
+    pub fk_iterations: usize,
+}
+
+/// A generated controller driven with runtime-sized values.
+pub trait GeneratedController {
+    /// The robot's name.
+    const NAME: &'static str;
+    /// `Controller::new()`.
+    fn new() -> Self;
+    /// Warm start of the QP.
+    fn set_active_set(&mut self, active_set: &[Bound]);
+    /// Previous set-point z.
+    fn set_previous_setpoints(&mut self, setpoints: &DVector<f64>);
+    /// Forward-kinematics warm start.
+    fn set_last_pose(&mut self, pose: &DVector<f64>);
+    /// One step; `reference` is Y_d stacked as in the reference (2n·h_p values).
+    fn step(&mut self, measurements: &Measurements, reference: &DVector<f64>) -> GeneratedOutput;
+}
+
+/// Implements [`GeneratedController`] for `cdpr_generated::$module` as `$adapter`.
+#[macro_export]
+macro_rules! generated_adapter {
+    ($adapter:ident, $module:ident) => {
+        /// Adapter over the generated controller of this robot.
+        pub struct $adapter(pub cdpr_generated::$module::Controller);
+
+        impl $crate::adapter::GeneratedController for $adapter {
+            const NAME: &'static str = cdpr_generated::$module::NAME;
+
+            fn new() -> Self {
+                $adapter(cdpr_generated::$module::Controller::new())
+            }
+
+            fn set_active_set(&mut self, active_set: &[cdpr_reference::qp::Bound]) {
+                use cdpr_generated::$module as g;
+                let mut set = [g::Bound::Free; g::QP_SIZE];
+                for (slot, b) in set.iter_mut().zip(active_set) {
+                    *slot = match b {
+                        cdpr_reference::qp::Bound::Free => g::Bound::Free,
+                        cdpr_reference::qp::Bound::Lower => g::Bound::Lower,
+                        cdpr_reference::qp::Bound::Upper => g::Bound::Upper,
+                    };
+                }
+                self.0.set_active_set(set);
+            }
+
+            fn set_previous_setpoints(&mut self, setpoints: &nalgebra::DVector<f64>) {
+                let mut values = [0.0; cdpr_generated::$module::CABLES];
+                for (slot, v) in values.iter_mut().zip(setpoints.iter()) {
+                    *slot = *v;
+                }
+                self.0.set_previous_setpoints(values);
+            }
+
+            fn set_last_pose(&mut self, pose: &nalgebra::DVector<f64>) {
+                let mut values = [0.0; cdpr_generated::$module::DOF];
+                for (slot, v) in values.iter_mut().zip(pose.iter()) {
+                    *slot = *v;
+                }
+                self.0.set_last_pose(values);
+            }
+
+            fn step(
+                &mut self,
+                measurements: &cdpr_reference::controller::Measurements,
+                reference: &nalgebra::DVector<f64>,
+            ) -> $crate::adapter::GeneratedOutput {
+                use cdpr_generated::$module as g;
+                use cdpr_reference::controller::StepStatus as S;
+                let copy = |v: &nalgebra::DVector<f64>| {
+                    let mut a = [0.0; g::CABLES];
+                    for (slot, x) in a.iter_mut().zip(v.iter()) {
+                        *slot = *x;
+                    }
+                    a
+                };
+                let inputs = g::Measurements {
+                    motor_positions: copy(&measurements.motor_positions),
+                    motor_velocities: copy(&measurements.motor_velocities),
+                    tensions: copy(&measurements.tensions),
+                };
+                let mut stacked = [[0.0; g::STATE_DIM]; g::PREDICTION_HORIZON];
+                for (k, row) in stacked.iter_mut().enumerate() {
+                    for (i, slot) in row.iter_mut().enumerate() {
+                        *slot = reference[k * g::STATE_DIM + i];
+                    }
+                }
+                let out = self.0.step(&inputs, &stacked);
+                let d = out.diagnostics;
+                $crate::adapter::GeneratedOutput {
+                    tension_setpoints: nalgebra::DVector::from_column_slice(&out.tension_setpoints),
+                    motor_velocity_commands: nalgebra::DVector::from_column_slice(
+                        &out.motor_velocity_commands,
+                    ),
+                    mpc_twist: nalgebra::DVector::from_column_slice(&out.mpc_twist),
+                    pose: nalgebra::DVector::from_column_slice(&out.pose),
+                    twist: nalgebra::DVector::from_column_slice(&out.twist),
+                    status: match d.status {
+                        g::StepStatus::Ok => S::Ok,
+                        g::StepStatus::QpIterationLimit => S::QpIterationLimit,
+                        g::StepStatus::QpNumericalFailure => S::QpNumericalFailure,
+                        g::StepStatus::ForwardKinematicsFailed => S::ForwardKinematicsFailed,
+                        g::StepStatus::NonFiniteInput => S::NonFiniteInput,
+                        g::StepStatus::ModelSingular => S::ModelSingular,
+                    },
+                    qp_status: d.qp_status.map(|s| match s {
+                        g::QpStatus::Optimal => cdpr_reference::qp::QpStatus::Optimal,
+                        g::QpStatus::IterationLimit => cdpr_reference::qp::QpStatus::IterationLimit,
+                        g::QpStatus::NumericalFailure { pivot } => {
+                            cdpr_reference::qp::QpStatus::NumericalFailure { pivot: pivot as usize }
+                        }
+                    }),
+                    qp_iterations: d.qp_iterations as usize,
+                    active_set: d
+                        .active_set
+                        .iter()
+                        .map(|b| match b {
+                            g::Bound::Free => cdpr_reference::qp::Bound::Free,
+                            g::Bound::Lower => cdpr_reference::qp::Bound::Lower,
+                            g::Bound::Upper => cdpr_reference::qp::Bound::Upper,
+                        })
+                        .collect(),
+                    fk_iterations: d.fk_iterations as usize,
+                }
+            }
+        }
+    };
+}
