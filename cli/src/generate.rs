@@ -10,7 +10,11 @@ pub fn generate(robot: &Path, output: Option<&Path>) -> ExitCode {
         Ok(code) => code,
         Err(diagnostics) => {
             eprintln!("{diagnostics}");
-            eprintln!("error: {} has {} problem(s); nothing generated", robot.display(), diagnostics.len());
+            eprintln!(
+                "error: {} has {} problem(s); nothing generated",
+                robot.display(),
+                diagnostics.len()
+            );
             return ExitCode::FAILURE;
         }
     };
@@ -55,7 +59,10 @@ pub fn regen(root: &Path, check: bool) -> ExitCode {
     if check {
         let mut stale: Vec<String> = files
             .iter()
-            .filter(|f| std::fs::read_to_string(root.join(&f.path)).ok().as_deref() != Some(f.contents.as_str()))
+            .filter(|f| {
+                std::fs::read_to_string(root.join(&f.path)).ok().as_deref()
+                    != Some(f.contents.as_str())
+            })
             .map(|f| f.path.clone())
             .collect();
         stale.extend(stale_files(root, &files));
@@ -83,7 +90,11 @@ pub fn regen(root: &Path, check: bool) -> ExitCode {
             for path in &written {
                 println!("wrote {path}");
             }
-            println!("generated/ is up to date ({} files, {} rewritten)", files.len(), written.len());
+            println!(
+                "generated/ is up to date ({} files, {} rewritten)",
+                files.len(),
+                written.len()
+            );
             ExitCode::SUCCESS
         }
         Err(e) => {

@@ -133,7 +133,11 @@ pub fn generate_source(file: &str, bytes: &[u8]) -> Result<String, Diagnostics> 
     let checked = check_source(file, bytes)?;
     emit::emit(&checked.robot, file).map_err(|e| {
         let mut report = Reporter::new(file);
-        report.error(Mark { line: 1, col: 1 }, e.to_string(), "expected code that parses: this is a bug in cdpr-codegen");
+        report.error(
+            Mark { line: 1, col: 1 },
+            e.to_string(),
+            "expected code that parses: this is a bug in cdpr-codegen",
+        );
         report.finish()
     })
 }

@@ -38,7 +38,8 @@ pub enum RegenError {
 /// The descriptions in `root/robots`, sorted by file name.
 pub fn descriptions(root: &Path) -> Result<Vec<PathBuf>, RegenError> {
     let dir = root.join("robots");
-    let entries = std::fs::read_dir(&dir).map_err(|e| RegenError::Io(dir.display().to_string(), e))?;
+    let entries =
+        std::fs::read_dir(&dir).map_err(|e| RegenError::Io(dir.display().to_string(), e))?;
     let mut paths: Vec<PathBuf> = entries
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|x| x == "yaml" || x == "yml"))
@@ -52,7 +53,10 @@ pub fn generated_files(root: &Path) -> Result<Vec<GeneratedFile>, RegenError> {
     let mut modules: Vec<(String, String)> = Vec::new();
     let mut files = Vec::new();
     for path in descriptions(root)? {
-        let file_name = path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default();
+        let file_name = path
+            .file_name()
+            .map(|f| f.to_string_lossy().into_owned())
+            .unwrap_or_default();
         let shown = format!("robots/{file_name}");
         let bytes = std::fs::read(&path).map_err(|e| RegenError::Io(shown.clone(), e))?;
         let checked = crate::check_source(&shown, &bytes).map_err(RegenError::Invalid)?;
@@ -82,7 +86,9 @@ pub fn generated_files(root: &Path) -> Result<Vec<GeneratedFile>, RegenError> {
          #![allow(clippy::all, clippy::pedantic)]\n\n",
     );
     for (name, source) in &modules {
-        lib.push_str(&format!("/// Generated from `{source}`.\npub mod {name};\n"));
+        lib.push_str(&format!(
+            "/// Generated from `{source}`.\n#[rustfmt::skip] // prettyplease lays it out; rustfmt would rewrite the golden file\npub mod {name};\n"
+        ));
     }
     lib.push_str(
         "\n/// Calls `$callback!(module, \"robots/file.yaml\")` once per generated robot,\n\

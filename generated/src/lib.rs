@@ -8,12 +8,16 @@
 #![allow(clippy::all, clippy::pedantic)]
 
 /// Generated from `robots/gantry8.yaml`.
+#[rustfmt::skip] // prettyplease lays it out; rustfmt would rewrite the golden file
 pub mod gantry8;
 /// Generated from `robots/hrpcable.yaml`.
+#[rustfmt::skip] // prettyplease lays it out; rustfmt would rewrite the golden file
 pub mod hrpcable;
 /// Generated from `robots/planar4.yaml`.
+#[rustfmt::skip] // prettyplease lays it out; rustfmt would rewrite the golden file
 pub mod planar4;
 /// Generated from `robots/spatial7.yaml`.
+#[rustfmt::skip] // prettyplease lays it out; rustfmt would rewrite the golden file
 pub mod spatial7;
 
 /// Calls `$callback!(module, "robots/file.yaml")` once per generated robot,

@@ -138,7 +138,9 @@ macro_rules! generated_adapter {
                         g::QpStatus::Optimal => cdpr_reference::qp::QpStatus::Optimal,
                         g::QpStatus::IterationLimit => cdpr_reference::qp::QpStatus::IterationLimit,
                         g::QpStatus::NumericalFailure { pivot } => {
-                            cdpr_reference::qp::QpStatus::NumericalFailure { pivot: pivot as usize }
+                            cdpr_reference::qp::QpStatus::NumericalFailure {
+                                pivot: pivot as usize,
+                            }
                         }
                     }),
                     qp_iterations: d.qp_iterations as usize,

@@ -69,7 +69,7 @@ fn generation_is_deterministic() {
 }
 
 fn load(file: &str) -> Robot {
-    cdpr_codegen::check_file(&root().join(file))
+    cdpr_codegen::check_file(root().join(file))
         .unwrap_or_else(|e| panic!("{e}"))
         .robot
 }
@@ -105,7 +105,11 @@ fn random_bounds(size: usize, rng: &mut StdRng) -> Vec<Bound> {
 }
 
 fn random_inputs(robot: &Robot, controller: &Controller, k: usize, rng: &mut StdRng) -> Inputs {
-    let (n, m, hp) = (robot.dof(), robot.cable_count(), robot.mpc.prediction_horizon);
+    let (n, m, hp) = (
+        robot.dof(),
+        robot.cable_count(),
+        robot.mpc.prediction_horizon,
+    );
     let case = match k % 20 {
         0..=13 => Case::Nominal,
         14 | 15 => Case::NoisyLengths,
@@ -136,14 +140,20 @@ fn random_inputs(robot: &Robot, controller: &Controller, k: usize, rng: &mut Std
     if rng.random_bool(0.1) {
         // Load pins outside the limits (a slack cable, an overload): z is clamped.
         let i = rng.random_range(0..m);
-        tensions[i] = if rng.random_bool(0.5) { 0.0 } else { robot.tension_max * 1.5 };
+        tensions[i] = if rng.random_bool(0.5) {
+            0.0
+        } else {
+            robot.tension_max * 1.5
+        };
     }
     let reach = [0.002, 0.05, 0.5][k % 3];
     let goal = &pose + random_twist(robot, rng, reach);
     let mut reference = DVector::zeros(2 * n * hp);
     for j in 0..hp {
         let wobble = random_twist(robot, rng, reach * 0.1);
-        reference.rows_mut(2 * n * j, n).copy_from(&(&goal + wobble));
+        reference
+            .rows_mut(2 * n * j, n)
+            .copy_from(&(&goal + wobble));
         reference
             .rows_mut(2 * n * j + n, n)
             .copy_from(&random_twist(robot, rng, reach));
@@ -162,9 +172,7 @@ fn random_inputs(robot: &Robot, controller: &Controller, k: usize, rng: &mut Std
             _ => reference[rng.random_range(0..2 * n * hp)] = bad,
         }
     }
-    let previous = rng
-        .random_bool(0.7)
-        .then(|| random_tensions(robot, rng));
+    let previous = rng.random_bool(0.7).then(|| random_tensions(robot, rng));
     let active_set = rng
         .random_bool(0.6)
         .then(|| random_bounds(robot.qp_size(), rng));
@@ -193,23 +201,34 @@ struct Coverage {
     max_iterations: usize,
 }
 
-fn compare(
-    name: &str,
-    robot: &Robot,
+/// Which case and which step of it is compared.
+struct At {
     k: usize,
     step: usize,
     case: Case,
+}
+
+fn compare(
+    name: &str,
+    robot: &Robot,
+    at: At,
     ours: &GeneratedOutput,
     theirs: &cdpr_reference::controller::StepOutput,
     coverage: &mut Coverage,
 ) {
-    let context = || format!("{name}: case {k} ({case:?}), step {step}");
+    let context = || format!("{name}: case {} ({:?}), step {}", at.k, at.case, at.step);
     assert_eq!(
-        ours.status, theirs.diagnostics.status,
+        ours.status,
+        theirs.diagnostics.status,
         "{}: status differs",
         context()
     );
-    assert_eq!(ours.qp_status, theirs.diagnostics.qp_status, "{}: QP status differs", context());
+    assert_eq!(
+        ours.qp_status,
+        theirs.diagnostics.qp_status,
+        "{}: QP status differs",
+        context()
+    );
     let tension = (&ours.tension_setpoints - &theirs.tension_setpoints).amax();
     let pose = (&ours.pose - &theirs.pose).amax();
     let twist = (&ours.twist - &theirs.twist).amax();
@@ -236,11 +255,22 @@ fn compare(
     // q̇_d = (G/r)·(−Wᵀ ẋ_MPC + loop terms): equal up to the τ_d tolerance times the loop gains.
     let scale = 1.0 + theirs.motor_velocity_commands.amax();
     let command = (&ours.motor_velocity_commands - &theirs.motor_velocity_commands).amax() / scale;
-    assert!(command <= 1e-6, "{}: q̇_d differs by {command:e} (relative)", context());
-    let mpc_twist = (&ours.mpc_twist - &theirs.mpc_twist).amax();
-    assert!(mpc_twist <= 1e-8, "{}: ẋ_MPC differs by {mpc_twist:e}", context());
     assert!(
-        ours.motor_velocity_commands.iter().chain(ours.mpc_twist.iter()).all(|v| v.is_finite()),
+        command <= 1e-6,
+        "{}: q̇_d differs by {command:e} (relative)",
+        context()
+    );
+    let mpc_twist = (&ours.mpc_twist - &theirs.mpc_twist).amax();
+    assert!(
+        mpc_twist <= 1e-8,
+        "{}: ẋ_MPC differs by {mpc_twist:e}",
+        context()
+    );
+    assert!(
+        ours.motor_velocity_commands
+            .iter()
+            .chain(ours.mpc_twist.iter())
+            .all(|v| v.is_finite()),
         "{}: non-finite output",
         context()
     );
@@ -254,7 +284,13 @@ fn compare(
         .by_status
         .entry(format!("{:?}", ours.status))
         .or_default() += 1;
-    if ours.active_set.iter().filter(|b| **b != Bound::Free).count() >= robot.cable_count() {
+    if ours
+        .active_set
+        .iter()
+        .filter(|b| **b != Bound::Free)
+        .count()
+        >= robot.cable_count()
+    {
         coverage.saturated += 1;
     }
     coverage.worst_tension = coverage.worst_tension.max(tension);
@@ -268,7 +304,11 @@ fn compare(
 /// of the tension loop, the warm start and z over.
 fn equivalence<G: GeneratedController>(file: &str) {
     let robot = load(file);
-    assert_eq!(robot.name, G::NAME, "{file} is not the robot of this module");
+    assert_eq!(
+        robot.name,
+        G::NAME,
+        "{file} is not the robot of this module"
+    );
     let name = robot.name.clone();
     let mut rng = rng(0x5eed);
     let mut coverage = Coverage::default();
@@ -291,12 +331,34 @@ fn equivalence<G: GeneratedController>(file: &str) {
         }
         let theirs = reference_controller.step(&inputs.measurements, &inputs.reference);
         let ours = generated.step(&inputs.measurements, &inputs.reference);
-        compare(&name, &robot, k, 1, inputs.case, &ours, &theirs, &mut coverage);
+        compare(
+            &name,
+            &robot,
+            At {
+                k,
+                step: 1,
+                case: inputs.case,
+            },
+            &ours,
+            &theirs,
+            &mut coverage,
+        );
         if k % 4 == 0 {
             let next = random_inputs(&robot, &probe, k / 4 * 20, &mut rng);
             let theirs = reference_controller.step(&next.measurements, &next.reference);
             let ours = generated.step(&next.measurements, &next.reference);
-            compare(&name, &robot, k, 2, next.case, &ours, &theirs, &mut coverage);
+            compare(
+                &name,
+                &robot,
+                At {
+                    k,
+                    step: 2,
+                    case: next.case,
+                },
+                &ours,
+                &theirs,
+                &mut coverage,
+            );
         }
     }
     eprintln!("{name}: {coverage:?}");

@@ -90,9 +90,21 @@ macro_rules! no_allocation {
             }
         });
         assert_eq!(seen, 0, "{}: step allocated {seen} times", $file);
-        assert!(statuses.contains(&g::StepStatus::Ok), "{}: no step succeeded", $file);
-        assert!(statuses.contains(&g::StepStatus::NonFiniteInput), "{}", $file);
-        assert!(statuses.contains(&g::StepStatus::ForwardKinematicsFailed), "{}", $file);
+        assert!(
+            statuses.contains(&g::StepStatus::Ok),
+            "{}: no step succeeded",
+            $file
+        );
+        assert!(
+            statuses.contains(&g::StepStatus::NonFiniteInput),
+            "{}",
+            $file
+        );
+        assert!(
+            statuses.contains(&g::StepStatus::ForwardKinematicsFailed),
+            "{}",
+            $file
+        );
     }};
 }
 

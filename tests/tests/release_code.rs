@@ -18,7 +18,13 @@ use std::process::Command;
 use std::time::Instant;
 
 /// Symbols whose presence would mean a way to panic, allocate or unwind.
-const FORBIDDEN: &[&str] = &["panic", "__rust_alloc", "_Unwind", "unwrap_failed", "expect_failed"];
+const FORBIDDEN: &[&str] = &[
+    "panic",
+    "__rust_alloc",
+    "_Unwind",
+    "unwrap_failed",
+    "expect_failed",
+];
 
 struct Report {
     lines: usize,
@@ -48,7 +54,13 @@ fn build_release(name: &str, source: &str, scratch: &Path) -> Report {
         }
         let start = Instant::now();
         let out = cargo()
-            .args(["build", "--release", "--offline", "--quiet", "--manifest-path"])
+            .args([
+                "build",
+                "--release",
+                "--offline",
+                "--quiet",
+                "--manifest-path",
+            ])
             .arg(dir.join("Cargo.toml"))
             .arg("--target-dir")
             .arg(&target)
@@ -66,8 +78,16 @@ fn build_release(name: &str, source: &str, scratch: &Path) -> Report {
     run(false); // dependencies
     let compile_seconds = run(true);
     let rlib = target.join(format!("release/librelease_{name}.rlib"));
-    let undefined = Command::new("nm").arg("-u").arg(&rlib).output().expect("nm runs (binutils)");
-    assert!(undefined.status.success(), "nm -u failed on {}", rlib.display());
+    let undefined = Command::new("nm")
+        .arg("-u")
+        .arg(&rlib)
+        .output()
+        .expect("nm runs (binutils)");
+    assert!(
+        undefined.status.success(),
+        "nm -u failed on {}",
+        rlib.display()
+    );
     let undefined = String::from_utf8_lossy(&undefined.stdout).into_owned();
     let bad: Vec<&str> = undefined
         .lines()
@@ -78,13 +98,19 @@ fn build_release(name: &str, source: &str, scratch: &Path) -> Report {
         "{name}: the optimised controller can panic, allocate or unwind; it references:\n  {}",
         bad.join("\n  ")
     );
-    let sizes = Command::new("nm").args(["-S", "-C"]).arg(&rlib).output().expect("nm runs");
+    let sizes = Command::new("nm")
+        .args(["-S", "-C"])
+        .arg(&rlib)
+        .output()
+        .expect("nm runs");
     let sizes = String::from_utf8_lossy(&sizes.stdout).into_owned();
     let mut step_bytes = 0;
     let mut text_bytes = 0;
     for line in sizes.lines() {
         let fields: Vec<&str> = line.splitn(4, ' ').collect();
-        let [_, size, kind, symbol] = fields[..] else { continue };
+        let [_, size, kind, symbol] = fields[..] else {
+            continue;
+        };
         if !kind.eq_ignore_ascii_case("t") {
             continue;
         }
@@ -94,7 +120,10 @@ fn build_release(name: &str, source: &str, scratch: &Path) -> Report {
             step_bytes = size;
         }
     }
-    assert!(step_bytes > 0, "{name}: no Controller::step symbol in\n{sizes}");
+    assert!(
+        step_bytes > 0,
+        "{name}: no Controller::step symbol in\n{sizes}"
+    );
     Report {
         lines: source.lines().count(),
         compile_seconds,
@@ -108,11 +137,13 @@ fn optimised_controllers_cannot_panic_or_allocate() {
     let root = root();
     let scratch = root.join("target/generated-release");
     let files = generated_files(&root).unwrap_or_else(|e| panic!("{e}"));
-    let mut table = String::from(
-        "robot        lines  release compile  step (own)  whole module\n",
-    );
+    let mut table = String::from("robot        lines  release compile  step (own)  whole module\n");
     for file in files.iter().filter(|f| !f.path.ends_with("/lib.rs")) {
-        let name = Path::new(&file.path).file_stem().unwrap().to_string_lossy().into_owned();
+        let name = Path::new(&file.path)
+            .file_stem()
+            .unwrap()
+            .to_string_lossy()
+            .into_owned();
         let r = build_release(&name, &file.contents, &scratch);
         table.push_str(&format!(
             "{name:<12} {:>5}  {:>13.1} s  {:>8.1} KiB  {:>11.1} KiB\n",

@@ -195,10 +195,15 @@ fn spatial_offset(ctx: &Ctx) -> TokenStream {
     let cp = rb.center_of_mass;
     let c_rows = (0..3).map(|a| {
         let al = u(a);
-        combo(0.0, (0..3).map(|k| {
-            let kl = u(k);
-            (cp[k], quote!(r[#al][#kl]))
-        }).collect())
+        combo(
+            0.0,
+            (0..3)
+                .map(|k| {
+                    let kl = u(k);
+                    (cp[k], quote!(r[#al][#kl]))
+                })
+                .collect(),
+        )
     });
     let g = rb.gravity;
     let (g0, g1, g2) = (f(g[0]), f(g[1]), f(g[2]));

@@ -172,8 +172,14 @@ fn planar(ctx: &Ctx) -> TokenStream {
         let (bx, by) = (cable.platform[0], cable.platform[1]);
         let ax = combo(0.0, vec![(bx, quote!(c)), (-by, quote!(s))]);
         let ay = combo(0.0, vec![(bx, quote!(s)), (by, quote!(c))]);
-        let cx = combo(cable.frame[0], vec![(-1.0, quote!(pose[0])), (-1.0, quote!(#arm[0]))]);
-        let cy = combo(cable.frame[1], vec![(-1.0, quote!(pose[1])), (-1.0, quote!(#arm[1]))]);
+        let cx = combo(
+            cable.frame[0],
+            vec![(-1.0, quote!(pose[0])), (-1.0, quote!(#arm[0]))],
+        );
+        let cy = combo(
+            cable.frame[1],
+            vec![(-1.0, quote!(pose[1])), (-1.0, quote!(#arm[1]))],
+        );
         vectors.push(quote! {
             let #arm = [#ax, #ay];
             let #cab = [#cx, #cy];

@@ -105,7 +105,8 @@ pub fn emit(robot: &Robot, source: &str) -> Result<String, EmitError> {
     ]
     .into_iter()
     .collect();
-    let file: syn::File = syn::parse2(quote!(#tokens)).map_err(|e| EmitError::Parse(e.to_string()))?;
+    let file: syn::File =
+        syn::parse2(quote!(#tokens)).map_err(|e| EmitError::Parse(e.to_string()))?;
     let body = tokens::restore_comments(&prettyplease::unparse(&file));
     if let Some(line) = body.lines().find(|l| l.contains(tokens::COMMENT_MARKER)) {
         return Err(EmitError::Comment(line.trim().to_string()));

@@ -62,7 +62,9 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
     let rot0 = if ctx.spatial() { 3 } else { n };
 
     let mut body = Vec::new();
-    body.push(comment("eq. (3): velocity rows of B and v, B_v = Δt M⁻¹W and v_v = Δt M⁻¹(g − Cẋ)"));
+    body.push(comment(
+        "eq. (3): velocity rows of B and v, B_v = Δt M⁻¹W and v_v = Δt M⁻¹(g − Cẋ)",
+    ));
     if ctx.spatial() {
         body.push(quote!(let t_inv = angle_rate_inverse(pose)?;));
     }
@@ -114,7 +116,9 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
         });
         body.push(quote!(t_nu[#rl] = #tn;));
     }
-    body.push(comment("eq. (4) with U = 0, minus Y_d: the free response's error e_k = D_k y + F_k − y_d,k"));
+    body.push(comment(
+        "eq. (4) with U = 0, minus Y_d: the free response's error e_k = D_k y + F_k − y_d,k",
+    ));
     for k in 1..=hp {
         let kl = u(k - 1);
         let ep = format_ident!("e_pose_{}", k);
@@ -221,7 +225,9 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
             body.push(quote!(gradient[#idx] = #e;));
         }
     }
-    body.push(comment("eq. (11): Gram matrices G_P = Pᵀ diag(w_p) P and G_V = B_vᵀ diag(w_v) B_v"));
+    body.push(comment(
+        "eq. (11): Gram matrices G_P = Pᵀ diag(w_p) P and G_V = B_vᵀ diag(w_v) B_v",
+    ));
     for a in 0..m {
         for b in a..m {
             let (al, bl) = (u(a), u(b));
@@ -260,7 +266,9 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
             0.0
         }
     };
-    body.push(comment("eq. (11): H_c = Eᵀ K_Y E + K_U + k_Δu QᵀQ, block [j, l] = C₁ G_P + C₂ G_V + constant"));
+    body.push(comment(
+        "eq. (11): H_c = Eᵀ K_Y E + K_U + k_Δu QᵀQ, block [j, l] = C₁ G_P + C₂ G_V + constant",
+    ));
     for j in 0..hc {
         for l in j..hc {
             for a in 0..m {
@@ -268,7 +276,11 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
                 for b in b_start..m {
                     let (lo, hi) = (a.min(b), a.max(b));
                     let (lol, hil) = (u(lo), u(hi));
-                    let constant = if a == b { ku * f64::from(u8::from(j == l)) + kd * qtq(j, l) } else { 0.0 };
+                    let constant = if a == b {
+                        ku * f64::from(u8::from(j == l)) + kd * qtq(j, l)
+                    } else {
+                        0.0
+                    };
                     let e = combo(
                         constant,
                         vec![

@@ -57,19 +57,6 @@ pub fn array(values: &[f64]) -> TokenStream {
     quote!([#(#items),*])
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn literals_round_trip() {
-        for v in [0.0, 1.0, -2.5, 1e-3, 2e7, 3.3e-3, 0.1 + 0.2, 1e-300, 123456789.125] {
-            let text = f(v).to_string().replace(['(', ')', ' '], "");
-            assert_eq!(text.parse::<f64>().unwrap(), v, "{text}");
-        }
-    }
-}
-
 /// `constant + Σ coef_k · expr_k`, written as a reader would: terms with a zero
 /// coefficient left out, unit coefficients dropped, negative ones subtracted.
 pub fn combo(constant: f64, terms: Vec<(f64, TokenStream)>) -> TokenStream {
@@ -154,4 +141,41 @@ pub fn restore_comments(formatted: &str) -> String {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn literals_round_trip() {
+        for v in [
+            0.0,
+            1.0,
+            -2.5,
+            1e-3,
+            2e7,
+            3.3e-3,
+            0.1 + 0.2,
+            1e-300,
+            123456789.125,
+        ] {
+            let text = f(v).to_string().replace(['(', ')', ' '], "");
+            assert_eq!(text.parse::<f64>().unwrap(), v, "{text}");
+        }
+    }
+
+    #[test]
+    fn comments_survive_formatting() {
+        let marker = comment("eq. (3): a \"quoted\" word, and a long line that prettyplease would rather break over several lines of its own");
+        let tokens = quote!(fn f() -> f64 { #marker let x = 1.0; x });
+        let file: syn::File = syn::parse2(tokens).unwrap();
+        let text = restore_comments(&prettyplease::unparse(&file));
+        assert!(!text.contains(COMMENT_MARKER), "{text}");
+        assert!(
+            text.contains("    // eq. (3): a \"quoted\" word, and a long line"),
+            "{text}"
+        );
+        syn::parse_file(&text).unwrap();
+    }
 }
