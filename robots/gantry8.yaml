@@ -1,7 +1,8 @@
 # A compact 8-cable spatial robot that exercises what the other bundled
 # robots do not: a centre of mass away from the reference point, a full
 # inertia matrix, a tilted home pose, h_c = 2 < h_p = 8, a 20 ms period,
-# z of eq. (9) from the load pins, and a tight QP iteration cap.
+# z of eq. (9) from the load pins, a tight QP iteration cap, and drives
+# that count encoder steps, some of them mounted the other way round.
 name: gantry8
 motion: spatial
 gravity: [0, 0, -9.81]
@@ -37,6 +38,10 @@ drives:
   drum_radius: 0.04
   gear_ratio: 12
   max_motor_velocity: 500
+  counts_per_revolution: 4096
+  direction: [1, -1, 1, -1, 1, 1, -1, 1]
+  tension_sensor_range: [-10, 500]
+  fault_hold_time: 0.2
 tension_loop:
   kp: 2e-3
   ki: 5e-3

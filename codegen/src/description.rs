@@ -25,6 +25,10 @@
 //!   drum_radius: 0.05              # m
 //!   gear_ratio: 10
 //!   max_motor_velocity: 400        # rad/s
+//!   counts_per_revolution: 4096    # default: none (the drives report radians)
+//!   direction: [1, -1, ...]        # per cable, default all 1
+//!   tension_sensor_range: [-40, 800]  # N, default [-max/10, 2·max]
+//!   fault_hold_time: 0.5           # s
 //! tension_loop:                    # optional
 //!   kp: 1.0e-3                     # (m/s)/N
 //!   ki: 1.0e-2                     # (m/s)/(N s)
@@ -48,6 +52,12 @@ pub mod defaults {
     pub const GEAR_RATIO: f64 = 10.0;
     /// rad/s.
     pub const MAX_MOTOR_VELOCITY: f64 = 400.0;
+    /// s.
+    pub const FAULT_HOLD_TIME: f64 = 0.5;
+    /// The default load-pin range, [−tension.max/10, 2·tension.max] N.
+    pub fn tension_sensor_range(tension_max: f64) -> [f64; 2] {
+        [-0.1 * tension_max, 2.0 * tension_max]
+    }
     /// (m/s)/N.
     pub const KP: f64 = 1.0e-3;
     /// (m/s)/(N s).
@@ -112,10 +122,14 @@ pub fn help(path: &str) -> &'static str {
         "mpc.weights.tension_rate" => "k_Δu, a number >= 0",
         "mpc.qp_max_iterations" => "a whole number from 1 to 10000 (default 3·m·h_c + 10)",
         "mpc.previous_tension" => "`commanded` (default) or `measured`",
-        "drives" => "a mapping with optional drum_radius, gear_ratio and max_motor_velocity",
+        "drives" => "a mapping with optional drum_radius, gear_ratio, max_motor_velocity, counts_per_revolution, direction, tension_sensor_range and fault_hold_time",
         "drives.drum_radius" => "the winch drum radius in m, a number > 0 (default 0.05)",
         "drives.gear_ratio" => "motor turns per drum turn, a number > 0 (default 10)",
         "drives.max_motor_velocity" => "the largest motor speed in rad/s, a number > 0 (default 400)",
+        "drives.counts_per_revolution" => "encoder counts per motor revolution, a number > 0 (default: none, the drives report radians)",
+        "drives.direction" => "one entry per cable, 1 where a positive drive reading pays the cable out and -1 where it reels it in (default all 1)",
+        "drives.tension_sensor_range" => "[lo, hi] in N with lo <= tension.min and hi >= tension.max: load-pin readings outside it are faults (default [-tension.max/10, 2·tension.max])",
+        "drives.fault_hold_time" => "seconds of controlled hold on a persisting fault before the motors stop, a number >= 0 (default 0.5)",
         "tension_loop" => "a mapping with optional kp, ki and integral_limit",
         "tension_loop.kp" => "the proportional gain in (m/s)/N, a number >= 0 (default 1e-3)",
         "tension_loop.ki" => "the integral gain in (m/s)/(N s), a number >= 0 (default 1e-2)",
@@ -178,6 +192,10 @@ const DRIVES: &[Field] = &[
     optional("drum_radius"),
     optional("gear_ratio"),
     optional("max_motor_velocity"),
+    optional("counts_per_revolution"),
+    optional("direction"),
+    optional("tension_sensor_range"),
+    optional("fault_hold_time"),
 ];
 const TENSION_LOOP: &[Field] = &[optional("kp"), optional("ki"), optional("integral_limit")];
 const FORWARD_KINEMATICS: &[Field] = &[
@@ -242,6 +260,10 @@ pub struct RawDescription {
     pub drum_radius: Num,
     pub gear_ratio: Num,
     pub max_motor_velocity: Num,
+    pub counts_per_revolution: Num,
+    pub direction: List,
+    pub tension_sensor_range: List,
+    pub fault_hold_time: Num,
     pub kp: Num,
     pub ki: Num,
     pub integral_limit: Num,
@@ -351,6 +373,10 @@ pub fn decode(root: &Node, report: &mut Reporter) -> RawDescription {
         raw.drum_radius = field_number(&mut dec, &d, "drum_radius");
         raw.gear_ratio = field_number(&mut dec, &d, "gear_ratio");
         raw.max_motor_velocity = field_number(&mut dec, &d, "max_motor_velocity");
+        raw.counts_per_revolution = field_number(&mut dec, &d, "counts_per_revolution");
+        raw.direction = field_list(&mut dec, &d, "direction");
+        raw.tension_sensor_range = field_list(&mut dec, &d, "tension_sensor_range");
+        raw.fault_hold_time = field_number(&mut dec, &d, "fault_hold_time");
     }
     if let Some(t) = top
         .get("tension_loop")

@@ -169,6 +169,34 @@ pub fn build(raw: &RawDescription, report: &mut Reporter) -> Option<Robot> {
     r.positive(&raw.drum_radius, "drives.drum_radius");
     r.positive(&raw.gear_ratio, "drives.gear_ratio");
     r.positive(&raw.max_motor_velocity, "drives.max_motor_velocity");
+    r.positive(&raw.counts_per_revolution, "drives.counts_per_revolution");
+    r.non_negative(&raw.fault_hold_time, "drives.fault_hold_time");
+    if let Some(range) = &raw.tension_sensor_range {
+        let path = "drives.tension_sensor_range";
+        match range.value[..] {
+            [lo, hi] => {
+                if let (Some(min), Some(max)) = (&raw.tension_min, &raw.tension_max) {
+                    if lo > min.value || hi < max.value {
+                        r.wrong(
+                            range.mark,
+                            path,
+                            format!(
+                                "is [{}, {}], which does not contain the tension limits [{}, {}]",
+                                fmt_num(lo),
+                                fmt_num(hi),
+                                fmt_num(min.value),
+                                fmt_num(max.value)
+                            ),
+                        );
+                    }
+                }
+            }
+            _ => {
+                let k = range.value.len();
+                r.wrong(range.mark, path, format!("has {k} value{}", if k == 1 { "" } else { "s" }))
+            }
+        }
+    }
     r.non_negative(&raw.kp, "tension_loop.kp");
     r.non_negative(&raw.ki, "tension_loop.ki");
     r.non_negative(&raw.integral_limit, "tension_loop.integral_limit");
@@ -234,6 +262,21 @@ pub fn build(raw: &RawDescription, report: &mut Reporter) -> Option<Robot> {
                 );
             } else {
                 cable_count = Some(m);
+            }
+            if let Some(direction) = &raw.direction {
+                let path = "drives.direction";
+                if direction.value.len() != m {
+                    r.wrong(
+                        direction.mark,
+                        path,
+                        format!("has {} values for {m} cables", direction.value.len()),
+                    );
+                }
+                for (i, &v) in direction.value.iter().enumerate() {
+                    if v != 1.0 && v != -1.0 {
+                        r.wrong(direction.mark, path, format!("has {} at [{i}]", fmt_num(v)));
+                    }
+                }
             }
             for (i, c) in cables.value.iter().enumerate() {
                 r.length(&c.frame, &format!("cables[{i}].frame"), dim, motion);
@@ -361,6 +404,7 @@ fn assemble(raw: &RawDescription, inertia: Matrix3<f64>) -> Option<Robot> {
         .collect::<Option<_>>()?;
     let control_horizon = raw.control_horizon.as_ref()?.value;
     let qp_size = cables.len() * control_horizon;
+    let cable_count = cables.len();
     Some(Robot {
         name: raw.name.as_ref()?.value.clone(),
         motion,
@@ -390,6 +434,16 @@ fn assemble(raw: &RawDescription, inertia: Matrix3<f64>) -> Option<Robot> {
             drum_radius: or(&raw.drum_radius, defaults::DRUM_RADIUS),
             gear_ratio: or(&raw.gear_ratio, defaults::GEAR_RATIO),
             max_motor_velocity: or(&raw.max_motor_velocity, defaults::MAX_MOTOR_VELOCITY),
+            counts_per_revolution: raw.counts_per_revolution.as_ref().map(|c| c.value),
+            direction: raw
+                .direction
+                .as_ref()
+                .map_or_else(|| vec![1.0; cable_count], |d| d.value.clone()),
+            tension_sensor_range: match raw.tension_sensor_range.as_ref().map(|r| &r.value[..]) {
+                Some(&[lo, hi]) => [lo, hi],
+                _ => defaults::tension_sensor_range(raw.tension_max.as_ref()?.value),
+            },
+            fault_hold_time: or(&raw.fault_hold_time, defaults::FAULT_HOLD_TIME),
         },
         tension_loop: TensionLoopParams {
             kp: or(&raw.kp, defaults::KP),

@@ -4301,3 +4301,275 @@ impl Controller {
         }
     }
 }
+/// Motor radians per drive unit (the drives report radians).
+pub const RADIANS_PER_UNIT: f64 = 1.0;
+/// Per cable, +1 where a positive drive reading pays the cable out, −1 where it reels it in.
+pub const DIRECTION: [f64; CABLES] = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0];
+/// Load-pin readings below this are sensor faults, N.
+pub const TENSION_SENSOR_MIN: f64 = -40.0;
+/// Load-pin readings above this are sensor faults, N.
+pub const TENSION_SENSOR_MAX: f64 = 800.0;
+/// Consecutive faulty cycles held before the motors stop (fault_hold_time / DT, rounded up).
+pub const FAULT_HOLD_CYCLES: u32 = 50u32;
+/// What the firmware implements over its drives and load pins, in the
+/// drives' own units (see RADIANS_PER_UNIT and DIRECTION).
+pub trait DriveInterface {
+    /// Motor positions as the encoders report them.
+    fn motor_positions(&mut self) -> [f64; CABLES];
+    /// Motor velocities, drive units per second.
+    fn motor_velocities(&mut self) -> [f64; CABLES];
+    /// Load-pin tensions, N.
+    fn tensions(&mut self) -> [f64; CABLES];
+    /// Write the motor velocity set-points, drive units per second.
+    fn command_motor_velocities(&mut self, commands: &[f64; CABLES]);
+}
+/// Where the drive loop stands.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DriveState {
+    /// No calibration yet: the motors are commanded to stand still.
+    Uncalibrated,
+    /// The MPC is in control.
+    Running,
+    /// A fault is being held for `cycles` consecutive cycles.
+    Holding {
+        /// Consecutive faulty cycles so far.
+        cycles: u32,
+    },
+    /// A fault outlasted FAULT_HOLD_CYCLES: zero velocity until `reset`.
+    Stopped,
+}
+/// A drive or load-pin reading the controller was not given.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SensorFault {
+    /// A load pin read outside [TENSION_SENSOR_MIN, TENSION_SENSOR_MAX] or not finite.
+    Tension {
+        /// The cable.
+        cable: u32,
+    },
+    /// An encoder position was not finite, or jumped by more than the motor can move in one period.
+    Position {
+        /// The cable.
+        cable: u32,
+    },
+    /// A motor velocity was not finite or above twice MAX_MOTOR_VELOCITY.
+    Velocity {
+        /// The cable.
+        cable: u32,
+    },
+}
+/// Why calibration was refused.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CalibrationError {
+    /// An encoder reading was not finite.
+    NonFinitePosition {
+        /// The cable.
+        cable: u32,
+    },
+    /// The pose given is not a finite pose of this robot.
+    InvalidPose,
+}
+/// What one cycle did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CycleReport {
+    /// The state after the cycle.
+    pub state: DriveState,
+    /// The sensor fault found this cycle, if any (the controller was then not stepped).
+    pub sensor_fault: Option<SensorFault>,
+    /// The controller's output, when it was stepped.
+    pub step: Option<StepOutput>,
+    /// The velocity commands written, drive units per second.
+    pub commands: [f64; CABLES],
+}
+/// Reads the drives, steps the controller and writes the commands, once per DT.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DriveLoop {
+    controller: Controller,
+    offsets: [f64; CABLES],
+    last_positions: Option<[f64; CABLES]>,
+    state: DriveState,
+}
+impl Default for DriveLoop {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+impl DriveLoop {
+    /// An uncalibrated loop around a fresh controller.
+    pub const fn new() -> Self {
+        DriveLoop {
+            controller: Controller::new(),
+            offsets: [0.0; CABLES],
+            last_positions: None,
+            state: DriveState::Uncalibrated,
+        }
+    }
+    /// The state.
+    pub fn state(&self) -> DriveState {
+        self.state
+    }
+    /// The controller inside.
+    pub fn controller(&self) -> &Controller {
+        &self.controller
+    }
+    /// Record the encoder offsets with the platform resting at HOME.
+    pub fn calibrate_at_home<D: DriveInterface>(
+        &mut self,
+        drives: &mut D,
+    ) -> Result<(), CalibrationError> {
+        self.calibrate_at(drives, &HOME)
+    }
+    /// Record the encoder offsets with the platform resting at a known `pose`
+    /// (also the forward kinematics' first guess).
+    pub fn calibrate_at<D: DriveInterface>(
+        &mut self,
+        drives: &mut D,
+        pose: &[f64; DOF],
+    ) -> Result<(), CalibrationError> {
+        if !all_finite(pose) {
+            return Err(CalibrationError::InvalidPose);
+        }
+        let raw = drives.motor_positions();
+        let expected = Controller::motor_positions_at(pose);
+        if !all_finite(&expected) {
+            return Err(CalibrationError::InvalidPose);
+        }
+        let mut offsets = [0.0; CABLES];
+        for (i, ((o, &r), (&q, &d))) in offsets
+            .iter_mut()
+            .zip(raw.iter())
+            .zip(expected.iter().zip(DIRECTION.iter()))
+            .enumerate()
+        {
+            if !r.is_finite() {
+                return Err(CalibrationError::NonFinitePosition {
+                    cable: i as u32,
+                });
+            }
+            *o = r - d * q / RADIANS_PER_UNIT;
+        }
+        self.offsets = offsets;
+        self.controller.set_last_pose(*pose);
+        self.last_positions = None;
+        self.state = DriveState::Running;
+        Ok(())
+    }
+    /// Leave `Stopped` (after the cause is cleared) and resume control.
+    pub fn reset(&mut self) {
+        if self.state == DriveState::Stopped {
+            self.state = DriveState::Running;
+            self.last_positions = None;
+        }
+    }
+    /// One control period: read, check, step, write. `reference` is Y_d.
+    pub fn cycle<D: DriveInterface>(
+        &mut self,
+        drives: &mut D,
+        reference: &[[f64; STATE_DIM]; PREDICTION_HORIZON],
+    ) -> CycleReport {
+        let raw_positions = drives.motor_positions();
+        let raw_velocities = drives.motor_velocities();
+        let tensions = drives.tensions();
+        if matches!(self.state, DriveState::Uncalibrated | DriveState::Stopped) {
+            return self.write(drives, None, None, [0.0; CABLES]);
+        }
+        let mut measurements = Measurements {
+            motor_positions: [0.0; CABLES],
+            motor_velocities: [0.0; CABLES],
+            tensions,
+        };
+        for (((q, v), (&r, &rv)), (&o, &d)) in measurements
+            .motor_positions
+            .iter_mut()
+            .zip(measurements.motor_velocities.iter_mut())
+            .zip(raw_positions.iter().zip(raw_velocities.iter()))
+            .zip(self.offsets.iter().zip(DIRECTION.iter()))
+        {
+            *q = d * (r - o) * RADIANS_PER_UNIT;
+            *v = d * rv * RADIANS_PER_UNIT;
+        }
+        let fault = sensor_fault(&measurements, self.last_positions.as_ref());
+        if !matches!(fault, Some(SensorFault::Position { .. })) {
+            self.last_positions = Some(measurements.motor_positions);
+        }
+        if let Some(fault) = fault {
+            self.fault_cycle();
+            return self.write(drives, Some(fault), None, [0.0; CABLES]);
+        }
+        let output = self.controller.step(&measurements, reference);
+        if output.diagnostics.status.is_fault() {
+            self.fault_cycle();
+        } else {
+            self.state = DriveState::Running;
+        }
+        let commands = if self.state == DriveState::Stopped {
+            [0.0; CABLES]
+        } else {
+            output.motor_velocity_commands
+        };
+        self.write(drives, None, Some(output), commands)
+    }
+    fn fault_cycle(&mut self) {
+        let cycles = match self.state {
+            DriveState::Holding { cycles } => cycles.saturating_add(1),
+            _ => 1,
+        };
+        self.state = if cycles > FAULT_HOLD_CYCLES {
+            DriveState::Stopped
+        } else {
+            DriveState::Holding { cycles }
+        };
+    }
+    /// Convert q̇_d (rad/s, clamped to ±MAX_MOTOR_VELOCITY) to drive units and write it.
+    fn write<D: DriveInterface>(
+        &mut self,
+        drives: &mut D,
+        sensor_fault: Option<SensorFault>,
+        step: Option<StepOutput>,
+        velocities: [f64; CABLES],
+    ) -> CycleReport {
+        let mut commands = [0.0; CABLES];
+        for ((c, &v), &d) in commands
+            .iter_mut()
+            .zip(velocities.iter())
+            .zip(DIRECTION.iter())
+        {
+            *c = d * clamp(v, -MAX_MOTOR_VELOCITY, MAX_MOTOR_VELOCITY)
+                / RADIANS_PER_UNIT;
+        }
+        drives.command_motor_velocities(&commands);
+        CycleReport {
+            state: self.state,
+            sensor_fault,
+            step,
+            commands,
+        }
+    }
+}
+/// The first reading that is out of range, in controller units.
+fn sensor_fault(
+    m: &Measurements,
+    last_positions: Option<&[f64; CABLES]>,
+) -> Option<SensorFault> {
+    let max_jump = 2.0 * MAX_MOTOR_VELOCITY * DT;
+    for (i, (&t, (&q, &v))) in m
+        .tensions
+        .iter()
+        .zip(m.motor_positions.iter().zip(m.motor_velocities.iter()))
+        .enumerate()
+    {
+        let cable = i as u32;
+        if !(t >= TENSION_SENSOR_MIN && t <= TENSION_SENSOR_MAX) {
+            return Some(SensorFault::Tension { cable });
+        }
+        let jumped = last_positions
+            .and_then(|last| last.get(i))
+            .is_some_and(|&p| !(libm::fabs(q - p) <= max_jump));
+        if !q.is_finite() || jumped {
+            return Some(SensorFault::Position { cable });
+        }
+        if !(libm::fabs(v) <= 2.0 * MAX_MOTOR_VELOCITY) {
+            return Some(SensorFault::Velocity { cable });
+        }
+    }
+    None
+}

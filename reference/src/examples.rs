@@ -41,6 +41,10 @@ pub fn planar_robot() -> Robot {
             drum_radius: 0.02,
             gear_ratio: 10.0,
             max_motor_velocity: 500.0,
+            counts_per_revolution: None,
+            direction: vec![1.0; 4],
+            tension_sensor_range: [-20.0, 400.0],
+            fault_hold_time: 0.5,
         },
         tension_loop: TensionLoopParams {
             kp: 1e-3,

@@ -93,10 +93,14 @@ pub struct MpcParams {
     pub previous_tension: PreviousTension,
 }
 
-/// Winch drives: motor angle q to cable length l.
+/// Winch drives: motor angle q to cable length l, and how the firmware's
+/// drives report it.
 ///
-/// `l_i = l_i(home) + direction_i · (drum_radius / gear_ratio) · q_i`:
-/// motor angle zero is the calibration at the home pose.
+/// `l_i = l_i(home) + (drum_radius / gear_ratio) · q_i`: motor angle zero is
+/// the calibration at the home pose and a positive q_i pays cable i out.
+/// The controller works in these units (rad, rad/s); the generated drive
+/// glue converts from the drives' own: `q_i = direction_i · (raw_i − offset_i)
+/// · 2π / counts_per_revolution` (or `· 1` when positions are in radians).
 #[derive(Clone, Debug, PartialEq)]
 pub struct DriveParams {
     /// Drum radius, m.
@@ -105,12 +109,26 @@ pub struct DriveParams {
     pub gear_ratio: f64,
     /// Largest motor speed a command may ask for, rad/s.
     pub max_motor_velocity: f64,
+    /// Encoder counts per motor revolution; None when the drives report radians.
+    pub counts_per_revolution: Option<f64>,
+    /// Per cable, +1 when a positive drive reading pays the cable out, −1 when it reels it in.
+    pub direction: Vec<f64>,
+    /// Load-pin readings outside [lo, hi] N are sensor faults.
+    pub tension_sensor_range: [f64; 2],
+    /// How long the drive glue holds on a persisting fault before it stops the motors, s.
+    pub fault_hold_time: f64,
 }
 
 impl DriveParams {
     /// Cable length paid out per radian of motor rotation, m/rad.
     pub fn length_per_motor_radian(&self) -> f64 {
         self.drum_radius / self.gear_ratio
+    }
+
+    /// Motor radians per drive unit (count or radian).
+    pub fn radians_per_unit(&self) -> f64 {
+        self.counts_per_revolution
+            .map_or(1.0, |c| 2.0 * std::f64::consts::PI / c)
     }
 }
 

@@ -54,9 +54,15 @@ fn spatial(edits: &[(&str, &str)]) -> String {
 
 #[test]
 fn bundled_descriptions_are_valid() {
-    for name in ["planar4.yaml", "hrpcable.yaml", "spatial7.yaml"] {
-        expect(bundled(name), &[]);
+    let mut count = 0;
+    for entry in std::fs::read_dir(root().join("robots")).unwrap() {
+        let name = entry.unwrap().file_name().to_string_lossy().into_owned();
+        if name.ends_with(".yaml") {
+            expect(bundled(&name), &[]);
+            count += 1;
+        }
     }
+    assert!(count >= 4, "robots/ holds {count} descriptions");
 }
 
 #[test]
@@ -468,6 +474,37 @@ fn optional_sections() {
             "robot.yaml:33:39: error: `forward_kinematics.max_iterations` is 0; expected a whole number from 1 to 1000 (default 30)",
             "robot.yaml:33:53: error: `forward_kinematics.tolerance` is 0; expected the Gauss-Newton step tolerance in m and rad, a number > 0 (default 1e-10)",
         ],
+    );
+}
+
+#[test]
+fn drive_interface_fields() {
+    expect(
+        planar(&[(
+            "gear_ratio: 10",
+            "gear_ratio: 10\n  counts_per_revolution: -4096\n  direction: [1, -1, 0.5]\n  tension_sensor_range: [0, 150]\n  fault_hold_time: -0.1",
+        )]),
+        &[
+            "robot.yaml:29:26: error: `drives.counts_per_revolution` is -4096; expected encoder counts per motor revolution, a number > 0 (default: none, the drives report radians)",
+            "robot.yaml:30:14: error: `drives.direction` has 3 values for 4 cables; expected one entry per cable, 1 where a positive drive reading pays the cable out and -1 where it reels it in (default all 1)",
+            "robot.yaml:30:14: error: `drives.direction` has 0.5 at [2]; expected one entry per cable, 1 where a positive drive reading pays the cable out and -1 where it reels it in (default all 1)",
+            "robot.yaml:31:25: error: `drives.tension_sensor_range` is [0, 150], which does not contain the tension limits [10, 200]; expected [lo, hi] in N with lo <= tension.min and hi >= tension.max: load-pin readings outside it are faults (default [-tension.max/10, 2·tension.max])",
+            "robot.yaml:32:20: error: `drives.fault_hold_time` is -0.1; expected seconds of controlled hold on a persisting fault before the motors stop, a number >= 0 (default 0.5)",
+        ],
+    );
+    expect(
+        planar(&[(
+            "gear_ratio: 10",
+            "gear_ratio: 10\n  direction: [1, -1, 1, 1]\n  tension_sensor_range: [5]",
+        )]),
+        &["robot.yaml:30:25: error: `drives.tension_sensor_range` has 1 value; expected [lo, hi] in N with lo <= tension.min and hi >= tension.max: load-pin readings outside it are faults (default [-tension.max/10, 2·tension.max])"],
+    );
+    expect(
+        planar(&[(
+            "gear_ratio: 10",
+            "gear_ratio: 10\n  counts_per_revolution: 4096\n  direction: [1, -1, -1, 1]\n  tension_sensor_range: [-5, 250]\n  fault_hold_time: 0",
+        )]),
+        &[],
     );
 }
 

@@ -16,6 +16,7 @@
 //! | [`forward_kinematics`] | Gauss-Newton pose from cable lengths | appendix |
 //! | [`tension_loop`] | PI + feed-forward motor velocities | section III-B |
 //! | [`controller`] | `Controller::new` and `Controller::step` | Fig. 2 |
+//! | [`drives`] | `DriveInterface`, unit conversions, `DriveLoop::cycle` and the fault reaction | — |
 //!
 //! What is known at generation time is not computed at run time: the
 //! discrete model's A is [[I, Δt T],[0, I]], so every block of E is an
@@ -28,6 +29,7 @@
 pub mod active_set;
 pub mod cholesky;
 pub mod controller;
+pub mod drives;
 pub mod dynamics;
 pub mod forward_kinematics;
 pub mod items;
@@ -102,6 +104,7 @@ pub fn emit(robot: &Robot, source: &str) -> Result<String, EmitError> {
         forward_kinematics::emit(&ctx),
         tension_loop::emit(&ctx),
         controller::emit(&ctx),
+        drives::emit(&ctx),
     ]
     .into_iter()
     .collect();

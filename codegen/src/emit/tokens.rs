@@ -23,6 +23,16 @@ pub fn f(v: f64) -> TokenStream {
     }
 }
 
+/// A float literal standing alone (a constant's value): no parentheses.
+pub fn f_alone(v: f64) -> TokenStream {
+    let lit = f(v.abs());
+    if v.is_sign_negative() && v != 0.0 {
+        quote!(-#lit)
+    } else {
+        lit
+    }
+}
+
 /// An index literal.
 pub fn u(i: usize) -> Literal {
     Literal::usize_unsuffixed(i)
@@ -53,7 +63,7 @@ pub fn scaled(coef: f64, expr: TokenStream) -> Option<TokenStream> {
 
 /// A `[f64; N]` literal.
 pub fn array(values: &[f64]) -> TokenStream {
-    let items = values.iter().map(|&v| f(v));
+    let items = values.iter().map(|&v| f_alone(v));
     quote!([#(#items),*])
 }
 
