@@ -12,6 +12,10 @@
 //! * emit: [`emit`] writes the robot's fully unrolled `no_std` controller
 //!   module, formatted with prettyplease, re-parsed with syn, deterministic.
 //!
+//! The front ends only render what the pipeline returns: [`compile`] and
+//! [`Builder`] for `build.rs`, [`regen`] and [`generate_source`] for the CLI,
+//! and the same [`generate_source`] for the `cdpr-macros` proc-macro.
+//!
 //! ```
 //! let src = std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/../robots/hrpcable.yaml")).unwrap();
 //! let checked = cdpr_codegen::check_source("robots/hrpcable.yaml", &src).unwrap();
@@ -24,6 +28,7 @@
 // `!(x > floor)` is how this crate rejects NaN along with small values.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod builder;
 pub mod description;
 pub mod diagnostics;
 pub mod emit;
@@ -32,6 +37,7 @@ pub mod schema;
 pub mod validate;
 pub mod yaml;
 
+pub use builder::{compile, BuildError, Builder};
 pub use diagnostics::{Diagnostic, Diagnostics};
 
 use cdpr_reference::robot::Robot;
@@ -109,22 +115,25 @@ pub fn check_source(file: &str, bytes: &[u8]) -> Result<Checked, Diagnostics> {
     }
 }
 
+/// The bytes of the description at `path`, or the diagnostic of why it cannot
+/// be read (named `shown` in messages).
+pub fn read_description(path: &Path, shown: &str) -> Result<Vec<u8>, Diagnostics> {
+    std::fs::read(path).map_err(|e| {
+        let mut report = Reporter::new(shown);
+        report.error(
+            Mark { line: 1, col: 1 },
+            format!("cannot read the file: {e}"),
+            "expected a readable YAML robot description",
+        );
+        report.finish()
+    })
+}
+
 /// Read and check the description at `path` (named in messages as given).
 pub fn check_file(path: impl AsRef<Path>) -> Result<Checked, Diagnostics> {
     let path = path.as_ref();
     let shown = path.display().to_string();
-    match std::fs::read(path) {
-        Ok(bytes) => check_source(&shown, &bytes),
-        Err(e) => {
-            let mut report = Reporter::new(&shown);
-            report.error(
-                Mark { line: 1, col: 1 },
-                format!("cannot read the file: {e}"),
-                "expected a readable YAML robot description",
-            );
-            Err(report.finish())
-        }
-    }
+    check_source(&shown, &read_description(path, &shown)?)
 }
 
 /// The generated controller module of the description in `bytes` (`file` names it
@@ -146,8 +155,5 @@ pub fn generate_source(file: &str, bytes: &[u8]) -> Result<String, Diagnostics> 
 pub fn generate_file(path: impl AsRef<Path>) -> Result<String, Diagnostics> {
     let path = path.as_ref();
     let shown = path.display().to_string();
-    match std::fs::read(path) {
-        Ok(bytes) => generate_source(&shown, &bytes),
-        Err(_) => check_file(path).map(|_| String::new()),
-    }
+    generate_source(&shown, &read_description(path, &shown)?)
 }

@@ -82,8 +82,7 @@ pub fn generated_files(root: &Path) -> Result<Vec<GeneratedFile>, RegenError> {
          //!\n\
          //! Each module is self-contained (it depends on `core` and `libm` only) and\n\
          //! can also be `include!`d on its own.\n\n\
-         #![no_std]\n\
-         #![allow(clippy::all, clippy::pedantic)]\n\n",
+         #![no_std]\n\n",
     );
     for (name, source) in &modules {
         lib.push_str(&format!(

@@ -193,7 +193,11 @@ pub fn build(raw: &RawDescription, report: &mut Reporter) -> Option<Robot> {
             }
             _ => {
                 let k = range.value.len();
-                r.wrong(range.mark, path, format!("has {k} value{}", if k == 1 { "" } else { "s" }))
+                r.wrong(
+                    range.mark,
+                    path,
+                    format!("has {k} value{}", if k == 1 { "" } else { "s" }),
+                )
             }
         }
     }

@@ -105,6 +105,7 @@ pub enum StepStatus {
     /// The model could not be built (degenerate cable, pitch at ±90°): hold.
     ModelSingular,
 }
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl StepStatus {
     /// True where the step held instead of applying the MPC.
     pub fn is_fault(self) -> bool {
@@ -153,6 +154,7 @@ pub struct StepOutput {
 }
 /// R(ψ) = Rz(ψ₃)·Ry(ψ₂)·Rx(ψ₁): roll-pitch-yaw about fixed axes.
 #[inline(always)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn rotation(pose: &[f64; DOF]) -> [[f64; 3]; 3] {
     let (s1, c1) = (libm::sin(pose[3]), libm::cos(pose[3]));
     let (s2, c2) = (libm::sin(pose[4]), libm::cos(pose[4]));
@@ -166,6 +168,7 @@ fn rotation(pose: &[f64; DOF]) -> [[f64; 3]; 3] {
 /// Cable vectors L_i = A_i − p − R b_i and lever arms R b_i (section II),
 /// with A_i and b_i as literals.
 #[inline(always)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn cable_vectors(
     pose: &[f64; DOF],
     r: &[[f64; 3]; 3],
@@ -256,6 +259,7 @@ fn cable_vectors(
     )
 }
 /// Cable lengths l_i = ‖L_i‖, m.
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn cable_lengths(pose: &[f64; DOF]) -> [f64; CABLES] {
     let r = rotation(pose);
     let (cable, _) = cable_vectors(pose, &r);
@@ -301,6 +305,7 @@ struct Geometry {
 }
 /// Inverse kinematics and the wrench matrix W(x) (section II): column i is
 /// [u_i; (R b_i) × u_i], u_i = L_i / l_i. None when a cable has no length.
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
     let r = rotation(pose);
     let (cable, arm) = cable_vectors(pose, &r);
@@ -421,6 +426,7 @@ fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
 }
 /// S(ψ) (footnote 1): ω = S(ψ) dψ/dt.
 #[inline(always)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn angle_rate_map(pose: &[f64; DOF]) -> [[f64; 3]; 3] {
     let (s2, c2) = (libm::sin(pose[4]), libm::cos(pose[4]));
     let (s3, c3) = (libm::sin(pose[5]), libm::cos(pose[5]));
@@ -428,6 +434,7 @@ fn angle_rate_map(pose: &[f64; DOF]) -> [[f64; 3]; 3] {
 }
 /// S(ψ)⁻¹: angle rates from the angular velocity. None at pitch ±90°.
 #[inline(always)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn angle_rate_inverse(pose: &[f64; DOF]) -> Option<[[f64; 3]; 3]> {
     let (s2, c2) = (libm::sin(pose[4]), libm::cos(pose[4]));
     let (s3, c3) = (libm::sin(pose[5]), libm::cos(pose[5]));
@@ -438,6 +445,7 @@ fn angle_rate_inverse(pose: &[f64; DOF]) -> Option<[[f64; 3]; 3]> {
     Some([[c3 * k, s3 * k, 0.0], [-s3, c3, 0.0], [c3 * s2 * k, s3 * s2 * k, 1.0]])
 }
 /// ∂l/∂x = −Wᵀ S_x with S_x = diag(I₃, S(ψ)) (m × n), using S's zeros.
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn length_jacobian(pose: &[f64; DOF], w: &[[f64; CABLES]; DOF]) -> [[f64; DOF]; CABLES] {
     let s = angle_rate_map(pose);
     [
@@ -509,6 +517,7 @@ fn length_jacobian(pose: &[f64; DOF], w: &[[f64; CABLES]; DOF]) -> [[f64; DOF]; 
 }
 /// The twist derivative (eq. 1) split as a = M⁻¹W τ + M⁻¹(g − Cẋ): returns
 /// (M⁻¹W, M⁻¹(g − Cẋ)). None when M cannot be factorised.
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn accelerations(
     pose: &[f64; DOF],
     twist: &[f64; DOF],
@@ -679,6 +688,7 @@ struct Prediction {
 /// prediction and H_c, d of the QP, in the block structure of A (see the
 /// generator's `emit::prediction`). None at a singular orientation.
 #[allow(clippy::too_many_arguments)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn mpc_qp(
     pose: &[f64; DOF],
     twist: &[f64; DOF],
@@ -1926,6 +1936,7 @@ fn mpc_qp(
 /// Cholesky factorisation H_F = L Lᵀ of the free block (appendix, eq. 12),
 /// fixed rows and columns replaced by the identity. Returns L and 1/L_kk;
 /// Err(k) when free pivot k is not above 1e-14 · max_F H_kk.
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn factor_free_block(
     hessian: &[[f64; QP_SIZE]; QP_SIZE],
     free: &[bool; QP_SIZE],
@@ -3023,6 +3034,7 @@ fn factor_free_block(
     Ok((l, inv))
 }
 /// Solve L Lᵀ U = r: forward substitution L s = r, then back substitution Lᵀ U = s.
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn solve_factored(
     l: &[[f64; QP_SIZE]; QP_SIZE],
     inv: &[f64; QP_SIZE],
@@ -3207,6 +3219,7 @@ fn solve_factored(
     s
 }
 /// H x.
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn hessian_times(h: &[[f64; QP_SIZE]; QP_SIZE], x: &[f64; QP_SIZE]) -> [f64; QP_SIZE] {
     [
         h[0][0] * x[0] + h[0][1] * x[1] + h[0][2] * x[2] + h[0][3] * x[3]
@@ -3379,6 +3392,7 @@ struct QpSolution {
 }
 /// min ½ Uᵀ H U + dᵀ U s.t. τ_min ≤ U ≤ τ_max by the primal active-set method,
 /// starting from `warm` (the last active set).
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn solve_qp(qp: &Prediction, warm: &[Bound; QP_SIZE]) -> QpSolution {
     let h = &qp.hessian;
     let d = &qp.gradient;
@@ -3537,6 +3551,7 @@ fn solve_qp(qp: &Prediction, warm: &[Bound; QP_SIZE]) -> QpSolution {
     }
 }
 /// argmin ‖a x − b‖ for the m × n matrix `a` (Householder QR); None when `a` is rank deficient.
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn least_squares(
     mut a: [[f64; DOF]; CABLES],
     mut b: [f64; CABLES],
@@ -3826,6 +3841,7 @@ fn least_squares(
 }
 /// x − y.
 #[inline(always)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn difference<const K: usize>(x: &[f64; K], y: &[f64; K]) -> [f64; K] {
     let mut out = *x;
     for (o, v) in out.iter_mut().zip(y.iter()) {
@@ -3835,6 +3851,7 @@ fn difference<const K: usize>(x: &[f64; K], y: &[f64; K]) -> [f64; K] {
 }
 /// x + a·y.
 #[inline(always)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn add_scaled<const K: usize>(x: &[f64; K], a: f64, y: &[f64; K]) -> [f64; K] {
     let mut out = *x;
     for (o, v) in out.iter_mut().zip(y.iter()) {
@@ -3844,21 +3861,25 @@ fn add_scaled<const K: usize>(x: &[f64; K], a: f64, y: &[f64; K]) -> [f64; K] {
 }
 /// Σ x_i².
 #[inline(always)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn squared_norm<const K: usize>(x: &[f64; K]) -> f64 {
     x.iter().fold(0.0, |acc, v| acc + v * v)
 }
 /// max |x_i|.
 #[inline(always)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn max_abs<const K: usize>(x: &[f64; K]) -> f64 {
     x.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)))
 }
 /// Every entry finite.
 #[inline(always)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn all_finite<const K: usize>(x: &[f64; K]) -> bool {
     x.iter().all(|v| v.is_finite())
 }
 /// v clamped to [lo, hi]; NaN becomes lo.
 #[inline(always)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn clamp(v: f64, lo: f64, hi: f64) -> f64 {
     v.max(lo).min(hi)
 }
@@ -3874,6 +3895,7 @@ enum FkError {
 /// a step longer than 1e-6 halved (at most 8 times) while ‖r‖ grows
 /// (shorter ones are below the rounding of ‖r‖ and taken whole); converged
 /// when max |Δ| ≤ FK_TOLERANCE, inconsistent when max |r| > FK_RESIDUAL_LIMIT.
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn forward_kinematics(
     lengths: &[f64; CABLES],
     initial: &[f64; DOF],
@@ -3922,6 +3944,7 @@ fn forward_kinematics(
 }
 /// Section III-B: l̇_cmd = −Wᵀ ẋ_MPC − k_p e − k_i ∫e (e = τ_d − τ, anti-windup
 /// on ∫e), turned into motor velocities q̇_d = l̇_cmd · G / r within ±MAX_MOTOR_VELOCITY.
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn tension_loop(
     integral: &mut [f64; CABLES],
     setpoints: &[f64; CABLES],
@@ -4058,11 +4081,13 @@ pub struct Controller {
     active_set: [Bound; QP_SIZE],
     integral: [f64; CABLES],
 }
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Default for Controller {
     fn default() -> Self {
         Self::new()
     }
 }
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Controller {
     /// A controller at rest at home.
     pub const fn new() -> Self {
@@ -4388,11 +4413,13 @@ pub struct DriveLoop {
     last_positions: Option<[f64; CABLES]>,
     state: DriveState,
 }
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Default for DriveLoop {
     fn default() -> Self {
         Self::new()
     }
 }
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl DriveLoop {
     /// An uncalibrated loop around a fresh controller.
     pub const fn new() -> Self {
@@ -4546,6 +4573,7 @@ impl DriveLoop {
     }
 }
 /// The first reading that is out of range, in controller units.
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn sensor_fault(
     m: &Measurements,
     last_positions: Option<&[f64; CABLES]>,

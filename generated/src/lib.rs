@@ -5,7 +5,6 @@
 //! can also be `include!`d on its own.
 
 #![no_std]
-#![allow(clippy::all, clippy::pedantic)]
 
 /// Generated from `robots/gantry8.yaml`.
 #[rustfmt::skip] // prettyplease lays it out; rustfmt would rewrite the golden file

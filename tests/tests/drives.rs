@@ -77,7 +77,10 @@ macro_rules! drive_glue {
             "{name}"
         );
         drive.position_glitch[0] = 0.0;
-        assert_eq!(lp.calibrate_at(&mut drive, &[f64::NAN; g::DOF]), Err(g::CalibrationError::InvalidPose));
+        assert_eq!(
+            lp.calibrate_at(&mut drive, &[f64::NAN; g::DOF]),
+            Err(g::CalibrationError::InvalidPose)
+        );
         lp.calibrate_at_home(&mut drive).unwrap();
         assert_eq!(lp.state(), g::DriveState::Running);
 
@@ -102,12 +105,22 @@ macro_rules! drive_glue {
         assert_eq!(report.state, g::DriveState::Running, "{name}");
         assert_eq!(step.diagnostics.status, g::StepStatus::Ok, "{name}");
         for i in 0..g::DOF {
-            assert!((step.pose[i] - moved[i]).abs() < 1e-9, "{name}: pose {:?} vs {moved:?}", step.pose);
+            assert!(
+                (step.pose[i] - moved[i]).abs() < 1e-9,
+                "{name}: pose {:?} vs {moved:?}",
+                step.pose
+            );
         }
         for i in 0..g::CABLES {
-            assert!((step.tension_setpoints[i] - expected.tension_setpoints[i]).abs() < 1e-9, "{name}");
+            assert!(
+                (step.tension_setpoints[i] - expected.tension_setpoints[i]).abs() < 1e-9,
+                "{name}"
+            );
             let want = g::DIRECTION[i] * expected.motor_velocity_commands[i] / g::RADIANS_PER_UNIT;
-            assert!((report.commands[i] - want).abs() <= 1e-9 * (1.0 + want.abs()), "{name}: command {i}");
+            assert!(
+                (report.commands[i] - want).abs() <= 1e-9 * (1.0 + want.abs()),
+                "{name}: command {i}"
+            );
             assert_eq!(drive.written.unwrap()[i], report.commands[i]);
             assert!(step.motor_velocity_commands[i].abs() <= g::MAX_MOTOR_VELOCITY);
         }
@@ -117,8 +130,16 @@ macro_rules! drive_glue {
         drive.tensions[1] = g::TENSION_SENSOR_MAX + 1.0;
         for cycle in 1..=g::FAULT_HOLD_CYCLES {
             let report = lp.cycle(&mut drive, &hold);
-            assert_eq!(report.sensor_fault, Some(g::SensorFault::Tension { cable: 1 }), "{name}");
-            assert_eq!(report.state, g::DriveState::Holding { cycles: cycle }, "{name}");
+            assert_eq!(
+                report.sensor_fault,
+                Some(g::SensorFault::Tension { cable: 1 }),
+                "{name}"
+            );
+            assert_eq!(
+                report.state,
+                g::DriveState::Holding { cycles: cycle },
+                "{name}"
+            );
             assert_eq!(report.commands, [0.0; g::CABLES]);
             assert!(report.step.is_none());
         }
@@ -137,7 +158,10 @@ macro_rules! drive_glue {
         // A short fault is held, and one good cycle resumes control.
         drive.tensions[0] = f64::NAN;
         let report = lp.cycle(&mut drive, &hold);
-        assert_eq!(report.sensor_fault, Some(g::SensorFault::Tension { cable: 0 }));
+        assert_eq!(
+            report.sensor_fault,
+            Some(g::SensorFault::Tension { cable: 0 })
+        );
         drive.tensions[0] = good_tension;
         assert_eq!(lp.cycle(&mut drive, &hold).state, g::DriveState::Running);
 
@@ -145,16 +169,31 @@ macro_rules! drive_glue {
         drive.position_glitch[2] = 10.0 * 2.0 * g::MAX_MOTOR_VELOCITY * g::DT / g::RADIANS_PER_UNIT;
         for _ in 0..3 {
             let report = lp.cycle(&mut drive, &hold);
-            assert_eq!(report.sensor_fault, Some(g::SensorFault::Position { cable: 2 }), "{name}");
+            assert_eq!(
+                report.sensor_fault,
+                Some(g::SensorFault::Position { cable: 2 }),
+                "{name}"
+            );
         }
         drive.position_glitch[2] = 0.0;
-        assert_eq!(lp.cycle(&mut drive, &hold).state, g::DriveState::Running, "{name}");
+        assert_eq!(
+            lp.cycle(&mut drive, &hold).state,
+            g::DriveState::Running,
+            "{name}"
+        );
 
         // A velocity reading beyond what the motor can do.
         drive.motor_velocities[3] = 3.0 * g::MAX_MOTOR_VELOCITY;
-        assert_eq!(lp.cycle(&mut drive, &hold).sensor_fault, Some(g::SensorFault::Velocity { cable: 3 }));
+        assert_eq!(
+            lp.cycle(&mut drive, &hold).sensor_fault,
+            Some(g::SensorFault::Velocity { cable: 3 })
+        );
         drive.motor_velocities[3] = 0.0;
-        assert_eq!(lp.cycle(&mut drive, &hold).state, g::DriveState::Running, "{name}");
+        assert_eq!(
+            lp.cycle(&mut drive, &hold).state,
+            g::DriveState::Running,
+            "{name}"
+        );
 
         // A controller fault (a NaN in the reference) is the controller's own hold.
         let mut bad = hold;

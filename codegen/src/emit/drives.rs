@@ -41,14 +41,14 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
     } else {
         "radians"
     };
-    let units_doc = format!(
-        " Motor radians per drive unit (the drives report {units})."
-    );
+    let units_doc = format!(" Motor radians per drive unit (the drives report {units}).");
     let direction = array(&d.direction);
     let [lo, hi] = d.tension_sensor_range;
     let (lo, hi) = (f_alone(lo), f_alone(hi));
     // Less a hair, so that 0.2 s / 0.02 s is 10 cycles, not 11 by rounding.
-    let hold_cycles = (d.fault_hold_time / ctx.robot.mpc.dt - 1e-9).ceil().clamp(0.0, f64::from(u32::MAX));
+    let hold_cycles = (d.fault_hold_time / ctx.robot.mpc.dt - 1e-9)
+        .ceil()
+        .clamp(0.0, f64::from(u32::MAX));
     let hold_cycles = hold_cycles as u32;
     quote! {
         #[doc = #units_doc]

@@ -108,8 +108,20 @@ pub fn emit(robot: &Robot, source: &str) -> Result<String, EmitError> {
     ]
     .into_iter()
     .collect();
-    let file: syn::File =
+    let mut file: syn::File =
         syn::parse2(quote!(#tokens)).map_err(|e| EmitError::Parse(e.to_string()))?;
+    // Generated code is straight-line by design (and rejects NaN with `!(a > b)`):
+    // keep the lints of the crate that includes it quiet, item by item, since an
+    // `include!`d file cannot carry inner attributes.
+    let allow: syn::Attribute =
+        syn::parse_quote!(#[allow(clippy::all, clippy::pedantic, clippy::nursery)]);
+    for item in &mut file.items {
+        match item {
+            syn::Item::Fn(f) => f.attrs.push(allow.clone()),
+            syn::Item::Impl(i) => i.attrs.push(allow.clone()),
+            _ => {}
+        }
+    }
     let body = tokens::restore_comments(&prettyplease::unparse(&file));
     if let Some(line) = body.lines().find(|l| l.contains(tokens::COMMENT_MARKER)) {
         return Err(EmitError::Comment(line.trim().to_string()));

@@ -1,0 +1,217 @@
+//! The `build.rs` front end, in the style of prost-build: a one-call
+//! [`compile`] and a [`Builder`] for the options.
+//!
+//! ```no_run
+//! // build.rs of a firmware crate
+//! fn main() -> Result<(), cdpr_codegen::BuildError> {
+//!     cdpr_codegen::compile("robots/my_robot.yaml")?;
+//!     Ok(())
+//! }
+//! ```
+//!
+//! and in the firmware:
+//!
+//! ```text
+//! mod robot {
+//!     include!(concat!(env!("OUT_DIR"), "/my_robot.rs"));
+//! }
+//! ```
+//!
+//! The description's path is taken relative to the current directory, which
+//! for a build script is the crate's manifest directory. The module is
+//! written only when its bytes change (so an unchanged description does not
+//! recompile the firmware), `cargo:rerun-if-changed` is printed for the
+//! description (also when it is invalid, so that fixing it reruns the
+//! script), and a bad description fails with every `PATH:LINE:COL` problem:
+//! [`BuildError`]'s `Debug` is its `Display`, so returning it from `main`
+//! prints the messages, not a struct dump, and exits non-zero without a
+//! panic or backtrace.
+
+use crate::{generate_source, Diagnostics};
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// Why a build-time generation failed.
+pub enum BuildError {
+    /// The description has problems (each one a `PATH:LINE:COL: error: …` line).
+    Invalid(Diagnostics),
+    /// No output directory: neither `Builder::out_dir` nor `OUT_DIR` is set.
+    NoOutDir,
+    /// A module name that is not a plain file stem.
+    BadModuleName(String),
+    /// Writing the module failed.
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+}
+
+impl fmt::Display for BuildError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            BuildError::Invalid(d) => write!(f, "{d}"),
+            BuildError::NoOutDir => write!(
+                f,
+                "error: no output directory: OUT_DIR is not set (call from build.rs, or use Builder::out_dir)"
+            ),
+            BuildError::BadModuleName(name) => write!(
+                f,
+                "error: module name `{name}` is not usable as a file name; expected ASCII letters, digits and _"
+            ),
+            BuildError::Write { path, source } => {
+                write!(f, "error: cannot write {}: {source}", path.display())
+            }
+        }
+    }
+}
+
+/// The messages, as `Display` gives them: `main` returning `Err` prints `Debug`.
+impl fmt::Debug for BuildError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(f)?;
+        fmt::Display::fmt(self, f)
+    }
+}
+
+impl std::error::Error for BuildError {}
+
+/// Options of a build-time generation.
+#[derive(Clone, Debug, Default)]
+pub struct Builder {
+    out_dir: Option<PathBuf>,
+    module_name: Option<String>,
+    skip_rerun: bool,
+}
+
+impl Builder {
+    /// Defaults: output in `OUT_DIR`, the file named after the robot, rerun lines printed.
+    pub fn new() -> Self {
+        Builder::default()
+    }
+
+    /// Write into `dir` instead of `OUT_DIR`.
+    pub fn out_dir(mut self, dir: impl Into<PathBuf>) -> Self {
+        self.out_dir = Some(dir.into());
+        self
+    }
+
+    /// Name the file `<name>.rs` instead of after the robot's `name`.
+    pub fn module_name(mut self, name: impl Into<String>) -> Self {
+        self.module_name = Some(name.into());
+        self
+    }
+
+    /// Do not print `cargo:rerun-if-changed` (when not called from a build script).
+    pub fn skip_rerun_if_changed(mut self) -> Self {
+        self.skip_rerun = true;
+        self
+    }
+
+    /// Generate the controller of `description`; returns the path of the module.
+    pub fn compile(&self, description: impl AsRef<Path>) -> Result<PathBuf, BuildError> {
+        let description = description.as_ref();
+        if !self.skip_rerun {
+            println!("cargo:rerun-if-changed={}", description.display());
+        }
+        let shown = description.display().to_string().replace('\\', "/");
+        let bytes = crate::read_description(description, &shown).map_err(BuildError::Invalid)?;
+        let checked = crate::check_source(&shown, &bytes).map_err(BuildError::Invalid)?;
+        let name = self
+            .module_name
+            .clone()
+            .unwrap_or_else(|| checked.robot.name.clone());
+        if name.is_empty() || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
+            return Err(BuildError::BadModuleName(name));
+        }
+        let out_dir = match &self.out_dir {
+            Some(dir) => dir.clone(),
+            None => std::env::var_os("OUT_DIR")
+                .map(PathBuf::from)
+                .ok_or(BuildError::NoOutDir)?,
+        };
+        let contents = generate_source(&shown, &bytes).map_err(BuildError::Invalid)?;
+        let path = out_dir.join(format!("{name}.rs"));
+        let unchanged = std::fs::read(&path).is_ok_and(|old| old == contents.as_bytes());
+        if !unchanged {
+            std::fs::create_dir_all(&out_dir)
+                .and_then(|()| std::fs::write(&path, contents))
+                .map_err(|source| BuildError::Write {
+                    path: path.clone(),
+                    source,
+                })?;
+        }
+        Ok(path)
+    }
+}
+
+/// `Builder::new().compile(description)`.
+pub fn compile(description: impl AsRef<Path>) -> Result<PathBuf, BuildError> {
+    Builder::new().compile(description)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn robot(name: &str) -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../robots")
+            .join(name)
+    }
+
+    #[test]
+    fn writes_once_and_only_when_changed() {
+        let dir = std::env::temp_dir().join(format!("cdpr-builder-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let builder = Builder::new().out_dir(&dir).skip_rerun_if_changed();
+        let path = builder.compile(robot("planar4.yaml")).unwrap();
+        assert_eq!(path, dir.join("planar4.rs"));
+        let first = std::fs::metadata(&path).unwrap().modified().unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        builder.compile(robot("planar4.yaml")).unwrap();
+        assert_eq!(std::fs::metadata(&path).unwrap().modified().unwrap(), first);
+        let renamed = builder
+            .clone()
+            .module_name("arm")
+            .compile(robot("planar4.yaml"))
+            .unwrap();
+        assert_eq!(renamed, dir.join("arm.rs"));
+        assert!(matches!(
+            builder
+                .clone()
+                .module_name("../x")
+                .compile(robot("planar4.yaml")),
+            Err(BuildError::BadModuleName(_))
+        ));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn a_bad_description_reports_every_problem() {
+        let dir = std::env::temp_dir().join(format!("cdpr-builder-bad-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("bad.yaml");
+        std::fs::write(&file, "name: 3d\nmotion: sideways\n").unwrap();
+        let err = Builder::new()
+            .out_dir(&dir)
+            .skip_rerun_if_changed()
+            .compile(&file)
+            .unwrap_err();
+        let text = format!("{err:?}");
+        assert!(
+            text.contains("bad.yaml:1:7: error: `name` is `3d`"),
+            "{text}"
+        );
+        assert!(text.contains("bad.yaml:2:9: error:"), "{text}");
+        assert!(!dir.join("3d.rs").exists());
+        let missing = Builder::new()
+            .out_dir(&dir)
+            .skip_rerun_if_changed()
+            .compile(dir.join("none.yaml"));
+        assert!(format!("{:?}", missing.unwrap_err())
+            .contains("none.yaml:1:1: error: cannot read the file"));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
