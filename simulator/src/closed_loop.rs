@@ -1,0 +1,121 @@
+//! The control loop around the plant: every control period the controller
+//! sees the plant's sensors and the reference over its horizon, and the
+//! plant receives its motor velocity commands.
+
+use crate::plant::{Plant, SensorReadings};
+use crate::trajectory::Trajectory;
+use cdpr_reference::controller::{Controller, Measurements, StepStatus};
+use cdpr_reference::kinematics::spatial_pose;
+use cdpr_reference::robot::{Motion, Robot};
+use cdpr_reference::rotation::angle_rate_map;
+use nalgebra::DVector;
+
+/// What one control step gave back.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepRecord {
+    /// τ_d, N.
+    pub tension_setpoints: DVector<f64>,
+    /// q̇_d, rad/s.
+    pub motor_velocity_commands: DVector<f64>,
+    /// The controller's forward-kinematics pose.
+    pub estimated_pose: DVector<f64>,
+    /// Status.
+    pub status: StepStatus,
+    /// QP iterations.
+    pub qp_iterations: usize,
+}
+
+/// A controller the loop can drive: the reference, the generated code, a baseline.
+pub trait LoopController {
+    /// One control period.
+    fn step(&mut self, sensors: &SensorReadings, reference: &DVector<f64>) -> StepRecord;
+}
+
+impl LoopController for Controller {
+    fn step(&mut self, sensors: &SensorReadings, reference: &DVector<f64>) -> StepRecord {
+        let out = Controller::step(
+            self,
+            &Measurements {
+                motor_positions: sensors.motor_positions.clone(),
+                motor_velocities: sensors.motor_velocities.clone(),
+                tensions: sensors.tensions.clone(),
+            },
+            reference,
+        );
+        StepRecord {
+            tension_setpoints: out.tension_setpoints,
+            motor_velocity_commands: out.motor_velocity_commands,
+            estimated_pose: out.pose,
+            status: out.diagnostics.status,
+            qp_iterations: out.diagnostics.qp_iterations,
+        }
+    }
+}
+
+/// ω = S(ψ) ψ̇ for spatial robots (the twist's angular part); planar rates are already ω_z.
+pub fn twist_of_rates(motion: Motion, pose: &DVector<f64>, rates: &DVector<f64>) -> DVector<f64> {
+    match motion {
+        Motion::Planar => rates.clone(),
+        Motion::Spatial => {
+            let (_, angles) = spatial_pose(motion, pose);
+            let omega = angle_rate_map(&angles) * rates.fixed_rows::<3>(3);
+            let mut twist = rates.clone();
+            twist.fixed_rows_mut::<3>(3).copy_from(&omega);
+            twist
+        }
+    }
+}
+
+/// One sample of a run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sample {
+    /// Time, s.
+    pub time: f64,
+    /// Desired pose.
+    pub desired: DVector<f64>,
+    /// The plant's true pose.
+    pub actual: DVector<f64>,
+    /// The plant's true tensions, N.
+    pub plant_tensions: DVector<f64>,
+    /// The measured tensions, N.
+    pub measured_tensions: DVector<f64>,
+    /// The controller's step.
+    pub step: StepRecord,
+}
+
+/// Run `controller` on `plant` along `trajectory` (the controller's robot gives dt and h_p).
+pub fn run(
+    controller: &mut dyn LoopController,
+    robot: &Robot,
+    plant: &mut Plant,
+    trajectory: &Trajectory,
+) -> Vec<Sample> {
+    let dt = robot.mpc.dt;
+    let hp = robot.mpc.prediction_horizon;
+    let steps = (trajectory.duration() / dt).round() as usize;
+    let mut events = trajectory.payload.clone();
+    events.sort_by(|a, b| a.at.total_cmp(&b.at));
+    let mut next_event = 0;
+    let mut samples = Vec::with_capacity(steps);
+    for k in 0..steps {
+        let t = k as f64 * dt;
+        while next_event < events.len() && events[next_event].at <= t {
+            plant.add_payload(events[next_event].mass);
+            next_event += 1;
+        }
+        let sensors = plant.sensors();
+        let reference = trajectory.horizon(t, dt, hp, |p, r| twist_of_rates(robot.motion, p, r));
+        let step = controller.step(&sensors, &reference);
+        plant.command_motor_velocities(&step.motor_velocity_commands);
+        samples.push(Sample {
+            time: t,
+            desired: trajectory.sample(t).0,
+            actual: plant.pose(),
+            plant_tensions: plant.tensions(),
+            measured_tensions: sensors.tensions,
+            step,
+        });
+        plant.advance(dt);
+    }
+    samples
+}

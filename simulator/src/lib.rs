@@ -1,0 +1,13 @@
+//! # cdpr-simulator
+//!
+//! The plant a controller is tried on ([`plant`]): not the controller's
+//! model but a rigid body on elastic, unilateral cables, driven by winches
+//! with lag and limits, seen through quantised encoders and noisy load pins;
+//! and the reference trajectories ([`trajectory`]).
+
+pub mod closed_loop;
+pub mod plant;
+pub mod trajectory;
+
+pub use plant::{Plant, PlantParams, SensorReadings};
+pub use trajectory::{PayloadEvent, Segment, Trajectory};

@@ -1,0 +1,408 @@
+//! The simulated robot: what the controller drives, never what it models.
+//!
+//! **Platform.** A rigid body with full nonlinear Newton-Euler dynamics
+//! about its centre of mass, orientation kept as a rotation matrix:
+//!
+//! ```text
+//! m v̇_c = m g + Σ t_i u_i                      ṗ_c = v_c
+//! I_w ω̇ = Σ r_i × t_i u_i − ω × I_w ω           Ṙ = [ω]× R,   I_w = R I Rᵀ
+//! ```
+//!
+//! with u_i the unit vector from attachment point B_i = p + R b_i to drawing
+//! point A_i and r_i = B_i − p_c. Planar robots move in their plane: the
+//! out-of-plane components of v̇_c and ω̇ are zero.
+//!
+//! **Cables.** Elastic and unilateral: with l_i = ‖A_i − B_i‖ the geometric
+//! length and L_i the unstretched length paid out by the winch,
+//!
+//! ```text
+//! t_i = max(0, EA (l_i − L_i) / L_i + c (l̇_i − L̇_i))   if l_i > L_i,   else 0
+//! ```
+//!
+//! so a cable pulls, damped, and never pushes.
+//!
+//! **Winches.** Motor i turns at ω_m,i, which follows its velocity command
+//! through a first-order lag (time constant `winch_time_constant`) within
+//! ±`max_motor_acceleration`, the command clamped to ±`max_motor_velocity`;
+//! L_i = L_i(0) + (r/G) θ_i.
+//!
+//! **Sensors.** Encoders are quantised to `encoder_counts_per_revolution`;
+//! motor velocities are the encoder difference over the control period;
+//! load pins add Gaussian noise of `load_pin_noise` N. Nothing else leaves
+//! the plant for the controller.
+//!
+//! Everything is integrated with classical RK4 at `integration_step`, the
+//! rotation re-orthonormalised after each step.
+
+use cdpr_reference::distribution::holding_tensions;
+use cdpr_reference::kinematics::{cable_lengths, spatial_pose};
+use cdpr_reference::robot::{Motion, Robot};
+use cdpr_reference::rotation::{angles_from_matrix, rotation_matrix, skew};
+use nalgebra::{DVector, Matrix3, Rotation3, Vector3};
+
+/// Physical parameters the controller's description does not hold.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlantParams {
+    /// Cable axial stiffness EA, N (default 1e5: a 4 mm synthetic cable).
+    pub cable_stiffness: f64,
+    /// Cable damping c, N s/m (default 200).
+    pub cable_damping: f64,
+    /// Winch velocity lag, s (default 0.01).
+    pub winch_time_constant: f64,
+    /// Motor acceleration limit, rad/s² (default 5000).
+    pub max_motor_acceleration: f64,
+    /// Encoder resolution, counts per motor revolution (default 16384).
+    pub encoder_counts_per_revolution: f64,
+    /// Load-pin noise, standard deviation, N (default 0.5).
+    pub load_pin_noise: f64,
+    /// RK4 step, s (default 2e-4: ~35 steps per period of the stiffest cable mode
+    /// of HRPCable).
+    pub integration_step: f64,
+    /// Seed of the sensor noise.
+    pub seed: u64,
+}
+
+impl Default for PlantParams {
+    fn default() -> Self {
+        PlantParams {
+            cable_stiffness: 1e5,
+            cable_damping: 200.0,
+            winch_time_constant: 0.01,
+            max_motor_acceleration: 5000.0,
+            encoder_counts_per_revolution: 16384.0,
+            load_pin_noise: 0.5,
+            integration_step: 2e-4,
+            seed: 1,
+        }
+    }
+}
+
+/// What the plant's sensors report, in controller units.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SensorReadings {
+    /// Motor angles, rad (quantised; zero at the start-up calibration).
+    pub motor_positions: DVector<f64>,
+    /// Motor velocities, rad/s (encoder difference over the last period).
+    pub motor_velocities: DVector<f64>,
+    /// Load-pin tensions, N (with noise).
+    pub tensions: DVector<f64>,
+}
+
+#[derive(Clone, Debug)]
+struct State {
+    /// Centre of mass, base frame.
+    com: Vector3<f64>,
+    rotation: Matrix3<f64>,
+    velocity: Vector3<f64>,
+    omega: Vector3<f64>,
+    motor_angle: DVector<f64>,
+    motor_velocity: DVector<f64>,
+}
+
+#[derive(Clone, Debug)]
+struct Derivative {
+    com: Vector3<f64>,
+    rotation: Matrix3<f64>,
+    velocity: Vector3<f64>,
+    omega: Vector3<f64>,
+    motor_angle: DVector<f64>,
+    motor_velocity: DVector<f64>,
+}
+
+/// The simulated robot.
+#[derive(Clone, Debug)]
+pub struct Plant {
+    robot: Robot,
+    params: PlantParams,
+    state: State,
+    unstretched_at_zero: DVector<f64>,
+    commands: DVector<f64>,
+    time: f64,
+    last_encoder: DVector<f64>,
+    encoder_velocity: DVector<f64>,
+    rng: Noise,
+    added_mass: f64,
+}
+
+impl Plant {
+    /// The plant at rest at `robot.home`, its cables pre-tensioned to the
+    /// static tension distribution there (exact equilibrium), the encoders at zero.
+    pub fn at_home(robot: &Robot, params: PlantParams) -> Plant {
+        let m = robot.cable_count();
+        let home = robot.home.clone();
+        let (p, angles) = spatial_pose(robot.motion, &home);
+        let rotation = rotation_matrix(&angles);
+        let lengths = cable_lengths(robot, &home);
+        let midpoint = 0.5 * (robot.tension_min + robot.tension_max);
+        let tensions =
+            holding_tensions(robot, &home).unwrap_or_else(|| DVector::from_element(m, midpoint));
+        // t = EA (l − L) / L  ⇒  L = l / (1 + t / EA).
+        let unstretched = DVector::from_fn(m, |i, _| {
+            lengths[i] / (1.0 + tensions[i] / params.cable_stiffness)
+        });
+        Plant {
+            state: State {
+                com: p + rotation * robot.center_of_mass,
+                rotation,
+                velocity: Vector3::zeros(),
+                omega: Vector3::zeros(),
+                motor_angle: DVector::zeros(m),
+                motor_velocity: DVector::zeros(m),
+            },
+            unstretched_at_zero: unstretched,
+            commands: DVector::zeros(m),
+            time: 0.0,
+            last_encoder: DVector::zeros(m),
+            encoder_velocity: DVector::zeros(m),
+            rng: Noise::new(params.seed),
+            robot: robot.clone(),
+            params,
+            added_mass: 0.0,
+        }
+    }
+
+    /// Simulated time, s.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// The robot the plant is built from (its own description).
+    pub fn robot(&self) -> &Robot {
+        &self.robot
+    }
+
+    /// Add `mass` kg at the centre of mass (negative removes); the controller is not told.
+    pub fn add_payload(&mut self, mass: f64) {
+        self.added_mass = (self.added_mass + mass).max(-0.9 * self.robot.mass);
+    }
+
+    /// Set the motor velocity commands, rad/s (held until the next call).
+    pub fn command_motor_velocities(&mut self, commands: &DVector<f64>) {
+        let vmax = self.robot.drives.max_motor_velocity;
+        self.commands = commands.map(|c| if c.is_finite() { c.clamp(-vmax, vmax) } else { 0.0 });
+    }
+
+    /// Integrate for `duration` s, then update the velocity estimate of the encoders.
+    pub fn advance(&mut self, duration: f64) {
+        let h = self.params.integration_step;
+        let steps = (duration / h).round().max(1.0) as usize;
+        let h = duration / steps as f64;
+        for _ in 0..steps {
+            self.rk4(h);
+        }
+        self.time += duration;
+        let encoder = self.encoder();
+        self.encoder_velocity = (&encoder - &self.last_encoder) / duration;
+        self.last_encoder = encoder;
+    }
+
+    fn encoder(&self) -> DVector<f64> {
+        let resolution = 2.0 * std::f64::consts::PI / self.params.encoder_counts_per_revolution;
+        self.state
+            .motor_angle
+            .map(|a| (a / resolution).round() * resolution)
+    }
+
+    /// What the sensors report now.
+    pub fn sensors(&mut self) -> SensorReadings {
+        let tensions = self.tensions();
+        let noise = self.params.load_pin_noise;
+        SensorReadings {
+            motor_positions: self.encoder(),
+            motor_velocities: self.encoder_velocity.clone(),
+            tensions: tensions.map(|t| t + noise * self.rng.gaussian()),
+        }
+    }
+
+    /// The true pose (n values, the description's convention).
+    pub fn pose(&self) -> DVector<f64> {
+        let r = &self.state.rotation;
+        let p = self.state.com - r * self.robot.center_of_mass;
+        let angles = angles_from_matrix(r);
+        match self.robot.motion {
+            Motion::Planar => DVector::from_vec(vec![p[0], p[1], angles[2]]),
+            Motion::Spatial => DVector::from_vec(vec![p[0], p[1], p[2], angles[0], angles[1], angles[2]]),
+        }
+    }
+
+    /// The true cable tensions, N.
+    pub fn tensions(&self) -> DVector<f64> {
+        self.cable_forces(&self.state).0
+    }
+
+    /// The true motor angles, rad.
+    pub fn motor_angles(&self) -> &DVector<f64> {
+        &self.state.motor_angle
+    }
+
+    /// Tensions and the unit vectors and lever arms (about the centre of mass).
+    fn cable_forces(&self, s: &State) -> (DVector<f64>, Vec<Vector3<f64>>, Vec<Vector3<f64>>) {
+        let robot = &self.robot;
+        let m = robot.cable_count();
+        let per_radian = robot.drives.length_per_motor_radian();
+        let p = s.com - s.rotation * robot.center_of_mass;
+        let mut tensions = DVector::zeros(m);
+        let mut units = Vec::with_capacity(m);
+        let mut arms = Vec::with_capacity(m);
+        for (i, cable) in robot.cables.iter().enumerate() {
+            let attachment = p + s.rotation * cable.platform;
+            let vector = cable.frame - attachment;
+            let length = vector.norm().max(1e-12);
+            let unit = vector / length;
+            let arm = attachment - s.com;
+            let point_velocity = s.velocity + s.omega.cross(&arm);
+            let length_rate = -unit.dot(&point_velocity);
+            let unstretched = (self.unstretched_at_zero[i] + per_radian * s.motor_angle[i]).max(1e-6);
+            let unstretched_rate = per_radian * s.motor_velocity[i];
+            if length > unstretched {
+                let elastic = self.params.cable_stiffness * (length - unstretched) / unstretched;
+                let damping = self.params.cable_damping * (length_rate - unstretched_rate);
+                tensions[i] = (elastic + damping).max(0.0);
+            }
+            units.push(unit);
+            arms.push(arm);
+        }
+        (tensions, units, arms)
+    }
+
+    fn derivative(&self, s: &State) -> Derivative {
+        let robot = &self.robot;
+        let mass = robot.mass + self.added_mass;
+        let (tensions, units, arms) = self.cable_forces(s);
+        let mut force = robot.gravity * mass;
+        let mut moment = Vector3::zeros();
+        for i in 0..robot.cable_count() {
+            let f = units[i] * tensions[i];
+            force += f;
+            moment += arms[i].cross(&f);
+        }
+        let inertia_world = s.rotation * robot.inertia * s.rotation.transpose();
+        let gyroscopic = s.omega.cross(&(inertia_world * s.omega));
+        let mut accel = force / mass;
+        let mut alpha = match robot.motion {
+            Motion::Spatial => inertia_world
+                .try_inverse()
+                .map_or_else(Vector3::zeros, |inv| inv * (moment - gyroscopic)),
+            Motion::Planar => Vector3::new(0.0, 0.0, moment[2] / robot.inertia[(2, 2)]),
+        };
+        if robot.motion == Motion::Planar {
+            accel[2] = 0.0;
+            alpha[0] = 0.0;
+            alpha[1] = 0.0;
+        }
+        let vmax = robot.drives.max_motor_velocity;
+        let amax = self.params.max_motor_acceleration;
+        let tau = self.params.winch_time_constant.max(1e-6);
+        let motor_accel = DVector::from_fn(robot.cable_count(), |i, _| {
+            let target = self.commands[i].clamp(-vmax, vmax);
+            ((target - s.motor_velocity[i]) / tau).clamp(-amax, amax)
+        });
+        Derivative {
+            com: s.velocity,
+            rotation: skew(&s.omega) * s.rotation,
+            velocity: accel,
+            omega: alpha,
+            motor_angle: s.motor_velocity.clone(),
+            motor_velocity: motor_accel,
+        }
+    }
+
+    fn rk4(&mut self, h: f64) {
+        let s0 = self.state.clone();
+        let k1 = self.derivative(&s0);
+        let s1 = offset(&s0, &k1, h / 2.0);
+        let k2 = self.derivative(&s1);
+        let s2 = offset(&s0, &k2, h / 2.0);
+        let k3 = self.derivative(&s2);
+        let s3 = offset(&s0, &k3, h);
+        let k4 = self.derivative(&s3);
+        let combine = |a: &Derivative, b: &Derivative, c: &Derivative, d: &Derivative| Derivative {
+            com: (a.com + 2.0 * b.com + 2.0 * c.com + d.com) / 6.0,
+            rotation: (a.rotation + 2.0 * b.rotation + 2.0 * c.rotation + d.rotation) / 6.0,
+            velocity: (a.velocity + 2.0 * b.velocity + 2.0 * c.velocity + d.velocity) / 6.0,
+            omega: (a.omega + 2.0 * b.omega + 2.0 * c.omega + d.omega) / 6.0,
+            motor_angle: (&a.motor_angle + 2.0 * &b.motor_angle + 2.0 * &c.motor_angle + &d.motor_angle) / 6.0,
+            motor_velocity: (&a.motor_velocity
+                + 2.0 * &b.motor_velocity
+                + 2.0 * &c.motor_velocity
+                + &d.motor_velocity)
+                / 6.0,
+        };
+        let mut next = offset(&s0, &combine(&k1, &k2, &k3, &k4), h);
+        let mut rotation = Rotation3::from_matrix_unchecked(next.rotation);
+        rotation.renormalize();
+        next.rotation = rotation.into_inner();
+        self.state = next;
+    }
+}
+
+fn offset(s: &State, d: &Derivative, h: f64) -> State {
+    State {
+        com: s.com + d.com * h,
+        rotation: s.rotation + d.rotation * h,
+        velocity: s.velocity + d.velocity * h,
+        omega: s.omega + d.omega * h,
+        motor_angle: &s.motor_angle + &d.motor_angle * h,
+        motor_velocity: &s.motor_velocity + &d.motor_velocity * h,
+    }
+}
+
+/// A small deterministic Gaussian source (xorshift64* and Box-Muller), so the
+/// plant needs no random-number crate and every run reproduces.
+#[derive(Clone, Debug)]
+struct Noise {
+    state: u64,
+}
+
+impl Noise {
+    fn new(seed: u64) -> Self {
+        Noise {
+            state: seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1,
+        }
+    }
+
+    fn uniform(&mut self) -> f64 {
+        self.state ^= self.state >> 12;
+        self.state ^= self.state << 25;
+        self.state ^= self.state >> 27;
+        let bits = self.state.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11;
+        (bits as f64 + 0.5) / (1u64 << 53) as f64
+    }
+
+    fn gaussian(&mut self) -> f64 {
+        let (u1, u2) = (self.uniform(), self.uniform());
+        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use cdpr_reference::examples::planar_robot;
+
+    #[test]
+    fn rests_at_home_without_commands() {
+        let robot = planar_robot();
+        let mut plant = Plant::at_home(&robot, PlantParams::default());
+        let start = plant.tensions();
+        plant.advance(1.0);
+        let drift = (plant.pose() - &robot.home).amax();
+        assert!(drift < 1e-6, "drifted {drift:e}");
+        assert!((plant.tensions() - start).amax() < 1e-3);
+    }
+
+    #[test]
+    fn a_slack_cable_does_not_push() {
+        let robot = planar_robot();
+        let mut plant = Plant::at_home(&robot, PlantParams::default());
+        // Pay out cable 0 by 30 cm: it goes slack, the others hold the platform.
+        let mut commands = DVector::zeros(robot.cable_count());
+        commands[0] = 0.3 / robot.drives.length_per_motor_radian() / 0.1;
+        plant.command_motor_velocities(&commands);
+        plant.advance(0.1);
+        plant.command_motor_velocities(&DVector::zeros(robot.cable_count()));
+        plant.advance(0.5);
+        assert_eq!(plant.tensions()[0], 0.0);
+        assert!(plant.tensions().iter().all(|t| *t >= 0.0));
+    }
+}
