@@ -179,7 +179,13 @@ impl Plant {
     /// Set the motor velocity commands, rad/s (held until the next call).
     pub fn command_motor_velocities(&mut self, commands: &DVector<f64>) {
         let vmax = self.robot.drives.max_motor_velocity;
-        self.commands = commands.map(|c| if c.is_finite() { c.clamp(-vmax, vmax) } else { 0.0 });
+        self.commands = commands.map(|c| {
+            if c.is_finite() {
+                c.clamp(-vmax, vmax)
+            } else {
+                0.0
+            }
+        });
     }
 
     /// Integrate for `duration` s, then update the velocity estimate of the encoders.
@@ -221,7 +227,9 @@ impl Plant {
         let angles = angles_from_matrix(r);
         match self.robot.motion {
             Motion::Planar => DVector::from_vec(vec![p[0], p[1], angles[2]]),
-            Motion::Spatial => DVector::from_vec(vec![p[0], p[1], p[2], angles[0], angles[1], angles[2]]),
+            Motion::Spatial => {
+                DVector::from_vec(vec![p[0], p[1], p[2], angles[0], angles[1], angles[2]])
+            }
         }
     }
 
@@ -252,7 +260,8 @@ impl Plant {
             let arm = attachment - s.com;
             let point_velocity = s.velocity + s.omega.cross(&arm);
             let length_rate = -unit.dot(&point_velocity);
-            let unstretched = (self.unstretched_at_zero[i] + per_radian * s.motor_angle[i]).max(1e-6);
+            let unstretched =
+                (self.unstretched_at_zero[i] + per_radian * s.motor_angle[i]).max(1e-6);
             let unstretched_rate = per_radian * s.motor_velocity[i];
             if length > unstretched {
                 let elastic = self.params.cable_stiffness * (length - unstretched) / unstretched;
@@ -321,7 +330,11 @@ impl Plant {
             rotation: (a.rotation + 2.0 * b.rotation + 2.0 * c.rotation + d.rotation) / 6.0,
             velocity: (a.velocity + 2.0 * b.velocity + 2.0 * c.velocity + d.velocity) / 6.0,
             omega: (a.omega + 2.0 * b.omega + 2.0 * c.omega + d.omega) / 6.0,
-            motor_angle: (&a.motor_angle + 2.0 * &b.motor_angle + 2.0 * &c.motor_angle + &d.motor_angle) / 6.0,
+            motor_angle: (&a.motor_angle
+                + 2.0 * &b.motor_angle
+                + 2.0 * &c.motor_angle
+                + &d.motor_angle)
+                / 6.0,
             motor_velocity: (&a.motor_velocity
                 + 2.0 * &b.motor_velocity
                 + 2.0 * &c.motor_velocity

@@ -102,8 +102,16 @@ mod tests {
         let traj = Trajectory {
             start: DVector::from_vec(vec![0.0, 0.0]),
             segments: vec![
-                Segment { to: DVector::from_vec(vec![1.0, -2.0]), duration: 2.0, dwell: 1.0 },
-                Segment { to: DVector::from_vec(vec![0.0, 0.0]), duration: 1.0, dwell: 0.0 },
+                Segment {
+                    to: DVector::from_vec(vec![1.0, -2.0]),
+                    duration: 2.0,
+                    dwell: 1.0,
+                },
+                Segment {
+                    to: DVector::from_vec(vec![0.0, 0.0]),
+                    duration: 1.0,
+                    dwell: 0.0,
+                },
             ],
             payload: vec![],
         };

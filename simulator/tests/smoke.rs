@@ -5,17 +5,28 @@ use nalgebra::DVector;
 
 #[test]
 fn reference_controller_tracks_a_short_motion() {
-    let robot = cdpr_codegen::check_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../robots/hrpcable.yaml"))
-        .unwrap()
-        .robot;
+    let robot = cdpr_codegen::check_file(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../robots/hrpcable.yaml"
+    ))
+    .unwrap()
+    .robot;
     let mut plant = Plant::at_home(&robot, PlantParams::default());
     let mut controller = Controller::new(robot.clone());
     let to = DVector::from_vec(vec![0.5, 0.2, 1.4, 0.05, 0.0, 0.1]);
     let traj = Trajectory {
         start: robot.home.clone(),
         segments: vec![
-            Segment { to, duration: 3.0, dwell: 1.0 },
-            Segment { to: robot.home.clone(), duration: 3.0, dwell: 1.0 },
+            Segment {
+                to,
+                duration: 3.0,
+                dwell: 1.0,
+            },
+            Segment {
+                to: robot.home.clone(),
+                duration: 3.0,
+                dwell: 1.0,
+            },
         ],
         payload: vec![],
     };
@@ -26,11 +37,26 @@ fn reference_controller_tracks_a_short_motion() {
         let e = &s.actual - &s.desired;
         worst = worst.max(e.rows(0, 3).norm());
         worst_angle = worst_angle.max(e.rows(3, 3).amax());
-        assert!(s.step.tension_setpoints.iter().all(|t| *t >= robot.tension_min - 1e-9 && *t <= robot.tension_max + 1e-9));
+        assert!(s
+            .step
+            .tension_setpoints
+            .iter()
+            .all(|t| *t >= robot.tension_min - 1e-9 && *t <= robot.tension_max + 1e-9));
     }
-    eprintln!("max translation error {:.2} mm, max angle error {:.3} deg", worst * 1e3, worst_angle.to_degrees());
+    eprintln!(
+        "max translation error {:.2} mm, max angle error {:.3} deg",
+        worst * 1e3,
+        worst_angle.to_degrees()
+    );
     for s in samples.iter().step_by(50) {
-        eprintln!("t {:.2} err {:.2} mm status {:?} it {} tau {:.0?}", s.time, (&s.actual - &s.desired).rows(0,3).norm()*1e3, s.step.status, s.step.qp_iterations, s.plant_tensions.as_slice());
+        eprintln!(
+            "t {:.2} err {:.2} mm status {:?} it {} tau {:.0?}",
+            s.time,
+            (&s.actual - &s.desired).rows(0, 3).norm() * 1e3,
+            s.step.status,
+            s.step.qp_iterations,
+            s.plant_tensions.as_slice()
+        );
     }
     assert!(worst < 0.02);
 }

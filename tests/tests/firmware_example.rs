@@ -45,7 +45,10 @@ fn example_firmware_runs_and_follows_its_description() {
     }
     let manifest = std::fs::read_to_string(example.join("Cargo.toml"))
         .unwrap()
-        .replace("path = \"../../", &format!("path = \"{}/", root().display()));
+        .replace(
+            "path = \"../../",
+            &format!("path = \"{}/", root().display()),
+        );
     std::fs::write(copy.join("Cargo.toml"), manifest).unwrap();
     let description = std::fs::read_to_string(example.join("robot.yaml")).unwrap();
     let nine = description
@@ -65,9 +68,16 @@ fn example_firmware_runs_and_follows_its_description() {
     assert!(text.contains("hrpcable: 9 cables, 6 DOF"), "{text}");
 
     // A broken description fails the build with its located message, no panic.
-    std::fs::write(copy.join("robot.yaml"), description.replace("mass: 23.0305", "mass: -1")).unwrap();
+    std::fs::write(
+        copy.join("robot.yaml"),
+        description.replace("mass: 23.0305", "mass: -1"),
+    )
+    .unwrap();
     let (ok, text) = run_example(&copy.join("Cargo.toml"), "1");
     assert!(!ok);
-    assert!(text.contains("robot.yaml:12:9: error: `platform.mass` is -1"), "{text}");
+    assert!(
+        text.contains("robot.yaml:12:9: error: `platform.mass` is -1"),
+        "{text}"
+    );
     assert!(!text.contains("panicked"), "{text}");
 }

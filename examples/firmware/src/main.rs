@@ -45,7 +45,11 @@ impl robot::DriveInterface for SimulatedDrives {
 /// Pick and place over the workspace, with some rotation.
 fn pick_and_place(home: &[f64]) -> Trajectory {
     let pose = |v: [f64; 6]| DVector::from_row_slice(&v[..home.len()]);
-    let seg = |to: [f64; 6], duration: f64| Segment { to: pose(to), duration, dwell: 0.5 };
+    let seg = |to: [f64; 6], duration: f64| Segment {
+        to: pose(to),
+        duration,
+        dwell: 0.5,
+    };
     Trajectory {
         start: DVector::from_row_slice(home),
         segments: vec![
@@ -92,7 +96,9 @@ fn main() -> ExitCode {
         return ExitCode::FAILURE;
     }
     let trajectory = pick_and_place(&robot::HOME);
-    let duration = seconds.unwrap_or(trajectory.duration()).min(trajectory.duration());
+    let duration = seconds
+        .unwrap_or(trajectory.duration())
+        .min(trajectory.duration());
     let steps = (duration / robot::DT).round() as usize;
     let (mut worst_position, mut worst_angle) = (0.0f64, 0.0f64);
     let (mut tension_low, mut tension_high) = (f64::INFINITY, f64::NEG_INFINITY);
