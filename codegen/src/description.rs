@@ -29,6 +29,7 @@
 //!   direction: [1, -1, ...]        # per cable, default all 1
 //!   tension_sensor_range: [-40, 800]  # N, default [-max/10, 2·max]
 //!   fault_hold_time: 0.5           # s
+//!   cable_stiffness: 1e5           # EA, N; default none (inextensible)
 //! tension_loop:                    # optional
 //!   kp: 1.0e-3                     # (m/s)/N
 //!   ki: 1.0e-2                     # (m/s)/(N s)
@@ -122,7 +123,7 @@ pub fn help(path: &str) -> &'static str {
         "mpc.weights.tension_rate" => "k_Δu, a number >= 0",
         "mpc.qp_max_iterations" => "a whole number from 1 to 10000 (default 3·m·h_c + 10)",
         "mpc.previous_tension" => "`commanded` (default) or `measured`",
-        "drives" => "a mapping with optional drum_radius, gear_ratio, max_motor_velocity, counts_per_revolution, direction, tension_sensor_range and fault_hold_time",
+        "drives" => "a mapping with optional drum_radius, gear_ratio, max_motor_velocity, counts_per_revolution, direction, tension_sensor_range, fault_hold_time and cable_stiffness",
         "drives.drum_radius" => "the winch drum radius in m, a number > 0 (default 0.05)",
         "drives.gear_ratio" => "motor turns per drum turn, a number > 0 (default 10)",
         "drives.max_motor_velocity" => "the largest motor speed in rad/s, a number > 0 (default 400)",
@@ -130,6 +131,7 @@ pub fn help(path: &str) -> &'static str {
         "drives.direction" => "one entry per cable, 1 where a positive drive reading pays the cable out and -1 where it reels it in (default all 1)",
         "drives.tension_sensor_range" => "[lo, hi] in N with lo <= tension.min and hi >= tension.max: load-pin readings outside it are faults (default [-tension.max/10, 2·tension.max])",
         "drives.fault_hold_time" => "seconds of controlled hold on a persisting fault before the motors stop, a number >= 0 (default 0.5)",
+        "drives.cable_stiffness" => "the cables' axial stiffness EA in N, a number > 0, so that lengths account for stretch under the measured tensions (default: none, inextensible cables)",
         "tension_loop" => "a mapping with optional kp, ki and integral_limit",
         "tension_loop.kp" => "the proportional gain in (m/s)/N, a number >= 0 (default 1e-3)",
         "tension_loop.ki" => "the integral gain in (m/s)/(N s), a number >= 0 (default 1e-2)",
@@ -196,6 +198,7 @@ const DRIVES: &[Field] = &[
     optional("direction"),
     optional("tension_sensor_range"),
     optional("fault_hold_time"),
+    optional("cable_stiffness"),
 ];
 const TENSION_LOOP: &[Field] = &[optional("kp"), optional("ki"), optional("integral_limit")];
 const FORWARD_KINEMATICS: &[Field] = &[
@@ -264,6 +267,7 @@ pub struct RawDescription {
     pub direction: List,
     pub tension_sensor_range: List,
     pub fault_hold_time: Num,
+    pub cable_stiffness: Num,
     pub kp: Num,
     pub ki: Num,
     pub integral_limit: Num,
@@ -377,6 +381,7 @@ pub fn decode(root: &Node, report: &mut Reporter) -> RawDescription {
         raw.direction = field_list(&mut dec, &d, "direction");
         raw.tension_sensor_range = field_list(&mut dec, &d, "tension_sensor_range");
         raw.fault_hold_time = field_number(&mut dec, &d, "fault_hold_time");
+        raw.cable_stiffness = field_number(&mut dec, &d, "cable_stiffness");
     }
     if let Some(t) = top
         .get("tension_loop")

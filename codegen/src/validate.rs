@@ -171,6 +171,7 @@ pub fn build(raw: &RawDescription, report: &mut Reporter) -> Option<Robot> {
     r.positive(&raw.max_motor_velocity, "drives.max_motor_velocity");
     r.positive(&raw.counts_per_revolution, "drives.counts_per_revolution");
     r.non_negative(&raw.fault_hold_time, "drives.fault_hold_time");
+    r.positive(&raw.cable_stiffness, "drives.cable_stiffness");
     if let Some(range) = &raw.tension_sensor_range {
         let path = "drives.tension_sensor_range";
         match range.value[..] {
@@ -448,6 +449,7 @@ fn assemble(raw: &RawDescription, inertia: Matrix3<f64>) -> Option<Robot> {
                 _ => defaults::tension_sensor_range(raw.tension_max.as_ref()?.value),
             },
             fault_hold_time: or(&raw.fault_hold_time, defaults::FAULT_HOLD_TIME),
+            cable_stiffness: raw.cable_stiffness.as_ref().map(|c| c.value),
         },
         tension_loop: TensionLoopParams {
             kp: or(&raw.kp, defaults::KP),

@@ -5,7 +5,7 @@
 //! so a description is read into this tree first and then decoded by
 //! [`crate::schema`], which reports every problem with its line and column.
 
-use yaml_rust2::parser::{Event, MarkedEventReceiver, Parser};
+use yaml_rust2::parser::{Event, Parser};
 use yaml_rust2::scanner::{Marker, TScalarStyle};
 
 /// Deepest nesting accepted: descriptions need 4 levels; this bounds the
@@ -122,12 +122,12 @@ impl TreeBuilder {
     }
 }
 
-impl MarkedEventReceiver for TreeBuilder {
-    fn on_event(&mut self, event: Event, marker: Marker) {
+impl TreeBuilder {
+    /// One event, at `mark` (already inside the text).
+    fn on_event(&mut self, event: Event, mark: Mark) {
         if self.error.is_some() {
             return;
         }
-        let mark = Mark::from_marker(marker);
         match event {
             Event::Scalar(text, style, _, _) => self.push_value(Node {
                 kind: NodeKind::Scalar {
@@ -206,7 +206,8 @@ pub fn parse(source: &str) -> Result<Option<Node>, SyntaxError> {
     loop {
         match parser.next_token() {
             Ok((Event::StreamEnd, _)) => break,
-            Ok((event, marker)) => builder.on_event(event, marker),
+            // Values at the very end (`!` alone) are reported past the last line: keep them inside.
+            Ok((event, marker)) => builder.on_event(event, within(source, Mark::from_marker(marker))),
             Err(e) => {
                 return Err(SyntaxError {
                     mark: within(source, Mark::from_marker(*e.marker())),

@@ -53,6 +53,19 @@ pub const HOLD_TENSIONS: [f64; CABLES] = [
     3.376252424927219e1,
     6.595020327283581e1,
 ];
+/// Cable paid out at motor angle zero (unstretched under HOLD_TENSIONS), m.
+pub const UNSTRETCHED_HOME_LENGTHS: [f64; CABLES] = [
+    2.564109769993457e0,
+    2.091574016735463e0,
+    2.15580395022431e0,
+    2.663892819927123e0,
+    2.504280879704678e0,
+    2.0453245482749196e0,
+    1.9687823458655878e0,
+    2.4577509868636214e0,
+];
+/// 1/EA of the cables, 1/N (0: inextensible): a cable under τ is (1 + τ/EA) times its paid-out length.
+pub const CABLE_COMPLIANCE: f64 = 0.0;
 /// Cable length per motor radian, drum_radius / gear_ratio, m/rad.
 pub const LENGTH_PER_MOTOR_RADIAN: f64 = 3.3333333333333335e-3;
 const MOTOR_RADIANS_PER_LENGTH: f64 = 300.0;
@@ -2824,6 +2837,12 @@ fn max_abs<const K: usize>(x: &[f64; K]) -> f64 {
 fn all_finite<const K: usize>(x: &[f64; K]) -> bool {
     x.iter().all(|v| v.is_finite())
 }
+/// 1 + τ/EA: a cable under tension τ is this many times its paid-out length.
+#[inline(always)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
+fn stretch(tension: f64) -> f64 {
+    1.0 + tension.max(0.0) * CABLE_COMPLIANCE
+}
 /// v clamped to [lo, hi]; NaN becomes lo.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -3057,11 +3076,15 @@ impl Controller {
     pub fn set_last_pose(&mut self, pose: [f64; DOF]) {
         self.last_pose = pose;
     }
-    /// Motor angles at which the cables have the lengths of `pose`.
+    /// Motor angles at which the cables have the lengths of `pose` under HOLD_TENSIONS.
     pub fn motor_positions_at(pose: &[f64; DOF]) -> [f64; CABLES] {
-        let mut q = difference(&cable_lengths(pose), &HOME_LENGTHS);
-        for v in q.iter_mut() {
-            *v *= MOTOR_RADIANS_PER_LENGTH;
+        let mut q = cable_lengths(pose);
+        for ((v, &unstretched), &hold) in q
+            .iter_mut()
+            .zip(UNSTRETCHED_HOME_LENGTHS.iter())
+            .zip(HOLD_TENSIONS.iter())
+        {
+            *v = (*v / stretch(hold) - unstretched) * MOTOR_RADIANS_PER_LENGTH;
         }
         q
     }
@@ -3092,17 +3115,20 @@ impl Controller {
             return Err((StepStatus::NonFiniteInput, 0));
         }
         // Cable lengths l = l_home + (r/G) q, then forward kinematics (appendix).
-        let lengths = add_scaled(
-            &HOME_LENGTHS,
+        let mut lengths = add_scaled(
+            &UNSTRETCHED_HOME_LENGTHS,
             LENGTH_PER_MOTOR_RADIAN,
             &measurements.motor_positions,
         );
+        for (l, &t) in lengths.iter_mut().zip(measurements.tensions.iter()) {
+            *l *= stretch(t);
+        }
         let (pose, fk_iterations) = forward_kinematics(&lengths, &self.last_pose)
             .map_err(|_| (StepStatus::ForwardKinematicsFailed, 0))?;
         // Twist from the length rates, l̇ = (r/G) q̇ = −Wᵀ ẋ (least squares).
         let mut length_rates = measurements.motor_velocities;
-        for v in length_rates.iter_mut() {
-            *v *= LENGTH_PER_MOTOR_RADIAN;
+        for (v, &t) in length_rates.iter_mut().zip(measurements.tensions.iter()) {
+            *v = *v * LENGTH_PER_MOTOR_RADIAN * stretch(t);
         }
         let geometry = cable_geometry(&pose)
             .ok_or((StepStatus::ForwardKinematicsFailed, fk_iterations))?;

@@ -3,8 +3,10 @@
 //!
 //! One [`Controller::step`]:
 //!
-//! 1. cable lengths from motor angles, `l = l_home + (r/G) q`, and length
-//!    rates `l̇ = (r/G) q̇`;
+//! 1. cable lengths from motor angles and load pins,
+//!    `l = (L(0) + (r/G) q)(1 + τ/EA)` with `L(0) = l_home / (1 + τ_h/EA)`
+//!    (l = l_home + (r/G) q for inextensible cables, see `DriveParams`), and
+//!    length rates `l̇ = (r/G) q̇ (1 + τ/EA)`;
 //! 2. forward kinematics (warm-started from the last pose) and the twist
 //!    from l̇ = −Wᵀ ẋ;
 //! 3. the discrete model (eq. 3), the condensed prediction (eq. 4) and the QP
@@ -105,7 +107,7 @@ pub struct StepOutput {
 #[derive(Clone, Debug)]
 pub struct Controller {
     robot: Robot,
-    home_lengths: DVector<f64>,
+    unstretched_home: DVector<f64>,
     hold_tensions: DVector<f64>,
     last_pose: DVector<f64>,
     last_setpoints: Option<DVector<f64>>,
@@ -121,11 +123,14 @@ impl Controller {
         let midpoint = 0.5 * (robot.tension_min + robot.tension_max);
         let hold_tensions = holding_tensions(&robot, &robot.home)
             .unwrap_or_else(|| DVector::from_element(m, midpoint));
+        let unstretched_home = DVector::from_fn(m, |i, _| {
+            home_lengths[i] / robot.drives.stretch(hold_tensions[i])
+        });
         Controller {
+            unstretched_home,
             last_pose: robot.home.clone(),
             active_set: vec![Bound::Free; robot.qp_size()],
             tension_loop: TensionLoop::new(m),
-            home_lengths,
             hold_tensions,
             last_setpoints: None,
             robot,
@@ -154,10 +159,15 @@ impl Controller {
         self.last_pose = pose;
     }
 
-    /// Motor angles at which the cables have the lengths of `pose` (inverse of step 1).
+    /// Motor angles at which the cables have the lengths of `pose` under the
+    /// holding tensions of home (inverse of step 1).
     pub fn motor_positions_at(&self, pose: &DVector<f64>) -> DVector<f64> {
-        (cable_lengths(&self.robot, pose) - &self.home_lengths)
-            / self.robot.drives.length_per_motor_radian()
+        let drives = &self.robot.drives;
+        let lengths = cable_lengths(&self.robot, pose);
+        DVector::from_fn(lengths.len(), |i, _| {
+            (lengths[i] / drives.stretch(self.hold_tensions[i]) - self.unstretched_home[i])
+                / drives.length_per_motor_radian()
+        })
     }
 
     /// One control period. `reference` is Y_d: the desired [pose; twist] at
@@ -193,12 +203,14 @@ impl Controller {
             return Err((StepStatus::NonFiniteInput, 0));
         }
         let per_radian = robot.drives.length_per_motor_radian();
-        let lengths = &self.home_lengths + &measurements.motor_positions * per_radian;
+        let stretch = measurements.tensions.map(|t| robot.drives.stretch(t));
+        let lengths = (&self.unstretched_home + &measurements.motor_positions * per_radian)
+            .component_mul(&stretch);
         let fk = match forward_kinematics(robot, &lengths, &self.last_pose) {
             Ok(fk) => fk,
             Err(_) => return Err((StepStatus::ForwardKinematicsFailed, 0)),
         };
-        let length_rates = &measurements.motor_velocities * per_radian;
+        let length_rates = (&measurements.motor_velocities * per_radian).component_mul(&stretch);
         let Some(twist) = twist_from_length_rates(robot, &fk.pose, &length_rates) else {
             return Err((StepStatus::ForwardKinematicsFailed, fk.iterations));
         };

@@ -45,6 +45,7 @@ pub fn planar_robot() -> Robot {
             direction: vec![1.0; 4],
             tension_sensor_range: [-20.0, 400.0],
             fault_hold_time: 0.5,
+            cable_stiffness: None,
         },
         tension_loop: TensionLoopParams {
             kp: 1e-3,

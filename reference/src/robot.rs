@@ -96,8 +96,12 @@ pub struct MpcParams {
 /// Winch drives: motor angle q to cable length l, and how the firmware's
 /// drives report it.
 ///
-/// `l_i = l_i(home) + (drum_radius / gear_ratio) · q_i`: motor angle zero is
-/// the calibration at the home pose and a positive q_i pays cable i out.
+/// `L_i = L_i(0) + (drum_radius / gear_ratio) · q_i` is the cable paid out
+/// (its unstretched length), motor angle zero being the calibration at the
+/// home pose, a positive q_i paying cable i out. With a cable stiffness EA
+/// the cable under tension τ_i is `l_i = L_i (1 + τ_i / EA)` long, and the
+/// calibration is taken under the holding tensions τ_h at home, so
+/// `L_i(0) = l_i(home) / (1 + τ_h,i / EA)`; without one, l = L.
 /// The controller works in these units (rad, rad/s); the generated drive
 /// glue converts from the drives' own: `q_i = direction_i · (raw_i − offset_i)
 /// · 2π / counts_per_revolution` (or `· 1` when positions are in radians).
@@ -117,12 +121,19 @@ pub struct DriveParams {
     pub tension_sensor_range: [f64; 2],
     /// How long the drive glue holds on a persisting fault before it stops the motors, s.
     pub fault_hold_time: f64,
+    /// Axial stiffness EA of the cables, N; None for inextensible cables.
+    pub cable_stiffness: Option<f64>,
 }
 
 impl DriveParams {
     /// Cable length paid out per radian of motor rotation, m/rad.
     pub fn length_per_motor_radian(&self) -> f64 {
         self.drum_radius / self.gear_ratio
+    }
+
+    /// 1 + τ/EA: how much longer a cable is under tension τ (1 without a stiffness).
+    pub fn stretch(&self, tension: f64) -> f64 {
+        self.cable_stiffness.map_or(1.0, |ea| 1.0 + tension.max(0.0) / ea)
     }
 
     /// Motor radians per drive unit (count or radian).

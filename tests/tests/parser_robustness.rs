@@ -38,7 +38,14 @@ fn check_anything(bytes: &[u8]) {
 const YAML_BYTES: &[u8] = b" \n\t:-[]{},#&*!|>'\"%@`0123456789.eE+-naNinf~";
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 2000, .. ProptestConfig::default() })]
+    // A fixed seed: CI sees the same cases on every run (PROPTEST_RNG_SEED and
+    // PROPTEST_CASES explore others); `regression_cases` keeps what they found.
+    #![proptest_config(ProptestConfig {
+        cases: 2000,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x00c0_ffee),
+        failure_persistence: None,
+        .. ProptestConfig::default()
+    })]
 
     #[test]
     fn arbitrary_bytes(bytes in proptest::collection::vec(any::<u8>(), 0..400)) {
@@ -63,4 +70,11 @@ proptest! {
         }
         check_anything(&bytes);
     }
+}
+
+/// Inputs the property tests once found wrong.
+#[test]
+fn regression_cases() {
+    // A bare tag: its null value was placed on a line after the last one.
+    check_anything(b"!");
 }

@@ -69,11 +69,11 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
                 self.last_pose = pose;
             }
 
-            /// Motor angles at which the cables have the lengths of `pose`.
+            /// Motor angles at which the cables have the lengths of `pose` under HOLD_TENSIONS.
             pub fn motor_positions_at(pose: &[f64; DOF]) -> [f64; CABLES] {
-                let mut q = difference(&cable_lengths(pose), &HOME_LENGTHS);
-                for v in q.iter_mut() {
-                    *v *= MOTOR_RADIANS_PER_LENGTH;
+                let mut q = cable_lengths(pose);
+                for ((v, &unstretched), &hold) in q.iter_mut().zip(UNSTRETCHED_HOME_LENGTHS.iter()).zip(HOLD_TENSIONS.iter()) {
+                    *v = (*v / stretch(hold) - unstretched) * MOTOR_RADIANS_PER_LENGTH;
                 }
                 q
             }
@@ -101,13 +101,16 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
                     return Err((StepStatus::NonFiniteInput, 0));
                 }
                 __cdpr_comment!("Cable lengths l = l_home + (r/G) q, then forward kinematics (appendix).");
-                let lengths = add_scaled(&HOME_LENGTHS, LENGTH_PER_MOTOR_RADIAN, &measurements.motor_positions);
+                let mut lengths = add_scaled(&UNSTRETCHED_HOME_LENGTHS, LENGTH_PER_MOTOR_RADIAN, &measurements.motor_positions);
+                for (l, &t) in lengths.iter_mut().zip(measurements.tensions.iter()) {
+                    *l *= stretch(t);
+                }
                 let (pose, fk_iterations) = forward_kinematics(&lengths, &self.last_pose)
                     .map_err(|_| (StepStatus::ForwardKinematicsFailed, 0))?;
                 __cdpr_comment!("Twist from the length rates, l̇ = (r/G) q̇ = −Wᵀ ẋ (least squares).");
                 let mut length_rates = measurements.motor_velocities;
-                for v in length_rates.iter_mut() {
-                    *v *= LENGTH_PER_MOTOR_RADIAN;
+                for (v, &t) in length_rates.iter_mut().zip(measurements.tensions.iter()) {
+                    *v = *v * LENGTH_PER_MOTOR_RADIAN * stretch(t);
                 }
                 let geometry = cable_geometry(&pose).ok_or((StepStatus::ForwardKinematicsFailed, fk_iterations))?;
                 let w = geometry.wrench;

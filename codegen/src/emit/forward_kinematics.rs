@@ -48,6 +48,12 @@ pub fn emit(_ctx: &Ctx) -> TokenStream {
             x.iter().all(|v| v.is_finite())
         }
 
+        /// 1 + τ/EA: a cable under tension τ is this many times its paid-out length.
+        #[inline(always)]
+        fn stretch(tension: f64) -> f64 {
+            1.0 + tension.max(0.0) * CABLE_COMPLIANCE
+        }
+
         /// v clamped to [lo, hi]; NaN becomes lo.
         #[inline(always)]
         fn clamp(v: f64, lo: f64, hi: f64) -> f64 {

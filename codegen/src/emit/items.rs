@@ -35,7 +35,15 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
     let fk_res = f(r.forward_kinematics.residual_limit);
     let home = array(r.home.as_slice());
     let home_lengths = array(cable_lengths(r, &r.home).as_slice());
-    let hold = array(&hold_tensions(ctx));
+    let holding = hold_tensions(ctx);
+    let hold = array(&holding);
+    let unstretched: Vec<f64> = cable_lengths(r, &r.home)
+        .iter()
+        .zip(&holding)
+        .map(|(l, t)| l / r.drives.stretch(*t))
+        .collect();
+    let unstretched = array(&unstretched);
+    let compliance = f(r.drives.cable_stiffness.map_or(0.0, |ea| 1.0 / ea));
     let per_radian = r.drives.length_per_motor_radian();
     let per_radian_lit = f(per_radian);
     let radians_per_length = f(1.0 / per_radian);
@@ -80,6 +88,10 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
         pub const HOME_LENGTHS: [f64; CABLES] = #home_lengths;
         /// Tensions held on a fault before the first good step: the tension distribution at home, N.
         pub const HOLD_TENSIONS: [f64; CABLES] = #hold;
+        /// Cable paid out at motor angle zero (unstretched under HOLD_TENSIONS), m.
+        pub const UNSTRETCHED_HOME_LENGTHS: [f64; CABLES] = #unstretched;
+        /// 1/EA of the cables, 1/N (0: inextensible): a cable under τ is (1 + τ/EA) times its paid-out length.
+        pub const CABLE_COMPLIANCE: f64 = #compliance;
         /// Cable length per motor radian, drum_radius / gear_ratio, m/rad.
         pub const LENGTH_PER_MOTOR_RADIAN: f64 = #per_radian_lit;
         const MOTOR_RADIANS_PER_LENGTH: f64 = #radians_per_length;
