@@ -2,7 +2,8 @@
 # robots do not: a centre of mass away from the reference point, a full
 # inertia matrix, a tilted home pose, h_c = 2 < h_p = 8, a 20 ms period,
 # z of eq. (9) from the load pins, a tight QP iteration cap, and drives
-# that count encoder steps, some of them mounted the other way round.
+# that count encoder steps, some of them mounted the other way round, and
+# cable stretch in the length model.
 name: gantry8
 motion: spatial
 gravity: [0, 0, -9.81]
@@ -42,6 +43,7 @@ drives:
   direction: [1, -1, 1, -1, 1, 1, -1, 1]
   tension_sensor_range: [-10, 500]
   fault_hold_time: 0.2
+  cable_stiffness: 2e5        # EA, N: lengths from paid-out cable and the load pins
 tension_loop:
   kp: 2e-3
   ki: 5e-3

@@ -55,17 +55,17 @@ pub const HOLD_TENSIONS: [f64; CABLES] = [
 ];
 /// Cable paid out at motor angle zero (unstretched under HOLD_TENSIONS), m.
 pub const UNSTRETCHED_HOME_LENGTHS: [f64; CABLES] = [
-    2.564109769993457e0,
-    2.091574016735463e0,
-    2.15580395022431e0,
-    2.663892819927123e0,
-    2.504280879704678e0,
-    2.0453245482749196e0,
-    1.9687823458655878e0,
-    2.4577509868636214e0,
+    2.563163790327624e0,
+    2.091364880247435e0,
+    2.1555401558132514e0,
+    2.6630541082444057e0,
+    2.5033131769976342e0,
+    2.0451200362712925e0,
+    1.9684500466534194e0,
+    2.456940808134992e0,
 ];
 /// 1/EA of the cables, 1/N (0: inextensible): a cable under τ is (1 + τ/EA) times its paid-out length.
-pub const CABLE_COMPLIANCE: f64 = 0.0;
+pub const CABLE_COMPLIANCE: f64 = 0.000005;
 /// Cable length per motor radian, drum_radius / gear_ratio, m/rad.
 pub const LENGTH_PER_MOTOR_RADIAN: f64 = 3.3333333333333335e-3;
 const MOTOR_RADIANS_PER_LENGTH: f64 = 300.0;

@@ -122,6 +122,13 @@ pub struct DriveParams {
     /// How long the drive glue holds on a persisting fault before it stops the motors, s.
     pub fault_hold_time: f64,
     /// Axial stiffness EA of the cables, N; None for inextensible cables.
+    ///
+    /// Measured effect (see the issue notes): on the simulated HRPCable
+    /// (EA = 1e5 N) it makes the pose estimate exact, yet with the paper's
+    /// weights and a 10 ms tension loop the closed loop tracks worse with it
+    /// (19-24 mm instead of 4.7 mm on a 0.5 m move): the MPC then reacts to
+    /// the true error through the unmodelled tension-loop and cable dynamics.
+    /// The bundled robots leave it unset.
     pub cable_stiffness: Option<f64>,
 }
 
@@ -133,7 +140,8 @@ impl DriveParams {
 
     /// 1 + τ/EA: how much longer a cable is under tension τ (1 without a stiffness).
     pub fn stretch(&self, tension: f64) -> f64 {
-        self.cable_stiffness.map_or(1.0, |ea| 1.0 + tension.max(0.0) / ea)
+        self.cable_stiffness
+            .map_or(1.0, |ea| 1.0 + tension.max(0.0) / ea)
     }
 
     /// Motor radians per drive unit (count or radian).

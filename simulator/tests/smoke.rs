@@ -1,3 +1,5 @@
+//! The reference MPC in closed loop on the plant: a short motion of HRPCable.
+
 use cdpr_reference::controller::Controller;
 use cdpr_simulator::closed_loop::run;
 use cdpr_simulator::{Plant, PlantParams, Segment, Trajectory};
@@ -50,13 +52,17 @@ fn reference_controller_tracks_a_short_motion() {
     );
     for s in samples.iter().step_by(50) {
         eprintln!(
-            "t {:.2} err {:.2} mm status {:?} it {} tau {:.0?}",
+            "t {:.2} err {:.2} mm est {:.2} mm status {:?} it {} tau {:.0?} cmd {:.0?}",
             s.time,
             (&s.actual - &s.desired).rows(0, 3).norm() * 1e3,
+            (&s.actual - &s.step.estimated_pose).rows(0, 3).norm() * 1e3,
             s.step.status,
             s.step.qp_iterations,
-            s.plant_tensions.as_slice()
+            s.plant_tensions.as_slice(),
+            s.step.tension_setpoints.as_slice()
         );
     }
-    assert!(worst < 0.02);
+    // Cable stretch (not in the controller's length model) dominates this error.
+    assert!(worst < 0.006, "max translation error {:.2} mm", worst * 1e3);
+    assert!(worst_angle.to_degrees() < 0.3);
 }
