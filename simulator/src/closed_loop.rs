@@ -23,6 +23,8 @@ pub struct StepRecord {
     pub status: StepStatus,
     /// QP iterations.
     pub qp_iterations: usize,
+    /// The baseline's demanded wrench was infeasible and its tensions were clipped.
+    pub clipped: bool,
 }
 
 /// A controller the loop can drive: the reference, the generated code, a baseline.
@@ -48,6 +50,7 @@ impl LoopController for Controller {
             estimated_pose: out.pose,
             status: out.diagnostics.status,
             qp_iterations: out.diagnostics.qp_iterations,
+            clipped: false,
         }
     }
 }
@@ -90,9 +93,20 @@ pub fn run(
     plant: &mut Plant,
     trajectory: &Trajectory,
 ) -> Vec<Sample> {
+    run_for(controller, robot, plant, trajectory, trajectory.duration())
+}
+
+/// [`run`] for the first `duration` s only.
+pub fn run_for(
+    controller: &mut dyn LoopController,
+    robot: &Robot,
+    plant: &mut Plant,
+    trajectory: &Trajectory,
+    duration: f64,
+) -> Vec<Sample> {
     let dt = robot.mpc.dt;
     let hp = robot.mpc.prediction_horizon;
-    let steps = (trajectory.duration() / dt).round() as usize;
+    let steps = (duration.min(trajectory.duration()) / dt).round() as usize;
     let mut events = trajectory.payload.clone();
     events.sort_by(|a, b| a.at.total_cmp(&b.at));
     let mut next_event = 0;

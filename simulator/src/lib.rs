@@ -5,8 +5,11 @@
 //! with lag and limits, seen through quantised encoders and noisy load pins;
 //! and the reference trajectories ([`trajectory`]).
 
+pub mod baseline;
 pub mod closed_loop;
+pub mod generated;
 pub mod plant;
+pub mod scenarios;
 pub mod trajectory;
 
 pub use plant::{Plant, PlantParams, SensorReadings};

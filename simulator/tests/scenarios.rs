@@ -1,0 +1,97 @@
+//! Short versions of the paper's three experiments (section IV) in
+//! simulation, for the MPC (reference and generated) and the baseline.
+//!
+//! What is asserted is what holds today (see the issue notes for the gap to
+//! the paper's figures): the MPC never commands a tension outside its
+//! limits, never faults, and where the reduced limit makes the path
+//! infeasible it stays close while the baseline, which clips its tensions
+//! after the fact, loses the platform.
+
+use cdpr_reference::controller::Controller;
+use cdpr_reference::robot::Robot;
+use cdpr_simulator::baseline::Baseline;
+use cdpr_simulator::closed_loop::{run_for, LoopController};
+use cdpr_simulator::generated::generated_controller;
+use cdpr_simulator::scenarios::{scenario, summarize, Summary};
+use cdpr_simulator::{Plant, PlantParams};
+
+fn hrpcable() -> Robot {
+    cdpr_codegen::check_file(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../robots/hrpcable.yaml"
+    ))
+    .unwrap()
+    .robot
+}
+
+fn simulate(name: &str, which: &str, seconds: f64) -> Summary {
+    let plant_robot = hrpcable();
+    let sc = scenario(&plant_robot, name).unwrap();
+    let robot = match sc.tension_max {
+        Some(max) => plant_robot.with_tension_limits(plant_robot.tension_min, max),
+        None => plant_robot.clone(),
+    };
+    let mut controller: Box<dyn LoopController> = match which {
+        "reference" => Box::new(Controller::new(robot.clone())),
+        "baseline" => Box::new(Baseline::new(robot.clone())),
+        _ => match sc.tension_max {
+            // The generated controller has its limits baked in.
+            Some(_) => panic!("no generated controller for modified limits"),
+            None => generated_controller(&robot.name).unwrap(),
+        },
+    };
+    let mut plant = Plant::at_home(&plant_robot, PlantParams::default());
+    let samples = run_for(
+        controller.as_mut(),
+        &robot,
+        &mut plant,
+        &sc.trajectory,
+        seconds,
+    );
+    let s = summarize(&samples, &robot);
+    eprintln!("{name} / {which} ({seconds} s): {s:?}");
+    s
+}
+
+#[test]
+fn pick_and_place_stays_inside_the_limits() {
+    // The first segment: 6 s out to x = 1.8 m and down 0.2 m.
+    let mpc = simulate("pick-and-place", "reference", 6.0);
+    assert_eq!(mpc.tension_limit_violations, 0);
+    assert_eq!(mpc.fault_steps, 0);
+    assert!(mpc.max_translation_error_m < 0.01, "{mpc:?}");
+    assert!(mpc.commanded_tension_min_n >= 100.0 && mpc.commanded_tension_max_n <= 400.0);
+    // The generated controller in the same loop behaves the same.
+    let generated = simulate("pick-and-place", "generated", 6.0);
+    assert_eq!(generated.tension_limit_violations, 0);
+    assert!((generated.max_translation_error_m - mpc.max_translation_error_m).abs() < 1e-4);
+    assert_eq!(generated.qp_iterations_max, mpc.qp_iterations_max);
+}
+
+#[test]
+fn reduced_limits_the_mpc_stays_close_the_baseline_does_not() {
+    // The whole run (33 s, a couple of seconds here).
+    let mpc = simulate("pick-and-place-reduced", "reference", 40.0);
+    let baseline = simulate("pick-and-place-reduced", "baseline", 40.0);
+    assert!(
+        mpc.path_margin_min_n < 0.0,
+        "the path should leave the 260 N region"
+    );
+    assert_eq!(mpc.tension_limit_violations, 0);
+    assert_eq!(mpc.fault_steps, 0);
+    assert!(mpc.commanded_tension_max_n <= 260.0 + 1e-6);
+    assert!(baseline.clipped_steps > 0, "{baseline:?}");
+    assert!(
+        mpc.max_translation_error_m < 0.5 * baseline.max_translation_error_m,
+        "{mpc:?}\n{baseline:?}"
+    );
+    assert!(mpc.max_orientation_error_deg < 0.5 * baseline.max_orientation_error_deg);
+}
+
+#[test]
+fn payload_is_carried_without_violation() {
+    let mpc = simulate("payload", "reference", 9.0);
+    assert_eq!(mpc.tension_limit_violations, 0);
+    assert_eq!(mpc.fault_steps, 0);
+    assert!(mpc.max_translation_error_m < 0.03, "{mpc:?}");
+}
