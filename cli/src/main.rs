@@ -4,6 +4,8 @@
 mod check;
 mod generate;
 mod inspect;
+mod plot;
+mod simulate;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -45,6 +47,32 @@ enum Command {
         #[arg(long)]
         check: bool,
     },
+    /// Run the controller in closed loop on the simulated plant and summarise the run.
+    Simulate {
+        /// Robot description file (YAML): the controller's model.
+        robot: PathBuf,
+        /// A built-in scenario: pick-and-place (default), pick-and-place-reduced, payload.
+        #[arg(long)]
+        scenario: Option<String>,
+        /// A trajectory file instead of a scenario (start, segments, payload).
+        #[arg(long)]
+        trajectory: Option<PathBuf>,
+        /// The plant's own description (default: the controller's), e.g. with another mass.
+        #[arg(long)]
+        plant: Option<PathBuf>,
+        /// reference (default), baseline or generated.
+        #[arg(long, default_value = "reference")]
+        controller: String,
+        /// The controller's maximum tension, N (the plant is unchanged).
+        #[arg(long)]
+        tension_max: Option<f64>,
+        /// Print one JSON object instead of text.
+        #[arg(long)]
+        json: bool,
+        /// Write pose.svg, errors.svg and tensions.svg into this directory.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+    },
     /// Show the kinematics, the tension distribution and the MPC's QP at one pose.
     Inspect {
         /// Robot description file (YAML).
@@ -65,6 +93,25 @@ fn main() -> ExitCode {
         Command::Generate { robot, output } => generate::generate(&robot, output.as_deref()),
         Command::Regen { root, check } => generate::regen(&root, check),
         Command::Inspect { robot, pose, json } => inspect::run(&robot, pose.as_deref(), json),
+        Command::Simulate {
+            robot,
+            scenario,
+            trajectory,
+            plant,
+            controller,
+            tension_max,
+            json,
+            plot,
+        } => simulate::run_simulation(&simulate::Options {
+            robot: &robot,
+            scenario: scenario.as_deref(),
+            trajectory: trajectory.as_deref(),
+            plant: plant.as_deref(),
+            controller: &controller,
+            tension_max,
+            json,
+            plot: plot.as_deref(),
+        }),
     }
 }
 

@@ -229,3 +229,101 @@ fn regen_follows_the_descriptions_in_robots() {
     assert!(!root.join("generated/src/planar5.rs").exists());
     let _ = std::fs::remove_dir_all(&root);
 }
+
+/// `cdpr simulate --json` on a short trajectory file: the documented keys, and
+/// the generated controller in the same loop as the reference.
+#[test]
+fn simulate_reports_its_metrics_as_json() {
+    let dir = std::env::temp_dir().join(format!("cdpr-simulate-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let trajectory = dir.join("short.yaml");
+    std::fs::write(
+        &trajectory,
+        "start: [0, 0, 1.2, 0, 0, 0]\nsegments:\n  - to: [0.2, 0.1, 1.1, 0, 0, 0.05]\n    duration: 1.5\n    dwell: 0.5\npayload:\n  - { at: 1.0, mass: 2.0 }\n",
+    )
+    .unwrap();
+    let traj = trajectory.to_str().unwrap();
+    let mut results = Vec::new();
+    for controller in ["reference", "generated", "baseline"] {
+        let (code, out, err) = cdpr(&[
+            "simulate",
+            "robots/hrpcable.yaml",
+            "--trajectory",
+            traj,
+            "--controller",
+            controller,
+            "--json",
+        ]);
+        assert_eq!(code, 0, "{controller}: {err}");
+        let v: Value = serde_json::from_str(&out).unwrap();
+        for key in [
+            "max_translation_error_m",
+            "rms_translation_error_m",
+            "max_orientation_error_deg",
+            "rms_orientation_error_deg",
+            "commanded_tension_min_n",
+            "commanded_tension_max_n",
+            "tension_limit_violations",
+            "plant_tension_min_n",
+            "plant_tension_max_n",
+            "steps",
+            "qp_iterations_max",
+            "qp_not_converged",
+        ] {
+            assert!(v.get(key).is_some(), "{controller}: no `{key}` in {out}");
+        }
+        assert_eq!(v["steps"], 200);
+        assert_eq!(v["tension_limit_violations"], 0, "{controller}");
+        assert!(
+            v["max_translation_error_m"].as_f64().unwrap() < 0.02,
+            "{controller}: {out}"
+        );
+        results.push(v);
+    }
+    let gap = (results[0]["max_translation_error_m"].as_f64().unwrap()
+        - results[1]["max_translation_error_m"].as_f64().unwrap())
+    .abs();
+    assert!(
+        gap < 1e-6,
+        "reference and generated differ in closed loop by {gap}"
+    );
+
+    // Plots, and the errors a user meets.
+    let plots = dir.join("plots");
+    let (code, _, err) = cdpr(&[
+        "simulate",
+        "robots/hrpcable.yaml",
+        "--trajectory",
+        traj,
+        "--plot",
+        plots.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    for file in ["pose.svg", "errors.svg", "tensions.svg"] {
+        assert!(
+            std::fs::metadata(plots.join(file)).unwrap().len() > 1000,
+            "{file}"
+        );
+    }
+    let (code, _, err) = cdpr(&["simulate", "robots/hrpcable.yaml", "--scenario", "nope"]);
+    assert_eq!(code, 1);
+    assert!(err.contains("unknown scenario `nope`; expected one of pick-and-place, pick-and-place-reduced, payload"), "{err}");
+    let (code, _, err) = cdpr(&[
+        "simulate",
+        "robots/hrpcable.yaml",
+        "--controller",
+        "generated",
+        "--tension-max",
+        "260",
+    ]);
+    assert_eq!(code, 1);
+    assert!(err.contains("tension limits baked in"), "{err}");
+    std::fs::write(&trajectory, "start: [0, 0, 1.2]\nsegments: []\n").unwrap();
+    let (code, _, err) = cdpr(&["simulate", "robots/hrpcable.yaml", "--trajectory", traj]);
+    assert_eq!(code, 1);
+    assert!(
+        err.contains("short.yaml:1:8: error: `start` has 3 values, the robot has n = 6"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

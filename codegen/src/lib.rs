@@ -34,6 +34,7 @@ pub mod diagnostics;
 pub mod emit;
 pub mod regen;
 pub mod schema;
+pub mod trajectory;
 pub mod validate;
 pub mod yaml;
 

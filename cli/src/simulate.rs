@@ -1,0 +1,218 @@
+//! `cdpr simulate`: a closed-loop run on the simulated plant, summarised.
+
+use cdpr_reference::controller::Controller;
+use cdpr_reference::robot::Robot;
+use cdpr_simulator::baseline::Baseline;
+use cdpr_simulator::closed_loop::{run, LoopController, Sample};
+use cdpr_simulator::generated::generated_controller;
+use cdpr_simulator::scenarios::{scenario, summarize, Summary, SCENARIOS};
+use cdpr_simulator::{PayloadEvent, Plant, PlantParams, Segment, Trajectory};
+use nalgebra::DVector;
+use serde_json::json;
+use std::path::Path;
+use std::process::ExitCode;
+
+/// What `cdpr simulate` was asked.
+pub struct Options<'a> {
+    pub robot: &'a Path,
+    pub scenario: Option<&'a str>,
+    pub trajectory: Option<&'a Path>,
+    pub plant: Option<&'a Path>,
+    pub controller: &'a str,
+    pub tension_max: Option<f64>,
+    pub json: bool,
+    pub plot: Option<&'a Path>,
+}
+
+fn load_trajectory(path: &Path, robot: &Robot) -> Option<Trajectory> {
+    let shown = path.display().to_string();
+    let parsed = cdpr_codegen::read_description(path, &shown)
+        .and_then(|bytes| cdpr_codegen::trajectory::parse_trajectory(&shown, &bytes, robot.dof()));
+    match parsed {
+        Ok(t) => Some(Trajectory {
+            start: DVector::from_vec(t.start),
+            segments: t
+                .segments
+                .into_iter()
+                .map(|s| Segment {
+                    to: DVector::from_vec(s.to),
+                    duration: s.duration,
+                    dwell: s.dwell,
+                })
+                .collect(),
+            payload: t
+                .payload
+                .into_iter()
+                .map(|(at, mass)| PayloadEvent { at, mass })
+                .collect(),
+        }),
+        Err(d) => {
+            eprintln!("{d}");
+            None
+        }
+    }
+}
+
+pub fn run_simulation(o: &Options) -> ExitCode {
+    let Some(checked) = crate::load(o.robot) else {
+        return ExitCode::FAILURE;
+    };
+    let robot = checked.robot;
+    let plant_robot = match o.plant {
+        Some(p) => match crate::load(p) {
+            Some(c) => c.robot,
+            None => return ExitCode::FAILURE,
+        },
+        None => robot.clone(),
+    };
+    if plant_robot.cable_count() != robot.cable_count() || plant_robot.motion != robot.motion {
+        eprintln!("error: the plant has {} cables ({:?}), the controller {} ({:?}); expected the same robot with other parameters", plant_robot.cable_count(), plant_robot.motion, robot.cable_count(), robot.motion);
+        return ExitCode::FAILURE;
+    }
+    let (name, trajectory, scenario_max) = match (o.scenario, o.trajectory) {
+        (Some(_), Some(_)) => {
+            eprintln!("error: give --scenario or --trajectory, not both");
+            return ExitCode::FAILURE;
+        }
+        (_, Some(path)) => match load_trajectory(path, &robot) {
+            Some(t) => (path.display().to_string(), t, None),
+            None => return ExitCode::FAILURE,
+        },
+        (s, None) => {
+            let s = s.unwrap_or("pick-and-place");
+            let Some(sc) = scenario(&robot, s) else {
+                eprintln!(
+                    "error: unknown scenario `{s}`; expected one of {}",
+                    SCENARIOS.join(", ")
+                );
+                return ExitCode::FAILURE;
+            };
+            (sc.name.to_string(), sc.trajectory, sc.tension_max)
+        }
+    };
+    let tension_max = o.tension_max.or(scenario_max);
+    let controller_robot = match tension_max {
+        Some(max) if max.is_nan() || max <= robot.tension_min => {
+            eprintln!(
+                "error: --tension-max {max} is not above tension.min ({})",
+                robot.tension_min
+            );
+            return ExitCode::FAILURE;
+        }
+        Some(max) => robot.with_tension_limits(robot.tension_min, max),
+        None => robot.clone(),
+    };
+    let mut controller: Box<dyn LoopController> = match o.controller {
+        "reference" => Box::new(Controller::new(controller_robot.clone())),
+        "baseline" => Box::new(Baseline::new(controller_robot.clone())),
+        "generated" => {
+            if controller_robot != robot {
+                eprintln!("error: the generated controller has its tension limits baked in; use --controller reference for a changed limit, or generate a description with tension.max = {}", controller_robot.tension_max);
+                return ExitCode::FAILURE;
+            }
+            match generated_controller(&robot.name) {
+                Some(c) => c,
+                None => {
+                    eprintln!("error: no generated controller named `{}` in generated/; add the description to robots/ and run `cdpr regen`", robot.name);
+                    return ExitCode::FAILURE;
+                }
+            }
+        }
+        other => {
+            eprintln!(
+                "error: unknown controller `{other}`; expected reference, baseline or generated"
+            );
+            return ExitCode::FAILURE;
+        }
+    };
+    let mut plant = Plant::at_home(&plant_robot, PlantParams::default());
+    let samples = run(
+        controller.as_mut(),
+        &controller_robot,
+        &mut plant,
+        &trajectory,
+    );
+    let summary = summarize(&samples, &controller_robot);
+    if let Some(dir) = o.plot {
+        if let Err(e) = crate::plot::write_plots(dir, &samples, &controller_robot, &name) {
+            eprintln!("error: cannot write plots to {}: {e}", dir.display());
+            return ExitCode::FAILURE;
+        }
+    }
+    if o.json {
+        println!(
+            "{}",
+            to_json(&summary, &name, o.controller, &controller_robot)
+        );
+    } else {
+        print_summary(&summary, &name, o.controller, &controller_robot, &samples);
+    }
+    ExitCode::SUCCESS
+}
+
+fn to_json(s: &Summary, name: &str, controller: &str, robot: &Robot) -> serde_json::Value {
+    json!({
+        "robot": robot.name,
+        "scenario": name,
+        "controller": controller,
+        "tension_limits_n": [robot.tension_min, robot.tension_max],
+        "steps": s.steps,
+        "max_translation_error_m": s.max_translation_error_m,
+        "rms_translation_error_m": s.rms_translation_error_m,
+        "max_orientation_error_deg": s.max_orientation_error_deg,
+        "rms_orientation_error_deg": s.rms_orientation_error_deg,
+        "commanded_tension_min_n": s.commanded_tension_min_n,
+        "commanded_tension_max_n": s.commanded_tension_max_n,
+        "tension_limit_violations": s.tension_limit_violations,
+        "plant_tension_min_n": s.plant_tension_min_n,
+        "plant_tension_max_n": s.plant_tension_max_n,
+        "qp_iterations_max": s.qp_iterations_max,
+        "qp_not_converged": s.qp_not_converged,
+        "fault_steps": s.fault_steps,
+        "clipped_steps": s.clipped_steps,
+        "path_margin_min_n": s.path_margin_min_n,
+        "infeasible_time_s": s.infeasible_time_s,
+    })
+}
+
+fn print_summary(s: &Summary, name: &str, controller: &str, robot: &Robot, samples: &[Sample]) {
+    let seconds = samples.len() as f64 * robot.mpc.dt;
+    println!(
+        "{}: {name}, {controller} controller, {seconds:.1} s ({} steps)",
+        robot.name, s.steps
+    );
+    println!(
+        "  tracking      max {:.2} mm, rms {:.2} mm; orientation max {:.3}°, rms {:.3}°",
+        s.max_translation_error_m * 1e3,
+        s.rms_translation_error_m * 1e3,
+        s.max_orientation_error_deg,
+        s.rms_orientation_error_deg
+    );
+    println!(
+        "  commanded τ   [{:.1}, {:.1}] N within limits [{}, {}] N: {} violation(s)",
+        s.commanded_tension_min_n,
+        s.commanded_tension_max_n,
+        robot.tension_min,
+        robot.tension_max,
+        s.tension_limit_violations
+    );
+    println!(
+        "  plant τ       [{:.1}, {:.1}] N",
+        s.plant_tension_min_n, s.plant_tension_max_n
+    );
+    println!(
+        "  solver        ≤ {} QP iterations, {} at the cap, {} faulty step(s), {} clipped step(s)",
+        s.qp_iterations_max, s.qp_not_converged, s.fault_steps, s.clipped_steps
+    );
+    if s.path_margin_min_n < 0.0 {
+        println!(
+            "  feasibility   the path leaves the wrench-feasible region for {:.1} s (by up to {:.1} N)",
+            s.infeasible_time_s, -s.path_margin_min_n
+        );
+    } else {
+        println!(
+            "  feasibility   the path stays {:.1} N inside the limits",
+            s.path_margin_min_n
+        );
+    }
+}
