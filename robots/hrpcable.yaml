@@ -1,7 +1,7 @@
 # HRPCable (LIRMM): 6 DOF, 8 cables, fully constrained.
 # Geometry, mass, drums and limits as published; the inertia is an estimate
-# (none is published). The MPC weights are those of Santos et al., ICRA 2020;
-# the paper does not give its sampling time: 10 ms is our choice.
+# (none is published). MPC weights of Santos et al., ICRA 2020 but K_U (tuned
+# in simulation, see below); the paper gives no sampling time: 10 ms is ours.
 name: hrpcable
 motion: spatial
 gravity: [0, 0, -9.81]
@@ -26,9 +26,13 @@ mpc:
   control_horizon: 3
   weights:
     state: [2e7, 2e7, 3.3e7, 2e7, 2e7, 2e7, 1.2e-3, 0.6e-3, 0.6e-3, 0.6e-3, 1.3e-3, 0.6e-3]
-    tension: 3.3e-3
+    tension: 1.0e-4           # the paper's 3.3e-3 biases the pose in steady state once stretch is modelled
     tension_rate: 0.3
 drives:
   drum_radius: 0.075
   gear_ratio: 25
   max_motor_velocity: 600
+  cable_stiffness: 1e5        # EA of the 4 mm synthetic cables, N: lengths account for stretch
+tension_loop:
+  kp: 3.0e-3                  # (m/s)/N: three times the default, to track τ_d while cables stretch
+  ki: 3.0e-2                  # (m/s)/(N s)

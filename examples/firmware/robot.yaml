@@ -29,7 +29,7 @@ mpc:
   control_horizon: 3
   weights:
     state: [2e7, 2e7, 3.3e7, 2e7, 2e7, 2e7, 1.2e-3, 0.6e-3, 0.6e-3, 0.6e-3, 1.3e-3, 0.6e-3]
-    tension: 3.3e-3
+    tension: 1.0e-4
     tension_rate: 0.3
 drives:
   drum_radius: 0.075
@@ -38,3 +38,7 @@ drives:
   counts_per_revolution: 16384
   direction: [1, -1, -1, 1, 1, -1, -1, 1]
   fault_hold_time: 0.5
+  cable_stiffness: 1e5
+tension_loop:
+  kp: 3.0e-3
+  ki: 3.0e-2

@@ -55,24 +55,24 @@ pub const HOLD_TENSIONS: [f64; CABLES] = [
 ];
 /// Cable paid out at motor angle zero (unstretched under HOLD_TENSIONS), m.
 pub const UNSTRETCHED_HOME_LENGTHS: [f64; CABLES] = [
-    4.724044548900867e0,
-    3.9868942336109194e0,
-    3.9230327732508172e0,
-    4.704224295247836e0,
-    4.623411360672983e0,
-    3.9946170717604463e0,
-    3.915622052752283e0,
-    4.639363183670793e0,
+    4.713251369679646e0,
+    3.9829113222886314e0,
+    3.917932778777745e0,
+    4.695482744228708e0,
+    4.613327116127783e0,
+    3.9904154561577228e0,
+    3.9117103424098727e0,
+    4.628914177177174e0,
 ];
 /// 1/EA of the cables, 1/N (0: inextensible): a cable under τ is (1 + τ/EA) times its paid-out length.
-pub const CABLE_COMPLIANCE: f64 = 0.0;
+pub const CABLE_COMPLIANCE: f64 = 0.00001;
 /// Cable length per motor radian, drum_radius / gear_ratio, m/rad.
 pub const LENGTH_PER_MOTOR_RADIAN: f64 = 0.003;
 const MOTOR_RADIANS_PER_LENGTH: f64 = 3.333333333333333e2;
 /// Largest motor velocity command, rad/s.
 pub const MAX_MOTOR_VELOCITY: f64 = 600.0;
-const TENSION_KP: f64 = 0.001;
-const TENSION_KI: f64 = 0.01;
+const TENSION_KP: f64 = 0.003;
+const TENSION_KI: f64 = 0.03;
 const TENSION_INTEGRAL_LIMIT: f64 = 50.0;
 /// z of eq. (9) from the measured tensions (true) or the last set-point (false).
 pub const PREVIOUS_TENSION_MEASURED: bool = false;
@@ -1356,7 +1356,7 @@ fn mpc_qp(
         + 0.0006 * b_v[2][7] * b_v[2][7] + 0.0006 * b_v[3][7] * b_v[3][7]
         + 0.0013 * b_v[4][7] * b_v[4][7] + 0.0006 * b_v[5][7] * b_v[5][7];
     // eq. (11): H_c = Eᵀ K_Y E + K_U + k_Δu QᵀQ, block [j, l] = C₁ G_P + C₂ G_V + constant
-    hessian[0][0] = 0.6033 + 91.0 * g_p[0][0] + 6.0 * g_v[0][0];
+    hessian[0][0] = 0.6001 + 91.0 * g_p[0][0] + 6.0 * g_v[0][0];
     hessian[0][1] = 91.0 * g_p[0][1] + 6.0 * g_v[0][1];
     hessian[1][0] = hessian[0][1];
     hessian[0][2] = 91.0 * g_p[0][2] + 6.0 * g_v[0][2];
@@ -1371,7 +1371,7 @@ fn mpc_qp(
     hessian[6][0] = hessian[0][6];
     hessian[0][7] = 91.0 * g_p[0][7] + 6.0 * g_v[0][7];
     hessian[7][0] = hessian[0][7];
-    hessian[1][1] = 0.6033 + 91.0 * g_p[1][1] + 6.0 * g_v[1][1];
+    hessian[1][1] = 0.6001 + 91.0 * g_p[1][1] + 6.0 * g_v[1][1];
     hessian[1][2] = 91.0 * g_p[1][2] + 6.0 * g_v[1][2];
     hessian[2][1] = hessian[1][2];
     hessian[1][3] = 91.0 * g_p[1][3] + 6.0 * g_v[1][3];
@@ -1384,7 +1384,7 @@ fn mpc_qp(
     hessian[6][1] = hessian[1][6];
     hessian[1][7] = 91.0 * g_p[1][7] + 6.0 * g_v[1][7];
     hessian[7][1] = hessian[1][7];
-    hessian[2][2] = 0.6033 + 91.0 * g_p[2][2] + 6.0 * g_v[2][2];
+    hessian[2][2] = 0.6001 + 91.0 * g_p[2][2] + 6.0 * g_v[2][2];
     hessian[2][3] = 91.0 * g_p[2][3] + 6.0 * g_v[2][3];
     hessian[3][2] = hessian[2][3];
     hessian[2][4] = 91.0 * g_p[2][4] + 6.0 * g_v[2][4];
@@ -1395,7 +1395,7 @@ fn mpc_qp(
     hessian[6][2] = hessian[2][6];
     hessian[2][7] = 91.0 * g_p[2][7] + 6.0 * g_v[2][7];
     hessian[7][2] = hessian[2][7];
-    hessian[3][3] = 0.6033 + 91.0 * g_p[3][3] + 6.0 * g_v[3][3];
+    hessian[3][3] = 0.6001 + 91.0 * g_p[3][3] + 6.0 * g_v[3][3];
     hessian[3][4] = 91.0 * g_p[3][4] + 6.0 * g_v[3][4];
     hessian[4][3] = hessian[3][4];
     hessian[3][5] = 91.0 * g_p[3][5] + 6.0 * g_v[3][5];
@@ -1404,22 +1404,22 @@ fn mpc_qp(
     hessian[6][3] = hessian[3][6];
     hessian[3][7] = 91.0 * g_p[3][7] + 6.0 * g_v[3][7];
     hessian[7][3] = hessian[3][7];
-    hessian[4][4] = 0.6033 + 91.0 * g_p[4][4] + 6.0 * g_v[4][4];
+    hessian[4][4] = 0.6001 + 91.0 * g_p[4][4] + 6.0 * g_v[4][4];
     hessian[4][5] = 91.0 * g_p[4][5] + 6.0 * g_v[4][5];
     hessian[5][4] = hessian[4][5];
     hessian[4][6] = 91.0 * g_p[4][6] + 6.0 * g_v[4][6];
     hessian[6][4] = hessian[4][6];
     hessian[4][7] = 91.0 * g_p[4][7] + 6.0 * g_v[4][7];
     hessian[7][4] = hessian[4][7];
-    hessian[5][5] = 0.6033 + 91.0 * g_p[5][5] + 6.0 * g_v[5][5];
+    hessian[5][5] = 0.6001 + 91.0 * g_p[5][5] + 6.0 * g_v[5][5];
     hessian[5][6] = 91.0 * g_p[5][6] + 6.0 * g_v[5][6];
     hessian[6][5] = hessian[5][6];
     hessian[5][7] = 91.0 * g_p[5][7] + 6.0 * g_v[5][7];
     hessian[7][5] = hessian[5][7];
-    hessian[6][6] = 0.6033 + 91.0 * g_p[6][6] + 6.0 * g_v[6][6];
+    hessian[6][6] = 0.6001 + 91.0 * g_p[6][6] + 6.0 * g_v[6][6];
     hessian[6][7] = 91.0 * g_p[6][7] + 6.0 * g_v[6][7];
     hessian[7][6] = hessian[6][7];
-    hessian[7][7] = 0.6033 + 91.0 * g_p[7][7] + 6.0 * g_v[7][7];
+    hessian[7][7] = 0.6001 + 91.0 * g_p[7][7] + 6.0 * g_v[7][7];
     hessian[0][8] = (-0.3) + 70.0 * g_p[0][0] + 5.0 * g_v[0][0];
     hessian[8][0] = hessian[0][8];
     hessian[0][9] = 70.0 * g_p[0][1] + 5.0 * g_v[0][1];
@@ -1676,7 +1676,7 @@ fn mpc_qp(
     hessian[22][7] = hessian[7][22];
     hessian[7][23] = 105.0 * g_p[7][7] + 10.0 * g_v[7][7];
     hessian[23][7] = hessian[7][23];
-    hessian[8][8] = 0.6033 + 55.0 * g_p[0][0] + 5.0 * g_v[0][0];
+    hessian[8][8] = 0.6001 + 55.0 * g_p[0][0] + 5.0 * g_v[0][0];
     hessian[8][9] = 55.0 * g_p[0][1] + 5.0 * g_v[0][1];
     hessian[9][8] = hessian[8][9];
     hessian[8][10] = 55.0 * g_p[0][2] + 5.0 * g_v[0][2];
@@ -1691,7 +1691,7 @@ fn mpc_qp(
     hessian[14][8] = hessian[8][14];
     hessian[8][15] = 55.0 * g_p[0][7] + 5.0 * g_v[0][7];
     hessian[15][8] = hessian[8][15];
-    hessian[9][9] = 0.6033 + 55.0 * g_p[1][1] + 5.0 * g_v[1][1];
+    hessian[9][9] = 0.6001 + 55.0 * g_p[1][1] + 5.0 * g_v[1][1];
     hessian[9][10] = 55.0 * g_p[1][2] + 5.0 * g_v[1][2];
     hessian[10][9] = hessian[9][10];
     hessian[9][11] = 55.0 * g_p[1][3] + 5.0 * g_v[1][3];
@@ -1704,7 +1704,7 @@ fn mpc_qp(
     hessian[14][9] = hessian[9][14];
     hessian[9][15] = 55.0 * g_p[1][7] + 5.0 * g_v[1][7];
     hessian[15][9] = hessian[9][15];
-    hessian[10][10] = 0.6033 + 55.0 * g_p[2][2] + 5.0 * g_v[2][2];
+    hessian[10][10] = 0.6001 + 55.0 * g_p[2][2] + 5.0 * g_v[2][2];
     hessian[10][11] = 55.0 * g_p[2][3] + 5.0 * g_v[2][3];
     hessian[11][10] = hessian[10][11];
     hessian[10][12] = 55.0 * g_p[2][4] + 5.0 * g_v[2][4];
@@ -1715,7 +1715,7 @@ fn mpc_qp(
     hessian[14][10] = hessian[10][14];
     hessian[10][15] = 55.0 * g_p[2][7] + 5.0 * g_v[2][7];
     hessian[15][10] = hessian[10][15];
-    hessian[11][11] = 0.6033 + 55.0 * g_p[3][3] + 5.0 * g_v[3][3];
+    hessian[11][11] = 0.6001 + 55.0 * g_p[3][3] + 5.0 * g_v[3][3];
     hessian[11][12] = 55.0 * g_p[3][4] + 5.0 * g_v[3][4];
     hessian[12][11] = hessian[11][12];
     hessian[11][13] = 55.0 * g_p[3][5] + 5.0 * g_v[3][5];
@@ -1724,22 +1724,22 @@ fn mpc_qp(
     hessian[14][11] = hessian[11][14];
     hessian[11][15] = 55.0 * g_p[3][7] + 5.0 * g_v[3][7];
     hessian[15][11] = hessian[11][15];
-    hessian[12][12] = 0.6033 + 55.0 * g_p[4][4] + 5.0 * g_v[4][4];
+    hessian[12][12] = 0.6001 + 55.0 * g_p[4][4] + 5.0 * g_v[4][4];
     hessian[12][13] = 55.0 * g_p[4][5] + 5.0 * g_v[4][5];
     hessian[13][12] = hessian[12][13];
     hessian[12][14] = 55.0 * g_p[4][6] + 5.0 * g_v[4][6];
     hessian[14][12] = hessian[12][14];
     hessian[12][15] = 55.0 * g_p[4][7] + 5.0 * g_v[4][7];
     hessian[15][12] = hessian[12][15];
-    hessian[13][13] = 0.6033 + 55.0 * g_p[5][5] + 5.0 * g_v[5][5];
+    hessian[13][13] = 0.6001 + 55.0 * g_p[5][5] + 5.0 * g_v[5][5];
     hessian[13][14] = 55.0 * g_p[5][6] + 5.0 * g_v[5][6];
     hessian[14][13] = hessian[13][14];
     hessian[13][15] = 55.0 * g_p[5][7] + 5.0 * g_v[5][7];
     hessian[15][13] = hessian[13][15];
-    hessian[14][14] = 0.6033 + 55.0 * g_p[6][6] + 5.0 * g_v[6][6];
+    hessian[14][14] = 0.6001 + 55.0 * g_p[6][6] + 5.0 * g_v[6][6];
     hessian[14][15] = 55.0 * g_p[6][7] + 5.0 * g_v[6][7];
     hessian[15][14] = hessian[14][15];
-    hessian[15][15] = 0.6033 + 55.0 * g_p[7][7] + 5.0 * g_v[7][7];
+    hessian[15][15] = 0.6001 + 55.0 * g_p[7][7] + 5.0 * g_v[7][7];
     hessian[8][16] = (-0.3) + 85.0 * g_p[0][0] + 10.0 * g_v[0][0];
     hessian[16][8] = hessian[8][16];
     hessian[8][17] = 85.0 * g_p[0][1] + 10.0 * g_v[0][1];
@@ -1868,7 +1868,7 @@ fn mpc_qp(
     hessian[22][15] = hessian[15][22];
     hessian[15][23] = (-0.3) + 85.0 * g_p[7][7] + 10.0 * g_v[7][7];
     hessian[23][15] = hessian[15][23];
-    hessian[16][16] = 0.3033 + 146.0 * g_p[0][0] + 30.0 * g_v[0][0];
+    hessian[16][16] = 0.3001 + 146.0 * g_p[0][0] + 30.0 * g_v[0][0];
     hessian[16][17] = 146.0 * g_p[0][1] + 30.0 * g_v[0][1];
     hessian[17][16] = hessian[16][17];
     hessian[16][18] = 146.0 * g_p[0][2] + 30.0 * g_v[0][2];
@@ -1883,7 +1883,7 @@ fn mpc_qp(
     hessian[22][16] = hessian[16][22];
     hessian[16][23] = 146.0 * g_p[0][7] + 30.0 * g_v[0][7];
     hessian[23][16] = hessian[16][23];
-    hessian[17][17] = 0.3033 + 146.0 * g_p[1][1] + 30.0 * g_v[1][1];
+    hessian[17][17] = 0.3001 + 146.0 * g_p[1][1] + 30.0 * g_v[1][1];
     hessian[17][18] = 146.0 * g_p[1][2] + 30.0 * g_v[1][2];
     hessian[18][17] = hessian[17][18];
     hessian[17][19] = 146.0 * g_p[1][3] + 30.0 * g_v[1][3];
@@ -1896,7 +1896,7 @@ fn mpc_qp(
     hessian[22][17] = hessian[17][22];
     hessian[17][23] = 146.0 * g_p[1][7] + 30.0 * g_v[1][7];
     hessian[23][17] = hessian[17][23];
-    hessian[18][18] = 0.3033 + 146.0 * g_p[2][2] + 30.0 * g_v[2][2];
+    hessian[18][18] = 0.3001 + 146.0 * g_p[2][2] + 30.0 * g_v[2][2];
     hessian[18][19] = 146.0 * g_p[2][3] + 30.0 * g_v[2][3];
     hessian[19][18] = hessian[18][19];
     hessian[18][20] = 146.0 * g_p[2][4] + 30.0 * g_v[2][4];
@@ -1907,7 +1907,7 @@ fn mpc_qp(
     hessian[22][18] = hessian[18][22];
     hessian[18][23] = 146.0 * g_p[2][7] + 30.0 * g_v[2][7];
     hessian[23][18] = hessian[18][23];
-    hessian[19][19] = 0.3033 + 146.0 * g_p[3][3] + 30.0 * g_v[3][3];
+    hessian[19][19] = 0.3001 + 146.0 * g_p[3][3] + 30.0 * g_v[3][3];
     hessian[19][20] = 146.0 * g_p[3][4] + 30.0 * g_v[3][4];
     hessian[20][19] = hessian[19][20];
     hessian[19][21] = 146.0 * g_p[3][5] + 30.0 * g_v[3][5];
@@ -1916,22 +1916,22 @@ fn mpc_qp(
     hessian[22][19] = hessian[19][22];
     hessian[19][23] = 146.0 * g_p[3][7] + 30.0 * g_v[3][7];
     hessian[23][19] = hessian[19][23];
-    hessian[20][20] = 0.3033 + 146.0 * g_p[4][4] + 30.0 * g_v[4][4];
+    hessian[20][20] = 0.3001 + 146.0 * g_p[4][4] + 30.0 * g_v[4][4];
     hessian[20][21] = 146.0 * g_p[4][5] + 30.0 * g_v[4][5];
     hessian[21][20] = hessian[20][21];
     hessian[20][22] = 146.0 * g_p[4][6] + 30.0 * g_v[4][6];
     hessian[22][20] = hessian[20][22];
     hessian[20][23] = 146.0 * g_p[4][7] + 30.0 * g_v[4][7];
     hessian[23][20] = hessian[20][23];
-    hessian[21][21] = 0.3033 + 146.0 * g_p[5][5] + 30.0 * g_v[5][5];
+    hessian[21][21] = 0.3001 + 146.0 * g_p[5][5] + 30.0 * g_v[5][5];
     hessian[21][22] = 146.0 * g_p[5][6] + 30.0 * g_v[5][6];
     hessian[22][21] = hessian[21][22];
     hessian[21][23] = 146.0 * g_p[5][7] + 30.0 * g_v[5][7];
     hessian[23][21] = hessian[21][23];
-    hessian[22][22] = 0.3033 + 146.0 * g_p[6][6] + 30.0 * g_v[6][6];
+    hessian[22][22] = 0.3001 + 146.0 * g_p[6][6] + 30.0 * g_v[6][6];
     hessian[22][23] = 146.0 * g_p[6][7] + 30.0 * g_v[6][7];
     hessian[23][22] = hessian[22][23];
-    hessian[23][23] = 0.3033 + 146.0 * g_p[7][7] + 30.0 * g_v[7][7];
+    hessian[23][23] = 0.3001 + 146.0 * g_p[7][7] + 30.0 * g_v[7][7];
     // eq. (3): velocity rows of A y + v, for ẋ_MPC
     free_velocity[0] = twist[0] + v_v[0];
     free_velocity[1] = twist[1] + v_v[1];

@@ -30,6 +30,7 @@ use nalgebra::DVector;
 #[derive(Clone, Debug)]
 pub struct Baseline {
     robot: Robot,
+    /// Paid-out cable at motor angle zero, m.
     home_lengths: DVector<f64>,
     last_pose: DVector<f64>,
     integral: DVector<f64>,
@@ -44,7 +45,14 @@ impl Baseline {
     /// A baseline for `robot` at rest at home, with a 2 Hz error bandwidth.
     pub fn new(robot: Robot) -> Self {
         Baseline {
-            home_lengths: cable_lengths(&robot, &robot.home),
+            // The MPC's length model (see `cdpr_reference::robot::DriveParams`):
+            // paid-out length at zero under the holding tensions, stretched by τ/EA.
+            home_lengths: {
+                let lengths = cable_lengths(&robot, &robot.home);
+                let hold = cdpr_reference::distribution::holding_tensions(&robot, &robot.home)
+                    .unwrap_or_else(|| DVector::from_element(robot.cable_count(), robot.tension_min));
+                DVector::from_fn(lengths.len(), |i, _| lengths[i] / robot.drives.stretch(hold[i]))
+            },
             last_pose: robot.home.clone(),
             integral: DVector::zeros(robot.dof()),
             last_setpoints: None,
@@ -87,7 +95,8 @@ impl LoopController for Baseline {
         if !finite {
             return self.hold(StepStatus::NonFiniteInput);
         }
-        let lengths = &self.home_lengths + &sensors.motor_positions * per_radian;
+        let stretch = sensors.tensions.map(|t| robot.drives.stretch(t));
+        let lengths = (&self.home_lengths + &sensors.motor_positions * per_radian).component_mul(&stretch);
         let Ok(fk) = forward_kinematics(robot, &lengths, &self.last_pose) else {
             return self.hold(StepStatus::ForwardKinematicsFailed);
         };

@@ -1,11 +1,11 @@
 //! Short versions of the paper's three experiments (section IV) in
 //! simulation, for the MPC (reference and generated) and the baseline.
 //!
-//! What is asserted is what holds today (see the issue notes for the gap to
-//! the paper's figures): the MPC never commands a tension outside its
-//! limits, never faults, and where the reduced limit makes the path
-//! infeasible it stays close while the baseline, which clips its tensions
-//! after the fact, loses the platform.
+//! What is asserted: the MPC never commands a tension outside its limits,
+//! never faults, tracks pick-and-place within the paper's 4.5 mm and 0.3°,
+//! and where the reduced limit makes the path infeasible it stays close while
+//! the baseline, which clips its tensions after the fact, loses the platform.
+//! The payload run does not reach the paper's 6 mm yet (see the issue notes).
 
 use cdpr_reference::controller::Controller;
 use cdpr_reference::robot::Robot;
@@ -59,7 +59,9 @@ fn pick_and_place_stays_inside_the_limits() {
     let mpc = simulate("pick-and-place", "reference", 6.0);
     assert_eq!(mpc.tension_limit_violations, 0);
     assert_eq!(mpc.fault_steps, 0);
-    assert!(mpc.max_translation_error_m < 0.01, "{mpc:?}");
+    // The paper's experimental figures: 4.5 mm and 0.3°.
+    assert!(mpc.max_translation_error_m < 0.0045, "{mpc:?}");
+    assert!(mpc.max_orientation_error_deg < 0.3, "{mpc:?}");
     assert!(mpc.commanded_tension_min_n >= 100.0 && mpc.commanded_tension_max_n <= 400.0);
     // The generated controller in the same loop behaves the same.
     let generated = simulate("pick-and-place", "generated", 6.0);
@@ -81,11 +83,10 @@ fn reduced_limits_the_mpc_stays_close_the_baseline_does_not() {
     assert_eq!(mpc.fault_steps, 0);
     assert!(mpc.commanded_tension_max_n <= 260.0 + 1e-6);
     assert!(baseline.clipped_steps > 0, "{baseline:?}");
-    assert!(
-        mpc.max_translation_error_m < 0.5 * baseline.max_translation_error_m,
-        "{mpc:?}\n{baseline:?}"
-    );
-    assert!(mpc.max_orientation_error_deg < 0.5 * baseline.max_orientation_error_deg);
+    // The baseline loses the platform (it turns over); the MPC keeps it level.
+    assert!(mpc.max_translation_error_m < baseline.max_translation_error_m, "{mpc:?}\n{baseline:?}");
+    assert!(mpc.max_orientation_error_deg < 5.0, "{mpc:?}");
+    assert!(baseline.max_orientation_error_deg > 10.0 * mpc.max_orientation_error_deg, "{baseline:?}");
 }
 
 #[test]
@@ -93,5 +94,7 @@ fn payload_is_carried_without_violation() {
     let mpc = simulate("payload", "reference", 9.0);
     assert_eq!(mpc.tension_limit_violations, 0);
     assert_eq!(mpc.fault_steps, 0);
-    assert!(mpc.max_translation_error_m < 0.03, "{mpc:?}");
+    // Not yet the paper's 6 mm (see the issue notes): the sudden 11.5 kg.
+    assert!(mpc.max_translation_error_m < 0.025, "{mpc:?}");
+    assert!(mpc.max_orientation_error_deg < 0.3, "{mpc:?}");
 }
