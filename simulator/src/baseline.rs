@@ -50,8 +50,12 @@ impl Baseline {
             home_lengths: {
                 let lengths = cable_lengths(&robot, &robot.home);
                 let hold = cdpr_reference::distribution::holding_tensions(&robot, &robot.home)
-                    .unwrap_or_else(|| DVector::from_element(robot.cable_count(), robot.tension_min));
-                DVector::from_fn(lengths.len(), |i, _| lengths[i] / robot.drives.stretch(hold[i]))
+                    .unwrap_or_else(|| {
+                        DVector::from_element(robot.cable_count(), robot.tension_min)
+                    });
+                DVector::from_fn(lengths.len(), |i, _| {
+                    lengths[i] / robot.drives.stretch(hold[i])
+                })
             },
             last_pose: robot.home.clone(),
             integral: DVector::zeros(robot.dof()),
@@ -96,7 +100,8 @@ impl LoopController for Baseline {
             return self.hold(StepStatus::NonFiniteInput);
         }
         let stretch = sensors.tensions.map(|t| robot.drives.stretch(t));
-        let lengths = (&self.home_lengths + &sensors.motor_positions * per_radian).component_mul(&stretch);
+        let lengths =
+            (&self.home_lengths + &sensors.motor_positions * per_radian).component_mul(&stretch);
         let Ok(fk) = forward_kinematics(robot, &lengths, &self.last_pose) else {
             return self.hold(StepStatus::ForwardKinematicsFailed);
         };

@@ -84,9 +84,15 @@ fn reduced_limits_the_mpc_stays_close_the_baseline_does_not() {
     assert!(mpc.commanded_tension_max_n <= 260.0 + 1e-6);
     assert!(baseline.clipped_steps > 0, "{baseline:?}");
     // The baseline loses the platform (it turns over); the MPC keeps it level.
-    assert!(mpc.max_translation_error_m < baseline.max_translation_error_m, "{mpc:?}\n{baseline:?}");
+    assert!(
+        mpc.max_translation_error_m < baseline.max_translation_error_m,
+        "{mpc:?}\n{baseline:?}"
+    );
     assert!(mpc.max_orientation_error_deg < 5.0, "{mpc:?}");
-    assert!(baseline.max_orientation_error_deg > 10.0 * mpc.max_orientation_error_deg, "{baseline:?}");
+    assert!(
+        baseline.max_orientation_error_deg > 10.0 * mpc.max_orientation_error_deg,
+        "{baseline:?}"
+    );
 }
 
 #[test]
