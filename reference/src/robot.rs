@@ -123,12 +123,12 @@ pub struct DriveParams {
     pub fault_hold_time: f64,
     /// Axial stiffness EA of the cables, N; None for inextensible cables.
     ///
-    /// Measured effect (see the issue notes): on the simulated HRPCable
-    /// (EA = 1e5 N) it makes the pose estimate exact, yet with the paper's
-    /// weights and a 10 ms tension loop the closed loop tracks worse with it
-    /// (19-24 mm instead of 4.7 mm on a 0.5 m move): the MPC then reacts to
-    /// the true error through the unmodelled tension-loop and cable dynamics.
-    /// The bundled robots leave it unset.
+    /// Measured effect in simulation (HRPCable, EA = 1e5 N): the pose
+    /// estimate becomes exact, and with a tension loop fast enough to track
+    /// τ_d (kp 3e-3) and K_U = 1e-4 pick-and-place tracks within 0.7 mm
+    /// instead of 6.7 mm. With the default tension-loop gains and the paper's
+    /// K_U it can make tracking worse (the MPC then reacts to the true error
+    /// through the tension loop's lag): tune them together.
     pub cable_stiffness: Option<f64>,
 }
 

@@ -62,7 +62,7 @@ fn reference_controller_tracks_a_short_motion() {
             s.step.tension_setpoints.as_slice()
         );
     }
-    // Cable stretch (not in the controller's length model) dominates this error.
-    assert!(worst < 0.006, "max translation error {:.2} mm", worst * 1e3);
+    // Within the paper's experimental figure (4.5 mm); stretch is in the length model.
+    assert!(worst < 0.0045, "max translation error {:.2} mm", worst * 1e3);
     assert!(worst_angle.to_degrees() < 0.3);
 }
