@@ -63,6 +63,10 @@ fn reference_controller_tracks_a_short_motion() {
         );
     }
     // Within the paper's experimental figure (4.5 mm); stretch is in the length model.
-    assert!(worst < 0.0045, "max translation error {:.2} mm", worst * 1e3);
+    assert!(
+        worst < 0.0045,
+        "max translation error {:.2} mm",
+        worst * 1e3
+    );
     assert!(worst_angle.to_degrees() < 0.3);
 }
