@@ -1,6 +1,8 @@
 //! `cdpr generate` and `cdpr regen`.
 
-use cdpr_codegen::regen::{generated_files, stale_files, write_if_changed, GeneratedFile};
+use cdpr_codegen::regen::{
+    generated_files, out_of_date, stale_files, write_if_changed, GeneratedFile,
+};
 use std::path::Path;
 use std::process::ExitCode;
 
@@ -57,15 +59,10 @@ pub fn regen(root: &Path, check: bool) -> ExitCode {
         }
     };
     if check {
-        let mut stale: Vec<String> = files
-            .iter()
-            .filter(|f| {
-                std::fs::read_to_string(root.join(&f.path)).ok().as_deref()
-                    != Some(f.contents.as_str())
-            })
-            .map(|f| f.path.clone())
+        let stale: Vec<String> = out_of_date(root, &files)
+            .into_iter()
+            .map(|s| s.path)
             .collect();
-        stale.extend(stale_files(root, &files));
         if stale.is_empty() {
             println!("generated/ is up to date ({} files)", files.len());
             return ExitCode::SUCCESS;

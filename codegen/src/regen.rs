@@ -137,3 +137,47 @@ pub fn stale_files(root: &Path, files: &[GeneratedFile]) -> Vec<String> {
     stale.sort();
     stale
 }
+
+/// A file of `generated/` that is not what the generator makes today.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Stale {
+    /// Root-relative path.
+    pub path: String,
+    /// What is wrong with it.
+    pub problem: String,
+}
+
+/// Every file under `root` that differs from `files`, is missing, or has no
+/// description any more, sorted by path.
+pub fn out_of_date(root: &Path, files: &[GeneratedFile]) -> Vec<Stale> {
+    let mut stale: Vec<Stale> = files
+        .iter()
+        .filter_map(|file| {
+            let problem = match std::fs::read_to_string(root.join(&file.path)) {
+                Ok(current) if current == file.contents => return None,
+                Ok(current) => {
+                    let line = current
+                        .lines()
+                        .zip(file.contents.lines())
+                        .position(|(a, b)| a != b)
+                        .map_or_else(
+                            || current.lines().count().min(file.contents.lines().count()) + 1,
+                            |i| i + 1,
+                        );
+                    format!("differs from line {line}")
+                }
+                Err(_) => "is missing".to_string(),
+            };
+            Some(Stale {
+                path: file.path.clone(),
+                problem,
+            })
+        })
+        .collect();
+    stale.extend(stale_files(root, files).into_iter().map(|path| Stale {
+        path,
+        problem: "has no description in robots/".to_string(),
+    }));
+    stale.sort_by(|a, b| a.path.cmp(&b.path));
+    stale
+}

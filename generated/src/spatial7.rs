@@ -3254,7 +3254,7 @@ fn forward_kinematics(
         let mut candidate_residual = difference(&cable_lengths(&candidate), lengths);
         let current = squared_norm(&residual);
         for _ in 0..8 {
-            if full_step <= 1e-6 || squared_norm(&candidate_residual) <= current {
+            if full_step <= 0.000001 || squared_norm(&candidate_residual) <= current {
                 break;
             }
             alpha *= 0.5;

@@ -3,10 +3,8 @@
 //!
 //! One [`Controller::step`]:
 //!
-//! 1. cable lengths from motor angles and load pins,
-//!    `l = (L(0) + (r/G) q)(1 + τ/EA)` with `L(0) = l_home / (1 + τ_h/EA)`
-//!    (l = l_home + (r/G) q for inextensible cables, see `DriveParams`), and
-//!    length rates `l̇ = (r/G) q̇ (1 + τ/EA)`;
+//! 1. cable lengths and length rates from motor angles, motor velocities and
+//!    load pins, `l = (L(0) + (r/G) q)(1 + τ/EA)` ([`crate::length_model`]);
 //! 2. forward kinematics (warm-started from the last pose) and the twist
 //!    from l̇ = −Wᵀ ẋ;
 //! 3. the discrete model (eq. 3), the condensed prediction (eq. 4) and the QP
@@ -26,9 +24,9 @@
 //! finite and every τ_d lies in [τ_min, τ_max].
 
 use crate::discrete::discrete_model;
-use crate::distribution::holding_tensions;
 use crate::forward_kinematics::{forward_kinematics, twist_from_length_rates};
-use crate::kinematics::{cable_lengths, wrench_matrix};
+use crate::kinematics::wrench_matrix;
+use crate::length_model::LengthModel;
 use crate::prediction::{condensed_prediction, mpc_qp};
 use crate::qp::active_set::solve;
 use crate::qp::{Bound, QpStatus};
@@ -107,8 +105,7 @@ pub struct StepOutput {
 #[derive(Clone, Debug)]
 pub struct Controller {
     robot: Robot,
-    unstretched_home: DVector<f64>,
-    hold_tensions: DVector<f64>,
+    length_model: LengthModel,
     last_pose: DVector<f64>,
     last_setpoints: Option<DVector<f64>>,
     active_set: Vec<Bound>,
@@ -118,20 +115,11 @@ pub struct Controller {
 impl Controller {
     /// A controller at rest at home.
     pub fn new(robot: Robot) -> Self {
-        let m = robot.cable_count();
-        let home_lengths = cable_lengths(&robot, &robot.home);
-        let midpoint = 0.5 * (robot.tension_min + robot.tension_max);
-        let hold_tensions = holding_tensions(&robot, &robot.home)
-            .unwrap_or_else(|| DVector::from_element(m, midpoint));
-        let unstretched_home = DVector::from_fn(m, |i, _| {
-            home_lengths[i] / robot.drives.stretch(hold_tensions[i])
-        });
         Controller {
-            unstretched_home,
+            length_model: LengthModel::new(&robot),
             last_pose: robot.home.clone(),
             active_set: vec![Bound::Free; robot.qp_size()],
-            tension_loop: TensionLoop::new(m),
-            hold_tensions,
+            tension_loop: TensionLoop::new(robot.cable_count()),
             last_setpoints: None,
             robot,
         }
@@ -162,12 +150,7 @@ impl Controller {
     /// Motor angles at which the cables have the lengths of `pose` under the
     /// holding tensions of home (inverse of step 1).
     pub fn motor_positions_at(&self, pose: &DVector<f64>) -> DVector<f64> {
-        let drives = &self.robot.drives;
-        let lengths = cable_lengths(&self.robot, pose);
-        DVector::from_fn(lengths.len(), |i, _| {
-            (lengths[i] / drives.stretch(self.hold_tensions[i]) - self.unstretched_home[i])
-                / drives.length_per_motor_radian()
-        })
+        self.length_model.motor_positions_at(&self.robot, pose)
     }
 
     /// One control period. `reference` is Y_d: the desired [pose; twist] at
@@ -202,15 +185,16 @@ impl Controller {
         if !inputs_finite || !sizes_ok {
             return Err((StepStatus::NonFiniteInput, 0));
         }
-        let per_radian = robot.drives.length_per_motor_radian();
-        let stretch = measurements.tensions.map(|t| robot.drives.stretch(t));
-        let lengths = (&self.unstretched_home + &measurements.motor_positions * per_radian)
-            .component_mul(&stretch);
+        let (lengths, length_rates) = self.length_model.lengths_and_rates(
+            robot,
+            &measurements.motor_positions,
+            &measurements.motor_velocities,
+            &measurements.tensions,
+        );
         let fk = match forward_kinematics(robot, &lengths, &self.last_pose) {
             Ok(fk) => fk,
             Err(_) => return Err((StepStatus::ForwardKinematicsFailed, 0)),
         };
-        let length_rates = (&measurements.motor_velocities * per_radian).component_mul(&stretch);
         let Some(twist) = twist_from_length_rates(robot, &fk.pose, &length_rates) else {
             return Err((StepStatus::ForwardKinematicsFailed, fk.iterations));
         };
@@ -292,7 +276,7 @@ impl Controller {
         let setpoints = self
             .last_setpoints
             .clone()
-            .unwrap_or_else(|| self.hold_tensions.clone());
+            .unwrap_or_else(|| self.length_model.hold_tensions.clone());
         let tensions_usable =
             measurements.tensions.len() == m && measurements.tensions.iter().all(|t| t.is_finite());
         let commands = if tensions_usable {

@@ -46,6 +46,7 @@ pub mod dynamics;
 pub mod examples;
 pub mod forward_kinematics;
 pub mod kinematics;
+pub mod length_model;
 pub mod prediction;
 pub mod qp;
 pub mod robot;

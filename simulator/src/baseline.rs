@@ -21,7 +21,8 @@ use cdpr_reference::controller::StepStatus;
 use cdpr_reference::distribution::{nearest_tensions, tension_distribution};
 use cdpr_reference::dynamics::platform_dynamics;
 use cdpr_reference::forward_kinematics::{forward_kinematics, twist_from_length_rates};
-use cdpr_reference::kinematics::{cable_lengths, wrench_matrix};
+use cdpr_reference::kinematics::wrench_matrix;
+use cdpr_reference::length_model::LengthModel;
 use cdpr_reference::robot::Robot;
 use cdpr_reference::tension_loop::TensionLoop;
 use nalgebra::DVector;
@@ -30,8 +31,8 @@ use nalgebra::DVector;
 #[derive(Clone, Debug)]
 pub struct Baseline {
     robot: Robot,
-    /// Paid-out cable at motor angle zero, m.
-    home_lengths: DVector<f64>,
+    /// The MPC's length model, so that both controllers see the same pose.
+    length_model: LengthModel,
     last_pose: DVector<f64>,
     integral: DVector<f64>,
     last_setpoints: Option<DVector<f64>>,
@@ -45,18 +46,7 @@ impl Baseline {
     /// A baseline for `robot` at rest at home, with a 2 Hz error bandwidth.
     pub fn new(robot: Robot) -> Self {
         Baseline {
-            // The MPC's length model (see `cdpr_reference::robot::DriveParams`):
-            // paid-out length at zero under the holding tensions, stretched by τ/EA.
-            home_lengths: {
-                let lengths = cable_lengths(&robot, &robot.home);
-                let hold = cdpr_reference::distribution::holding_tensions(&robot, &robot.home)
-                    .unwrap_or_else(|| {
-                        DVector::from_element(robot.cable_count(), robot.tension_min)
-                    });
-                DVector::from_fn(lengths.len(), |i, _| {
-                    lengths[i] / robot.drives.stretch(hold[i])
-                })
-            },
+            length_model: LengthModel::new(&robot),
             last_pose: robot.home.clone(),
             integral: DVector::zeros(robot.dof()),
             last_setpoints: None,
@@ -88,7 +78,6 @@ impl LoopController for Baseline {
     fn step(&mut self, sensors: &SensorReadings, reference: &DVector<f64>) -> StepRecord {
         let robot = &self.robot;
         let (n, dt) = (robot.dof(), robot.mpc.dt);
-        let per_radian = robot.drives.length_per_motor_radian();
         let finite = sensors
             .motor_positions
             .iter()
@@ -99,16 +88,17 @@ impl LoopController for Baseline {
         if !finite {
             return self.hold(StepStatus::NonFiniteInput);
         }
-        let stretch = sensors.tensions.map(|t| robot.drives.stretch(t));
-        let lengths =
-            (&self.home_lengths + &sensors.motor_positions * per_radian).component_mul(&stretch);
+        let (lengths, rates) = self.length_model.lengths_and_rates(
+            robot,
+            &sensors.motor_positions,
+            &sensors.motor_velocities,
+            &sensors.tensions,
+        );
         let Ok(fk) = forward_kinematics(robot, &lengths, &self.last_pose) else {
             return self.hold(StepStatus::ForwardKinematicsFailed);
         };
         let pose = fk.pose;
-        let Some(twist) =
-            twist_from_length_rates(robot, &pose, &(&sensors.motor_velocities * per_radian))
-        else {
+        let Some(twist) = twist_from_length_rates(robot, &pose, &rates) else {
             return self.hold(StepStatus::ForwardKinematicsFailed);
         };
         // The reference's first two samples: pose and twist at t + Δt, and the

@@ -34,8 +34,8 @@
 //! Everything is integrated with classical RK4 at `integration_step`, the
 //! rotation re-orthonormalised after each step.
 
-use cdpr_reference::distribution::holding_tensions;
 use cdpr_reference::kinematics::{cable_lengths, spatial_pose};
+use cdpr_reference::length_model::LengthModel;
 use cdpr_reference::robot::{Motion, Robot};
 use cdpr_reference::rotation::{angles_from_matrix, rotation_matrix, skew};
 use nalgebra::{DVector, Matrix3, Rotation3, Vector3};
@@ -133,9 +133,8 @@ impl Plant {
         let (p, angles) = spatial_pose(robot.motion, &home);
         let rotation = rotation_matrix(&angles);
         let lengths = cable_lengths(robot, &home);
-        let midpoint = 0.5 * (robot.tension_min + robot.tension_max);
-        let tensions =
-            holding_tensions(robot, &home).unwrap_or_else(|| DVector::from_element(m, midpoint));
+        // Pre-tensioned exactly as the controller's calibration assumes.
+        let tensions = LengthModel::new(robot).hold_tensions;
         // t = EA (l − L) / L  ⇒  L = l / (1 + t / EA).
         let unstretched = DVector::from_fn(m, |i, _| {
             lengths[i] / (1.0 + tensions[i] / params.cable_stiffness)

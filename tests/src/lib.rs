@@ -78,3 +78,14 @@ pub fn state(pose: &DVector<f64>, twist: &DVector<f64>) -> DVector<f64> {
     y.rows_mut(n, n).copy_from(twist);
     y
 }
+
+/// The cargo running the tests, for tests that build a crate of their own;
+/// the outer build's RUSTFLAGS are not passed on.
+pub fn cargo() -> std::process::Command {
+    let mut command =
+        std::process::Command::new(std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into()));
+    command
+        .env_remove("RUSTFLAGS")
+        .env_remove("CARGO_ENCODED_RUSTFLAGS");
+    command
+}

@@ -5,18 +5,15 @@
 //! Both builds share the workspace's target directory (the example uses the
 //! same profiles), so only the example itself is compiled here.
 
-use cdpr_tests::root;
+use cdpr_tests::{cargo, root};
 use std::path::Path;
-use std::process::Command;
 
 fn run_example(manifest: &Path, seconds: &str) -> (bool, String) {
-    let out = Command::new(std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into()))
+    let out = cargo()
         .args(["run", "--offline", "--locked", "--quiet", "--manifest-path"])
         .arg(manifest)
         .args(["--", "--seconds", seconds])
         .env("CARGO_TARGET_DIR", root().join("target"))
-        .env_remove("RUSTFLAGS")
-        .env_remove("CARGO_ENCODED_RUSTFLAGS")
         .output()
         .expect("cargo runs");
     let text = format!(

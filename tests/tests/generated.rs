@@ -1,7 +1,7 @@
 //! The generated controllers against the reference: golden files, and the
 //! same step on random inputs for every robot in `robots/`.
 
-use cdpr_codegen::regen::{generated_files, stale_files, write_if_changed};
+use cdpr_codegen::regen::{generated_files, out_of_date, stale_files, write_if_changed};
 use cdpr_reference::controller::{Controller, Measurements, StepStatus};
 use cdpr_reference::kinematics::wrench_matrix;
 use cdpr_reference::qp::Bound;
@@ -24,27 +24,10 @@ fn golden_files_are_up_to_date() {
         write_if_changed(&root, &files).expect("write generated/");
         return;
     }
-    let mut problems = Vec::new();
-    for file in &files {
-        match std::fs::read_to_string(root.join(&file.path)) {
-            Ok(current) if current == file.contents => {}
-            Ok(current) => {
-                let line = current
-                    .lines()
-                    .zip(file.contents.lines())
-                    .position(|(a, b)| a != b)
-                    .map_or_else(
-                        || current.lines().count().min(file.contents.lines().count()) + 1,
-                        |i| i + 1,
-                    );
-                problems.push(format!("{} differs from line {line}", file.path));
-            }
-            Err(_) => problems.push(format!("{} is missing", file.path)),
-        }
-    }
-    for path in stale_files(&root, &files) {
-        problems.push(format!("{path} has no description in robots/"));
-    }
+    let problems: Vec<String> = out_of_date(&root, &files)
+        .into_iter()
+        .map(|s| format!("{} {}", s.path, s.problem))
+        .collect();
     assert!(
         problems.is_empty(),
         "generated/ is out of date:\n  {}\nrun `cargo run --bin cdpr -- regen` or `CDPR_BLESS=1 cargo test -p cdpr-tests --test generated golden`, then rebuild",

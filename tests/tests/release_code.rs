@@ -12,7 +12,7 @@
 //! does not contend with the workspace's own build.
 
 use cdpr_codegen::regen::generated_files;
-use cdpr_tests::root;
+use cdpr_tests::{cargo, root};
 use std::path::Path;
 use std::process::Command;
 use std::time::Instant;
@@ -31,10 +31,6 @@ struct Report {
     compile_seconds: f64,
     step_bytes: u64,
     text_bytes: u64,
-}
-
-fn cargo() -> Command {
-    Command::new(std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into()))
 }
 
 fn build_release(name: &str, source: &str, scratch: &Path) -> Report {
@@ -64,8 +60,6 @@ fn build_release(name: &str, source: &str, scratch: &Path) -> Report {
             .arg(dir.join("Cargo.toml"))
             .arg("--target-dir")
             .arg(&target)
-            .env_remove("RUSTFLAGS")
-            .env_remove("CARGO_ENCODED_RUSTFLAGS")
             .output()
             .expect("cargo runs");
         assert!(

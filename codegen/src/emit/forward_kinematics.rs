@@ -3,12 +3,15 @@
 //! tolerance, iteration cap and consistency check
 //! (`cdpr_reference::forward_kinematics`).
 
+use super::tokens::f;
 use super::Ctx;
+use cdpr_reference::forward_kinematics::LINE_SEARCH_THRESHOLD;
 use proc_macro2::TokenStream;
 use quote::quote;
 
 /// Emit `forward_kinematics` and the small array helpers it uses.
 pub fn emit(_ctx: &Ctx) -> TokenStream {
+    let line_search_threshold = f(LINE_SEARCH_THRESHOLD);
     quote! {
         /// x − y.
         #[inline(always)]
@@ -95,7 +98,7 @@ pub fn emit(_ctx: &Ctx) -> TokenStream {
                 let mut candidate_residual = difference(&cable_lengths(&candidate), lengths);
                 let current = squared_norm(&residual);
                 for _ in 0..8 {
-                    if full_step <= 1e-6 || squared_norm(&candidate_residual) <= current {
+                    if full_step <= #line_search_threshold || squared_norm(&candidate_residual) <= current {
                         break;
                     }
                     alpha *= 0.5;

@@ -2,24 +2,11 @@
 
 use super::tokens::{array, f, u};
 use super::Ctx;
-use cdpr_reference::distribution::holding_tensions;
 use cdpr_reference::kinematics::cable_lengths;
+use cdpr_reference::length_model::LengthModel;
 use cdpr_reference::robot::PreviousTension;
-use nalgebra::DVector;
 use proc_macro2::TokenStream;
 use quote::quote;
-
-/// The tensions the controller holds on a fault before its first good step:
-/// the tension distribution at home, as the reference `Controller::new` computes it.
-pub fn hold_tensions(ctx: &Ctx) -> Vec<f64> {
-    let r = ctx.robot;
-    let midpoint = 0.5 * (r.tension_min + r.tension_max);
-    holding_tensions(r, &r.home)
-        .unwrap_or_else(|| DVector::from_element(ctx.m, midpoint))
-        .iter()
-        .copied()
-        .collect()
-}
 
 /// Emit the constants and types.
 pub fn emit(ctx: &Ctx) -> TokenStream {
@@ -35,14 +22,10 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
     let fk_res = f(r.forward_kinematics.residual_limit);
     let home = array(r.home.as_slice());
     let home_lengths = array(cable_lengths(r, &r.home).as_slice());
-    let holding = hold_tensions(ctx);
-    let hold = array(&holding);
-    let unstretched: Vec<f64> = cable_lengths(r, &r.home)
-        .iter()
-        .zip(&holding)
-        .map(|(l, t)| l / r.drives.stretch(*t))
-        .collect();
-    let unstretched = array(&unstretched);
+    // The reference's calibration (`cdpr_reference::length_model`), as literals.
+    let length_model = LengthModel::new(r);
+    let hold = array(length_model.hold_tensions.as_slice());
+    let unstretched = array(length_model.unstretched_home.as_slice());
     let compliance = f(r.drives.cable_stiffness.map_or(0.0, |ea| 1.0 / ea));
     let per_radian = r.drives.length_per_motor_radian();
     let per_radian_lit = f(per_radian);
