@@ -28,11 +28,13 @@ mpc:
     state: [2e7, 2e7, 3.3e7, 2e7, 2e7, 2e7, 1.2e-3, 0.6e-3, 0.6e-3, 0.6e-3, 1.3e-3, 0.6e-3]
     tension: 1.0e-4           # the paper's 3.3e-3 biases the pose in steady state once stretch is modelled
     tension_rate: 0.3
+  disturbance_gain: 0.05      # offset-free under an unknown payload (ours, not the paper's)
 drives:
   drum_radius: 0.075
   gear_ratio: 25
   max_motor_velocity: 600
   cable_stiffness: 1e5        # EA of the 4 mm synthetic cables, N: lengths account for stretch
+  cable_damping: 200          # N s/m: the twist accounts for the cables' stretch rate
 tension_loop:
-  kp: 3.0e-3                  # (m/s)/N: three times the default, to track τ_d while cables stretch
+  kp: 4.0e-3                  # (m/s)/N: four times the default, to track τ_d while cables stretch
   ki: 3.0e-2                  # (m/s)/(N s)

@@ -2,6 +2,7 @@
 //! over `cdpr-codegen` (parse → validate → model) and `cdpr-reference`.
 
 mod check;
+mod experiments;
 mod generate;
 mod inspect;
 mod plot;
@@ -51,7 +52,8 @@ enum Command {
     Simulate {
         /// Robot description file (YAML): the controller's model.
         robot: PathBuf,
-        /// A built-in scenario: pick-and-place (default), pick-and-place-reduced, payload.
+        /// A built-in scenario: pick-and-place, pick-and-place-reduced, payload, payload-step.
+        /// Without a scenario or trajectory: all of them, the MPC beside the baseline.
         #[arg(long)]
         scenario: Option<String>,
         /// A trajectory file instead of a scenario (start, segments, payload).
@@ -117,7 +119,27 @@ fn main() -> ExitCode {
 
 /// Load a description or print its problems; None means "exit with failure".
 pub fn load(path: &std::path::Path) -> Option<cdpr_codegen::Checked> {
-    match cdpr_codegen::check_file(path) {
+    report(path, cdpr_codegen::check_file(path))
+}
+
+/// The plant description at `path` laid over the controller's at `base`, or None with the problems printed.
+pub fn load_plant(path: &std::path::Path, base: &std::path::Path) -> Option<cdpr_codegen::Checked> {
+    let read = |p: &std::path::Path| {
+        let shown = p.display().to_string();
+        cdpr_codegen::read_description(p, &shown).map(|bytes| (shown, bytes))
+    };
+    let checked = read(path).and_then(|(shown, bytes)| {
+        let (base_shown, base_bytes) = read(base)?;
+        cdpr_codegen::check_plant_source(&shown, &bytes, &base_shown, &base_bytes)
+    });
+    report(path, checked)
+}
+
+fn report(
+    path: &std::path::Path,
+    checked: Result<cdpr_codegen::Checked, cdpr_codegen::Diagnostics>,
+) -> Option<cdpr_codegen::Checked> {
+    match checked {
         Ok(checked) => Some(checked),
         Err(diagnostics) => {
             eprintln!("{diagnostics}");

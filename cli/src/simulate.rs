@@ -43,7 +43,11 @@ fn load_trajectory(path: &Path, robot: &Robot) -> Option<Trajectory> {
             payload: t
                 .payload
                 .into_iter()
-                .map(|(at, mass)| PayloadEvent { at, mass })
+                .map(|p| PayloadEvent {
+                    at: p.at,
+                    mass: p.mass,
+                    ramp: p.ramp,
+                })
                 .collect(),
         }),
         Err(d) => {
@@ -53,18 +57,108 @@ fn load_trajectory(path: &Path, robot: &Robot) -> Option<Trajectory> {
     }
 }
 
+/// The plant's parameters: the description's `plant:` section and its cable
+/// stiffness, the simulator's defaults for the rest.
+pub fn plant_params(checked: &cdpr_codegen::Checked) -> PlantParams {
+    let d = PlantParams::default();
+    let p = &checked.plant;
+    PlantParams {
+        cable_stiffness: checked
+            .robot
+            .drives
+            .cable_stiffness
+            .unwrap_or(d.cable_stiffness),
+        cable_damping: checked
+            .robot
+            .drives
+            .cable_damping
+            .unwrap_or(d.cable_damping),
+        winch_time_constant: p.winch_time_constant.unwrap_or(d.winch_time_constant),
+        max_motor_acceleration: p.max_motor_acceleration.unwrap_or(d.max_motor_acceleration),
+        encoder_counts_per_revolution: p
+            .encoder_counts_per_revolution
+            .unwrap_or(d.encoder_counts_per_revolution),
+        load_pin_noise: p.load_pin_noise.unwrap_or(d.load_pin_noise),
+        integration_step: p.integration_step.unwrap_or(d.integration_step),
+        seed: p.seed.unwrap_or(d.seed),
+        pretension: d.pretension,
+    }
+}
+
+/// One closed-loop run, set up.
+pub struct Run<'a> {
+    pub robot: &'a Robot,
+    pub plant_robot: &'a Robot,
+    pub plant_params: &'a PlantParams,
+    pub trajectory: &'a Trajectory,
+    pub tension_max: Option<f64>,
+    pub controller: &'a str,
+}
+
+/// What a run gave: its samples, its summary and the controller's robot (its limits).
+pub struct Outcome {
+    pub samples: Vec<Sample>,
+    pub summary: Summary,
+    pub controller_robot: Robot,
+}
+
+/// Run one simulation; Err is the message to print.
+pub fn simulate(r: &Run) -> Result<Outcome, String> {
+    let robot = r.robot;
+    let controller_robot = match r.tension_max {
+        Some(max) if max.is_nan() || max <= robot.tension_min => {
+            return Err(format!(
+                "error: --tension-max {max} is not above tension.min ({})",
+                robot.tension_min
+            ))
+        }
+        Some(max) => robot.with_tension_limits(robot.tension_min, max),
+        None => robot.clone(),
+    };
+    let mut controller: Box<dyn LoopController> = match r.controller {
+        "reference" => Box::new(Controller::new(controller_robot.clone())),
+        "baseline" => Box::new(Baseline::new(controller_robot.clone())),
+        "generated" => {
+            if &controller_robot != robot {
+                return Err(format!("error: the generated controller has its tension limits baked in; use --controller reference for a changed limit, or generate a description with tension.max = {}", controller_robot.tension_max));
+            }
+            generated_controller(&robot.name).ok_or_else(|| format!("error: no generated controller named `{}` in generated/; add the description to robots/ and run `cdpr regen`", robot.name))?
+        }
+        other => {
+            return Err(format!(
+                "error: unknown controller `{other}`; expected reference, baseline or generated"
+            ))
+        }
+    };
+    let mut plant = Plant::at_home(r.plant_robot, r.plant_params.clone());
+    let samples = run(
+        controller.as_mut(),
+        &controller_robot,
+        &mut plant,
+        r.trajectory,
+    );
+    let summary = summarize(&samples, &controller_robot);
+    Ok(Outcome {
+        samples,
+        summary,
+        controller_robot,
+    })
+}
+
 pub fn run_simulation(o: &Options) -> ExitCode {
     let Some(checked) = crate::load(o.robot) else {
         return ExitCode::FAILURE;
     };
-    let robot = checked.robot;
-    let plant_robot = match o.plant {
-        Some(p) => match crate::load(p) {
-            Some(c) => c.robot,
+    let robot = checked.robot.clone();
+    let plant_checked = match o.plant {
+        Some(p) => match crate::load_plant(p, o.robot) {
+            Some(c) => c,
             None => return ExitCode::FAILURE,
         },
-        None => robot.clone(),
+        None => checked,
     };
+    let plant_params = plant_params(&plant_checked);
+    let plant_robot = plant_checked.robot;
     if plant_robot.cable_count() != robot.cable_count() || plant_robot.motion != robot.motion {
         eprintln!("error: the plant has {} cables ({:?}), the controller {} ({:?}); expected the same robot with other parameters", plant_robot.cable_count(), plant_robot.motion, robot.cable_count(), robot.motion);
         return ExitCode::FAILURE;
@@ -74,12 +168,25 @@ pub fn run_simulation(o: &Options) -> ExitCode {
             eprintln!("error: give --scenario or --trajectory, not both");
             return ExitCode::FAILURE;
         }
+        (None, None) if o.tension_max.is_some() => {
+            eprintln!("error: --tension-max needs --scenario or --trajectory (the experiments set their own limits)");
+            return ExitCode::FAILURE;
+        }
+        (None, None) => {
+            return crate::experiments::run(&crate::experiments::Setup {
+                robot: &robot,
+                plant_robot: &plant_robot,
+                plant_params: &plant_params,
+                controller: o.controller,
+                json: o.json,
+                plot: o.plot,
+            })
+        }
         (_, Some(path)) => match load_trajectory(path, &robot) {
             Some(t) => (path.display().to_string(), t, None),
             None => return ExitCode::FAILURE,
         },
-        (s, None) => {
-            let s = s.unwrap_or("pick-and-place");
+        (Some(s), None) => {
             let Some(sc) = scenario(&robot, s) else {
                 eprintln!(
                     "error: unknown scenario `{s}`; expected one of {}",
@@ -90,51 +197,27 @@ pub fn run_simulation(o: &Options) -> ExitCode {
             (sc.name.to_string(), sc.trajectory, sc.tension_max)
         }
     };
-    let tension_max = o.tension_max.or(scenario_max);
-    let controller_robot = match tension_max {
-        Some(max) if max.is_nan() || max <= robot.tension_min => {
-            eprintln!(
-                "error: --tension-max {max} is not above tension.min ({})",
-                robot.tension_min
-            );
-            return ExitCode::FAILURE;
-        }
-        Some(max) => robot.with_tension_limits(robot.tension_min, max),
-        None => robot.clone(),
-    };
-    let mut controller: Box<dyn LoopController> = match o.controller {
-        "reference" => Box::new(Controller::new(controller_robot.clone())),
-        "baseline" => Box::new(Baseline::new(controller_robot.clone())),
-        "generated" => {
-            if controller_robot != robot {
-                eprintln!("error: the generated controller has its tension limits baked in; use --controller reference for a changed limit, or generate a description with tension.max = {}", controller_robot.tension_max);
-                return ExitCode::FAILURE;
-            }
-            match generated_controller(&robot.name) {
-                Some(c) => c,
-                None => {
-                    eprintln!("error: no generated controller named `{}` in generated/; add the description to robots/ and run `cdpr regen`", robot.name);
-                    return ExitCode::FAILURE;
-                }
-            }
-        }
-        other => {
-            eprintln!(
-                "error: unknown controller `{other}`; expected reference, baseline or generated"
-            );
+    let outcome = match simulate(&Run {
+        robot: &robot,
+        plant_robot: &plant_robot,
+        plant_params: &plant_params,
+        trajectory: &trajectory,
+        tension_max: o.tension_max.or(scenario_max),
+        controller: o.controller,
+    }) {
+        Ok(o) => o,
+        Err(e) => {
+            eprintln!("{e}");
             return ExitCode::FAILURE;
         }
     };
-    let mut plant = Plant::at_home(&plant_robot, PlantParams::default());
-    let samples = run(
-        controller.as_mut(),
-        &controller_robot,
-        &mut plant,
-        &trajectory,
+    let (samples, summary, controller_robot) = (
+        &outcome.samples,
+        &outcome.summary,
+        &outcome.controller_robot,
     );
-    let summary = summarize(&samples, &controller_robot);
     if let Some(dir) = o.plot {
-        if let Err(e) = crate::plot::write_plots(dir, &samples, &controller_robot, &name) {
+        if let Err(e) = crate::plot::write_plots(dir, samples, controller_robot, &name) {
             eprintln!("error: cannot write plots to {}: {e}", dir.display());
             return ExitCode::FAILURE;
         }
@@ -142,15 +225,15 @@ pub fn run_simulation(o: &Options) -> ExitCode {
     if o.json {
         println!(
             "{}",
-            to_json(&summary, &name, o.controller, &controller_robot)
+            to_json(summary, &name, o.controller, controller_robot)
         );
     } else {
-        print_summary(&summary, &name, o.controller, &controller_robot, &samples);
+        print_summary(summary, &name, o.controller, controller_robot, samples);
     }
     ExitCode::SUCCESS
 }
 
-fn to_json(s: &Summary, name: &str, controller: &str, robot: &Robot) -> serde_json::Value {
+pub fn to_json(s: &Summary, name: &str, controller: &str, robot: &Robot) -> serde_json::Value {
     json!({
         "robot": robot.name,
         "scenario": name,

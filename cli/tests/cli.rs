@@ -283,8 +283,11 @@ fn simulate_reports_its_metrics_as_json() {
     let gap = (results[0]["max_translation_error_m"].as_f64().unwrap()
         - results[1]["max_translation_error_m"].as_f64().unwrap())
     .abs();
+    // Step by step they agree to rounding (tests/tests/generated.rs); 200
+    // closed-loop steps through the disturbance estimate (a twist difference
+    // over Δt) amplify that to micrometres, 1/100 of the error itself.
     assert!(
-        gap < 1e-6,
+        gap < 1e-5,
         "reference and generated differ in closed loop by {gap}"
     );
 
@@ -307,10 +310,12 @@ fn simulate_reports_its_metrics_as_json() {
     }
     let (code, _, err) = cdpr(&["simulate", "robots/hrpcable.yaml", "--scenario", "nope"]);
     assert_eq!(code, 1);
-    assert!(err.contains("unknown scenario `nope`; expected one of pick-and-place, pick-and-place-reduced, payload"), "{err}");
+    assert!(err.contains("unknown scenario `nope`; expected one of pick-and-place, pick-and-place-reduced, payload, payload-step"), "{err}");
     let (code, _, err) = cdpr(&[
         "simulate",
         "robots/hrpcable.yaml",
+        "--scenario",
+        "pick-and-place",
         "--controller",
         "generated",
         "--tension-max",
@@ -323,6 +328,134 @@ fn simulate_reports_its_metrics_as_json() {
     assert_eq!(code, 1);
     assert!(
         err.contains("short.yaml:1:8: error: `start` has 3 values, the robot has n = 6"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The README's main job: the paper's experiments side by side, with plots.
+#[test]
+fn simulate_without_a_scenario_runs_the_papers_experiments() {
+    let dir = std::env::temp_dir().join(format!("cdpr-experiments-{}", std::process::id()));
+    let plots = dir.to_str().unwrap();
+    let (code, out, err) = cdpr(&[
+        "simulate",
+        "robots/hrpcable.yaml",
+        "--json",
+        "--plot",
+        plots,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    let runs = v["experiments"].as_array().unwrap();
+    assert_eq!(runs.len(), 8, "four experiments, MPC and baseline: {out}");
+    let find = |scenario: &str, role: &str| {
+        runs.iter()
+            .find(|r| r["scenario"] == scenario && r["role"] == role)
+            .unwrap_or_else(|| panic!("no {scenario}/{role} in {out}"))
+    };
+    for r in runs {
+        assert_eq!(r["tension_limit_violations"], 0, "{r}");
+    }
+    let te = |r: &Value| r["max_translation_error_m"].as_f64().unwrap();
+    let oe = |r: &Value| r["max_orientation_error_deg"].as_f64().unwrap();
+    // The paper's figures, and the baseline behind the MPC in every run.
+    assert!(te(find("pick-and-place", "MPC")) < 0.0045 && oe(find("pick-and-place", "MPC")) < 0.3);
+    assert!(te(find("payload", "MPC")) < 0.006 && oe(find("payload", "MPC")) < 0.14);
+    assert!(
+        find("pick-and-place-reduced", "MPC")["commanded_tension_max_n"]
+            .as_f64()
+            .unwrap()
+            <= 260.0 + 1e-6
+    );
+    assert!(
+        find("pick-and-place-reduced", "MPC")["path_margin_min_n"]
+            .as_f64()
+            .unwrap()
+            < 0.0
+    );
+    assert!(
+        find("pick-and-place-reduced", "baseline")["clipped_steps"]
+            .as_u64()
+            .unwrap()
+            > 0
+    );
+    for s in [
+        "pick-and-place",
+        "pick-and-place-reduced",
+        "payload",
+        "payload-step",
+    ] {
+        assert!(te(find(s, "MPC")) < te(find(s, "baseline")), "{s}");
+        assert!(find(s, "MPC")["paper"].is_string());
+        for role in ["mpc", "baseline"] {
+            for f in ["pose.svg", "errors.svg", "tensions.svg"] {
+                let path = dir.join(s).join(role).join(f);
+                let text = std::fs::read_to_string(&path)
+                    .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+                assert!(text.starts_with("<svg"), "{}", path.display());
+            }
+        }
+    }
+    // The readable form names the paper's figures.
+    let (code, out, _) = cdpr(&["simulate", "robots/hrpcable.yaml"]);
+    assert_eq!(code, 0);
+    assert!(
+        out.contains("TE < 4.5 mm, OE < 0.3°") && out.contains("payload-step"),
+        "{out}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A plant file holds what differs from the controller's description.
+#[test]
+fn simulate_with_a_plant_file_and_its_errors() {
+    let dir = std::env::temp_dir().join(format!("cdpr-plant-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let heavy = dir.join("heavy.yaml");
+    std::fs::write(
+        &heavy,
+        "platform:\n  mass: 25.5\nplant:\n  load_pin_noise: 2.0\n  seed: 3\n",
+    )
+    .unwrap();
+    let (code, out, err) = cdpr(&[
+        "simulate",
+        "robots/hrpcable.yaml",
+        "--scenario",
+        "pick-and-place",
+        "--plant",
+        heavy.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["tension_limit_violations"], 0);
+    assert!(
+        v["max_translation_error_m"].as_f64().unwrap() < 0.0045,
+        "{out}"
+    );
+    let bad = dir.join("bad.yaml");
+    std::fs::write(
+        &bad,
+        "platform:\n  mass: -3\nplant: { integration_step: 1 }\n",
+    )
+    .unwrap();
+    let (code, _, err) = cdpr(&[
+        "simulate",
+        "robots/hrpcable.yaml",
+        "--plant",
+        bad.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1);
+    let shown = bad.display().to_string();
+    assert!(
+        err.contains(&format!("{shown}:2:9: error: `platform.mass` is -3")),
+        "{err}"
+    );
+    assert!(
+        err.contains(&format!(
+            "{shown}:3:28: error: `plant.integration_step` is 1, longer than `mpc.dt`"
+        )),
         "{err}"
     );
     let _ = std::fs::remove_dir_all(&dir);

@@ -21,6 +21,7 @@
 //!   weights: { state: [...2n values...], tension: 3.3e-3, tension_rate: 0.3 }
 //!   qp_max_iterations: 82          # optional, default 3·m·h_c + 10
 //!   previous_tension: commanded    # optional: commanded (default) | measured
+//!   disturbance_gain: 0.03         # optional, 0 (default: off) to 1: offset-free estimate
 //! drives:                          # optional
 //!   drum_radius: 0.05              # m
 //!   gear_ratio: 10
@@ -30,6 +31,7 @@
 //!   tension_sensor_range: [-40, 800]  # N, default [-max/10, 2·max]
 //!   fault_hold_time: 0.5           # s
 //!   cable_stiffness: 1e5           # EA, N; default none (inextensible)
+//!   cable_damping: 200             # c, N s/m; default none (no stretch-rate estimate)
 //! tension_loop:                    # optional
 //!   kp: 1.0e-3                     # (m/s)/N
 //!   ki: 1.0e-2                     # (m/s)/(N s)
@@ -38,7 +40,19 @@
 //!   max_iterations: 30
 //!   tolerance: 1.0e-10             # m, rad
 //!   residual_limit: 0.01           # m
+//! plant:                           # optional: the simulator's plant only, never the controller
+//!   integration_step: 2.0e-4       # s, RK4
+//!   winch_time_constant: 0.01      # s, first-order lag of the motor velocity
+//!   max_motor_acceleration: 5000   # rad/s^2
+//!   encoder_counts_per_revolution: 16384
+//!   load_pin_noise: 0.5            # N, standard deviation
+//!   seed: 1                        # of the sensor noise
 //! ```
+//!
+//! The plant's cables have the stiffness and damping of `drives.cable_stiffness`
+//! and `drives.cable_damping` (1e5 N and 200 N s/m when the description has none). A plant description (`cdpr simulate --plant`) is
+//! laid over the controller's description key by key ([`crate::check_plant_source`]),
+//! so it only needs the values that differ.
 
 use crate::diagnostics::Reporter;
 use crate::schema::{Decoder, Field, Section, Spanned};
@@ -131,6 +145,8 @@ pub fn help(path: &str) -> &'static str {
         "drives.direction" => "one entry per cable, 1 where a positive drive reading pays the cable out and -1 where it reels it in (default all 1)",
         "drives.tension_sensor_range" => "[lo, hi] in N with lo <= tension.min and hi >= tension.max: load-pin readings outside it are faults (default [-tension.max/10, 2·tension.max])",
         "drives.fault_hold_time" => "seconds of controlled hold on a persisting fault before the motors stop, a number >= 0 (default 0.5)",
+        "drives.cable_damping" => "the cables' damping c in N s/m, a number > 0 given with drives.cable_stiffness, so that the twist accounts for the cables' stretch rate (default: none)",
+        "mpc.disturbance_gain" => "the gain L of the disturbance estimate, a number from 0 (off, the default) to 1",
         "drives.cable_stiffness" => "the cables' axial stiffness EA in N, a number > 0, so that lengths account for stretch under the measured tensions (default: none, inextensible cables)",
         "tension_loop" => "a mapping with optional kp, ki and integral_limit",
         "tension_loop.kp" => "the proportional gain in (m/s)/N, a number >= 0 (default 1e-3)",
@@ -140,6 +156,13 @@ pub fn help(path: &str) -> &'static str {
         "forward_kinematics.max_iterations" => "a whole number from 1 to 1000 (default 30)",
         "forward_kinematics.tolerance" => "the Gauss-Newton step tolerance in m and rad, a number > 0 (default 1e-10)",
         "forward_kinematics.residual_limit" => "the largest cable-length residual in m taken as consistent, a number > 0 (default 0.01)",
+        "plant" => "a mapping of the simulated plant's parameters: integration_step, winch_time_constant, max_motor_acceleration, encoder_counts_per_revolution, load_pin_noise, seed",
+        "plant.integration_step" => "the plant's RK4 step in s, a number > 0 and at most mpc.dt (default 2e-4)",
+        "plant.winch_time_constant" => "the plant's motor velocity lag in s, a number >= 0 (default 0.01)",
+        "plant.max_motor_acceleration" => "the plant's motor acceleration limit in rad/s^2, a number > 0 (default 5000)",
+        "plant.encoder_counts_per_revolution" => "the plant's encoder resolution, a number > 0 (default 16384)",
+        "plant.load_pin_noise" => "the standard deviation of the plant's load-pin noise in N, a number >= 0 (default 0.5)",
+        "plant.seed" => "the seed of the plant's sensor noise, a whole number (default 1)",
         _ => "a value this field accepts",
     }
 }
@@ -169,6 +192,15 @@ const TOP: &[Field] = &[
     optional("drives"),
     optional("tension_loop"),
     optional("forward_kinematics"),
+    optional("plant"),
+];
+const PLANT: &[Field] = &[
+    optional("integration_step"),
+    optional("winch_time_constant"),
+    optional("max_motor_acceleration"),
+    optional("encoder_counts_per_revolution"),
+    optional("load_pin_noise"),
+    optional("seed"),
 ];
 const PLATFORM: &[Field] = &[
     required("mass"),
@@ -184,6 +216,7 @@ const MPC: &[Field] = &[
     required("weights"),
     optional("qp_max_iterations"),
     optional("previous_tension"),
+    optional("disturbance_gain"),
 ];
 const WEIGHTS: &[Field] = &[
     required("state"),
@@ -199,6 +232,7 @@ const DRIVES: &[Field] = &[
     optional("tension_sensor_range"),
     optional("fault_hold_time"),
     optional("cable_stiffness"),
+    optional("cable_damping"),
 ];
 const TENSION_LOOP: &[Field] = &[optional("kp"), optional("ki"), optional("integral_limit")];
 const FORWARD_KINEMATICS: &[Field] = &[
@@ -268,12 +302,20 @@ pub struct RawDescription {
     pub tension_sensor_range: List,
     pub fault_hold_time: Num,
     pub cable_stiffness: Num,
+    pub cable_damping: Num,
+    pub disturbance_gain: Num,
     pub kp: Num,
     pub ki: Num,
     pub integral_limit: Num,
     pub fk_max_iterations: Count,
     pub fk_tolerance: Num,
     pub fk_residual_limit: Num,
+    pub plant_integration_step: Num,
+    pub plant_winch_time_constant: Num,
+    pub plant_max_motor_acceleration: Num,
+    pub plant_encoder_counts: Num,
+    pub plant_load_pin_noise: Num,
+    pub plant_seed: Count,
 }
 
 fn field_number(dec: &mut Decoder, s: &Section, key: &str) -> Num {
@@ -350,6 +392,7 @@ pub fn decode(root: &Node, report: &mut Reporter) -> RawDescription {
         raw.prediction_horizon = field_count(&mut dec, &m, "prediction_horizon");
         raw.control_horizon = field_count(&mut dec, &m, "control_horizon");
         raw.qp_max_iterations = field_count(&mut dec, &m, "qp_max_iterations");
+        raw.disturbance_gain = field_number(&mut dec, &m, "disturbance_gain");
         raw.previous_tension = m.get("previous_tension").and_then(|n| {
             dec.choice(
                 n,
@@ -382,6 +425,7 @@ pub fn decode(root: &Node, report: &mut Reporter) -> RawDescription {
         raw.tension_sensor_range = field_list(&mut dec, &d, "tension_sensor_range");
         raw.fault_hold_time = field_number(&mut dec, &d, "fault_hold_time");
         raw.cable_stiffness = field_number(&mut dec, &d, "cable_stiffness");
+        raw.cable_damping = field_number(&mut dec, &d, "cable_damping");
     }
     if let Some(t) = top
         .get("tension_loop")
@@ -398,6 +442,17 @@ pub fn decode(root: &Node, report: &mut Reporter) -> RawDescription {
         raw.fk_max_iterations = field_count(&mut dec, &f, "max_iterations");
         raw.fk_tolerance = field_number(&mut dec, &f, "tolerance");
         raw.fk_residual_limit = field_number(&mut dec, &f, "residual_limit");
+    }
+    if let Some(p) = top
+        .get("plant")
+        .and_then(|n| dec.section(n, "plant", PLANT))
+    {
+        raw.plant_integration_step = field_number(&mut dec, &p, "integration_step");
+        raw.plant_winch_time_constant = field_number(&mut dec, &p, "winch_time_constant");
+        raw.plant_max_motor_acceleration = field_number(&mut dec, &p, "max_motor_acceleration");
+        raw.plant_encoder_counts = field_number(&mut dec, &p, "encoder_counts_per_revolution");
+        raw.plant_load_pin_noise = field_number(&mut dec, &p, "load_pin_noise");
+        raw.plant_seed = field_count(&mut dec, &p, "seed");
     }
     raw
 }

@@ -53,6 +53,8 @@ pub struct Checked {
     pub robot: Robot,
     /// How far inside the tension limits the home pose can be held, N.
     pub home_margin: f64,
+    /// The simulated plant's parameters (`plant:`), for the simulator.
+    pub plant: validate::PlantSection,
 }
 
 fn line_col(text: &str, byte: usize) -> Mark {
@@ -69,9 +71,8 @@ fn line_col(text: &str, byte: usize) -> Mark {
     Mark { line, col }
 }
 
-/// Run parse and validate on the bytes of a description; `file` names it in messages.
-pub fn check_source(file: &str, bytes: &[u8]) -> Result<Checked, Diagnostics> {
-    let mut report = Reporter::new(file);
+/// The YAML tree of `bytes`, or None with the problem reported.
+fn parse_tree(report: &mut Reporter, bytes: &[u8]) -> Option<yaml::Node> {
     let text = match std::str::from_utf8(bytes) {
         Ok(t) => t,
         Err(e) => {
@@ -84,36 +85,113 @@ pub fn check_source(file: &str, bytes: &[u8]) -> Result<Checked, Diagnostics> {
                 ),
                 "expected a YAML robot description in UTF-8",
             );
-            return Err(report.finish());
+            return None;
         }
     };
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let root = match yaml::parse(text) {
-        Ok(Some(root)) => root,
+    match yaml::parse(text) {
+        Ok(Some(root)) => Some(root),
         Ok(None) => {
             report.error(
                 Mark { line: 1, col: 1 },
                 "the file is empty (no YAML document)",
                 format!("expected {}", description::help("")),
             );
-            return Err(report.finish());
+            None
         }
         Err(e) => {
             report.error(e.mark, e.message, e.help);
-            return Err(report.finish());
+            None
         }
-    };
-    let raw = description::decode(&root, &mut report);
+    }
+}
+
+/// Decode, validate and model a parsed description.
+fn check_tree(mut report: Reporter, root: &yaml::Node) -> Result<Checked, Diagnostics> {
+    let raw = description::decode(root, &mut report);
     let robot = validate::build(&raw, &mut report);
     let margin = robot
         .as_ref()
         .and_then(|r| validate::check_model(r, &raw, &mut report));
     match (robot, margin) {
-        (Some(robot), Some(home_margin)) if report.count() == 0 => {
-            Ok(Checked { robot, home_margin })
-        }
+        (Some(robot), Some(home_margin)) if report.count() == 0 => Ok(Checked {
+            robot,
+            home_margin,
+            plant: validate::plant_section(&raw),
+        }),
         _ => Err(report.finish()),
     }
+}
+
+/// Run parse and validate on the bytes of a description; `file` names it in messages.
+pub fn check_source(file: &str, bytes: &[u8]) -> Result<Checked, Diagnostics> {
+    let mut report = Reporter::new(file);
+    match parse_tree(&mut report, bytes) {
+        Some(root) => check_tree(report, &root),
+        None => Err(report.finish()),
+    }
+}
+
+/// `over` laid on `base`: mappings merge key by key (recursively), anything
+/// else in `over` replaces what `base` has.
+fn overlay(base: &yaml::Node, over: &yaml::Node) -> yaml::Node {
+    use yaml::NodeKind::{Mapping, Scalar};
+    let key_text = |k: &yaml::Node| match &k.kind {
+        Scalar { text, .. } => Some(text.clone()),
+        _ => None,
+    };
+    match (&base.kind, &over.kind) {
+        (Mapping(base_pairs), Mapping(over_pairs)) => {
+            let mut pairs: Vec<(yaml::Node, yaml::Node)> = base_pairs
+                .iter()
+                .map(|(k, v)| {
+                    let replaced = over_pairs
+                        .iter()
+                        .find(|(ok, _)| key_text(ok).is_some() && key_text(ok) == key_text(k));
+                    match replaced {
+                        Some((ok, ov)) => (ok.clone(), overlay(v, ov)),
+                        None => (k.clone(), v.clone()),
+                    }
+                })
+                .collect();
+            for (ok, ov) in over_pairs {
+                let known = base_pairs
+                    .iter()
+                    .any(|(k, _)| key_text(ok).is_some() && key_text(k) == key_text(ok));
+                if !known {
+                    pairs.push((ok.clone(), ov.clone()));
+                }
+            }
+            yaml::Node {
+                kind: Mapping(pairs),
+                mark: over.mark,
+            }
+        }
+        _ => over.clone(),
+    }
+}
+
+/// A plant description for the simulator (`cdpr simulate --plant`): the
+/// controller's description `base` with the plant file `bytes` laid over it
+/// key by key, so the plant file holds only what differs (say
+/// `platform: { mass: 34.5 }` or other `cables`; sequences are replaced
+/// whole). The result passes every rule of a description; messages name
+/// `file`, or `base_file` for a problem in the base itself.
+pub fn check_plant_source(
+    file: &str,
+    bytes: &[u8],
+    base_file: &str,
+    base_bytes: &[u8],
+) -> Result<Checked, Diagnostics> {
+    let mut base_report = Reporter::new(base_file);
+    let Some(base) = parse_tree(&mut base_report, base_bytes) else {
+        return Err(base_report.finish());
+    };
+    let mut report = Reporter::new(file);
+    let Some(over) = parse_tree(&mut report, bytes) else {
+        return Err(report.finish());
+    };
+    check_tree(report, &overlay(&base, &over))
 }
 
 /// The bytes of the description at `path`, or the diagnostic of why it cannot

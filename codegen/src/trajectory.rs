@@ -11,6 +11,7 @@
 //! payload:                       # optional
 //!   - at: 6.0                    # s, >= 0
 //!     mass: 11.5                 # kg added (negative removes)
+//!     ramp: 0.2                  # s over which it comes on (optional, default 0)
 //! ```
 
 use crate::diagnostics::{Diagnostics, Reporter};
@@ -28,6 +29,17 @@ pub struct SegmentFile {
     pub dwell: f64,
 }
 
+/// A payload event as read.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PayloadFile {
+    /// When it starts, s.
+    pub at: f64,
+    /// Mass added, kg (negative removes).
+    pub mass: f64,
+    /// Over how long the mass comes on (a sling taking up the load), s; 0: at once.
+    pub ramp: f64,
+}
+
 /// A trajectory file as read (poses not yet checked against a robot's n).
 #[derive(Clone, Debug, PartialEq)]
 pub struct TrajectoryFile {
@@ -35,8 +47,8 @@ pub struct TrajectoryFile {
     pub start: Vec<f64>,
     /// Segments.
     pub segments: Vec<SegmentFile>,
-    /// (time s, mass kg) events.
-    pub payload: Vec<(f64, f64)>,
+    /// Payload events.
+    pub payload: Vec<PayloadFile>,
 }
 
 const TOP: &[Field] = &[
@@ -76,6 +88,10 @@ const EVENT: &[Field] = &[
         name: "mass",
         required: true,
     },
+    Field {
+        name: "ramp",
+        required: false,
+    },
 ];
 
 fn help(path: &str) -> &'static str {
@@ -88,7 +104,10 @@ fn help(path: &str) -> &'static str {
         "segments" => "a list of {to: [..], duration: s, dwell: s}",
         "segments[].duration" => "the segment's duration in s, a number > 0",
         "segments[].dwell" => "the hold at the segment's end in s, a number >= 0 (default 0)",
-        "payload" => "a list of {at: s, mass: kg}",
+        "payload" => "a list of {at: s, mass: kg, ramp: s}",
+        "payload[].ramp" => {
+            "the time over which the mass comes on in s, a number >= 0 (default 0: at once)"
+        }
         "payload[].at" => "the event's time in s, a number >= 0",
         "payload[].mass" => "the mass added in kg (negative removes)",
         _ => "a field of a trajectory file",
@@ -209,8 +228,20 @@ pub fn parse_trajectory(
                         dec.wrong(a.mark, &format!("{path}.at"), format!("is {}", a.value));
                     }
                 }
+                let ramp = s
+                    .get("ramp")
+                    .and_then(|n| dec.number(n, &format!("{path}.ramp")));
+                if let Some(r) = &ramp {
+                    if r.value < 0.0 {
+                        dec.wrong(r.mark, &format!("{path}.ramp"), format!("is {}", r.value));
+                    }
+                }
                 if let (Some(a), Some(m)) = (at, mass) {
-                    out.payload.push((a.value, m.value));
+                    out.payload.push(PayloadFile {
+                        at: a.value,
+                        mass: m.value,
+                        ramp: ramp.map_or(0.0, |r| r.value.max(0.0)),
+                    });
                 }
             }
         }
@@ -241,7 +272,14 @@ mod tests {
                 dwell: 1.0
             }
         );
-        assert_eq!(ok.payload, vec![(1.0, 2.0)]);
+        assert_eq!(
+            ok.payload,
+            vec![PayloadFile {
+                at: 1.0,
+                mass: 2.0,
+                ramp: 0.0
+            }]
+        );
         let err = parse_trajectory(
             "t.yaml",
             b"start: [0, 0]\nsegments:\n  - { to: [1, 0, 0], duration: 0, dwel: 1 }\n",

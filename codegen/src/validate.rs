@@ -172,6 +172,23 @@ pub fn build(raw: &RawDescription, report: &mut Reporter) -> Option<Robot> {
     r.positive(&raw.counts_per_revolution, "drives.counts_per_revolution");
     r.non_negative(&raw.fault_hold_time, "drives.fault_hold_time");
     r.positive(&raw.cable_stiffness, "drives.cable_stiffness");
+    r.positive(&raw.cable_damping, "drives.cable_damping");
+    if let (Some(c), None) = (&raw.cable_damping, &raw.cable_stiffness) {
+        r.wrong(
+            c.mark,
+            "drives.cable_damping",
+            "is given without `drives.cable_stiffness`",
+        );
+    }
+    if let Some(l) = &raw.disturbance_gain {
+        if !(0.0..=1.0).contains(&l.value) {
+            r.wrong(
+                l.mark,
+                "mpc.disturbance_gain",
+                format!("is {}", fmt_num(l.value)),
+            );
+        }
+    }
     if let Some(range) = &raw.tension_sensor_range {
         let path = "drives.tension_sensor_range";
         match range.value[..] {
@@ -213,6 +230,30 @@ pub fn build(raw: &RawDescription, report: &mut Reporter) -> Option<Robot> {
     );
     r.positive(&raw.fk_tolerance, "forward_kinematics.tolerance");
     r.positive(&raw.fk_residual_limit, "forward_kinematics.residual_limit");
+    r.positive(&raw.plant_integration_step, "plant.integration_step");
+    if let (Some(h), Some(dt)) = (&raw.plant_integration_step, &raw.dt) {
+        if h.value > dt.value && dt.value > 0.0 {
+            r.wrong(
+                h.mark,
+                "plant.integration_step",
+                format!(
+                    "is {}, longer than `mpc.dt` ({})",
+                    fmt_num(h.value),
+                    fmt_num(dt.value)
+                ),
+            );
+        }
+    }
+    r.non_negative(&raw.plant_winch_time_constant, "plant.winch_time_constant");
+    r.positive(
+        &raw.plant_max_motor_acceleration,
+        "plant.max_motor_acceleration",
+    );
+    r.positive(
+        &raw.plant_encoder_counts,
+        "plant.encoder_counts_per_revolution",
+    );
+    r.non_negative(&raw.plant_load_pin_noise, "plant.load_pin_noise");
     if let Some(w) = &raw.state_weights {
         for (i, &v) in w.value.iter().enumerate() {
             if v < 0.0 {
@@ -433,6 +474,7 @@ fn assemble(raw: &RawDescription, inertia: Matrix3<f64>) -> Option<Robot> {
             tension_weight: raw.tension_weight.as_ref()?.value,
             tension_rate_weight: raw.tension_rate_weight.as_ref()?.value,
             qp_max_iterations: or(&raw.qp_max_iterations, defaults::qp_max_iterations(qp_size)),
+            disturbance_gain: or(&raw.disturbance_gain, 0.0),
             previous_tension: or(&raw.previous_tension, PreviousTension::Commanded),
         },
         drives: DriveParams {
@@ -450,6 +492,7 @@ fn assemble(raw: &RawDescription, inertia: Matrix3<f64>) -> Option<Robot> {
             },
             fault_hold_time: or(&raw.fault_hold_time, defaults::FAULT_HOLD_TIME),
             cable_stiffness: raw.cable_stiffness.as_ref().map(|c| c.value),
+            cable_damping: raw.cable_damping.as_ref().map(|c| c.value),
         },
         tension_loop: TensionLoopParams {
             kp: or(&raw.kp, defaults::KP),
@@ -556,4 +599,35 @@ pub fn check_model(robot: &Robot, raw: &RawDescription, report: &mut Reporter) -
         }
     }
     margin.filter(|m| *m >= 0.0)
+}
+
+/// The simulated plant's parameters as the description gives them (`plant:`;
+/// `None` where it does not). Only the simulator reads them.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PlantSection {
+    /// s.
+    pub integration_step: Option<f64>,
+    /// s.
+    pub winch_time_constant: Option<f64>,
+    /// rad/s².
+    pub max_motor_acceleration: Option<f64>,
+    /// Counts per motor revolution.
+    pub encoder_counts_per_revolution: Option<f64>,
+    /// N.
+    pub load_pin_noise: Option<f64>,
+    /// Noise seed.
+    pub seed: Option<u64>,
+}
+
+/// The `plant:` section of a validated description.
+pub fn plant_section(raw: &RawDescription) -> PlantSection {
+    let v = |n: &Option<Spanned<f64>>| n.as_ref().map(|s| s.value);
+    PlantSection {
+        integration_step: v(&raw.plant_integration_step),
+        winch_time_constant: v(&raw.plant_winch_time_constant),
+        max_motor_acceleration: v(&raw.plant_max_motor_acceleration),
+        encoder_counts_per_revolution: v(&raw.plant_encoder_counts),
+        load_pin_noise: v(&raw.plant_load_pin_noise),
+        seed: raw.plant_seed.as_ref().map(|s| s.value as u64),
+    }
 }

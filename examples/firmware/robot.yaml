@@ -31,6 +31,7 @@ mpc:
     state: [2e7, 2e7, 3.3e7, 2e7, 2e7, 2e7, 1.2e-3, 0.6e-3, 0.6e-3, 0.6e-3, 1.3e-3, 0.6e-3]
     tension: 1.0e-4
     tension_rate: 0.3
+  disturbance_gain: 0.05
 drives:
   drum_radius: 0.075
   gear_ratio: 25
@@ -39,6 +40,7 @@ drives:
   direction: [1, -1, -1, 1, 1, -1, -1, 1]
   fault_hold_time: 0.5
   cable_stiffness: 1e5
+  cable_damping: 200
 tension_loop:
-  kp: 3.0e-3
+  kp: 4.0e-3
   ki: 3.0e-2

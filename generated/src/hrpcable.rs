@@ -71,11 +71,17 @@ pub const LENGTH_PER_MOTOR_RADIAN: f64 = 0.003;
 const MOTOR_RADIANS_PER_LENGTH: f64 = 3.333333333333333e2;
 /// Largest motor velocity command, rad/s.
 pub const MAX_MOTOR_VELOCITY: f64 = 600.0;
-const TENSION_KP: f64 = 0.003;
+const TENSION_KP: f64 = 0.004;
 const TENSION_KI: f64 = 0.03;
 const TENSION_INTEGRAL_LIMIT: f64 = 50.0;
 /// z of eq. (9) from the measured tensions (true) or the last set-point (false).
 pub const PREVIOUS_TENSION_MEASURED: bool = false;
+/// Cable damping c, N s/m (Kelvin-Voigt: τ = τ_e + c · stretch rate).
+pub const CABLE_DAMPING: f64 = 200.0;
+/// Δt EA / c, m: Δt over the elastic-tension lag L c / EA is this over L.
+const STRETCH_FILTER_RATE: f64 = 5.0;
+/// Gain L of the disturbance estimate.
+pub const DISTURBANCE_GAIN: f64 = 0.05;
 /// Shorter cables are treated as degenerate (the unit vector is undefined), m.
 const MIN_CABLE_LENGTH: f64 = 1e-9;
 /// Where a QP variable stands with respect to its bounds.
@@ -4099,6 +4105,9 @@ pub struct Controller {
     last_setpoints: Option<[f64; CABLES]>,
     active_set: [Bound; QP_SIZE],
     integral: [f64; CABLES],
+    elastic_tensions: Option<[f64; CABLES]>,
+    disturbance: [f64; DOF],
+    last_motion: Option<([f64; DOF], [f64; DOF])>,
 }
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Default for Controller {
@@ -4115,7 +4124,14 @@ impl Controller {
             last_setpoints: None,
             active_set: [Bound::Free; QP_SIZE],
             integral: [0.0; CABLES],
+            elastic_tensions: None,
+            disturbance: [0.0; DOF],
+            last_motion: None,
         }
+    }
+    /// d, the estimated unmodelled acceleration (zero when `mpc.disturbance_gain` is 0).
+    pub fn disturbance(&self) -> [f64; DOF] {
+        self.disturbance
     }
     /// Set the QP's warm start (for tests and replays).
     pub fn set_active_set(&mut self, active_set: [Bound; QP_SIZE]) {
@@ -4131,13 +4147,22 @@ impl Controller {
     }
     /// Motor angles at which the cables have the lengths of `pose` under HOLD_TENSIONS.
     pub fn motor_positions_at(pose: &[f64; DOF]) -> [f64; CABLES] {
+        Self::motor_positions_under(pose, &HOLD_TENSIONS)
+    }
+    /// Motor angles at which the cables have the lengths of `pose` under
+    /// `tensions` (what a calibration at a known pose records from the
+    /// measured tensions, whatever the pretension).
+    pub fn motor_positions_under(
+        pose: &[f64; DOF],
+        tensions: &[f64; CABLES],
+    ) -> [f64; CABLES] {
         let mut q = cable_lengths(pose);
-        for ((v, &unstretched), &hold) in q
+        for ((v, &unstretched), &t) in q
             .iter_mut()
             .zip(UNSTRETCHED_HOME_LENGTHS.iter())
-            .zip(HOLD_TENSIONS.iter())
+            .zip(tensions.iter())
         {
-            *v = (*v / stretch(hold) - unstretched) * MOTOR_RADIANS_PER_LENGTH;
+            *v = (*v / stretch(t) - unstretched) * MOTOR_RADIANS_PER_LENGTH;
         }
         q
     }
@@ -4168,11 +4193,12 @@ impl Controller {
             return Err((StepStatus::NonFiniteInput, 0));
         }
         // Cable lengths l = l_home + (r/G) q, then forward kinematics (appendix).
-        let mut lengths = add_scaled(
+        let unstretched = add_scaled(
             &UNSTRETCHED_HOME_LENGTHS,
             LENGTH_PER_MOTOR_RADIAN,
             &measurements.motor_positions,
         );
+        let mut lengths = unstretched;
         for (l, &t) in lengths.iter_mut().zip(measurements.tensions.iter()) {
             *l *= stretch(t);
         }
@@ -4182,6 +4208,28 @@ impl Controller {
         let mut length_rates = measurements.motor_velocities;
         for (v, &t) in length_rates.iter_mut().zip(measurements.tensions.iter()) {
             *v = *v * LENGTH_PER_MOTOR_RADIAN * stretch(t);
+        }
+        // Kelvin-Voigt cables: τ_e lags τ by T_c = L c/EA (backward Euler), and the stretch rate (τ − τ_e)/c adds to l̇.
+        let mut elastic = measurements.tensions;
+        if let Some(last) = self.elastic_tensions {
+            for (((e, &last_e), &t), &l) in elastic
+                .iter_mut()
+                .zip(last.iter())
+                .zip(measurements.tensions.iter())
+                .zip(unstretched.iter())
+            {
+                let x = STRETCH_FILTER_RATE / l;
+                if x.is_finite() && x > 0.0 {
+                    *e = (last_e + x * t) / (1.0 + x);
+                }
+            }
+        }
+        for ((v, &t), &e) in length_rates
+            .iter_mut()
+            .zip(measurements.tensions.iter())
+            .zip(elastic.iter())
+        {
+            *v += (t - e) / CABLE_DAMPING;
         }
         let geometry = cable_geometry(&pose)
             .ok_or((StepStatus::ForwardKinematicsFailed, fk_iterations))?;
@@ -4199,6 +4247,35 @@ impl Controller {
         // Dynamics (eqs. 1-2): ẍ = M⁻¹W τ + M⁻¹(g − C ẋ).
         let (per_tension, free_accel) = accelerations(&pose, &twist, &w)
             .ok_or((StepStatus::ModelSingular, fk_iterations))?;
+        // Disturbance d: the residual of the twist's change against M⁻¹(W τ + g − C ẋ), filtered, within what the cables could produce.
+        let mut accel = free_accel;
+        for (a, row) in accel.iter_mut().zip(per_tension.iter()) {
+            for (&p, &t) in row.iter().zip(measurements.tensions.iter()) {
+                *a += p * t;
+            }
+        }
+        let mut disturbance = self.disturbance;
+        if let Some((last_twist, last_accel)) = self.last_motion {
+            for (r, d) in disturbance.iter_mut().enumerate() {
+                let (Some(&v), Some(&lv), Some(&a), Some(&la), Some(row)) = (
+                    twist.get(r),
+                    last_twist.get(r),
+                    accel.get(r),
+                    last_accel.get(r),
+                    per_tension.get(r),
+                ) else {
+                    continue;
+                };
+                let residual = (v - lv) / DT - 0.5 * (la + a);
+                let bound = TENSION_MAX
+                    * row.iter().fold(0.0, |s, p| s + libm::fabs(*p));
+                *d = (*d + DISTURBANCE_GAIN * (residual - *d)).max(-bound).min(bound);
+            }
+        }
+        let mut free_accel = free_accel;
+        for (a, &d) in free_accel.iter_mut().zip(disturbance.iter()) {
+            *a += d;
+        }
         // z of eq. (9): the last set-point, or the measured tensions.
         let previous = match self.last_setpoints {
             Some(last) if !PREVIOUS_TENSION_MEASURED => last,
@@ -4300,6 +4377,9 @@ impl Controller {
         self.active_set = solution.active_set;
         self.last_setpoints = Some(setpoints);
         self.last_pose = pose;
+        self.elastic_tensions = Some(elastic);
+        self.disturbance = disturbance;
+        self.last_motion = Some((twist, accel));
         Ok(StepOutput {
             tension_setpoints: setpoints,
             motor_velocity_commands: commands,
@@ -4336,6 +4416,8 @@ impl Controller {
             _ => [0.0; CABLES],
         };
         self.last_setpoints = Some(setpoints);
+        self.elastic_tensions = None;
+        self.last_motion = None;
         StepOutput {
             tension_setpoints: setpoints,
             motor_velocity_commands: commands,
@@ -4418,6 +4500,11 @@ pub enum CalibrationError {
     },
     /// The pose given is not a finite pose of this robot.
     InvalidPose,
+    /// A load pin read outside [TENSION_SENSOR_MIN, TENSION_SENSOR_MAX] or not finite.
+    Tension {
+        /// The cable.
+        cable: u32,
+    },
 }
 /// What one cycle did.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -4464,7 +4551,8 @@ impl DriveLoop {
     pub fn controller(&self) -> &Controller {
         &self.controller
     }
-    /// Record the encoder offsets with the platform resting at HOME.
+    /// Record the encoder offsets with the platform resting at HOME (the
+    /// cables' stretch from the load pins).
     pub fn calibrate_at_home<D: DriveInterface>(
         &mut self,
         drives: &mut D,
@@ -4482,7 +4570,16 @@ impl DriveLoop {
             return Err(CalibrationError::InvalidPose);
         }
         let raw = drives.motor_positions();
-        let expected = Controller::motor_positions_at(pose);
+        // Under the measured tensions: the cables' stretch at calibration is whatever the pretension is.
+        let tensions = drives.tensions();
+        for (i, &t) in tensions.iter().enumerate() {
+            if !(TENSION_SENSOR_MIN..=TENSION_SENSOR_MAX).contains(&t) {
+                return Err(CalibrationError::Tension {
+                    cable: i as u32,
+                });
+            }
+        }
+        let expected = Controller::motor_positions_under(pose, &tensions);
         if !all_finite(&expected) {
             return Err(CalibrationError::InvalidPose);
         }

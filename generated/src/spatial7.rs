@@ -3417,6 +3417,10 @@ impl Controller {
             integral: [0.0; CABLES],
         }
     }
+    /// d, the estimated unmodelled acceleration (zero when `mpc.disturbance_gain` is 0).
+    pub fn disturbance(&self) -> [f64; DOF] {
+        [0.0; DOF]
+    }
     /// Set the QP's warm start (for tests and replays).
     pub fn set_active_set(&mut self, active_set: [Bound; QP_SIZE]) {
         self.active_set = active_set;
@@ -3431,13 +3435,22 @@ impl Controller {
     }
     /// Motor angles at which the cables have the lengths of `pose` under HOLD_TENSIONS.
     pub fn motor_positions_at(pose: &[f64; DOF]) -> [f64; CABLES] {
+        Self::motor_positions_under(pose, &HOLD_TENSIONS)
+    }
+    /// Motor angles at which the cables have the lengths of `pose` under
+    /// `tensions` (what a calibration at a known pose records from the
+    /// measured tensions, whatever the pretension).
+    pub fn motor_positions_under(
+        pose: &[f64; DOF],
+        tensions: &[f64; CABLES],
+    ) -> [f64; CABLES] {
         let mut q = cable_lengths(pose);
-        for ((v, &unstretched), &hold) in q
+        for ((v, &unstretched), &t) in q
             .iter_mut()
             .zip(UNSTRETCHED_HOME_LENGTHS.iter())
-            .zip(HOLD_TENSIONS.iter())
+            .zip(tensions.iter())
         {
-            *v = (*v / stretch(hold) - unstretched) * MOTOR_RADIANS_PER_LENGTH;
+            *v = (*v / stretch(t) - unstretched) * MOTOR_RADIANS_PER_LENGTH;
         }
         q
     }
@@ -3468,11 +3481,12 @@ impl Controller {
             return Err((StepStatus::NonFiniteInput, 0));
         }
         // Cable lengths l = l_home + (r/G) q, then forward kinematics (appendix).
-        let mut lengths = add_scaled(
+        let unstretched = add_scaled(
             &UNSTRETCHED_HOME_LENGTHS,
             LENGTH_PER_MOTOR_RADIAN,
             &measurements.motor_positions,
         );
+        let mut lengths = unstretched;
         for (l, &t) in lengths.iter_mut().zip(measurements.tensions.iter()) {
             *l *= stretch(t);
         }
@@ -3711,6 +3725,11 @@ pub enum CalibrationError {
     },
     /// The pose given is not a finite pose of this robot.
     InvalidPose,
+    /// A load pin read outside [TENSION_SENSOR_MIN, TENSION_SENSOR_MAX] or not finite.
+    Tension {
+        /// The cable.
+        cable: u32,
+    },
 }
 /// What one cycle did.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -3757,7 +3776,8 @@ impl DriveLoop {
     pub fn controller(&self) -> &Controller {
         &self.controller
     }
-    /// Record the encoder offsets with the platform resting at HOME.
+    /// Record the encoder offsets with the platform resting at HOME (the
+    /// cables' stretch from the load pins).
     pub fn calibrate_at_home<D: DriveInterface>(
         &mut self,
         drives: &mut D,
@@ -3775,7 +3795,16 @@ impl DriveLoop {
             return Err(CalibrationError::InvalidPose);
         }
         let raw = drives.motor_positions();
-        let expected = Controller::motor_positions_at(pose);
+        // Under the measured tensions: the cables' stretch at calibration is whatever the pretension is.
+        let tensions = drives.tensions();
+        for (i, &t) in tensions.iter().enumerate() {
+            if !(TENSION_SENSOR_MIN..=TENSION_SENSOR_MAX).contains(&t) {
+                return Err(CalibrationError::Tension {
+                    cable: i as u32,
+                });
+            }
+        }
+        let expected = Controller::motor_positions_under(pose, &tensions);
         if !all_finite(&expected) {
             return Err(CalibrationError::InvalidPose);
         }

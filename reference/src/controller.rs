@@ -4,10 +4,12 @@
 //! One [`Controller::step`]:
 //!
 //! 1. cable lengths and length rates from motor angles, motor velocities and
-//!    load pins, `l = (L(0) + (r/G) q)(1 + τ/EA)` ([`crate::length_model`]);
+//!    load pins, `l = (L(0) + (r/G) q)(1 + τ/EA)` ([`crate::length_model`]),
+//!    plus the cables' stretch rate when a damping is given ([`crate::estimation`]);
 //! 2. forward kinematics (warm-started from the last pose) and the twist
 //!    from l̇ = −Wᵀ ẋ;
-//! 3. the discrete model (eq. 3), the condensed prediction (eq. 4) and the QP
+//! 3. the disturbance estimate d when enabled ([`crate::estimation`]), the
+//!    discrete model (eq. 3, d in v), the condensed prediction (eq. 4) and the QP
 //!    (eq. 11) with z = the previous set-point (or the measured tensions);
 //! 4. the active-set solve, warm-started from the last active set;
 //! 5. τ_d = the first m entries of U*, ẋ_MPC from y(t+Δt) = A y + B τ_d + v;
@@ -23,7 +25,8 @@
 //! used (it is inside the limits) and the status says so. Every output is
 //! finite and every τ_d lies in [τ_min, τ_max].
 
-use crate::discrete::discrete_model;
+use crate::discrete::discrete_model_with_disturbance;
+use crate::estimation::{disturbance_update, model_accelerations, stretch_rates};
 use crate::forward_kinematics::{forward_kinematics, twist_from_length_rates};
 use crate::kinematics::wrench_matrix;
 use crate::length_model::LengthModel;
@@ -110,6 +113,13 @@ pub struct Controller {
     last_setpoints: Option<DVector<f64>>,
     active_set: Vec<Bound>,
     tension_loop: TensionLoop,
+    /// τ_e of the stretch-rate filter (None: restart from the measured tensions).
+    elastic_tensions: Option<DVector<f64>>,
+    /// d, the estimated unmodelled acceleration (n).
+    disturbance: DVector<f64>,
+    /// ẋ and a = M⁻¹(W τ + g − C ẋ) under the measured tensions, of the last
+    /// step that applied the MPC (None after a fault).
+    last_motion: Option<(DVector<f64>, DVector<f64>)>,
 }
 
 impl Controller {
@@ -121,6 +131,9 @@ impl Controller {
             active_set: vec![Bound::Free; robot.qp_size()],
             tension_loop: TensionLoop::new(robot.cable_count()),
             last_setpoints: None,
+            elastic_tensions: None,
+            disturbance: DVector::zeros(robot.dof()),
+            last_motion: None,
             robot,
         }
     }
@@ -185,12 +198,25 @@ impl Controller {
         if !inputs_finite || !sizes_ok {
             return Err((StepStatus::NonFiniteInput, 0));
         }
-        let (lengths, length_rates) = self.length_model.lengths_and_rates(
+        let (lengths, mut length_rates) = self.length_model.lengths_and_rates(
             robot,
             &measurements.motor_positions,
             &measurements.motor_velocities,
             &measurements.tensions,
         );
+        let unstretched = DVector::from_fn(m, |i, _| {
+            lengths[i] / robot.drives.stretch(measurements.tensions[i])
+        });
+        let elastic = stretch_rates(
+            robot,
+            self.elastic_tensions.as_ref(),
+            &measurements.tensions,
+            &unstretched,
+        )
+        .map(|(rates, elastic)| {
+            length_rates += rates;
+            elastic
+        });
         let fk = match forward_kinematics(robot, &lengths, &self.last_pose) {
             Ok(fk) => fk,
             Err(_) => return Err((StepStatus::ForwardKinematicsFailed, 0)),
@@ -201,7 +227,19 @@ impl Controller {
         let mut state = DVector::zeros(2 * n);
         state.rows_mut(0, n).copy_from(&fk.pose);
         state.rows_mut(n, n).copy_from(&twist);
-        let Ok(model) = discrete_model(robot, &state) else {
+        let Some((per_tension, free_accel)) = model_accelerations(robot, &fk.pose, &twist) else {
+            return Err((StepStatus::ModelSingular, fk.iterations));
+        };
+        let accel = &per_tension * &measurements.tensions + &free_accel;
+        let disturbance = disturbance_update(
+            robot,
+            &self.disturbance,
+            self.last_motion.as_ref(),
+            &twist,
+            &accel,
+            &per_tension,
+        );
+        let Ok(model) = discrete_model_with_disturbance(robot, &state, &disturbance) else {
             return Err((StepStatus::ModelSingular, fk.iterations));
         };
         let prediction = condensed_prediction(
@@ -245,9 +283,13 @@ impl Controller {
             &mpc_twist,
             robot.mpc.dt,
         );
+
         self.active_set = solution.active_set.clone();
         self.last_setpoints = Some(setpoints.clone());
         self.last_pose = fk.pose.clone();
+        self.elastic_tensions = elastic;
+        self.disturbance = disturbance;
+        self.last_motion = Some((twist.clone(), accel));
         Ok(StepOutput {
             tension_setpoints: setpoints,
             motor_velocity_commands: commands,
@@ -262,6 +304,11 @@ impl Controller {
                 fk_iterations: fk.iterations,
             },
         })
+    }
+
+    /// d, the estimated unmodelled acceleration ([`crate::estimation`]).
+    pub fn disturbance(&self) -> &DVector<f64> {
+        &self.disturbance
     }
 
     /// The safe reaction to a fault (see the module docs).
@@ -293,6 +340,8 @@ impl Controller {
             DVector::zeros(m)
         };
         self.last_setpoints = Some(setpoints.clone());
+        self.elastic_tensions = None;
+        self.last_motion = None;
         StepOutput {
             tension_setpoints: setpoints,
             motor_velocity_commands: commands,

@@ -64,6 +64,16 @@ pub enum ModelError {
 
 /// A, B, v at state `state` = [pose; twist] (2n values).
 pub fn discrete_model(robot: &Robot, state: &DVector<f64>) -> Result<DiscreteModel, ModelError> {
+    discrete_model_with_disturbance(robot, state, &DVector::zeros(robot.dof()))
+}
+
+/// [`discrete_model`] with an estimated unmodelled acceleration `disturbance`
+/// (n values) added to M⁻¹(g − C ẋ), so to v only ([`crate::estimation`]).
+pub fn discrete_model_with_disturbance(
+    robot: &Robot,
+    state: &DVector<f64>,
+    disturbance: &DVector<f64>,
+) -> Result<DiscreteModel, ModelError> {
     let n = robot.dof();
     let dt = robot.mpc.dt;
     let pose = state.rows(0, n).into_owned();
@@ -79,7 +89,7 @@ pub fn discrete_model(robot: &Robot, state: &DVector<f64>) -> Result<DiscreteMod
         .ok_or(ModelError::SingularAngleRates)?;
     let w = wrench_matrix(robot, &pose);
     let accel_per_tension = &m_inv * w;
-    let accel_free = &m_inv * (&dynamics.gravity - &dynamics.coriolis);
+    let accel_free = &m_inv * (&dynamics.gravity - &dynamics.coriolis) + disturbance;
 
     let mut a = DMatrix::identity(2 * n, 2 * n);
     a.view_mut((0, n), (n, n)).copy_from(&(&t * dt));

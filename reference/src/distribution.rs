@@ -128,3 +128,21 @@ pub fn nearest_tensions(
     };
     crate::qp::active_set::solve(&qp, None, 10 * m + 10).x
 }
+
+/// The tensions that hold `pose` nearest to the limits' midpoint (least
+/// Σ (τ_i − τ_mid)², inside the limits): a common pretension, and not the
+/// least-tension distribution an MPC with K_U > 0 moves to. None when the
+/// pose cannot be held.
+pub fn centred_tensions(robot: &Robot, pose: &DVector<f64>) -> Option<DVector<f64>> {
+    let w = wrench_matrix(robot, pose);
+    let mid = 0.5 * (robot.tension_min + robot.tension_max);
+    let centre = DVector::from_element(robot.cable_count(), mid);
+    let wrench = holding_wrench(robot, pose) - &w * &centre;
+    let delta = tension_distribution(
+        &w,
+        &wrench,
+        robot.tension_min - mid,
+        robot.tension_max - mid,
+    )?;
+    Some(delta + centre)
+}

@@ -35,6 +35,7 @@ pub fn planar_robot() -> Robot {
             tension_weight: 3.3e-3,
             tension_rate_weight: 0.3,
             qp_max_iterations: 46,
+            disturbance_gain: 0.0,
             previous_tension: PreviousTension::Commanded,
         },
         drives: DriveParams {
@@ -46,6 +47,7 @@ pub fn planar_robot() -> Robot {
             tension_sensor_range: [-20.0, 400.0],
             fault_hold_time: 0.5,
             cable_stiffness: None,
+            cable_damping: None,
         },
         tension_loop: TensionLoopParams {
             kp: 1e-3,

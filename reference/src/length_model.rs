@@ -59,10 +59,22 @@ impl LengthModel {
 
     /// Motor angles at which the cables have the lengths of `pose` under τ_h.
     pub fn motor_positions_at(&self, robot: &Robot, pose: &DVector<f64>) -> DVector<f64> {
+        self.motor_positions_under(robot, pose, &self.hold_tensions)
+    }
+
+    /// Motor angles at which the cables have the lengths of `pose` under
+    /// `tensions`: what an encoder calibration at a known pose records from
+    /// the measured tensions, whatever the pretension.
+    pub fn motor_positions_under(
+        &self,
+        robot: &Robot,
+        pose: &DVector<f64>,
+        tensions: &DVector<f64>,
+    ) -> DVector<f64> {
         let drives = &robot.drives;
         let lengths = cable_lengths(robot, pose);
         DVector::from_fn(lengths.len(), |i, _| {
-            (lengths[i] / drives.stretch(self.hold_tensions[i]) - self.unstretched_home[i])
+            (lengths[i] / drives.stretch(tensions[i]) - self.unstretched_home[i])
                 / drives.length_per_motor_radian()
         })
     }

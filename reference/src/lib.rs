@@ -43,6 +43,7 @@ pub mod controller;
 pub mod discrete;
 pub mod distribution;
 pub mod dynamics;
+pub mod estimation;
 pub mod examples;
 pub mod forward_kinematics;
 pub mod kinematics;

@@ -91,6 +91,8 @@ pub struct MpcParams {
     pub qp_max_iterations: usize,
     /// What z (eq. 9) is built from.
     pub previous_tension: PreviousTension,
+    /// Gain L ∈ [0, 1] of the disturbance estimate (0: off; see [`crate::estimation`]).
+    pub disturbance_gain: f64,
 }
 
 /// Winch drives: motor angle q to cable length l, and how the firmware's
@@ -130,6 +132,9 @@ pub struct DriveParams {
     /// K_U it can make tracking worse (the MPC then reacts to the true error
     /// through the tension loop's lag): tune them together.
     pub cable_stiffness: Option<f64>,
+    /// Cable damping c, N s/m (Kelvin-Voigt, with `cable_stiffness`): the
+    /// twist then accounts for the cables' stretch rate ([`crate::estimation`]).
+    pub cable_damping: Option<f64>,
 }
 
 impl DriveParams {

@@ -1,6 +1,6 @@
 //! The classical controller the MPC is compared with: computed torque with
 //! a Cartesian PID, then a separate tension distribution, then the same
-//! tension loop.
+//! tension loop (and the same pose and twist estimates as the MPC).
 //!
 //! ```text
 //! e = x_d − x (angles: ω-space via S(ψ)),   ė = ẋ_d − ẋ
@@ -20,6 +20,7 @@ use crate::plant::SensorReadings;
 use cdpr_reference::controller::StepStatus;
 use cdpr_reference::distribution::{nearest_tensions, tension_distribution};
 use cdpr_reference::dynamics::platform_dynamics;
+use cdpr_reference::estimation::stretch_rates;
 use cdpr_reference::forward_kinematics::{forward_kinematics, twist_from_length_rates};
 use cdpr_reference::kinematics::wrench_matrix;
 use cdpr_reference::length_model::LengthModel;
@@ -37,6 +38,8 @@ pub struct Baseline {
     integral: DVector<f64>,
     last_setpoints: Option<DVector<f64>>,
     tension_loop: TensionLoop,
+    /// The MPC's stretch-rate filter state, so that both see the same twist.
+    elastic_tensions: Option<DVector<f64>>,
     bandwidth: f64,
     /// Steps whose demanded wrench no tension inside the limits could produce.
     pub clipped_steps: usize,
@@ -51,6 +54,7 @@ impl Baseline {
             integral: DVector::zeros(robot.dof()),
             last_setpoints: None,
             tension_loop: TensionLoop::new(robot.cable_count()),
+            elastic_tensions: None,
             bandwidth: 2.0 * std::f64::consts::PI * 2.0,
             clipped_steps: 0,
             robot,
@@ -88,12 +92,24 @@ impl LoopController for Baseline {
         if !finite {
             return self.hold(StepStatus::NonFiniteInput);
         }
-        let (lengths, rates) = self.length_model.lengths_and_rates(
+        let (lengths, mut rates) = self.length_model.lengths_and_rates(
             robot,
             &sensors.motor_positions,
             &sensors.motor_velocities,
             &sensors.tensions,
         );
+        let unstretched = DVector::from_fn(lengths.len(), |i, _| {
+            lengths[i] / robot.drives.stretch(sensors.tensions[i])
+        });
+        if let Some((stretch, elastic)) = stretch_rates(
+            robot,
+            self.elastic_tensions.as_ref(),
+            &sensors.tensions,
+            &unstretched,
+        ) {
+            rates += stretch;
+            self.elastic_tensions = Some(elastic);
+        }
         let Ok(fk) = forward_kinematics(robot, &lengths, &self.last_pose) else {
             return self.hold(StepStatus::ForwardKinematicsFailed);
         };

@@ -1,11 +1,25 @@
 //! The control loop around the plant: every control period the controller
 //! sees the plant's sensors and the reference over its horizon, and the
 //! plant receives its motor velocity commands.
+//!
+//! **Rates.** The MPC step and its tension loop run once per `mpc.dt`
+//! (100 Hz on HRPCable); the plant integrates at its own step (5 kHz by
+//! default) and its winches follow each command through their lag, which
+//! stands for the drives' own, faster velocity loops.
+//!
+//! **Start-up.** Before the first step the encoders are calibrated as the
+//! firmware's `DriveLoop::calibrate_at_home` does: with the platform resting
+//! at home, the motor angles that give home's cable lengths under the
+//! *measured* tensions become zero. The plant rests under its pretension
+//! ([`crate::plant::Pretension`], by default not the controller's
+//! optimum), so the first steps show the MPC moving the tensions to its own
+//! distribution, smoothly because of the J_D term (k_Δu).
 
 use crate::plant::{Plant, SensorReadings};
 use crate::trajectory::Trajectory;
 use cdpr_reference::controller::{Controller, Measurements, StepStatus};
 use cdpr_reference::kinematics::spatial_pose;
+use cdpr_reference::length_model::LengthModel;
 use cdpr_reference::robot::{Motion, Robot};
 use cdpr_reference::rotation::angle_rate_map;
 use nalgebra::DVector;
@@ -111,13 +125,20 @@ pub fn run_for(
     events.sort_by(|a, b| a.at.total_cmp(&b.at));
     let mut next_event = 0;
     let mut samples = Vec::with_capacity(steps);
+    let calibration = {
+        let sensors = plant.sensors();
+        let expected =
+            LengthModel::new(robot).motor_positions_under(robot, &robot.home, &sensors.tensions);
+        &sensors.motor_positions - expected
+    };
     for k in 0..steps {
         let t = k as f64 * dt;
         while next_event < events.len() && events[next_event].at <= t {
-            plant.add_payload(events[next_event].mass);
+            plant.add_payload_over(events[next_event].mass, events[next_event].ramp);
             next_event += 1;
         }
-        let sensors = plant.sensors();
+        let mut sensors = plant.sensors();
+        sensors.motor_positions -= &calibration;
         let reference = trajectory.horizon(t, dt, hp, |p, r| twist_of_rates(robot.motion, p, r));
         let step = controller.step(&sensors, &reference);
         plant.command_motor_velocities(&step.motor_velocity_commands);

@@ -34,6 +34,7 @@
 //! Everything is integrated with classical RK4 at `integration_step`, the
 //! rotation re-orthonormalised after each step.
 
+use cdpr_reference::distribution::centred_tensions;
 use cdpr_reference::kinematics::{cable_lengths, spatial_pose};
 use cdpr_reference::length_model::LengthModel;
 use cdpr_reference::robot::{Motion, Robot};
@@ -60,6 +61,18 @@ pub struct PlantParams {
     pub integration_step: f64,
     /// Seed of the sensor noise.
     pub seed: u64,
+    /// The tensions the plant rests under at start (default: centred, not
+    /// the controller's optimum, so that start-up shows the MPC moving them).
+    pub pretension: Pretension,
+}
+
+/// How the plant's cables are pre-tensioned at home.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Pretension {
+    /// Nearest to the limits' midpoint ([`centred_tensions`]).
+    Centred,
+    /// The least-tension distribution (what the controller's calibration assumes).
+    LeastTension,
 }
 
 impl Default for PlantParams {
@@ -73,6 +86,7 @@ impl Default for PlantParams {
             load_pin_noise: 0.5,
             integration_step: 2e-4,
             seed: 1,
+            pretension: Pretension::Centred,
         }
     }
 }
@@ -122,19 +136,32 @@ pub struct Plant {
     encoder_velocity: DVector<f64>,
     rng: Noise,
     added_mass: f64,
+    /// (start, ramp, mass) of the payloads coming on.
+    ramps: Vec<(f64, f64, f64)>,
+    /// The payload during the current RK4 step, kg.
+    payload_now: f64,
 }
 
 impl Plant {
-    /// The plant at rest at `robot.home`, its cables pre-tensioned to the
-    /// static tension distribution there (exact equilibrium), the encoders at zero.
+    /// The plant at rest at `robot.home`, its cables pre-tensioned to
+    /// [`PlantParams::pretension`] (an exact equilibrium), the encoders at zero.
     pub fn at_home(robot: &Robot, params: PlantParams) -> Plant {
+        let tensions = match params.pretension {
+            Pretension::Centred => centred_tensions(robot, &robot.home),
+            Pretension::LeastTension => None,
+        }
+        .unwrap_or_else(|| LengthModel::new(robot).hold_tensions);
+        Self::at_home_under(robot, params, &tensions)
+    }
+
+    /// The plant at rest at `robot.home` under `tensions` (which should hold it
+    /// there: W τ = −g), the encoders at zero.
+    pub fn at_home_under(robot: &Robot, params: PlantParams, tensions: &DVector<f64>) -> Plant {
         let m = robot.cable_count();
         let home = robot.home.clone();
         let (p, angles) = spatial_pose(robot.motion, &home);
         let rotation = rotation_matrix(&angles);
         let lengths = cable_lengths(robot, &home);
-        // Pre-tensioned exactly as the controller's calibration assumes.
-        let tensions = LengthModel::new(robot).hold_tensions;
         // t = EA (l − L) / L  ⇒  L = l / (1 + t / EA).
         let unstretched = DVector::from_fn(m, |i, _| {
             lengths[i] / (1.0 + tensions[i] / params.cable_stiffness)
@@ -157,6 +184,8 @@ impl Plant {
             robot: robot.clone(),
             params,
             added_mass: 0.0,
+            ramps: Vec::new(),
+            payload_now: 0.0,
         }
     }
 
@@ -172,7 +201,32 @@ impl Plant {
 
     /// Add `mass` kg at the centre of mass (negative removes); the controller is not told.
     pub fn add_payload(&mut self, mass: f64) {
-        self.added_mass = (self.added_mass + mass).max(-0.9 * self.robot.mass);
+        self.add_payload_over(mass, 0.0);
+    }
+
+    /// Add `mass` kg linearly over the next `ramp` s, as a payload does when a
+    /// sling takes up its weight (0: at once). The mass comes on at rest
+    /// relative to the platform; the controller is not told.
+    pub fn add_payload_over(&mut self, mass: f64, ramp: f64) {
+        if ramp > 0.0 {
+            self.ramps.push((self.time, ramp, mass));
+        } else {
+            self.added_mass = (self.added_mass + mass).max(-0.9 * self.robot.mass);
+        }
+    }
+
+    /// The payload mass on the platform now, kg.
+    pub fn payload_mass(&self) -> f64 {
+        self.payload_mass_at(self.time)
+    }
+
+    fn payload_mass_at(&self, t: f64) -> f64 {
+        let ramping: f64 = self
+            .ramps
+            .iter()
+            .map(|&(start, ramp, mass)| mass * ((t - start) / ramp).clamp(0.0, 1.0))
+            .sum();
+        (self.added_mass + ramping).max(-0.9 * self.robot.mass)
     }
 
     /// Set the motor velocity commands, rad/s (held until the next call).
@@ -192,7 +246,8 @@ impl Plant {
         let h = self.params.integration_step;
         let steps = (duration / h).round().max(1.0) as usize;
         let h = duration / steps as f64;
-        for _ in 0..steps {
+        for i in 0..steps {
+            self.payload_now = self.payload_mass_at(self.time + i as f64 * h);
             self.rk4(h);
         }
         self.time += duration;
@@ -237,6 +292,25 @@ impl Plant {
         self.cable_forces(&self.state).0
     }
 
+    /// The true geometric cable length rates l̇ = −u·(v + ω × r), m/s.
+    pub fn length_rates(&self) -> DVector<f64> {
+        let s = &self.state;
+        let p = s.com - s.rotation * self.robot.center_of_mass;
+        DVector::from_iterator(
+            self.robot.cable_count(),
+            self.robot.cables.iter().map(|cable| {
+                let attachment = p + s.rotation * cable.platform;
+                let unit = (cable.frame - attachment).normalize();
+                -unit.dot(&(s.velocity + s.omega.cross(&(attachment - s.com))))
+            }),
+        )
+    }
+
+    /// The true motor velocities, rad/s.
+    pub fn motor_velocities(&self) -> &DVector<f64> {
+        &self.state.motor_velocity
+    }
+
     /// The true motor angles, rad.
     pub fn motor_angles(&self) -> &DVector<f64> {
         &self.state.motor_angle
@@ -275,7 +349,7 @@ impl Plant {
 
     fn derivative(&self, s: &State) -> Derivative {
         let robot = &self.robot;
-        let mass = robot.mass + self.added_mass;
+        let mass = robot.mass + self.payload_now;
         let (tensions, units, arms) = self.cable_forces(s);
         let mut force = robot.gravity * mass;
         let mut moment = Vector3::zeros();

@@ -22,7 +22,16 @@ pub struct Scenario {
 }
 
 /// The names `--scenario` accepts.
-pub const SCENARIOS: &[&str] = &["pick-and-place", "pick-and-place-reduced", "payload"];
+pub const SCENARIOS: &[&str] = &[
+    "pick-and-place",
+    "pick-and-place-reduced",
+    "payload",
+    "payload-step",
+];
+
+/// How long a picked-up payload takes to come on: the sling stretching as
+/// the platform lifts it off its support (the set-up of the paper's Fig. 7).
+pub const PAYLOAD_PICKUP_TIME: f64 = 0.2;
 
 fn pose(robot: &Robot, v: [f64; 6]) -> DVector<f64> {
     match robot.motion {
@@ -59,8 +68,9 @@ fn pick_and_place(robot: &Robot) -> Trajectory {
     }
 }
 
-/// A vertical motion with 50 % of the platform's mass added part-way.
-fn payload(robot: &Robot) -> Trajectory {
+/// A vertical motion: down 0.3 m, back up lifting 50 % of the platform's
+/// mass on the way (at 6 s, coming on over `ramp` s), then down again with it.
+fn payload(robot: &Robot, ramp: f64) -> Trajectory {
     let h = robot.home.as_slice();
     let vertical = |dz: f64| {
         let mut p = robot.home.clone();
@@ -74,22 +84,23 @@ fn payload(robot: &Robot) -> Trajectory {
             Segment {
                 to: vertical(-0.3),
                 duration: 4.0,
-                dwell: 2.0,
-            },
-            Segment {
-                to: vertical(0.2),
-                duration: 5.0,
-                dwell: 2.0,
+                dwell: 1.0,
             },
             Segment {
                 to: robot.home.clone(),
-                duration: 3.0,
+                duration: 4.0,
+                dwell: 2.0,
+            },
+            Segment {
+                to: vertical(-0.3),
+                duration: 4.0,
                 dwell: 2.0,
             },
         ],
         payload: vec![PayloadEvent {
-            at: 5.0,
+            at: 6.0,
             mass: 0.5 * robot.mass,
+            ramp,
         }],
     }
 }
@@ -111,8 +122,14 @@ pub fn scenario(robot: &Robot, name: &str) -> Option<Scenario> {
         }),
         "payload" => Some(Scenario {
             name: "payload",
-            description: "a vertical motion; 50 % of the platform's mass added at 5 s, unknown to the controller",
-            trajectory: payload(robot),
+            description: "a vertical motion lifting 50 % of the platform's mass at 6 s (picked up over 0.2 s), unknown to the controller",
+            trajectory: payload(robot, PAYLOAD_PICKUP_TIME),
+            tension_max: None,
+        }),
+        "payload-step" => Some(Scenario {
+            name: "payload-step",
+            description: "the payload run with the mass on at once (a harder test than the paper's)",
+            trajectory: payload(robot, 0.0),
             tension_max: None,
         }),
         _ => None,

@@ -28,6 +28,8 @@ pub struct PayloadEvent {
     pub at: f64,
     /// Mass added, kg.
     pub mass: f64,
+    /// Over how long it comes on, s (0: at once).
+    pub ramp: f64,
 }
 
 /// Waypoints joined by quintic segments.

@@ -5,7 +5,8 @@
 //! never faults, tracks pick-and-place within the paper's 4.5 mm and 0.3°,
 //! and where the reduced limit makes the path infeasible it stays close while
 //! the baseline, which clips its tensions after the fact, loses the platform.
-//! The payload run does not reach the paper's 6 mm yet (see the issue notes).
+//! The payload run stays within the paper's 6 mm and 0.14°; the same payload
+//! put on at once (payload-step) within 1 cm.
 
 use cdpr_reference::controller::Controller;
 use cdpr_reference::robot::Robot;
@@ -96,11 +97,71 @@ fn reduced_limits_the_mpc_stays_close_the_baseline_does_not() {
 }
 
 #[test]
-fn payload_is_carried_without_violation() {
-    let mpc = simulate("payload", "reference", 9.0);
+fn payload_is_carried_within_the_papers_figures() {
+    // Down, then up lifting 11.5 kg at 6 s (picked up over 0.2 s): 10 s of it.
+    let mpc = simulate("payload", "reference", 10.0);
     assert_eq!(mpc.tension_limit_violations, 0);
     assert_eq!(mpc.fault_steps, 0);
-    // Not yet the paper's 6 mm (see the issue notes): the sudden 11.5 kg.
-    assert!(mpc.max_translation_error_m < 0.025, "{mpc:?}");
-    assert!(mpc.max_orientation_error_deg < 0.3, "{mpc:?}");
+    // The paper's experimental figures: 6 mm and 0.14°.
+    assert!(mpc.max_translation_error_m < 0.006, "{mpc:?}");
+    assert!(mpc.max_orientation_error_deg < 0.14, "{mpc:?}");
+    let baseline = simulate("payload", "baseline", 10.0);
+    assert!(
+        baseline.max_translation_error_m > 2.0 * mpc.max_translation_error_m,
+        "{baseline:?}"
+    );
+    // All 11.5 kg at once: harder than the paper's test; still no violation
+    // and under control (7 mm on this plant).
+    let step = simulate("payload-step", "reference", 10.0);
+    assert_eq!(step.tension_limit_violations, 0);
+    assert_eq!(step.fault_steps, 0);
+    assert!(step.max_translation_error_m < 0.01, "{step:?}");
+}
+
+/// The plant starts under centred pretensions (about 250 N), not the MPC's
+/// least-tension optimum: the MPC starts from what it measures and moves the
+/// tensions down smoothly (J_D), while the platform stays put at home.
+#[test]
+fn start_up_moves_the_tensions_smoothly_to_the_optimum() {
+    let robot = hrpcable();
+    let rest = cdpr_simulator::Trajectory {
+        start: robot.home.clone(),
+        segments: vec![cdpr_simulator::Segment {
+            to: robot.home.clone(),
+            duration: 4.0,
+            dwell: 0.0,
+        }],
+        payload: vec![],
+    };
+    let mut plant = Plant::at_home(&robot, PlantParams::default());
+    let start = plant.tensions();
+    let mut controller = Controller::new(robot.clone());
+    let samples = run_for(&mut controller, &robot, &mut plant, &rest, 4.0);
+
+    let first = &samples[0].step.tension_setpoints;
+    let last = &samples.last().unwrap().step.tension_setpoints;
+    let largest_jump = samples
+        .windows(2)
+        .map(|w| (&w[1].step.tension_setpoints - &w[0].step.tension_setpoints).amax())
+        .fold(0.0, f64::max);
+    let optimum = cdpr_reference::distribution::holding_tensions(&robot, &robot.home).unwrap();
+    eprintln!(
+        "start {start:.1}\nfirst τ_d {first:.1}\nafter 1 s {last:.1}\noptimum {optimum:.1}\nlargest step change {largest_jump:.2} N"
+    );
+    assert!(
+        (first - &start).amax() < 5.0,
+        "the first set-point starts from the measured tensions"
+    );
+    assert!(
+        start.sum() - optimum.sum() > 300.0,
+        "the pretension is far from the optimum"
+    );
+    // K_U = 1e-4 against k_Δu = 0.3: about 25 N/s, most of the way in 4 s.
+    assert!(
+        (last - &optimum).norm() < 0.5 * (&start - &optimum).norm(),
+        "moved at least half of the way"
+    );
+    assert!(largest_jump < 5.0, "smoothly: {largest_jump} N in one step");
+    let s = summarize(&samples, &robot);
+    assert!(s.max_translation_error_m < 0.001, "{s:?}");
 }

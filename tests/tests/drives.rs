@@ -81,6 +81,27 @@ macro_rules! drive_glue {
             lp.calibrate_at(&mut drive, &[f64::NAN; g::DOF]),
             Err(g::CalibrationError::InvalidPose)
         );
+        // ... and a load pin it cannot read the stretch from.
+        drive.tensions[g::CABLES - 1] = f64::NAN;
+        assert_eq!(
+            lp.calibrate_at_home(&mut drive),
+            Err(g::CalibrationError::Tension {
+                cable: (g::CABLES - 1) as u32
+            }),
+            "{name}"
+        );
+        drive.tensions[g::CABLES - 1] = g::TENSION_SENSOR_MAX * 2.0;
+        assert!(lp.calibrate_at_home(&mut drive).is_err(), "{name}");
+        drive.tensions = g::HOLD_TENSIONS;
+        // Under other tensions than HOLD_TENSIONS the calibration accounts for
+        // their stretch: the same raw positions then map to other motor angles.
+        let under =
+            g::Controller::motor_positions_under(&g::HOME, &g::HOLD_TENSIONS.map(|t| t + 50.0));
+        let at = g::Controller::motor_positions_at(&g::HOME);
+        assert!(
+            g::CABLE_COMPLIANCE == 0.0 || under.iter().zip(at.iter()).all(|(u, a)| u < a),
+            "{name}: more tension, more stretch, less cable paid out"
+        );
         lp.calibrate_at_home(&mut drive).unwrap();
         assert_eq!(lp.state(), g::DriveState::Running);
 

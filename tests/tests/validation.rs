@@ -121,7 +121,7 @@ fn unknown_fields_with_suggestions() {
             ("name: planar4", "name: planar4\ncolour: red"),
         ]),
         &[
-            "robot.yaml:5:1: error: unknown field `colour` at the top level; expected one of name, motion, gravity, platform, cables, tension, home, mpc, drives, tension_loop, forward_kinematics",
+            "robot.yaml:5:1: error: unknown field `colour` at the top level; expected one of name, motion, gravity, platform, cables, tension, home, mpc, drives, tension_loop, forward_kinematics, plant",
             "robot.yaml:9:3: error: unknown field `masss` in `platform` (did you mean `mass`?); expected one of mass, center_of_mass, inertia",
             "robot.yaml:9:3: error: missing field `mass` in `platform`; expected the platform mass in kg, a number > 0",
         ],
@@ -524,5 +524,72 @@ fn every_problem_is_reported_at_once() {
             "robot.yaml:16:23: error: unknown field `maxx` in `tension` (did you mean `max`?); expected one of min, max",
             "robot.yaml:19:7: error: `mpc.dt` is -0.01; expected the MPC sampling time in s, a number > 0",
         ],
+    );
+}
+
+#[test]
+fn estimation_fields_and_the_plant_section() {
+    expect(
+        planar(&[
+            (
+                "gear_ratio: 10",
+                "gear_ratio: 10\n  cable_damping: 200\nplant: { integration_step: 0.5, load_pin_noise: -1, seed: 1.5, winch_time_constant: 0 }",
+            ),
+            ("tension_rate: 0.3", "tension_rate: 0.3\n  disturbance_gain: 2"),
+        ]),
+        &[
+            "robot.yaml:26:21: error: `mpc.disturbance_gain` is 2; expected the gain L of the disturbance estimate, a number from 0 (off, the default) to 1",
+            "robot.yaml:30:18: error: `drives.cable_damping` is given without `drives.cable_stiffness`; expected the cables' damping c in N s/m, a number > 0 given with drives.cable_stiffness, so that the twist accounts for the cables' stretch rate (default: none)",
+            "robot.yaml:31:28: error: `plant.integration_step` is 0.5, longer than `mpc.dt` (0.01); expected the plant's RK4 step in s, a number > 0 and at most mpc.dt (default 2e-4)",
+            "robot.yaml:31:49: error: `plant.load_pin_noise` is -1; expected the standard deviation of the plant's load-pin noise in N, a number >= 0 (default 0.5)",
+            "robot.yaml:31:59: error: `plant.seed` is `1.5`, not a whole number; expected the seed of the plant's sensor noise, a whole number (default 1)",
+        ],
+    );
+}
+
+/// A plant description holds only what differs from the controller's; its
+/// problems are located in the plant file.
+#[test]
+fn plant_descriptions_are_laid_over_the_controller_description() {
+    let base = std::fs::read(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../robots/hrpcable.yaml"
+    ))
+    .unwrap();
+    let plant = cdpr_codegen::check_plant_source(
+        "plant.yaml",
+        b"platform:\n  mass: 34.5\ndrives: { cable_stiffness: 1.5e5 }\nplant: { seed: 9 }\n",
+        "robots/hrpcable.yaml",
+        &base,
+    )
+    .unwrap();
+    assert_eq!(plant.robot.mass, 34.5);
+    assert_eq!(
+        plant.robot.inertia[(0, 0)],
+        2.2,
+        "the rest of `platform` stays"
+    );
+    assert_eq!(plant.robot.drives.cable_stiffness, Some(1.5e5));
+    assert_eq!(
+        plant.robot.drives.drum_radius, 0.075,
+        "the rest of `drives` stays"
+    );
+    assert_eq!(plant.robot.cable_count(), 8);
+    assert_eq!(plant.plant.seed, Some(9));
+    let err = cdpr_codegen::check_plant_source(
+        "plant.yaml",
+        b"platform:\n  mass: 0\n  colour: red\n",
+        "robots/hrpcable.yaml",
+        &base,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        err.contains("plant.yaml:2:9: error: `platform.mass` is 0"),
+        "{err}"
+    );
+    assert!(
+        err.contains("plant.yaml:3:3: error: unknown field `colour` in `platform`"),
+        "{err}"
     );
 }

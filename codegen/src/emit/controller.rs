@@ -21,6 +21,87 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
         let il = u(i);
         quote!(clamp(solution.x[#il], TENSION_MIN, TENSION_MAX))
     });
+    let r = ctx.robot;
+    let stretch_enabled = r.drives.cable_stiffness.is_some() && r.drives.cable_damping.is_some();
+    let disturbance_enabled = r.mpc.disturbance_gain > 0.0;
+    let (stretch_field, stretch_init, stretch_block, stretch_commit, stretch_reset) =
+        if stretch_enabled {
+            (
+                quote!(elastic_tensions: Option<[f64; CABLES]>,),
+                quote!(elastic_tensions: None,),
+                quote! {
+                    __cdpr_comment!("Kelvin-Voigt cables: τ_e lags τ by T_c = L c/EA (backward Euler), and the stretch rate (τ − τ_e)/c adds to l̇.");
+                    let mut elastic = measurements.tensions;
+                    if let Some(last) = self.elastic_tensions {
+                        for (((e, &last_e), &t), &l) in elastic.iter_mut().zip(last.iter()).zip(measurements.tensions.iter()).zip(unstretched.iter()) {
+                            let x = STRETCH_FILTER_RATE / l;
+                            if x.is_finite() && x > 0.0 {
+                                *e = (last_e + x * t) / (1.0 + x);
+                            }
+                        }
+                    }
+                    for ((v, &t), &e) in length_rates.iter_mut().zip(measurements.tensions.iter()).zip(elastic.iter()) {
+                        *v += (t - e) / CABLE_DAMPING;
+                    }
+                },
+                quote!(self.elastic_tensions = Some(elastic);),
+                quote!(self.elastic_tensions = None;),
+            )
+        } else {
+            Default::default()
+        };
+    let (dist_field, dist_init, dist_block, dist_commit, dist_reset, dist_get) =
+        if disturbance_enabled {
+            (
+                quote! {
+                    disturbance: [f64; DOF],
+                    last_motion: Option<([f64; DOF], [f64; DOF])>,
+                },
+                quote! {
+                    disturbance: [0.0; DOF],
+                    last_motion: None,
+                },
+                quote! {
+                    __cdpr_comment!("Disturbance d: the residual of the twist's change against M⁻¹(W τ + g − C ẋ), filtered, within what the cables could produce.");
+                    let mut accel = free_accel;
+                    for (a, row) in accel.iter_mut().zip(per_tension.iter()) {
+                        for (&p, &t) in row.iter().zip(measurements.tensions.iter()) {
+                            *a += p * t;
+                        }
+                    }
+                    let mut disturbance = self.disturbance;
+                    if let Some((last_twist, last_accel)) = self.last_motion {
+                        for (r, d) in disturbance.iter_mut().enumerate() {
+                            let (Some(&v), Some(&lv), Some(&a), Some(&la), Some(row)) = (twist.get(r), last_twist.get(r), accel.get(r), last_accel.get(r), per_tension.get(r)) else {
+                                continue;
+                            };
+                            let residual = (v - lv) / DT - 0.5 * (la + a);
+                            let bound = TENSION_MAX * row.iter().fold(0.0, |s, p| s + libm::fabs(*p));
+                            *d = (*d + DISTURBANCE_GAIN * (residual - *d)).max(-bound).min(bound);
+                        }
+                    }
+                    let mut free_accel = free_accel;
+                    for (a, &d) in free_accel.iter_mut().zip(disturbance.iter()) {
+                        *a += d;
+                    }
+                },
+                quote! {
+                    self.disturbance = disturbance;
+                    self.last_motion = Some((twist, accel));
+                },
+                quote!(self.last_motion = None;),
+                quote!(self.disturbance),
+            )
+        } else {
+            (
+                quote!(),
+                quote!(),
+                quote!(),
+                quote!(),
+                quote!(),
+                quote!([0.0; DOF]),
+            )
+        };
     quote! {
         /// The MPC of Fig. 2 for this robot: forward kinematics, the QP of eq. 11 solved
         /// by the active-set method, and the tension loop, once per control period.
@@ -35,6 +116,8 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
             last_setpoints: Option<[f64; CABLES]>,
             active_set: [Bound; QP_SIZE],
             integral: [f64; CABLES],
+            #stretch_field
+            #dist_field
         }
 
         impl Default for Controller {
@@ -51,7 +134,14 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
                     last_setpoints: None,
                     active_set: [Bound::Free; QP_SIZE],
                     integral: [0.0; CABLES],
+                    #stretch_init
+                    #dist_init
                 }
+            }
+
+            /// d, the estimated unmodelled acceleration (zero when `mpc.disturbance_gain` is 0).
+            pub fn disturbance(&self) -> [f64; DOF] {
+                #dist_get
             }
 
             /// Set the QP's warm start (for tests and replays).
@@ -71,9 +161,16 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
 
             /// Motor angles at which the cables have the lengths of `pose` under HOLD_TENSIONS.
             pub fn motor_positions_at(pose: &[f64; DOF]) -> [f64; CABLES] {
+                Self::motor_positions_under(pose, &HOLD_TENSIONS)
+            }
+
+            /// Motor angles at which the cables have the lengths of `pose` under
+            /// `tensions` (what a calibration at a known pose records from the
+            /// measured tensions, whatever the pretension).
+            pub fn motor_positions_under(pose: &[f64; DOF], tensions: &[f64; CABLES]) -> [f64; CABLES] {
                 let mut q = cable_lengths(pose);
-                for ((v, &unstretched), &hold) in q.iter_mut().zip(UNSTRETCHED_HOME_LENGTHS.iter()).zip(HOLD_TENSIONS.iter()) {
-                    *v = (*v / stretch(hold) - unstretched) * MOTOR_RADIANS_PER_LENGTH;
+                for ((v, &unstretched), &t) in q.iter_mut().zip(UNSTRETCHED_HOME_LENGTHS.iter()).zip(tensions.iter()) {
+                    *v = (*v / stretch(t) - unstretched) * MOTOR_RADIANS_PER_LENGTH;
                 }
                 q
             }
@@ -101,7 +198,8 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
                     return Err((StepStatus::NonFiniteInput, 0));
                 }
                 __cdpr_comment!("Cable lengths l = l_home + (r/G) q, then forward kinematics (appendix).");
-                let mut lengths = add_scaled(&UNSTRETCHED_HOME_LENGTHS, LENGTH_PER_MOTOR_RADIAN, &measurements.motor_positions);
+                let unstretched = add_scaled(&UNSTRETCHED_HOME_LENGTHS, LENGTH_PER_MOTOR_RADIAN, &measurements.motor_positions);
+                let mut lengths = unstretched;
                 for (l, &t) in lengths.iter_mut().zip(measurements.tensions.iter()) {
                     *l *= stretch(t);
                 }
@@ -112,6 +210,7 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
                 for (v, &t) in length_rates.iter_mut().zip(measurements.tensions.iter()) {
                     *v = *v * LENGTH_PER_MOTOR_RADIAN * stretch(t);
                 }
+                #stretch_block
                 let geometry = cable_geometry(&pose).ok_or((StepStatus::ForwardKinematicsFailed, fk_iterations))?;
                 let w = geometry.wrench;
                 let mut minus_wt = [[0.0; DOF]; CABLES];
@@ -127,6 +226,7 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
                 __cdpr_comment!("Dynamics (eqs. 1-2): ẍ = M⁻¹W τ + M⁻¹(g − C ẋ).");
                 let (per_tension, free_accel) =
                     accelerations(&pose, &twist, &w).ok_or((StepStatus::ModelSingular, fk_iterations))?;
+                #dist_block
                 __cdpr_comment!("z of eq. (9): the last set-point, or the measured tensions.");
                 let previous = match self.last_setpoints {
                     Some(last) if !PREVIOUS_TENSION_MEASURED => last,
@@ -157,6 +257,8 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
                 self.active_set = solution.active_set;
                 self.last_setpoints = Some(setpoints);
                 self.last_pose = pose;
+                #stretch_commit
+                #dist_commit
                 Ok(StepOutput {
                     tension_setpoints: setpoints,
                     motor_velocity_commands: commands,
@@ -187,6 +289,8 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
                     _ => [0.0; CABLES],
                 };
                 self.last_setpoints = Some(setpoints);
+                #stretch_reset
+                #dist_reset
                 StepOutput {
                     tension_setpoints: setpoints,
                     motor_velocity_commands: commands,

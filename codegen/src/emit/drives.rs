@@ -121,6 +121,11 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
             },
             /// The pose given is not a finite pose of this robot.
             InvalidPose,
+            /// A load pin read outside [TENSION_SENSOR_MIN, TENSION_SENSOR_MAX] or not finite.
+            Tension {
+                /// The cable.
+                cable: u32,
+            },
         }
 
         /// What one cycle did.
@@ -172,7 +177,8 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
                 &self.controller
             }
 
-            /// Record the encoder offsets with the platform resting at HOME.
+            /// Record the encoder offsets with the platform resting at HOME (the
+            /// cables' stretch from the load pins).
             pub fn calibrate_at_home<D: DriveInterface>(&mut self, drives: &mut D) -> Result<(), CalibrationError> {
                 self.calibrate_at(drives, &HOME)
             }
@@ -184,7 +190,14 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
                     return Err(CalibrationError::InvalidPose);
                 }
                 let raw = drives.motor_positions();
-                let expected = Controller::motor_positions_at(pose);
+                __cdpr_comment!("Under the measured tensions: the cables' stretch at calibration is whatever the pretension is.");
+                let tensions = drives.tensions();
+                for (i, &t) in tensions.iter().enumerate() {
+                    if !(TENSION_SENSOR_MIN..=TENSION_SENSOR_MAX).contains(&t) {
+                        return Err(CalibrationError::Tension { cable: i as u32 });
+                    }
+                }
+                let expected = Controller::motor_positions_under(pose, &tensions);
                 if !all_finite(&expected) {
                     return Err(CalibrationError::InvalidPose);
                 }

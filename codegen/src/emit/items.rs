@@ -35,6 +35,31 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
     let ki = f(r.tension_loop.ki);
     let ilim = f(r.tension_loop.integral_limit);
     let measured = r.mpc.previous_tension == PreviousTension::Measured;
+    let estimation_constants = {
+        let stretch = match (r.drives.cable_stiffness, r.drives.cable_damping) {
+            (Some(ea), Some(c)) => {
+                let rate = f(r.mpc.dt * ea / c);
+                let c = f(c);
+                quote! {
+                    /// Cable damping c, N s/m (Kelvin-Voigt: τ = τ_e + c · stretch rate).
+                    pub const CABLE_DAMPING: f64 = #c;
+                    /// Δt EA / c, m: Δt over the elastic-tension lag L c / EA is this over L.
+                    const STRETCH_FILTER_RATE: f64 = #rate;
+                }
+            }
+            _ => quote!(),
+        };
+        let disturbance = if r.mpc.disturbance_gain > 0.0 {
+            let l = f(r.mpc.disturbance_gain);
+            quote! {
+                /// Gain L of the disturbance estimate.
+                pub const DISTURBANCE_GAIN: f64 = #l;
+            }
+        } else {
+            quote!()
+        };
+        quote!(#stretch #disturbance)
+    };
     let name = &r.name;
     quote! {
         /// The robot's name in its description.
@@ -85,6 +110,7 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
         const TENSION_INTEGRAL_LIMIT: f64 = #ilim;
         /// z of eq. (9) from the measured tensions (true) or the last set-point (false).
         pub const PREVIOUS_TENSION_MEASURED: bool = #measured;
+        #estimation_constants
         /// Shorter cables are treated as degenerate (the unit vector is undefined), m.
         const MIN_CABLE_LENGTH: f64 = 1e-9;
 

@@ -1,0 +1,152 @@
+//! `cdpr simulate ROBOT` without a scenario: the paper's experiments
+//! (section IV) side by side, the MPC against the baseline, with the
+//! paper's hardware figures next to them, and the plots of every run.
+
+use crate::simulate::{simulate, to_json, Run};
+use cdpr_reference::robot::Robot;
+use cdpr_simulator::scenarios::{scenario, SCENARIOS};
+use cdpr_simulator::PlantParams;
+use serde_json::json;
+use std::path::Path;
+use std::process::ExitCode;
+
+/// What the experiments run on.
+pub struct Setup<'a> {
+    pub robot: &'a Robot,
+    pub plant_robot: &'a Robot,
+    pub plant_params: &'a PlantParams,
+    /// The MPC: reference or generated.
+    pub controller: &'a str,
+    pub json: bool,
+    pub plot: Option<&'a Path>,
+}
+
+/// The paper's figures on HRPCable for each scenario.
+fn paper(scenario: &str) -> &'static str {
+    match scenario {
+        "pick-and-place" => "TE < 4.5 mm, OE < 0.3°",
+        "pick-and-place-reduced" => "TE > 250 mm, OE ~8°, limits kept",
+        "payload" => "TE < 6 mm, OE < 0.14°",
+        _ => "(not in the paper: the mass on at once)",
+    }
+}
+
+pub fn run(s: &Setup) -> ExitCode {
+    if s.controller == "baseline" {
+        eprintln!("error: the experiments run the MPC and the baseline side by side; give --controller reference or generated (or a --scenario)");
+        return ExitCode::FAILURE;
+    }
+    let mut rows = Vec::new();
+    let mut notes = Vec::new();
+    for &name in SCENARIOS {
+        let Some(sc) = scenario(s.robot, name) else {
+            continue;
+        };
+        // The generated code has its limits baked in: a changed limit runs the reference.
+        let mpc = if s.controller == "generated" && sc.tension_max.is_some() {
+            notes.push(format!(
+                "{name}: the reference MPC (the generated one has τ_max = {} baked in)",
+                s.robot.tension_max
+            ));
+            "reference"
+        } else {
+            s.controller
+        };
+        for (label, controller) in [("MPC", mpc), ("baseline", "baseline")] {
+            let outcome = match simulate(&Run {
+                robot: s.robot,
+                plant_robot: s.plant_robot,
+                plant_params: s.plant_params,
+                trajectory: &sc.trajectory,
+                tension_max: sc.tension_max,
+                controller,
+            }) {
+                Ok(o) => o,
+                Err(e) => {
+                    eprintln!("{e}");
+                    return ExitCode::FAILURE;
+                }
+            };
+            if let Some(dir) = s.plot {
+                let dir = dir.join(name).join(label.to_lowercase());
+                let title = format!("{name}, {label}");
+                if let Err(e) = crate::plot::write_plots(
+                    &dir,
+                    &outcome.samples,
+                    &outcome.controller_robot,
+                    &title,
+                ) {
+                    eprintln!("error: cannot write plots to {}: {e}", dir.display());
+                    return ExitCode::FAILURE;
+                }
+            }
+            rows.push((name, label, controller, outcome));
+        }
+    }
+    if s.json {
+        let runs: Vec<_> = rows
+            .iter()
+            .map(|(name, label, controller, o)| {
+                let mut v = to_json(&o.summary, name, controller, &o.controller_robot);
+                v["role"] = json!(label);
+                v["paper"] = json!(paper(name));
+                v
+            })
+            .collect();
+        println!("{}", json!({ "robot": s.robot.name, "experiments": runs }));
+        return ExitCode::SUCCESS;
+    }
+    println!(
+        "{}: the paper's experiments in simulation (Santos, Chemori, Gouttefarde, ICRA 2020, section IV)",
+        s.robot.name
+    );
+    println!(
+        "TE: translation error, OE: orientation error (plant's true pose against the desired one)"
+    );
+    println!();
+    println!(
+        "{:<24} {:<9} {:>10} {:>10} {:>9}  {:<16} {:>10} {:>7}  paper (HRPCable hardware)",
+        "experiment", "", "max TE", "rms TE", "max OE", "commanded τ, N", "violations", "clipped"
+    );
+    for (name, label, _, o) in &rows {
+        let m = &o.summary;
+        let shown = if *label == "MPC" { *name } else { "" };
+        println!(
+            "{:<24} {:<9} {:>7.2} mm {:>7.2} mm {:>8.3}°  [{:>5.1}, {:>5.1}]   {:>10} {:>7}  {}",
+            shown,
+            label,
+            m.max_translation_error_m * 1e3,
+            m.rms_translation_error_m * 1e3,
+            m.max_orientation_error_deg,
+            m.commanded_tension_min_n,
+            m.commanded_tension_max_n,
+            m.tension_limit_violations,
+            m.clipped_steps,
+            if *label == "MPC" { paper(name) } else { "" }
+        );
+    }
+    println!();
+    for (name, label, _, o) in &rows {
+        let m = &o.summary;
+        if *label == "MPC" && m.path_margin_min_n < 0.0 {
+            println!(
+                "{name}: with τ_max = {} N the desired path leaves the wrench-feasible region for {:.1} s, by up to {:.1} N",
+                o.controller_robot.tension_max, m.infeasible_time_s, -m.path_margin_min_n
+            );
+        }
+        if m.fault_steps > 0 {
+            println!("{name} ({label}): {} faulty step(s)", m.fault_steps);
+        }
+    }
+    for note in &notes {
+        println!("{note}");
+    }
+    println!("violations: control steps with a commanded tension outside the controller's limits; clipped: baseline steps whose demanded wrench no tension inside the limits could produce");
+    if let Some(dir) = s.plot {
+        println!(
+            "plots: {}/<experiment>/{{mpc,baseline}}/{{pose,errors,tensions}}.svg",
+            dir.display()
+        );
+    }
+    ExitCode::SUCCESS
+}
