@@ -36,5 +36,5 @@ drives:
   cable_stiffness: 1e5        # EA of the 4 mm synthetic cables, N: lengths account for stretch
   cable_damping: 200          # N s/m: the twist accounts for the cables' stretch rate
 tension_loop:
-  kp: 4.0e-3                  # (m/s)/N: four times the default, to track τ_d while cables stretch
-  ki: 3.0e-2                  # (m/s)/(N s)
+  kp: 3.0e-3                  # (m/s)/N: three times the default, to track τ_d while cables stretch
+  ki: 1.5e-2                  # (m/s)/(N s): 3e-2 loses cables 50 % stiffer than described (ROBUSTNESS.md)

@@ -3,6 +3,7 @@
 
 mod check;
 mod experiments;
+mod faults;
 mod generate;
 mod inspect;
 mod plot;
@@ -75,6 +76,20 @@ enum Command {
         #[arg(long)]
         plot: Option<PathBuf>,
     },
+    /// Run the closed-loop fault campaign (sensor failures, model errors, leaving the workspace).
+    Faults {
+        /// Robot description file (YAML).
+        robot: PathBuf,
+        /// Run this case only.
+        #[arg(long)]
+        only: Option<String>,
+        /// generated (default: the generated DriveLoop, as on the robot) or reference.
+        #[arg(long, default_value = "generated")]
+        controller: String,
+        /// Print one JSON object instead of the table.
+        #[arg(long)]
+        json: bool,
+    },
     /// Show the kinematics, the tension distribution and the MPC's QP at one pose.
     Inspect {
         /// Robot description file (YAML).
@@ -94,6 +109,12 @@ fn main() -> ExitCode {
         Command::Check { robots } => check::run(&robots),
         Command::Generate { robot, output } => generate::generate(&robot, output.as_deref()),
         Command::Regen { root, check } => generate::regen(&root, check),
+        Command::Faults {
+            robot,
+            only,
+            controller,
+            json,
+        } => faults::run(&robot, only.as_deref(), &controller, json),
         Command::Inspect { robot, pose, json } => inspect::run(&robot, pose.as_deref(), json),
         Command::Simulate {
             robot,

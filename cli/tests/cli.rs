@@ -460,3 +460,37 @@ fn simulate_with_a_plant_file_and_its_errors() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The fault campaign from the command line: every case, its reaction, and
+/// the worst QP iteration count and step time against the cap.
+#[test]
+fn faults_runs_the_campaign() {
+    let (code, out, err) = cdpr(&["faults", "robots/hrpcable.yaml", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    let cases = v["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 11, "{out}");
+    for c in cases {
+        assert_eq!(c["tension_limit_violations"], 0, "{c}");
+        assert_eq!(c["under_control"], true, "{c}");
+    }
+    let failed = cases
+        .iter()
+        .find(|c| c["case"] == "load-pin-fails")
+        .unwrap();
+    assert!(failed["stopped_at_s"].as_f64().unwrap() > 8.0);
+    assert!(v["worst_qp_iterations"].as_u64().unwrap() <= v["qp_max_iterations"].as_u64().unwrap());
+    assert!(v["worst_step_time_ns"].as_u64().unwrap() > 0);
+    let (code, out, _) = cdpr(&["faults", "robots/hrpcable.yaml", "--only", "nominal"]);
+    assert_eq!(code, 0);
+    assert!(
+        out.contains("| nominal |") && out.contains("worst QP iterations"),
+        "{out}"
+    );
+    let (code, _, err) = cdpr(&["faults", "robots/hrpcable.yaml", "--only", "nope"]);
+    assert_eq!(code, 1);
+    assert!(
+        err.contains("unknown fault case `nope`; expected one of nominal, noise-x10"),
+        "{err}"
+    );
+}

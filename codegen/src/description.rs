@@ -32,6 +32,7 @@
 //!   fault_hold_time: 0.5           # s
 //!   cable_stiffness: 1e5           # EA, N; default none (inextensible)
 //!   cable_damping: 200             # c, N s/m; default none (no stretch-rate estimate)
+//!   stuck_tension_time: 0.25       # s a load pin may repeat its reading bit for bit (0: never)
 //! tension_loop:                    # optional
 //!   kp: 1.0e-3                     # (m/s)/N
 //!   ki: 1.0e-2                     # (m/s)/(N s)
@@ -41,6 +42,8 @@
 //!   tolerance: 1.0e-10             # m, rad
 //!   residual_limit: 0.01           # m
 //! plant:                           # optional: the simulator's plant only, never the controller
+//!   cable_stiffness: 1e5           # EA, N (default: drives.cable_stiffness, else 1e5)
+//!   cable_damping: 200             # N s/m (default 200)
 //!   integration_step: 2.0e-4       # s, RK4
 //!   winch_time_constant: 0.01      # s, first-order lag of the motor velocity
 //!   max_motor_acceleration: 5000   # rad/s^2
@@ -49,8 +52,9 @@
 //!   seed: 1                        # of the sensor noise
 //! ```
 //!
-//! The plant's cables have the stiffness and damping of `drives.cable_stiffness`
-//! and `drives.cable_damping` (1e5 N and 200 N s/m when the description has none). A plant description (`cdpr simulate --plant`) is
+//! `drives.cable_stiffness` and `drives.cable_damping` are what the
+//! controller assumes; the plant's own cables are `plant.cable_stiffness`
+//! (by default the same EA, else 1e5 N) and `plant.cable_damping` (200 N s/m). A plant description (`cdpr simulate --plant`) is
 //! laid over the controller's description key by key ([`crate::check_plant_source`]),
 //! so it only needs the values that differ.
 
@@ -67,6 +71,8 @@ pub mod defaults {
     pub const GEAR_RATIO: f64 = 10.0;
     /// rad/s.
     pub const MAX_MOTOR_VELOCITY: f64 = 400.0;
+    /// s.
+    pub const STUCK_TENSION_TIME: f64 = 0.25;
     /// s.
     pub const FAULT_HOLD_TIME: f64 = 0.5;
     /// The default load-pin range, [−tension.max/10, 2·tension.max] N.
@@ -145,6 +151,7 @@ pub fn help(path: &str) -> &'static str {
         "drives.direction" => "one entry per cable, 1 where a positive drive reading pays the cable out and -1 where it reels it in (default all 1)",
         "drives.tension_sensor_range" => "[lo, hi] in N with lo <= tension.min and hi >= tension.max: load-pin readings outside it are faults (default [-tension.max/10, 2·tension.max])",
         "drives.fault_hold_time" => "seconds of controlled hold on a persisting fault before the motors stop, a number >= 0 (default 0.5)",
+        "drives.stuck_tension_time" => "how long a load pin may repeat its reading bit for bit before it counts as stuck, in s, a number >= 0 (0: never; default 0.25)",
         "drives.cable_damping" => "the cables' damping c in N s/m, a number > 0 given with drives.cable_stiffness, so that the twist accounts for the cables' stretch rate (default: none)",
         "mpc.disturbance_gain" => "the gain L of the disturbance estimate, a number from 0 (off, the default) to 1",
         "drives.cable_stiffness" => "the cables' axial stiffness EA in N, a number > 0, so that lengths account for stretch under the measured tensions (default: none, inextensible cables)",
@@ -156,7 +163,9 @@ pub fn help(path: &str) -> &'static str {
         "forward_kinematics.max_iterations" => "a whole number from 1 to 1000 (default 30)",
         "forward_kinematics.tolerance" => "the Gauss-Newton step tolerance in m and rad, a number > 0 (default 1e-10)",
         "forward_kinematics.residual_limit" => "the largest cable-length residual in m taken as consistent, a number > 0 (default 0.01)",
-        "plant" => "a mapping of the simulated plant's parameters: integration_step, winch_time_constant, max_motor_acceleration, encoder_counts_per_revolution, load_pin_noise, seed",
+        "plant" => "a mapping of the simulated plant's parameters: cable_stiffness, cable_damping, integration_step, winch_time_constant, max_motor_acceleration, encoder_counts_per_revolution, load_pin_noise, seed",
+        "plant.cable_stiffness" => "the plant's cable stiffness EA in N, a number > 0 (default: drives.cable_stiffness, else 1e5)",
+        "plant.cable_damping" => "the plant's cable damping in N s/m, a number >= 0 (default 200)",
         "plant.integration_step" => "the plant's RK4 step in s, a number > 0 and at most mpc.dt (default 2e-4)",
         "plant.winch_time_constant" => "the plant's motor velocity lag in s, a number >= 0 (default 0.01)",
         "plant.max_motor_acceleration" => "the plant's motor acceleration limit in rad/s^2, a number > 0 (default 5000)",
@@ -195,6 +204,8 @@ const TOP: &[Field] = &[
     optional("plant"),
 ];
 const PLANT: &[Field] = &[
+    optional("cable_stiffness"),
+    optional("cable_damping"),
     optional("integration_step"),
     optional("winch_time_constant"),
     optional("max_motor_acceleration"),
@@ -233,6 +244,7 @@ const DRIVES: &[Field] = &[
     optional("fault_hold_time"),
     optional("cable_stiffness"),
     optional("cable_damping"),
+    optional("stuck_tension_time"),
 ];
 const TENSION_LOOP: &[Field] = &[optional("kp"), optional("ki"), optional("integral_limit")];
 const FORWARD_KINEMATICS: &[Field] = &[
@@ -303,6 +315,7 @@ pub struct RawDescription {
     pub fault_hold_time: Num,
     pub cable_stiffness: Num,
     pub cable_damping: Num,
+    pub stuck_tension_time: Num,
     pub disturbance_gain: Num,
     pub kp: Num,
     pub ki: Num,
@@ -310,6 +323,8 @@ pub struct RawDescription {
     pub fk_max_iterations: Count,
     pub fk_tolerance: Num,
     pub fk_residual_limit: Num,
+    pub plant_cable_stiffness: Num,
+    pub plant_cable_damping: Num,
     pub plant_integration_step: Num,
     pub plant_winch_time_constant: Num,
     pub plant_max_motor_acceleration: Num,
@@ -426,6 +441,7 @@ pub fn decode(root: &Node, report: &mut Reporter) -> RawDescription {
         raw.fault_hold_time = field_number(&mut dec, &d, "fault_hold_time");
         raw.cable_stiffness = field_number(&mut dec, &d, "cable_stiffness");
         raw.cable_damping = field_number(&mut dec, &d, "cable_damping");
+        raw.stuck_tension_time = field_number(&mut dec, &d, "stuck_tension_time");
     }
     if let Some(t) = top
         .get("tension_loop")
@@ -447,6 +463,8 @@ pub fn decode(root: &Node, report: &mut Reporter) -> RawDescription {
         .get("plant")
         .and_then(|n| dec.section(n, "plant", PLANT))
     {
+        raw.plant_cable_stiffness = field_number(&mut dec, &p, "cable_stiffness");
+        raw.plant_cable_damping = field_number(&mut dec, &p, "cable_damping");
         raw.plant_integration_step = field_number(&mut dec, &p, "integration_step");
         raw.plant_winch_time_constant = field_number(&mut dec, &p, "winch_time_constant");
         raw.plant_max_motor_acceleration = field_number(&mut dec, &p, "max_motor_acceleration");

@@ -173,6 +173,7 @@ pub fn build(raw: &RawDescription, report: &mut Reporter) -> Option<Robot> {
     r.non_negative(&raw.fault_hold_time, "drives.fault_hold_time");
     r.positive(&raw.cable_stiffness, "drives.cable_stiffness");
     r.positive(&raw.cable_damping, "drives.cable_damping");
+    r.non_negative(&raw.stuck_tension_time, "drives.stuck_tension_time");
     if let (Some(c), None) = (&raw.cable_damping, &raw.cable_stiffness) {
         r.wrong(
             c.mark,
@@ -230,6 +231,8 @@ pub fn build(raw: &RawDescription, report: &mut Reporter) -> Option<Robot> {
     );
     r.positive(&raw.fk_tolerance, "forward_kinematics.tolerance");
     r.positive(&raw.fk_residual_limit, "forward_kinematics.residual_limit");
+    r.positive(&raw.plant_cable_stiffness, "plant.cable_stiffness");
+    r.non_negative(&raw.plant_cable_damping, "plant.cable_damping");
     r.positive(&raw.plant_integration_step, "plant.integration_step");
     if let (Some(h), Some(dt)) = (&raw.plant_integration_step, &raw.dt) {
         if h.value > dt.value && dt.value > 0.0 {
@@ -493,6 +496,7 @@ fn assemble(raw: &RawDescription, inertia: Matrix3<f64>) -> Option<Robot> {
             fault_hold_time: or(&raw.fault_hold_time, defaults::FAULT_HOLD_TIME),
             cable_stiffness: raw.cable_stiffness.as_ref().map(|c| c.value),
             cable_damping: raw.cable_damping.as_ref().map(|c| c.value),
+            stuck_tension_time: or(&raw.stuck_tension_time, defaults::STUCK_TENSION_TIME),
         },
         tension_loop: TensionLoopParams {
             kp: or(&raw.kp, defaults::KP),
@@ -605,6 +609,10 @@ pub fn check_model(robot: &Robot, raw: &RawDescription, report: &mut Reporter) -
 /// `None` where it does not). Only the simulator reads them.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct PlantSection {
+    /// EA, N.
+    pub cable_stiffness: Option<f64>,
+    /// N s/m.
+    pub cable_damping: Option<f64>,
     /// s.
     pub integration_step: Option<f64>,
     /// s.
@@ -623,6 +631,8 @@ pub struct PlantSection {
 pub fn plant_section(raw: &RawDescription) -> PlantSection {
     let v = |n: &Option<Spanned<f64>>| n.as_ref().map(|s| s.value);
     PlantSection {
+        cable_stiffness: v(&raw.plant_cable_stiffness),
+        cable_damping: v(&raw.plant_cable_damping),
         integration_step: v(&raw.plant_integration_step),
         winch_time_constant: v(&raw.plant_winch_time_constant),
         max_motor_acceleration: v(&raw.plant_max_motor_acceleration),

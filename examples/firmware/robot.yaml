@@ -42,5 +42,5 @@ drives:
   cable_stiffness: 1e5
   cable_damping: 200
 tension_loop:
-  kp: 4.0e-3
-  ki: 3.0e-2
+  kp: 3.0e-3
+  ki: 1.5e-2

@@ -71,8 +71,8 @@ pub const LENGTH_PER_MOTOR_RADIAN: f64 = 0.003;
 const MOTOR_RADIANS_PER_LENGTH: f64 = 3.333333333333333e2;
 /// Largest motor velocity command, rad/s.
 pub const MAX_MOTOR_VELOCITY: f64 = 600.0;
-const TENSION_KP: f64 = 0.004;
-const TENSION_KI: f64 = 0.03;
+const TENSION_KP: f64 = 0.003;
+const TENSION_KI: f64 = 0.015;
 const TENSION_INTEGRAL_LIMIT: f64 = 50.0;
 /// z of eq. (9) from the measured tensions (true) or the last set-point (false).
 pub const PREVIOUS_TENSION_MEASURED: bool = false;
@@ -123,6 +123,8 @@ pub enum StepStatus {
     NonFiniteInput,
     /// The model could not be built (degenerate cable, pitch at ±90°): hold.
     ModelSingular,
+    /// Finite inputs so large that the estimated or predicted twist overflowed: hold.
+    InputOutOfRange,
 }
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl StepStatus {
@@ -4141,6 +4143,14 @@ impl Controller {
     pub fn set_previous_setpoints(&mut self, setpoints: [f64; CABLES]) {
         self.last_setpoints = Some(setpoints);
     }
+    /// The tension set-point in force (HOLD_TENSIONS before the first step).
+    pub fn last_setpoints(&self) -> [f64; CABLES] {
+        self.last_setpoints.unwrap_or(HOLD_TENSIONS)
+    }
+    /// The last pose from forward kinematics (HOME before the first step).
+    pub fn last_pose(&self) -> [f64; DOF] {
+        self.last_pose
+    }
     /// Set the forward-kinematics warm start.
     pub fn set_last_pose(&mut self, pose: [f64; DOF]) {
         self.last_pose = pose;
@@ -4366,6 +4376,10 @@ impl Controller {
                 + prediction.b_v[5][6] * setpoints[6]
                 + prediction.b_v[5][7] * setpoints[7],
         ];
+        if !(all_finite(&twist) && all_finite(&mpc_twist)) {
+            self.last_pose = pose;
+            return Err((StepStatus::InputOutOfRange, fk_iterations));
+        }
         // Tension loop (section III-B): motor velocities from ẋ_MPC and the tension error.
         let commands = tension_loop(
             &mut self.integral,
@@ -4444,6 +4458,9 @@ pub const TENSION_SENSOR_MIN: f64 = -40.0;
 pub const TENSION_SENSOR_MAX: f64 = 800.0;
 /// Consecutive faulty cycles held before the motors stop (fault_hold_time / DT, rounded up).
 pub const FAULT_HOLD_CYCLES: u32 = 50u32;
+/// A load pin that repeats its reading bit for bit this many consecutive
+/// cycles is stuck (stuck_tension_time / DT, rounded up; 0: never).
+pub const STUCK_TENSION_CYCLES: u32 = 25u32;
 /// What the firmware implements over its drives and load pins, in the
 /// drives' own units (see RADIANS_PER_UNIT and DIRECTION).
 pub trait DriveInterface {
@@ -4489,6 +4506,12 @@ pub enum SensorFault {
         /// The cable.
         cable: u32,
     },
+    /// A load pin repeated its reading bit for bit for STUCK_TENSION_CYCLES cycles:
+    /// a live load pin is never that quiet, a dead one is.
+    TensionStuck {
+        /// The cable.
+        cable: u32,
+    },
 }
 /// Why calibration was refused.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -4525,6 +4548,8 @@ pub struct DriveLoop {
     offsets: [f64; CABLES],
     last_positions: Option<[f64; CABLES]>,
     state: DriveState,
+    last_tensions: [f64; CABLES],
+    unchanged_cycles: [u32; CABLES],
 }
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Default for DriveLoop {
@@ -4541,6 +4566,8 @@ impl DriveLoop {
             offsets: [0.0; CABLES],
             last_positions: None,
             state: DriveState::Uncalibrated,
+            last_tensions: [f64::NAN; CABLES],
+            unchanged_cycles: [0; CABLES],
         }
     }
     /// The state.
@@ -4637,7 +4664,8 @@ impl DriveLoop {
             *q = d * (r - o) * RADIANS_PER_UNIT;
             *v = d * rv * RADIANS_PER_UNIT;
         }
-        let fault = sensor_fault(&measurements, self.last_positions.as_ref());
+        let stuck = self.stuck_tension(&tensions);
+        let fault = sensor_fault(&measurements, self.last_positions.as_ref()).or(stuck);
         if !matches!(fault, Some(SensorFault::Position { .. })) {
             self.last_positions = Some(measurements.motor_positions);
         }
@@ -4657,6 +4685,32 @@ impl DriveLoop {
             output.motor_velocity_commands
         };
         self.write(drives, None, Some(output), commands)
+    }
+    /// Count the cycles each load pin repeats its reading; the first stuck one.
+    fn stuck_tension(&mut self, tensions: &[f64; CABLES]) -> Option<SensorFault> {
+        let mut stuck = None;
+        for (i, ((count, last), &t)) in self
+            .unchanged_cycles
+            .iter_mut()
+            .zip(self.last_tensions.iter_mut())
+            .zip(tensions.iter())
+            .enumerate()
+        {
+            *count = if t.to_bits() == last.to_bits() {
+                count.saturating_add(1)
+            } else {
+                0
+            };
+            *last = t;
+            if STUCK_TENSION_CYCLES > 0 && *count >= STUCK_TENSION_CYCLES
+                && stuck.is_none()
+            {
+                stuck = Some(SensorFault::TensionStuck {
+                    cable: i as u32,
+                });
+            }
+        }
+        stuck
     }
     fn fault_cycle(&mut self) {
         let cycles = match self.state {

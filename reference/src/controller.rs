@@ -63,6 +63,8 @@ pub enum StepStatus {
     NonFiniteInput,
     /// The model could not be built (singular mass matrix or angle-rate map): hold.
     ModelSingular,
+    /// Finite inputs so large that the estimated or predicted twist overflowed: hold.
+    InputOutOfRange,
 }
 
 impl StepStatus {
@@ -274,6 +276,10 @@ impl Controller {
         });
         let next = model.step(&state, &setpoints);
         let mpc_twist = next.rows(n, n).into_owned();
+        if !(twist.iter().chain(mpc_twist.iter()).all(|v| v.is_finite())) {
+            self.last_pose = fk.pose;
+            return Err((StepStatus::InputOutOfRange, fk.iterations));
+        }
         let w = wrench_matrix(robot, &fk.pose);
         let commands = self.tension_loop.update(
             robot,

@@ -48,6 +48,7 @@ pub fn planar_robot() -> Robot {
             fault_hold_time: 0.5,
             cable_stiffness: None,
             cable_damping: None,
+            stuck_tension_time: 0.25,
         },
         tension_loop: TensionLoopParams {
             kp: 1e-3,

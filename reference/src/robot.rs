@@ -135,6 +135,9 @@ pub struct DriveParams {
     /// Cable damping c, N s/m (Kelvin-Voigt, with `cable_stiffness`): the
     /// twist then accounts for the cables' stretch rate ([`crate::estimation`]).
     pub cable_damping: Option<f64>,
+    /// How long a load pin may repeat its reading bit for bit before the drive
+    /// glue takes it as stuck, s (0: never).
+    pub stuck_tension_time: f64,
 }
 
 impl DriveParams {

@@ -74,6 +74,9 @@ impl Baseline {
             status,
             qp_iterations: 0,
             clipped: false,
+            sensor_fault: None,
+            stopped: false,
+            step_time_ns: 0,
         }
     }
 }
@@ -172,6 +175,9 @@ impl LoopController for Baseline {
             status: StepStatus::Ok,
             qp_iterations: 0,
             clipped,
+            sensor_fault: None,
+            stopped: false,
+            step_time_ns: 0,
         }
     }
 }

@@ -39,6 +39,12 @@ pub struct StepRecord {
     pub qp_iterations: usize,
     /// The baseline's demanded wrench was infeasible and its tensions were clipped.
     pub clipped: bool,
+    /// The drive glue rejected a reading this cycle (the controller was not stepped).
+    pub sensor_fault: Option<String>,
+    /// The drive glue has stopped the motors (a fault outlasted its hold time).
+    pub stopped: bool,
+    /// Wall time of the call, ns (set by the loop).
+    pub step_time_ns: u64,
 }
 
 /// A controller the loop can drive: the reference, the generated code, a baseline.
@@ -65,6 +71,9 @@ impl LoopController for Controller {
             status: out.diagnostics.status,
             qp_iterations: out.diagnostics.qp_iterations,
             clipped: false,
+            sensor_fault: None,
+            stopped: false,
+            step_time_ns: 0,
         }
     }
 }
@@ -110,6 +119,26 @@ pub fn run(
     run_for(controller, robot, plant, trajectory, trajectory.duration())
 }
 
+/// A sensor failure injected between the plant and the controller.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SensorFailure {
+    /// From this time on, s.
+    pub at: f64,
+    /// The cable whose load pin fails.
+    pub cable: usize,
+    /// How it fails.
+    pub kind: FailureKind,
+}
+
+/// How a load pin fails.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FailureKind {
+    /// It reads NaN.
+    NonFinite,
+    /// It repeats the reading it had when it failed.
+    Stuck,
+}
+
 /// [`run`] for the first `duration` s only.
 pub fn run_for(
     controller: &mut dyn LoopController,
@@ -118,6 +147,19 @@ pub fn run_for(
     trajectory: &Trajectory,
     duration: f64,
 ) -> Vec<Sample> {
+    run_with_failures(controller, robot, plant, trajectory, duration, &[])
+}
+
+/// [`run_for`] with load pins failing as `failures` say.
+pub fn run_with_failures(
+    controller: &mut dyn LoopController,
+    robot: &Robot,
+    plant: &mut Plant,
+    trajectory: &Trajectory,
+    duration: f64,
+    failures: &[SensorFailure],
+) -> Vec<Sample> {
+    let mut stuck_values: Vec<Option<f64>> = vec![None; robot.cable_count()];
     let dt = robot.mpc.dt;
     let hp = robot.mpc.prediction_horizon;
     let steps = (duration.min(trajectory.duration()) / dt).round() as usize;
@@ -139,8 +181,19 @@ pub fn run_for(
         }
         let mut sensors = plant.sensors();
         sensors.motor_positions -= &calibration;
+        let cables = sensors.tensions.len();
+        for f in failures.iter().filter(|f| f.at <= t && f.cable < cables) {
+            sensors.tensions[f.cable] = match f.kind {
+                FailureKind::NonFinite => f64::NAN,
+                FailureKind::Stuck => {
+                    *stuck_values[f.cable].get_or_insert(sensors.tensions[f.cable])
+                }
+            };
+        }
         let reference = trajectory.horizon(t, dt, hp, |p, r| twist_of_rates(robot.motion, p, r));
-        let step = controller.step(&sensors, &reference);
+        let started = std::time::Instant::now();
+        let mut step = controller.step(&sensors, &reference);
+        step.step_time_ns = started.elapsed().as_nanos() as u64;
         plant.command_motor_velocities(&step.motor_velocity_commands);
         samples.push(Sample {
             time: t,

@@ -7,6 +7,7 @@
 
 pub mod baseline;
 pub mod closed_loop;
+pub mod faults;
 pub mod generated;
 pub mod plant;
 pub mod scenarios;

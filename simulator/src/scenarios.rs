@@ -172,6 +172,14 @@ pub struct Summary {
     pub path_margin_min_n: f64,
     /// Time the desired path spends outside the controller's feasible region, s.
     pub infeasible_time_s: f64,
+    /// Cycles the drive glue rejected a reading (the controller was not stepped).
+    pub sensor_fault_steps: usize,
+    /// Cycles with the motors stopped by the drive glue.
+    pub stopped_steps: usize,
+    /// Slowest controller call, ns.
+    pub step_time_max_ns: u64,
+    /// Median controller call, ns.
+    pub step_time_median_ns: u64,
 }
 
 /// The metrics of `samples` against the controller's robot (its limits).
@@ -201,6 +209,10 @@ pub fn summarize(samples: &[Sample], controller_robot: &Robot) -> Summary {
         clipped_steps: 0,
         path_margin_min_n: f64::INFINITY,
         infeasible_time_s: 0.0,
+        sensor_fault_steps: 0,
+        stopped_steps: 0,
+        step_time_max_ns: 0,
+        step_time_median_ns: 0,
     };
     let (mut sum_t, mut sum_o) = (0.0, 0.0);
     for (k, sample) in samples.iter().enumerate() {
@@ -231,6 +243,9 @@ pub fn summarize(samples: &[Sample], controller_robot: &Robot) -> Summary {
         s.qp_not_converged += usize::from(step.status == StepStatus::QpIterationLimit);
         s.fault_steps += usize::from(step.status.is_fault());
         s.clipped_steps += usize::from(step.clipped);
+        s.sensor_fault_steps += usize::from(step.sensor_fault.is_some());
+        s.stopped_steps += usize::from(step.stopped);
+        s.step_time_max_ns = s.step_time_max_ns.max(step.step_time_ns);
         // The static margin along the path, every 10th step (an LP each).
         if k % 10 == 0 {
             if let Some(margin) = holding_margin(controller_robot, &sample.desired) {
@@ -241,6 +256,9 @@ pub fn summarize(samples: &[Sample], controller_robot: &Robot) -> Summary {
             }
         }
     }
+    let mut times: Vec<u64> = samples.iter().map(|x| x.step.step_time_ns).collect();
+    times.sort_unstable();
+    s.step_time_median_ns = times.get(times.len() / 2).copied().unwrap_or(0);
     if !samples.is_empty() {
         s.rms_translation_error_m = (sum_t / samples.len() as f64).sqrt();
         s.rms_orientation_error_deg = (sum_o / samples.len() as f64).sqrt();

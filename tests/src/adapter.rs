@@ -133,6 +133,7 @@ macro_rules! generated_adapter {
                         g::StepStatus::ForwardKinematicsFailed => S::ForwardKinematicsFailed,
                         g::StepStatus::NonFiniteInput => S::NonFiniteInput,
                         g::StepStatus::ModelSingular => S::ModelSingular,
+                        g::StepStatus::InputOutOfRange => S::InputOutOfRange,
                     },
                     qp_status: d.qp_status.map(|s| match s {
                         g::QpStatus::Optimal => cdpr_reference::qp::QpStatus::Optimal,

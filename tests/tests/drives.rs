@@ -12,6 +12,10 @@ macro_rules! fake_drive {
             tensions: [f64; $g::CABLES],
             position_glitch: [f64; $g::CABLES],
             written: Option<[f64; $g::CABLES]>,
+            /// Live load pins never repeat a reading bit for bit: flip the last
+            /// bit of every other read (unless a test freezes them).
+            frozen: bool,
+            reads: u64,
         }
 
         impl FakeDrive {
@@ -35,7 +39,12 @@ macro_rules! fake_drive {
                 })
             }
             fn tensions(&mut self) -> [f64; $g::CABLES] {
-                self.tensions
+                self.reads += 1;
+                if self.frozen || self.reads % 2 == 0 {
+                    self.tensions
+                } else {
+                    self.tensions.map(|t| f64::from_bits(t.to_bits() ^ 1))
+                }
             }
             fn command_motor_velocities(&mut self, commands: &[f64; $g::CABLES]) {
                 self.written = Some(*commands);
@@ -56,6 +65,8 @@ macro_rules! drive_glue {
             tensions: g::HOLD_TENSIONS,
             position_glitch: [0.0; g::CABLES],
             written: None,
+            frozen: false,
+            reads: 0,
         };
         let mut hold = [[0.0; g::STATE_DIM]; g::PREDICTION_HORIZON];
         for row in hold.iter_mut() {
@@ -215,6 +226,26 @@ macro_rules! drive_glue {
             g::DriveState::Running,
             "{name}"
         );
+
+        // A load pin that repeats its reading bit for bit is stuck: after
+        // STUCK_TENSION_CYCLES cycles the winches stand still.
+        if g::STUCK_TENSION_CYCLES > 0 {
+            drive.frozen = true;
+            let mut first = None;
+            for cycle in 0..=g::STUCK_TENSION_CYCLES + 1 {
+                let report = lp.cycle(&mut drive, &hold);
+                if let Some(g::SensorFault::TensionStuck { cable }) = report.sensor_fault {
+                    first.get_or_insert(cycle);
+                    assert_eq!(cable, 0, "{name}: the first stuck pin");
+                    assert_eq!(report.commands, [0.0; g::CABLES]);
+                }
+            }
+            assert_eq!(first, Some(g::STUCK_TENSION_CYCLES), "{name}");
+            drive.frozen = false;
+            lp.reset();
+            let _ = lp.cycle(&mut drive, &hold);
+            assert!(lp.cycle(&mut drive, &hold).sensor_fault.is_none(), "{name}");
+        }
 
         // A controller fault (a NaN in the reference) is the controller's own hold.
         let mut bad = hold;

@@ -154,6 +154,16 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
                 self.last_setpoints = Some(setpoints);
             }
 
+            /// The tension set-point in force (HOLD_TENSIONS before the first step).
+            pub fn last_setpoints(&self) -> [f64; CABLES] {
+                self.last_setpoints.unwrap_or(HOLD_TENSIONS)
+            }
+
+            /// The last pose from forward kinematics (HOME before the first step).
+            pub fn last_pose(&self) -> [f64; DOF] {
+                self.last_pose
+            }
+
             /// Set the forward-kinematics warm start.
             pub fn set_last_pose(&mut self, pose: [f64; DOF]) {
                 self.last_pose = pose;
@@ -252,6 +262,10 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
                 let setpoints = [#(#setpoints),*];
                 __cdpr_comment!("ẋ_MPC: the velocity rows of y(t + Δt) = A y + B τ_d + v (eq. 3).");
                 let mpc_twist = [#(#mpc_twist),*];
+                if !(all_finite(&twist) && all_finite(&mpc_twist)) {
+                    self.last_pose = pose;
+                    return Err((StepStatus::InputOutOfRange, fk_iterations));
+                }
                 __cdpr_comment!("Tension loop (section III-B): motor velocities from ẋ_MPC and the tension error.");
                 let commands = tension_loop(&mut self.integral, &setpoints, &measurements.tensions, &w, &mpc_twist);
                 self.active_set = solution.active_set;

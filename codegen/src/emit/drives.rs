@@ -50,6 +50,9 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
         .ceil()
         .clamp(0.0, f64::from(u32::MAX));
     let hold_cycles = hold_cycles as u32;
+    let stuck_cycles = (d.stuck_tension_time / ctx.robot.mpc.dt - 1e-9)
+        .ceil()
+        .clamp(0.0, f64::from(u32::MAX)) as u32;
     quote! {
         #[doc = #units_doc]
         pub const RADIANS_PER_UNIT: f64 = #radians_per_unit;
@@ -61,6 +64,9 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
         pub const TENSION_SENSOR_MAX: f64 = #hi;
         /// Consecutive faulty cycles held before the motors stop (fault_hold_time / DT, rounded up).
         pub const FAULT_HOLD_CYCLES: u32 = #hold_cycles;
+        /// A load pin that repeats its reading bit for bit this many consecutive
+        /// cycles is stuck (stuck_tension_time / DT, rounded up; 0: never).
+        pub const STUCK_TENSION_CYCLES: u32 = #stuck_cycles;
 
         /// What the firmware implements over its drives and load pins, in the
         /// drives' own units (see RADIANS_PER_UNIT and DIRECTION).
@@ -109,6 +115,12 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
                 /// The cable.
                 cable: u32,
             },
+            /// A load pin repeated its reading bit for bit for STUCK_TENSION_CYCLES cycles:
+            /// a live load pin is never that quiet, a dead one is.
+            TensionStuck {
+                /// The cable.
+                cable: u32,
+            },
         }
 
         /// Why calibration was refused.
@@ -148,6 +160,8 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
             offsets: [f64; CABLES],
             last_positions: Option<[f64; CABLES]>,
             state: DriveState,
+            last_tensions: [f64; CABLES],
+            unchanged_cycles: [u32; CABLES],
         }
 
         impl Default for DriveLoop {
@@ -164,6 +178,8 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
                     offsets: [0.0; CABLES],
                     last_positions: None,
                     state: DriveState::Uncalibrated,
+                    last_tensions: [f64::NAN; CABLES],
+                    unchanged_cycles: [0; CABLES],
                 }
             }
 
@@ -252,7 +268,8 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
                     *q = d * (r - o) * RADIANS_PER_UNIT;
                     *v = d * rv * RADIANS_PER_UNIT;
                 }
-                let fault = sensor_fault(&measurements, self.last_positions.as_ref());
+                let stuck = self.stuck_tension(&tensions);
+                let fault = sensor_fault(&measurements, self.last_positions.as_ref()).or(stuck);
                 // A jumped encoder stays compared with its last good reading, so
                 // that a lasting jump keeps faulting instead of being accepted.
                 if !matches!(fault, Some(SensorFault::Position { .. })) {
@@ -274,6 +291,25 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
                     output.motor_velocity_commands
                 };
                 self.write(drives, None, Some(output), commands)
+            }
+
+            /// Count the cycles each load pin repeats its reading; the first stuck one.
+            fn stuck_tension(&mut self, tensions: &[f64; CABLES]) -> Option<SensorFault> {
+                let mut stuck = None;
+                for (i, ((count, last), &t)) in self
+                    .unchanged_cycles
+                    .iter_mut()
+                    .zip(self.last_tensions.iter_mut())
+                    .zip(tensions.iter())
+                    .enumerate()
+                {
+                    *count = if t.to_bits() == last.to_bits() { count.saturating_add(1) } else { 0 };
+                    *last = t;
+                    if STUCK_TENSION_CYCLES > 0 && *count >= STUCK_TENSION_CYCLES && stuck.is_none() {
+                        stuck = Some(SensorFault::TensionStuck { cable: i as u32 });
+                    }
+                }
+                stuck
             }
 
             fn fault_cycle(&mut self) {

@@ -155,6 +155,8 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
             NonFiniteInput,
             /// The model could not be built (degenerate cable, pitch at ±90°): hold.
             ModelSingular,
+            /// Finite inputs so large that the estimated or predicted twist overflowed: hold.
+            InputOutOfRange,
         }
 
         impl StepStatus {
