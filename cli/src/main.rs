@@ -1,6 +1,7 @@
 //! `cdpr`: the command line of cdpr-mpc. Every subcommand is a thin front end
 //! over `cdpr-codegen` (parse → validate → model) and `cdpr-reference`.
 
+mod bench;
 mod check;
 mod experiments;
 mod faults;
@@ -90,6 +91,31 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Time the generated step and QP against the reference, Clarabel and OSQP on a recorded run.
+    Bench {
+        /// Robot description file (YAML).
+        #[arg(default_value = "robots/hrpcable.yaml")]
+        robot: PathBuf,
+        /// Seconds of pick-and-place to record.
+        #[arg(long, default_value_t = 33.0)]
+        seconds: f64,
+        /// Replays of the recording per contender (the slow reference ones replay a fifth as often).
+        #[arg(long, default_value_t = 5)]
+        passes: usize,
+        /// Print one JSON object instead of the table.
+        #[arg(long)]
+        json: bool,
+        /// Count the generated step's instructions with valgrind's callgrind instead.
+        #[arg(long)]
+        instructions: bool,
+    },
+    /// The replay `cdpr bench --instructions` runs under callgrind.
+    #[command(hide = true)]
+    BenchReplay {
+        robot: PathBuf,
+        #[arg(long, default_value_t = 33.0)]
+        seconds: f64,
+    },
     /// Show the kinematics, the tension distribution and the MPC's QP at one pose.
     Inspect {
         /// Robot description file (YAML).
@@ -109,6 +135,20 @@ fn main() -> ExitCode {
         Command::Check { robots } => check::run(&robots),
         Command::Generate { robot, output } => generate::generate(&robot, output.as_deref()),
         Command::Regen { root, check } => generate::regen(&root, check),
+        Command::Bench {
+            robot,
+            seconds,
+            passes,
+            json,
+            instructions,
+        } => bench::run(&bench::Options {
+            robot: &robot,
+            seconds,
+            passes,
+            json,
+            instructions,
+        }),
+        Command::BenchReplay { robot, seconds } => bench::replay(&robot, seconds),
         Command::Faults {
             robot,
             only,

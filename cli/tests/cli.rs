@@ -494,3 +494,51 @@ fn faults_runs_the_campaign() {
         "{err}"
     );
 }
+
+/// `cdpr bench`: every contender timed on the same recorded inputs, with the
+/// keys the benchmarks are read by.
+#[test]
+fn bench_reports_every_contender() {
+    let (code, out, err) = cdpr(&[
+        "bench",
+        "robots/planar4.yaml",
+        "--seconds",
+        "1",
+        "--passes",
+        "1",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    for k in [
+        "generated_step",
+        "reference_step",
+        "generated_qp",
+        "reference_qp",
+        "clarabel_qp",
+        "osqp_qp",
+    ] {
+        for s in ["median", "p99", "max"] {
+            assert!(
+                v.get(format!("{k}_ns_{s}")).is_some(),
+                "no {k}_ns_{s} in {out}"
+            );
+        }
+    }
+    assert_eq!(v["steps"], 100);
+    assert!(v["generated_step_ns_median"].as_f64().unwrap() > 0.0);
+    assert!(v["qp_iterations_max"].as_u64().unwrap() >= 1);
+    // Every solver reached the exact optimum to within what it promises.
+    assert!(
+        v["generated_qp_max_error_n"].as_f64().unwrap() < 1e-6,
+        "{out}"
+    );
+    assert!(
+        v["reference_qp_max_error_n"].as_f64().unwrap() < 1e-6,
+        "{out}"
+    );
+    assert!(
+        v["clarabel_qp_max_error_n"].as_f64().unwrap() < 1e-2,
+        "{out}"
+    );
+}

@@ -50,6 +50,8 @@
 //!   encoder_counts_per_revolution: 16384
 //!   load_pin_noise: 0.5            # N, standard deviation
 //!   seed: 1                        # of the sensor noise
+//! generator:                       # optional
+//!   kernels: auto                  # auto | unrolled | loops: the QP's Cholesky, solves and H·x
 //! ```
 //!
 //! `drives.cable_stiffness` and `drives.cable_damping` are what the
@@ -61,7 +63,7 @@
 use crate::diagnostics::Reporter;
 use crate::schema::{Decoder, Field, Section, Spanned};
 use crate::yaml::{Mark, Node, NodeKind};
-use cdpr_reference::robot::{Motion, PreviousTension};
+use cdpr_reference::robot::{KernelForm, Motion, PreviousTension};
 
 /// Defaults of the optional fields.
 pub mod defaults {
@@ -163,6 +165,8 @@ pub fn help(path: &str) -> &'static str {
         "forward_kinematics.max_iterations" => "a whole number from 1 to 1000 (default 30)",
         "forward_kinematics.tolerance" => "the Gauss-Newton step tolerance in m and rad, a number > 0 (default 1e-10)",
         "forward_kinematics.residual_limit" => "the largest cable-length residual in m taken as consistent, a number > 0 (default 0.01)",
+        "generator" => "a mapping of code-generation options: kernels",
+        "generator.kernels" => "`auto` (default: unrolled up to 16 QP variables, loops above), `unrolled` or `loops`",
         "plant" => "a mapping of the simulated plant's parameters: cable_stiffness, cable_damping, integration_step, winch_time_constant, max_motor_acceleration, encoder_counts_per_revolution, load_pin_noise, seed",
         "plant.cable_stiffness" => "the plant's cable stiffness EA in N, a number > 0 (default: drives.cable_stiffness, else 1e5)",
         "plant.cable_damping" => "the plant's cable damping in N s/m, a number >= 0 (default 200)",
@@ -202,7 +206,9 @@ const TOP: &[Field] = &[
     optional("tension_loop"),
     optional("forward_kinematics"),
     optional("plant"),
+    optional("generator"),
 ];
+const GENERATOR: &[Field] = &[optional("kernels")];
 const PLANT: &[Field] = &[
     optional("cable_stiffness"),
     optional("cable_damping"),
@@ -331,6 +337,7 @@ pub struct RawDescription {
     pub plant_encoder_counts: Num,
     pub plant_load_pin_noise: Num,
     pub plant_seed: Count,
+    pub kernels: Option<Spanned<KernelForm>>,
 }
 
 fn field_number(dec: &mut Decoder, s: &Section, key: &str) -> Num {
@@ -471,6 +478,22 @@ pub fn decode(root: &Node, report: &mut Reporter) -> RawDescription {
         raw.plant_encoder_counts = field_number(&mut dec, &p, "encoder_counts_per_revolution");
         raw.plant_load_pin_noise = field_number(&mut dec, &p, "load_pin_noise");
         raw.plant_seed = field_count(&mut dec, &p, "seed");
+    }
+    if let Some(g) = top
+        .get("generator")
+        .and_then(|n| dec.section(n, "generator", GENERATOR))
+    {
+        raw.kernels = g.get("kernels").and_then(|n| {
+            dec.choice(
+                n,
+                "generator.kernels",
+                &[
+                    ("auto", KernelForm::Auto),
+                    ("unrolled", KernelForm::Unrolled),
+                    ("loops", KernelForm::Loops),
+                ],
+            )
+        });
     }
     raw
 }

@@ -503,6 +503,7 @@ fn assemble(raw: &RawDescription, inertia: Matrix3<f64>) -> Option<Robot> {
             ki: or(&raw.ki, defaults::KI),
             integral_limit: or(&raw.integral_limit, defaults::INTEGRAL_LIMIT),
         },
+        kernels: or(&raw.kernels, KernelForm::Auto),
         forward_kinematics: ForwardKinematicsParams {
             max_iterations: or(&raw.fk_max_iterations, defaults::FK_MAX_ITERATIONS),
             tolerance: or(&raw.fk_tolerance, defaults::FK_TOLERANCE),

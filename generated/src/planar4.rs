@@ -685,7 +685,9 @@ fn mpc_qp(
 fn factor_free_block(
     hessian: &[[f64; QP_SIZE]; QP_SIZE],
     free: &[bool; QP_SIZE],
-) -> Result<([[f64; QP_SIZE]; QP_SIZE], [f64; QP_SIZE]), u32> {
+    l: &mut [[f64; QP_SIZE]; QP_SIZE],
+    inv: &mut [f64; QP_SIZE],
+) -> Result<(), u32> {
     let mut h = [[0.0; QP_SIZE]; QP_SIZE];
     let mut diag_max = 0.0f64;
     for (i, (row, source)) in h.iter_mut().zip(hessian.iter()).enumerate() {
@@ -699,8 +701,6 @@ fn factor_free_block(
         }
     }
     let floor = 1e-14 * diag_max;
-    let mut l = [[0.0; QP_SIZE]; QP_SIZE];
-    let mut inv = [0.0; QP_SIZE];
     let pivot = h[0][0];
     if free[0] && !(pivot > floor) {
         return Err(0u32);
@@ -900,7 +900,7 @@ fn factor_free_block(
     }
     l[11][11] = libm::sqrt(pivot);
     inv[11] = 1.0 / l[11][11];
-    Ok((l, inv))
+    Ok(())
 }
 /// Solve L Lᵀ U = r: forward substitution L s = r, then back substitution Lᵀ U = s.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -1002,6 +1002,41 @@ fn hessian_times(h: &[[f64; QP_SIZE]; QP_SIZE], x: &[f64; QP_SIZE]) -> [f64; QP_
             + h[11][8] * x[8] + h[11][9] * x[9] + h[11][10] * x[10] + h[11][11] * x[11],
     ]
 }
+/// What [`solve_box_qp`] returns.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BoxQpSolution {
+    /// U*.
+    pub x: [f64; QP_SIZE],
+    /// Its active set.
+    pub active_set: [Bound; QP_SIZE],
+    /// Active-set iterations.
+    pub iterations: u32,
+    /// How the solve ended.
+    pub status: QpStatus,
+}
+/// The QP of eq. 11 alone, as the step solves it: min ½ Uᵀ H U + dᵀ U
+/// s.t. TENSION_MIN ≤ U ≤ TENSION_MAX, warm-started from `warm`, at most
+/// QP_MAX_ITERATIONS iterations (for benchmarks and tests; `step` builds H and d itself).
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
+pub fn solve_box_qp(
+    hessian: &[[f64; QP_SIZE]; QP_SIZE],
+    gradient: &[f64; QP_SIZE],
+    warm: &[Bound; QP_SIZE],
+) -> BoxQpSolution {
+    let qp = Prediction {
+        hessian: *hessian,
+        gradient: *gradient,
+        b_v: [[0.0; CABLES]; DOF],
+        free_velocity: [0.0; DOF],
+    };
+    let s = solve_qp(&qp, warm);
+    BoxQpSolution {
+        x: s.x,
+        active_set: s.active_set,
+        iterations: s.iterations,
+        status: s.status,
+    }
+}
 /// A QP solution.
 #[derive(Clone, Copy)]
 struct QpSolution {
@@ -1032,6 +1067,8 @@ fn solve_qp(qp: &Prediction, warm: &[Bound; QP_SIZE]) -> QpSolution {
     let d_norm = d.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)));
     let mut first = true;
     let mut iterations = 0u32;
+    let mut l = [[0.0; QP_SIZE]; QP_SIZE];
+    let mut inv = [0.0; QP_SIZE];
     let status = loop {
         if iterations >= QP_MAX_ITERATIONS {
             break QpStatus::IterationLimit;
@@ -1055,14 +1092,11 @@ fn solve_qp(qp: &Prediction, warm: &[Bound; QP_SIZE]) -> QpSolution {
         {
             *r = if fi { -di - ci } else { xi };
         }
-        let (l, inv) = match factor_free_block(h, &free) {
-            Ok(factor) => factor,
-            Err(pivot) => {
-                break QpStatus::NumericalFailure {
-                    pivot,
-                };
-            }
-        };
+        if let Err(pivot) = factor_free_block(h, &free, &mut l, &mut inv) {
+            break QpStatus::NumericalFailure {
+                pivot,
+            };
+        }
         let target = solve_factored(&l, &inv, &rhs);
         if first {
             // Warm start: project the subproblem's optimum onto the box (eq. 13).

@@ -122,6 +122,9 @@ pub struct Controller {
     /// ẋ and a = M⁻¹(W τ + g − C ẋ) under the measured tensions, of the last
     /// step that applied the MPC (None after a fault).
     last_motion: Option<(DVector<f64>, DVector<f64>)>,
+    /// The last QP and its warm start, when recording (for benchmarks).
+    recorded_qp: Option<(crate::qp::BoxQp, Vec<Bound>)>,
+    record_qp: bool,
 }
 
 impl Controller {
@@ -136,6 +139,8 @@ impl Controller {
             elastic_tensions: None,
             disturbance: DVector::zeros(robot.dof()),
             last_motion: None,
+            recorded_qp: None,
+            record_qp: false,
             robot,
         }
     }
@@ -256,6 +261,9 @@ impl Controller {
                 .map(|t| t.clamp(robot.tension_min, robot.tension_max)),
         };
         let qp = mpc_qp(robot, &prediction, &state, reference, &previous);
+        if self.record_qp {
+            self.recorded_qp = Some((qp.clone(), self.active_set.clone()));
+        }
         let solution = solve(&qp, Some(&self.active_set), robot.mpc.qp_max_iterations);
         // Overflowing inputs can make H or d non-finite; never pass that on.
         let finite = solution.x.iter().all(|x| x.is_finite());
@@ -310,6 +318,17 @@ impl Controller {
                 fk_iterations: fk.iterations,
             },
         })
+    }
+
+    /// Keep a copy of every QP solved (see [`Controller::take_recorded_qp`]).
+    pub fn record_qps(&mut self, on: bool) {
+        self.record_qp = on;
+    }
+
+    /// The QP of the last step and the active set it was warm-started from,
+    /// when recording and a QP was solved.
+    pub fn take_recorded_qp(&mut self) -> Option<(crate::qp::BoxQp, Vec<Bound>)> {
+        self.recorded_qp.take()
     }
 
     /// d, the estimated unmodelled acceleration ([`crate::estimation`]).

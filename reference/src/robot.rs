@@ -170,6 +170,37 @@ pub struct TensionLoopParams {
     pub integral_limit: f64,
 }
 
+/// How the generated code computes the QP's Cholesky factorisation, its
+/// triangular solves and H·x: fully unrolled (every index a literal), or
+/// as fixed-size loops; `Auto` unrolls up to [`KernelForm::AUTO_UNROLL_LIMIT`]
+/// QP variables. The arithmetic is the same either way.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum KernelForm {
+    /// Unrolled up to `AUTO_UNROLL_LIMIT` variables, loops above.
+    Auto,
+    /// Always unrolled.
+    Unrolled,
+    /// Always loops.
+    Loops,
+}
+
+impl KernelForm {
+    /// Largest m·h_c that `Auto` unrolls. The unrolled factorisation's code
+    /// grows as (m·h_c)³: 19 KiB at 16 variables, where it runs ~20 % fewer
+    /// instructions than the loops; 65 KiB at 24, past the 32 KiB instruction
+    /// cache, where the loops are ~30 % faster (BENCHMARKS.md).
+    pub const AUTO_UNROLL_LIMIT: usize = 16;
+
+    /// Whether a QP of `qp_size` variables gets loops.
+    pub fn loops(self, qp_size: usize) -> bool {
+        match self {
+            KernelForm::Auto => qp_size > Self::AUTO_UNROLL_LIMIT,
+            KernelForm::Unrolled => false,
+            KernelForm::Loops => true,
+        }
+    }
+}
+
 /// Forward kinematics (Gauss-Newton on the cable lengths) settings.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ForwardKinematicsParams {
@@ -214,6 +245,8 @@ pub struct Robot {
     pub tension_loop: TensionLoopParams,
     /// Forward-kinematics settings.
     pub forward_kinematics: ForwardKinematicsParams,
+    /// How the generator emits the QP's kernels (`generator.kernels`).
+    pub kernels: KernelForm,
 }
 
 impl Robot {

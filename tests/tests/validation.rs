@@ -121,7 +121,7 @@ fn unknown_fields_with_suggestions() {
             ("name: planar4", "name: planar4\ncolour: red"),
         ]),
         &[
-            "robot.yaml:5:1: error: unknown field `colour` at the top level; expected one of name, motion, gravity, platform, cables, tension, home, mpc, drives, tension_loop, forward_kinematics, plant",
+            "robot.yaml:5:1: error: unknown field `colour` at the top level; expected one of name, motion, gravity, platform, cables, tension, home, mpc, drives, tension_loop, forward_kinematics, plant, generator",
             "robot.yaml:9:3: error: unknown field `masss` in `platform` (did you mean `mass`?); expected one of mass, center_of_mass, inertia",
             "robot.yaml:9:3: error: missing field `mass` in `platform`; expected the platform mass in kg, a number > 0",
         ],
@@ -544,6 +544,14 @@ fn estimation_fields_and_the_plant_section() {
             "robot.yaml:31:49: error: `plant.load_pin_noise` is -1; expected the standard deviation of the plant's load-pin noise in N, a number >= 0 (default 0.5)",
             "robot.yaml:31:59: error: `plant.seed` is `1.5`, not a whole number; expected the seed of the plant's sensor noise, a whole number (default 1)",
         ],
+    );
+}
+
+#[test]
+fn generator_kernels() {
+    expect(
+        planar(&[("tension_rate: 0.3", "tension_rate: 0.3\ngenerator: { kernels: fast }")]),
+        &["robot.yaml:26:23: error: `generator.kernels` is `fast`; expected `auto` (default: unrolled up to 16 QP variables, loops above), `unrolled` or `loops`"],
     );
 }
 

@@ -11,6 +11,37 @@ use quote::quote;
 /// Emit `solve_qp`.
 pub fn emit(_ctx: &Ctx) -> TokenStream {
     quote! {
+        /// What [`solve_box_qp`] returns.
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct BoxQpSolution {
+            /// U*.
+            pub x: [f64; QP_SIZE],
+            /// Its active set.
+            pub active_set: [Bound; QP_SIZE],
+            /// Active-set iterations.
+            pub iterations: u32,
+            /// How the solve ended.
+            pub status: QpStatus,
+        }
+
+        /// The QP of eq. 11 alone, as the step solves it: min ½ Uᵀ H U + dᵀ U
+        /// s.t. TENSION_MIN ≤ U ≤ TENSION_MAX, warm-started from `warm`, at most
+        /// QP_MAX_ITERATIONS iterations (for benchmarks and tests; `step` builds H and d itself).
+        pub fn solve_box_qp(
+            hessian: &[[f64; QP_SIZE]; QP_SIZE],
+            gradient: &[f64; QP_SIZE],
+            warm: &[Bound; QP_SIZE],
+        ) -> BoxQpSolution {
+            let qp = Prediction {
+                hessian: *hessian,
+                gradient: *gradient,
+                b_v: [[0.0; CABLES]; DOF],
+                free_velocity: [0.0; DOF],
+            };
+            let s = solve_qp(&qp, warm);
+            BoxQpSolution { x: s.x, active_set: s.active_set, iterations: s.iterations, status: s.status }
+        }
+
         /// A QP solution.
         #[derive(Clone, Copy)]
         struct QpSolution {
@@ -41,6 +72,9 @@ pub fn emit(_ctx: &Ctx) -> TokenStream {
             let d_norm = d.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)));
             let mut first = true;
             let mut iterations = 0u32;
+            // The factor's storage, reused by every iteration's factorisation.
+            let mut l = [[0.0; QP_SIZE]; QP_SIZE];
+            let mut inv = [0.0; QP_SIZE];
             let status = loop {
                 if iterations >= QP_MAX_ITERATIONS {
                     break QpStatus::IterationLimit;
@@ -64,10 +98,9 @@ pub fn emit(_ctx: &Ctx) -> TokenStream {
                 {
                     *r = if fi { -di - ci } else { xi };
                 }
-                let (l, inv) = match factor_free_block(h, &free) {
-                    Ok(factor) => factor,
-                    Err(pivot) => break QpStatus::NumericalFailure { pivot },
-                };
+                if let Err(pivot) = factor_free_block(h, &free, &mut l, &mut inv) {
+                    break QpStatus::NumericalFailure { pivot };
+                }
                 let target = solve_factored(&l, &inv, &rhs);
                 if first {
                     __cdpr_comment!("Warm start: project the subproblem's optimum onto the box (eq. 13).");

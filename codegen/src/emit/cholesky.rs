@@ -13,8 +13,12 @@ use super::Ctx;
 use proc_macro2::TokenStream;
 use quote::quote;
 
-/// Emit `factor_free_block`, `solve_factored` and `hessian_times`.
+/// Emit `factor_free_block`, `solve_factored` and `hessian_times`, fully
+/// unrolled or as fixed-size loops (`Ctx::loops`).
 pub fn emit(ctx: &Ctx) -> TokenStream {
+    if ctx.loops {
+        return emit_loops();
+    }
     let nq = ctx.nq;
     let mut factor = Vec::new();
     for j in 0..nq {
@@ -72,7 +76,9 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
         fn factor_free_block(
             hessian: &[[f64; QP_SIZE]; QP_SIZE],
             free: &[bool; QP_SIZE],
-        ) -> Result<([[f64; QP_SIZE]; QP_SIZE], [f64; QP_SIZE]), u32> {
+            l: &mut [[f64; QP_SIZE]; QP_SIZE],
+            inv: &mut [f64; QP_SIZE],
+        ) -> Result<(), u32> {
             let mut h = [[0.0; QP_SIZE]; QP_SIZE];
             let mut diag_max = 0.0f64;
             for (i, (row, source)) in h.iter_mut().zip(hessian.iter()).enumerate() {
@@ -92,10 +98,8 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
                 }
             }
             let floor = 1e-14 * diag_max;
-            let mut l = [[0.0; QP_SIZE]; QP_SIZE];
-            let mut inv = [0.0; QP_SIZE];
             #(#factor)*
-            Ok((l, inv))
+            Ok(())
         }
 
         /// Solve L Lᵀ U = r: forward substitution L s = r, then back substitution Lᵀ U = s.
@@ -109,6 +113,98 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
         /// H x.
         fn hessian_times(h: &[[f64; QP_SIZE]; QP_SIZE], x: &[f64; QP_SIZE]) -> [f64; QP_SIZE] {
             [#(#products),*]
+        }
+    }
+}
+
+/// The same three kernels as fixed-size loops over QP_SIZE: the same
+/// arithmetic in the same order (so the same results), O(QP_SIZE) code
+/// instead of O(QP_SIZE³), which the compiler vectorises and the
+/// instruction cache holds.
+fn emit_loops() -> TokenStream {
+    quote! {
+        /// Cholesky factorisation H_F = L Lᵀ of the free block (appendix, eq. 12),
+        /// fixed rows and columns replaced by the identity, into `l` (lower
+        /// triangle; the upper stays as it is) and `inv` = 1/L_kk;
+        /// Err(k) when free pivot k is not above 1e-14 · max_F H_kk.
+        fn factor_free_block(
+            hessian: &[[f64; QP_SIZE]; QP_SIZE],
+            free: &[bool; QP_SIZE],
+            l: &mut [[f64; QP_SIZE]; QP_SIZE],
+            inv: &mut [f64; QP_SIZE],
+        ) -> Result<(), u32> {
+            let mut diag_max = 0.0f64;
+            for (i, row) in hessian.iter().enumerate() {
+                if free[i] {
+                    diag_max = diag_max.max(libm::fabs(row[i]));
+                }
+            }
+            let floor = 1e-14 * diag_max;
+            // The masked H, read in place: the free block, the identity elsewhere.
+            let masked = |i: usize, j: usize| {
+                match (free.get(i), free.get(j), hessian.get(i).and_then(|r| r.get(j))) {
+                    (Some(true), Some(true), Some(&v)) => v,
+                    _ if i == j => 1.0,
+                    _ => 0.0,
+                }
+            };
+            for j in 0..QP_SIZE {
+                let (done, below) = l.split_at_mut(j + 1);
+                let row_j = &mut done[j];
+                let mut pivot = masked(j, j);
+                for &v in row_j[..j].iter() {
+                    pivot -= v * v;
+                }
+                if free[j] && !(pivot > floor) {
+                    return Err(j as u32);
+                }
+                let diag = libm::sqrt(pivot);
+                row_j[j] = diag;
+                let inv_j = 1.0 / diag;
+                inv[j] = inv_j;
+                for (offset, row_i) in below.iter_mut().enumerate() {
+                    let i = j + 1 + offset;
+                    let mut v = masked(i, j);
+                    for (a, b) in row_i[..j].iter().zip(row_j[..j].iter()) {
+                        v -= a * b;
+                    }
+                    row_i[j] = v * inv_j;
+                }
+            }
+            Ok(())
+        }
+
+        /// Solve L Lᵀ U = r: forward substitution L s = r, then back substitution Lᵀ U = s.
+        fn solve_factored(l: &[[f64; QP_SIZE]; QP_SIZE], inv: &[f64; QP_SIZE], r: &[f64; QP_SIZE]) -> [f64; QP_SIZE] {
+            let mut s = *r;
+            for i in 0..QP_SIZE {
+                let mut v = s[i];
+                for (a, b) in l[i][..i].iter().zip(s[..i].iter()) {
+                    v -= a * b;
+                }
+                s[i] = v * inv[i];
+            }
+            for i in (0..QP_SIZE).rev() {
+                let mut v = s[i];
+                for k in (i + 1)..QP_SIZE {
+                    v -= l[k][i] * s[k];
+                }
+                s[i] = v * inv[i];
+            }
+            s
+        }
+
+        /// H x.
+        fn hessian_times(h: &[[f64; QP_SIZE]; QP_SIZE], x: &[f64; QP_SIZE]) -> [f64; QP_SIZE] {
+            let mut out = [0.0; QP_SIZE];
+            for (o, row) in out.iter_mut().zip(h.iter()) {
+                let mut v = 0.0;
+                for (a, b) in row.iter().zip(x.iter()) {
+                    v += a * b;
+                }
+                *o = v;
+            }
+            out
         }
     }
 }

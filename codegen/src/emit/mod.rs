@@ -57,6 +57,8 @@ pub struct Ctx<'r> {
     pub hc: usize,
     /// m·h_c.
     pub nq: usize,
+    /// Emit the QP's O(n²)/O(n³) kernels as fixed-size loops rather than unrolled.
+    pub loops: bool,
 }
 
 impl<'r> Ctx<'r> {
@@ -69,6 +71,7 @@ impl<'r> Ctx<'r> {
             hp: robot.mpc.prediction_horizon,
             hc: robot.mpc.control_horizon,
             nq: robot.qp_size(),
+            loops: robot.kernels.loops(robot.qp_size()),
         }
     }
 

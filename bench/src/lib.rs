@@ -1,0 +1,478 @@
+//! # cdpr-bench
+//!
+//! Timing of the generated controller against the reference, and of its QP
+//! solver against the reference active-set solver, Clarabel and (feature
+//! `osqp`) OSQP, in one process on the same inputs: the measurements,
+//! references and QPs of a closed-loop pick-and-place run recorded once
+//! ([`record`]), then replayed through each ([`run`]).
+//!
+//! Each call is timed on its own (`Instant` around it; the clock's own cost,
+//! ~20 ns here, is in every figure), over `passes` replays of the whole
+//! recording, each through a fresh controller so that warm starts evolve as
+//! in the run. Statistics are over all timed calls: median, 99th percentile
+//! and maximum. Accuracy is against the exact optimum of each QP (the
+//! reference active-set solution, whose KKT residual is checked to 1e-9):
+//! the largest |U − U*| over the recording, in newtons.
+
+use cdpr_reference::controller::{Controller, Measurements};
+use cdpr_reference::qp::active_set::solve as reference_solve;
+use cdpr_reference::qp::clarabel::ClarabelSolver;
+use cdpr_reference::qp::{Bound, BoxQp, BoxQpSolver};
+use cdpr_reference::robot::Robot;
+use cdpr_simulator::closed_loop::{run_for, LoopController, StepRecord};
+use cdpr_simulator::scenarios::scenario;
+use cdpr_simulator::{Plant, PlantParams, SensorReadings};
+use nalgebra::DVector;
+use std::time::Instant;
+
+#[cfg(feature = "osqp")]
+pub mod osqp_solver;
+
+/// One recorded control period.
+#[derive(Clone, Debug)]
+pub struct RecordedStep {
+    /// What the controller was given.
+    pub measurements: Measurements,
+    /// Y_d.
+    pub reference: DVector<f64>,
+    /// The QP it solved and the active set it started from (None on a fault).
+    pub qp: Option<(BoxQp, Vec<Bound>)>,
+}
+
+/// A closed-loop run, recorded.
+#[derive(Clone, Debug)]
+pub struct Recording {
+    /// The controller's robot.
+    pub robot: Robot,
+    /// Every control period, in order.
+    pub steps: Vec<RecordedStep>,
+}
+
+struct Recorder {
+    controller: Controller,
+    steps: Vec<RecordedStep>,
+}
+
+impl LoopController for Recorder {
+    fn step(&mut self, sensors: &SensorReadings, reference: &DVector<f64>) -> StepRecord {
+        let record = LoopController::step(&mut self.controller, sensors, reference);
+        self.steps.push(RecordedStep {
+            measurements: Measurements {
+                motor_positions: sensors.motor_positions.clone(),
+                motor_velocities: sensors.motor_velocities.clone(),
+                tensions: sensors.tensions.clone(),
+            },
+            reference: reference.clone(),
+            qp: self.controller.take_recorded_qp(),
+        });
+        record
+    }
+}
+
+/// Record `seconds` of the robot's pick-and-place (the whole run if longer)
+/// on the simulated plant, with the reference controller.
+pub fn record(robot: &Robot, seconds: f64) -> Recording {
+    let trajectory = scenario(robot, "pick-and-place")
+        .map(|s| s.trajectory)
+        .unwrap_or_else(|| cdpr_simulator::Trajectory {
+            start: robot.home.clone(),
+            segments: vec![],
+            payload: vec![],
+        });
+    let mut controller = Controller::new(robot.clone());
+    controller.record_qps(true);
+    let mut recorder = Recorder {
+        controller,
+        steps: Vec::new(),
+    };
+    let mut plant = Plant::at_home(robot, PlantParams::default());
+    run_for(&mut recorder, robot, &mut plant, &trajectory, seconds);
+    Recording {
+        robot: robot.clone(),
+        steps: recorder.steps,
+    }
+}
+
+/// Per-call times of one contender, ns.
+#[derive(Clone, Debug, Default)]
+pub struct Timings {
+    /// Every timed call.
+    pub ns: Vec<u64>,
+}
+
+impl Timings {
+    fn quantile(&self, q: f64) -> f64 {
+        let mut v = self.ns.clone();
+        v.sort_unstable();
+        if v.is_empty() {
+            return f64::NAN;
+        }
+        let k = ((v.len() - 1) as f64 * q).round() as usize;
+        v[k] as f64
+    }
+    /// Median, ns.
+    pub fn median(&self) -> f64 {
+        self.quantile(0.5)
+    }
+    /// 99th percentile, ns.
+    pub fn p99(&self) -> f64 {
+        self.quantile(0.99)
+    }
+    /// Maximum, ns.
+    pub fn max(&self) -> f64 {
+        self.ns.iter().copied().max().map_or(f64::NAN, |v| v as f64)
+    }
+}
+
+/// One contender's result.
+#[derive(Clone, Debug)]
+pub struct Contender {
+    /// Name, as in the JSON keys (`generated_step`, `clarabel_qp`, ...).
+    pub key: &'static str,
+    /// What it is.
+    pub label: &'static str,
+    /// Its timings.
+    pub timings: Timings,
+    /// Largest |U − U*| over the recording, N (QP solvers only).
+    pub accuracy_n: Option<f64>,
+    /// Largest iteration count (active-set iterations, interior-point or ADMM iterations).
+    pub iterations_max: Option<usize>,
+    /// Settings or notes.
+    pub note: String,
+}
+
+/// A generated controller, replayable on a recording.
+pub trait GeneratedBench {
+    /// Replay every step through a fresh controller `passes` times, timing each call.
+    fn time_steps(&self, recording: &Recording, passes: usize) -> Timings;
+    /// Solve every recorded QP `passes` times with the generated solver; also
+    /// the largest deviation from `exact` and the largest iteration count.
+    fn time_qps(
+        &self,
+        qps: &[(BoxQp, Vec<Bound>)],
+        exact: &[DVector<f64>],
+        passes: usize,
+    ) -> (Timings, f64, usize);
+    /// Prepare the recording in the generated code's types, for [`Replay::replay`].
+    fn prepare(&self, recording: &Recording) -> Box<dyn Replay>;
+}
+
+/// A recording converted for one generated controller: replay it untimed
+/// (for criterion and callgrind, which measure the whole replay).
+pub trait Replay {
+    /// Every step once, through a fresh controller.
+    fn replay(&self);
+    /// Every recorded QP once, with the generated solver.
+    fn solve_all(&self);
+    /// Steps in the recording.
+    fn steps(&self) -> usize;
+    /// QPs in the recording.
+    fn qps(&self) -> usize;
+}
+
+macro_rules! generated_bench {
+    ($module:ident, $file:literal) => {
+        mod $module {
+            use super::*;
+            use cdpr_generated::$module as g;
+            pub(super) struct Bench;
+            pub(super) struct Prepared {
+                pub(super) steps: Vec<(
+                    g::Measurements,
+                    [[f64; g::STATE_DIM]; g::PREDICTION_HORIZON],
+                )>,
+                pub(super) qps: Vec<(
+                    [[f64; g::QP_SIZE]; g::QP_SIZE],
+                    [f64; g::QP_SIZE],
+                    [g::Bound; g::QP_SIZE],
+                )>,
+            }
+            impl Replay for Prepared {
+                fn replay(&self) {
+                    let mut c = g::Controller::new();
+                    for (m, y) in &self.steps {
+                        std::hint::black_box(
+                            c.step(std::hint::black_box(m), std::hint::black_box(y)),
+                        );
+                    }
+                }
+                fn solve_all(&self) {
+                    for (h, d, w) in &self.qps {
+                        std::hint::black_box(g::solve_box_qp(
+                            std::hint::black_box(h),
+                            std::hint::black_box(d),
+                            std::hint::black_box(w),
+                        ));
+                    }
+                }
+                fn steps(&self) -> usize {
+                    self.steps.len()
+                }
+                fn qps(&self) -> usize {
+                    self.qps.len()
+                }
+            }
+            impl GeneratedBench for Bench {
+                fn prepare(&self, recording: &Recording) -> Box<dyn Replay> {
+                    use cdpr_generated::$module as g;
+                    let copy =
+                        |v: &DVector<f64>| -> [f64; g::CABLES] { std::array::from_fn(|i| v[i]) };
+                    Box::new(Prepared {
+                        steps: recording
+                            .steps
+                            .iter()
+                            .map(|s| {
+                                (
+                                    g::Measurements {
+                                        motor_positions: copy(&s.measurements.motor_positions),
+                                        motor_velocities: copy(&s.measurements.motor_velocities),
+                                        tensions: copy(&s.measurements.tensions),
+                                    },
+                                    std::array::from_fn(|k| {
+                                        std::array::from_fn(|i| s.reference[k * g::STATE_DIM + i])
+                                    }),
+                                )
+                            })
+                            .collect(),
+                        qps: recording
+                            .steps
+                            .iter()
+                            .filter_map(|s| s.qp.as_ref())
+                            .map(|(qp, warm)| {
+                                (
+                                    std::array::from_fn(|i| {
+                                        std::array::from_fn(|j| qp.hessian[(i, j)])
+                                    }),
+                                    std::array::from_fn(|i| qp.gradient[i]),
+                                    std::array::from_fn(|i| match warm[i] {
+                                        Bound::Free => g::Bound::Free,
+                                        Bound::Lower => g::Bound::Lower,
+                                        Bound::Upper => g::Bound::Upper,
+                                    }),
+                                )
+                            })
+                            .collect(),
+                    })
+                }
+                fn time_steps(&self, recording: &Recording, passes: usize) -> Timings {
+                    use cdpr_generated::$module as g;
+                    let inputs: Vec<(
+                        g::Measurements,
+                        [[f64; g::STATE_DIM]; g::PREDICTION_HORIZON],
+                    )> = recording
+                        .steps
+                        .iter()
+                        .map(|s| {
+                            let copy = |v: &DVector<f64>| -> [f64; g::CABLES] {
+                                std::array::from_fn(|i| v[i])
+                            };
+                            (
+                                g::Measurements {
+                                    motor_positions: copy(&s.measurements.motor_positions),
+                                    motor_velocities: copy(&s.measurements.motor_velocities),
+                                    tensions: copy(&s.measurements.tensions),
+                                },
+                                std::array::from_fn(|k| {
+                                    std::array::from_fn(|i| s.reference[k * g::STATE_DIM + i])
+                                }),
+                            )
+                        })
+                        .collect();
+                    let mut t = Timings {
+                        ns: Vec::with_capacity(inputs.len() * passes),
+                    };
+                    for _ in 0..passes {
+                        let mut c = g::Controller::new();
+                        for (m, y) in &inputs {
+                            let start = Instant::now();
+                            let out = c.step(std::hint::black_box(m), std::hint::black_box(y));
+                            t.ns.push(start.elapsed().as_nanos() as u64);
+                            std::hint::black_box(out);
+                        }
+                    }
+                    t
+                }
+                fn time_qps(
+                    &self,
+                    qps: &[(BoxQp, Vec<Bound>)],
+                    exact: &[DVector<f64>],
+                    passes: usize,
+                ) -> (Timings, f64, usize) {
+                    use cdpr_generated::$module as g;
+                    let inputs: Vec<(
+                        [[f64; g::QP_SIZE]; g::QP_SIZE],
+                        [f64; g::QP_SIZE],
+                        [g::Bound; g::QP_SIZE],
+                    )> = qps
+                        .iter()
+                        .map(|(qp, warm)| {
+                            (
+                                std::array::from_fn(|i| {
+                                    std::array::from_fn(|j| qp.hessian[(i, j)])
+                                }),
+                                std::array::from_fn(|i| qp.gradient[i]),
+                                std::array::from_fn(|i| match warm[i] {
+                                    Bound::Free => g::Bound::Free,
+                                    Bound::Lower => g::Bound::Lower,
+                                    Bound::Upper => g::Bound::Upper,
+                                }),
+                            )
+                        })
+                        .collect();
+                    let (mut worst, mut iterations) = (0.0f64, 0usize);
+                    let mut t = Timings {
+                        ns: Vec::with_capacity(inputs.len() * passes),
+                    };
+                    for pass in 0..passes {
+                        for (k, (h, d, w)) in inputs.iter().enumerate() {
+                            let start = Instant::now();
+                            let s = g::solve_box_qp(
+                                std::hint::black_box(h),
+                                std::hint::black_box(d),
+                                std::hint::black_box(w),
+                            );
+                            t.ns.push(start.elapsed().as_nanos() as u64);
+                            if pass == 0 {
+                                worst = worst.max(
+                                    s.x.iter()
+                                        .zip(exact[k].iter())
+                                        .map(|(a, b)| (a - b).abs())
+                                        .fold(0.0, f64::max),
+                                );
+                                iterations = iterations.max(s.iterations as usize);
+                            }
+                        }
+                    }
+                    (t, worst, iterations)
+                }
+            }
+        }
+    };
+}
+cdpr_generated::for_each_robot!(generated_bench);
+
+/// The generated controller of the robot named `name`.
+pub fn generated(name: &str) -> Option<Box<dyn GeneratedBench>> {
+    macro_rules! pick {
+        ($module:ident, $file:literal) => {
+            if name == cdpr_generated::$module::NAME {
+                return Some(Box::new($module::Bench));
+            }
+        };
+    }
+    cdpr_generated::for_each_robot!(pick);
+    None
+}
+
+/// Every contender on `recording`: the generated and reference steps, and
+/// the QP solved by the generated, reference active-set, Clarabel and (with
+/// the feature) OSQP solvers.
+pub fn run(recording: &Recording, passes: usize) -> Result<Vec<Contender>, String> {
+    let robot = &recording.robot;
+    let generated = generated(&robot.name).ok_or_else(|| {
+        format!("no generated controller named `{}` in generated/; add the description to robots/ and run `cdpr regen`", robot.name)
+    })?;
+    let qps: Vec<(BoxQp, Vec<Bound>)> = recording
+        .steps
+        .iter()
+        .filter_map(|s| s.qp.clone())
+        .collect();
+    let cap = robot.mpc.qp_max_iterations;
+    // The exact optimum of each QP: the reference active-set method from a cold
+    // start with a generous cap, its KKT residual checked.
+    let exact: Vec<DVector<f64>> = qps
+        .iter()
+        .map(|(qp, _)| {
+            let s = reference_solve(qp, None, 100 * qp.size() + 100);
+            debug_assert!(qp.kkt_residual(&s.x) < 1e-9);
+            s.x
+        })
+        .collect();
+    let deviation = |x: &DVector<f64>, k: usize| (x - &exact[k]).amax();
+    let mut out = Vec::new();
+
+    out.push(Contender {
+        key: "generated_step",
+        label: "generated step",
+        timings: generated.time_steps(recording, passes),
+        accuracy_n: None,
+        iterations_max: None,
+        note: "Controller::step, everything from the measurements to the motor commands".into(),
+    });
+    let mut reference_steps = Timings::default();
+    for _ in 0..passes.div_ceil(5).max(1) {
+        let mut c = Controller::new(robot.clone());
+        for s in &recording.steps {
+            let start = Instant::now();
+            let o = c.step(
+                std::hint::black_box(&s.measurements),
+                std::hint::black_box(&s.reference),
+            );
+            reference_steps.ns.push(start.elapsed().as_nanos() as u64);
+            std::hint::black_box(o);
+        }
+    }
+    out.push(Contender {
+        key: "reference_step",
+        label: "reference step",
+        timings: reference_steps,
+        accuracy_n: None,
+        iterations_max: None,
+        note: "cdpr_reference::controller::Controller::step (nalgebra, heap)".into(),
+    });
+    let (t, acc, it) = generated.time_qps(&qps, &exact, passes);
+    out.push(Contender {
+        key: "generated_qp",
+        label: "generated active set",
+        timings: t,
+        accuracy_n: Some(acc),
+        iterations_max: Some(it),
+        note: format!("solve_box_qp, warm-started as in the run, cap {cap}"),
+    });
+    let mut t = Timings::default();
+    let (mut acc, mut it) = (0.0f64, 0usize);
+    for pass in 0..passes.div_ceil(5).max(1) {
+        for (k, (qp, warm)) in qps.iter().enumerate() {
+            let start = Instant::now();
+            let s = reference_solve(std::hint::black_box(qp), Some(warm), cap);
+            t.ns.push(start.elapsed().as_nanos() as u64);
+            if pass == 0 {
+                acc = acc.max(deviation(&s.x, k));
+                it = it.max(s.iterations);
+            }
+        }
+    }
+    out.push(Contender {
+        key: "reference_qp",
+        label: "reference active set",
+        timings: t,
+        accuracy_n: Some(acc),
+        iterations_max: Some(it),
+        note: format!("cdpr_reference::qp::active_set, same warm start, cap {cap}"),
+    });
+    let mut t = Timings::default();
+    let (mut acc, mut it) = (0.0f64, 0usize);
+    let mut clarabel = ClarabelSolver;
+    for (k, (qp, _)) in qps.iter().enumerate() {
+        let start = Instant::now();
+        let s = clarabel.solve_box_qp(std::hint::black_box(qp), None);
+        t.ns.push(start.elapsed().as_nanos() as u64);
+        acc = acc.max(deviation(&s.x, k));
+        it = it.max(s.iterations);
+    }
+    out.push(Contender {
+        key: "clarabel_qp",
+        label: "Clarabel",
+        timings: t,
+        accuracy_n: Some(acc),
+        iterations_max: Some(it),
+        note: "interior point, default settings (tol 1e-8), box scaled to [-1, 1], no warm start"
+            .into(),
+    });
+    #[cfg(feature = "osqp")]
+    out.push(osqp_solver::time(&qps, &exact)?);
+    Ok(out)
+}
+
+/// Whether OSQP is compiled in.
+pub const WITH_OSQP: bool = cfg!(feature = "osqp");

@@ -1,0 +1,204 @@
+//! `cdpr bench`: the generated controller against the reference, and its QP
+//! solver against the reference active-set solver, Clarabel and OSQP, on
+//! inputs recorded from a closed-loop pick-and-place run (`cdpr-bench`).
+//! `--instructions` counts the generated step's instructions under
+//! valgrind's callgrind instead: deterministic, so that a change shows on a
+//! noisy machine.
+
+use serde_json::{json, Map, Value};
+use std::path::Path;
+use std::process::{Command, ExitCode};
+
+pub struct Options<'a> {
+    pub robot: &'a Path,
+    pub seconds: f64,
+    pub passes: usize,
+    pub json: bool,
+    pub instructions: bool,
+}
+
+pub fn run(o: &Options) -> ExitCode {
+    let Some(checked) = crate::load(o.robot) else {
+        return ExitCode::FAILURE;
+    };
+    let robot = checked.robot;
+    if o.instructions {
+        return instructions(o, &robot.name);
+    }
+    let recording = cdpr_bench::record(&robot, o.seconds);
+    let contenders = match cdpr_bench::run(&recording, o.passes.max(1)) {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let step = contenders
+        .iter()
+        .find(|c| c.key == "generated_step")
+        .map(|c| c.timings.median());
+    let qp = contenders
+        .iter()
+        .find(|c| c.key == "generated_qp")
+        .map(|c| c.timings.median());
+    let qps = recording.steps.iter().filter(|s| s.qp.is_some()).count();
+    if o.json {
+        let mut map = Map::new();
+        map.insert("robot".into(), json!(robot.name));
+        map.insert("steps".into(), json!(recording.steps.len()));
+        map.insert("qps".into(), json!(qps));
+        map.insert("qp_size".into(), json!(robot.qp_size()));
+        map.insert("osqp".into(), json!(cdpr_bench::WITH_OSQP));
+        let mut iterations_max = 0;
+        for c in &contenders {
+            let k = c.key;
+            map.insert(format!("{k}_ns_median"), json!(c.timings.median()));
+            map.insert(format!("{k}_ns_p99"), json!(c.timings.p99()));
+            map.insert(format!("{k}_ns_max"), json!(c.timings.max()));
+            let base = if k.ends_with("_step") { step } else { qp };
+            if let Some(b) = base {
+                map.insert(
+                    format!("{k}_ratio_to_generated"),
+                    json!(c.timings.median() / b),
+                );
+            }
+            if let Some(a) = c.accuracy_n {
+                map.insert(format!("{k}_max_error_n"), json!(a));
+            }
+            if let Some(i) = c.iterations_max {
+                map.insert(format!("{k}_iterations_max"), json!(i));
+                if k == "generated_qp" {
+                    iterations_max = i;
+                }
+            }
+        }
+        map.insert("qp_iterations_max".into(), json!(iterations_max));
+        if !cdpr_bench::WITH_OSQP {
+            for s in ["median", "p99", "max"] {
+                map.insert(format!("osqp_qp_ns_{s}"), Value::Null);
+            }
+            map.insert("osqp_note".into(), json!("built without the `osqp` feature: cargo run --release --features osqp --bin cdpr -- bench"));
+        }
+        println!("{}", Value::Object(map));
+        return ExitCode::SUCCESS;
+    }
+    println!(
+        "{}: {} recorded control periods of pick-and-place ({} QPs of {} variables), {} pass(es)",
+        robot.name,
+        recording.steps.len(),
+        qps,
+        robot.qp_size(),
+        o.passes
+    );
+    println!();
+    println!(
+        "{:<22} {:>10} {:>10} {:>10} {:>9} {:>12} {:>6}  notes",
+        "", "median", "p99", "max", "× gen.", "|U − U*|", "iter."
+    );
+    for c in &contenders {
+        let base = if c.key.ends_with("_step") { step } else { qp };
+        println!(
+            "{:<22} {:>7.2} µs {:>7.2} µs {:>7.2} µs {:>8.1}x {:>12} {:>6}  {}",
+            c.label,
+            c.timings.median() / 1e3,
+            c.timings.p99() / 1e3,
+            c.timings.max() / 1e3,
+            base.map_or(f64::NAN, |b| c.timings.median() / b),
+            c.accuracy_n.map_or("".into(), |a| format!("{a:.1e} N")),
+            c.iterations_max.map_or("".into(), |i| i.to_string()),
+            c.note
+        );
+    }
+    if !cdpr_bench::WITH_OSQP {
+        println!("(OSQP: build with `--features osqp`, which needs cmake)");
+    }
+    ExitCode::SUCCESS
+}
+
+/// Run `cdpr bench-replay` under callgrind, counting the generated replay.
+fn instructions(o: &Options, name: &str) -> ExitCode {
+    let exe = match std::env::current_exe() {
+        Ok(e) => e,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let out = std::env::temp_dir().join(format!("cdpr-callgrind-{}.out", std::process::id()));
+    let status = Command::new("valgrind")
+        .arg("--tool=callgrind")
+        .arg(format!("--callgrind-out-file={}", out.display()))
+        .arg("--toggle-collect=*Replay>::replay")
+        .arg(&exe)
+        .arg("bench-replay")
+        .arg(o.robot)
+        .arg("--seconds")
+        .arg(o.seconds.to_string())
+        .output();
+    let output = match status {
+        Ok(s) if s.status.success() => s,
+        Ok(s) => {
+            eprintln!(
+                "error: valgrind failed:\n{}",
+                String::from_utf8_lossy(&s.stderr)
+            );
+            return ExitCode::FAILURE;
+        }
+        Err(e) => {
+            eprintln!(
+                "error: cannot run valgrind ({e}); install it (Debian: apt-get install valgrind)"
+            );
+            return ExitCode::FAILURE;
+        }
+    };
+    let text = std::fs::read_to_string(&out).unwrap_or_default();
+    let _ = std::fs::remove_file(&out);
+    let total: Option<u64> = text
+        .lines()
+        .find_map(|l| {
+            l.strip_prefix("summary:")
+                .or_else(|| l.strip_prefix("totals:"))
+        })
+        .and_then(|v| v.split_whitespace().next())
+        .and_then(|v| v.parse().ok());
+    let steps: Option<u64> = String::from_utf8_lossy(&output.stdout)
+        .lines()
+        .find_map(|l| l.strip_prefix("steps: "))
+        .and_then(|v| v.trim().parse().ok());
+    match (total, steps) {
+        (Some(total), Some(steps)) if steps > 0 => {
+            if o.json {
+                println!(
+                    "{}",
+                    json!({"robot": name, "steps": steps, "instructions_total": total, "instructions_per_step": total as f64 / steps as f64})
+                );
+            } else {
+                println!("{name}: {total} instructions in {steps} generated steps: {:.0} per step (callgrind, deterministic)", total as f64 / steps as f64);
+            }
+            ExitCode::SUCCESS
+        }
+        _ => {
+            eprintln!("error: no instruction count in callgrind's output");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// The replay callgrind counts: record (not counted), then replay every step once.
+pub fn replay(robot_path: &Path, seconds: f64) -> ExitCode {
+    let Some(checked) = crate::load(robot_path) else {
+        return ExitCode::FAILURE;
+    };
+    let recording = cdpr_bench::record(&checked.robot, seconds);
+    let Some(generated) = cdpr_bench::generated(&checked.robot.name) else {
+        eprintln!(
+            "error: no generated controller named `{}`",
+            checked.robot.name
+        );
+        return ExitCode::FAILURE;
+    };
+    let prepared = generated.prepare(&recording);
+    prepared.replay();
+    println!("steps: {}", prepared.steps());
+    ExitCode::SUCCESS
+}
