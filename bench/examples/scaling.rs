@@ -16,7 +16,7 @@ fn root() -> PathBuf {
 }
 
 /// The description of `base` with other horizons (and, for m = 12, four more cables).
-fn description(base: &str, hp: usize, hc: usize) -> String {
+fn description(base: &str, hp: usize, hc: usize, kernels: &str) -> String {
     let file = if base == "hrpcable12" {
         "hrpcable.yaml"
     } else {
@@ -32,6 +32,7 @@ fn description(base: &str, hp: usize, hc: usize) -> String {
     };
     set(&mut text, "prediction_horizon", hp);
     set(&mut text, "control_horizon", hc);
+    text += &format!("\ngenerator:\n  kernels: {kernels}\n");
     if base == "hrpcable12" {
         let extra = "  - { frame: [0.0, -1.85, 3.02], platform: [0.0, 0.2021, 0.2] }\n  - { frame: [0.0, 1.85, 3.02], platform: [0.0, -0.2021, 0.2] }\n  - { frame: [-4.0, 0.0, 0.25], platform: [-0.25, 0.0, -0.25] }\n  - { frame: [4.0, 0.0, 0.25], platform: [0.25, 0.0, -0.25] }\n";
         let at = text.find("tension:").unwrap();
@@ -54,15 +55,25 @@ struct Row {
     step_us: f64,
 }
 
-fn measure(label: &str, base: &str, m: usize, hp: usize, hc: usize) -> Result<Row, String> {
-    let text = description(base, hp, hc);
+fn measure(
+    label: &str,
+    base: &str,
+    m: usize,
+    hp: usize,
+    hc: usize,
+    kernels: &str,
+) -> Result<Row, String> {
+    let text = description(base, hp, hc, kernels);
     let start = Instant::now();
     let source =
         cdpr_codegen::generate_source("scaled.yaml", text.as_bytes()).map_err(|d| d.to_string())?;
     let generate_ms = start.elapsed().as_secs_f64() * 1e3;
     let lines = source.lines().count();
     let scratch = root().join("target").join("scaling");
-    let name = format!("{}_m{m}_hp{hp}_hc{hc}", base.trim_end_matches(".yaml"));
+    let name = format!(
+        "{}_m{m}_hp{hp}_hc{hc}_{kernels}",
+        base.trim_end_matches(".yaml")
+    );
     let dir = scratch.join(&name);
     std::fs::create_dir_all(dir.join("src")).map_err(|e| e.to_string())?;
     std::fs::write(
@@ -164,35 +175,45 @@ fn main() {
 
 fn main() {
     let quick = std::env::args().any(|a| a == "--quick");
-    let mut configs: Vec<(&str, &str, usize, usize, usize)> =
-        vec![("HRPCable", "hrpcable.yaml", 8, 6, 3)];
+    let mut configs: Vec<(&str, &str, usize, usize, usize, &str)> = vec![
+        ("HRPCable", "hrpcable.yaml", 8, 6, 3, "auto"),
+        ("HRPCable", "hrpcable.yaml", 8, 6, 3, "unrolled"),
+    ];
     if !quick {
         for hc in [1, 2, 5, 8] {
-            configs.push(("h_c", "hrpcable.yaml", 8, 24.max(hc), hc));
+            configs.push(("h_c", "hrpcable.yaml", 8, 24, hc, "auto"));
         }
-        configs.push(("h_c", "hrpcable.yaml", 8, 24, 3));
         for hp in [3, 12, 24] {
-            configs.push(("h_p", "hrpcable.yaml", 8, hp, 3));
+            configs.push(("h_p", "hrpcable.yaml", 8, hp, 3, "auto"));
         }
-        configs.push(("m", "planar4.yaml", 4, 6, 3));
-        configs.push(("m", "spatial7.yaml", 7, 6, 3));
-        configs.push(("m", "hrpcable12", 12, 6, 3));
-        configs.push(("m·h_c", "hrpcable12", 12, 12, 5));
-        configs.push(("m·h_c", "hrpcable12", 12, 24, 8));
+        configs.push(("m", "planar4.yaml", 4, 6, 3, "auto"));
+        configs.push(("m", "spatial7.yaml", 7, 6, 3, "auto"));
+        configs.push(("m", "hrpcable12", 12, 6, 3, "auto"));
+        configs.push(("m, h_c", "hrpcable12", 12, 24, 8, "auto"));
+        configs.push(("unrolled", "planar4.yaml", 4, 6, 3, "loops"));
+        configs.push(("unrolled", "hrpcable.yaml", 8, 24, 2, "unrolled"));
+        configs.push(("unrolled", "hrpcable.yaml", 8, 24, 5, "unrolled"));
+        configs.push(("unrolled", "hrpcable.yaml", 8, 24, 8, "unrolled"));
     } else {
-        configs.push(("m", "planar4.yaml", 4, 6, 3));
-        configs.push(("h_p", "hrpcable.yaml", 8, 12, 3));
+        configs.push(("m", "planar4.yaml", 4, 6, 3, "auto"));
     }
-    println!("| varied | m | h_p | h_c | QP variables | generation | lines | release compile | `step` symbol | whole module | median `step` |");
-    println!("|---|---|---|---|---|---|---|---|---|---|---|");
-    for (label, base, m, hp, hc) in configs {
-        match measure(label, base, m, hp, hc) {
+    println!("| varied | m | h_p | h_c | QP variables | kernels | generation | lines | release compile | `step` symbol | whole module | median `step` |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
+    for (label, base, m, hp, hc, kernels) in configs {
+        let form = match kernels {
+            "auto" if m * hc > cdpr_reference::robot::KernelForm::AUTO_UNROLL_LIMIT => {
+                "auto: loops"
+            }
+            "auto" => "auto: unrolled",
+            k => k,
+        };
+        match measure(label, base, m, hp, hc, kernels) {
             Ok(r) => println!(
-                "| {} | {} | {} | {} | {} | {:.0} ms | {} | {:.1} s | {:.1} KiB | {:.1} KiB | {:.2} µs |",
+                "| {} | {} | {} | {} | {} | {form} | {:.0} ms | {} | {:.1} s | {:.1} KiB | {:.1} KiB | {:.2} µs |",
                 r.label, r.m, r.hp, r.hc, r.m * r.hc, r.generate_ms, r.lines, r.compile_s,
                 r.step_bytes as f64 / 1024.0, r.text_bytes as f64 / 1024.0, r.step_us
             ),
-            Err(e) => println!("| {label} | {m} | {hp} | {hc} | {} | failed: {} |", m * hc, e.lines().next().unwrap_or("")),
+            Err(e) => println!("| {label} | {m} | {hp} | {hc} | {} | {form} | failed: {} |", m * hc, e.lines().next().unwrap_or("")),
         }
     }
 }

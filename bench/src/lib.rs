@@ -149,7 +149,7 @@ pub trait GeneratedBench {
     /// the largest deviation from `exact` and the largest iteration count.
     fn time_qps(
         &self,
-        qps: &[(BoxQp, Vec<Bound>)],
+        recording: &Recording,
         exact: &[DVector<f64>],
         passes: usize,
     ) -> (Timings, f64, usize);
@@ -187,6 +187,46 @@ macro_rules! generated_bench {
                     [g::Bound; g::QP_SIZE],
                 )>,
             }
+            /// The recording in this controller's types.
+            fn convert(recording: &Recording) -> Prepared {
+                let copy = |v: &DVector<f64>| -> [f64; g::CABLES] { std::array::from_fn(|i| v[i]) };
+                Prepared {
+                    steps: recording
+                        .steps
+                        .iter()
+                        .map(|s| {
+                            (
+                                g::Measurements {
+                                    motor_positions: copy(&s.measurements.motor_positions),
+                                    motor_velocities: copy(&s.measurements.motor_velocities),
+                                    tensions: copy(&s.measurements.tensions),
+                                },
+                                std::array::from_fn(|k| {
+                                    std::array::from_fn(|i| s.reference[k * g::STATE_DIM + i])
+                                }),
+                            )
+                        })
+                        .collect(),
+                    qps: recording
+                        .steps
+                        .iter()
+                        .filter_map(|s| s.qp.as_ref())
+                        .map(|(qp, warm)| {
+                            (
+                                std::array::from_fn(|i| {
+                                    std::array::from_fn(|j| qp.hessian[(i, j)])
+                                }),
+                                std::array::from_fn(|i| qp.gradient[i]),
+                                std::array::from_fn(|i| match warm[i] {
+                                    Bound::Free => g::Bound::Free,
+                                    Bound::Lower => g::Bound::Lower,
+                                    Bound::Upper => g::Bound::Upper,
+                                }),
+                            )
+                        })
+                        .collect(),
+                }
+            }
             impl Replay for Prepared {
                 fn replay(&self) {
                     let mut c = g::Controller::new();
@@ -214,76 +254,16 @@ macro_rules! generated_bench {
             }
             impl GeneratedBench for Bench {
                 fn prepare(&self, recording: &Recording) -> Box<dyn Replay> {
-                    use cdpr_generated::$module as g;
-                    let copy =
-                        |v: &DVector<f64>| -> [f64; g::CABLES] { std::array::from_fn(|i| v[i]) };
-                    Box::new(Prepared {
-                        steps: recording
-                            .steps
-                            .iter()
-                            .map(|s| {
-                                (
-                                    g::Measurements {
-                                        motor_positions: copy(&s.measurements.motor_positions),
-                                        motor_velocities: copy(&s.measurements.motor_velocities),
-                                        tensions: copy(&s.measurements.tensions),
-                                    },
-                                    std::array::from_fn(|k| {
-                                        std::array::from_fn(|i| s.reference[k * g::STATE_DIM + i])
-                                    }),
-                                )
-                            })
-                            .collect(),
-                        qps: recording
-                            .steps
-                            .iter()
-                            .filter_map(|s| s.qp.as_ref())
-                            .map(|(qp, warm)| {
-                                (
-                                    std::array::from_fn(|i| {
-                                        std::array::from_fn(|j| qp.hessian[(i, j)])
-                                    }),
-                                    std::array::from_fn(|i| qp.gradient[i]),
-                                    std::array::from_fn(|i| match warm[i] {
-                                        Bound::Free => g::Bound::Free,
-                                        Bound::Lower => g::Bound::Lower,
-                                        Bound::Upper => g::Bound::Upper,
-                                    }),
-                                )
-                            })
-                            .collect(),
-                    })
+                    Box::new(convert(recording))
                 }
                 fn time_steps(&self, recording: &Recording, passes: usize) -> Timings {
-                    use cdpr_generated::$module as g;
-                    let inputs: Vec<(
-                        g::Measurements,
-                        [[f64; g::STATE_DIM]; g::PREDICTION_HORIZON],
-                    )> = recording
-                        .steps
-                        .iter()
-                        .map(|s| {
-                            let copy = |v: &DVector<f64>| -> [f64; g::CABLES] {
-                                std::array::from_fn(|i| v[i])
-                            };
-                            (
-                                g::Measurements {
-                                    motor_positions: copy(&s.measurements.motor_positions),
-                                    motor_velocities: copy(&s.measurements.motor_velocities),
-                                    tensions: copy(&s.measurements.tensions),
-                                },
-                                std::array::from_fn(|k| {
-                                    std::array::from_fn(|i| s.reference[k * g::STATE_DIM + i])
-                                }),
-                            )
-                        })
-                        .collect();
+                    let prepared = convert(recording);
                     let mut t = Timings {
-                        ns: Vec::with_capacity(inputs.len() * passes),
+                        ns: Vec::with_capacity(prepared.steps.len() * passes),
                     };
                     for _ in 0..passes {
                         let mut c = g::Controller::new();
-                        for (m, y) in &inputs {
+                        for (m, y) in &prepared.steps {
                             let start = Instant::now();
                             let out = c.step(std::hint::black_box(m), std::hint::black_box(y));
                             t.ns.push(start.elapsed().as_nanos() as u64);
@@ -294,37 +274,17 @@ macro_rules! generated_bench {
                 }
                 fn time_qps(
                     &self,
-                    qps: &[(BoxQp, Vec<Bound>)],
+                    recording: &Recording,
                     exact: &[DVector<f64>],
                     passes: usize,
                 ) -> (Timings, f64, usize) {
-                    use cdpr_generated::$module as g;
-                    let inputs: Vec<(
-                        [[f64; g::QP_SIZE]; g::QP_SIZE],
-                        [f64; g::QP_SIZE],
-                        [g::Bound; g::QP_SIZE],
-                    )> = qps
-                        .iter()
-                        .map(|(qp, warm)| {
-                            (
-                                std::array::from_fn(|i| {
-                                    std::array::from_fn(|j| qp.hessian[(i, j)])
-                                }),
-                                std::array::from_fn(|i| qp.gradient[i]),
-                                std::array::from_fn(|i| match warm[i] {
-                                    Bound::Free => g::Bound::Free,
-                                    Bound::Lower => g::Bound::Lower,
-                                    Bound::Upper => g::Bound::Upper,
-                                }),
-                            )
-                        })
-                        .collect();
+                    let prepared = convert(recording);
                     let (mut worst, mut iterations) = (0.0f64, 0usize);
                     let mut t = Timings {
-                        ns: Vec::with_capacity(inputs.len() * passes),
+                        ns: Vec::with_capacity(prepared.qps.len() * passes),
                     };
                     for pass in 0..passes {
-                        for (k, (h, d, w)) in inputs.iter().enumerate() {
+                        for (k, (h, d, w)) in prepared.qps.iter().enumerate() {
                             let start = Instant::now();
                             let s = g::solve_box_qp(
                                 std::hint::black_box(h),
@@ -420,7 +380,7 @@ pub fn run(recording: &Recording, passes: usize) -> Result<Vec<Contender>, Strin
         iterations_max: None,
         note: "cdpr_reference::controller::Controller::step (nalgebra, heap)".into(),
     });
-    let (t, acc, it) = generated.time_qps(&qps, &exact, passes);
+    let (t, acc, it) = generated.time_qps(recording, &exact, passes);
     out.push(Contender {
         key: "generated_qp",
         label: "generated active set",

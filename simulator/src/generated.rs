@@ -8,6 +8,21 @@ use nalgebra::DVector;
 
 macro_rules! loop_controller {
     ($module:ident, $file:literal) => {
+        impl From<cdpr_generated::$module::StepStatus> for Status {
+            fn from(s: cdpr_generated::$module::StepStatus) -> Status {
+                use cdpr_generated::$module::StepStatus as G;
+                Status(match s {
+                    G::Ok => StepStatus::Ok,
+                    G::QpIterationLimit => StepStatus::QpIterationLimit,
+                    G::QpNumericalFailure => StepStatus::QpNumericalFailure,
+                    G::ForwardKinematicsFailed => StepStatus::ForwardKinematicsFailed,
+                    G::NonFiniteInput => StepStatus::NonFiniteInput,
+                    G::ModelSingular => StepStatus::ModelSingular,
+                    G::InputOutOfRange => StepStatus::InputOutOfRange,
+                })
+            }
+        }
+
         impl LoopController for cdpr_generated::$module::Controller {
             fn step(&mut self, sensors: &SensorReadings, reference: &DVector<f64>) -> StepRecord {
                 use cdpr_generated::$module as g;
@@ -35,17 +50,7 @@ macro_rules! loop_controller {
                         &out.motor_velocity_commands,
                     ),
                     estimated_pose: DVector::from_column_slice(&out.pose),
-                    status: match out.diagnostics.status {
-                        g::StepStatus::Ok => StepStatus::Ok,
-                        g::StepStatus::QpIterationLimit => StepStatus::QpIterationLimit,
-                        g::StepStatus::QpNumericalFailure => StepStatus::QpNumericalFailure,
-                        g::StepStatus::ForwardKinematicsFailed => {
-                            StepStatus::ForwardKinematicsFailed
-                        }
-                        g::StepStatus::NonFiniteInput => StepStatus::NonFiniteInput,
-                        g::StepStatus::ModelSingular => StepStatus::ModelSingular,
-                        g::StepStatus::InputOutOfRange => StepStatus::InputOutOfRange,
-                    },
+                    status: status_of(out.diagnostics.status),
                     qp_iterations: out.diagnostics.qp_iterations as usize,
                     clipped: false,
                     sensor_fault: None,
@@ -103,17 +108,7 @@ macro_rules! loop_controller {
                 let (tension_setpoints, status, qp_iterations) = match &report.step {
                     Some(out) => (
                         out.tension_setpoints,
-                        match out.diagnostics.status {
-                            g::StepStatus::Ok => StepStatus::Ok,
-                            g::StepStatus::QpIterationLimit => StepStatus::QpIterationLimit,
-                            g::StepStatus::QpNumericalFailure => StepStatus::QpNumericalFailure,
-                            g::StepStatus::ForwardKinematicsFailed => {
-                                StepStatus::ForwardKinematicsFailed
-                            }
-                            g::StepStatus::NonFiniteInput => StepStatus::NonFiniteInput,
-                            g::StepStatus::ModelSingular => StepStatus::ModelSingular,
-                            g::StepStatus::InputOutOfRange => StepStatus::InputOutOfRange,
-                        },
+                        status_of(out.diagnostics.status),
                         out.diagnostics.qp_iterations as usize,
                     ),
                     // Not stepped: the set-point in force is the controller's last one.
@@ -133,6 +128,13 @@ macro_rules! loop_controller {
             }
         }
     };
+}
+
+/// A generated module's status in the reference's terms.
+struct Status(StepStatus);
+
+fn status_of(s: impl Into<Status>) -> StepStatus {
+    s.into().0
 }
 
 /// A generated `DriveLoop` (the firmware's whole cycle: sensor checks,
