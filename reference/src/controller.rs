@@ -25,8 +25,9 @@
 //! used (it is inside the limits) and the status says so. Every output is
 //! finite and every τ_d lies in [τ_min, τ_max].
 
-use crate::discrete::discrete_model_with_disturbance;
-use crate::estimation::{disturbance_update, model_accelerations, stretch_rates};
+use crate::discrete::discrete_model_from;
+use crate::dynamics::model_accelerations;
+use crate::estimation::{disturbance_update, stretch_rates};
 use crate::forward_kinematics::{forward_kinematics, twist_from_length_rates};
 use crate::kinematics::wrench_matrix;
 use crate::length_model::LengthModel;
@@ -211,14 +212,11 @@ impl Controller {
             &measurements.motor_velocities,
             &measurements.tensions,
         );
-        let unstretched = DVector::from_fn(m, |i, _| {
-            lengths[i] / robot.drives.stretch(measurements.tensions[i])
-        });
         let elastic = stretch_rates(
             robot,
             self.elastic_tensions.as_ref(),
             &measurements.tensions,
-            &unstretched,
+            &lengths,
         )
         .map(|(rates, elastic)| {
             length_rates += rates;
@@ -246,7 +244,9 @@ impl Controller {
             &accel,
             &per_tension,
         );
-        let Ok(model) = discrete_model_with_disturbance(robot, &state, &disturbance) else {
+        let Ok(model) =
+            discrete_model_from(robot, &fk.pose, &per_tension, &(&free_accel + &disturbance))
+        else {
             return Err((StepStatus::ModelSingular, fk.iterations));
         };
         let prediction = condensed_prediction(

@@ -28,8 +28,8 @@
 //! control period and held over the horizon (the LTI approximation of
 //! section III-A).
 
-use crate::dynamics::platform_dynamics;
-use crate::kinematics::{pose_rate_map, wrench_matrix};
+use crate::dynamics::model_accelerations;
+use crate::kinematics::pose_rate_map;
 use crate::robot::Robot;
 use nalgebra::{DMatrix, DVector};
 
@@ -64,41 +64,35 @@ pub enum ModelError {
 
 /// A, B, v at state `state` = [pose; twist] (2n values).
 pub fn discrete_model(robot: &Robot, state: &DVector<f64>) -> Result<DiscreteModel, ModelError> {
-    discrete_model_with_disturbance(robot, state, &DVector::zeros(robot.dof()))
+    let n = robot.dof();
+    let pose = state.rows(0, n).into_owned();
+    let twist = state.rows(n, n).into_owned();
+    let (per_tension, free) =
+        model_accelerations(robot, &pose, &twist).ok_or(ModelError::SingularMassMatrix)?;
+    discrete_model_from(robot, &pose, &per_tension, &free)
 }
 
-/// [`discrete_model`] with an estimated unmodelled acceleration `disturbance`
-/// (n values) added to M⁻¹(g − C ẋ), so to v only ([`crate::estimation`]).
-pub fn discrete_model_with_disturbance(
+/// A, B, v at `pose` from the accelerations of eq. (1), a = `per_tension` τ +
+/// `free` ([`model_accelerations`]; `free` may carry the disturbance of
+/// [`crate::estimation`], which so enters v only).
+pub fn discrete_model_from(
     robot: &Robot,
-    state: &DVector<f64>,
-    disturbance: &DVector<f64>,
+    pose: &DVector<f64>,
+    per_tension: &DMatrix<f64>,
+    free: &DVector<f64>,
 ) -> Result<DiscreteModel, ModelError> {
     let n = robot.dof();
     let dt = robot.mpc.dt;
-    let pose = state.rows(0, n).into_owned();
-    let twist = state.rows(n, n).into_owned();
-    let dynamics = platform_dynamics(robot, &pose, &twist);
-    let m_inv = dynamics
-        .mass_matrix
-        .clone()
-        .try_inverse()
-        .ok_or(ModelError::SingularMassMatrix)?;
-    let t = pose_rate_map(robot, &pose)
+    let t = pose_rate_map(robot, pose)
         .try_inverse()
         .ok_or(ModelError::SingularAngleRates)?;
-    let w = wrench_matrix(robot, &pose);
-    let accel_per_tension = &m_inv * w;
-    let accel_free = &m_inv * (&dynamics.gravity - &dynamics.coriolis) + disturbance;
-
     let mut a = DMatrix::identity(2 * n, 2 * n);
     a.view_mut((0, n), (n, n)).copy_from(&(&t * dt));
     let mut b = DMatrix::zeros(2 * n, robot.cable_count());
-    b.rows_mut(0, n)
-        .copy_from(&(&t * &accel_per_tension * (dt * dt)));
-    b.rows_mut(n, n).copy_from(&(&accel_per_tension * dt));
+    b.rows_mut(0, n).copy_from(&(&t * per_tension * (dt * dt)));
+    b.rows_mut(n, n).copy_from(&(per_tension * dt));
     let mut v = DVector::zeros(2 * n);
-    v.rows_mut(0, n).copy_from(&(&t * &accel_free * (dt * dt)));
-    v.rows_mut(n, n).copy_from(&(&accel_free * dt));
+    v.rows_mut(0, n).copy_from(&(&t * free * (dt * dt)));
+    v.rows_mut(n, n).copy_from(&(free * dt));
     Ok(DiscreteModel { a, b, v })
 }

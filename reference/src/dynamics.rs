@@ -83,3 +83,16 @@ pub fn platform_dynamics(
         gravity: reduce(robot.motion, &gravity6),
     }
 }
+
+/// M⁻¹W (n × m) and M⁻¹(g − C ẋ) at a state; None when M is singular.
+pub fn model_accelerations(
+    robot: &Robot,
+    pose: &DVector<f64>,
+    twist: &DVector<f64>,
+) -> Option<(DMatrix<f64>, DVector<f64>)> {
+    let dynamics = platform_dynamics(robot, pose, twist);
+    let m_inv = dynamics.mass_matrix.clone().try_inverse()?;
+    let per_tension = &m_inv * crate::kinematics::wrench_matrix(robot, pose);
+    let free = &m_inv * (&dynamics.gravity - &dynamics.coriolis);
+    Some((per_tension, free))
+}

@@ -40,21 +40,24 @@
 //! fault step the residual is not formed (its last twist would be stale) and
 //! the stretch filter restarts from the measured tensions.
 
-use crate::dynamics::platform_dynamics;
-use crate::kinematics::wrench_matrix;
 use crate::robot::Robot;
 use nalgebra::{DMatrix, DVector};
 
-/// The stretch rates (τ − τ_e)/c and the updated τ_e, for unstretched
-/// lengths `unstretched`; `None` without a stiffness and a damping.
+/// The stretch rates (τ − τ_e)/c and the updated τ_e, for the cable
+/// `lengths` of [`crate::length_model::LengthModel::lengths_and_rates`]
+/// (their unstretched part is L = l / (1 + τ/EA)); `None` without a stiffness
+/// and a damping.
 pub fn stretch_rates(
     robot: &Robot,
     elastic: Option<&DVector<f64>>,
     tensions: &DVector<f64>,
-    unstretched: &DVector<f64>,
+    lengths: &DVector<f64>,
 ) -> Option<(DVector<f64>, DVector<f64>)> {
     let (ea, c) = (robot.drives.cable_stiffness?, robot.drives.cable_damping?);
     let dt = robot.mpc.dt;
+    let unstretched = DVector::from_fn(lengths.len(), |i, _| {
+        lengths[i] / robot.drives.stretch(tensions[i])
+    });
     let updated = DVector::from_fn(tensions.len(), |i, _| match elastic {
         Some(e) => {
             // A non-positive length (nonsense input) restarts the filter.
@@ -69,19 +72,6 @@ pub fn stretch_rates(
     });
     let rates = DVector::from_fn(tensions.len(), |i, _| (tensions[i] - updated[i]) / c);
     Some((rates, updated))
-}
-
-/// M⁻¹W (n × m) and M⁻¹(g − C ẋ) at a state; None when M is singular.
-pub fn model_accelerations(
-    robot: &Robot,
-    pose: &DVector<f64>,
-    twist: &DVector<f64>,
-) -> Option<(DMatrix<f64>, DVector<f64>)> {
-    let dynamics = platform_dynamics(robot, pose, twist);
-    let m_inv = dynamics.mass_matrix.clone().try_inverse()?;
-    let per_tension = &m_inv * wrench_matrix(robot, pose);
-    let free = &m_inv * (&dynamics.gravity - &dynamics.coriolis);
-    Some((per_tension, free))
 }
 
 /// d_k from d_k−1, the last step's twist and acceleration (None: no
@@ -112,6 +102,7 @@ pub fn disturbance_update(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::dynamics::model_accelerations;
     use crate::examples::planar_robot;
 
     /// A cable stretching at a constant rate s: τ = τ_e + c s with
@@ -124,19 +115,19 @@ mod tests {
         robot.drives.cable_damping = Some(200.0);
         let m = robot.cable_count();
         let (l, s) = (2.5, 0.03);
-        let unstretched = DVector::from_element(m, l);
         let mut elastic = None;
         let mut rates = DVector::zeros(m);
         for k in 0..200 {
             let tau_e = 150.0 + 1e5 / l * s * k as f64 * robot.mpc.dt;
             let tensions = DVector::from_element(m, tau_e + 200.0 * s);
-            let (r, e) = stretch_rates(&robot, elastic.as_ref(), &tensions, &unstretched).unwrap();
+            let lengths = tensions.map(|t| l * robot.drives.stretch(t));
+            let (r, e) = stretch_rates(&robot, elastic.as_ref(), &tensions, &lengths).unwrap();
             rates = r;
             elastic = Some(e);
         }
         assert!((rates[0] - s).abs() < 1e-9 * s.max(1.0), "{rates}");
         robot.drives.cable_damping = None;
-        assert!(stretch_rates(&robot, None, &rates, &unstretched).is_none());
+        assert!(stretch_rates(&robot, None, &rates, &rates).is_none());
     }
 
     /// A constant unmodelled acceleration: the residual is that acceleration

@@ -101,14 +101,11 @@ impl LoopController for Baseline {
             &sensors.motor_velocities,
             &sensors.tensions,
         );
-        let unstretched = DVector::from_fn(lengths.len(), |i, _| {
-            lengths[i] / robot.drives.stretch(sensors.tensions[i])
-        });
         if let Some((stretch, elastic)) = stretch_rates(
             robot,
             self.elastic_tensions.as_ref(),
             &sensors.tensions,
-            &unstretched,
+            &lengths,
         ) {
             rates += stretch;
             self.elastic_tensions = Some(elastic);
