@@ -190,10 +190,14 @@ fn main() {
         configs.push(("m", "spatial7.yaml", 7, 6, 3, "auto"));
         configs.push(("m", "hrpcable12", 12, 6, 3, "auto"));
         configs.push(("m, h_c", "hrpcable12", 12, 24, 8, "auto"));
-        configs.push(("unrolled", "planar4.yaml", 4, 6, 3, "loops"));
-        configs.push(("unrolled", "hrpcable.yaml", 8, 24, 2, "unrolled"));
-        configs.push(("unrolled", "hrpcable.yaml", 8, 24, 5, "unrolled"));
-        configs.push(("unrolled", "hrpcable.yaml", 8, 24, 8, "unrolled"));
+        // The other form than auto's, for each size above: where the threshold lies.
+        configs.push(("h_c", "planar4.yaml", 4, 6, 1, "auto"));
+        configs.push(("forced", "planar4.yaml", 4, 6, 1, "loops"));
+        configs.push(("forced", "hrpcable.yaml", 8, 24, 1, "unrolled"));
+        configs.push(("forced", "planar4.yaml", 4, 6, 3, "unrolled"));
+        configs.push(("forced", "hrpcable.yaml", 8, 24, 2, "unrolled"));
+        configs.push(("forced", "hrpcable.yaml", 8, 24, 5, "unrolled"));
+        configs.push(("forced", "hrpcable.yaml", 8, 24, 8, "unrolled"));
     } else {
         configs.push(("m", "planar4.yaml", 4, 6, 3, "auto"));
     }

@@ -33,7 +33,7 @@ enum Command {
         #[arg(required = true)]
         robots: Vec<PathBuf>,
     },
-    /// Emit the robot's fully unrolled no_std controller module (to stdout by default).
+    /// Emit the robot's no_std controller module, sized for it (to stdout by default).
     Generate {
         /// Robot description file (YAML).
         robot: PathBuf,

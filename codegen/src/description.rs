@@ -51,7 +51,7 @@
 //!   load_pin_noise: 0.5            # N, standard deviation
 //!   seed: 1                        # of the sensor noise
 //! generator:                       # optional
-//!   kernels: auto                  # auto | unrolled | loops: the QP's Cholesky, solves and H·x
+//!   kernels: auto                  # auto | unrolled | loops: the QP's Cholesky factor and solves
 //! ```
 //!
 //! `drives.cable_stiffness` and `drives.cable_damping` are what the
@@ -166,7 +166,7 @@ pub fn help(path: &str) -> &'static str {
         "forward_kinematics.tolerance" => "the Gauss-Newton step tolerance in m and rad, a number > 0 (default 1e-10)",
         "forward_kinematics.residual_limit" => "the largest cable-length residual in m taken as consistent, a number > 0 (default 0.01)",
         "generator" => "a mapping of code-generation options: kernels",
-        "generator.kernels" => "`auto` (default: unrolled up to 16 QP variables, loops above), `unrolled` or `loops`",
+        "generator.kernels" => "`auto` (default: unrolled up to 4 QP variables, loops above), `unrolled` or `loops`",
         "plant" => "a mapping of the simulated plant's parameters: cable_stiffness, cable_damping, integration_step, winch_time_constant, max_motor_acceleration, encoder_counts_per_revolution, load_pin_noise, seed",
         "plant.cable_stiffness" => "the plant's cable stiffness EA in N, a number > 0 (default: drives.cable_stiffness, else 1e5)",
         "plant.cable_damping" => "the plant's cable damping in N s/m, a number >= 0 (default 200)",

@@ -9,7 +9,7 @@
 //!   (`FILE:LINE:COL: error: <what is wrong>; <what is allowed>`) and the
 //!   pipeline stops before the model if there is any;
 //! * model: a validated [`cdpr_reference::robot::Robot`];
-//! * emit: [`emit`] writes the robot's fully unrolled `no_std` controller
+//! * emit: [`emit`] writes the robot's straight-line, fixed-size `no_std` controller
 //!   module, formatted with prettyplease, re-parsed with syn, deterministic.
 //!
 //! The front ends only render what the pipeline returns: [`compile`] and

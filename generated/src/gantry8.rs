@@ -842,9 +842,21 @@ struct Prediction {
     /// ν + v_v: the velocity rows of A y + v.
     free_velocity: [f64; DOF],
 }
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
+impl Prediction {
+    /// All zeros: what [`mpc_qp`] writes into.
+    const ZERO: Prediction = Prediction {
+        hessian: [[0.0; QP_SIZE]; QP_SIZE],
+        gradient: [0.0; QP_SIZE],
+        b_v: [[0.0; CABLES]; DOF],
+        free_velocity: [0.0; DOF],
+    };
+}
 /// Eqs. 3-11: the discrete model at y = [pose; twist], the condensed
 /// prediction and H_c, d of the QP, in the block structure of A (see the
-/// generator's `emit::prediction`). None at a singular orientation.
+/// generator's `emit::prediction`), written into `out`, which must be
+/// [`Prediction::ZERO`] (built in place: the QP is kilobytes). None at a
+/// singular orientation.
 #[allow(clippy::too_many_arguments)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn mpc_qp(
@@ -854,17 +866,15 @@ fn mpc_qp(
     free_accel: &[f64; DOF],
     reference: &[[f64; STATE_DIM]; PREDICTION_HORIZON],
     previous: &[f64; CABLES],
-) -> Option<Prediction> {
-    let mut b_v = [[0.0; CABLES]; DOF];
+    out: &mut Prediction,
+) -> Option<()> {
+    let Prediction { hessian, gradient, b_v, free_velocity } = out;
     let mut v_v = [0.0; DOF];
     let mut p = [[0.0; CABLES]; DOF];
     let mut v_p = [0.0; DOF];
     let mut t_nu = [0.0; DOF];
-    let mut gradient = [0.0; QP_SIZE];
     let mut g_p = [[0.0; CABLES]; CABLES];
     let mut g_v = [[0.0; CABLES]; CABLES];
-    let mut hessian = [[0.0; QP_SIZE]; QP_SIZE];
-    let mut free_velocity = [0.0; DOF];
     // eq. (3): velocity rows of B and v, B_v = Δt M⁻¹W and v_v = Δt M⁻¹(g − Cẋ)
     let t_inv = angle_rate_inverse(pose)?;
     b_v[0][0] = 0.02 * per_tension[0][0];
@@ -1760,12 +1770,7 @@ fn mpc_qp(
     free_velocity[3] = twist[3] + v_v[3];
     free_velocity[4] = twist[4] + v_v[4];
     free_velocity[5] = twist[5] + v_v[5];
-    Some(Prediction {
-        hessian,
-        gradient,
-        b_v,
-        free_velocity,
-    })
+    Some(())
 }
 /// Cholesky factorisation H_F = L Lᵀ of the free block (appendix, eq. 12),
 /// fixed rows and columns replaced by the identity. Returns L and 1/L_kk;
@@ -2268,81 +2273,43 @@ fn solve_factored(
         - l[13][0] * s[13] - l[14][0] * s[14] - l[15][0] * s[15]) * inv[0];
     s
 }
-/// H x.
+/// The factor of H_FF for the free set it was last brought to.
+struct FreeFactor {
+    l: [[f64; QP_SIZE]; QP_SIZE],
+    inv: [f64; QP_SIZE],
+    free: [bool; QP_SIZE],
+    valid: bool,
+}
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
-fn hessian_times(h: &[[f64; QP_SIZE]; QP_SIZE], x: &[f64; QP_SIZE]) -> [f64; QP_SIZE] {
-    [
-        h[0][0] * x[0] + h[0][1] * x[1] + h[0][2] * x[2] + h[0][3] * x[3]
-            + h[0][4] * x[4] + h[0][5] * x[5] + h[0][6] * x[6] + h[0][7] * x[7]
-            + h[0][8] * x[8] + h[0][9] * x[9] + h[0][10] * x[10] + h[0][11] * x[11]
-            + h[0][12] * x[12] + h[0][13] * x[13] + h[0][14] * x[14] + h[0][15] * x[15],
-        h[1][0] * x[0] + h[1][1] * x[1] + h[1][2] * x[2] + h[1][3] * x[3]
-            + h[1][4] * x[4] + h[1][5] * x[5] + h[1][6] * x[6] + h[1][7] * x[7]
-            + h[1][8] * x[8] + h[1][9] * x[9] + h[1][10] * x[10] + h[1][11] * x[11]
-            + h[1][12] * x[12] + h[1][13] * x[13] + h[1][14] * x[14] + h[1][15] * x[15],
-        h[2][0] * x[0] + h[2][1] * x[1] + h[2][2] * x[2] + h[2][3] * x[3]
-            + h[2][4] * x[4] + h[2][5] * x[5] + h[2][6] * x[6] + h[2][7] * x[7]
-            + h[2][8] * x[8] + h[2][9] * x[9] + h[2][10] * x[10] + h[2][11] * x[11]
-            + h[2][12] * x[12] + h[2][13] * x[13] + h[2][14] * x[14] + h[2][15] * x[15],
-        h[3][0] * x[0] + h[3][1] * x[1] + h[3][2] * x[2] + h[3][3] * x[3]
-            + h[3][4] * x[4] + h[3][5] * x[5] + h[3][6] * x[6] + h[3][7] * x[7]
-            + h[3][8] * x[8] + h[3][9] * x[9] + h[3][10] * x[10] + h[3][11] * x[11]
-            + h[3][12] * x[12] + h[3][13] * x[13] + h[3][14] * x[14] + h[3][15] * x[15],
-        h[4][0] * x[0] + h[4][1] * x[1] + h[4][2] * x[2] + h[4][3] * x[3]
-            + h[4][4] * x[4] + h[4][5] * x[5] + h[4][6] * x[6] + h[4][7] * x[7]
-            + h[4][8] * x[8] + h[4][9] * x[9] + h[4][10] * x[10] + h[4][11] * x[11]
-            + h[4][12] * x[12] + h[4][13] * x[13] + h[4][14] * x[14] + h[4][15] * x[15],
-        h[5][0] * x[0] + h[5][1] * x[1] + h[5][2] * x[2] + h[5][3] * x[3]
-            + h[5][4] * x[4] + h[5][5] * x[5] + h[5][6] * x[6] + h[5][7] * x[7]
-            + h[5][8] * x[8] + h[5][9] * x[9] + h[5][10] * x[10] + h[5][11] * x[11]
-            + h[5][12] * x[12] + h[5][13] * x[13] + h[5][14] * x[14] + h[5][15] * x[15],
-        h[6][0] * x[0] + h[6][1] * x[1] + h[6][2] * x[2] + h[6][3] * x[3]
-            + h[6][4] * x[4] + h[6][5] * x[5] + h[6][6] * x[6] + h[6][7] * x[7]
-            + h[6][8] * x[8] + h[6][9] * x[9] + h[6][10] * x[10] + h[6][11] * x[11]
-            + h[6][12] * x[12] + h[6][13] * x[13] + h[6][14] * x[14] + h[6][15] * x[15],
-        h[7][0] * x[0] + h[7][1] * x[1] + h[7][2] * x[2] + h[7][3] * x[3]
-            + h[7][4] * x[4] + h[7][5] * x[5] + h[7][6] * x[6] + h[7][7] * x[7]
-            + h[7][8] * x[8] + h[7][9] * x[9] + h[7][10] * x[10] + h[7][11] * x[11]
-            + h[7][12] * x[12] + h[7][13] * x[13] + h[7][14] * x[14] + h[7][15] * x[15],
-        h[8][0] * x[0] + h[8][1] * x[1] + h[8][2] * x[2] + h[8][3] * x[3]
-            + h[8][4] * x[4] + h[8][5] * x[5] + h[8][6] * x[6] + h[8][7] * x[7]
-            + h[8][8] * x[8] + h[8][9] * x[9] + h[8][10] * x[10] + h[8][11] * x[11]
-            + h[8][12] * x[12] + h[8][13] * x[13] + h[8][14] * x[14] + h[8][15] * x[15],
-        h[9][0] * x[0] + h[9][1] * x[1] + h[9][2] * x[2] + h[9][3] * x[3]
-            + h[9][4] * x[4] + h[9][5] * x[5] + h[9][6] * x[6] + h[9][7] * x[7]
-            + h[9][8] * x[8] + h[9][9] * x[9] + h[9][10] * x[10] + h[9][11] * x[11]
-            + h[9][12] * x[12] + h[9][13] * x[13] + h[9][14] * x[14] + h[9][15] * x[15],
-        h[10][0] * x[0] + h[10][1] * x[1] + h[10][2] * x[2] + h[10][3] * x[3]
-            + h[10][4] * x[4] + h[10][5] * x[5] + h[10][6] * x[6] + h[10][7] * x[7]
-            + h[10][8] * x[8] + h[10][9] * x[9] + h[10][10] * x[10] + h[10][11] * x[11]
-            + h[10][12] * x[12] + h[10][13] * x[13] + h[10][14] * x[14]
-            + h[10][15] * x[15],
-        h[11][0] * x[0] + h[11][1] * x[1] + h[11][2] * x[2] + h[11][3] * x[3]
-            + h[11][4] * x[4] + h[11][5] * x[5] + h[11][6] * x[6] + h[11][7] * x[7]
-            + h[11][8] * x[8] + h[11][9] * x[9] + h[11][10] * x[10] + h[11][11] * x[11]
-            + h[11][12] * x[12] + h[11][13] * x[13] + h[11][14] * x[14]
-            + h[11][15] * x[15],
-        h[12][0] * x[0] + h[12][1] * x[1] + h[12][2] * x[2] + h[12][3] * x[3]
-            + h[12][4] * x[4] + h[12][5] * x[5] + h[12][6] * x[6] + h[12][7] * x[7]
-            + h[12][8] * x[8] + h[12][9] * x[9] + h[12][10] * x[10] + h[12][11] * x[11]
-            + h[12][12] * x[12] + h[12][13] * x[13] + h[12][14] * x[14]
-            + h[12][15] * x[15],
-        h[13][0] * x[0] + h[13][1] * x[1] + h[13][2] * x[2] + h[13][3] * x[3]
-            + h[13][4] * x[4] + h[13][5] * x[5] + h[13][6] * x[6] + h[13][7] * x[7]
-            + h[13][8] * x[8] + h[13][9] * x[9] + h[13][10] * x[10] + h[13][11] * x[11]
-            + h[13][12] * x[12] + h[13][13] * x[13] + h[13][14] * x[14]
-            + h[13][15] * x[15],
-        h[14][0] * x[0] + h[14][1] * x[1] + h[14][2] * x[2] + h[14][3] * x[3]
-            + h[14][4] * x[4] + h[14][5] * x[5] + h[14][6] * x[6] + h[14][7] * x[7]
-            + h[14][8] * x[8] + h[14][9] * x[9] + h[14][10] * x[10] + h[14][11] * x[11]
-            + h[14][12] * x[12] + h[14][13] * x[13] + h[14][14] * x[14]
-            + h[14][15] * x[15],
-        h[15][0] * x[0] + h[15][1] * x[1] + h[15][2] * x[2] + h[15][3] * x[3]
-            + h[15][4] * x[4] + h[15][5] * x[5] + h[15][6] * x[6] + h[15][7] * x[7]
-            + h[15][8] * x[8] + h[15][9] * x[9] + h[15][10] * x[10] + h[15][11] * x[11]
-            + h[15][12] * x[12] + h[15][13] * x[13] + h[15][14] * x[14]
-            + h[15][15] * x[15],
-    ]
+impl FreeFactor {
+    /// No factor yet.
+    fn new() -> Self {
+        FreeFactor {
+            l: [[0.0; QP_SIZE]; QP_SIZE],
+            inv: [0.0; QP_SIZE],
+            free: [false; QP_SIZE],
+            valid: false,
+        }
+    }
+    /// Factor H_FF for `free` unless that is the set already factored.
+    fn sync(
+        &mut self,
+        hessian: &[[f64; QP_SIZE]; QP_SIZE],
+        free: &[bool; QP_SIZE],
+    ) -> Result<(), u32> {
+        if self.valid && self.free == *free {
+            return Ok(());
+        }
+        self.valid = false;
+        factor_free_block(hessian, free, &mut self.l, &mut self.inv)?;
+        self.free = *free;
+        self.valid = true;
+        Ok(())
+    }
+    /// r_F ← H_FF⁻¹ r_F in place; the fixed entries of r are left as they are.
+    fn solve(&self, r: &mut [f64; QP_SIZE]) {
+        *r = solve_factored(&self.l, &self.inv, r);
+    }
 }
 /// What [`solve_box_qp`] returns.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -2356,7 +2323,7 @@ pub struct BoxQpSolution {
     /// How the solve ended.
     pub status: QpStatus,
 }
-/// The QP of eq. 11 alone, as the step solves it: min ½ Uᵀ H U + dᵀ U
+/// The QP of eq. 11 alone, as the step solves it: min ½ Uᵀ H U + dᵀ U (H symmetric positive definite)
 /// s.t. TENSION_MIN ≤ U ≤ TENSION_MAX, warm-started from `warm`, at most
 /// QP_MAX_ITERATIONS iterations (for benchmarks and tests; `step` builds H and d itself).
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -2365,13 +2332,7 @@ pub fn solve_box_qp(
     gradient: &[f64; QP_SIZE],
     warm: &[Bound; QP_SIZE],
 ) -> BoxQpSolution {
-    let qp = Prediction {
-        hessian: *hessian,
-        gradient: *gradient,
-        b_v: [[0.0; CABLES]; DOF],
-        free_velocity: [0.0; DOF],
-    };
-    let s = solve_qp(&qp, warm);
+    let s = solve_qp(hessian, gradient, warm);
     BoxQpSolution {
         x: s.x,
         active_set: s.active_set,
@@ -2390,9 +2351,11 @@ struct QpSolution {
 /// min ½ Uᵀ H U + dᵀ U s.t. τ_min ≤ U ≤ τ_max by the primal active-set method,
 /// starting from `warm` (the last active set).
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
-fn solve_qp(qp: &Prediction, warm: &[Bound; QP_SIZE]) -> QpSolution {
-    let h = &qp.hessian;
-    let d = &qp.gradient;
+fn solve_qp(
+    h: &[[f64; QP_SIZE]; QP_SIZE],
+    d: &[f64; QP_SIZE],
+    warm: &[Bound; QP_SIZE],
+) -> QpSolution {
     let mut working = *warm;
     let mut x = [0.0; QP_SIZE];
     for (xi, wi) in x.iter_mut().zip(working.iter()) {
@@ -2402,15 +2365,12 @@ fn solve_qp(qp: &Prediction, warm: &[Bound; QP_SIZE]) -> QpSolution {
             Bound::Free => TENSION_MIN.max(0.0).min(TENSION_MAX),
         };
     }
-    let h_norm = h
-        .iter()
-        .map(|row| row.iter().fold(0.0, |acc, v| acc + libm::fabs(*v)))
-        .fold(0.0f64, f64::max);
+    // ‖H‖∞ of the multipliers' tolerance, computed the first time a multiplier is negative.
+    let mut h_norm: Option<f64> = None;
     let d_norm = d.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)));
     let mut first = true;
     let mut iterations = 0u32;
-    let mut l = [[0.0; QP_SIZE]; QP_SIZE];
-    let mut inv = [0.0; QP_SIZE];
+    let mut factor = FreeFactor::new();
     let status = loop {
         if iterations >= QP_MAX_ITERATIONS {
             break QpStatus::IterationLimit;
@@ -2420,26 +2380,31 @@ fn solve_qp(qp: &Prediction, warm: &[Bound; QP_SIZE]) -> QpSolution {
         for (f, w) in free.iter_mut().zip(working.iter()) {
             *f = *w == Bound::Free;
         }
-        // Right-hand side of eq. 12: −d_F − H_{F,A} U_A; fixed rows keep their bound.
-        let mut fixed_x = [0.0; QP_SIZE];
-        for ((fx, &xi), &fi) in fixed_x.iter_mut().zip(x.iter()).zip(free.iter()) {
-            *fx = if fi { 0.0 } else { xi };
-        }
-        let coupling = hessian_times(h, &fixed_x);
-        let mut rhs = [0.0; QP_SIZE];
-        for ((r, (&di, &ci)), (&fi, &xi)) in rhs
-            .iter_mut()
-            .zip(d.iter().zip(coupling.iter()))
-            .zip(free.iter().zip(x.iter()))
-        {
-            *r = if fi { -di - ci } else { xi };
-        }
-        if let Err(pivot) = factor_free_block(h, &free, &mut l, &mut inv) {
+        if let Err(pivot) = factor.sync(h, &free) {
             break QpStatus::NumericalFailure {
                 pivot,
             };
         }
-        let target = solve_factored(&l, &inv, &rhs);
+        // Right-hand side of eq. 12: −d_F − H_{F,A} U_A, column by fixed column (H is symmetric, so column j is row j, contiguous); fixed rows keep their bound.
+        let mut rhs = [0.0; QP_SIZE];
+        for (r, &di) in rhs.iter_mut().zip(d.iter()) {
+            *r = -di;
+        }
+        for ((h_j, &fj), &xj) in h.iter().zip(free.iter()).zip(x.iter()) {
+            if fj {
+                continue;
+            }
+            for (r, &h_ij) in rhs.iter_mut().zip(h_j.iter()) {
+                *r -= h_ij * xj;
+            }
+        }
+        for ((r, &fi), &xi) in rhs.iter_mut().zip(free.iter()).zip(x.iter()) {
+            if !fi {
+                *r = xi;
+            }
+        }
+        let mut target = rhs;
+        factor.solve(&mut target);
         if first {
             // Warm start: project the subproblem's optimum onto the box (eq. 13).
             first = false;
@@ -2510,24 +2475,38 @@ fn solve_qp(qp: &Prediction, warm: &[Bound; QP_SIZE]) -> QpSolution {
             }
         }
         // Drop: the multipliers of the working set, λ = ±(H U + d).
-        let hx = hessian_times(h, &x);
-        let x_norm = x.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)));
-        let tol = 1e-10 * d_norm.max(h_norm * x_norm).max(1.0);
         let mut worst: Option<(usize, f64)> = None;
-        for (i, ((&hxi, &di), &wi)) in hx
+        for (i, ((h_i, &di), &wi)) in h
             .iter()
             .zip(d.iter())
             .zip(working.iter())
             .enumerate()
         {
-            let g = hxi + di;
-            let lambda = match wi {
-                Bound::Free => continue,
-                Bound::Lower => g,
-                Bound::Upper => -g,
-            };
-            if lambda < -tol && worst.is_none_or(|(_, w)| lambda < w) {
+            if wi == Bound::Free {
+                continue;
+            }
+            let mut hx = 0.0;
+            for (a, b) in h_i.iter().zip(x.iter()) {
+                hx += a * b;
+            }
+            let g = hx + di;
+            let lambda = if wi == Bound::Lower { g } else { -g };
+            if lambda < 0.0 && worst.is_none_or(|(_, w)| lambda < w) {
                 worst = Some((i, lambda));
+            }
+        }
+        // The most negative multiplier leaves if it is below −tol, tol = 1e-10 · max(‖d‖∞, ‖H‖∞ ‖U‖∞, 1).
+        if let Some((_, lambda)) = worst {
+            let h_norm = *h_norm
+                .get_or_insert_with(|| {
+                    h.iter()
+                        .map(|row| row.iter().fold(0.0, |acc, v| acc + libm::fabs(*v)))
+                        .fold(0.0f64, f64::max)
+                });
+            let x_norm = x.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)));
+            let tol = 1e-10 * d_norm.max(h_norm * x_norm).max(1.0);
+            if !(lambda < -tol) {
+                worst = None;
             }
         }
         match worst {
@@ -3209,17 +3188,23 @@ impl Controller {
             Some(last) if !PREVIOUS_TENSION_MEASURED => last,
             _ => measurements.tensions.map(|t| clamp(t, TENSION_MIN, TENSION_MAX)),
         };
-        let prediction = mpc_qp(
+        let mut prediction = Prediction::ZERO;
+        mpc_qp(
                 &pose,
                 &twist,
                 &per_tension,
                 &free_accel,
                 reference,
                 &previous,
+                &mut prediction,
             )
             .ok_or((StepStatus::ModelSingular, fk_iterations))?;
         // U* of eq. (11) by the active-set method, warm-started from the last active set.
-        let solution = solve_qp(&prediction, &self.active_set);
+        let solution = solve_qp(
+            &prediction.hessian,
+            &prediction.gradient,
+            &self.active_set,
+        );
         let status = match solution.status {
             _ if !all_finite(&solution.x) => {
                 self.last_pose = pose;

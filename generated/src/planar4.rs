@@ -281,9 +281,21 @@ struct Prediction {
     /// ν + v_v: the velocity rows of A y + v.
     free_velocity: [f64; DOF],
 }
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
+impl Prediction {
+    /// All zeros: what [`mpc_qp`] writes into.
+    const ZERO: Prediction = Prediction {
+        hessian: [[0.0; QP_SIZE]; QP_SIZE],
+        gradient: [0.0; QP_SIZE],
+        b_v: [[0.0; CABLES]; DOF],
+        free_velocity: [0.0; DOF],
+    };
+}
 /// Eqs. 3-11: the discrete model at y = [pose; twist], the condensed
 /// prediction and H_c, d of the QP, in the block structure of A (see the
-/// generator's `emit::prediction`). None at a singular orientation.
+/// generator's `emit::prediction`), written into `out`, which must be
+/// [`Prediction::ZERO`] (built in place: the QP is kilobytes). None at a
+/// singular orientation.
 #[allow(clippy::too_many_arguments)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn mpc_qp(
@@ -293,17 +305,15 @@ fn mpc_qp(
     free_accel: &[f64; DOF],
     reference: &[[f64; STATE_DIM]; PREDICTION_HORIZON],
     previous: &[f64; CABLES],
-) -> Option<Prediction> {
-    let mut b_v = [[0.0; CABLES]; DOF];
+    out: &mut Prediction,
+) -> Option<()> {
+    let Prediction { hessian, gradient, b_v, free_velocity } = out;
     let mut v_v = [0.0; DOF];
     let mut p = [[0.0; CABLES]; DOF];
     let mut v_p = [0.0; DOF];
     let mut t_nu = [0.0; DOF];
-    let mut gradient = [0.0; QP_SIZE];
     let mut g_p = [[0.0; CABLES]; CABLES];
     let mut g_v = [[0.0; CABLES]; CABLES];
-    let mut hessian = [[0.0; QP_SIZE]; QP_SIZE];
-    let mut free_velocity = [0.0; DOF];
     // eq. (3): velocity rows of B and v, B_v = Δt M⁻¹W and v_v = Δt M⁻¹(g − Cẋ)
     b_v[0][0] = 0.01 * per_tension[0][0];
     b_v[0][1] = 0.01 * per_tension[0][1];
@@ -671,336 +681,312 @@ fn mpc_qp(
     free_velocity[0] = twist[0] + v_v[0];
     free_velocity[1] = twist[1] + v_v[1];
     free_velocity[2] = twist[2] + v_v[2];
-    Some(Prediction {
-        hessian,
-        gradient,
-        b_v,
-        free_velocity,
-    })
+    Some(())
 }
-/// Cholesky factorisation H_F = L Lᵀ of the free block (appendix, eq. 12),
-/// fixed rows and columns replaced by the identity. Returns L and 1/L_kk;
-/// Err(k) when free pivot k is not above 1e-14 · max_F H_kk.
+/// The Cholesky factor of the gathered free block H_FF: row and column
+/// k < count belong to free variable order[k]; lower triangle only.
+struct FreeFactor {
+    l: [[f64; QP_SIZE]; QP_SIZE],
+    inv: [f64; QP_SIZE],
+    order: [usize; QP_SIZE],
+    count: usize,
+    free: [bool; QP_SIZE],
+    valid: bool,
+}
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
-fn factor_free_block(
-    hessian: &[[f64; QP_SIZE]; QP_SIZE],
-    free: &[bool; QP_SIZE],
-    l: &mut [[f64; QP_SIZE]; QP_SIZE],
-    inv: &mut [f64; QP_SIZE],
-) -> Result<(), u32> {
-    let mut h = [[0.0; QP_SIZE]; QP_SIZE];
-    let mut diag_max = 0.0f64;
-    for (i, (row, source)) in h.iter_mut().zip(hessian.iter()).enumerate() {
-        let free_i = free.get(i).copied().unwrap_or(false);
-        for (j, (target, &value)) in row.iter_mut().zip(source.iter()).enumerate() {
-            let free_j = free.get(j).copied().unwrap_or(false);
-            *target = if free_i && free_j { value } else if i == j { 1.0 } else { 0.0 };
-            if i == j && free_i {
-                diag_max = diag_max.max(libm::fabs(value));
+impl FreeFactor {
+    /// No factor yet.
+    fn new() -> Self {
+        FreeFactor {
+            l: [[0.0; QP_SIZE]; QP_SIZE],
+            inv: [0.0; QP_SIZE],
+            order: [0; QP_SIZE],
+            count: 0,
+            free: [false; QP_SIZE],
+            valid: false,
+        }
+    }
+    /// Bring the factor to the free set `free`: factor it the first
+    /// time, then remove the variables that left and append those that
+    /// joined. Err(i) when variable i's pivot is not above the floor in
+    /// the factorisation in index order (the reference's): a pivot that
+    /// fails when appended depends on the order the variables joined
+    /// in, so that case is decided, and named, by refactoring.
+    fn sync(
+        &mut self,
+        hessian: &[[f64; QP_SIZE]; QP_SIZE],
+        free: &[bool; QP_SIZE],
+    ) -> Result<(), u32> {
+        if self.valid && self.free == *free {
+            return Ok(());
+        }
+        let mut diag_max = 0.0f64;
+        for (i, (row, &f_i)) in hessian.iter().zip(free.iter()).enumerate() {
+            if f_i {
+                diag_max = diag_max.max(libm::fabs(row.get(i).copied().unwrap_or(0.0)));
+            }
+        }
+        let floor = 1e-14 * diag_max;
+        if !self.valid {
+            self.factor(hessian, free, floor)?;
+            self.valid = true;
+            return Ok(());
+        }
+        self.valid = false;
+        for i in 0..QP_SIZE {
+            if self.free[i] && !free[i] {
+                self.remove(i);
+            }
+        }
+        for i in 0..QP_SIZE {
+            if !self.free[i] && free[i] && self.append(hessian, i, floor).is_err() {
+                self.factor(hessian, free, floor)?;
+                break;
+            }
+        }
+        self.valid = true;
+        Ok(())
+    }
+    /// Gather H_FF in index order and factor it, right-looking.
+    fn factor(
+        &mut self,
+        hessian: &[[f64; QP_SIZE]; QP_SIZE],
+        free: &[bool; QP_SIZE],
+        floor: f64,
+    ) -> Result<(), u32> {
+        let mut count = 0;
+        for (i, &f_i) in free.iter().enumerate() {
+            if f_i {
+                if let Some(slot) = self.order.get_mut(count) {
+                    *slot = i;
+                }
+                count += 1;
+            }
+        }
+        // Gather the lower triangle of H_FF (entry by entry: a row copy would be a memcpy call per row).
+        let order = self.order;
+        for (k, row) in self.l.iter_mut().enumerate().take(count) {
+            let Some(h_i) = hessian.get(order[k]) else { continue };
+            for (slot, &o) in row.iter_mut().zip(order.iter()).take(k + 1) {
+                *slot = h_i.get(o).copied().unwrap_or(0.0);
+            }
+        }
+        self.count = count;
+        self.free = *free;
+        // Right-looking, two columns per pass over the trailing block: each entry still takes its terms in column order, as the row-by-row factorisation sums them, at half the passes.
+        let mut first = [0.0; QP_SIZE];
+        let mut second = [0.0; QP_SIZE];
+        for j in (0..QP_SIZE).step_by(2) {
+            if j >= count {
+                break;
+            }
+            self.factor_column(j, count, floor, &mut first)?;
+            let j1 = j + 1;
+            if j1 >= count || j1 >= QP_SIZE {
+                break;
+            }
+            for i in j1..QP_SIZE {
+                if i >= count {
+                    break;
+                }
+                self.l[i][j1] -= first[i] * first[j1];
+            }
+            self.factor_column(j1, count, floor, &mut second)?;
+            let start = j1 + 1;
+            for i in start..QP_SIZE {
+                if i >= count {
+                    break;
+                }
+                let (x0, x1) = (first[i], second[i]);
+                for ((a, &y0), &y1) in self
+                    .l[i][start..=i]
+                    .iter_mut()
+                    .zip(first[start..=i].iter())
+                    .zip(second[start..=i].iter())
+                {
+                    *a = (*a - x0 * y0) - x1 * y1;
+                }
+            }
+        }
+        Ok(())
+    }
+    /// Column j of the factor from its updated entries: the pivot's
+    /// square root and the entries below divided by it, copied to `column`.
+    fn factor_column(
+        &mut self,
+        j: usize,
+        count: usize,
+        floor: f64,
+        column: &mut [f64; QP_SIZE],
+    ) -> Result<(), u32> {
+        if j >= QP_SIZE {
+            return Ok(());
+        }
+        let pivot = self.l[j][j];
+        if !(pivot > floor) {
+            return Err(self.order[j] as u32);
+        }
+        let diag = libm::sqrt(pivot);
+        self.l[j][j] = diag;
+        let inv_j = 1.0 / diag;
+        self.inv[j] = inv_j;
+        for i in (j + 1)..QP_SIZE {
+            if i >= count {
+                break;
+            }
+            let v = self.l[i][j] * inv_j;
+            self.l[i][j] = v;
+            column[i] = v;
+        }
+        Ok(())
+    }
+    /// Variable i joins the free set as the last row of the factor.
+    fn append(
+        &mut self,
+        hessian: &[[f64; QP_SIZE]; QP_SIZE],
+        i: usize,
+        floor: f64,
+    ) -> Result<(), u32> {
+        let k = self.count;
+        let (Some(h_i), true) = (hessian.get(i), k < QP_SIZE) else {
+            return Ok(());
+        };
+        // L_F l = H_{F,i} by forward substitution, into row k in place.
+        let (done, rest) = self.l.split_at_mut(k);
+        let Some(row) = rest.first_mut() else {
+            return Ok(());
+        };
+        for (slot, &o) in row.iter_mut().zip(self.order.iter()).take(k) {
+            *slot = h_i.get(o).copied().unwrap_or(0.0);
+        }
+        let mut pivot = h_i.get(i).copied().unwrap_or(0.0);
+        for (a, (l_a, &inv_a)) in done.iter().zip(self.inv.iter()).enumerate() {
+            let (head, tail) = row.split_at_mut(a);
+            let Some(slot) = tail.first_mut() else { break };
+            let mut v = *slot;
+            for (x, y) in l_a.iter().zip(head.iter()) {
+                v -= x * y;
+            }
+            let v = v * inv_a;
+            *slot = v;
+            pivot -= v * v;
+        }
+        if !(pivot > floor) {
+            return Err(i as u32);
+        }
+        let diag = libm::sqrt(pivot);
+        if let (Some(d), Some(inv), Some(slot)) = (
+            row.get_mut(k),
+            self.inv.get_mut(k),
+            self.order.get_mut(k),
+        ) {
+            *d = diag;
+            *inv = 1.0 / diag;
+            *slot = i;
+        }
+        self.count = k + 1;
+        if let Some(f) = self.free.get_mut(i) {
+            *f = true;
+        }
+        Ok(())
+    }
+    /// Variable i leaves the free set: close its row and column, then
+    /// the rank-one update of the block below it.
+    fn remove(&mut self, i: usize) {
+        let count = self.count.min(QP_SIZE);
+        let Some(pos) = self.order[..count].iter().position(|&o| o == i) else {
+            return;
+        };
+        let last = count - 1;
+        let mut w = [0.0; QP_SIZE];
+        for r in 0..(QP_SIZE - 1) {
+            if r < pos {
+                continue;
+            }
+            if r >= last {
+                break;
+            }
+            let (upper, lower) = self.l.split_at_mut(r + 1);
+            let (Some(row), Some(below)) = (upper.last_mut(), lower.first()) else {
+                break
+            };
+            w[r] = below.get(pos).copied().unwrap_or(0.0);
+            for (a, &b) in row.iter_mut().zip(below.iter()).take(pos) {
+                *a = b;
+            }
+            for (a, &b) in row.iter_mut().skip(pos).zip(below.iter().skip(pos + 1)) {
+                *a = b;
+            }
+            self.order[r] = self.order[r + 1];
+        }
+        for j in 0..QP_SIZE {
+            if j < pos {
+                continue;
+            }
+            if j >= last {
+                break;
+            }
+            let l_jj = self.l[j][j];
+            let w_j = w[j];
+            let r = libm::hypot(l_jj, w_j);
+            let c = r / l_jj;
+            let s = w_j / l_jj;
+            self.l[j][j] = r;
+            self.inv[j] = 1.0 / r;
+            for k in (j + 1)..QP_SIZE {
+                if k >= last {
+                    break;
+                }
+                let l_kj = (self.l[k][j] + s * w[k]) / c;
+                self.l[k][j] = l_kj;
+                w[k] = c * w[k] - s * l_kj;
+            }
+        }
+        self.count = last;
+        if let Some(f) = self.free.get_mut(i) {
+            *f = false;
+        }
+    }
+    /// r_F ← H_FF⁻¹ r_F in place; the fixed entries of r are left as they are.
+    fn solve(&self, r: &mut [f64; QP_SIZE]) {
+        let count = self.count;
+        let mut s = [0.0; QP_SIZE];
+        for a in 0..QP_SIZE {
+            if a >= count {
+                break;
+            }
+            s[a] = r.get(self.order[a]).copied().unwrap_or(0.0);
+        }
+        for a in 0..QP_SIZE {
+            if a >= count {
+                break;
+            }
+            let mut v = s[a];
+            for (x, y) in self.l[a][..a].iter().zip(s[..a].iter()) {
+                v -= x * y;
+            }
+            s[a] = v * self.inv[a];
+        }
+        // Lᵀ U = s by columns of Lᵀ (rows of L), so that the inner loop is contiguous.
+        for a in (0..QP_SIZE).rev() {
+            if a >= count {
+                continue;
+            }
+            let u_a = s[a] * self.inv[a];
+            s[a] = u_a;
+            for (v, &l_ac) in s[..a].iter_mut().zip(self.l[a].iter()) {
+                *v -= l_ac * u_a;
+            }
+        }
+        for a in 0..QP_SIZE {
+            if a >= count {
+                break;
+            }
+            if let Some(o) = r.get_mut(self.order[a]) {
+                *o = s[a];
             }
         }
     }
-    let floor = 1e-14 * diag_max;
-    let pivot = h[0][0];
-    if free[0] && !(pivot > floor) {
-        return Err(0u32);
-    }
-    l[0][0] = libm::sqrt(pivot);
-    inv[0] = 1.0 / l[0][0];
-    l[1][0] = (h[1][0]) * inv[0];
-    l[2][0] = (h[2][0]) * inv[0];
-    l[3][0] = (h[3][0]) * inv[0];
-    l[4][0] = (h[4][0]) * inv[0];
-    l[5][0] = (h[5][0]) * inv[0];
-    l[6][0] = (h[6][0]) * inv[0];
-    l[7][0] = (h[7][0]) * inv[0];
-    l[8][0] = (h[8][0]) * inv[0];
-    l[9][0] = (h[9][0]) * inv[0];
-    l[10][0] = (h[10][0]) * inv[0];
-    l[11][0] = (h[11][0]) * inv[0];
-    let pivot = h[1][1] - l[1][0] * l[1][0];
-    if free[1] && !(pivot > floor) {
-        return Err(1u32);
-    }
-    l[1][1] = libm::sqrt(pivot);
-    inv[1] = 1.0 / l[1][1];
-    l[2][1] = (h[2][1] - l[2][0] * l[1][0]) * inv[1];
-    l[3][1] = (h[3][1] - l[3][0] * l[1][0]) * inv[1];
-    l[4][1] = (h[4][1] - l[4][0] * l[1][0]) * inv[1];
-    l[5][1] = (h[5][1] - l[5][0] * l[1][0]) * inv[1];
-    l[6][1] = (h[6][1] - l[6][0] * l[1][0]) * inv[1];
-    l[7][1] = (h[7][1] - l[7][0] * l[1][0]) * inv[1];
-    l[8][1] = (h[8][1] - l[8][0] * l[1][0]) * inv[1];
-    l[9][1] = (h[9][1] - l[9][0] * l[1][0]) * inv[1];
-    l[10][1] = (h[10][1] - l[10][0] * l[1][0]) * inv[1];
-    l[11][1] = (h[11][1] - l[11][0] * l[1][0]) * inv[1];
-    let pivot = h[2][2] - l[2][0] * l[2][0] - l[2][1] * l[2][1];
-    if free[2] && !(pivot > floor) {
-        return Err(2u32);
-    }
-    l[2][2] = libm::sqrt(pivot);
-    inv[2] = 1.0 / l[2][2];
-    l[3][2] = (h[3][2] - l[3][0] * l[2][0] - l[3][1] * l[2][1]) * inv[2];
-    l[4][2] = (h[4][2] - l[4][0] * l[2][0] - l[4][1] * l[2][1]) * inv[2];
-    l[5][2] = (h[5][2] - l[5][0] * l[2][0] - l[5][1] * l[2][1]) * inv[2];
-    l[6][2] = (h[6][2] - l[6][0] * l[2][0] - l[6][1] * l[2][1]) * inv[2];
-    l[7][2] = (h[7][2] - l[7][0] * l[2][0] - l[7][1] * l[2][1]) * inv[2];
-    l[8][2] = (h[8][2] - l[8][0] * l[2][0] - l[8][1] * l[2][1]) * inv[2];
-    l[9][2] = (h[9][2] - l[9][0] * l[2][0] - l[9][1] * l[2][1]) * inv[2];
-    l[10][2] = (h[10][2] - l[10][0] * l[2][0] - l[10][1] * l[2][1]) * inv[2];
-    l[11][2] = (h[11][2] - l[11][0] * l[2][0] - l[11][1] * l[2][1]) * inv[2];
-    let pivot = h[3][3] - l[3][0] * l[3][0] - l[3][1] * l[3][1] - l[3][2] * l[3][2];
-    if free[3] && !(pivot > floor) {
-        return Err(3u32);
-    }
-    l[3][3] = libm::sqrt(pivot);
-    inv[3] = 1.0 / l[3][3];
-    l[4][3] = (h[4][3] - l[4][0] * l[3][0] - l[4][1] * l[3][1] - l[4][2] * l[3][2])
-        * inv[3];
-    l[5][3] = (h[5][3] - l[5][0] * l[3][0] - l[5][1] * l[3][1] - l[5][2] * l[3][2])
-        * inv[3];
-    l[6][3] = (h[6][3] - l[6][0] * l[3][0] - l[6][1] * l[3][1] - l[6][2] * l[3][2])
-        * inv[3];
-    l[7][3] = (h[7][3] - l[7][0] * l[3][0] - l[7][1] * l[3][1] - l[7][2] * l[3][2])
-        * inv[3];
-    l[8][3] = (h[8][3] - l[8][0] * l[3][0] - l[8][1] * l[3][1] - l[8][2] * l[3][2])
-        * inv[3];
-    l[9][3] = (h[9][3] - l[9][0] * l[3][0] - l[9][1] * l[3][1] - l[9][2] * l[3][2])
-        * inv[3];
-    l[10][3] = (h[10][3] - l[10][0] * l[3][0] - l[10][1] * l[3][1] - l[10][2] * l[3][2])
-        * inv[3];
-    l[11][3] = (h[11][3] - l[11][0] * l[3][0] - l[11][1] * l[3][1] - l[11][2] * l[3][2])
-        * inv[3];
-    let pivot = h[4][4] - l[4][0] * l[4][0] - l[4][1] * l[4][1] - l[4][2] * l[4][2]
-        - l[4][3] * l[4][3];
-    if free[4] && !(pivot > floor) {
-        return Err(4u32);
-    }
-    l[4][4] = libm::sqrt(pivot);
-    inv[4] = 1.0 / l[4][4];
-    l[5][4] = (h[5][4] - l[5][0] * l[4][0] - l[5][1] * l[4][1] - l[5][2] * l[4][2]
-        - l[5][3] * l[4][3]) * inv[4];
-    l[6][4] = (h[6][4] - l[6][0] * l[4][0] - l[6][1] * l[4][1] - l[6][2] * l[4][2]
-        - l[6][3] * l[4][3]) * inv[4];
-    l[7][4] = (h[7][4] - l[7][0] * l[4][0] - l[7][1] * l[4][1] - l[7][2] * l[4][2]
-        - l[7][3] * l[4][3]) * inv[4];
-    l[8][4] = (h[8][4] - l[8][0] * l[4][0] - l[8][1] * l[4][1] - l[8][2] * l[4][2]
-        - l[8][3] * l[4][3]) * inv[4];
-    l[9][4] = (h[9][4] - l[9][0] * l[4][0] - l[9][1] * l[4][1] - l[9][2] * l[4][2]
-        - l[9][3] * l[4][3]) * inv[4];
-    l[10][4] = (h[10][4] - l[10][0] * l[4][0] - l[10][1] * l[4][1] - l[10][2] * l[4][2]
-        - l[10][3] * l[4][3]) * inv[4];
-    l[11][4] = (h[11][4] - l[11][0] * l[4][0] - l[11][1] * l[4][1] - l[11][2] * l[4][2]
-        - l[11][3] * l[4][3]) * inv[4];
-    let pivot = h[5][5] - l[5][0] * l[5][0] - l[5][1] * l[5][1] - l[5][2] * l[5][2]
-        - l[5][3] * l[5][3] - l[5][4] * l[5][4];
-    if free[5] && !(pivot > floor) {
-        return Err(5u32);
-    }
-    l[5][5] = libm::sqrt(pivot);
-    inv[5] = 1.0 / l[5][5];
-    l[6][5] = (h[6][5] - l[6][0] * l[5][0] - l[6][1] * l[5][1] - l[6][2] * l[5][2]
-        - l[6][3] * l[5][3] - l[6][4] * l[5][4]) * inv[5];
-    l[7][5] = (h[7][5] - l[7][0] * l[5][0] - l[7][1] * l[5][1] - l[7][2] * l[5][2]
-        - l[7][3] * l[5][3] - l[7][4] * l[5][4]) * inv[5];
-    l[8][5] = (h[8][5] - l[8][0] * l[5][0] - l[8][1] * l[5][1] - l[8][2] * l[5][2]
-        - l[8][3] * l[5][3] - l[8][4] * l[5][4]) * inv[5];
-    l[9][5] = (h[9][5] - l[9][0] * l[5][0] - l[9][1] * l[5][1] - l[9][2] * l[5][2]
-        - l[9][3] * l[5][3] - l[9][4] * l[5][4]) * inv[5];
-    l[10][5] = (h[10][5] - l[10][0] * l[5][0] - l[10][1] * l[5][1] - l[10][2] * l[5][2]
-        - l[10][3] * l[5][3] - l[10][4] * l[5][4]) * inv[5];
-    l[11][5] = (h[11][5] - l[11][0] * l[5][0] - l[11][1] * l[5][1] - l[11][2] * l[5][2]
-        - l[11][3] * l[5][3] - l[11][4] * l[5][4]) * inv[5];
-    let pivot = h[6][6] - l[6][0] * l[6][0] - l[6][1] * l[6][1] - l[6][2] * l[6][2]
-        - l[6][3] * l[6][3] - l[6][4] * l[6][4] - l[6][5] * l[6][5];
-    if free[6] && !(pivot > floor) {
-        return Err(6u32);
-    }
-    l[6][6] = libm::sqrt(pivot);
-    inv[6] = 1.0 / l[6][6];
-    l[7][6] = (h[7][6] - l[7][0] * l[6][0] - l[7][1] * l[6][1] - l[7][2] * l[6][2]
-        - l[7][3] * l[6][3] - l[7][4] * l[6][4] - l[7][5] * l[6][5]) * inv[6];
-    l[8][6] = (h[8][6] - l[8][0] * l[6][0] - l[8][1] * l[6][1] - l[8][2] * l[6][2]
-        - l[8][3] * l[6][3] - l[8][4] * l[6][4] - l[8][5] * l[6][5]) * inv[6];
-    l[9][6] = (h[9][6] - l[9][0] * l[6][0] - l[9][1] * l[6][1] - l[9][2] * l[6][2]
-        - l[9][3] * l[6][3] - l[9][4] * l[6][4] - l[9][5] * l[6][5]) * inv[6];
-    l[10][6] = (h[10][6] - l[10][0] * l[6][0] - l[10][1] * l[6][1] - l[10][2] * l[6][2]
-        - l[10][3] * l[6][3] - l[10][4] * l[6][4] - l[10][5] * l[6][5]) * inv[6];
-    l[11][6] = (h[11][6] - l[11][0] * l[6][0] - l[11][1] * l[6][1] - l[11][2] * l[6][2]
-        - l[11][3] * l[6][3] - l[11][4] * l[6][4] - l[11][5] * l[6][5]) * inv[6];
-    let pivot = h[7][7] - l[7][0] * l[7][0] - l[7][1] * l[7][1] - l[7][2] * l[7][2]
-        - l[7][3] * l[7][3] - l[7][4] * l[7][4] - l[7][5] * l[7][5] - l[7][6] * l[7][6];
-    if free[7] && !(pivot > floor) {
-        return Err(7u32);
-    }
-    l[7][7] = libm::sqrt(pivot);
-    inv[7] = 1.0 / l[7][7];
-    l[8][7] = (h[8][7] - l[8][0] * l[7][0] - l[8][1] * l[7][1] - l[8][2] * l[7][2]
-        - l[8][3] * l[7][3] - l[8][4] * l[7][4] - l[8][5] * l[7][5] - l[8][6] * l[7][6])
-        * inv[7];
-    l[9][7] = (h[9][7] - l[9][0] * l[7][0] - l[9][1] * l[7][1] - l[9][2] * l[7][2]
-        - l[9][3] * l[7][3] - l[9][4] * l[7][4] - l[9][5] * l[7][5] - l[9][6] * l[7][6])
-        * inv[7];
-    l[10][7] = (h[10][7] - l[10][0] * l[7][0] - l[10][1] * l[7][1] - l[10][2] * l[7][2]
-        - l[10][3] * l[7][3] - l[10][4] * l[7][4] - l[10][5] * l[7][5]
-        - l[10][6] * l[7][6]) * inv[7];
-    l[11][7] = (h[11][7] - l[11][0] * l[7][0] - l[11][1] * l[7][1] - l[11][2] * l[7][2]
-        - l[11][3] * l[7][3] - l[11][4] * l[7][4] - l[11][5] * l[7][5]
-        - l[11][6] * l[7][6]) * inv[7];
-    let pivot = h[8][8] - l[8][0] * l[8][0] - l[8][1] * l[8][1] - l[8][2] * l[8][2]
-        - l[8][3] * l[8][3] - l[8][4] * l[8][4] - l[8][5] * l[8][5] - l[8][6] * l[8][6]
-        - l[8][7] * l[8][7];
-    if free[8] && !(pivot > floor) {
-        return Err(8u32);
-    }
-    l[8][8] = libm::sqrt(pivot);
-    inv[8] = 1.0 / l[8][8];
-    l[9][8] = (h[9][8] - l[9][0] * l[8][0] - l[9][1] * l[8][1] - l[9][2] * l[8][2]
-        - l[9][3] * l[8][3] - l[9][4] * l[8][4] - l[9][5] * l[8][5] - l[9][6] * l[8][6]
-        - l[9][7] * l[8][7]) * inv[8];
-    l[10][8] = (h[10][8] - l[10][0] * l[8][0] - l[10][1] * l[8][1] - l[10][2] * l[8][2]
-        - l[10][3] * l[8][3] - l[10][4] * l[8][4] - l[10][5] * l[8][5]
-        - l[10][6] * l[8][6] - l[10][7] * l[8][7]) * inv[8];
-    l[11][8] = (h[11][8] - l[11][0] * l[8][0] - l[11][1] * l[8][1] - l[11][2] * l[8][2]
-        - l[11][3] * l[8][3] - l[11][4] * l[8][4] - l[11][5] * l[8][5]
-        - l[11][6] * l[8][6] - l[11][7] * l[8][7]) * inv[8];
-    let pivot = h[9][9] - l[9][0] * l[9][0] - l[9][1] * l[9][1] - l[9][2] * l[9][2]
-        - l[9][3] * l[9][3] - l[9][4] * l[9][4] - l[9][5] * l[9][5] - l[9][6] * l[9][6]
-        - l[9][7] * l[9][7] - l[9][8] * l[9][8];
-    if free[9] && !(pivot > floor) {
-        return Err(9u32);
-    }
-    l[9][9] = libm::sqrt(pivot);
-    inv[9] = 1.0 / l[9][9];
-    l[10][9] = (h[10][9] - l[10][0] * l[9][0] - l[10][1] * l[9][1] - l[10][2] * l[9][2]
-        - l[10][3] * l[9][3] - l[10][4] * l[9][4] - l[10][5] * l[9][5]
-        - l[10][6] * l[9][6] - l[10][7] * l[9][7] - l[10][8] * l[9][8]) * inv[9];
-    l[11][9] = (h[11][9] - l[11][0] * l[9][0] - l[11][1] * l[9][1] - l[11][2] * l[9][2]
-        - l[11][3] * l[9][3] - l[11][4] * l[9][4] - l[11][5] * l[9][5]
-        - l[11][6] * l[9][6] - l[11][7] * l[9][7] - l[11][8] * l[9][8]) * inv[9];
-    let pivot = h[10][10] - l[10][0] * l[10][0] - l[10][1] * l[10][1]
-        - l[10][2] * l[10][2] - l[10][3] * l[10][3] - l[10][4] * l[10][4]
-        - l[10][5] * l[10][5] - l[10][6] * l[10][6] - l[10][7] * l[10][7]
-        - l[10][8] * l[10][8] - l[10][9] * l[10][9];
-    if free[10] && !(pivot > floor) {
-        return Err(10u32);
-    }
-    l[10][10] = libm::sqrt(pivot);
-    inv[10] = 1.0 / l[10][10];
-    l[11][10] = (h[11][10] - l[11][0] * l[10][0] - l[11][1] * l[10][1]
-        - l[11][2] * l[10][2] - l[11][3] * l[10][3] - l[11][4] * l[10][4]
-        - l[11][5] * l[10][5] - l[11][6] * l[10][6] - l[11][7] * l[10][7]
-        - l[11][8] * l[10][8] - l[11][9] * l[10][9]) * inv[10];
-    let pivot = h[11][11] - l[11][0] * l[11][0] - l[11][1] * l[11][1]
-        - l[11][2] * l[11][2] - l[11][3] * l[11][3] - l[11][4] * l[11][4]
-        - l[11][5] * l[11][5] - l[11][6] * l[11][6] - l[11][7] * l[11][7]
-        - l[11][8] * l[11][8] - l[11][9] * l[11][9] - l[11][10] * l[11][10];
-    if free[11] && !(pivot > floor) {
-        return Err(11u32);
-    }
-    l[11][11] = libm::sqrt(pivot);
-    inv[11] = 1.0 / l[11][11];
-    Ok(())
-}
-/// Solve L Lᵀ U = r: forward substitution L s = r, then back substitution Lᵀ U = s.
-#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
-fn solve_factored(
-    l: &[[f64; QP_SIZE]; QP_SIZE],
-    inv: &[f64; QP_SIZE],
-    r: &[f64; QP_SIZE],
-) -> [f64; QP_SIZE] {
-    let mut s = *r;
-    s[0] = (s[0]) * inv[0];
-    s[1] = (s[1] - l[1][0] * s[0]) * inv[1];
-    s[2] = (s[2] - l[2][0] * s[0] - l[2][1] * s[1]) * inv[2];
-    s[3] = (s[3] - l[3][0] * s[0] - l[3][1] * s[1] - l[3][2] * s[2]) * inv[3];
-    s[4] = (s[4] - l[4][0] * s[0] - l[4][1] * s[1] - l[4][2] * s[2] - l[4][3] * s[3])
-        * inv[4];
-    s[5] = (s[5] - l[5][0] * s[0] - l[5][1] * s[1] - l[5][2] * s[2] - l[5][3] * s[3]
-        - l[5][4] * s[4]) * inv[5];
-    s[6] = (s[6] - l[6][0] * s[0] - l[6][1] * s[1] - l[6][2] * s[2] - l[6][3] * s[3]
-        - l[6][4] * s[4] - l[6][5] * s[5]) * inv[6];
-    s[7] = (s[7] - l[7][0] * s[0] - l[7][1] * s[1] - l[7][2] * s[2] - l[7][3] * s[3]
-        - l[7][4] * s[4] - l[7][5] * s[5] - l[7][6] * s[6]) * inv[7];
-    s[8] = (s[8] - l[8][0] * s[0] - l[8][1] * s[1] - l[8][2] * s[2] - l[8][3] * s[3]
-        - l[8][4] * s[4] - l[8][5] * s[5] - l[8][6] * s[6] - l[8][7] * s[7]) * inv[8];
-    s[9] = (s[9] - l[9][0] * s[0] - l[9][1] * s[1] - l[9][2] * s[2] - l[9][3] * s[3]
-        - l[9][4] * s[4] - l[9][5] * s[5] - l[9][6] * s[6] - l[9][7] * s[7]
-        - l[9][8] * s[8]) * inv[9];
-    s[10] = (s[10] - l[10][0] * s[0] - l[10][1] * s[1] - l[10][2] * s[2]
-        - l[10][3] * s[3] - l[10][4] * s[4] - l[10][5] * s[5] - l[10][6] * s[6]
-        - l[10][7] * s[7] - l[10][8] * s[8] - l[10][9] * s[9]) * inv[10];
-    s[11] = (s[11] - l[11][0] * s[0] - l[11][1] * s[1] - l[11][2] * s[2]
-        - l[11][3] * s[3] - l[11][4] * s[4] - l[11][5] * s[5] - l[11][6] * s[6]
-        - l[11][7] * s[7] - l[11][8] * s[8] - l[11][9] * s[9] - l[11][10] * s[10])
-        * inv[11];
-    s[11] = (s[11]) * inv[11];
-    s[10] = (s[10] - l[11][10] * s[11]) * inv[10];
-    s[9] = (s[9] - l[10][9] * s[10] - l[11][9] * s[11]) * inv[9];
-    s[8] = (s[8] - l[9][8] * s[9] - l[10][8] * s[10] - l[11][8] * s[11]) * inv[8];
-    s[7] = (s[7] - l[8][7] * s[8] - l[9][7] * s[9] - l[10][7] * s[10] - l[11][7] * s[11])
-        * inv[7];
-    s[6] = (s[6] - l[7][6] * s[7] - l[8][6] * s[8] - l[9][6] * s[9] - l[10][6] * s[10]
-        - l[11][6] * s[11]) * inv[6];
-    s[5] = (s[5] - l[6][5] * s[6] - l[7][5] * s[7] - l[8][5] * s[8] - l[9][5] * s[9]
-        - l[10][5] * s[10] - l[11][5] * s[11]) * inv[5];
-    s[4] = (s[4] - l[5][4] * s[5] - l[6][4] * s[6] - l[7][4] * s[7] - l[8][4] * s[8]
-        - l[9][4] * s[9] - l[10][4] * s[10] - l[11][4] * s[11]) * inv[4];
-    s[3] = (s[3] - l[4][3] * s[4] - l[5][3] * s[5] - l[6][3] * s[6] - l[7][3] * s[7]
-        - l[8][3] * s[8] - l[9][3] * s[9] - l[10][3] * s[10] - l[11][3] * s[11])
-        * inv[3];
-    s[2] = (s[2] - l[3][2] * s[3] - l[4][2] * s[4] - l[5][2] * s[5] - l[6][2] * s[6]
-        - l[7][2] * s[7] - l[8][2] * s[8] - l[9][2] * s[9] - l[10][2] * s[10]
-        - l[11][2] * s[11]) * inv[2];
-    s[1] = (s[1] - l[2][1] * s[2] - l[3][1] * s[3] - l[4][1] * s[4] - l[5][1] * s[5]
-        - l[6][1] * s[6] - l[7][1] * s[7] - l[8][1] * s[8] - l[9][1] * s[9]
-        - l[10][1] * s[10] - l[11][1] * s[11]) * inv[1];
-    s[0] = (s[0] - l[1][0] * s[1] - l[2][0] * s[2] - l[3][0] * s[3] - l[4][0] * s[4]
-        - l[5][0] * s[5] - l[6][0] * s[6] - l[7][0] * s[7] - l[8][0] * s[8]
-        - l[9][0] * s[9] - l[10][0] * s[10] - l[11][0] * s[11]) * inv[0];
-    s
-}
-/// H x.
-#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
-fn hessian_times(h: &[[f64; QP_SIZE]; QP_SIZE], x: &[f64; QP_SIZE]) -> [f64; QP_SIZE] {
-    [
-        h[0][0] * x[0] + h[0][1] * x[1] + h[0][2] * x[2] + h[0][3] * x[3]
-            + h[0][4] * x[4] + h[0][5] * x[5] + h[0][6] * x[6] + h[0][7] * x[7]
-            + h[0][8] * x[8] + h[0][9] * x[9] + h[0][10] * x[10] + h[0][11] * x[11],
-        h[1][0] * x[0] + h[1][1] * x[1] + h[1][2] * x[2] + h[1][3] * x[3]
-            + h[1][4] * x[4] + h[1][5] * x[5] + h[1][6] * x[6] + h[1][7] * x[7]
-            + h[1][8] * x[8] + h[1][9] * x[9] + h[1][10] * x[10] + h[1][11] * x[11],
-        h[2][0] * x[0] + h[2][1] * x[1] + h[2][2] * x[2] + h[2][3] * x[3]
-            + h[2][4] * x[4] + h[2][5] * x[5] + h[2][6] * x[6] + h[2][7] * x[7]
-            + h[2][8] * x[8] + h[2][9] * x[9] + h[2][10] * x[10] + h[2][11] * x[11],
-        h[3][0] * x[0] + h[3][1] * x[1] + h[3][2] * x[2] + h[3][3] * x[3]
-            + h[3][4] * x[4] + h[3][5] * x[5] + h[3][6] * x[6] + h[3][7] * x[7]
-            + h[3][8] * x[8] + h[3][9] * x[9] + h[3][10] * x[10] + h[3][11] * x[11],
-        h[4][0] * x[0] + h[4][1] * x[1] + h[4][2] * x[2] + h[4][3] * x[3]
-            + h[4][4] * x[4] + h[4][5] * x[5] + h[4][6] * x[6] + h[4][7] * x[7]
-            + h[4][8] * x[8] + h[4][9] * x[9] + h[4][10] * x[10] + h[4][11] * x[11],
-        h[5][0] * x[0] + h[5][1] * x[1] + h[5][2] * x[2] + h[5][3] * x[3]
-            + h[5][4] * x[4] + h[5][5] * x[5] + h[5][6] * x[6] + h[5][7] * x[7]
-            + h[5][8] * x[8] + h[5][9] * x[9] + h[5][10] * x[10] + h[5][11] * x[11],
-        h[6][0] * x[0] + h[6][1] * x[1] + h[6][2] * x[2] + h[6][3] * x[3]
-            + h[6][4] * x[4] + h[6][5] * x[5] + h[6][6] * x[6] + h[6][7] * x[7]
-            + h[6][8] * x[8] + h[6][9] * x[9] + h[6][10] * x[10] + h[6][11] * x[11],
-        h[7][0] * x[0] + h[7][1] * x[1] + h[7][2] * x[2] + h[7][3] * x[3]
-            + h[7][4] * x[4] + h[7][5] * x[5] + h[7][6] * x[6] + h[7][7] * x[7]
-            + h[7][8] * x[8] + h[7][9] * x[9] + h[7][10] * x[10] + h[7][11] * x[11],
-        h[8][0] * x[0] + h[8][1] * x[1] + h[8][2] * x[2] + h[8][3] * x[3]
-            + h[8][4] * x[4] + h[8][5] * x[5] + h[8][6] * x[6] + h[8][7] * x[7]
-            + h[8][8] * x[8] + h[8][9] * x[9] + h[8][10] * x[10] + h[8][11] * x[11],
-        h[9][0] * x[0] + h[9][1] * x[1] + h[9][2] * x[2] + h[9][3] * x[3]
-            + h[9][4] * x[4] + h[9][5] * x[5] + h[9][6] * x[6] + h[9][7] * x[7]
-            + h[9][8] * x[8] + h[9][9] * x[9] + h[9][10] * x[10] + h[9][11] * x[11],
-        h[10][0] * x[0] + h[10][1] * x[1] + h[10][2] * x[2] + h[10][3] * x[3]
-            + h[10][4] * x[4] + h[10][5] * x[5] + h[10][6] * x[6] + h[10][7] * x[7]
-            + h[10][8] * x[8] + h[10][9] * x[9] + h[10][10] * x[10] + h[10][11] * x[11],
-        h[11][0] * x[0] + h[11][1] * x[1] + h[11][2] * x[2] + h[11][3] * x[3]
-            + h[11][4] * x[4] + h[11][5] * x[5] + h[11][6] * x[6] + h[11][7] * x[7]
-            + h[11][8] * x[8] + h[11][9] * x[9] + h[11][10] * x[10] + h[11][11] * x[11],
-    ]
 }
 /// What [`solve_box_qp`] returns.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -1014,7 +1000,7 @@ pub struct BoxQpSolution {
     /// How the solve ended.
     pub status: QpStatus,
 }
-/// The QP of eq. 11 alone, as the step solves it: min ½ Uᵀ H U + dᵀ U
+/// The QP of eq. 11 alone, as the step solves it: min ½ Uᵀ H U + dᵀ U (H symmetric positive definite)
 /// s.t. TENSION_MIN ≤ U ≤ TENSION_MAX, warm-started from `warm`, at most
 /// QP_MAX_ITERATIONS iterations (for benchmarks and tests; `step` builds H and d itself).
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -1023,13 +1009,7 @@ pub fn solve_box_qp(
     gradient: &[f64; QP_SIZE],
     warm: &[Bound; QP_SIZE],
 ) -> BoxQpSolution {
-    let qp = Prediction {
-        hessian: *hessian,
-        gradient: *gradient,
-        b_v: [[0.0; CABLES]; DOF],
-        free_velocity: [0.0; DOF],
-    };
-    let s = solve_qp(&qp, warm);
+    let s = solve_qp(hessian, gradient, warm);
     BoxQpSolution {
         x: s.x,
         active_set: s.active_set,
@@ -1048,9 +1028,11 @@ struct QpSolution {
 /// min ½ Uᵀ H U + dᵀ U s.t. τ_min ≤ U ≤ τ_max by the primal active-set method,
 /// starting from `warm` (the last active set).
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
-fn solve_qp(qp: &Prediction, warm: &[Bound; QP_SIZE]) -> QpSolution {
-    let h = &qp.hessian;
-    let d = &qp.gradient;
+fn solve_qp(
+    h: &[[f64; QP_SIZE]; QP_SIZE],
+    d: &[f64; QP_SIZE],
+    warm: &[Bound; QP_SIZE],
+) -> QpSolution {
     let mut working = *warm;
     let mut x = [0.0; QP_SIZE];
     for (xi, wi) in x.iter_mut().zip(working.iter()) {
@@ -1060,15 +1042,12 @@ fn solve_qp(qp: &Prediction, warm: &[Bound; QP_SIZE]) -> QpSolution {
             Bound::Free => TENSION_MIN.max(0.0).min(TENSION_MAX),
         };
     }
-    let h_norm = h
-        .iter()
-        .map(|row| row.iter().fold(0.0, |acc, v| acc + libm::fabs(*v)))
-        .fold(0.0f64, f64::max);
+    // ‖H‖∞ of the multipliers' tolerance, computed the first time a multiplier is negative.
+    let mut h_norm: Option<f64> = None;
     let d_norm = d.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)));
     let mut first = true;
     let mut iterations = 0u32;
-    let mut l = [[0.0; QP_SIZE]; QP_SIZE];
-    let mut inv = [0.0; QP_SIZE];
+    let mut factor = FreeFactor::new();
     let status = loop {
         if iterations >= QP_MAX_ITERATIONS {
             break QpStatus::IterationLimit;
@@ -1078,26 +1057,31 @@ fn solve_qp(qp: &Prediction, warm: &[Bound; QP_SIZE]) -> QpSolution {
         for (f, w) in free.iter_mut().zip(working.iter()) {
             *f = *w == Bound::Free;
         }
-        // Right-hand side of eq. 12: −d_F − H_{F,A} U_A; fixed rows keep their bound.
-        let mut fixed_x = [0.0; QP_SIZE];
-        for ((fx, &xi), &fi) in fixed_x.iter_mut().zip(x.iter()).zip(free.iter()) {
-            *fx = if fi { 0.0 } else { xi };
-        }
-        let coupling = hessian_times(h, &fixed_x);
-        let mut rhs = [0.0; QP_SIZE];
-        for ((r, (&di, &ci)), (&fi, &xi)) in rhs
-            .iter_mut()
-            .zip(d.iter().zip(coupling.iter()))
-            .zip(free.iter().zip(x.iter()))
-        {
-            *r = if fi { -di - ci } else { xi };
-        }
-        if let Err(pivot) = factor_free_block(h, &free, &mut l, &mut inv) {
+        if let Err(pivot) = factor.sync(h, &free) {
             break QpStatus::NumericalFailure {
                 pivot,
             };
         }
-        let target = solve_factored(&l, &inv, &rhs);
+        // Right-hand side of eq. 12: −d_F − H_{F,A} U_A, column by fixed column (H is symmetric, so column j is row j, contiguous); fixed rows keep their bound.
+        let mut rhs = [0.0; QP_SIZE];
+        for (r, &di) in rhs.iter_mut().zip(d.iter()) {
+            *r = -di;
+        }
+        for ((h_j, &fj), &xj) in h.iter().zip(free.iter()).zip(x.iter()) {
+            if fj {
+                continue;
+            }
+            for (r, &h_ij) in rhs.iter_mut().zip(h_j.iter()) {
+                *r -= h_ij * xj;
+            }
+        }
+        for ((r, &fi), &xi) in rhs.iter_mut().zip(free.iter()).zip(x.iter()) {
+            if !fi {
+                *r = xi;
+            }
+        }
+        let mut target = rhs;
+        factor.solve(&mut target);
         if first {
             // Warm start: project the subproblem's optimum onto the box (eq. 13).
             first = false;
@@ -1168,24 +1152,38 @@ fn solve_qp(qp: &Prediction, warm: &[Bound; QP_SIZE]) -> QpSolution {
             }
         }
         // Drop: the multipliers of the working set, λ = ±(H U + d).
-        let hx = hessian_times(h, &x);
-        let x_norm = x.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)));
-        let tol = 1e-10 * d_norm.max(h_norm * x_norm).max(1.0);
         let mut worst: Option<(usize, f64)> = None;
-        for (i, ((&hxi, &di), &wi)) in hx
+        for (i, ((h_i, &di), &wi)) in h
             .iter()
             .zip(d.iter())
             .zip(working.iter())
             .enumerate()
         {
-            let g = hxi + di;
-            let lambda = match wi {
-                Bound::Free => continue,
-                Bound::Lower => g,
-                Bound::Upper => -g,
-            };
-            if lambda < -tol && worst.is_none_or(|(_, w)| lambda < w) {
+            if wi == Bound::Free {
+                continue;
+            }
+            let mut hx = 0.0;
+            for (a, b) in h_i.iter().zip(x.iter()) {
+                hx += a * b;
+            }
+            let g = hx + di;
+            let lambda = if wi == Bound::Lower { g } else { -g };
+            if lambda < 0.0 && worst.is_none_or(|(_, w)| lambda < w) {
                 worst = Some((i, lambda));
+            }
+        }
+        // The most negative multiplier leaves if it is below −tol, tol = 1e-10 · max(‖d‖∞, ‖H‖∞ ‖U‖∞, 1).
+        if let Some((_, lambda)) = worst {
+            let h_norm = *h_norm
+                .get_or_insert_with(|| {
+                    h.iter()
+                        .map(|row| row.iter().fold(0.0, |acc, v| acc + libm::fabs(*v)))
+                        .fold(0.0f64, f64::max)
+                });
+            let x_norm = x.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)));
+            let tol = 1e-10 * d_norm.max(h_norm * x_norm).max(1.0);
+            if !(lambda < -tol) {
+                worst = None;
             }
         }
         match worst {
@@ -1598,17 +1596,23 @@ impl Controller {
             Some(last) if !PREVIOUS_TENSION_MEASURED => last,
             _ => measurements.tensions.map(|t| clamp(t, TENSION_MIN, TENSION_MAX)),
         };
-        let prediction = mpc_qp(
+        let mut prediction = Prediction::ZERO;
+        mpc_qp(
                 &pose,
                 &twist,
                 &per_tension,
                 &free_accel,
                 reference,
                 &previous,
+                &mut prediction,
             )
             .ok_or((StepStatus::ModelSingular, fk_iterations))?;
         // U* of eq. (11) by the active-set method, warm-started from the last active set.
-        let solution = solve_qp(&prediction, &self.active_set);
+        let solution = solve_qp(
+            &prediction.hessian,
+            &prediction.gradient,
+            &self.active_set,
+        );
         let status = match solution.status {
             _ if !all_finite(&solution.x) => {
                 self.last_pose = pose;

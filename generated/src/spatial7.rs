@@ -642,9 +642,21 @@ struct Prediction {
     /// ν + v_v: the velocity rows of A y + v.
     free_velocity: [f64; DOF],
 }
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
+impl Prediction {
+    /// All zeros: what [`mpc_qp`] writes into.
+    const ZERO: Prediction = Prediction {
+        hessian: [[0.0; QP_SIZE]; QP_SIZE],
+        gradient: [0.0; QP_SIZE],
+        b_v: [[0.0; CABLES]; DOF],
+        free_velocity: [0.0; DOF],
+    };
+}
 /// Eqs. 3-11: the discrete model at y = [pose; twist], the condensed
 /// prediction and H_c, d of the QP, in the block structure of A (see the
-/// generator's `emit::prediction`). None at a singular orientation.
+/// generator's `emit::prediction`), written into `out`, which must be
+/// [`Prediction::ZERO`] (built in place: the QP is kilobytes). None at a
+/// singular orientation.
 #[allow(clippy::too_many_arguments)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn mpc_qp(
@@ -654,17 +666,15 @@ fn mpc_qp(
     free_accel: &[f64; DOF],
     reference: &[[f64; STATE_DIM]; PREDICTION_HORIZON],
     previous: &[f64; CABLES],
-) -> Option<Prediction> {
-    let mut b_v = [[0.0; CABLES]; DOF];
+    out: &mut Prediction,
+) -> Option<()> {
+    let Prediction { hessian, gradient, b_v, free_velocity } = out;
     let mut v_v = [0.0; DOF];
     let mut p = [[0.0; CABLES]; DOF];
     let mut v_p = [0.0; DOF];
     let mut t_nu = [0.0; DOF];
-    let mut gradient = [0.0; QP_SIZE];
     let mut g_p = [[0.0; CABLES]; CABLES];
     let mut g_v = [[0.0; CABLES]; CABLES];
-    let mut hessian = [[0.0; QP_SIZE]; QP_SIZE];
-    let mut free_velocity = [0.0; DOF];
     // eq. (3): velocity rows of B and v, B_v = Δt M⁻¹W and v_v = Δt M⁻¹(g − Cẋ)
     let t_inv = angle_rate_inverse(pose)?;
     b_v[0][0] = 0.01 * per_tension[0][0];
@@ -1675,99 +1685,312 @@ fn mpc_qp(
     free_velocity[3] = twist[3] + v_v[3];
     free_velocity[4] = twist[4] + v_v[4];
     free_velocity[5] = twist[5] + v_v[5];
-    Some(Prediction {
-        hessian,
-        gradient,
-        b_v,
-        free_velocity,
-    })
+    Some(())
 }
-/// Cholesky factorisation H_F = L Lᵀ of the free block (appendix, eq. 12),
-/// fixed rows and columns replaced by the identity, into `l` (lower
-/// triangle; the upper stays as it is) and `inv` = 1/L_kk;
-/// Err(k) when free pivot k is not above 1e-14 · max_F H_kk.
+/// The Cholesky factor of the gathered free block H_FF: row and column
+/// k < count belong to free variable order[k]; lower triangle only.
+struct FreeFactor {
+    l: [[f64; QP_SIZE]; QP_SIZE],
+    inv: [f64; QP_SIZE],
+    order: [usize; QP_SIZE],
+    count: usize,
+    free: [bool; QP_SIZE],
+    valid: bool,
+}
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
-fn factor_free_block(
-    hessian: &[[f64; QP_SIZE]; QP_SIZE],
-    free: &[bool; QP_SIZE],
-    l: &mut [[f64; QP_SIZE]; QP_SIZE],
-    inv: &mut [f64; QP_SIZE],
-) -> Result<(), u32> {
-    let mut diag_max = 0.0f64;
-    for (i, row) in hessian.iter().enumerate() {
-        if free[i] {
-            diag_max = diag_max.max(libm::fabs(row[i]));
+impl FreeFactor {
+    /// No factor yet.
+    fn new() -> Self {
+        FreeFactor {
+            l: [[0.0; QP_SIZE]; QP_SIZE],
+            inv: [0.0; QP_SIZE],
+            order: [0; QP_SIZE],
+            count: 0,
+            free: [false; QP_SIZE],
+            valid: false,
         }
     }
-    let floor = 1e-14 * diag_max;
-    let masked = |i: usize, j: usize| {
-        match (free.get(i), free.get(j), hessian.get(i).and_then(|r| r.get(j))) {
-            (Some(true), Some(true), Some(&v)) => v,
-            _ if i == j => 1.0,
-            _ => 0.0,
+    /// Bring the factor to the free set `free`: factor it the first
+    /// time, then remove the variables that left and append those that
+    /// joined. Err(i) when variable i's pivot is not above the floor in
+    /// the factorisation in index order (the reference's): a pivot that
+    /// fails when appended depends on the order the variables joined
+    /// in, so that case is decided, and named, by refactoring.
+    fn sync(
+        &mut self,
+        hessian: &[[f64; QP_SIZE]; QP_SIZE],
+        free: &[bool; QP_SIZE],
+    ) -> Result<(), u32> {
+        if self.valid && self.free == *free {
+            return Ok(());
         }
-    };
-    for j in 0..QP_SIZE {
-        let (done, below) = l.split_at_mut(j + 1);
-        let row_j = &mut done[j];
-        let mut pivot = masked(j, j);
-        for &v in row_j[..j].iter() {
-            pivot -= v * v;
+        let mut diag_max = 0.0f64;
+        for (i, (row, &f_i)) in hessian.iter().zip(free.iter()).enumerate() {
+            if f_i {
+                diag_max = diag_max.max(libm::fabs(row.get(i).copied().unwrap_or(0.0)));
+            }
         }
-        if free[j] && !(pivot > floor) {
-            return Err(j as u32);
+        let floor = 1e-14 * diag_max;
+        if !self.valid {
+            self.factor(hessian, free, floor)?;
+            self.valid = true;
+            return Ok(());
+        }
+        self.valid = false;
+        for i in 0..QP_SIZE {
+            if self.free[i] && !free[i] {
+                self.remove(i);
+            }
+        }
+        for i in 0..QP_SIZE {
+            if !self.free[i] && free[i] && self.append(hessian, i, floor).is_err() {
+                self.factor(hessian, free, floor)?;
+                break;
+            }
+        }
+        self.valid = true;
+        Ok(())
+    }
+    /// Gather H_FF in index order and factor it, right-looking.
+    fn factor(
+        &mut self,
+        hessian: &[[f64; QP_SIZE]; QP_SIZE],
+        free: &[bool; QP_SIZE],
+        floor: f64,
+    ) -> Result<(), u32> {
+        let mut count = 0;
+        for (i, &f_i) in free.iter().enumerate() {
+            if f_i {
+                if let Some(slot) = self.order.get_mut(count) {
+                    *slot = i;
+                }
+                count += 1;
+            }
+        }
+        // Gather the lower triangle of H_FF (entry by entry: a row copy would be a memcpy call per row).
+        let order = self.order;
+        for (k, row) in self.l.iter_mut().enumerate().take(count) {
+            let Some(h_i) = hessian.get(order[k]) else { continue };
+            for (slot, &o) in row.iter_mut().zip(order.iter()).take(k + 1) {
+                *slot = h_i.get(o).copied().unwrap_or(0.0);
+            }
+        }
+        self.count = count;
+        self.free = *free;
+        // Right-looking, two columns per pass over the trailing block: each entry still takes its terms in column order, as the row-by-row factorisation sums them, at half the passes.
+        let mut first = [0.0; QP_SIZE];
+        let mut second = [0.0; QP_SIZE];
+        for j in (0..QP_SIZE).step_by(2) {
+            if j >= count {
+                break;
+            }
+            self.factor_column(j, count, floor, &mut first)?;
+            let j1 = j + 1;
+            if j1 >= count || j1 >= QP_SIZE {
+                break;
+            }
+            for i in j1..QP_SIZE {
+                if i >= count {
+                    break;
+                }
+                self.l[i][j1] -= first[i] * first[j1];
+            }
+            self.factor_column(j1, count, floor, &mut second)?;
+            let start = j1 + 1;
+            for i in start..QP_SIZE {
+                if i >= count {
+                    break;
+                }
+                let (x0, x1) = (first[i], second[i]);
+                for ((a, &y0), &y1) in self
+                    .l[i][start..=i]
+                    .iter_mut()
+                    .zip(first[start..=i].iter())
+                    .zip(second[start..=i].iter())
+                {
+                    *a = (*a - x0 * y0) - x1 * y1;
+                }
+            }
+        }
+        Ok(())
+    }
+    /// Column j of the factor from its updated entries: the pivot's
+    /// square root and the entries below divided by it, copied to `column`.
+    fn factor_column(
+        &mut self,
+        j: usize,
+        count: usize,
+        floor: f64,
+        column: &mut [f64; QP_SIZE],
+    ) -> Result<(), u32> {
+        if j >= QP_SIZE {
+            return Ok(());
+        }
+        let pivot = self.l[j][j];
+        if !(pivot > floor) {
+            return Err(self.order[j] as u32);
         }
         let diag = libm::sqrt(pivot);
-        row_j[j] = diag;
+        self.l[j][j] = diag;
         let inv_j = 1.0 / diag;
-        inv[j] = inv_j;
-        for (offset, row_i) in below.iter_mut().enumerate() {
-            let i = j + 1 + offset;
-            let mut v = masked(i, j);
-            for (a, b) in row_i[..j].iter().zip(row_j[..j].iter()) {
-                v -= a * b;
+        self.inv[j] = inv_j;
+        for i in (j + 1)..QP_SIZE {
+            if i >= count {
+                break;
             }
-            row_i[j] = v * inv_j;
+            let v = self.l[i][j] * inv_j;
+            self.l[i][j] = v;
+            column[i] = v;
+        }
+        Ok(())
+    }
+    /// Variable i joins the free set as the last row of the factor.
+    fn append(
+        &mut self,
+        hessian: &[[f64; QP_SIZE]; QP_SIZE],
+        i: usize,
+        floor: f64,
+    ) -> Result<(), u32> {
+        let k = self.count;
+        let (Some(h_i), true) = (hessian.get(i), k < QP_SIZE) else {
+            return Ok(());
+        };
+        // L_F l = H_{F,i} by forward substitution, into row k in place.
+        let (done, rest) = self.l.split_at_mut(k);
+        let Some(row) = rest.first_mut() else {
+            return Ok(());
+        };
+        for (slot, &o) in row.iter_mut().zip(self.order.iter()).take(k) {
+            *slot = h_i.get(o).copied().unwrap_or(0.0);
+        }
+        let mut pivot = h_i.get(i).copied().unwrap_or(0.0);
+        for (a, (l_a, &inv_a)) in done.iter().zip(self.inv.iter()).enumerate() {
+            let (head, tail) = row.split_at_mut(a);
+            let Some(slot) = tail.first_mut() else { break };
+            let mut v = *slot;
+            for (x, y) in l_a.iter().zip(head.iter()) {
+                v -= x * y;
+            }
+            let v = v * inv_a;
+            *slot = v;
+            pivot -= v * v;
+        }
+        if !(pivot > floor) {
+            return Err(i as u32);
+        }
+        let diag = libm::sqrt(pivot);
+        if let (Some(d), Some(inv), Some(slot)) = (
+            row.get_mut(k),
+            self.inv.get_mut(k),
+            self.order.get_mut(k),
+        ) {
+            *d = diag;
+            *inv = 1.0 / diag;
+            *slot = i;
+        }
+        self.count = k + 1;
+        if let Some(f) = self.free.get_mut(i) {
+            *f = true;
+        }
+        Ok(())
+    }
+    /// Variable i leaves the free set: close its row and column, then
+    /// the rank-one update of the block below it.
+    fn remove(&mut self, i: usize) {
+        let count = self.count.min(QP_SIZE);
+        let Some(pos) = self.order[..count].iter().position(|&o| o == i) else {
+            return;
+        };
+        let last = count - 1;
+        let mut w = [0.0; QP_SIZE];
+        for r in 0..(QP_SIZE - 1) {
+            if r < pos {
+                continue;
+            }
+            if r >= last {
+                break;
+            }
+            let (upper, lower) = self.l.split_at_mut(r + 1);
+            let (Some(row), Some(below)) = (upper.last_mut(), lower.first()) else {
+                break
+            };
+            w[r] = below.get(pos).copied().unwrap_or(0.0);
+            for (a, &b) in row.iter_mut().zip(below.iter()).take(pos) {
+                *a = b;
+            }
+            for (a, &b) in row.iter_mut().skip(pos).zip(below.iter().skip(pos + 1)) {
+                *a = b;
+            }
+            self.order[r] = self.order[r + 1];
+        }
+        for j in 0..QP_SIZE {
+            if j < pos {
+                continue;
+            }
+            if j >= last {
+                break;
+            }
+            let l_jj = self.l[j][j];
+            let w_j = w[j];
+            let r = libm::hypot(l_jj, w_j);
+            let c = r / l_jj;
+            let s = w_j / l_jj;
+            self.l[j][j] = r;
+            self.inv[j] = 1.0 / r;
+            for k in (j + 1)..QP_SIZE {
+                if k >= last {
+                    break;
+                }
+                let l_kj = (self.l[k][j] + s * w[k]) / c;
+                self.l[k][j] = l_kj;
+                w[k] = c * w[k] - s * l_kj;
+            }
+        }
+        self.count = last;
+        if let Some(f) = self.free.get_mut(i) {
+            *f = false;
         }
     }
-    Ok(())
-}
-/// Solve L Lᵀ U = r: forward substitution L s = r, then back substitution Lᵀ U = s.
-#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
-fn solve_factored(
-    l: &[[f64; QP_SIZE]; QP_SIZE],
-    inv: &[f64; QP_SIZE],
-    r: &[f64; QP_SIZE],
-) -> [f64; QP_SIZE] {
-    let mut s = *r;
-    for i in 0..QP_SIZE {
-        let mut v = s[i];
-        for (a, b) in l[i][..i].iter().zip(s[..i].iter()) {
-            v -= a * b;
+    /// r_F ← H_FF⁻¹ r_F in place; the fixed entries of r are left as they are.
+    fn solve(&self, r: &mut [f64; QP_SIZE]) {
+        let count = self.count;
+        let mut s = [0.0; QP_SIZE];
+        for a in 0..QP_SIZE {
+            if a >= count {
+                break;
+            }
+            s[a] = r.get(self.order[a]).copied().unwrap_or(0.0);
         }
-        s[i] = v * inv[i];
-    }
-    for i in (0..QP_SIZE).rev() {
-        let mut v = s[i];
-        for k in (i + 1)..QP_SIZE {
-            v -= l[k][i] * s[k];
+        for a in 0..QP_SIZE {
+            if a >= count {
+                break;
+            }
+            let mut v = s[a];
+            for (x, y) in self.l[a][..a].iter().zip(s[..a].iter()) {
+                v -= x * y;
+            }
+            s[a] = v * self.inv[a];
         }
-        s[i] = v * inv[i];
-    }
-    s
-}
-/// H x.
-#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
-fn hessian_times(h: &[[f64; QP_SIZE]; QP_SIZE], x: &[f64; QP_SIZE]) -> [f64; QP_SIZE] {
-    let mut out = [0.0; QP_SIZE];
-    for (o, row) in out.iter_mut().zip(h.iter()) {
-        let mut v = 0.0;
-        for (a, b) in row.iter().zip(x.iter()) {
-            v += a * b;
+        // Lᵀ U = s by columns of Lᵀ (rows of L), so that the inner loop is contiguous.
+        for a in (0..QP_SIZE).rev() {
+            if a >= count {
+                continue;
+            }
+            let u_a = s[a] * self.inv[a];
+            s[a] = u_a;
+            for (v, &l_ac) in s[..a].iter_mut().zip(self.l[a].iter()) {
+                *v -= l_ac * u_a;
+            }
         }
-        *o = v;
+        for a in 0..QP_SIZE {
+            if a >= count {
+                break;
+            }
+            if let Some(o) = r.get_mut(self.order[a]) {
+                *o = s[a];
+            }
+        }
     }
-    out
 }
 /// What [`solve_box_qp`] returns.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -1781,7 +2004,7 @@ pub struct BoxQpSolution {
     /// How the solve ended.
     pub status: QpStatus,
 }
-/// The QP of eq. 11 alone, as the step solves it: min ½ Uᵀ H U + dᵀ U
+/// The QP of eq. 11 alone, as the step solves it: min ½ Uᵀ H U + dᵀ U (H symmetric positive definite)
 /// s.t. TENSION_MIN ≤ U ≤ TENSION_MAX, warm-started from `warm`, at most
 /// QP_MAX_ITERATIONS iterations (for benchmarks and tests; `step` builds H and d itself).
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -1790,13 +2013,7 @@ pub fn solve_box_qp(
     gradient: &[f64; QP_SIZE],
     warm: &[Bound; QP_SIZE],
 ) -> BoxQpSolution {
-    let qp = Prediction {
-        hessian: *hessian,
-        gradient: *gradient,
-        b_v: [[0.0; CABLES]; DOF],
-        free_velocity: [0.0; DOF],
-    };
-    let s = solve_qp(&qp, warm);
+    let s = solve_qp(hessian, gradient, warm);
     BoxQpSolution {
         x: s.x,
         active_set: s.active_set,
@@ -1815,9 +2032,11 @@ struct QpSolution {
 /// min ½ Uᵀ H U + dᵀ U s.t. τ_min ≤ U ≤ τ_max by the primal active-set method,
 /// starting from `warm` (the last active set).
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
-fn solve_qp(qp: &Prediction, warm: &[Bound; QP_SIZE]) -> QpSolution {
-    let h = &qp.hessian;
-    let d = &qp.gradient;
+fn solve_qp(
+    h: &[[f64; QP_SIZE]; QP_SIZE],
+    d: &[f64; QP_SIZE],
+    warm: &[Bound; QP_SIZE],
+) -> QpSolution {
     let mut working = *warm;
     let mut x = [0.0; QP_SIZE];
     for (xi, wi) in x.iter_mut().zip(working.iter()) {
@@ -1827,15 +2046,12 @@ fn solve_qp(qp: &Prediction, warm: &[Bound; QP_SIZE]) -> QpSolution {
             Bound::Free => TENSION_MIN.max(0.0).min(TENSION_MAX),
         };
     }
-    let h_norm = h
-        .iter()
-        .map(|row| row.iter().fold(0.0, |acc, v| acc + libm::fabs(*v)))
-        .fold(0.0f64, f64::max);
+    // ‖H‖∞ of the multipliers' tolerance, computed the first time a multiplier is negative.
+    let mut h_norm: Option<f64> = None;
     let d_norm = d.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)));
     let mut first = true;
     let mut iterations = 0u32;
-    let mut l = [[0.0; QP_SIZE]; QP_SIZE];
-    let mut inv = [0.0; QP_SIZE];
+    let mut factor = FreeFactor::new();
     let status = loop {
         if iterations >= QP_MAX_ITERATIONS {
             break QpStatus::IterationLimit;
@@ -1845,26 +2061,31 @@ fn solve_qp(qp: &Prediction, warm: &[Bound; QP_SIZE]) -> QpSolution {
         for (f, w) in free.iter_mut().zip(working.iter()) {
             *f = *w == Bound::Free;
         }
-        // Right-hand side of eq. 12: −d_F − H_{F,A} U_A; fixed rows keep their bound.
-        let mut fixed_x = [0.0; QP_SIZE];
-        for ((fx, &xi), &fi) in fixed_x.iter_mut().zip(x.iter()).zip(free.iter()) {
-            *fx = if fi { 0.0 } else { xi };
-        }
-        let coupling = hessian_times(h, &fixed_x);
-        let mut rhs = [0.0; QP_SIZE];
-        for ((r, (&di, &ci)), (&fi, &xi)) in rhs
-            .iter_mut()
-            .zip(d.iter().zip(coupling.iter()))
-            .zip(free.iter().zip(x.iter()))
-        {
-            *r = if fi { -di - ci } else { xi };
-        }
-        if let Err(pivot) = factor_free_block(h, &free, &mut l, &mut inv) {
+        if let Err(pivot) = factor.sync(h, &free) {
             break QpStatus::NumericalFailure {
                 pivot,
             };
         }
-        let target = solve_factored(&l, &inv, &rhs);
+        // Right-hand side of eq. 12: −d_F − H_{F,A} U_A, column by fixed column (H is symmetric, so column j is row j, contiguous); fixed rows keep their bound.
+        let mut rhs = [0.0; QP_SIZE];
+        for (r, &di) in rhs.iter_mut().zip(d.iter()) {
+            *r = -di;
+        }
+        for ((h_j, &fj), &xj) in h.iter().zip(free.iter()).zip(x.iter()) {
+            if fj {
+                continue;
+            }
+            for (r, &h_ij) in rhs.iter_mut().zip(h_j.iter()) {
+                *r -= h_ij * xj;
+            }
+        }
+        for ((r, &fi), &xi) in rhs.iter_mut().zip(free.iter()).zip(x.iter()) {
+            if !fi {
+                *r = xi;
+            }
+        }
+        let mut target = rhs;
+        factor.solve(&mut target);
         if first {
             // Warm start: project the subproblem's optimum onto the box (eq. 13).
             first = false;
@@ -1935,24 +2156,38 @@ fn solve_qp(qp: &Prediction, warm: &[Bound; QP_SIZE]) -> QpSolution {
             }
         }
         // Drop: the multipliers of the working set, λ = ±(H U + d).
-        let hx = hessian_times(h, &x);
-        let x_norm = x.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)));
-        let tol = 1e-10 * d_norm.max(h_norm * x_norm).max(1.0);
         let mut worst: Option<(usize, f64)> = None;
-        for (i, ((&hxi, &di), &wi)) in hx
+        for (i, ((h_i, &di), &wi)) in h
             .iter()
             .zip(d.iter())
             .zip(working.iter())
             .enumerate()
         {
-            let g = hxi + di;
-            let lambda = match wi {
-                Bound::Free => continue,
-                Bound::Lower => g,
-                Bound::Upper => -g,
-            };
-            if lambda < -tol && worst.is_none_or(|(_, w)| lambda < w) {
+            if wi == Bound::Free {
+                continue;
+            }
+            let mut hx = 0.0;
+            for (a, b) in h_i.iter().zip(x.iter()) {
+                hx += a * b;
+            }
+            let g = hx + di;
+            let lambda = if wi == Bound::Lower { g } else { -g };
+            if lambda < 0.0 && worst.is_none_or(|(_, w)| lambda < w) {
                 worst = Some((i, lambda));
+            }
+        }
+        // The most negative multiplier leaves if it is below −tol, tol = 1e-10 · max(‖d‖∞, ‖H‖∞ ‖U‖∞, 1).
+        if let Some((_, lambda)) = worst {
+            let h_norm = *h_norm
+                .get_or_insert_with(|| {
+                    h.iter()
+                        .map(|row| row.iter().fold(0.0, |acc, v| acc + libm::fabs(*v)))
+                        .fold(0.0f64, f64::max)
+                });
+            let x_norm = x.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)));
+            let tol = 1e-10 * d_norm.max(h_norm * x_norm).max(1.0);
+            if !(lambda < -tol) {
+                worst = None;
             }
         }
         match worst {
@@ -2588,17 +2823,23 @@ impl Controller {
             Some(last) if !PREVIOUS_TENSION_MEASURED => last,
             _ => measurements.tensions.map(|t| clamp(t, TENSION_MIN, TENSION_MAX)),
         };
-        let prediction = mpc_qp(
+        let mut prediction = Prediction::ZERO;
+        mpc_qp(
                 &pose,
                 &twist,
                 &per_tension,
                 &free_accel,
                 reference,
                 &previous,
+                &mut prediction,
             )
             .ok_or((StepStatus::ModelSingular, fk_iterations))?;
         // U* of eq. (11) by the active-set method, warm-started from the last active set.
-        let solution = solve_qp(&prediction, &self.active_set);
+        let solution = solve_qp(
+            &prediction.hessian,
+            &prediction.gradient,
+            &self.active_set,
+        );
         let status = match solution.status {
             _ if !all_finite(&solution.x) => {
                 self.last_pose = pose;

@@ -170,10 +170,13 @@ pub struct TensionLoopParams {
     pub integral_limit: f64,
 }
 
-/// How the generated code computes the QP's Cholesky factorisation, its
-/// triangular solves and H·x: fully unrolled (every index a literal), or
-/// as fixed-size loops; `Auto` unrolls up to [`KernelForm::AUTO_UNROLL_LIMIT`]
-/// QP variables. The arithmetic is the same either way.
+/// How the generated code factors the QP's free block and solves with it:
+/// fully unrolled (every index a literal; the embedded free block is
+/// refactored whenever the working set changes), or as fixed-size loops
+/// over the gathered free block, whose factor is updated (O(p²)) instead of
+/// refactored when a bound is added or dropped; `Auto` unrolls up to
+/// [`KernelForm::AUTO_UNROLL_LIMIT`] QP variables. Both take the reference
+/// active set's iterates.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum KernelForm {
     /// Unrolled up to `AUTO_UNROLL_LIMIT` variables, loops above.
@@ -185,11 +188,13 @@ pub enum KernelForm {
 }
 
 impl KernelForm {
-    /// Largest m·h_c that `Auto` unrolls. The unrolled factorisation's code
-    /// grows as (m·h_c)³: 19 KiB at 16 variables, where it runs ~20 % fewer
-    /// instructions than the loops; 65 KiB at 24, past the 32 KiB instruction
-    /// cache, where the loops are ~30 % faster (BENCHMARKS.md).
-    pub const AUTO_UNROLL_LIMIT: usize = 16;
+    /// Largest m·h_c that `Auto` unrolls. The unrolled form refactors its
+    /// free block at every change of the working set and its code grows as
+    /// (m·h_c)³; the loops update the factor in O((m·h_c)²). Replaying a
+    /// closed-loop run, the loops are as fast at 4 variables and 3-15 %
+    /// faster from 8 up (planar4 at 8 and 12, gantry8 at 16), ~20 % at 24
+    /// (BENCHMARKS.md): only the smallest QPs keep the literal-index form.
+    pub const AUTO_UNROLL_LIMIT: usize = 4;
 
     /// Whether a QP of `qp_size` variables gets loops.
     pub fn loops(self, qp_size: usize) -> bool {

@@ -46,6 +46,14 @@ pub trait GeneratedController {
     fn set_last_pose(&mut self, pose: &DVector<f64>);
     /// One step; `reference` is Y_d stacked as in the reference (2n·h_p values).
     fn step(&mut self, measurements: &Measurements, reference: &DVector<f64>) -> GeneratedOutput;
+    /// The generated `solve_box_qp` on H (QP_SIZE², row-major via nalgebra's
+    /// indexing) and d, warm-started from `warm`: U*, its active set, the
+    /// iterations and the status.
+    fn solve_box_qp(
+        hessian: &nalgebra::DMatrix<f64>,
+        gradient: &DVector<f64>,
+        warm: &[Bound],
+    ) -> (DVector<f64>, Vec<Bound>, usize, QpStatus);
 }
 
 /// Implements [`GeneratedController`] for `cdpr_generated::$module` as `$adapter`.
@@ -54,6 +62,39 @@ macro_rules! generated_adapter {
     ($adapter:ident, $module:ident) => {
         /// Adapter over the generated controller of this robot.
         pub struct $adapter(pub cdpr_generated::$module::Controller);
+
+        impl $adapter {
+            fn to_generated(b: cdpr_reference::qp::Bound) -> cdpr_generated::$module::Bound {
+                use cdpr_generated::$module as g;
+                match b {
+                    cdpr_reference::qp::Bound::Free => g::Bound::Free,
+                    cdpr_reference::qp::Bound::Lower => g::Bound::Lower,
+                    cdpr_reference::qp::Bound::Upper => g::Bound::Upper,
+                }
+            }
+
+            fn to_reference(b: cdpr_generated::$module::Bound) -> cdpr_reference::qp::Bound {
+                use cdpr_generated::$module as g;
+                match b {
+                    g::Bound::Free => cdpr_reference::qp::Bound::Free,
+                    g::Bound::Lower => cdpr_reference::qp::Bound::Lower,
+                    g::Bound::Upper => cdpr_reference::qp::Bound::Upper,
+                }
+            }
+
+            fn qp_status(s: cdpr_generated::$module::QpStatus) -> cdpr_reference::qp::QpStatus {
+                use cdpr_generated::$module as g;
+                match s {
+                    g::QpStatus::Optimal => cdpr_reference::qp::QpStatus::Optimal,
+                    g::QpStatus::IterationLimit => cdpr_reference::qp::QpStatus::IterationLimit,
+                    g::QpStatus::NumericalFailure { pivot } => {
+                        cdpr_reference::qp::QpStatus::NumericalFailure {
+                            pivot: pivot as usize,
+                        }
+                    }
+                }
+            }
+        }
 
         impl $crate::adapter::GeneratedController for $adapter {
             const NAME: &'static str = cdpr_generated::$module::NAME;
@@ -66,11 +107,7 @@ macro_rules! generated_adapter {
                 use cdpr_generated::$module as g;
                 let mut set = [g::Bound::Free; g::QP_SIZE];
                 for (slot, b) in set.iter_mut().zip(active_set) {
-                    *slot = match b {
-                        cdpr_reference::qp::Bound::Free => g::Bound::Free,
-                        cdpr_reference::qp::Bound::Lower => g::Bound::Lower,
-                        cdpr_reference::qp::Bound::Upper => g::Bound::Upper,
-                    };
+                    *slot = Self::to_generated(*b);
                 }
                 self.0.set_active_set(set);
             }
@@ -89,6 +126,34 @@ macro_rules! generated_adapter {
                     *slot = *v;
                 }
                 self.0.set_last_pose(values);
+            }
+
+            fn solve_box_qp(
+                hessian: &nalgebra::DMatrix<f64>,
+                gradient: &nalgebra::DVector<f64>,
+                warm: &[cdpr_reference::qp::Bound],
+            ) -> (
+                nalgebra::DVector<f64>,
+                Vec<cdpr_reference::qp::Bound>,
+                usize,
+                cdpr_reference::qp::QpStatus,
+            ) {
+                use cdpr_generated::$module as g;
+                let h: [[f64; g::QP_SIZE]; g::QP_SIZE] =
+                    std::array::from_fn(|i| std::array::from_fn(|j| hessian[(i, j)]));
+                let d: [f64; g::QP_SIZE] = std::array::from_fn(|i| gradient[i]);
+                let w: [g::Bound; g::QP_SIZE] =
+                    std::array::from_fn(|i| Self::to_generated(warm[i]));
+                let s = g::solve_box_qp(&h, &d, &w);
+                (
+                    nalgebra::DVector::from_column_slice(&s.x),
+                    s.active_set
+                        .iter()
+                        .map(|&b| Self::to_reference(b))
+                        .collect(),
+                    s.iterations as usize,
+                    Self::qp_status(s.status),
+                )
             }
 
             fn step(
@@ -135,24 +200,12 @@ macro_rules! generated_adapter {
                         g::StepStatus::ModelSingular => S::ModelSingular,
                         g::StepStatus::InputOutOfRange => S::InputOutOfRange,
                     },
-                    qp_status: d.qp_status.map(|s| match s {
-                        g::QpStatus::Optimal => cdpr_reference::qp::QpStatus::Optimal,
-                        g::QpStatus::IterationLimit => cdpr_reference::qp::QpStatus::IterationLimit,
-                        g::QpStatus::NumericalFailure { pivot } => {
-                            cdpr_reference::qp::QpStatus::NumericalFailure {
-                                pivot: pivot as usize,
-                            }
-                        }
-                    }),
+                    qp_status: d.qp_status.map(Self::qp_status),
                     qp_iterations: d.qp_iterations as usize,
                     active_set: d
                         .active_set
                         .iter()
-                        .map(|b| match b {
-                            g::Bound::Free => cdpr_reference::qp::Bound::Free,
-                            g::Bound::Lower => cdpr_reference::qp::Bound::Lower,
-                            g::Bound::Upper => cdpr_reference::qp::Bound::Upper,
-                        })
+                        .map(|&b| Self::to_reference(b))
                         .collect(),
                     fk_iterations: d.fk_iterations as usize,
                 }

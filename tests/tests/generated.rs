@@ -414,3 +414,155 @@ fn fresh_controllers_hold_alike() {
     }
     cdpr_generated::for_each_robot!(check);
 }
+
+/// The generated active set alone against the reference's, on QPs made to
+/// work the factor's updates hard: random SPD Hessians with condition numbers
+/// up to 1e6, unconstrained optima spread past both bounds, and random warm
+/// starts (free, lower, upper), so that a solve adds and drops many bounds.
+fn box_qp_equivalence<G: GeneratedController>(file: &str) {
+    use cdpr_reference::qp::{active_set, BoxQp, QpStatus};
+    use nalgebra::DMatrix;
+    let robot = load(file);
+    let n = robot.qp_size();
+    let (lo, hi) = (robot.tension_min, robot.tension_max);
+    let span = hi - lo;
+    let mut rng = rng(0xb0c5);
+    let (mut long_solves, mut mismatched, mut worst) = (0, 0, 0.0f64);
+    let cases = 2000;
+    for k in 0..cases {
+        // H = Q diag(σ) Qᵀ-like: AᵀA/n with a spread of column scales, plus μI.
+        let decades = rng.random_range(0.0..6.0);
+        let a = DMatrix::from_fn(n, n, |_, j| {
+            rng.random_range(-1.0..1.0) * 10f64.powf(-decades * j as f64 / n as f64)
+        });
+        let hessian = (a.transpose() * &a) / n as f64 + DMatrix::identity(n, n) * 1e-6;
+        let optimum = DVector::from_fn(n, |_, _| rng.random_range((lo - span)..(hi + span)));
+        let gradient = -(&hessian * &optimum);
+        let warm = random_bounds(n, &mut rng);
+        let qp = BoxQp {
+            hessian: hessian.clone(),
+            gradient: gradient.clone(),
+            lower: DVector::from_element(n, lo),
+            upper: DVector::from_element(n, hi),
+        };
+        let theirs = active_set::solve(&qp, Some(&warm), robot.mpc.qp_max_iterations);
+        let (x, set, iterations, status) = G::solve_box_qp(&hessian, &gradient, &warm);
+        assert_eq!(status, theirs.status, "{file}: QP {k}: status differs");
+        assert!(
+            x.iter().all(|v| (lo..=hi).contains(v)),
+            "{file}: QP {k}: U* leaves the box"
+        );
+        if status == QpStatus::Optimal {
+            let residual = qp.kkt_residual(&x);
+            assert!(residual < 1e-9, "{file}: QP {k}: KKT residual {residual:e}");
+            let gap = (&x - &theirs.x).amax() / span;
+            worst = worst.max(gap);
+            assert!(
+                gap < 1e-6,
+                "{file}: QP {k}: U* differs by {gap:e} of the box"
+            );
+        }
+        if iterations != theirs.iterations || set != theirs.active_set {
+            mismatched += 1;
+        }
+        if iterations >= 5 {
+            long_solves += 1;
+        }
+    }
+    eprintln!(
+        "{file}: {cases} QPs, {long_solves} of ≥ 5 iterations, {mismatched} with other iterations or active set, worst |ΔU| {worst:.1e} of the box"
+    );
+    assert!(
+        long_solves > cases / 4,
+        "{file}: only {long_solves} solves took ≥ 5 iterations: the cases no longer work the updates"
+    );
+    assert!(
+        mismatched <= cases / 100,
+        "{file}: {mismatched} solves took another path than the reference's"
+    );
+}
+
+/// A Hessian whose free block turns singular: variables 1 and 2 are the same
+/// variable twice (equal rows and columns). With both free the factor must
+/// fail at the second, whether that happens in the first factorisation or
+/// when a dropped bound frees it, and both solvers must say so alike.
+fn singular_free_blocks<G: GeneratedController>(file: &str) {
+    use cdpr_reference::qp::{active_set, BoxQp, QpStatus};
+    use nalgebra::DMatrix;
+    let robot = load(file);
+    let n = robot.qp_size();
+    let (lo, hi) = (robot.tension_min, robot.tension_max);
+    let mut rng = rng(0x51a6);
+    let (mut first, mut later) = (0, 0);
+    for k in 0..400 {
+        let a = DMatrix::from_fn(n, n, |_, _| rng.random_range(-1.0..1.0));
+        let mut hessian = a.transpose() * &a + DMatrix::identity(n, n);
+        for j in 0..n {
+            hessian[(2, j)] = hessian[(1, j)];
+        }
+        for i in 0..n {
+            hessian[(i, 2)] = hessian[(i, 1)];
+        }
+        let optimum = DVector::from_fn(n, |_, _| rng.random_range((lo - 0.5 * (hi - lo))..hi));
+        let mut gradient = -(&hessian * &optimum);
+        let mut warm = random_bounds(n, &mut rng);
+        if k % 2 == 0 {
+            warm[1] = Bound::Free;
+            warm[2] = Bound::Free;
+        } else {
+            // Variable 2 starts at its lower bound and wants to rise: its
+            // multiplier goes negative once variable 1 is free, so it is freed.
+            warm[1] = Bound::Free;
+            warm[2] = Bound::Lower;
+            gradient[2] = gradient[1] - 10.0;
+        }
+        let qp = BoxQp {
+            hessian: hessian.clone(),
+            gradient: gradient.clone(),
+            lower: DVector::from_element(n, lo),
+            upper: DVector::from_element(n, hi),
+        };
+        let theirs = active_set::solve(&qp, Some(&warm), robot.mpc.qp_max_iterations);
+        let (_, _, iterations, status) = G::solve_box_qp(&hessian, &gradient, &warm);
+        assert_eq!(status, theirs.status, "{file}: QP {k}: status differs");
+        if let QpStatus::NumericalFailure { pivot } = status {
+            assert_eq!(
+                pivot, 2,
+                "{file}: QP {k}: the factor failed at variable {pivot}"
+            );
+            if iterations == 1 {
+                first += 1;
+            } else {
+                later += 1;
+            }
+        }
+    }
+    assert!(
+        first > 10 && later > 10,
+        "{file}: {first} failures in the first factorisation, {later} after a drop: the cases no longer reach both"
+    );
+}
+
+/// The generated QP solver alone against the reference's, two tests per
+/// generated robot, in a module named after it.
+mod generated_qp_equals_reference_active_set {
+    macro_rules! qp_tests {
+        ($module:ident, $file:literal) => {
+            #[allow(non_snake_case)]
+            mod $module {
+                cdpr_tests::generated_adapter!(Adapter, $module);
+
+                #[test]
+                fn on_ill_conditioned_box_qps() {
+                    super::super::box_qp_equivalence::<Adapter>($file);
+                }
+
+                #[test]
+                fn on_singular_free_blocks() {
+                    super::super::singular_free_blocks::<Adapter>($file);
+                }
+            }
+        };
+    }
+    cdpr_generated::for_each_robot!(qp_tests);
+}

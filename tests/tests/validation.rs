@@ -551,7 +551,7 @@ fn estimation_fields_and_the_plant_section() {
 fn generator_kernels() {
     expect(
         planar(&[("tension_rate: 0.3", "tension_rate: 0.3\ngenerator: { kernels: fast }")]),
-        &["robot.yaml:26:23: error: `generator.kernels` is `fast`; expected `auto` (default: unrolled up to 16 QP variables, loops above), `unrolled` or `loops`"],
+        &["robot.yaml:26:23: error: `generator.kernels` is `fast`; expected `auto` (default: unrolled up to 4 QP variables, loops above), `unrolled` or `loops`"],
     );
 }
 

@@ -3,6 +3,14 @@
 //! last active set with the projection of eq. 13, then add the blocking bound
 //! or drop the most negative multiplier, until the KKT conditions hold or the
 //! iteration cap is reached. Every iterate is feasible.
+//!
+//! The equality subproblem of each iteration is solved with `FreeFactor`
+//! (see [`super::cholesky`]), which follows the working set by updates
+//! instead of refactoring: the same iterates as the reference's, O(p²) work
+//! per iteration after the first. The right-hand side only needs the fixed
+//! columns of H, and ‖H‖∞ of the multipliers' tolerance is only computed
+//! when a multiplier is negative (the decision is the same: the most
+//! negative multiplier is the one that would leave).
 
 use super::Ctx;
 use proc_macro2::TokenStream;
@@ -24,7 +32,7 @@ pub fn emit(_ctx: &Ctx) -> TokenStream {
             pub status: QpStatus,
         }
 
-        /// The QP of eq. 11 alone, as the step solves it: min ½ Uᵀ H U + dᵀ U
+        /// The QP of eq. 11 alone, as the step solves it: min ½ Uᵀ H U + dᵀ U (H symmetric positive definite)
         /// s.t. TENSION_MIN ≤ U ≤ TENSION_MAX, warm-started from `warm`, at most
         /// QP_MAX_ITERATIONS iterations (for benchmarks and tests; `step` builds H and d itself).
         pub fn solve_box_qp(
@@ -32,13 +40,7 @@ pub fn emit(_ctx: &Ctx) -> TokenStream {
             gradient: &[f64; QP_SIZE],
             warm: &[Bound; QP_SIZE],
         ) -> BoxQpSolution {
-            let qp = Prediction {
-                hessian: *hessian,
-                gradient: *gradient,
-                b_v: [[0.0; CABLES]; DOF],
-                free_velocity: [0.0; DOF],
-            };
-            let s = solve_qp(&qp, warm);
+            let s = solve_qp(hessian, gradient, warm);
             BoxQpSolution { x: s.x, active_set: s.active_set, iterations: s.iterations, status: s.status }
         }
 
@@ -53,9 +55,7 @@ pub fn emit(_ctx: &Ctx) -> TokenStream {
 
         /// min ½ Uᵀ H U + dᵀ U s.t. τ_min ≤ U ≤ τ_max by the primal active-set method,
         /// starting from `warm` (the last active set).
-        fn solve_qp(qp: &Prediction, warm: &[Bound; QP_SIZE]) -> QpSolution {
-            let h = &qp.hessian;
-            let d = &qp.gradient;
+        fn solve_qp(h: &[[f64; QP_SIZE]; QP_SIZE], d: &[f64; QP_SIZE], warm: &[Bound; QP_SIZE]) -> QpSolution {
             let mut working = *warm;
             let mut x = [0.0; QP_SIZE];
             for (xi, wi) in x.iter_mut().zip(working.iter()) {
@@ -65,16 +65,12 @@ pub fn emit(_ctx: &Ctx) -> TokenStream {
                     Bound::Free => TENSION_MIN.max(0.0).min(TENSION_MAX),
                 };
             }
-            let h_norm = h
-                .iter()
-                .map(|row| row.iter().fold(0.0, |acc, v| acc + libm::fabs(*v)))
-                .fold(0.0f64, f64::max);
+            __cdpr_comment!("‖H‖∞ of the multipliers' tolerance, computed the first time a multiplier is negative.");
+            let mut h_norm: Option<f64> = None;
             let d_norm = d.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)));
             let mut first = true;
             let mut iterations = 0u32;
-            // The factor's storage, reused by every iteration's factorisation.
-            let mut l = [[0.0; QP_SIZE]; QP_SIZE];
-            let mut inv = [0.0; QP_SIZE];
+            let mut factor = FreeFactor::new();
             let status = loop {
                 if iterations >= QP_MAX_ITERATIONS {
                     break QpStatus::IterationLimit;
@@ -84,24 +80,29 @@ pub fn emit(_ctx: &Ctx) -> TokenStream {
                 for (f, w) in free.iter_mut().zip(working.iter()) {
                     *f = *w == Bound::Free;
                 }
-                __cdpr_comment!("Right-hand side of eq. 12: −d_F − H_{F,A} U_A; fixed rows keep their bound.");
-                let mut fixed_x = [0.0; QP_SIZE];
-                for ((fx, &xi), &fi) in fixed_x.iter_mut().zip(x.iter()).zip(free.iter()) {
-                    *fx = if fi { 0.0 } else { xi };
-                }
-                let coupling = hessian_times(h, &fixed_x);
-                let mut rhs = [0.0; QP_SIZE];
-                for ((r, (&di, &ci)), (&fi, &xi)) in rhs
-                    .iter_mut()
-                    .zip(d.iter().zip(coupling.iter()))
-                    .zip(free.iter().zip(x.iter()))
-                {
-                    *r = if fi { -di - ci } else { xi };
-                }
-                if let Err(pivot) = factor_free_block(h, &free, &mut l, &mut inv) {
+                if let Err(pivot) = factor.sync(h, &free) {
                     break QpStatus::NumericalFailure { pivot };
                 }
-                let target = solve_factored(&l, &inv, &rhs);
+                __cdpr_comment!("Right-hand side of eq. 12: −d_F − H_{F,A} U_A, column by fixed column (H is symmetric, so column j is row j, contiguous); fixed rows keep their bound.");
+                let mut rhs = [0.0; QP_SIZE];
+                for (r, &di) in rhs.iter_mut().zip(d.iter()) {
+                    *r = -di;
+                }
+                for ((h_j, &fj), &xj) in h.iter().zip(free.iter()).zip(x.iter()) {
+                    if fj {
+                        continue;
+                    }
+                    for (r, &h_ij) in rhs.iter_mut().zip(h_j.iter()) {
+                        *r -= h_ij * xj;
+                    }
+                }
+                for ((r, &fi), &xi) in rhs.iter_mut().zip(free.iter()).zip(x.iter()) {
+                    if !fi {
+                        *r = xi;
+                    }
+                }
+                let mut target = rhs;
+                factor.solve(&mut target);
                 if first {
                     __cdpr_comment!("Warm start: project the subproblem's optimum onto the box (eq. 13).");
                     first = false;
@@ -167,19 +168,32 @@ pub fn emit(_ctx: &Ctx) -> TokenStream {
                     }
                 }
                 __cdpr_comment!("Drop: the multipliers of the working set, λ = ±(H U + d).");
-                let hx = hessian_times(h, &x);
-                let x_norm = x.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)));
-                let tol = 1e-10 * d_norm.max(h_norm * x_norm).max(1.0);
                 let mut worst: Option<(usize, f64)> = None;
-                for (i, ((&hxi, &di), &wi)) in hx.iter().zip(d.iter()).zip(working.iter()).enumerate() {
-                    let g = hxi + di;
-                    let lambda = match wi {
-                        Bound::Free => continue,
-                        Bound::Lower => g,
-                        Bound::Upper => -g,
-                    };
-                    if lambda < -tol && worst.is_none_or(|(_, w)| lambda < w) {
+                for (i, ((h_i, &di), &wi)) in h.iter().zip(d.iter()).zip(working.iter()).enumerate() {
+                    if wi == Bound::Free {
+                        continue;
+                    }
+                    let mut hx = 0.0;
+                    for (a, b) in h_i.iter().zip(x.iter()) {
+                        hx += a * b;
+                    }
+                    let g = hx + di;
+                    let lambda = if wi == Bound::Lower { g } else { -g };
+                    if lambda < 0.0 && worst.is_none_or(|(_, w)| lambda < w) {
                         worst = Some((i, lambda));
+                    }
+                }
+                __cdpr_comment!("The most negative multiplier leaves if it is below −tol, tol = 1e-10 · max(‖d‖∞, ‖H‖∞ ‖U‖∞, 1).");
+                if let Some((_, lambda)) = worst {
+                    let h_norm = *h_norm.get_or_insert_with(|| {
+                        h.iter()
+                            .map(|row| row.iter().fold(0.0, |acc, v| acc + libm::fabs(*v)))
+                            .fold(0.0f64, f64::max)
+                    });
+                    let x_norm = x.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)));
+                    let tol = 1e-10 * d_norm.max(h_norm * x_norm).max(1.0);
+                    if !(lambda < -tol) {
+                        worst = None;
                     }
                 }
                 match worst {

@@ -1,20 +1,44 @@
-//! Emits the Cholesky factorisation of the QP's free block and the two
-//! triangular solves (the paper's appendix: H_F = L Lᵀ, L s = r, Lᵀ U = s).
+//! Emits the factor of the QP's free block that the active set iterates
+//! on, `FreeFactor` (the paper's appendix: H_F = L Lᵀ, L s = r, Lᵀ U = s).
 //!
-//! Which variables are free changes from iteration to iteration, so the
-//! factorisation runs on H with the rows and columns of fixed variables
-//! replaced by the identity: the free block's factor is embedded unchanged
-//! (the extra terms are exact zeros) and one unrolled factorisation serves
-//! every working set. A fixed variable's right-hand side is its bound, which
-//! the solves return untouched.
+//! Which variables are free changes from iteration to iteration;
+//! `FreeFactor::sync` brings the factor to the working set of the
+//! iteration and `FreeFactor::solve` returns H_FF⁻¹ r_F. Two forms:
+//!
+//! * **Unrolled** (small QPs): H with the rows and columns of fixed
+//!   variables replaced by the identity is factored by one straight-line
+//!   factorisation whenever the free set changes: the free block's factor is
+//!   embedded unchanged (the extra terms are exact zeros) and one unrolled
+//!   factorisation serves every working set.
+//! * **Loops** (larger QPs): the free variables are gathered, in the order
+//!   `order`, and factored once per QP by a right-looking Cholesky (the
+//!   trailing update is an axpy, so it vectorises; the arithmetic of every
+//!   entry is that of the row-by-row factorisation, in the same order). The
+//!   factor then follows the working set by O(p²) updates instead of an
+//!   O(p³) refactorisation:
+//!
+//!   - a variable **joins** the free set as the last row: its row of L
+//!     solves L_F l = H_{F,i} (forward substitution), its pivot is
+//!     H_ii − ‖l‖², which must exceed the floor; if it does not, the free
+//!     block is refactored in index order, which decides (and names the
+//!     failing pivot) as the reference's refactorisation does;
+//!   - a variable **leaves** from position k: rows below k move up one and
+//!     lose column k, w; the trailing block T then satisfies
+//!     T' T'ᵀ = T Tᵀ + w wᵀ, a rank-one *update* (never a downdate, so it
+//!     cannot fail), done by the rotations
+//!     r = hypot(T_jj, w_j), c = r/T_jj, s = w_j/T_jj,
+//!     T_ij ← (T_ij + s w_i)/c, w_i ← c w_i − s T_ij.
+//!
+//! Pivots must exceed 1e-14 · max_F |H_kk| (the reference's floor); in the
+//! loop form a pivot is checked when its row is factored or appended (a
+//! removal only raises the pivots below it).
 
 use super::tokens::u;
 use super::Ctx;
 use proc_macro2::TokenStream;
 use quote::quote;
 
-/// Emit `factor_free_block`, `solve_factored` and `hessian_times`, fully
-/// unrolled or as fixed-size loops (`Ctx::loops`).
+/// Emit `FreeFactor`: fully unrolled or as fixed-size loops (`Ctx::loops`).
 pub fn emit(ctx: &Ctx) -> TokenStream {
     if ctx.loops {
         return emit_loops();
@@ -61,14 +85,6 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
         });
         quote!(s[#il] = (s[#il] #(#products)*) * inv[#il];)
     });
-    let products = (0..nq).map(|i| {
-        let il = u(i);
-        let terms = (0..nq).map(|k| {
-            let kl = u(k);
-            quote!(h[#il][#kl] * x[#kl])
-        });
-        quote!(#(#terms)+*)
-    });
     quote! {
         /// Cholesky factorisation H_F = L Lᵀ of the free block (appendix, eq. 12),
         /// fixed rows and columns replaced by the identity. Returns L and 1/L_kk;
@@ -110,101 +126,334 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
             s
         }
 
-        /// H x.
-        fn hessian_times(h: &[[f64; QP_SIZE]; QP_SIZE], x: &[f64; QP_SIZE]) -> [f64; QP_SIZE] {
-            [#(#products),*]
+        /// The factor of H_FF for the free set it was last brought to.
+        struct FreeFactor {
+            l: [[f64; QP_SIZE]; QP_SIZE],
+            inv: [f64; QP_SIZE],
+            free: [bool; QP_SIZE],
+            valid: bool,
+        }
+
+        impl FreeFactor {
+            /// No factor yet.
+            fn new() -> Self {
+                FreeFactor {
+                    l: [[0.0; QP_SIZE]; QP_SIZE],
+                    inv: [0.0; QP_SIZE],
+                    free: [false; QP_SIZE],
+                    valid: false,
+                }
+            }
+
+            /// Factor H_FF for `free` unless that is the set already factored.
+            fn sync(&mut self, hessian: &[[f64; QP_SIZE]; QP_SIZE], free: &[bool; QP_SIZE]) -> Result<(), u32> {
+                if self.valid && self.free == *free {
+                    return Ok(());
+                }
+                self.valid = false;
+                factor_free_block(hessian, free, &mut self.l, &mut self.inv)?;
+                self.free = *free;
+                self.valid = true;
+                Ok(())
+            }
+
+            /// r_F ← H_FF⁻¹ r_F in place; the fixed entries of r are left as they are.
+            fn solve(&self, r: &mut [f64; QP_SIZE]) {
+                *r = solve_factored(&self.l, &self.inv, r);
+            }
         }
     }
 }
 
-/// The same three kernels as fixed-size loops over QP_SIZE: the same
-/// arithmetic in the same order (so the same results), O(QP_SIZE) code
-/// instead of O(QP_SIZE³), which the compiler vectorises and the
-/// instruction cache holds.
+/// `FreeFactor` as fixed-size loops over the gathered free block, updated
+/// when the working set changes (see the module docs): O(QP_SIZE) code
+/// instead of O(QP_SIZE³), O(p²) work per active-set iteration after the
+/// first instead of O(p³).
 fn emit_loops() -> TokenStream {
     quote! {
-        /// Cholesky factorisation H_F = L Lᵀ of the free block (appendix, eq. 12),
-        /// fixed rows and columns replaced by the identity, into `l` (lower
-        /// triangle; the upper stays as it is) and `inv` = 1/L_kk;
-        /// Err(k) when free pivot k is not above 1e-14 · max_F H_kk.
-        fn factor_free_block(
-            hessian: &[[f64; QP_SIZE]; QP_SIZE],
-            free: &[bool; QP_SIZE],
-            l: &mut [[f64; QP_SIZE]; QP_SIZE],
-            inv: &mut [f64; QP_SIZE],
-        ) -> Result<(), u32> {
-            let mut diag_max = 0.0f64;
-            for (i, row) in hessian.iter().enumerate() {
-                if free[i] {
-                    diag_max = diag_max.max(libm::fabs(row[i]));
+        /// The Cholesky factor of the gathered free block H_FF: row and column
+        /// k < count belong to free variable order[k]; lower triangle only.
+        struct FreeFactor {
+            l: [[f64; QP_SIZE]; QP_SIZE],
+            inv: [f64; QP_SIZE],
+            order: [usize; QP_SIZE],
+            count: usize,
+            free: [bool; QP_SIZE],
+            valid: bool,
+        }
+
+        impl FreeFactor {
+            /// No factor yet.
+            fn new() -> Self {
+                FreeFactor {
+                    l: [[0.0; QP_SIZE]; QP_SIZE],
+                    inv: [0.0; QP_SIZE],
+                    order: [0; QP_SIZE],
+                    count: 0,
+                    free: [false; QP_SIZE],
+                    valid: false,
                 }
             }
-            let floor = 1e-14 * diag_max;
-            // The masked H, read in place: the free block, the identity elsewhere.
-            let masked = |i: usize, j: usize| {
-                match (free.get(i), free.get(j), hessian.get(i).and_then(|r| r.get(j))) {
-                    (Some(true), Some(true), Some(&v)) => v,
-                    _ if i == j => 1.0,
-                    _ => 0.0,
+
+            /// Bring the factor to the free set `free`: factor it the first
+            /// time, then remove the variables that left and append those that
+            /// joined. Err(i) when variable i's pivot is not above the floor in
+            /// the factorisation in index order (the reference's): a pivot that
+            /// fails when appended depends on the order the variables joined
+            /// in, so that case is decided, and named, by refactoring.
+            fn sync(&mut self, hessian: &[[f64; QP_SIZE]; QP_SIZE], free: &[bool; QP_SIZE]) -> Result<(), u32> {
+                if self.valid && self.free == *free {
+                    return Ok(());
                 }
-            };
-            for j in 0..QP_SIZE {
-                let (done, below) = l.split_at_mut(j + 1);
-                let row_j = &mut done[j];
-                let mut pivot = masked(j, j);
-                for &v in row_j[..j].iter() {
-                    pivot -= v * v;
+                let mut diag_max = 0.0f64;
+                for (i, (row, &f_i)) in hessian.iter().zip(free.iter()).enumerate() {
+                    if f_i {
+                        diag_max = diag_max.max(libm::fabs(row.get(i).copied().unwrap_or(0.0)));
+                    }
                 }
-                if free[j] && !(pivot > floor) {
-                    return Err(j as u32);
+                let floor = 1e-14 * diag_max;
+                if !self.valid {
+                    self.factor(hessian, free, floor)?;
+                    self.valid = true;
+                    return Ok(());
+                }
+                self.valid = false;
+                for i in 0..QP_SIZE {
+                    if self.free[i] && !free[i] {
+                        self.remove(i);
+                    }
+                }
+                for i in 0..QP_SIZE {
+                    if !self.free[i] && free[i] && self.append(hessian, i, floor).is_err() {
+                        self.factor(hessian, free, floor)?;
+                        break;
+                    }
+                }
+                self.valid = true;
+                Ok(())
+            }
+
+            /// Gather H_FF in index order and factor it, right-looking.
+            fn factor(&mut self, hessian: &[[f64; QP_SIZE]; QP_SIZE], free: &[bool; QP_SIZE], floor: f64) -> Result<(), u32> {
+                let mut count = 0;
+                for (i, &f_i) in free.iter().enumerate() {
+                    if f_i {
+                        if let Some(slot) = self.order.get_mut(count) {
+                            *slot = i;
+                        }
+                        count += 1;
+                    }
+                }
+                __cdpr_comment!("Gather the lower triangle of H_FF (entry by entry: a row copy would be a memcpy call per row).");
+                let order = self.order;
+                for (k, row) in self.l.iter_mut().enumerate().take(count) {
+                    let Some(h_i) = hessian.get(order[k]) else { continue };
+                    for (slot, &o) in row.iter_mut().zip(order.iter()).take(k + 1) {
+                        *slot = h_i.get(o).copied().unwrap_or(0.0);
+                    }
+                }
+                self.count = count;
+                self.free = *free;
+                __cdpr_comment!("Right-looking, two columns per pass over the trailing block: each entry still takes its terms in column order, as the row-by-row factorisation sums them, at half the passes.");
+                let mut first = [0.0; QP_SIZE];
+                let mut second = [0.0; QP_SIZE];
+                for j in (0..QP_SIZE).step_by(2) {
+                    if j >= count {
+                        break;
+                    }
+                    self.factor_column(j, count, floor, &mut first)?;
+                    let j1 = j + 1;
+                    if j1 >= count || j1 >= QP_SIZE {
+                        break;
+                    }
+                    for i in j1..QP_SIZE {
+                        if i >= count {
+                            break;
+                        }
+                        self.l[i][j1] -= first[i] * first[j1];
+                    }
+                    self.factor_column(j1, count, floor, &mut second)?;
+                    let start = j1 + 1;
+                    for i in start..QP_SIZE {
+                        if i >= count {
+                            break;
+                        }
+                        let (x0, x1) = (first[i], second[i]);
+                        for ((a, &y0), &y1) in self.l[i][start..=i]
+                            .iter_mut()
+                            .zip(first[start..=i].iter())
+                            .zip(second[start..=i].iter())
+                        {
+                            *a = (*a - x0 * y0) - x1 * y1;
+                        }
+                    }
+                }
+                Ok(())
+            }
+
+            /// Column j of the factor from its updated entries: the pivot's
+            /// square root and the entries below divided by it, copied to `column`.
+            fn factor_column(&mut self, j: usize, count: usize, floor: f64, column: &mut [f64; QP_SIZE]) -> Result<(), u32> {
+                if j >= QP_SIZE {
+                    return Ok(());
+                }
+                let pivot = self.l[j][j];
+                if !(pivot > floor) {
+                    return Err(self.order[j] as u32);
                 }
                 let diag = libm::sqrt(pivot);
-                row_j[j] = diag;
+                self.l[j][j] = diag;
                 let inv_j = 1.0 / diag;
-                inv[j] = inv_j;
-                for (offset, row_i) in below.iter_mut().enumerate() {
-                    let i = j + 1 + offset;
-                    let mut v = masked(i, j);
-                    for (a, b) in row_i[..j].iter().zip(row_j[..j].iter()) {
-                        v -= a * b;
+                self.inv[j] = inv_j;
+                for i in (j + 1)..QP_SIZE {
+                    if i >= count {
+                        break;
                     }
-                    row_i[j] = v * inv_j;
+                    let v = self.l[i][j] * inv_j;
+                    self.l[i][j] = v;
+                    column[i] = v;
                 }
+                Ok(())
             }
-            Ok(())
-        }
 
-        /// Solve L Lᵀ U = r: forward substitution L s = r, then back substitution Lᵀ U = s.
-        fn solve_factored(l: &[[f64; QP_SIZE]; QP_SIZE], inv: &[f64; QP_SIZE], r: &[f64; QP_SIZE]) -> [f64; QP_SIZE] {
-            let mut s = *r;
-            for i in 0..QP_SIZE {
-                let mut v = s[i];
-                for (a, b) in l[i][..i].iter().zip(s[..i].iter()) {
-                    v -= a * b;
+            /// Variable i joins the free set as the last row of the factor.
+            fn append(&mut self, hessian: &[[f64; QP_SIZE]; QP_SIZE], i: usize, floor: f64) -> Result<(), u32> {
+                let k = self.count;
+                let (Some(h_i), true) = (hessian.get(i), k < QP_SIZE) else {
+                    return Ok(());
+                };
+                __cdpr_comment!("L_F l = H_{F,i} by forward substitution, into row k in place.");
+                let (done, rest) = self.l.split_at_mut(k);
+                let Some(row) = rest.first_mut() else {
+                    return Ok(());
+                };
+                for (slot, &o) in row.iter_mut().zip(self.order.iter()).take(k) {
+                    *slot = h_i.get(o).copied().unwrap_or(0.0);
                 }
-                s[i] = v * inv[i];
-            }
-            for i in (0..QP_SIZE).rev() {
-                let mut v = s[i];
-                for k in (i + 1)..QP_SIZE {
-                    v -= l[k][i] * s[k];
+                let mut pivot = h_i.get(i).copied().unwrap_or(0.0);
+                for (a, (l_a, &inv_a)) in done.iter().zip(self.inv.iter()).enumerate() {
+                    let (head, tail) = row.split_at_mut(a);
+                    let Some(slot) = tail.first_mut() else { break };
+                    let mut v = *slot;
+                    for (x, y) in l_a.iter().zip(head.iter()) {
+                        v -= x * y;
+                    }
+                    let v = v * inv_a;
+                    *slot = v;
+                    pivot -= v * v;
                 }
-                s[i] = v * inv[i];
+                if !(pivot > floor) {
+                    return Err(i as u32);
+                }
+                let diag = libm::sqrt(pivot);
+                if let (Some(d), Some(inv), Some(slot)) = (row.get_mut(k), self.inv.get_mut(k), self.order.get_mut(k)) {
+                    *d = diag;
+                    *inv = 1.0 / diag;
+                    *slot = i;
+                }
+                self.count = k + 1;
+                if let Some(f) = self.free.get_mut(i) {
+                    *f = true;
+                }
+                Ok(())
             }
-            s
-        }
 
-        /// H x.
-        fn hessian_times(h: &[[f64; QP_SIZE]; QP_SIZE], x: &[f64; QP_SIZE]) -> [f64; QP_SIZE] {
-            let mut out = [0.0; QP_SIZE];
-            for (o, row) in out.iter_mut().zip(h.iter()) {
-                let mut v = 0.0;
-                for (a, b) in row.iter().zip(x.iter()) {
-                    v += a * b;
+            /// Variable i leaves the free set: close its row and column, then
+            /// the rank-one update of the block below it.
+            fn remove(&mut self, i: usize) {
+                let count = self.count.min(QP_SIZE);
+                let Some(pos) = self.order[..count].iter().position(|&o| o == i) else {
+                    return;
+                };
+                let last = count - 1;
+                let mut w = [0.0; QP_SIZE];
+                for r in 0..(QP_SIZE - 1) {
+                    if r < pos {
+                        continue;
+                    }
+                    if r >= last {
+                        break;
+                    }
+                    let (upper, lower) = self.l.split_at_mut(r + 1);
+                    let (Some(row), Some(below)) = (upper.last_mut(), lower.first()) else { break };
+                    w[r] = below.get(pos).copied().unwrap_or(0.0);
+                    for (a, &b) in row.iter_mut().zip(below.iter()).take(pos) {
+                        *a = b;
+                    }
+                    for (a, &b) in row.iter_mut().skip(pos).zip(below.iter().skip(pos + 1)) {
+                        *a = b;
+                    }
+                    self.order[r] = self.order[r + 1];
                 }
-                *o = v;
+                for j in 0..QP_SIZE {
+                    if j < pos {
+                        continue;
+                    }
+                    if j >= last {
+                        break;
+                    }
+                    let l_jj = self.l[j][j];
+                    let w_j = w[j];
+                    let r = libm::hypot(l_jj, w_j);
+                    let c = r / l_jj;
+                    let s = w_j / l_jj;
+                    self.l[j][j] = r;
+                    self.inv[j] = 1.0 / r;
+                    for k in (j + 1)..QP_SIZE {
+                        if k >= last {
+                            break;
+                        }
+                        let l_kj = (self.l[k][j] + s * w[k]) / c;
+                        self.l[k][j] = l_kj;
+                        w[k] = c * w[k] - s * l_kj;
+                    }
+                }
+                self.count = last;
+                if let Some(f) = self.free.get_mut(i) {
+                    *f = false;
+                }
             }
-            out
+
+            /// r_F ← H_FF⁻¹ r_F in place; the fixed entries of r are left as they are.
+            fn solve(&self, r: &mut [f64; QP_SIZE]) {
+                let count = self.count;
+                let mut s = [0.0; QP_SIZE];
+                for a in 0..QP_SIZE {
+                    if a >= count {
+                        break;
+                    }
+                    s[a] = r.get(self.order[a]).copied().unwrap_or(0.0);
+                }
+                for a in 0..QP_SIZE {
+                    if a >= count {
+                        break;
+                    }
+                    let mut v = s[a];
+                    for (x, y) in self.l[a][..a].iter().zip(s[..a].iter()) {
+                        v -= x * y;
+                    }
+                    s[a] = v * self.inv[a];
+                }
+                __cdpr_comment!("Lᵀ U = s by columns of Lᵀ (rows of L), so that the inner loop is contiguous.");
+                for a in (0..QP_SIZE).rev() {
+                    if a >= count {
+                        continue;
+                    }
+                    let u_a = s[a] * self.inv[a];
+                    s[a] = u_a;
+                    for (v, &l_ac) in s[..a].iter_mut().zip(self.l[a].iter()) {
+                        *v -= l_ac * u_a;
+                    }
+                }
+                for a in 0..QP_SIZE {
+                    if a >= count {
+                        break;
+                    }
+                    if let Some(o) = r.get_mut(self.order[a]) {
+                        *o = s[a];
+                    }
+                }
+            }
         }
     }
 }

@@ -242,10 +242,11 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
                     Some(last) if !PREVIOUS_TENSION_MEASURED => last,
                     _ => measurements.tensions.map(|t| clamp(t, TENSION_MIN, TENSION_MAX)),
                 };
-                let prediction = mpc_qp(&pose, &twist, &per_tension, &free_accel, reference, &previous)
+                let mut prediction = Prediction::ZERO;
+                mpc_qp(&pose, &twist, &per_tension, &free_accel, reference, &previous, &mut prediction)
                     .ok_or((StepStatus::ModelSingular, fk_iterations))?;
                 __cdpr_comment!("U* of eq. (11) by the active-set method, warm-started from the last active set.");
-                let solution = solve_qp(&prediction, &self.active_set);
+                let solution = solve_qp(&prediction.hessian, &prediction.gradient, &self.active_set);
                 let status = match solution.status {
                     _ if !all_finite(&solution.x) => {
                         self.last_pose = pose;

@@ -10,7 +10,7 @@
 //! | [`kinematics`] | R(ψ), cable vectors, lengths, W(x), ∂l/∂x | section II |
 //! | [`dynamics`] | M⁻¹W and M⁻¹(g − Cẋ) | eqs. 1-2 |
 //! | [`prediction`] | the discrete model, the condensed prediction, H_c and d | eqs. 3-11 |
-//! | [`cholesky`] | the free-block factorisation and triangular solves | appendix, eq. 12 |
+//! | [`cholesky`] | the free block's Cholesky factor, its updates when the working set changes, and the triangular solves | appendix, eq. 12 |
 //! | [`active_set`] | the primal active-set QP solver | eqs. 11-13 |
 //! | [`least_squares`] | Householder QR least squares | appendix |
 //! | [`forward_kinematics`] | Gauss-Newton pose from cable lengths | appendix |

@@ -318,9 +318,21 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
             free_velocity: [f64; DOF],
         }
 
+        impl Prediction {
+            /// All zeros: what [`mpc_qp`] writes into.
+            const ZERO: Prediction = Prediction {
+                hessian: [[0.0; QP_SIZE]; QP_SIZE],
+                gradient: [0.0; QP_SIZE],
+                b_v: [[0.0; CABLES]; DOF],
+                free_velocity: [0.0; DOF],
+            };
+        }
+
         /// Eqs. 3-11: the discrete model at y = [pose; twist], the condensed
         /// prediction and H_c, d of the QP, in the block structure of A (see the
-        /// generator's `emit::prediction`). None at a singular orientation.
+        /// generator's `emit::prediction`), written into `out`, which must be
+        /// [`Prediction::ZERO`] (built in place: the QP is kilobytes). None at a
+        /// singular orientation.
         #[allow(clippy::too_many_arguments)]
         fn mpc_qp(
             pose: &[f64; DOF],
@@ -329,19 +341,17 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
             free_accel: &[f64; DOF],
             reference: &[[f64; STATE_DIM]; PREDICTION_HORIZON],
             previous: &[f64; CABLES],
-        ) -> Option<Prediction> {
-            let mut b_v = [[0.0; CABLES]; DOF];
+            out: &mut Prediction,
+        ) -> Option<()> {
+            let Prediction { hessian, gradient, b_v, free_velocity } = out;
             let mut v_v = [0.0; DOF];
             let mut p = [[0.0; CABLES]; DOF];
             let mut v_p = [0.0; DOF];
             let mut t_nu = [0.0; DOF];
-            let mut gradient = [0.0; QP_SIZE];
             let mut g_p = [[0.0; CABLES]; CABLES];
             let mut g_v = [[0.0; CABLES]; CABLES];
-            let mut hessian = [[0.0; QP_SIZE]; QP_SIZE];
-            let mut free_velocity = [0.0; DOF];
             #(#body)*
-            Some(Prediction { hessian, gradient, b_v, free_velocity })
+            Some(())
         }
     }
 }
