@@ -709,9 +709,11 @@ impl FreeFactor {
     /// Bring the factor to the free set `free`: factor it the first
     /// time, then remove the variables that left and append those that
     /// joined. Err(i) when variable i's pivot is not above the floor in
-    /// the factorisation in index order (the reference's): a pivot that
-    /// fails when appended depends on the order the variables joined
-    /// in, so that case is decided, and named, by refactoring.
+    /// the factorisation in index order (the reference's). Pivots
+    /// depend on the order the variables joined in, so when one is not
+    /// above the floor (an appended one, or one the floor rose past
+    /// because a variable with a larger H_ii joined) the case is
+    /// decided, and named, by refactoring in index order.
     fn sync(
         &mut self,
         hessian: &[[f64; QP_SIZE]; QP_SIZE],
@@ -738,11 +740,20 @@ impl FreeFactor {
                 self.remove(i);
             }
         }
+        let mut refactor = false;
         for i in 0..QP_SIZE {
             if !self.free[i] && free[i] && self.append(hessian, i, floor).is_err() {
-                self.factor(hessian, free, floor)?;
+                refactor = true;
                 break;
             }
+        }
+        for (j, row) in self.l.iter().enumerate().take(self.count) {
+            if !(row[j] * row[j] > floor) {
+                refactor = true;
+            }
+        }
+        if refactor {
+            self.factor(hessian, free, floor)?;
         }
         self.valid = true;
         Ok(())

@@ -176,7 +176,7 @@ pub struct TensionLoopParams {
 /// over the gathered free block, whose factor is updated (O(p²)) instead of
 /// refactored when a bound is added or dropped; `Auto` unrolls up to
 /// [`KernelForm::AUTO_UNROLL_LIMIT`] QP variables. Both take the reference
-/// active set's iterates.
+/// active set's iterates up to rounding.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum KernelForm {
     /// Unrolled up to `AUTO_UNROLL_LIMIT` variables, loops above.

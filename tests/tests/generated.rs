@@ -458,7 +458,7 @@ fn box_qp_equivalence<G: GeneratedController>(file: &str) {
             let gap = (&x - &theirs.x).amax() / span;
             worst = worst.max(gap);
             assert!(
-                gap < 1e-6,
+                gap < 1e-10,
                 "{file}: QP {k}: U* differs by {gap:e} of the box"
             );
         }
@@ -484,8 +484,9 @@ fn box_qp_equivalence<G: GeneratedController>(file: &str) {
 
 /// A Hessian whose free block turns singular: variables 1 and 2 are the same
 /// variable twice (equal rows and columns). With both free the factor must
-/// fail at the second, whether that happens in the first factorisation or
-/// when a dropped bound frees it, and both solvers must say so alike.
+/// fail at the second in index order, whether that happens in the first
+/// factorisation, when a dropped bound frees variable 2, or when it frees
+/// variable 1 after 2 (out of index order), and both solvers must say so alike.
 fn singular_free_blocks<G: GeneratedController>(file: &str) {
     use cdpr_reference::qp::{active_set, BoxQp, QpStatus};
     use nalgebra::DMatrix;
@@ -493,7 +494,7 @@ fn singular_free_blocks<G: GeneratedController>(file: &str) {
     let n = robot.qp_size();
     let (lo, hi) = (robot.tension_min, robot.tension_max);
     let mut rng = rng(0x51a6);
-    let (mut first, mut later) = (0, 0);
+    let (mut first, mut later, mut out_of_order) = (0, 0, 0);
     for k in 0..400 {
         let a = DMatrix::from_fn(n, n, |_, _| rng.random_range(-1.0..1.0));
         let mut hessian = a.transpose() * &a + DMatrix::identity(n, n);
@@ -506,15 +507,25 @@ fn singular_free_blocks<G: GeneratedController>(file: &str) {
         let optimum = DVector::from_fn(n, |_, _| rng.random_range((lo - 0.5 * (hi - lo))..hi));
         let mut gradient = -(&hessian * &optimum);
         let mut warm = random_bounds(n, &mut rng);
-        if k % 2 == 0 {
-            warm[1] = Bound::Free;
-            warm[2] = Bound::Free;
-        } else {
-            // Variable 2 starts at its lower bound and wants to rise: its
-            // multiplier goes negative once variable 1 is free, so it is freed.
-            warm[1] = Bound::Free;
-            warm[2] = Bound::Lower;
-            gradient[2] = gradient[1] - 10.0;
+        match k % 3 {
+            0 => {
+                warm[1] = Bound::Free;
+                warm[2] = Bound::Free;
+            }
+            1 => {
+                // Variable 2 starts at its lower bound and wants to rise: its
+                // multiplier goes negative once variable 1 is free, so it is freed.
+                warm[1] = Bound::Free;
+                warm[2] = Bound::Lower;
+                gradient[2] = gradient[1] - 10.0;
+            }
+            _ => {
+                // The same out of index order: 1 joins a factor that holds 2,
+                // and fails there, but the reference names variable 2.
+                warm[1] = Bound::Lower;
+                warm[2] = Bound::Free;
+                gradient[1] = gradient[2] - 10.0;
+            }
         }
         let qp = BoxQp {
             hessian: hessian.clone(),
@@ -532,14 +543,16 @@ fn singular_free_blocks<G: GeneratedController>(file: &str) {
             );
             if iterations == 1 {
                 first += 1;
-            } else {
+            } else if k % 3 == 1 {
                 later += 1;
+            } else {
+                out_of_order += 1;
             }
         }
     }
     assert!(
-        first > 10 && later > 10,
-        "{file}: {first} failures in the first factorisation, {later} after a drop: the cases no longer reach both"
+        first > 10 && later > 10 && out_of_order > 10,
+        "{file}: {first} failures in the first factorisation, {later} after a drop, {out_of_order} out of index order: the cases no longer reach all three"
     );
 }
 

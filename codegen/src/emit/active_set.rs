@@ -6,8 +6,9 @@
 //!
 //! The equality subproblem of each iteration is solved with `FreeFactor`
 //! (see [`super::cholesky`]), which follows the working set by updates
-//! instead of refactoring: the same iterates as the reference's, O(p²) work
-//! per iteration after the first. The right-hand side only needs the fixed
+//! instead of refactoring: the reference's iterates up to rounding (see
+//! there for the one case that can differ), O(p²) work per iteration after
+//! the first. The right-hand side only needs the fixed
 //! columns of H, and ‖H‖∞ of the multipliers' tolerance is only computed
 //! when a multiplier is negative (the decision is the same: the most
 //! negative multiplier is the one that would leave).

@@ -12,16 +12,17 @@
 //!   factorisation serves every working set.
 //! * **Loops** (larger QPs): the free variables are gathered, in the order
 //!   `order`, and factored once per QP by a right-looking Cholesky (the
-//!   trailing update is an axpy, so it vectorises; the arithmetic of every
-//!   entry is that of the row-by-row factorisation, in the same order). The
+//!   trailing update is an axpy, so it vectorises; every entry takes its
+//!   terms in the order of the unrolled row-by-row factorisation). The
 //!   factor then follows the working set by O(p²) updates instead of an
 //!   O(p³) refactorisation:
 //!
 //!   - a variable **joins** the free set as the last row: its row of L
 //!     solves L_F l = H_{F,i} (forward substitution), its pivot is
-//!     H_ii − ‖l‖², which must exceed the floor; if it does not, the free
-//!     block is refactored in index order, which decides (and names the
-//!     failing pivot) as the reference's refactorisation does;
+//!     H_ii − ‖l‖², which must exceed the floor; if it does not, or if a
+//!     pivot already in the factor falls below a floor raised by the new
+//!     variable's H_ii, the free block is refactored in index order, which
+//!     decides (and names the failing pivot) as the reference does;
 //!   - a variable **leaves** from position k: rows below k move up one and
 //!     lose column k, w; the trailing block T then satisfies
 //!     T' T'ᵀ = T Tᵀ + w wᵀ, a rank-one *update* (never a downdate, so it
@@ -29,9 +30,13 @@
 //!     r = hypot(T_jj, w_j), c = r/T_jj, s = w_j/T_jj,
 //!     T_ij ← (T_ij + s w_i)/c, w_i ← c w_i − s T_ij.
 //!
-//! Pivots must exceed 1e-14 · max_F |H_kk| (the reference's floor); in the
-//! loop form a pivot is checked when its row is factored or appended (a
-//! removal only raises the pivots below it).
+//! Pivots must exceed 1e-14 · max_F |H_kk| (the reference's floor). The
+//! decisions are the reference's except in one case: pivots depend on the
+//! order of the variables in the factor, so a free block whose pivots all
+//! pass in the factor's order can have one within rounding of the floor in
+//! index order (H_FF conditioned near 1e14); there the reference stops with
+//! NumericalFailure and this factor goes on. Reciprocals replace the
+//! reference's divisions, as in the unrolled form.
 
 use super::tokens::u;
 use super::Ctx;
@@ -198,9 +203,11 @@ fn emit_loops() -> TokenStream {
             /// Bring the factor to the free set `free`: factor it the first
             /// time, then remove the variables that left and append those that
             /// joined. Err(i) when variable i's pivot is not above the floor in
-            /// the factorisation in index order (the reference's): a pivot that
-            /// fails when appended depends on the order the variables joined
-            /// in, so that case is decided, and named, by refactoring.
+            /// the factorisation in index order (the reference's). Pivots
+            /// depend on the order the variables joined in, so when one is not
+            /// above the floor (an appended one, or one the floor rose past
+            /// because a variable with a larger H_ii joined) the case is
+            /// decided, and named, by refactoring in index order.
             fn sync(&mut self, hessian: &[[f64; QP_SIZE]; QP_SIZE], free: &[bool; QP_SIZE]) -> Result<(), u32> {
                 if self.valid && self.free == *free {
                     return Ok(());
@@ -223,11 +230,20 @@ fn emit_loops() -> TokenStream {
                         self.remove(i);
                     }
                 }
+                let mut refactor = false;
                 for i in 0..QP_SIZE {
                     if !self.free[i] && free[i] && self.append(hessian, i, floor).is_err() {
-                        self.factor(hessian, free, floor)?;
+                        refactor = true;
                         break;
                     }
+                }
+                for (j, row) in self.l.iter().enumerate().take(self.count) {
+                    if !(row[j] * row[j] > floor) {
+                        refactor = true;
+                    }
+                }
+                if refactor {
+                    self.factor(hessian, free, floor)?;
                 }
                 self.valid = true;
                 Ok(())
