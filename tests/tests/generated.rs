@@ -415,12 +415,45 @@ fn fresh_controllers_hold_alike() {
     cdpr_generated::for_each_robot!(check);
 }
 
+/// What the generated solver returns: U*, its active set, the iterations, the status.
+type GeneratedQp = (
+    DVector<f64>,
+    Vec<Bound>,
+    usize,
+    cdpr_reference::qp::QpStatus,
+);
+
+/// The box QP with the robot's tension limits, solved by the reference's
+/// active set and by the generated one from the same warm start.
+fn solve_both<G: GeneratedController>(
+    robot: &Robot,
+    hessian: nalgebra::DMatrix<f64>,
+    gradient: DVector<f64>,
+    warm: &[Bound],
+) -> (
+    cdpr_reference::qp::BoxQp,
+    cdpr_reference::qp::QpSolution,
+    GeneratedQp,
+) {
+    let n = robot.qp_size();
+    let ours = G::solve_box_qp(&hessian, &gradient, warm);
+    let qp = cdpr_reference::qp::BoxQp {
+        hessian,
+        gradient,
+        lower: DVector::from_element(n, robot.tension_min),
+        upper: DVector::from_element(n, robot.tension_max),
+    };
+    let theirs =
+        cdpr_reference::qp::active_set::solve(&qp, Some(warm), robot.mpc.qp_max_iterations);
+    (qp, theirs, ours)
+}
+
 /// The generated active set alone against the reference's, on QPs made to
 /// work the factor's updates hard: random SPD Hessians with condition numbers
 /// up to 1e6, unconstrained optima spread past both bounds, and random warm
 /// starts (free, lower, upper), so that a solve adds and drops many bounds.
 fn box_qp_equivalence<G: GeneratedController>(file: &str) {
-    use cdpr_reference::qp::{active_set, BoxQp, QpStatus};
+    use cdpr_reference::qp::QpStatus;
     use nalgebra::DMatrix;
     let robot = load(file);
     let n = robot.qp_size();
@@ -439,14 +472,8 @@ fn box_qp_equivalence<G: GeneratedController>(file: &str) {
         let optimum = DVector::from_fn(n, |_, _| rng.random_range((lo - span)..(hi + span)));
         let gradient = -(&hessian * &optimum);
         let warm = random_bounds(n, &mut rng);
-        let qp = BoxQp {
-            hessian: hessian.clone(),
-            gradient: gradient.clone(),
-            lower: DVector::from_element(n, lo),
-            upper: DVector::from_element(n, hi),
-        };
-        let theirs = active_set::solve(&qp, Some(&warm), robot.mpc.qp_max_iterations);
-        let (x, set, iterations, status) = G::solve_box_qp(&hessian, &gradient, &warm);
+        let (qp, theirs, (x, set, iterations, status)) =
+            solve_both::<G>(&robot, hessian, gradient, &warm);
         assert_eq!(status, theirs.status, "{file}: QP {k}: status differs");
         assert!(
             x.iter().all(|v| (lo..=hi).contains(v)),
@@ -488,7 +515,7 @@ fn box_qp_equivalence<G: GeneratedController>(file: &str) {
 /// factorisation, when a dropped bound frees variable 2, or when it frees
 /// variable 1 after 2 (out of index order), and both solvers must say so alike.
 fn singular_free_blocks<G: GeneratedController>(file: &str) {
-    use cdpr_reference::qp::{active_set, BoxQp, QpStatus};
+    use cdpr_reference::qp::QpStatus;
     use nalgebra::DMatrix;
     let robot = load(file);
     let n = robot.qp_size();
@@ -527,14 +554,8 @@ fn singular_free_blocks<G: GeneratedController>(file: &str) {
                 gradient[1] = gradient[2] - 10.0;
             }
         }
-        let qp = BoxQp {
-            hessian: hessian.clone(),
-            gradient: gradient.clone(),
-            lower: DVector::from_element(n, lo),
-            upper: DVector::from_element(n, hi),
-        };
-        let theirs = active_set::solve(&qp, Some(&warm), robot.mpc.qp_max_iterations);
-        let (_, _, iterations, status) = G::solve_box_qp(&hessian, &gradient, &warm);
+        let (_, theirs, (_, _, iterations, status)) =
+            solve_both::<G>(&robot, hessian, gradient, &warm);
         assert_eq!(status, theirs.status, "{file}: QP {k}: status differs");
         if let QpStatus::NumericalFailure { pivot } = status {
             assert_eq!(
