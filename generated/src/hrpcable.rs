@@ -2016,16 +2016,22 @@ impl FreeFactor {
                 self.remove(i);
             }
         }
-        let mut refactor = false;
+        let (mut joined, mut refactor) = (false, false);
         for i in 0..QP_SIZE {
-            if !self.free[i] && free[i] && self.append(hessian, i, floor).is_err() {
-                refactor = true;
-                break;
+            if !self.free[i] && free[i] {
+                joined = true;
+                if self.append(hessian, i, floor).is_err() {
+                    refactor = true;
+                    break;
+                }
             }
         }
-        for (j, row) in self.l.iter().enumerate().take(self.count) {
-            if !(row[j] * row[j] > floor) {
-                refactor = true;
+        // Removals only raise the pivots below them and lower the floor: only a join can leave a pivot under it.
+        if joined && !refactor {
+            for (j, row) in self.l.iter().enumerate().take(self.count) {
+                if !(row[j] * row[j] > floor) {
+                    refactor = true;
+                }
             }
         }
         if refactor {
@@ -2350,24 +2356,21 @@ fn solve_qp(
             };
         }
         // Right-hand side of eq. 12: −d_F − H_{F,A} U_A, column by fixed column (H is symmetric, so column j is row j, contiguous); fixed rows keep their bound.
-        let mut rhs = [0.0; QP_SIZE];
-        for (r, &di) in rhs.iter_mut().zip(d.iter()) {
-            *r = -di;
-        }
+        let mut target = d.map(|di| -di);
         for ((h_j, &fj), &xj) in h.iter().zip(free.iter()).zip(x.iter()) {
             if fj {
                 continue;
             }
-            for (r, &h_ij) in rhs.iter_mut().zip(h_j.iter()) {
+            for (r, &h_ij) in target.iter_mut().zip(h_j.iter()) {
                 *r -= h_ij * xj;
             }
         }
-        for ((r, &fi), &xi) in rhs.iter_mut().zip(free.iter()).zip(x.iter()) {
+        for ((r, &fi), &xi) in target.iter_mut().zip(free.iter()).zip(x.iter()) {
             if !fi {
                 *r = xi;
             }
         }
-        let mut target = rhs;
+        // In place: the subproblem's optimum U*_F in the free entries.
         factor.solve(&mut target);
         if first {
             // Warm start: project the subproblem's optimum onto the box (eq. 13).

@@ -230,16 +230,22 @@ fn emit_loops() -> TokenStream {
                         self.remove(i);
                     }
                 }
-                let mut refactor = false;
+                let (mut joined, mut refactor) = (false, false);
                 for i in 0..QP_SIZE {
-                    if !self.free[i] && free[i] && self.append(hessian, i, floor).is_err() {
-                        refactor = true;
-                        break;
+                    if !self.free[i] && free[i] {
+                        joined = true;
+                        if self.append(hessian, i, floor).is_err() {
+                            refactor = true;
+                            break;
+                        }
                     }
                 }
-                for (j, row) in self.l.iter().enumerate().take(self.count) {
-                    if !(row[j] * row[j] > floor) {
-                        refactor = true;
+                __cdpr_comment!("Removals only raise the pivots below them and lower the floor: only a join can leave a pivot under it.");
+                if joined && !refactor {
+                    for (j, row) in self.l.iter().enumerate().take(self.count) {
+                        if !(row[j] * row[j] > floor) {
+                            refactor = true;
+                        }
                     }
                 }
                 if refactor {
