@@ -29,7 +29,7 @@ pub fn run(o: &Options) -> ExitCode {
     let contenders = match cdpr_bench::run(&recording, o.passes.max(1)) {
         Ok(c) => c,
         Err(e) => {
-            eprintln!("error: {e}");
+            errln!("error: {e}");
             return ExitCode::FAILURE;
         }
     };
@@ -79,10 +79,10 @@ pub fn run(o: &Options) -> ExitCode {
             }
             map.insert("osqp_note".into(), json!("built without the `osqp` feature: cargo run --release --features osqp --bin cdpr -- bench"));
         }
-        println!("{}", Value::Object(map));
+        outln!("{}", Value::Object(map));
         return ExitCode::SUCCESS;
     }
-    println!(
+    outln!(
         "{}: {} recorded control periods of pick-and-place ({} QPs of {} variables), {} pass(es)",
         robot.name,
         recording.steps.len(),
@@ -90,14 +90,20 @@ pub fn run(o: &Options) -> ExitCode {
         robot.qp_size(),
         o.passes
     );
-    println!();
-    println!(
+    outln!();
+    outln!(
         "{:<22} {:>10} {:>10} {:>10} {:>9} {:>12} {:>6}  notes",
-        "", "median", "p99", "max", "× gen.", "|U − U*|", "iter."
+        "",
+        "median",
+        "p99",
+        "max",
+        "× gen.",
+        "|U − U*|",
+        "iter."
     );
     for c in &contenders {
         let base = if c.key.ends_with("_step") { step } else { qp };
-        println!(
+        outln!(
             "{:<22} {:>7.2} µs {:>7.2} µs {:>7.2} µs {:>8.1}x {:>12} {:>6}  {}",
             c.label,
             c.timings.median() / 1e3,
@@ -110,7 +116,7 @@ pub fn run(o: &Options) -> ExitCode {
         );
     }
     if !cdpr_bench::WITH_OSQP {
-        println!("(OSQP: build with `--features osqp`, which needs cmake)");
+        outln!("(OSQP: build with `--features osqp`, which needs cmake)");
     }
     ExitCode::SUCCESS
 }
@@ -120,7 +126,7 @@ fn instructions(o: &Options, name: &str) -> ExitCode {
     let exe = match std::env::current_exe() {
         Ok(e) => e,
         Err(e) => {
-            eprintln!("error: {e}");
+            errln!("error: {e}");
             return ExitCode::FAILURE;
         }
     };
@@ -138,14 +144,14 @@ fn instructions(o: &Options, name: &str) -> ExitCode {
     let output = match status {
         Ok(s) if s.status.success() => s,
         Ok(s) => {
-            eprintln!(
+            errln!(
                 "error: valgrind failed:\n{}",
                 String::from_utf8_lossy(&s.stderr)
             );
             return ExitCode::FAILURE;
         }
         Err(e) => {
-            eprintln!(
+            errln!(
                 "error: cannot run valgrind ({e}); install it (Debian: apt-get install valgrind)"
             );
             return ExitCode::FAILURE;
@@ -168,17 +174,17 @@ fn instructions(o: &Options, name: &str) -> ExitCode {
     match (total, steps) {
         (Some(total), Some(steps)) if steps > 0 => {
             if o.json {
-                println!(
+                outln!(
                     "{}",
                     json!({"robot": name, "steps": steps, "instructions_total": total, "instructions_per_step": total as f64 / steps as f64})
                 );
             } else {
-                println!("{name}: {total} instructions in {steps} generated steps: {:.0} per step (callgrind, deterministic)", total as f64 / steps as f64);
+                outln!("{name}: {total} instructions in {steps} generated steps: {:.0} per step (callgrind, deterministic)", total as f64 / steps as f64);
             }
             ExitCode::SUCCESS
         }
         _ => {
-            eprintln!("error: no instruction count in callgrind's output");
+            errln!("error: no instruction count in callgrind's output");
             ExitCode::FAILURE
         }
     }
@@ -191,7 +197,7 @@ pub fn replay(robot_path: &Path, seconds: f64) -> ExitCode {
     };
     let recording = cdpr_bench::record(&checked.robot, seconds);
     let Some(generated) = cdpr_bench::generated(&checked.robot.name) else {
-        eprintln!(
+        errln!(
             "error: no generated controller named `{}`",
             checked.robot.name
         );
@@ -199,6 +205,6 @@ pub fn replay(robot_path: &Path, seconds: f64) -> ExitCode {
     };
     let prepared = generated.prepare(&recording);
     prepared.replay();
-    println!("steps: {}", prepared.steps());
+    outln!("steps: {}", prepared.steps());
     ExitCode::SUCCESS
 }

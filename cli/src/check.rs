@@ -14,7 +14,7 @@ fn summary(path: &std::path::Path, checked: &Checked) -> String {
     let (n, m) = (r.dof(), r.cable_count());
     format!(
         "{}: ok\n  robot     {} ({}, n = {n} DOF, m = {m} cables, redundancy {})\n  horizons  h_p = {}, h_c = {}, dt = {} s\n  qp        {} variables (m·h_c), {} bounds, tensions in [{}, {}] N, at most {} iterations\n  home      {}, tension margin {:.3} N",
-        path.display(),
+        crate::shown(path),
         r.name,
         r.motion.name(),
         m - n,
@@ -36,7 +36,7 @@ pub fn run(robots: &[PathBuf]) -> ExitCode {
     let mut failed = false;
     for path in robots {
         match crate::load(path) {
-            Some(checked) => println!("{}", summary(path, &checked)),
+            Some(checked) => outln!("{}", summary(path, &checked)),
             None => failed = true,
         }
     }

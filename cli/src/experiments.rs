@@ -33,7 +33,7 @@ fn paper(scenario: &str) -> &'static str {
 
 pub fn run(s: &Setup) -> ExitCode {
     if s.controller == "baseline" {
-        eprintln!("error: the experiments run the MPC and the baseline side by side; give --controller reference or generated (or a --scenario)");
+        errln!("error: the experiments run the MPC and the baseline side by side; give --controller reference or generated (or a --scenario)");
         return ExitCode::FAILURE;
     }
     let mut rows = Vec::new();
@@ -63,7 +63,7 @@ pub fn run(s: &Setup) -> ExitCode {
             }) {
                 Ok(o) => o,
                 Err(e) => {
-                    eprintln!("{e}");
+                    errln!("{e}");
                     return ExitCode::FAILURE;
                 }
             };
@@ -76,7 +76,7 @@ pub fn run(s: &Setup) -> ExitCode {
                     &outcome.controller_robot,
                     &title,
                 ) {
-                    eprintln!("error: cannot write plots to {}: {e}", dir.display());
+                    errln!("error: cannot write plots to {}: {e}", crate::shown(&dir));
                     return ExitCode::FAILURE;
                 }
             }
@@ -93,25 +93,32 @@ pub fn run(s: &Setup) -> ExitCode {
                 v
             })
             .collect();
-        println!("{}", json!({ "robot": s.robot.name, "experiments": runs }));
+        outln!("{}", json!({ "robot": s.robot.name, "experiments": runs }));
         return ExitCode::SUCCESS;
     }
-    println!(
+    outln!(
         "{}: the paper's experiments in simulation (Santos, Chemori, Gouttefarde, ICRA 2020, section IV)",
         s.robot.name
     );
-    println!(
+    outln!(
         "TE: translation error, OE: orientation error (plant's true pose against the desired one)"
     );
-    println!();
-    println!(
+    outln!();
+    outln!(
         "{:<24} {:<9} {:>10} {:>10} {:>9}  {:<16} {:>10} {:>7}  paper (HRPCable hardware)",
-        "experiment", "", "max TE", "rms TE", "max OE", "commanded τ, N", "violations", "clipped"
+        "experiment",
+        "",
+        "max TE",
+        "rms TE",
+        "max OE",
+        "commanded τ, N",
+        "violations",
+        "clipped"
     );
     for (name, label, _, o) in &rows {
         let m = &o.summary;
         let shown = if *label == "MPC" { *name } else { "" };
-        println!(
+        outln!(
             "{:<24} {:<9} {:>7.2} mm {:>7.2} mm {:>8.3}°  [{:>5.1}, {:>5.1}]   {:>10} {:>7}  {}",
             shown,
             label,
@@ -125,27 +132,30 @@ pub fn run(s: &Setup) -> ExitCode {
             if *label == "MPC" { paper(name) } else { "" }
         );
     }
-    println!();
+    outln!();
     for (name, label, _, o) in &rows {
         let m = &o.summary;
         if *label == "MPC" && m.path_margin_min_n < 0.0 {
-            println!(
+            outln!(
                 "{name}: with τ_max = {} N the desired path leaves the wrench-feasible region for {:.1} s, by up to {:.1} N",
                 o.controller_robot.tension_max, m.infeasible_time_s, -m.path_margin_min_n
             );
         }
         if m.fault_steps > 0 {
-            println!("{name} ({label}): {} faulty step(s)", m.fault_steps);
+            outln!("{name} ({label}): {} faulty step(s)", m.fault_steps);
+        }
+        if let (Some(t), Some(why)) = (m.diverged_at_s, m.divergence) {
+            outln!("{name} ({label}): DIVERGED at {t:.3} s ({why}); the run stopped there");
         }
     }
     for note in &notes {
-        println!("{note}");
+        outln!("{note}");
     }
-    println!("violations: control steps with a commanded tension outside the controller's limits; clipped: baseline steps whose demanded wrench no tension inside the limits could produce");
+    outln!("violations: control steps with a commanded tension outside the controller's limits; clipped: baseline steps whose demanded wrench no tension inside the limits could produce");
     if let Some(dir) = s.plot {
-        println!(
+        outln!(
             "plots: {}/<experiment>/{{mpc,baseline}}/{{pose,errors,tensions}}.svg",
-            dir.display()
+            crate::shown(dir)
         );
     }
     ExitCode::SUCCESS

@@ -21,7 +21,7 @@ pub fn run(robot_path: &Path, only: Option<&str>, controller: &str, json_out: bo
     let names: Vec<&str> = match only {
         Some(n) if FAULT_CASES.contains(&n) => vec![n],
         Some(n) => {
-            eprintln!(
+            errln!(
                 "error: unknown fault case `{n}`; expected one of {}",
                 FAULT_CASES.join(", ")
             );
@@ -38,13 +38,13 @@ pub fn run(robot_path: &Path, only: Option<&str>, controller: &str, json_out: bo
             "generated" => match generated_drive_loop(&robot.name) {
                 Some(c) => c,
                 None => {
-                    eprintln!("error: no generated controller named `{}` in generated/; run `cdpr regen` (or give --controller reference)", robot.name);
+                    errln!("error: no generated controller named `{}` in generated/; run `cdpr regen` (or give --controller reference)", robot.name);
                     return ExitCode::FAILURE;
                 }
             },
             "reference" => Box::new(Controller::new(robot.clone())),
             other => {
-                eprintln!("error: unknown controller `{other}`; expected generated or reference");
+                errln!("error: unknown controller `{other}`; expected generated or reference");
                 return ExitCode::FAILURE;
             }
         };
@@ -85,6 +85,9 @@ pub fn run(robot_path: &Path, only: Option<&str>, controller: &str, json_out: bo
             }
             None => (summarize(&samples, &robot), None),
         };
+        let mut summary = summary;
+        summary.diverged_at_s = plant.diverged().map(|(t, _)| t);
+        summary.divergence = plant.diverged().map(|(_, why)| why.describe());
         let stopped_at = stop.map(|k| samples[k].time);
         rows.push((case, summary, stopped_at, drift));
     }
@@ -115,6 +118,7 @@ pub fn run(robot_path: &Path, only: Option<&str>, controller: &str, json_out: bo
                     "fault_steps": s.fault_steps,
                     "sensor_fault_steps": s.sensor_fault_steps,
                     "stopped_at_s": stopped_at,
+                    "diverged_at_s": s.diverged_at_s,
                     "drift_after_stop_m": drift.map(|d| d.0),
                     "drift_after_stop_deg": drift.map(|d| d.1),
                     "failure_at_s": first_failure(case),
@@ -124,7 +128,7 @@ pub fn run(robot_path: &Path, only: Option<&str>, controller: &str, json_out: bo
                 })
             })
             .collect();
-        println!(
+        outln!(
             "{}",
             json!({
                 "robot": robot.name,
@@ -137,7 +141,7 @@ pub fn run(robot_path: &Path, only: Option<&str>, controller: &str, json_out: bo
         );
         return ExitCode::SUCCESS;
     }
-    println!(
+    outln!(
         "{}: fault campaign, {} controller{}, limits [{}, {}] N",
         robot.name,
         controller,
@@ -149,9 +153,9 @@ pub fn run(robot_path: &Path, only: Option<&str>, controller: &str, json_out: bo
         robot.tension_min,
         robot.tension_max
     );
-    println!();
-    println!("| case | what is wrong | max TE | max OE | commanded τ, N | plant τ, N | violations | QP iter. max | held / stopped | step median / max | under control |");
-    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    outln!();
+    outln!("| case | what is wrong | max TE | max OE | commanded τ, N | plant τ, N | violations | QP iter. max | held / stopped | step median / max | under control |");
+    outln!("|---|---|---|---|---|---|---|---|---|---|---|");
     for (case, s, stopped_at, drift) in &rows {
         let drifted = drift.map_or(String::new(), |(t, r)| {
             format!(", then moved {:.2} mm / {:.3}°", t * 1e3, r)
@@ -165,7 +169,7 @@ pub fn run(robot_path: &Path, only: Option<&str>, controller: &str, json_out: bo
             (_, Some(stop)) => format!("{} cycles; stopped at {stop:.2} s{drifted}", s.fault_steps),
             _ => format!("{} cycles", s.fault_steps),
         };
-        println!(
+        outln!(
             "| {} | {} | {:.2} mm | {:.3}° | {:.1} - {:.1} | {:.1} - {:.1} | {} | {} | {} | {:.1} / {:.1} µs | {} |",
             case.name,
             case.description,
@@ -183,14 +187,14 @@ pub fn run(robot_path: &Path, only: Option<&str>, controller: &str, json_out: bo
             if under_control(s, *drift) { "yes" } else { "**no**" }
         );
     }
-    println!();
-    println!(
+    outln!();
+    outln!(
         "worst QP iterations over all cases: {worst_iterations} (cap {cap}); worst step time: {:.1} µs (dt = {} ms)",
         worst_time as f64 / 1e3,
         robot.mpc.dt * 1e3
     );
     if !all_under_control {
-        println!("some cases were not under control (see the last column)");
+        outln!("some cases were not under control (see the last column)");
     }
     ExitCode::SUCCESS
 }

@@ -1,20 +1,28 @@
 //! `cdpr generate` and `cdpr regen`.
 
+use crate::shown;
 use cdpr_codegen::regen::{
-    generated_files, out_of_date, stale_files, write_if_changed, GeneratedFile,
+    generated_files, out_of_date, same_file, stale_files, write_if_changed, GeneratedFile,
 };
 use std::path::Path;
 use std::process::ExitCode;
 
 /// Print or write one robot's module.
 pub fn generate(robot: &Path, output: Option<&Path>) -> ExitCode {
+    if let Some(path) = output.filter(|p| same_file(p, robot)) {
+        errln!(
+            "error: the output {} is the description itself; expected another file for the generated module",
+            shown(path)
+        );
+        return ExitCode::FAILURE;
+    }
     let code = match cdpr_codegen::generate_file(robot) {
         Ok(code) => code,
         Err(diagnostics) => {
-            eprintln!("{diagnostics}");
-            eprintln!(
+            errln!("{diagnostics}");
+            errln!(
                 "error: {} has {} problem(s); nothing generated",
-                robot.display(),
+                shown(robot),
                 diagnostics.len()
             );
             return ExitCode::FAILURE;
@@ -22,7 +30,7 @@ pub fn generate(robot: &Path, output: Option<&Path>) -> ExitCode {
     };
     match output {
         None => {
-            print!("{code}");
+            out!("{code}");
             ExitCode::SUCCESS
         }
         Some(path) => {
@@ -32,15 +40,15 @@ pub fn generate(robot: &Path, output: Option<&Path>) -> ExitCode {
             };
             match write_if_changed(Path::new(""), &[file]) {
                 Ok(written) if written.is_empty() => {
-                    eprintln!("{} is up to date", path.display());
+                    errln!("{} is up to date", shown(path));
                     ExitCode::SUCCESS
                 }
                 Ok(_) => {
-                    eprintln!("wrote {}", path.display());
+                    errln!("wrote {}", shown(path));
                     ExitCode::SUCCESS
                 }
                 Err(e) => {
-                    eprintln!("error: cannot write {}: {e}", path.display());
+                    errln!("error: cannot write {}: {e}", shown(path));
                     ExitCode::FAILURE
                 }
             }
@@ -53,8 +61,8 @@ pub fn regen(root: &Path, check: bool) -> ExitCode {
     let files = match generated_files(root) {
         Ok(files) => files,
         Err(e) => {
-            eprintln!("{e}");
-            eprintln!("error: generated/ not updated");
+            errln!("{e}");
+            errln!("error: generated/ not updated");
             return ExitCode::FAILURE;
         }
     };
@@ -64,20 +72,20 @@ pub fn regen(root: &Path, check: bool) -> ExitCode {
             .map(|s| s.path)
             .collect();
         if stale.is_empty() {
-            println!("generated/ is up to date ({} files)", files.len());
+            outln!("generated/ is up to date ({} files)", files.len());
             return ExitCode::SUCCESS;
         }
         for path in stale {
-            eprintln!("{path} is out of date");
+            errln!("{path} is out of date");
         }
-        eprintln!("error: run `cdpr regen` (or `CDPR_BLESS=1 cargo test`) to update generated/");
+        errln!("error: run `cdpr regen` (or `CDPR_BLESS=1 cargo test`) to update generated/");
         return ExitCode::FAILURE;
     }
     for path in stale_files(root, &files) {
         match std::fs::remove_file(root.join(&path)) {
-            Ok(()) => println!("removed {path}"),
+            Ok(()) => outln!("removed {path}"),
             Err(e) => {
-                eprintln!("error: cannot remove {path}: {e}");
+                errln!("error: cannot remove {path}: {e}");
                 return ExitCode::FAILURE;
             }
         }
@@ -85,9 +93,9 @@ pub fn regen(root: &Path, check: bool) -> ExitCode {
     match write_if_changed(root, &files) {
         Ok(written) => {
             for path in &written {
-                println!("wrote {path}");
+                outln!("wrote {path}");
             }
-            println!(
+            outln!(
                 "generated/ is up to date ({} files, {} rewritten)",
                 files.len(),
                 written.len()
@@ -95,7 +103,7 @@ pub fn regen(root: &Path, check: bool) -> ExitCode {
             ExitCode::SUCCESS
         }
         Err(e) => {
-            eprintln!("error: cannot write generated/: {e}");
+            errln!("error: cannot write generated/: {e}");
             ExitCode::FAILURE
         }
     }

@@ -58,7 +58,7 @@ pub fn run(path: &Path, pose: Option<&str>, as_json: bool) -> ExitCode {
     let pose = match parse_pose(robot, pose) {
         Ok(p) => p,
         Err(message) => {
-            eprintln!("{message}");
+            errln!("{message}");
             return ExitCode::FAILURE;
         }
     };
@@ -71,7 +71,7 @@ pub fn run(path: &Path, pose: Option<&str>, as_json: bool) -> ExitCode {
         .clone()
         .unwrap_or_else(|| nearest_tensions(w, &wrench, robot.tension_min, robot.tension_max));
     let Some(qp) = holding_qp(robot, &pose, &previous) else {
-        eprintln!("error: the model is singular at this pose (pitch at ±90°)");
+        errln!("error: the model is singular at this pose (pitch at ±90°)");
         return ExitCode::FAILURE;
     };
     let solution = solve(&qp, None, robot.mpc.qp_max_iterations);
@@ -97,36 +97,36 @@ pub fn run(path: &Path, pose: Option<&str>, as_json: bool) -> ExitCode {
                 "kkt_residual": qp.kkt_residual(&solution.x),
             }
         });
-        println!("{out}");
+        outln!("{out}");
     } else {
-        println!("{} at pose {}", robot.name, fmt_vec(&pose));
-        println!("cable lengths (m)      {}", fmt_vec(&geometry.lengths));
-        println!("wrench matrix W ({} x {}):", w.nrows(), w.ncols());
+        outln!("{} at pose {}", robot.name, fmt_vec(&pose));
+        outln!("cable lengths (m)      {}", fmt_vec(&geometry.lengths));
+        outln!("wrench matrix W ({} x {}):", w.nrows(), w.ncols());
         for i in 0..w.nrows() {
-            println!("  {}", fmt_vec(&w.row(i).transpose()));
+            outln!("  {}", fmt_vec(&w.row(i).transpose()));
         }
-        println!("holding wrench -g (N, N m) {}", fmt_vec(&wrench));
+        outln!("holding wrench -g (N, N m) {}", fmt_vec(&wrench));
         match (&distribution, margin) {
             (Some(t), Some(m)) => {
-                println!("tension distribution (N) {}  margin {m:.3} N", fmt_vec(t))
+                outln!("tension distribution (N) {}  margin {m:.3} N", fmt_vec(t))
             }
-            (_, Some(m)) => println!(
+            (_, Some(m)) => outln!(
                 "tension distribution: none inside the limits (misses them by {:.3} N)",
                 -m
             ),
-            _ => println!("tension distribution: none (W τ = -g has no solution)"),
+            _ => outln!("tension distribution: none (W τ = -g has no solution)"),
         }
-        println!(
+        outln!(
             "qp: {} variables, min ½UᵀHU + dᵀU s.t. {} <= U <= {}",
             qp.size(),
             robot.tension_min,
             robot.tension_max
         );
-        println!(
+        outln!(
             "  solution (first step) {}",
             fmt_vec(&solution.x.rows(0, robot.cable_count()).into_owned())
         );
-        println!(
+        outln!(
             "  {:?} after {} iterations, KKT residual {:.2e}; --json prints H and d",
             solution.status,
             solution.iterations,

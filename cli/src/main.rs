@@ -1,12 +1,28 @@
 //! `cdpr`: the command line of cdpr-mpc. Every subcommand is a thin front end
 //! over `cdpr-codegen` (parse → validate → model) and `cdpr-reference`.
 
+/// `println!` that cannot panic (see [`out`]).
+macro_rules! outln {
+    () => { $crate::out::stdout(format_args!(""), true) };
+    ($($arg:tt)*) => { $crate::out::stdout(format_args!($($arg)*), true) };
+}
+/// `print!` that cannot panic.
+macro_rules! out {
+    ($($arg:tt)*) => { $crate::out::stdout(format_args!($($arg)*), false) };
+}
+/// `eprintln!` that cannot panic.
+macro_rules! errln {
+    () => { $crate::out::stderr(format_args!("")) };
+    ($($arg:tt)*) => { $crate::out::stderr(format_args!($($arg)*)) };
+}
+
 mod bench;
 mod check;
 mod experiments;
 mod faults;
 mod generate;
 mod inspect;
+mod out;
 mod plot;
 mod simulate;
 
@@ -129,9 +145,31 @@ enum Command {
     },
 }
 
+/// A path as messages show it (control characters escaped).
+pub fn shown(path: &std::path::Path) -> String {
+    cdpr_codegen::diagnostics::shown_file_name(&path.display().to_string())
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
-    match cli.command {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            // Help and version go to stdout, usage errors to stderr; neither may panic.
+            let code = if e.use_stderr() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::SUCCESS
+            };
+            let text = e.render();
+            if e.use_stderr() {
+                errln!("{}", text.to_string().trim_end());
+            } else {
+                outln!("{}", text.to_string().trim_end());
+            }
+            return out::finish(code);
+        }
+    };
+    let code = match cli.command {
         Command::Check { robots } => check::run(&robots),
         Command::Generate { robot, output } => generate::generate(&robot, output.as_deref()),
         Command::Regen { root, check } => generate::regen(&root, check),
@@ -175,7 +213,8 @@ fn main() -> ExitCode {
             json,
             plot: plot.as_deref(),
         }),
-    }
+    };
+    out::finish(code)
 }
 
 /// Load a description or print its problems; None means "exit with failure".
@@ -203,11 +242,11 @@ fn report(
     match checked {
         Ok(checked) => Some(checked),
         Err(diagnostics) => {
-            eprintln!("{diagnostics}");
+            errln!("{diagnostics}");
             let count = diagnostics.len();
-            eprintln!(
+            errln!(
                 "error: {} has {count} problem{}",
-                path.display(),
+                shown(path),
                 if count == 1 { "" } else { "s" }
             );
             None

@@ -26,8 +26,14 @@ pub struct Options<'a> {
 
 fn load_trajectory(path: &Path, robot: &Robot) -> Option<Trajectory> {
     let shown = path.display().to_string();
-    let parsed = cdpr_codegen::read_description(path, &shown)
-        .and_then(|bytes| cdpr_codegen::trajectory::parse_trajectory(&shown, &bytes, robot.dof()));
+    let parsed = cdpr_codegen::read_description(path, &shown).and_then(|bytes| {
+        let limits = cdpr_codegen::trajectory::TrajectoryLimits {
+            dof: robot.dof(),
+            dt: robot.mpc.dt,
+            max_steps: cdpr_simulator::closed_loop::MAX_STEPS,
+        };
+        cdpr_codegen::trajectory::parse_trajectory(&shown, &bytes, limits)
+    });
     match parsed {
         Ok(t) => Some(Trajectory {
             start: DVector::from_vec(t.start),
@@ -51,7 +57,7 @@ fn load_trajectory(path: &Path, robot: &Robot) -> Option<Trajectory> {
                 .collect(),
         }),
         Err(d) => {
-            eprintln!("{d}");
+            errln!("{d}");
             None
         }
     }
@@ -132,7 +138,9 @@ pub fn simulate(r: &Run) -> Result<Outcome, String> {
         &mut plant,
         r.trajectory,
     );
-    let summary = summarize(&samples, &controller_robot);
+    let mut summary = summarize(&samples, &controller_robot);
+    summary.diverged_at_s = plant.diverged().map(|(t, _)| t);
+    summary.divergence = plant.diverged().map(|(_, why)| why.describe());
     Ok(Outcome {
         samples,
         summary,
@@ -155,16 +163,16 @@ pub fn run_simulation(o: &Options) -> ExitCode {
     let plant_params = plant_params(&plant_checked);
     let plant_robot = plant_checked.robot;
     if plant_robot.cable_count() != robot.cable_count() || plant_robot.motion != robot.motion {
-        eprintln!("error: the plant has {} cables ({:?}), the controller {} ({:?}); expected the same robot with other parameters", plant_robot.cable_count(), plant_robot.motion, robot.cable_count(), robot.motion);
+        errln!("error: the plant has {} cables ({:?}), the controller {} ({:?}); expected the same robot with other parameters", plant_robot.cable_count(), plant_robot.motion, robot.cable_count(), robot.motion);
         return ExitCode::FAILURE;
     }
     let (name, trajectory, scenario_max) = match (o.scenario, o.trajectory) {
         (Some(_), Some(_)) => {
-            eprintln!("error: give --scenario or --trajectory, not both");
+            errln!("error: give --scenario or --trajectory, not both");
             return ExitCode::FAILURE;
         }
         (None, None) if o.tension_max.is_some() => {
-            eprintln!("error: --tension-max needs --scenario or --trajectory (the experiments set their own limits)");
+            errln!("error: --tension-max needs --scenario or --trajectory (the experiments set their own limits)");
             return ExitCode::FAILURE;
         }
         (None, None) => {
@@ -178,12 +186,12 @@ pub fn run_simulation(o: &Options) -> ExitCode {
             })
         }
         (_, Some(path)) => match load_trajectory(path, &robot) {
-            Some(t) => (path.display().to_string(), t, None),
+            Some(t) => (crate::shown(path), t, None),
             None => return ExitCode::FAILURE,
         },
         (Some(s), None) => {
             let Some(sc) = scenario(&robot, s) else {
-                eprintln!(
+                errln!(
                     "error: unknown scenario `{s}`; expected one of {}",
                     SCENARIOS.join(", ")
                 );
@@ -202,7 +210,7 @@ pub fn run_simulation(o: &Options) -> ExitCode {
     }) {
         Ok(o) => o,
         Err(e) => {
-            eprintln!("{e}");
+            errln!("{e}");
             return ExitCode::FAILURE;
         }
     };
@@ -213,12 +221,12 @@ pub fn run_simulation(o: &Options) -> ExitCode {
     );
     if let Some(dir) = o.plot {
         if let Err(e) = crate::plot::write_plots(dir, samples, controller_robot, &name) {
-            eprintln!("error: cannot write plots to {}: {e}", dir.display());
+            errln!("error: cannot write plots to {}: {e}", crate::shown(dir));
             return ExitCode::FAILURE;
         }
     }
     if o.json {
-        println!(
+        outln!(
             "{}",
             to_json(summary, &name, o.controller, controller_robot)
         );
@@ -250,23 +258,26 @@ pub fn to_json(s: &Summary, name: &str, controller: &str, robot: &Robot) -> serd
         "clipped_steps": s.clipped_steps,
         "path_margin_min_n": s.path_margin_min_n,
         "infeasible_time_s": s.infeasible_time_s,
+        "diverged_at_s": s.diverged_at_s,
+        "divergence": s.divergence,
     })
 }
 
 fn print_summary(s: &Summary, name: &str, controller: &str, robot: &Robot, samples: &[Sample]) {
     let seconds = samples.len() as f64 * robot.mpc.dt;
-    println!(
+    outln!(
         "{}: {name}, {controller} controller, {seconds:.1} s ({} steps)",
-        robot.name, s.steps
+        robot.name,
+        s.steps
     );
-    println!(
+    outln!(
         "  tracking      max {:.2} mm, rms {:.2} mm; orientation max {:.3}°, rms {:.3}°",
         s.max_translation_error_m * 1e3,
         s.rms_translation_error_m * 1e3,
         s.max_orientation_error_deg,
         s.rms_orientation_error_deg
     );
-    println!(
+    outln!(
         "  commanded τ   [{:.1}, {:.1}] N within limits [{}, {}] N: {} violation(s)",
         s.commanded_tension_min_n,
         s.commanded_tension_max_n,
@@ -274,21 +285,28 @@ fn print_summary(s: &Summary, name: &str, controller: &str, robot: &Robot, sampl
         robot.tension_max,
         s.tension_limit_violations
     );
-    println!(
+    outln!(
         "  plant τ       [{:.1}, {:.1}] N",
-        s.plant_tension_min_n, s.plant_tension_max_n
+        s.plant_tension_min_n,
+        s.plant_tension_max_n
     );
-    println!(
+    outln!(
         "  solver        ≤ {} QP iterations, {} at the cap, {} faulty step(s), {} clipped step(s)",
-        s.qp_iterations_max, s.qp_not_converged, s.fault_steps, s.clipped_steps
+        s.qp_iterations_max,
+        s.qp_not_converged,
+        s.fault_steps,
+        s.clipped_steps
     );
+    if let (Some(t), Some(why)) = (s.diverged_at_s, s.divergence) {
+        outln!("  DIVERGED      at {t:.3} s: {why}; the run stopped there");
+    }
     if s.path_margin_min_n < 0.0 {
-        println!(
+        outln!(
             "  feasibility   the path leaves the wrench-feasible region for {:.1} s (by up to {:.1} N)",
             s.infeasible_time_s, -s.path_margin_min_n
         );
     } else {
-        println!(
+        outln!(
             "  feasibility   the path stays {:.1} N inside the limits",
             s.path_margin_min_n
         );

@@ -133,15 +133,21 @@ impl Builder {
         };
         let contents = generate_source(&shown, &bytes).map_err(BuildError::Invalid)?;
         let path = out_dir.join(format!("{name}.rs"));
-        let unchanged = std::fs::read(&path).is_ok_and(|old| old == contents.as_bytes());
-        if !unchanged {
-            std::fs::create_dir_all(&out_dir)
-                .and_then(|()| std::fs::write(&path, contents))
-                .map_err(|source| BuildError::Write {
-                    path: path.clone(),
-                    source,
-                })?;
+        if crate::regen::same_file(&path, description) {
+            return Err(BuildError::Write {
+                path,
+                source: std::io::Error::new(
+                    std::io::ErrorKind::InvalidInput,
+                    "it is the description itself",
+                ),
+            });
         }
+        std::fs::create_dir_all(&out_dir)
+            .and_then(|()| crate::regen::write_file_if_changed(&path, &contents))
+            .map_err(|source| BuildError::Write {
+                path: path.clone(),
+                source,
+            })?;
         Ok(path)
     }
 }

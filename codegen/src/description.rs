@@ -120,7 +120,7 @@ pub fn help(path: &str) -> &'static str {
     }
     match normal.as_str() {
         "" => "a mapping with name, motion, gravity, platform, cables, tension, home and mpc",
-        "name" => "an identifier: ASCII letters, digits and _, not starting with a digit",
+        "name" => "an identifier: ASCII letters, digits and _, not starting with a digit, at most 64 characters, not a Rust keyword",
         "motion" => "`spatial` (n = 6) or `planar` (n = 3)",
         "gravity" => "[gx, gy, gz] in m/s² ([gx, gy] for planar motion)",
         "platform" => "a mapping with mass, inertia and optionally center_of_mass",

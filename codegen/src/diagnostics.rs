@@ -61,10 +61,27 @@ impl fmt::Display for Diagnostics {
 
 impl std::error::Error for Diagnostics {}
 
-/// Collects problems for one file.
+/// A file name (or any text from the user) as messages show it: control
+/// characters (a newline, a terminal escape) written as escapes, so that a
+/// hostile name or value can neither forge a line of output nor drive the
+/// terminal.
+pub fn shown_file_name(name: &str) -> String {
+    let mut out = String::with_capacity(name.len());
+    for c in name.chars() {
+        if c.is_control() {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// Collects problems for one file (and the base file it is laid over, if any:
+/// a [`Mark`]'s `origin` says which).
 #[derive(Debug)]
 pub struct Reporter {
-    file: String,
+    files: Vec<String>,
     found: Vec<Diagnostic>,
 }
 
@@ -72,18 +89,32 @@ impl Reporter {
     /// A reporter for `file`.
     pub fn new(file: &str) -> Self {
         Reporter {
-            file: file.to_string(),
+            files: vec![shown_file_name(file)],
             found: Vec::new(),
         }
     }
 
-    /// Record a problem at `mark`.
+    /// A reporter for `file` laid over `base`: marks of origin 1 are in `base`.
+    pub fn with_base(file: &str, base: &str) -> Self {
+        Reporter {
+            files: vec![shown_file_name(file), shown_file_name(base)],
+            found: Vec::new(),
+        }
+    }
+
+    /// Record a problem at `mark`. Control characters in the text (a YAML
+    /// escape such as `"\e[31m"` decodes to one) are written as escapes.
     pub fn error(&mut self, mark: Mark, message: impl Into<String>, help: impl Into<String>) {
+        let file = self
+            .files
+            .get(usize::from(mark.origin))
+            .unwrap_or(&self.files[0])
+            .clone();
         self.found.push(Diagnostic {
-            file: self.file.clone(),
+            file,
             mark,
-            message: message.into(),
-            help: help.into(),
+            message: shown_file_name(&message.into()),
+            help: shown_file_name(&help.into()),
         });
     }
 
@@ -92,7 +123,7 @@ impl Reporter {
         self.found.len()
     }
 
-    /// All problems, sorted by position (stable for problems at one place).
+    /// All problems, sorted by file and position (stable for problems at one place).
     pub fn finish(mut self) -> Diagnostics {
         self.found.sort_by_key(|d| d.mark);
         self.found.dedup();

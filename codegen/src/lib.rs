@@ -32,6 +32,7 @@ pub mod builder;
 pub mod description;
 pub mod diagnostics;
 pub mod emit;
+pub mod limits;
 pub mod regen;
 pub mod schema;
 pub mod trajectory;
@@ -57,50 +58,22 @@ pub struct Checked {
     pub plant: validate::PlantSection,
 }
 
-fn line_col(text: &str, byte: usize) -> Mark {
-    let before = &text.as_bytes()[..byte.min(text.len())];
-    let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
-    let line_start = before
-        .iter()
-        .rposition(|&b| b == b'\n')
-        .map_or(0, |p| p + 1);
-    let col = String::from_utf8_lossy(&before[line_start..])
-        .chars()
-        .count()
-        + 1;
-    Mark { line, col }
-}
-
-/// The YAML tree of `bytes`, or None with the problem reported.
+/// The YAML tree of `bytes`, or None with the problems reported.
 fn parse_tree(report: &mut Reporter, bytes: &[u8]) -> Option<yaml::Node> {
-    let text = match std::str::from_utf8(bytes) {
-        Ok(t) => t,
-        Err(e) => {
-            let valid = std::str::from_utf8(&bytes[..e.valid_up_to()]).unwrap_or("");
-            report.error(
-                line_col(valid, valid.len()),
-                format!(
-                    "the file is not UTF-8 text (invalid byte at offset {})",
-                    e.valid_up_to()
-                ),
-                "expected a YAML robot description in UTF-8",
-            );
-            return None;
-        }
-    };
-    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    match yaml::parse(text) {
+    match yaml::read_document(bytes, "a YAML robot description") {
         Ok(Some(root)) => Some(root),
         Ok(None) => {
             report.error(
-                Mark { line: 1, col: 1 },
+                Mark::at(1, 1),
                 "the file is empty (no YAML document)",
                 format!("expected {}", description::help("")),
             );
             None
         }
-        Err(e) => {
-            report.error(e.mark, e.message, e.help);
+        Err(errors) => {
+            for e in errors {
+                report.error(e.mark, e.message, e.help);
+            }
             None
         }
     }
@@ -130,6 +103,24 @@ pub fn check_source(file: &str, bytes: &[u8]) -> Result<Checked, Diagnostics> {
         Some(root) => check_tree(report, &root),
         None => Err(report.finish()),
     }
+}
+
+/// `node` with every mark pointing into the base file (origin 1).
+fn from_base(mut node: yaml::Node) -> yaml::Node {
+    node.mark.origin = 1;
+    node.kind = match node.kind {
+        yaml::NodeKind::Sequence(items) => {
+            yaml::NodeKind::Sequence(items.into_iter().map(from_base).collect())
+        }
+        yaml::NodeKind::Mapping(pairs) => yaml::NodeKind::Mapping(
+            pairs
+                .into_iter()
+                .map(|(k, v)| (from_base(k), from_base(v)))
+                .collect(),
+        ),
+        scalar => scalar,
+    };
+    node
 }
 
 /// `over` laid on `base`: mappings merge key by key (recursively), anything
@@ -187,22 +178,57 @@ pub fn check_plant_source(
     let Some(base) = parse_tree(&mut base_report, base_bytes) else {
         return Err(base_report.finish());
     };
-    let mut report = Reporter::new(file);
+    let mut report = Reporter::with_base(file, base_file);
     let Some(over) = parse_tree(&mut report, bytes) else {
         return Err(report.finish());
     };
-    check_tree(report, &overlay(&base, &over))
+    // What the plant file does not replace is reported where it stands, in the base.
+    check_tree(report, &overlay(&from_base(base), &over))
+}
+
+/// The bytes of the file at `path`, read only if it is a regular file and at
+/// most [`yaml::MAX_FILE_BYTES`] long: a FIFO, a device (`/dev/zero`) or a
+/// directory is refused before it is opened for reading, so a read neither
+/// blocks nor grows without bound.
+pub fn read_bounded(path: &Path) -> std::io::Result<Vec<u8>> {
+    use std::io::{Error, ErrorKind, Read};
+    let meta = std::fs::metadata(path)?;
+    if !meta.is_file() {
+        return Err(Error::new(
+            ErrorKind::InvalidInput,
+            if meta.is_dir() {
+                "it is a directory, not a file"
+            } else {
+                "it is not a regular file (a pipe, socket or device)"
+            },
+        ));
+    }
+    let limit = yaml::MAX_FILE_BYTES as u64;
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)?
+        .take(limit + 1)
+        .read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > limit {
+        return Err(Error::new(
+            ErrorKind::InvalidData,
+            format!(
+                "it is longer than {} bytes (1 MiB), the most a description or trajectory may be",
+                yaml::MAX_FILE_BYTES
+            ),
+        ));
+    }
+    Ok(bytes)
 }
 
 /// The bytes of the description at `path`, or the diagnostic of why it cannot
 /// be read (named `shown` in messages).
 pub fn read_description(path: &Path, shown: &str) -> Result<Vec<u8>, Diagnostics> {
-    std::fs::read(path).map_err(|e| {
+    read_bounded(path).map_err(|e| {
         let mut report = Reporter::new(shown);
         report.error(
-            Mark { line: 1, col: 1 },
+            Mark::at(1, 1),
             format!("cannot read the file: {e}"),
-            "expected a readable YAML robot description",
+            "expected a readable YAML file of at most 1 MiB",
         );
         report.finish()
     })
@@ -222,7 +248,7 @@ pub fn generate_source(file: &str, bytes: &[u8]) -> Result<String, Diagnostics> 
     emit::emit(&checked.robot, file).map_err(|e| {
         let mut report = Reporter::new(file);
         report.error(
-            Mark { line: 1, col: 1 },
+            Mark::at(1, 1),
             e.to_string(),
             "expected code that parses: this is a bug in cdpr-codegen",
         );

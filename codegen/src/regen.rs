@@ -57,8 +57,8 @@ pub fn generated_files(root: &Path) -> Result<Vec<GeneratedFile>, RegenError> {
             .file_name()
             .map(|f| f.to_string_lossy().into_owned())
             .unwrap_or_default();
-        let shown = format!("robots/{file_name}");
-        let bytes = std::fs::read(&path).map_err(|e| RegenError::Io(shown.clone(), e))?;
+        let shown = crate::diagnostics::shown_file_name(&format!("robots/{file_name}"));
+        let bytes = crate::read_bounded(&path).map_err(|e| RegenError::Io(shown.clone(), e))?;
         let checked = crate::check_source(&shown, &bytes).map_err(RegenError::Invalid)?;
         let name = checked.robot.name.clone();
         if let Some((_, first)) = modules.iter().find(|(n, _)| *n == name) {
@@ -86,7 +86,8 @@ pub fn generated_files(root: &Path) -> Result<Vec<GeneratedFile>, RegenError> {
     );
     for (name, source) in &modules {
         lib.push_str(&format!(
-            "/// Generated from `{source}`.\n#[rustfmt::skip] // prettyplease lays it out; rustfmt would rewrite the golden file\npub mod {name};\n"
+            "/// Generated from `{}`.\n#[rustfmt::skip] // prettyplease lays it out; rustfmt would rewrite the golden file\npub mod {name};\n",
+            source.replace('`', "'")
         ));
     }
     lib.push_str(
@@ -95,7 +96,8 @@ pub fn generated_files(root: &Path) -> Result<Vec<GeneratedFile>, RegenError> {
          #[macro_export]\nmacro_rules! for_each_robot {\n    ($callback:ident) => {\n",
     );
     for (name, source) in &modules {
-        lib.push_str(&format!("        $callback!({name}, \"{source}\");\n"));
+        // `{:?}` writes a Rust string literal, whatever the file name holds.
+        lib.push_str(&format!("        $callback!({name}, {source:?});\n"));
     }
     lib.push_str("    };\n}\n");
     files.push(GeneratedFile {
@@ -106,19 +108,50 @@ pub fn generated_files(root: &Path) -> Result<Vec<GeneratedFile>, RegenError> {
     Ok(files)
 }
 
+/// Whether `path` holds exactly `contents`. Only a regular file is read, and
+/// only one byte more than `contents`, so a device (`/dev/zero`) or a FIFO
+/// named as the output is never read from.
+fn holds(path: &Path, contents: &[u8]) -> bool {
+    use std::io::Read;
+    if !std::fs::metadata(path).is_ok_and(|m| m.is_file()) {
+        return false;
+    }
+    let mut old = Vec::with_capacity(contents.len() + 1);
+    std::fs::File::open(path)
+        .and_then(|f| f.take(contents.len() as u64 + 1).read_to_end(&mut old))
+        .is_ok()
+        && old == contents
+}
+
+/// Write `contents` to `path` unless it already holds them (so an unchanged
+/// module does not make cargo rebuild what includes it); creates the parent
+/// directories. Returns whether it wrote.
+pub fn write_file_if_changed(path: &Path, contents: &str) -> std::io::Result<bool> {
+    if holds(path, contents.as_bytes()) {
+        return Ok(false);
+    }
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)?;
+    }
+    std::fs::write(path, contents)?;
+    Ok(true)
+}
+
+/// Whether `a` and `b` name one existing file (through links and `..`).
+pub fn same_file(a: &Path, b: &Path) -> bool {
+    match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    }
+}
+
 /// Write `files` under `root`, each only if its contents changed. Returns the paths written.
 pub fn write_if_changed(root: &Path, files: &[GeneratedFile]) -> std::io::Result<Vec<String>> {
     let mut written = Vec::new();
     for file in files {
-        let path = root.join(&file.path);
-        if std::fs::read_to_string(&path).ok().as_deref() == Some(file.contents.as_str()) {
-            continue;
+        if write_file_if_changed(&root.join(&file.path), &file.contents)? {
+            written.push(file.path.clone());
         }
-        if let Some(dir) = path.parent() {
-            std::fs::create_dir_all(dir)?;
-        }
-        std::fs::write(&path, &file.contents)?;
-        written.push(file.path.clone());
     }
     Ok(written)
 }

@@ -202,8 +202,8 @@ impl Decoder<'_> {
             );
             return None;
         };
-        if !value.is_finite() {
-            self.wrong(node.mark, path, format!("is `{text}`, not a finite number"));
+        if let Some(why) = not_finite_or_unrepresentable(text, value) {
+            self.wrong(node.mark, path, why);
             return None;
         }
         Some(Spanned {
@@ -228,8 +228,22 @@ impl Decoder<'_> {
             );
             return None;
         }
-        // Counts above a million are caught by the range rules; saturate rather than overflow.
-        let value = digits.parse::<usize>().unwrap_or(usize::MAX);
+        // Refused above MAX_COUNT in the user's digits, never saturated into another number.
+        let value = match digits.parse::<u64>() {
+            Ok(v) if v <= crate::limits::MAX_COUNT => v as usize,
+            _ => {
+                let shown: String = text.chars().take(40).collect();
+                self.wrong(
+                    node.mark,
+                    path,
+                    format!(
+                        "is `{shown}`, larger than any count this tool takes (at most {})",
+                        crate::limits::MAX_COUNT
+                    ),
+                );
+                return None;
+            }
+        };
         Some(Spanned {
             value,
             mark: node.mark,
@@ -277,16 +291,13 @@ impl Decoder<'_> {
                 self.element_wrong(item.mark, &element, path, "is empty (null), not a number");
                 None
             }
-            Some(v) if v.is_finite() => Some(v),
-            Some(_) => {
-                self.element_wrong(
-                    item.mark,
-                    &element,
-                    path,
-                    format!("is `{text}`, not a finite number"),
-                );
-                None
-            }
+            Some(v) => match not_finite_or_unrepresentable(text, v) {
+                None => Some(v),
+                Some(why) => {
+                    self.element_wrong(item.mark, &element, path, why);
+                    None
+                }
+            },
             None => {
                 self.element_wrong(
                     item.mark,
@@ -363,6 +374,18 @@ impl Decoder<'_> {
                 None
             }
         }
+    }
+}
+
+/// Why the number `text` (read as `v`) is refused: `.nan` and `.inf` are not
+/// finite, and a number an f64 cannot hold is refused in the user's digits
+/// ([`crate::limits::unrepresentable`]).
+fn not_finite_or_unrepresentable(text: &str, v: f64) -> Option<String> {
+    let shown: String = text.chars().take(40).collect();
+    if v.is_nan() || text.to_ascii_lowercase().contains("inf") {
+        Some(format!("is `{shown}`, not a finite number"))
+    } else {
+        crate::limits::unrepresentable(&shown, v)
     }
 }
 

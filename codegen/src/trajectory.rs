@@ -102,48 +102,65 @@ fn help(path: &str) -> &'static str {
             "a pose: n numbers (x, y, z, roll, pitch, yaw; planar: x, y, angle)"
         }
         "segments" => "a list of {to: [..], duration: s, dwell: s}",
-        "segments[].duration" => "the segment's duration in s, a number > 0",
-        "segments[].dwell" => "the hold at the segment's end in s, a number >= 0 (default 0)",
+        "segments[].duration" => "the segment's duration in s, a number > 0 and at most 1e5",
+        "segments[].dwell" => {
+            "the hold at the segment's end in s, a number from 0 (the default) to 1e5"
+        }
         "payload" => "a list of {at: s, mass: kg, ramp: s}",
         "payload[].ramp" => {
             "the time over which the mass comes on in s, a number >= 0 (default 0: at once)"
         }
-        "payload[].at" => "the event's time in s, a number >= 0",
-        "payload[].mass" => "the mass added in kg (negative removes)",
+        "payload[].at" => "the event's time in s, a number from 0 to 1e5",
+        "payload[].mass" => "the mass added in kg (negative removes), at most 1e5 either way",
         _ => "a field of a trajectory file",
     }
 }
 
-/// Read a trajectory file; `dof` is the robot's n, which every pose must have.
+/// Longest segment, dwell or event time, s (about 28 hours).
+pub const MAX_TIME: f64 = 1e5;
+/// Largest payload mass, kg (the largest platform mass a description takes).
+pub const MAX_PAYLOAD: f64 = 1e5;
+/// Farthest coordinate of a pose, m (as for a description's points).
+pub const MAX_COORDINATE: f64 = 1e4;
+
+/// What a trajectory must fit: the robot's n and how its run is counted.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrajectoryLimits {
+    /// n: the values of every pose.
+    pub dof: usize,
+    /// The controller's sampling time, s: the whole trajectory lasts at least one period.
+    pub dt: f64,
+    /// Most control periods a run of it may take.
+    pub max_steps: usize,
+}
+
+/// Read a trajectory file and check it against `limits`; every problem is
+/// located in the file.
 pub fn parse_trajectory(
     file: &str,
     bytes: &[u8],
-    dof: usize,
+    limits: TrajectoryLimits,
 ) -> Result<TrajectoryFile, Diagnostics> {
+    let dof = limits.dof;
     let mut report = Reporter::new(file);
-    let Ok(text) = std::str::from_utf8(bytes) else {
-        report.error(
-            Mark { line: 1, col: 1 },
-            "the file is not UTF-8 text",
-            "expected a YAML trajectory file",
-        );
-        return Err(report.finish());
-    };
-    let root = match yaml::parse(text) {
+    let root = match yaml::read_document(bytes, "a YAML trajectory file") {
         Ok(Some(root)) => root,
         Ok(None) => {
             report.error(
-                Mark { line: 1, col: 1 },
+                Mark::at(1, 1),
                 "the file is empty",
                 format!("expected {}", help("")),
             );
             return Err(report.finish());
         }
-        Err(e) => {
-            report.error(e.mark, e.message, e.help);
+        Err(errors) => {
+            for e in errors {
+                report.error(e.mark, e.message, e.help);
+            }
             return Err(report.finish());
         }
     };
+    let mut segments_mark = root.mark;
     let mut dec = Decoder {
         report: &mut report,
         help,
@@ -156,7 +173,20 @@ pub fn parse_trajectory(
     if let Some(top) = dec.section(&root, "", TOP) {
         let pose = |dec: &mut Decoder, node: &yaml::Node, path: &str| -> Vec<f64> {
             match dec.numbers(node, path) {
-                Some(p) if p.value.len() == dof => p.value,
+                Some(p) if p.value.len() == dof => {
+                    if let Some(i) = p.value.iter().position(|v| v.abs() > MAX_COORDINATE) {
+                        dec.wrong(
+                            p.mark,
+                            path,
+                            format!(
+                                "has {} at [{i}], farther than {MAX_COORDINATE} m (rad) from the origin",
+                                p.value[i]
+                            ),
+                        );
+                        return vec![];
+                    }
+                    p.value
+                }
                 Some(p) => {
                     dec.wrong(
                         p.mark,
@@ -170,6 +200,9 @@ pub fn parse_trajectory(
         };
         if let Some(n) = top.get("start") {
             out.start = pose(&mut dec, n, "start");
+        }
+        if let Some(n) = top.get("segments") {
+            segments_mark = n.mark;
         }
         if let Some(items) = top.get("segments").and_then(|n| dec.list(n, "segments")) {
             if items.is_empty() {
@@ -191,17 +224,21 @@ pub fn parse_trajectory(
                     .get("dwell")
                     .and_then(|n| dec.number(n, &format!("{path}.dwell")));
                 if let Some(d) = &duration {
-                    if !(d.value > 0.0) {
+                    if !(d.value > 0.0 && d.value <= MAX_TIME) {
                         dec.wrong(
                             d.mark,
                             &format!("{path}.duration"),
-                            format!("is {}", d.value),
+                            format!("is {}", crate::limits::number_text(d.value)),
                         );
                     }
                 }
                 if let Some(d) = &dwell {
-                    if d.value < 0.0 {
-                        dec.wrong(d.mark, &format!("{path}.dwell"), format!("is {}", d.value));
+                    if !(d.value >= 0.0 && d.value <= MAX_TIME) {
+                        dec.wrong(
+                            d.mark,
+                            &format!("{path}.dwell"),
+                            format!("is {}", crate::limits::number_text(d.value)),
+                        );
                     }
                 }
                 out.segments.push(SegmentFile {
@@ -223,17 +260,34 @@ pub fn parse_trajectory(
                 let mass = s
                     .get("mass")
                     .and_then(|n| dec.number(n, &format!("{path}.mass")));
+                if let Some(m) = &mass {
+                    if m.value.abs() > MAX_PAYLOAD {
+                        dec.wrong(
+                            m.mark,
+                            &format!("{path}.mass"),
+                            format!("is {}", crate::limits::number_text(m.value)),
+                        );
+                    }
+                }
                 if let Some(a) = &at {
-                    if a.value < 0.0 {
-                        dec.wrong(a.mark, &format!("{path}.at"), format!("is {}", a.value));
+                    if !(a.value >= 0.0 && a.value <= MAX_TIME) {
+                        dec.wrong(
+                            a.mark,
+                            &format!("{path}.at"),
+                            format!("is {}", crate::limits::number_text(a.value)),
+                        );
                     }
                 }
                 let ramp = s
                     .get("ramp")
                     .and_then(|n| dec.number(n, &format!("{path}.ramp")));
                 if let Some(r) = &ramp {
-                    if r.value < 0.0 {
-                        dec.wrong(r.mark, &format!("{path}.ramp"), format!("is {}", r.value));
+                    if !(r.value >= 0.0 && r.value <= MAX_TIME) {
+                        dec.wrong(
+                            r.mark,
+                            &format!("{path}.ramp"),
+                            format!("is {}", crate::limits::number_text(r.value)),
+                        );
                     }
                 }
                 if let (Some(a), Some(m)) = (at, mass) {
@@ -246,6 +300,33 @@ pub fn parse_trajectory(
             }
         }
     }
+    if report.count() == 0 {
+        let total: f64 = out.segments.iter().map(|s| s.duration + s.dwell).sum();
+        let periods = total / limits.dt;
+        let mark = segments_mark;
+        if !(periods >= 0.5) {
+            report.error(
+                mark,
+                format!(
+                    "the trajectory lasts {total} s, shorter than one control period (mpc.dt = {} s)",
+                    limits.dt
+                ),
+                "expected segments lasting at least one control period in all",
+            );
+        } else if periods > limits.max_steps as f64 + 0.5 {
+            report.error(
+                mark,
+                format!(
+                    "the trajectory lasts {total} s, {periods:.0} control periods of {} s",
+                    limits.dt
+                ),
+                format!(
+                    "expected at most {} control periods in one run (split the trajectory, or simulate fewer seconds)",
+                    limits.max_steps
+                ),
+            );
+        }
+    }
     if report.count() > 0 {
         return Err(report.finish());
     }
@@ -256,12 +337,54 @@ pub fn parse_trajectory(
 mod tests {
     use super::*;
 
+    const PLANAR: TrajectoryLimits = TrajectoryLimits {
+        dof: 3,
+        dt: 0.01,
+        max_steps: 200_000,
+    };
+
+    #[test]
+    fn a_run_shorter_than_a_period_or_too_long_is_located() {
+        let short = parse_trajectory(
+            "t.yaml",
+            b"start: [0, 0, 0]\nsegments:\n  - { to: [1, 0, 0], duration: 0.001 }\n",
+            PLANAR,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            short.contains(
+                "t.yaml:3:3: error: the trajectory lasts 0.001 s, shorter than one control period"
+            ),
+            "{short}"
+        );
+        let long = parse_trajectory(
+            "t.yaml",
+            b"start: [0, 0, 0]\nsegments:\n  - { to: [1, 0, 0], duration: 90000 }\n",
+            PLANAR,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(long.contains("9000000 control periods"), "{long}");
+        let huge = parse_trajectory(
+            "t.yaml",
+            b"start: [0, 0, 0]\nsegments:\n  - { to: [1, 0, 0], duration: 1e12 }\n",
+            PLANAR,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            huge.contains("t.yaml:3:32: error: `segments[0].duration` is 1e12"),
+            "{huge}"
+        );
+    }
+
     #[test]
     fn reads_a_trajectory_and_locates_its_problems() {
         let ok = parse_trajectory(
             "t.yaml",
             b"start: [0, 0, 0]\nsegments:\n  - to: [1, 0, 0]\n    duration: 2\n    dwell: 1\npayload:\n  - { at: 1, mass: 2 }\n",
-            3,
+            PLANAR,
         )
         .unwrap();
         assert_eq!(
@@ -283,7 +406,7 @@ mod tests {
         let err = parse_trajectory(
             "t.yaml",
             b"start: [0, 0]\nsegments:\n  - { to: [1, 0, 0], duration: 0, dwel: 1 }\n",
-            3,
+            PLANAR,
         )
         .unwrap_err()
         .to_string();

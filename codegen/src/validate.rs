@@ -10,6 +10,7 @@
 
 use crate::description::{defaults, help, RawDescription, RawInertia};
 use crate::diagnostics::Reporter;
+use crate::limits;
 use crate::schema::Spanned;
 use crate::yaml::Mark;
 use cdpr_reference::discrete::discrete_model;
@@ -33,8 +34,19 @@ pub const MIN_POINT_DISTANCE: f64 = 1e-6;
 /// W is rank deficient when σ_min / σ_max is below this.
 pub const MIN_RELATIVE_SINGULAR_VALUE: f64 = 1e-9;
 
+/// Rust's keywords (strict, reserved, and those of later editions) and `_`:
+/// a robot's name becomes a module name (`pub mod NAME;`), which none of
+/// these can be.
+pub const RUST_KEYWORDS: &[&str] = &[
+    "_", "abstract", "as", "async", "await", "become", "box", "break", "const", "continue",
+    "crate", "do", "dyn", "else", "enum", "extern", "false", "final", "fn", "for", "gen", "if",
+    "impl", "in", "let", "loop", "macro", "match", "mod", "move", "mut", "override", "priv", "pub",
+    "ref", "return", "self", "Self", "static", "struct", "super", "trait", "true", "try", "type",
+    "typeof", "unsafe", "unsized", "use", "virtual", "where", "while", "yield",
+];
+
 fn fmt_num(v: f64) -> String {
-    format!("{v}")
+    limits::number_text(v)
 }
 
 struct Rules<'r> {
@@ -54,6 +66,8 @@ impl Rules<'_> {
         if let Some(s) = v {
             if s.value <= 0.0 {
                 self.wrong(s.mark, path, format!("is {}", fmt_num(s.value)));
+            } else {
+                self.in_limits(s, path);
             }
         }
     }
@@ -62,6 +76,55 @@ impl Rules<'_> {
         if let Some(s) = v {
             if s.value < 0.0 {
                 self.wrong(s.mark, path, format!("is {}", fmt_num(s.value)));
+            } else {
+                self.in_limits(s, path);
+            }
+        }
+    }
+
+    /// The value inside the range [`limits::of`] gives its field.
+    fn in_limits(&mut self, s: &Spanned<f64>, path: &str) {
+        if let Some(why) = limits::of(path).and_then(|l| limits::violation(s.value, l)) {
+            self.wrong(s.mark, path, why);
+        }
+    }
+
+    /// Every element of a list inside its field's range (the first one outside is reported).
+    fn all_in_limits(&mut self, v: &Option<Spanned<Vec<f64>>>, path: &str) {
+        let (Some(s), Some(limit)) = (v, limits::of(path)) else {
+            return;
+        };
+        // A negative value where the least is 0 is the sign rule's to report.
+        let signed = |x: f64| !(limit.min == 0.0 && x < 0.0);
+        if let Some((i, why)) = s
+            .value
+            .iter()
+            .enumerate()
+            .filter(|(_, &x)| signed(x))
+            .find_map(|(i, &x)| limits::violation(x, limit).map(|w| (i, w)))
+        {
+            self.report.error(
+                s.mark,
+                format!("`{path}[{i}]` {why}"),
+                format!("expected {}", help(path)),
+            );
+        }
+    }
+
+    /// A duration in whole control periods (the drive loop counts them in a u32).
+    fn periods(&mut self, v: &Option<Spanned<f64>>, dt: &Option<Spanned<f64>>, path: &str) {
+        if let (Some(t), Some(dt)) = (v, dt) {
+            let periods = t.value / dt.value;
+            if dt.value > 0.0 && periods > limits::MAX_COUNT as f64 {
+                self.wrong(
+                    t.mark,
+                    path,
+                    format!(
+                        "is {} s, {periods:.3e} control periods of `mpc.dt`, more than the {} the drive loop counts",
+                        fmt_num(t.value),
+                        limits::MAX_COUNT
+                    ),
+                );
             }
         }
     }
@@ -126,6 +189,12 @@ pub fn build(raw: &RawDescription, report: &mut Reporter) -> Option<Robot> {
         if !ok {
             let shown: String = v.chars().take(40).collect();
             r.wrong(name.mark, "name", format!("is `{shown}`"));
+        } else if RUST_KEYWORDS.contains(&v.as_str()) {
+            r.wrong(
+                name.mark,
+                "name",
+                format!("is `{v}`, a Rust keyword (the name becomes the generated module's)"),
+            );
         }
     }
     r.positive(&raw.mass, "platform.mass");
@@ -143,7 +212,30 @@ pub fn build(raw: &RawDescription, report: &mut Reporter) -> Option<Robot> {
             );
         }
     }
+    if let Some(t) = raw.tension_max.as_ref().filter(|t| t.value > 0.0) {
+        r.in_limits(t, "tension.max");
+    }
+    if let Some(t) = raw.tension_min.as_ref().filter(|t| t.value >= 0.0) {
+        r.in_limits(t, "tension.min");
+    }
     r.positive(&raw.dt, "mpc.dt");
+    r.periods(&raw.fault_hold_time, &raw.dt, "drives.fault_hold_time");
+    r.periods(
+        &raw.stuck_tension_time,
+        &raw.dt,
+        "drives.stuck_tension_time",
+    );
+    r.all_in_limits(&raw.gravity, "gravity");
+    r.all_in_limits(&raw.home, "home");
+    r.all_in_limits(&raw.center_of_mass, "platform.center_of_mass");
+    r.all_in_limits(&raw.state_weights, "mpc.weights.state");
+    r.all_in_limits(&raw.tension_sensor_range, "drives.tension_sensor_range");
+    if let Some(cables) = &raw.cables {
+        for (i, c) in cables.value.iter().enumerate() {
+            r.all_in_limits(&c.frame, &format!("cables[{i}].frame"));
+            r.all_in_limits(&c.platform, &format!("cables[{i}].platform"));
+        }
+    }
     r.count_in(
         &raw.prediction_horizon,
         "mpc.prediction_horizon",
@@ -395,7 +487,8 @@ fn check_inertia(r: &mut Rules, s: &Spanned<RawInertia>) -> Option<Matrix3<f64>>
             }
         }
     }
-    let smallest = m.symmetric_eigenvalues().min();
+    let eigenvalues = m.symmetric_eigenvalues();
+    let smallest = eigenvalues.min();
     if !(smallest > 0.0) {
         r.wrong(
             s.mark,
@@ -403,6 +496,14 @@ fn check_inertia(r: &mut Rules, s: &Spanned<RawInertia>) -> Option<Matrix3<f64>>
             format!("is not positive definite: smallest eigenvalue {smallest:.6e}"),
         );
         return None;
+    }
+    if let Some(limit) = limits::of(path) {
+        for principal in [smallest, eigenvalues.max()] {
+            if let Some(why) = limits::violation(principal, limit) {
+                r.wrong(s.mark, path, format!("has a principal moment that {why}"));
+                return None;
+            }
+        }
     }
     Some(m)
 }

@@ -12,9 +12,16 @@ use yaml_rust2::scanner::{Marker, TScalarStyle};
 /// work and the stack on hostile input.
 pub const MAX_DEPTH: usize = 16;
 
-/// A 1-based line and column.
+/// Largest file read, in bytes (1 MiB): a description of 32 cables with every
+/// optional section is about 4 KiB, so this leaves room for any real robot or
+/// trajectory and bounds the memory and time hostile input can take.
+pub const MAX_FILE_BYTES: usize = 1 << 20;
+
+/// A 1-based line and column in one of the files a [`crate::diagnostics::Reporter`] knows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
 pub struct Mark {
+    /// Which file: 0 is the reporter's own, 1 the base a plant file is laid over.
+    pub origin: u8,
     /// Line, from 1.
     pub line: usize,
     /// Column, from 1.
@@ -22,11 +29,17 @@ pub struct Mark {
 }
 
 impl Mark {
-    fn from_marker(m: Marker) -> Mark {
+    /// Line `line`, column `col` of the reporter's own file.
+    pub const fn at(line: usize, col: usize) -> Mark {
         Mark {
-            line: m.line().max(1),
-            col: m.col() + 1,
+            origin: 0,
+            line,
+            col,
         }
+    }
+
+    fn from_marker(m: Marker) -> Mark {
+        Mark::at(m.line().max(1), m.col() + 1)
     }
 }
 
@@ -182,17 +195,87 @@ impl TreeBuilder {
     }
 }
 
-/// `mark`, or the end of the text when the parser points past it (errors at end of input).
-fn within(source: &str, mark: Mark) -> Mark {
-    let lines: Vec<&str> = source.split('\n').collect();
-    if mark.line <= lines.len() {
-        return mark;
+/// Where the text ends, to keep the parser's end-of-input positions (one line
+/// past the last) inside it. Computed once per document: doing it per event
+/// made parsing quadratic in the file's length.
+#[derive(Clone, Copy)]
+struct End {
+    lines: usize,
+    last_line_chars: usize,
+}
+
+impl End {
+    fn of(source: &str) -> End {
+        let lines = source.bytes().filter(|&b| b == b'\n').count() + 1;
+        let last = source.rsplit('\n').next().unwrap_or("");
+        End {
+            lines,
+            last_line_chars: last.chars().count(),
+        }
     }
-    let last = lines.last().map_or(0, |l| l.chars().count());
-    Mark {
-        line: lines.len(),
-        col: last + 1,
+
+    /// `mark`, or the end of the text when the parser points past it.
+    fn clamp(self, mark: Mark) -> Mark {
+        if mark.line <= self.lines {
+            mark
+        } else {
+            Mark::at(self.lines, self.last_line_chars + 1)
+        }
     }
+}
+
+/// The text with every line ending made `\n`: CR LF (Windows) and a lone CR
+/// (classic Mac OS) both end a line, as YAML says, so positions count lines
+/// the way an editor shows them. Columns are unchanged (a CR ends its line).
+pub fn normalise_line_endings(text: &str) -> std::borrow::Cow<'_, str> {
+    if text.contains('\r') {
+        std::borrow::Cow::Owned(text.replace("\r\n", "\n").replace('\r', "\n"))
+    } else {
+        std::borrow::Cow::Borrowed(text)
+    }
+}
+
+/// Characters YAML does not allow in a document (its `c-printable` set
+/// excludes them): C0 controls but tab and line breaks, DEL, C1 controls
+/// but NEL, and the non-characters U+FFFE and U+FFFF. A NUL in particular
+/// would otherwise end the parser's input early and silently drop the rest.
+pub fn is_forbidden_char(c: char) -> bool {
+    matches!(c, '\u{0}'..='\u{8}' | '\u{b}' | '\u{c}' | '\u{e}'..='\u{1f}' | '\u{7f}'
+        | '\u{80}'..='\u{84}' | '\u{86}'..='\u{9f}' | '\u{fffe}' | '\u{ffff}')
+}
+
+/// Most forbidden characters reported one by one (the rest are counted).
+const MAX_CHAR_REPORTS: usize = 8;
+
+/// Every character of `text` that YAML forbids, with where it stands (at most
+/// [`MAX_CHAR_REPORTS`], then how many more), so none is silently dropped.
+pub fn forbidden_chars(text: &str) -> Vec<SyntaxError> {
+    let mut found = Vec::new();
+    let mut extra = 0usize;
+    for (i, line) in text.split('\n').enumerate() {
+        for (j, c) in line.chars().enumerate() {
+            if !is_forbidden_char(c) {
+                continue;
+            }
+            if found.len() < MAX_CHAR_REPORTS {
+                found.push(SyntaxError {
+                    mark: Mark::at(i + 1, j + 1),
+                    message: format!("the file holds the control character U+{:04X}", c as u32),
+                    help: "expected printable text: YAML allows no control characters but tab and line breaks"
+                        .to_string(),
+                });
+            } else {
+                extra += 1;
+            }
+        }
+    }
+    if extra > 0 {
+        if let Some(last) = found.last_mut() {
+            last.message
+                .push_str(&format!(" (and {extra} more after it)"));
+        }
+    }
+    found
 }
 
 /// Parse one YAML document. `Ok(None)` for a stream with no document.
@@ -201,16 +284,17 @@ fn within(source: &str, mark: Mark) -> Mark {
 /// nesting level, which hostile input could use to exhaust the stack); reading
 /// stops at the first error, including nesting deeper than [`MAX_DEPTH`].
 pub fn parse(source: &str) -> Result<Option<Node>, SyntaxError> {
+    let end = End::of(source);
     let mut builder = TreeBuilder::default();
     let mut parser = Parser::new_from_str(source);
     loop {
         match parser.next_token() {
             Ok((Event::StreamEnd, _)) => break,
             // Values at the very end (`!` alone) are reported past the last line: keep them inside.
-            Ok((event, marker)) => builder.on_event(event, within(source, Mark::from_marker(marker))),
+            Ok((event, marker)) => builder.on_event(event, end.clamp(Mark::from_marker(marker))),
             Err(e) => {
                 return Err(SyntaxError {
-                    mark: within(source, Mark::from_marker(*e.marker())),
+                    mark: end.clamp(Mark::from_marker(*e.marker())),
                     message: format!("invalid YAML: {}", e.info()),
                     help: "expected YAML: `key: value` lines, indented mappings, `[a, b]` lists and `- item` lists"
                         .to_string(),
@@ -236,6 +320,51 @@ pub fn parse(source: &str) -> Result<Option<Node>, SyntaxError> {
     Ok(first)
 }
 
+/// The first line and column after `valid` (where an invalid byte stands).
+fn end_of(valid: &str) -> Mark {
+    let end = End::of(valid);
+    Mark::at(end.lines, end.last_line_chars + 1)
+}
+
+/// The one document in a file's bytes: at most [`MAX_FILE_BYTES`], UTF-8
+/// (a byte-order mark is skipped), line endings normalised, no character YAML
+/// forbids, then [`parse`]. `Ok(None)` for a file with no document; every
+/// problem found otherwise, each at its place.
+/// `what` names the kind of file in the help of an encoding error ("a YAML
+/// robot description").
+pub fn read_document(bytes: &[u8], what: &str) -> Result<Option<Node>, Vec<SyntaxError>> {
+    if bytes.len() > MAX_FILE_BYTES {
+        return Err(vec![SyntaxError {
+            mark: Mark::at(1, 1),
+            message: format!("the file is {} bytes long", bytes.len()),
+            help: format!(
+                "expected at most {MAX_FILE_BYTES} bytes (1 MiB): a description or trajectory is a few KiB"
+            ),
+        }]);
+    }
+    let text = match std::str::from_utf8(bytes) {
+        Ok(t) => t,
+        Err(e) => {
+            let valid = std::str::from_utf8(&bytes[..e.valid_up_to()]).unwrap_or("");
+            return Err(vec![SyntaxError {
+                mark: end_of(&normalise_line_endings(valid)),
+                message: format!(
+                    "the file is not UTF-8 text (invalid byte at offset {})",
+                    e.valid_up_to()
+                ),
+                help: format!("expected {what} in UTF-8"),
+            }]);
+        }
+    };
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let text = normalise_line_endings(text);
+    let forbidden = forbidden_chars(&text);
+    if !forbidden.is_empty() {
+        return Err(forbidden);
+    }
+    parse(&text).map_err(|e| vec![e])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -246,12 +375,12 @@ mod tests {
         let NodeKind::Mapping(pairs) = &node.kind else {
             panic!("not a mapping")
         };
-        assert_eq!(pairs[0].0.mark, Mark { line: 1, col: 1 });
-        assert_eq!(pairs[0].1.mark, Mark { line: 1, col: 4 });
+        assert_eq!(pairs[0].0.mark, Mark::at(1, 1));
+        assert_eq!(pairs[0].1.mark, Mark::at(1, 4));
         let NodeKind::Sequence(items) = &pairs[1].1.kind else {
             panic!("not a sequence")
         };
-        assert_eq!(items[1].mark, Mark { line: 4, col: 5 });
+        assert_eq!(items[1].mark, Mark::at(4, 5));
     }
 
     #[test]

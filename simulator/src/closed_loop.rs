@@ -24,6 +24,22 @@ use cdpr_reference::robot::{Motion, Robot};
 use cdpr_reference::rotation::angle_rate_map;
 use nalgebra::DVector;
 
+/// Most control periods one run takes (2,000 s at 10 ms). A run keeps
+/// about 1 KiB per period, so this bounds its memory near 200 MiB; a longer
+/// run is cut here ([`steps_of`]), and `cdpr simulate` refuses one up front.
+pub const MAX_STEPS: usize = 200_000;
+
+/// The control periods of a run of `duration` s at `dt`: `duration / dt`
+/// rounded, 0 for a non-finite or negative ratio, at most [`MAX_STEPS`].
+pub fn steps_of(duration: f64, dt: f64) -> usize {
+    let steps = (duration / dt).round();
+    if steps.is_finite() && steps > 0.0 {
+        steps.min(MAX_STEPS as f64) as usize
+    } else {
+        0
+    }
+}
+
 /// What one control step gave back.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StepRecord {
@@ -110,6 +126,7 @@ pub struct Sample {
 }
 
 /// Run `controller` on `plant` along `trajectory` (the controller's robot gives dt and h_p).
+/// The run stops early when the plant diverges ([`Plant::diverged`] says when and why).
 pub fn run(
     controller: &mut dyn LoopController,
     robot: &Robot,
@@ -162,11 +179,12 @@ pub fn run_with_failures(
     let mut stuck_values: Vec<Option<f64>> = vec![None; robot.cable_count()];
     let dt = robot.mpc.dt;
     let hp = robot.mpc.prediction_horizon;
-    let steps = (duration.min(trajectory.duration()) / dt).round() as usize;
+    let steps = steps_of(duration.min(trajectory.duration()), dt);
     let mut events = trajectory.payload.clone();
     events.sort_by(|a, b| a.at.total_cmp(&b.at));
     let mut next_event = 0;
-    let mut samples = Vec::with_capacity(steps);
+    // Grown as the run goes: a run that diverges early never holds the rest.
+    let mut samples = Vec::with_capacity(steps.min(4096));
     let calibration = {
         let sensors = plant.sensors();
         let expected =
@@ -174,6 +192,9 @@ pub fn run_with_failures(
         &sensors.motor_positions - expected
     };
     for k in 0..steps {
+        if plant.diverged().is_some() {
+            break;
+        }
         let t = k as f64 * dt;
         while next_event < events.len() && events[next_event].at <= t {
             plant.add_payload_over(events[next_event].mass, events[next_event].ramp);

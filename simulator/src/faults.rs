@@ -166,6 +166,7 @@ pub fn fault_case(robot: &Robot, params: &PlantParams, name: &str) -> Option<Fau
 /// the platform moved after the stop (translation m, rotation degrees).
 pub fn under_control(s: &Summary, drift: Option<(f64, f64)>) -> bool {
     s.tension_limit_violations == 0
+        && s.diverged_at_s.is_none()
         && s.plant_tension_min_n > 1.0
         && s.max_orientation_error_deg < 10.0
         && s.max_translation_error_m < 0.5

@@ -39,7 +39,7 @@ use cdpr_reference::kinematics::{cable_lengths, spatial_pose};
 use cdpr_reference::length_model::LengthModel;
 use cdpr_reference::robot::{Motion, Robot};
 use cdpr_reference::rotation::{angles_from_matrix, rotation_matrix, skew};
-use nalgebra::{DVector, Matrix3, Rotation3, Vector3};
+use nalgebra::{DVector, Matrix3, Vector3};
 
 /// Physical parameters the controller's description does not hold.
 #[derive(Clone, Debug, PartialEq)]
@@ -87,6 +87,31 @@ impl Default for PlantParams {
             integration_step: 2e-4,
             seed: 1,
             pretension: Pretension::Centred,
+        }
+    }
+}
+
+/// Most RK4 sub-steps in one call of [`Plant::advance`]: with the limits of
+/// a description (`plant.integration_step` ≥ 1e-7 s, at most `mpc.dt`) one
+/// control period needs at most this many, so the bound is never reached by
+/// a valid run and only caps a caller's oversized `duration`.
+pub const MAX_SUBSTEPS: usize = 10_000_000;
+
+/// How a simulation stopped being meaningful.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Divergence {
+    /// A state variable became NaN or infinite (e.g. a step too long for stiff cables).
+    NonFinite,
+    /// The platform left the region any cable could hold it in.
+    Escaped,
+}
+
+impl Divergence {
+    /// As a summary writes it.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Divergence::NonFinite => "the plant's state became non-finite",
+            Divergence::Escaped => "the platform left the reach of its cables",
         }
     }
 }
@@ -140,6 +165,12 @@ pub struct Plant {
     ramps: Vec<(f64, f64, f64)>,
     /// The payload during the current RK4 step, kg.
     payload_now: f64,
+    /// Where the centre of mass rests at home.
+    home_com: Vector3<f64>,
+    /// How far from home the platform may get before the run counts as diverged, m.
+    escape_distance: f64,
+    /// When and why the state diverged.
+    diverged_at: Option<(f64, Divergence)>,
 }
 
 impl Plant {
@@ -166,9 +197,19 @@ impl Plant {
         let unstretched = DVector::from_fn(m, |i, _| {
             lengths[i] / (1.0 + tensions[i] / params.cable_stiffness)
         });
+        let home_com = p + rotation * robot.center_of_mass;
+        let reach = lengths.iter().fold(0.0_f64, |a, &l| a.max(l));
+        let frame = robot
+            .cables
+            .iter()
+            .flat_map(|a| robot.cables.iter().map(move |b| (a.frame - b.frame).norm()))
+            .fold(0.0_f64, f64::max);
         Plant {
+            home_com,
+            escape_distance: frame + 10.0 * reach + 1.0,
+            diverged_at: None,
             state: State {
-                com: p + rotation * robot.center_of_mass,
+                com: home_com,
                 rotation,
                 velocity: Vector3::zeros(),
                 omega: Vector3::zeros(),
@@ -187,6 +228,23 @@ impl Plant {
             ramps: Vec::new(),
             payload_now: 0.0,
         }
+    }
+
+    /// When and why the simulation stopped being meaningful: the state went
+    /// non-finite, or the platform left every cable's reach (see
+    /// [`Divergence`]). None while it is sound.
+    pub fn diverged(&self) -> Option<(f64, Divergence)> {
+        self.diverged_at
+    }
+
+    fn divergence(&self) -> Option<Divergence> {
+        if !self.state.is_finite() {
+            return Some(Divergence::NonFinite);
+        }
+        // A platform farther from home than the frame is wide plus ten times
+        // the longest cable has broken away: no tension pulls it back.
+        let away = (self.state.com - self.home_com).norm();
+        (away > self.escape_distance).then_some(Divergence::Escaped)
     }
 
     /// Simulated time, s.
@@ -241,14 +299,22 @@ impl Plant {
         });
     }
 
-    /// Integrate for `duration` s, then update the velocity estimate of the encoders.
+    /// Integrate for `duration` s, then update the velocity estimate of the
+    /// encoders. Once the plant has [`diverged`](Self::diverged) it no
+    /// longer moves: time goes on, the state stays where it failed.
     pub fn advance(&mut self, duration: f64) {
         let h = self.params.integration_step;
-        let steps = (duration / h).round().max(1.0) as usize;
+        let steps = (duration / h).round().clamp(1.0, MAX_SUBSTEPS as f64) as usize;
         let h = duration / steps as f64;
         for i in 0..steps {
+            if self.diverged_at.is_some() {
+                break;
+            }
             self.payload_now = self.payload_mass_at(self.time + i as f64 * h);
             self.rk4(h);
+            if let Some(why) = self.divergence() {
+                self.diverged_at = Some((self.time + (i + 1) as f64 * h, why));
+            }
         }
         self.time += duration;
         let encoder = self.encoder();
@@ -415,10 +481,57 @@ impl Plant {
                 / 6.0,
         };
         let mut next = offset(&s0, &combine(&k1, &k2, &k3, &k4), h);
-        let mut rotation = Rotation3::from_matrix_unchecked(next.rotation);
-        rotation.renormalize();
-        next.rotation = rotation.into_inner();
+        if !next.is_finite() {
+            // Kept as it is: `diverged` reports it and `advance` stops.
+            self.state = next;
+            return;
+        }
+        next.rotation = orthonormalised(&next.rotation);
         self.state = next;
+    }
+}
+
+/// Most Newton iterations of the re-orthonormalisation: one RK4 step moves
+/// R off SO(3) by rounding-level amounts, which one iteration removes (the
+/// iteration converges quadratically); the bound only matters for a matrix
+/// far from a rotation.
+const ORTHONORMALISATION_ITERATIONS: usize = 8;
+
+/// The rotation nearest `r` (the orthogonal factor of its polar
+/// decomposition), by Newton's iteration X ← (X + X⁻ᵀ)/2, bounded.
+///
+/// Not nalgebra's `Rotation3::renormalize`: it calls `from_matrix_eps` with
+/// `max_iter = 0`, which nalgebra reads as "until converged", and that
+/// function's inner perturbation loop has no bound either, so a matrix with
+/// non-finite or huge entries spun forever. A matrix that is not invertible
+/// with a positive determinant is returned as NaN, which the plant then
+/// reports as diverged.
+fn orthonormalised(r: &Matrix3<f64>) -> Matrix3<f64> {
+    let mut x = *r;
+    for _ in 0..ORTHONORMALISATION_ITERATIONS {
+        let det = x.determinant();
+        let inverse = match x.try_inverse() {
+            Some(inv) if det > 0.0 && det.is_finite() => inv,
+            _ => return Matrix3::from_element(f64::NAN),
+        };
+        let next = (x + inverse.transpose()) * 0.5;
+        let change = (next - x).amax();
+        x = next;
+        if change <= 4.0 * f64::EPSILON {
+            break;
+        }
+    }
+    x
+}
+
+impl State {
+    fn is_finite(&self) -> bool {
+        self.com.iter().all(|v| v.is_finite())
+            && self.rotation.iter().all(|v| v.is_finite())
+            && self.velocity.iter().all(|v| v.is_finite())
+            && self.omega.iter().all(|v| v.is_finite())
+            && self.motor_angle.iter().all(|v| v.is_finite())
+            && self.motor_velocity.iter().all(|v| v.is_finite())
     }
 }
 
@@ -475,6 +588,50 @@ mod tests {
         let drift = (plant.pose() - &robot.home).amax();
         assert!(drift < 1e-6, "drifted {drift:e}");
         assert!((plant.tensions() - start).amax() < 1e-3);
+    }
+
+    #[test]
+    fn orthonormalisation_is_bounded_and_exact() {
+        let r = rotation_matrix(&Vector3::new(0.3, -0.2, 1.1));
+        let drifted = r + Matrix3::from_fn(|i, j| 1e-9 * (i as f64 - j as f64 + 0.5));
+        let q = orthonormalised(&drifted);
+        assert!((q.transpose() * q - Matrix3::identity()).amax() < 1e-15);
+        assert!((q - r).amax() < 1e-8);
+        assert!((orthonormalised(&r) - r).amax() < 1e-15);
+        // Matrices that are no rotation at all end at once, as NaN.
+        for bad in [
+            Matrix3::from_element(f64::NAN),
+            Matrix3::from_element(f64::INFINITY),
+            Matrix3::from_element(1e300),
+            Matrix3::zeros(),
+            -Matrix3::identity(),
+        ] {
+            assert!(orthonormalised(&bad).iter().all(|v| v.is_nan()), "{bad}");
+        }
+    }
+
+    #[test]
+    fn a_state_that_blows_up_stops_the_plant_and_says_when() {
+        let robot = planar_robot();
+        // A steel-like cable the 10 ms step cannot follow: RK4 is unstable.
+        let params = PlantParams {
+            cable_stiffness: 1e10,
+            integration_step: 0.01,
+            ..PlantParams::default()
+        };
+        let mut plant = Plant::at_home(&robot, params);
+        let mut commands = DVector::zeros(robot.cable_count());
+        commands[0] = 1.0;
+        plant.command_motor_velocities(&commands);
+        for _ in 0..200 {
+            plant.advance(0.01);
+        }
+        // It flies off (or overflows) within a few steps; whichever is seen first.
+        let (at, why) = plant.diverged().expect("diverged");
+        assert!(matches!(why, Divergence::NonFinite | Divergence::Escaped));
+        assert!(at > 0.0 && at <= 2.0, "{at}");
+        // Time goes on, the state stays where it failed.
+        assert!((plant.time() - 2.0).abs() < 1e-9);
     }
 
     #[test]

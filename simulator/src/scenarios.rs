@@ -180,6 +180,10 @@ pub struct Summary {
     pub step_time_max_ns: u64,
     /// Median controller call, ns.
     pub step_time_median_ns: u64,
+    /// When the plant diverged (the run stopped there), s; None for a sound run.
+    pub diverged_at_s: Option<f64>,
+    /// Why it diverged.
+    pub divergence: Option<&'static str>,
 }
 
 /// The metrics of `samples` against the controller's robot (its limits).
@@ -213,6 +217,8 @@ pub fn summarize(samples: &[Sample], controller_robot: &Robot) -> Summary {
         stopped_steps: 0,
         step_time_max_ns: 0,
         step_time_median_ns: 0,
+        diverged_at_s: None,
+        divergence: None,
     };
     let (mut sum_t, mut sum_o) = (0.0, 0.0);
     for (k, sample) in samples.iter().enumerate() {
@@ -262,6 +268,18 @@ pub fn summarize(samples: &[Sample], controller_robot: &Robot) -> Summary {
     if !samples.is_empty() {
         s.rms_translation_error_m = (sum_t / samples.len() as f64).sqrt();
         s.rms_orientation_error_deg = (sum_o / samples.len() as f64).sqrt();
+    }
+    // Extremes of nothing are not numbers (JSON writes null), never ±∞.
+    for extreme in [
+        &mut s.commanded_tension_min_n,
+        &mut s.commanded_tension_max_n,
+        &mut s.plant_tension_min_n,
+        &mut s.plant_tension_max_n,
+        &mut s.path_margin_min_n,
+    ] {
+        if extreme.is_infinite() {
+            *extreme = f64::NAN;
+        }
     }
     s
 }

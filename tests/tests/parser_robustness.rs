@@ -22,11 +22,9 @@ fn check_anything(bytes: &[u8]) {
             assert!(checked.home_margin >= 0.0);
         }
         Err(diagnostics) => {
-            assert!(!diagnostics.is_empty());
-            let lines = bytes.iter().filter(|&&b| b == b'\n').count() + 1;
+            // Inside the file, its lines counted as the readers count them (LF, CR LF, CR).
+            cdpr_fuzz_harness::assert_located(&diagnostics, &[("fuzz.yaml", bytes)]);
             for d in diagnostics.iter() {
-                assert!(d.mark.line >= 1 && d.mark.line <= lines, "{d}");
-                assert!(d.mark.col >= 1, "{d}");
                 assert!(d.to_string().starts_with("fuzz.yaml:"));
                 assert!(d.to_string().contains(": error: "));
             }

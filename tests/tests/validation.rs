@@ -379,7 +379,7 @@ fn weights() {
             ("tension: 3.3e-3", "tension: -1"),
         ]),
         &[
-            "robot.yaml:23:12: error: `mpc.weights.state[1]` is -20000000; expected the K_Y diagonal: 2n numbers >= 0 (pose, then velocity)",
+            "robot.yaml:23:12: error: `mpc.weights.state[1]` is -2e7; expected the K_Y diagonal: 2n numbers >= 0 (pose, then velocity)",
             "robot.yaml:24:14: error: `mpc.weights.tension` is -1; expected K_U = tension · I, a number >= 0",
         ],
     );
@@ -397,7 +397,7 @@ fn weights() {
 #[test]
 fn name_and_motion() {
     expect(planar(&[("name: planar4", "name: 4planar")]), &[
-            "robot.yaml:4:7: error: `name` is `4planar`; expected an identifier: ASCII letters, digits and _, not starting with a digit",
+            "robot.yaml:4:7: error: `name` is `4planar`; expected an identifier: ASCII letters, digits and _, not starting with a digit, at most 64 characters, not a Rust keyword",
         ]);
     expect(planar(&[("motion: planar", "motion: planr")]), &[
             "robot.yaml:5:9: error: `motion` is `planr` (did you mean `planar`?); expected `spatial` (n = 6) or `planar` (n = 3)",
@@ -518,7 +518,7 @@ fn every_problem_is_reported_at_once() {
             ("max: 200.0", "maxx: 200.0"),
         ]),
         &[
-            "robot.yaml:4:7: error: `name` is `planar-4`; expected an identifier: ASCII letters, digits and _, not starting with a digit",
+            "robot.yaml:4:7: error: `name` is `planar-4`; expected an identifier: ASCII letters, digits and _, not starting with a digit, at most 64 characters, not a Rust keyword",
             "robot.yaml:8:9: error: `platform.mass` is -5; expected the platform mass in kg, a number > 0",
             "robot.yaml:16:10: error: missing field `max` in `tension`; expected the maximum cable tension in N, a number above tension.min",
             "robot.yaml:16:23: error: unknown field `maxx` in `tension` (did you mean `max`?); expected one of min, max",

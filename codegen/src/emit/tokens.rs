@@ -3,10 +3,30 @@
 use proc_macro2::{Literal, TokenStream};
 use quote::quote;
 
+thread_local! {
+    /// The first non-finite value an emitter asked to write, since [`take_non_finite`].
+    static NON_FINITE: std::cell::Cell<Option<f64>> = const { std::cell::Cell::new(None) };
+}
+
+/// The first non-finite value asked of [`f`] since the last call (and forget it).
+/// [`crate::emit::emit`] turns one into an error: validation's limits are
+/// meant to make every derived value finite, and a literal that is not must
+/// never reach a user's build as `inf`.
+pub fn take_non_finite() -> Option<f64> {
+    NON_FINITE.with(|c| c.take())
+}
+
 /// A float literal that reads back to exactly `v` (shortest round-trip form).
 /// Negative values are parenthesised so they can stand anywhere.
 pub fn f(v: f64) -> TokenStream {
-    debug_assert!(v.is_finite());
+    if !v.is_finite() {
+        NON_FINITE.with(|c| {
+            if c.get().is_none() {
+                c.set(Some(v));
+            }
+        });
+        return quote!(0.0);
+    }
     let magnitude = v.abs();
     let mut text = format!("{magnitude}");
     if text.len() > 12 {
@@ -15,7 +35,9 @@ pub fn f(v: f64) -> TokenStream {
     if !text.contains('.') && !text.contains('e') {
         text.push_str(".0");
     }
-    let lit: Literal = text.parse().expect("a float literal");
+    let lit: Literal = text
+        .parse()
+        .unwrap_or_else(|_| Literal::f64_unsuffixed(magnitude));
     if v.is_sign_negative() && v != 0.0 {
         quote!((-#lit))
     } else {

@@ -1,0 +1,28 @@
+# A vertical planar robot: 4 cables from the corners of a 4 m x 3 m frame to
+# a 0.3 m square platform, each to the platform corner above or below its
+# own so that the cables hold the rotation as well as the position.
+name: planar4
+motion: planar
+gravity: [0, -9.81]
+platform:
+  mass: 5.0
+  center_of_mass: [0, 0]
+  inertia: 0.075
+cables:
+  - { frame: [-2.0, -1.5], platform: [-0.15, 0.15] }
+  - { frame: [2.0, -1.5], platform: [0.15, 0.15] }
+  - { frame: [2.0, 1.5], platform: [0.15, -0.15] }
+  - { frame: [-2.0, 1.5], platform: [-0.15, -0.15] }
+tension: { min: 10.0, max: 200.0 }
+home: [0, 0, 0]
+mpc:
+  dt: 0.01
+  prediction_horizon: 6
+  control_horizon: 3
+  weights:
+    state: [0, 0, 0, 0, 0, 0]
+    tension: 0
+    tension_rate: 0
+drives:
+  drum_radius: 0.03
+  gear_ratio: 10

@@ -1,0 +1,3 @@
+name: planar4
+motion: [planar
+gravity: [0, -9.81]

@@ -1,0 +1,1 @@
+platform: { mass: 34.5 }
