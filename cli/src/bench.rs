@@ -22,6 +22,14 @@ pub fn run(o: &Options) -> ExitCode {
         return ExitCode::FAILURE;
     };
     let robot = checked.robot;
+    if let Err(e) = check_recording_length(o.seconds) {
+        errln!("error: {e}");
+        return ExitCode::FAILURE;
+    }
+    if !(1..=MAX_PASSES).contains(&o.passes) {
+        errln!("error: --passes {} is outside 1 to {MAX_PASSES}", o.passes);
+        return ExitCode::FAILURE;
+    }
     if o.instructions {
         return instructions(o, &robot.name);
     }
@@ -191,10 +199,28 @@ fn instructions(o: &Options, name: &str) -> ExitCode {
 }
 
 /// The replay callgrind counts: record (not counted), then replay every step once.
+/// Most replays of a recording per contender.
+const MAX_PASSES: usize = 1000;
+
+/// The recording is of the pick-and-place (33 s); at least one control period of it.
+fn check_recording_length(seconds: f64) -> Result<(), String> {
+    if seconds.is_finite() && (0.05..=1e4).contains(&seconds) {
+        Ok(())
+    } else {
+        Err(format!(
+            "--seconds {seconds} is outside 0.05 to 10000 s (the pick-and-place lasts 33 s)"
+        ))
+    }
+}
+
 pub fn replay(robot_path: &Path, seconds: f64) -> ExitCode {
     let Some(checked) = crate::load(robot_path) else {
         return ExitCode::FAILURE;
     };
+    if let Err(e) = check_recording_length(seconds) {
+        errln!("error: {e}");
+        return ExitCode::FAILURE;
+    }
     let recording = cdpr_bench::record(&checked.robot, seconds);
     let Some(generated) = cdpr_bench::generated(&checked.robot.name) else {
         errln!(

@@ -103,6 +103,9 @@ pub struct Outcome {
     pub controller_robot: Robot,
 }
 
+/// The largest `tension.max` a description may give (`cdpr_codegen::limits`).
+const TENSION_MAX_LIMIT: f64 = 1e7;
+
 /// Run one simulation; Err is the message to print.
 pub fn simulate(r: &Run) -> Result<Outcome, String> {
     let robot = r.robot;
@@ -111,6 +114,11 @@ pub fn simulate(r: &Run) -> Result<Outcome, String> {
             return Err(format!(
                 "error: --tension-max {max} is not above tension.min ({})",
                 robot.tension_min
+            ))
+        }
+        Some(max) if max > TENSION_MAX_LIMIT => {
+            return Err(format!(
+                "error: --tension-max {max} is above {TENSION_MAX_LIMIT} N, the largest tension this tool handles"
             ))
         }
         Some(max) => robot.with_tension_limits(robot.tension_min, max),

@@ -72,8 +72,27 @@ fn edit_distance(a: &str, b: &str) -> usize {
     row[b.len()]
 }
 
-/// The closest allowed name, if it is close enough to be a typo.
+/// Longest text of the file a message repeats, in characters.
+const SHOWN_CHARS: usize = 40;
+
+/// `text` as a message repeats it: at most [`SHOWN_CHARS`] characters, then `…`.
+pub fn clipped(text: &str) -> String {
+    let mut chars = text.chars();
+    let shown: String = chars.by_ref().take(SHOWN_CHARS).collect();
+    if chars.next().is_some() {
+        format!("{shown}…")
+    } else {
+        shown
+    }
+}
+
+/// The closest allowed name, if it is close enough to be a typo. A name far
+/// longer than any allowed one is no typo (and its edit distance would cost
+/// time in proportion to its length).
 pub fn did_you_mean<'a>(got: &str, allowed: &[&'a str]) -> Option<&'a str> {
+    if got.len() > 2 * SHOWN_CHARS {
+        return None;
+    }
     let got_lower = got.to_ascii_lowercase();
     allowed
         .iter()
@@ -150,7 +169,7 @@ impl Decoder<'_> {
                     .unwrap_or_default();
                 self.report.error(
                     key.mark,
-                    format!("unknown field `{key_text}` {place}{hint}"),
+                    format!("unknown field `{}` {place}{hint}", clipped(key_text)),
                     format!("expected one of {}", names.join(", ")),
                 );
             } else if entries.iter().any(|(k, _)| *k == key_text) {

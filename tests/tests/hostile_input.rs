@@ -214,3 +214,14 @@ fn text_from_the_file_never_reaches_a_message_as_a_control_character() {
     assert!(!err.chars().any(|c| c.is_control() && c != '\n'), "{err:?}");
     assert!(err.contains("\\u{1b}[31mred\\nline"), "{err}");
 }
+
+#[test]
+fn long_text_from_the_file_is_clipped_in_messages() {
+    // A 500 KB unknown key: no "did you mean" search over it, a short message.
+    let key = "k".repeat(500_000);
+    // An explicit key (`? …`): YAML limits implicit keys to 1024 characters.
+    let err = errors(&format!("{}? {key}\n: 1\n", planar4()));
+    let line = err.lines().find(|l| l.contains("unknown field")).unwrap();
+    assert!(line.len() < 400, "{} bytes", line.len());
+    assert!(line.contains(&format!("`{}…`", "k".repeat(40))), "{line}");
+}

@@ -1,23 +1,25 @@
-//! The deterministic slice of the fuzzing campaign that CI runs: every file
-//! of the checked-in corpus (`fuzz/corpus/<target>/`, seeded from the
-//! bundled robots and the invalid-description corpus, grown by `fuzz/run`),
-//! then seeded mutations of each, through the same target bodies as
-//! `cargo fuzz`. A failure prints the input's file and mutation seed.
+//! The deterministic slice of the fuzzing campaign that CI runs: every
+//! hand-written seed (`fuzz/seeds/<target>/`: the bundled robots, the
+//! invalid-description corpus, plant files and trajectories) and seeded
+//! mutations of each, then every input the coverage-guided runs kept
+//! (`fuzz/corpus/<target>/`, grown by `fuzz/run`), through the same target
+//! bodies as `cargo fuzz`. A failure names the input and the mutation seed.
 
 use cdpr_fuzz_harness::{Mutator, TARGETS};
 use std::path::PathBuf;
 
-/// Mutations per corpus file and target (CI's budget: about a minute).
+/// Mutations per seed (CI's budget: about a minute for all three targets).
 const MUTATIONS: u64 = 24;
 
-fn corpus(target: &str) -> Vec<(String, Vec<u8>)> {
+fn files(kind: &str, target: &str) -> Vec<(String, Vec<u8>)> {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../corpus")
+        .join("..")
+        .join(kind)
         .join(target);
     let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(&dir)
         .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
         .map(|e| e.unwrap().path())
-        .filter(|p| p.is_file())
+        .filter(|p| p.is_file() && p.file_name().is_some_and(|n| n != ".keep"))
         .map(|p| {
             (
                 p.file_name().unwrap().to_string_lossy().into_owned(),
@@ -30,15 +32,25 @@ fn corpus(target: &str) -> Vec<(String, Vec<u8>)> {
 }
 
 fn run(target: &str, body: fn(&[u8])) {
-    let files = corpus(target);
+    for (name, bytes) in files("corpus", target) {
+        let outcome = std::panic::catch_unwind(|| body(&bytes));
+        assert!(
+            outcome.is_ok(),
+            "{target}: fuzz/corpus/{target}/{name} failed"
+        );
+    }
+    let seeds = files("seeds", target);
     assert!(
-        files.len() >= 3,
-        "fuzz/corpus/{target} holds {} files",
-        files.len()
+        seeds.len() >= 3,
+        "fuzz/seeds/{target} holds {} files",
+        seeds.len()
     );
-    for (name, bytes) in &files {
+    for (name, bytes) in &seeds {
         let outcome = std::panic::catch_unwind(|| body(bytes));
-        assert!(outcome.is_ok(), "{target}: corpus file {name} failed");
+        assert!(
+            outcome.is_ok(),
+            "{target}: fuzz/seeds/{target}/{name} failed"
+        );
         for seed in 0..MUTATIONS {
             let mutated = Mutator::new(seed ^ (name.len() as u64) << 32).mutate(bytes);
             let outcome = std::panic::catch_unwind(|| body(&mutated));
