@@ -26,6 +26,10 @@ pub fn run(o: &Options) -> ExitCode {
         errln!("error: {e}");
         return ExitCode::FAILURE;
     }
+    if let Err(e) = check_recording_memory(&robot, o.seconds) {
+        errln!("error: {e}");
+        return ExitCode::FAILURE;
+    }
     if !(1..=MAX_PASSES).contains(&o.passes) {
         errln!("error: --passes {} is outside 1 to {MAX_PASSES}", o.passes);
         return ExitCode::FAILURE;
@@ -198,7 +202,6 @@ fn instructions(o: &Options, name: &str) -> ExitCode {
     }
 }
 
-/// The replay callgrind counts: record (not counted), then replay every step once.
 /// Most replays of a recording per contender.
 const MAX_PASSES: usize = 1000;
 
@@ -213,11 +216,35 @@ fn check_recording_length(seconds: f64) -> Result<(), String> {
     }
 }
 
+/// Most memory a recording may take: every step keeps its QP (H is
+/// (m·h_c)² numbers), so a long recording of a large QP is refused up front.
+const MAX_RECORDING_BYTES: f64 = 2.0 * 1024.0 * 1024.0 * 1024.0;
+
+fn check_recording_memory(
+    robot: &cdpr_reference::robot::Robot,
+    seconds: f64,
+) -> Result<(), String> {
+    let steps = cdpr_simulator::closed_loop::steps_of(seconds.min(33.0), robot.mpc.dt) as f64;
+    let qp = robot.qp_size() as f64;
+    let bytes = steps * (qp * qp + 8.0 * qp) * 8.0;
+    if bytes > MAX_RECORDING_BYTES {
+        Err(format!(
+            "recording {steps} steps of a {qp}-variable QP would take {:.1} GiB; at most 2 GiB: record fewer --seconds",
+            bytes / (1024.0 * 1024.0 * 1024.0)
+        ))
+    } else {
+        Ok(())
+    }
+}
+
+/// The replay callgrind counts: record (not counted), then replay every step once.
 pub fn replay(robot_path: &Path, seconds: f64) -> ExitCode {
     let Some(checked) = crate::load(robot_path) else {
         return ExitCode::FAILURE;
     };
-    if let Err(e) = check_recording_length(seconds) {
+    if let Err(e) = check_recording_length(seconds)
+        .and_then(|()| check_recording_memory(&checked.robot, seconds))
+    {
         errln!("error: {e}");
         return ExitCode::FAILURE;
     }

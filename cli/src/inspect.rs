@@ -23,9 +23,12 @@ fn parse_pose(robot: &Robot, text: Option<&str>) -> Result<DVector<f64>, String>
         "x,y,angle"
     };
     match values {
-        Ok(v) if v.len() == robot.dof() && v.iter().all(|x| x.is_finite()) => Ok(DVector::from_vec(v)),
+        // Within the 10 km that a description's points may lie in (`cdpr_codegen::limits`).
+        Ok(v) if v.len() == robot.dof() && v.iter().all(|x| x.is_finite() && x.abs() <= 1e4) => {
+            Ok(DVector::from_vec(v))
+        }
         _ => Err(format!(
-            "error: --pose `{text}` is not a pose of this {} robot; expected {} finite numbers: {names} (m, rad)",
+            "error: --pose `{text}` is not a pose of this {} robot; expected {} finite numbers within ±1e4: {names} (m, rad)",
             robot.motion.name(),
             robot.dof()
         )),

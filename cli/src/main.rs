@@ -232,6 +232,18 @@ pub fn load_plant(path: &std::path::Path, base: &std::path::Path) -> Option<cdpr
         let (base_shown, base_bytes) = read(base)?;
         cdpr_codegen::check_plant_source(&shown, &bytes, &base_shown, &base_bytes)
     });
+    if let Err(diagnostics) = &checked {
+        // The problems may be in the plant file or in the description under it.
+        errln!("{diagnostics}");
+        errln!(
+            "error: the plant {} laid over {} has {} problem{}",
+            shown(path),
+            shown(base),
+            diagnostics.len(),
+            if diagnostics.len() == 1 { "" } else { "s" }
+        );
+        return None;
+    }
     report(path, checked)
 }
 

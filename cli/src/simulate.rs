@@ -80,7 +80,12 @@ pub fn plant_params(checked: &cdpr_codegen::Checked) -> PlantParams {
             .encoder_counts_per_revolution
             .unwrap_or(d.encoder_counts_per_revolution),
         load_pin_noise: p.load_pin_noise.unwrap_or(d.load_pin_noise),
-        integration_step: p.integration_step.unwrap_or(d.integration_step),
+        // The default step, unless the period is so long that it would take
+        // more than MAX_SUBSTEPS_PER_PERIOD of them.
+        integration_step: p.integration_step.unwrap_or(
+            d.integration_step
+                .max(checked.robot.mpc.dt / cdpr_codegen::validate::MAX_SUBSTEPS_PER_PERIOD),
+        ),
         seed: p.seed.unwrap_or(d.seed),
         pretension: d.pretension,
     }
@@ -105,6 +110,10 @@ pub struct Outcome {
 
 /// The largest `tension.max` a description may give (`cdpr_codegen::limits`).
 const TENSION_MAX_LIMIT: f64 = 1e7;
+
+/// Most RK4 steps of the plant one `cdpr simulate` run may take (about a
+/// minute or two of computing on one core).
+const MAX_RUN_RK4_STEPS: f64 = 1e8;
 
 /// Run one simulation; Err is the message to print.
 pub fn simulate(r: &Run) -> Result<Outcome, String> {
@@ -139,6 +148,17 @@ pub fn simulate(r: &Run) -> Result<Outcome, String> {
             ))
         }
     };
+    // What the run will cost, bounded before it starts.
+    let periods = cdpr_simulator::closed_loop::steps_of(r.trajectory.duration(), robot.mpc.dt);
+    let per_period = (robot.mpc.dt / r.plant_params.integration_step)
+        .round()
+        .max(1.0);
+    let rk4_steps = periods as f64 * per_period;
+    if rk4_steps > MAX_RUN_RK4_STEPS {
+        return Err(format!(
+            "error: this run would take {rk4_steps:.3e} RK4 steps of the plant ({periods} control periods of {per_period} steps); at most {MAX_RUN_RK4_STEPS:e}: simulate fewer seconds or a longer plant.integration_step"
+        ));
+    }
     let mut plant = Plant::at_home(r.plant_robot, r.plant_params.clone());
     let samples = run(
         controller.as_mut(),

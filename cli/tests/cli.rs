@@ -179,7 +179,7 @@ fn inspect_reports_infeasible_poses_and_bad_poses() {
     assert_eq!(code, 1);
     assert_eq!(
         err.trim(),
-        "error: --pose `1,2` is not a pose of this planar robot; expected 3 finite numbers: x,y,angle (m, rad)"
+        "error: --pose `1,2` is not a pose of this planar robot; expected 3 finite numbers within ±1e4: x,y,angle (m, rad)"
     );
 }
 

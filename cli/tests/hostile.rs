@@ -26,23 +26,46 @@ fn command(args: &[&str]) -> Command {
     c
 }
 
-/// Wait for `child`, killing it after `limit` (a hang is a failure, not a stuck suite).
-fn wait_bounded(mut child: std::process::Child, limit: Duration, what: &str) -> (i32, String) {
-    let start = Instant::now();
-    loop {
-        if let Some(status) = child.try_wait().unwrap() {
-            let mut err = String::new();
-            if let Some(mut e) = child.stderr.take() {
-                e.read_to_string(&mut err).unwrap();
+/// Wait for `child`, killing it after `limit` (a hang is a failure, not a
+/// stuck suite); its pipes are drained on threads meanwhile, so a child that
+/// writes a lot cannot block on them. Returns the exit code and stderr.
+fn wait_bounded(child: std::process::Child, limit: Duration, what: &str) -> (i32, String) {
+    let (code, _, err) = wait_bounded_with_output(child, limit, what);
+    (code, err)
+}
+
+fn wait_bounded_with_output(
+    mut child: std::process::Child,
+    limit: Duration,
+    what: &str,
+) -> (i32, String, String) {
+    fn drain(pipe: Option<impl Read + Send + 'static>) -> std::thread::JoinHandle<String> {
+        std::thread::spawn(move || {
+            let mut bytes = Vec::new();
+            if let Some(mut p) = pipe {
+                let _ = p.read_to_end(&mut bytes);
             }
-            return (status.code().unwrap_or(-1), err);
+            String::from_utf8_lossy(&bytes).into_owned()
+        })
+    }
+    let out = drain(child.stdout.take());
+    let err = drain(child.stderr.take());
+    let start = Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
         }
         if start.elapsed() > limit {
             let _ = child.kill();
             panic!("`cdpr {what}` still running after {limit:?}: a hang");
         }
         std::thread::sleep(Duration::from_millis(20));
-    }
+    };
+    (
+        status.code().unwrap_or(-1),
+        out.join().unwrap(),
+        err.join().unwrap(),
+    )
 }
 
 fn run(args: &[&str]) -> (i32, String, String) {
@@ -294,7 +317,7 @@ fn simulated_runs_are_bounded_and_divergence_ends_them() {
     )
     .unwrap();
     let trajectory = short_trajectory(&dir);
-    let mut child = command(&[
+    let child = command(&[
         "simulate",
         "robots/hrpcable.yaml",
         "--trajectory",
@@ -307,10 +330,8 @@ fn simulated_runs_are_bounded_and_divergence_ends_them() {
     .stderr(Stdio::piped())
     .spawn()
     .unwrap();
-    let mut out = String::new();
-    let mut stdout = child.stdout.take().unwrap();
-    stdout.read_to_string(&mut out).unwrap();
-    let (code, err) = wait_bounded(child, Duration::from_secs(120), "simulate --plant stiff");
+    let (code, out, err) =
+        wait_bounded_with_output(child, Duration::from_secs(120), "simulate --plant stiff");
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert!(v["diverged_at_s"].as_f64().is_some(), "{out}");

@@ -68,7 +68,8 @@ impl std::error::Error for Diagnostics {}
 pub fn shown_file_name(name: &str) -> String {
     let mut out = String::with_capacity(name.len());
     for c in name.chars() {
-        if c.is_control() {
+        // Bidirectional overrides and isolates would reorder what the terminal shows.
+        if c.is_control() || matches!(c, '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}') {
             out.extend(c.escape_default());
         } else {
             out.push(c);

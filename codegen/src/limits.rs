@@ -38,6 +38,8 @@
 //! | `plant.winch_time_constant` | 0 | 10 | s |
 //! | `plant.max_motor_acceleration` | 1e-3 | 1e8 | rad/s² |
 //! | `plant.load_pin_noise` | 0 | 1e6 | N |
+//! | `mpc.disturbance_gain` | 0 | 1 | — |
+//! | `mpc.dt / plant.integration_step` | 1 | 1e4 | — |
 //!
 //! Besides: whole numbers (horizons, iteration caps, the seed) at most
 //! [`MAX_COUNT`]; a number whose magnitude is below the smallest normal

@@ -137,8 +137,16 @@ pub fn write_file_if_changed(path: &Path, contents: &str) -> std::io::Result<boo
     Ok(true)
 }
 
-/// Whether `a` and `b` name one existing file (through links and `..`).
+/// Whether `a` and `b` name one existing file (through symbolic and hard
+/// links and `..`).
 pub fn same_file(a: &Path, b: &Path) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if let (Ok(a), Ok(b)) = (std::fs::metadata(a), std::fs::metadata(b)) {
+            return a.dev() == b.dev() && a.ino() == b.ino();
+        }
+    }
     match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
         (Ok(a), Ok(b)) => a == b,
         _ => false,

@@ -404,7 +404,9 @@ fn not_finite_or_unrepresentable(text: &str, v: f64) -> Option<String> {
     if v.is_nan() || text.to_ascii_lowercase().contains("inf") {
         Some(format!("is `{shown}`, not a finite number"))
     } else {
-        crate::limits::unrepresentable(&shown, v)
+        // The whole text decides (a 0 followed by 330 zeros and a 1 is not 0);
+        // the message shows its first characters.
+        crate::limits::unrepresentable(text, v).map(|why| why.replacen(text, &shown, 1))
     }
 }
 

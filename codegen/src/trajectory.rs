@@ -101,12 +101,12 @@ fn help(path: &str) -> &'static str {
         "start" | "segments[].to" => {
             "a pose: n numbers (x, y, z, roll, pitch, yaw; planar: x, y, angle)"
         }
-        "segments" => "a list of {to: [..], duration: s, dwell: s}",
+        "segments" => "a list of 1 to 1000 {to: [..], duration: s, dwell: s}",
         "segments[].duration" => "the segment's duration in s, a number > 0 and at most 1e5",
         "segments[].dwell" => {
             "the hold at the segment's end in s, a number from 0 (the default) to 1e5"
         }
-        "payload" => "a list of {at: s, mass: kg, ramp: s}",
+        "payload" => "a list of at most 1000 {at: s, mass: kg, ramp: s}",
         "payload[].ramp" => {
             "the time over which the mass comes on in s, a number >= 0 (default 0: at once)"
         }
@@ -122,6 +122,10 @@ pub const MAX_TIME: f64 = 1e5;
 pub const MAX_PAYLOAD: f64 = 1e5;
 /// Farthest coordinate of a pose, m (as for a description's points).
 pub const MAX_COORDINATE: f64 = 1e4;
+
+/// Most segments, and most payload events, in one file: the simulator looks
+/// a sample up among the segments h_p + 1 times a period.
+pub const MAX_SEGMENTS: usize = 1000;
 
 /// What a trajectory must fit: the robot's n and how its run is counted.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -207,6 +211,12 @@ pub fn parse_trajectory(
         if let Some(items) = top.get("segments").and_then(|n| dec.list(n, "segments")) {
             if items.is_empty() {
                 dec.wrong(top.mark, "segments", "is empty");
+            } else if items.len() > MAX_SEGMENTS {
+                dec.wrong(
+                    segments_mark,
+                    "segments",
+                    format!("has {} segments, more than {MAX_SEGMENTS}", items.len()),
+                );
             }
             for (i, item) in items.iter().enumerate() {
                 let path = format!("segments[{i}]");
@@ -249,6 +259,14 @@ pub fn parse_trajectory(
             }
         }
         if let Some(items) = top.get("payload").and_then(|n| dec.list(n, "payload")) {
+            if items.len() > MAX_SEGMENTS {
+                let mark = top.get("payload").map_or(top.mark, |n| n.mark);
+                dec.wrong(
+                    mark,
+                    "payload",
+                    format!("has {} events, more than {MAX_SEGMENTS}", items.len()),
+                );
+            }
             for (i, item) in items.iter().enumerate() {
                 let path = format!("payload[{i}]");
                 let Some(s) = dec.section(item, &path, EVENT) else {
@@ -366,6 +384,17 @@ mod tests {
         .unwrap_err()
         .to_string();
         assert!(long.contains("9000000 control periods"), "{long}");
+        let many = format!(
+            "start: [0, 0, 0]\nsegments:\n{}",
+            "  - { to: [0, 0, 0], duration: 0.01 }\n".repeat(MAX_SEGMENTS + 1)
+        );
+        let many = parse_trajectory("t.yaml", many.as_bytes(), PLANAR)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            many.contains("t.yaml:3:3: error: `segments` has 1001 segments, more than 1000"),
+            "{many}"
+        );
         let huge = parse_trajectory(
             "t.yaml",
             b"start: [0, 0, 0]\nsegments:\n  - { to: [1, 0, 0], duration: 1e12 }\n",

@@ -29,6 +29,9 @@ pub const MAX_PREDICTION_HORIZON: usize = 100;
 pub const MAX_QP_SIZE: usize = 128;
 /// Largest |pitch| at home, rad (80°): the Euler-angle rate map is singular at 90°.
 pub const MAX_HOME_PITCH: f64 = 1.396_263_401_595_463_6;
+/// Most plant integration steps per control period (`mpc.dt / plant.integration_step`),
+/// so that a simulated period costs at most this many RK4 steps.
+pub const MAX_SUBSTEPS_PER_PERIOD: f64 = 1e4;
 /// Points closer than this are coincident, m.
 pub const MIN_POINT_DISTANCE: f64 = 1e-6;
 /// W is rank deficient when σ_min / σ_max is below this.
@@ -215,9 +218,6 @@ pub fn build(raw: &RawDescription, report: &mut Reporter) -> Option<Robot> {
     if let Some(t) = raw.tension_max.as_ref().filter(|t| t.value > 0.0) {
         r.in_limits(t, "tension.max");
     }
-    if let Some(t) = raw.tension_min.as_ref().filter(|t| t.value >= 0.0) {
-        r.in_limits(t, "tension.min");
-    }
     r.positive(&raw.dt, "mpc.dt");
     r.periods(&raw.fault_hold_time, &raw.dt, "drives.fault_hold_time");
     r.periods(
@@ -334,6 +334,17 @@ pub fn build(raw: &RawDescription, report: &mut Reporter) -> Option<Robot> {
                 format!(
                     "is {}, longer than `mpc.dt` ({})",
                     fmt_num(h.value),
+                    fmt_num(dt.value)
+                ),
+            );
+        } else if h.value > 0.0 && dt.value / h.value > MAX_SUBSTEPS_PER_PERIOD {
+            r.wrong(
+                h.mark,
+                "plant.integration_step",
+                format!(
+                    "is {}, {:.3e} steps per control period of {} s, more than {MAX_SUBSTEPS_PER_PERIOD:e}",
+                    fmt_num(h.value),
+                    dt.value / h.value,
                     fmt_num(dt.value)
                 ),
             );

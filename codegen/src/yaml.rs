@@ -346,6 +346,7 @@ pub fn read_document(bytes: &[u8], what: &str) -> Result<Option<Node>, Vec<Synta
         Ok(t) => t,
         Err(e) => {
             let valid = std::str::from_utf8(&bytes[..e.valid_up_to()]).unwrap_or("");
+            let valid = valid.strip_prefix('\u{feff}').unwrap_or(valid);
             return Err(vec![SyntaxError {
                 mark: end_of(&normalise_line_endings(valid)),
                 message: format!(

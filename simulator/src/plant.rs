@@ -91,11 +91,11 @@ impl Default for PlantParams {
     }
 }
 
-/// Most RK4 sub-steps in one call of [`Plant::advance`]: with the limits of
-/// a description (`plant.integration_step` ≥ 1e-7 s, at most `mpc.dt`) one
-/// control period needs at most this many, so the bound is never reached by
-/// a valid run and only caps a caller's oversized `duration`.
-pub const MAX_SUBSTEPS: usize = 10_000_000;
+/// Most RK4 sub-steps in one call of [`Plant::advance`]: a description
+/// keeps `mpc.dt / plant.integration_step` at most 1e4, so a control period
+/// never reaches this; a caller's longer `duration` is integrated with a
+/// proportionally longer step rather than without bound.
+pub const MAX_SUBSTEPS: usize = 1_000_000;
 
 /// How a simulation stopped being meaningful.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -225,3 +225,23 @@ fn long_text_from_the_file_is_clipped_in_messages() {
     assert!(line.len() < 400, "{} bytes", line.len());
     assert!(line.contains(&format!("`{}…`", "k".repeat(40))), "{line}");
 }
+
+#[test]
+fn a_long_zero_is_zero_and_a_long_tiny_number_is_refused() {
+    let tiny = format!("0.{}1", "0".repeat(330));
+    let err = errors(&planar4().replace("tension: 3.3e-3", &format!("tension: {tiny}")));
+    assert!(err.contains("cannot be represented"), "{err}");
+    let zero = format!("0.{}", "0".repeat(330));
+    let text = planar4().replace("tension: 3.3e-3", &format!("tension: {zero}"));
+    assert!(check_source("r.yaml", text.as_bytes()).is_ok());
+}
+
+#[test]
+fn a_plant_step_far_below_the_period_is_refused() {
+    let text = format!("{}plant:\n  integration_step: 1e-7\n", planar4());
+    let err = errors(&text);
+    assert!(
+        err.contains("`plant.integration_step` is 1e-7, 1.000e5 steps per control period"),
+        "{err}"
+    );
+}
