@@ -100,8 +100,8 @@ pub mod defaults {
     }
 }
 
-/// What a field may hold, for messages ("expected …"). Indices are ignored: `cables[3].frame` → `cables[].frame`.
-pub fn help(path: &str) -> &'static str {
+/// A dotted path with its indices dropped: `cables[3].frame` → `cables[].frame`.
+pub fn generic_path(path: &str) -> String {
     let mut normal = String::with_capacity(path.len());
     let mut in_index = false;
     for c in path.chars() {
@@ -118,6 +118,12 @@ pub fn help(path: &str) -> &'static str {
             _ => normal.push(c),
         }
     }
+    normal
+}
+
+/// What a field may hold, for messages ("expected …"). Indices are ignored: `cables[3].frame` → `cables[].frame`.
+pub fn help(path: &str) -> &'static str {
+    let normal = generic_path(path);
     match normal.as_str() {
         "" => "a mapping with name, motion, gravity, platform, cables, tension, home and mpc",
         "name" => "an identifier: ASCII letters, digits and _, not starting with a digit, at most 64 characters, not a Rust keyword",

@@ -54,6 +54,11 @@ fn point(robot: &Robot, p: &nalgebra::Vector3<f64>, scale: f64) -> String {
     list((0..dim).map(|i| p[i] * scale))
 }
 
+/// `INDENT NAME: value` with the value drawn [`across`] the field at `path`.
+fn field(y: &mut String, rng: &mut StdRng, name: &str, path: &str, lo: f64, hi: f64) {
+    writeln!(y, "{name}: {:e}", across(rng, path, lo, hi)).unwrap();
+}
+
 /// One random description from a bundled layout, as YAML text.
 fn description(rng: &mut StdRng, case: usize, base: &Robot) -> String {
     let n = base.dof();
@@ -141,72 +146,76 @@ fn description(rng: &mut StdRng, case: usize, base: &Robot) -> String {
         .collect();
     writeln!(y, "  weights:").unwrap();
     writeln!(y, "    state: {}", list(state)).unwrap();
-    writeln!(
-        y,
-        "    tension: {:e}",
-        across(rng, "mpc.weights.tension", 1e-9, 1e3)
-    )
-    .unwrap();
-    writeln!(
-        y,
-        "    tension_rate: {:e}",
-        across(rng, "mpc.weights.tension_rate", 1e-6, 1e3)
-    )
-    .unwrap();
+    field(&mut y, rng, "    tension", "mpc.weights.tension", 1e-9, 1e3);
+    field(
+        &mut y,
+        rng,
+        "    tension_rate",
+        "mpc.weights.tension_rate",
+        1e-6,
+        1e3,
+    );
     if rng.random_range(0..2) == 0 {
         writeln!(y, "  disturbance_gain: {}", rng.random_range(0.0..=1.0)).unwrap();
     }
     writeln!(y, "drives:").unwrap();
-    writeln!(
-        y,
-        "  drum_radius: {:e}",
-        across(rng, "drives.drum_radius", 1e-4, 10.0)
-    )
-    .unwrap();
-    writeln!(
-        y,
-        "  gear_ratio: {:e}",
-        across(rng, "drives.gear_ratio", 1e-3, 1e4)
-    )
-    .unwrap();
-    writeln!(
-        y,
-        "  max_motor_velocity: {:e}",
-        across(rng, "drives.max_motor_velocity", 1e-3, 1e5)
-    )
-    .unwrap();
-    writeln!(
-        y,
-        "  fault_hold_time: {:e}",
-        across(rng, "drives.fault_hold_time", 1e-3, 3600.0)
-    )
-    .unwrap();
+    field(
+        &mut y,
+        rng,
+        "  drum_radius",
+        "drives.drum_radius",
+        1e-4,
+        10.0,
+    );
+    field(&mut y, rng, "  gear_ratio", "drives.gear_ratio", 1e-3, 1e4);
+    field(
+        &mut y,
+        rng,
+        "  max_motor_velocity",
+        "drives.max_motor_velocity",
+        1e-3,
+        1e5,
+    );
+    field(
+        &mut y,
+        rng,
+        "  fault_hold_time",
+        "drives.fault_hold_time",
+        1e-3,
+        3600.0,
+    );
     if rng.random_range(0..2) == 0 {
-        writeln!(
-            y,
-            "  cable_stiffness: {:e}",
-            across(rng, "drives.cable_stiffness", 1.0, 1e10)
-        )
-        .unwrap();
+        field(
+            &mut y,
+            rng,
+            "  cable_stiffness",
+            "drives.cable_stiffness",
+            1.0,
+            1e10,
+        );
         if rng.random_range(0..2) == 0 {
-            writeln!(
-                y,
-                "  cable_damping: {:e}",
-                across(rng, "drives.cable_damping", 1e-6, 1e8)
-            )
-            .unwrap();
+            field(
+                &mut y,
+                rng,
+                "  cable_damping",
+                "drives.cable_damping",
+                1e-6,
+                1e8,
+            );
         }
     }
     writeln!(y, "tension_loop:").unwrap();
-    writeln!(y, "  kp: {:e}", across(rng, "tension_loop.kp", 1e-9, 1e3)).unwrap();
-    writeln!(y, "  ki: {:e}", across(rng, "tension_loop.ki", 1e-9, 1e4)).unwrap();
+    field(&mut y, rng, "  kp", "tension_loop.kp", 1e-9, 1e3);
+    field(&mut y, rng, "  ki", "tension_loop.ki", 1e-9, 1e4);
     writeln!(y, "plant:").unwrap();
-    writeln!(
-        y,
-        "  cable_stiffness: {:e}",
-        across(rng, "plant.cable_stiffness", 1.0, 1e10)
-    )
-    .unwrap();
+    field(
+        &mut y,
+        rng,
+        "  cable_stiffness",
+        "plant.cable_stiffness",
+        1.0,
+        1e10,
+    );
     // The plant's step: at most dt, and at least dt/200 so a run stays cheap.
     let step = (dt / rng.random_range(1.0..200.0)).clamp(1e-7, dt);
     writeln!(y, "  integration_step: {step:e}").unwrap();
