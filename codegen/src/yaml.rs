@@ -195,31 +195,34 @@ impl TreeBuilder {
     }
 }
 
-/// Where the text ends, to keep the parser's end-of-input positions (one line
-/// past the last) inside it. Computed once per document: doing it per event
-/// made parsing quadratic in the file's length.
-#[derive(Clone, Copy)]
+/// The length of every line, to keep the parser's positions inside the
+/// text: at end of input it points one line past the last, and on some
+/// errors (found by fuzzing: a simple key that runs into multi-byte
+/// characters) past the end of the line. Computed once per document: doing
+/// it per event made parsing quadratic in the file's length.
 struct End {
-    lines: usize,
-    last_line_chars: usize,
+    /// Characters of each line.
+    line_chars: Vec<usize>,
 }
 
 impl End {
     fn of(source: &str) -> End {
-        let lines = source.bytes().filter(|&b| b == b'\n').count() + 1;
-        let last = source.rsplit('\n').next().unwrap_or("");
         End {
-            lines,
-            last_line_chars: last.chars().count(),
+            line_chars: source.split('\n').map(|l| l.chars().count()).collect(),
         }
     }
 
-    /// `mark`, or the end of the text when the parser points past it.
-    fn clamp(self, mark: Mark) -> Mark {
-        if mark.line <= self.lines {
-            mark
-        } else {
-            Mark::at(self.lines, self.last_line_chars + 1)
+    /// `mark` moved inside the text: past the last line to the end of the
+    /// text, past the end of a line to just after its last character.
+    fn clamp(&self, mark: Mark) -> Mark {
+        let lines = self.line_chars.len();
+        if mark.line > lines {
+            return Mark::at(lines, self.line_chars[lines - 1] + 1);
+        }
+        let width = self.line_chars[mark.line.max(1) - 1];
+        Mark {
+            col: mark.col.min(width + 1),
+            ..mark
         }
     }
 }
@@ -323,7 +326,7 @@ pub fn parse(source: &str) -> Result<Option<Node>, SyntaxError> {
 /// The first line and column after `valid` (where an invalid byte stands).
 fn end_of(valid: &str) -> Mark {
     let end = End::of(valid);
-    Mark::at(end.lines, end.last_line_chars + 1)
+    end.clamp(Mark::at(usize::MAX, 1))
 }
 
 /// The one document in a file's bytes: at most [`MAX_FILE_BYTES`], UTF-8
@@ -382,6 +385,19 @@ mod tests {
             panic!("not a sequence")
         };
         assert_eq!(items[1].mark, Mark::at(4, 5));
+    }
+
+    #[test]
+    fn positions_stay_inside_their_line() {
+        // Found by `fuzz/run` (trajectory target): the scanner reported
+        // column 38 on a line of 35 characters.
+        let bytes = include_bytes!("../../fuzz/seeds/trajectory/found_column_past_line_end.yaml");
+        let text = std::str::from_utf8(bytes).unwrap();
+        let err = read_document(bytes, "a file").unwrap_err();
+        for e in err {
+            let line = text.split('\n').nth(e.mark.line - 1).unwrap();
+            assert!(e.mark.col <= line.chars().count() + 1, "{e:?}");
+        }
     }
 
     #[test]
