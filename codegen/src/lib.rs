@@ -58,15 +58,23 @@ pub struct Checked {
     pub plant: validate::PlantSection,
 }
 
-/// The YAML tree of `bytes`, or None with the problems reported.
-fn parse_tree(report: &mut Reporter, bytes: &[u8]) -> Option<yaml::Node> {
-    match yaml::read_document(bytes, "a YAML robot description") {
+/// The YAML tree of `bytes` ([`yaml::read_document`]), or None with the
+/// problems reported: `what` names the kind of file in an encoding error,
+/// `expected` is the help of an empty one. Descriptions, plant files and
+/// trajectories are all read through here.
+pub(crate) fn read_tree(
+    report: &mut Reporter,
+    bytes: &[u8],
+    what: &str,
+    expected: &str,
+) -> Option<yaml::Node> {
+    match yaml::read_document(bytes, what) {
         Ok(Some(root)) => Some(root),
         Ok(None) => {
             report.error(
                 Mark::at(1, 1),
                 "the file is empty (no YAML document)",
-                format!("expected {}", description::help("")),
+                format!("expected {expected}"),
             );
             None
         }
@@ -77,6 +85,16 @@ fn parse_tree(report: &mut Reporter, bytes: &[u8]) -> Option<yaml::Node> {
             None
         }
     }
+}
+
+/// The YAML tree of a description, or None with the problems reported.
+fn parse_tree(report: &mut Reporter, bytes: &[u8]) -> Option<yaml::Node> {
+    read_tree(
+        report,
+        bytes,
+        "a YAML robot description",
+        description::help(""),
+    )
 }
 
 /// Decode, validate and model a parsed description.

@@ -152,6 +152,7 @@ pub fn violation(v: f64, limit: Limit) -> Option<String> {
 /// written: it overflowed to ±∞ or fell below the smallest normal `f64`
 /// (a subnormal, or a non-zero number read as 0).
 pub fn unrepresentable(text: &str, v: f64) -> Option<String> {
+    let shown = crate::schema::clipped(text);
     let mantissa = text
         .trim()
         .split(['e', 'E'])
@@ -161,12 +162,12 @@ pub fn unrepresentable(text: &str, v: f64) -> Option<String> {
     let nonzero_digits = mantissa.bytes().any(|b| (b'1'..=b'9').contains(&b));
     if v.is_infinite() {
         Some(format!(
-            "is `{text}`, beyond the largest number an f64 holds ({:e})",
+            "is `{shown}`, beyond the largest number an f64 holds ({:e})",
             f64::MAX
         ))
     } else if (v == 0.0 && nonzero_digits) || (v != 0.0 && v.abs() < f64::MIN_POSITIVE) {
         Some(format!(
-            "is `{text}`, closer to 0 than the smallest normal f64 ({:e}), so it cannot be represented",
+            "is `{shown}`, closer to 0 than the smallest normal f64 ({:e}), so it cannot be represented",
             f64::MIN_POSITIVE
         ))
     } else {

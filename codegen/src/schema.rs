@@ -400,13 +400,11 @@ impl Decoder<'_> {
 /// finite, and a number an f64 cannot hold is refused in the user's digits
 /// ([`crate::limits::unrepresentable`]).
 fn not_finite_or_unrepresentable(text: &str, v: f64) -> Option<String> {
-    let shown: String = text.chars().take(40).collect();
     if v.is_nan() || text.to_ascii_lowercase().contains("inf") {
-        Some(format!("is `{shown}`, not a finite number"))
+        Some(format!("is `{}`, not a finite number", clipped(text)))
     } else {
-        // The whole text decides (a 0 followed by 330 zeros and a 1 is not 0);
-        // the message shows its first characters.
-        crate::limits::unrepresentable(text, v).map(|why| why.replacen(text, &shown, 1))
+        // The whole text decides (a 0 followed by 330 zeros and a 1 is not 0).
+        crate::limits::unrepresentable(text, v)
     }
 }
 

@@ -16,7 +16,7 @@
 
 use crate::diagnostics::{Diagnostics, Reporter};
 use crate::schema::{Decoder, Field};
-use crate::yaml::{self, Mark};
+use crate::yaml;
 
 /// One segment as read.
 #[derive(Clone, Debug, PartialEq)]
@@ -147,22 +147,9 @@ pub fn parse_trajectory(
 ) -> Result<TrajectoryFile, Diagnostics> {
     let dof = limits.dof;
     let mut report = Reporter::new(file);
-    let root = match yaml::read_document(bytes, "a YAML trajectory file") {
-        Ok(Some(root)) => root,
-        Ok(None) => {
-            report.error(
-                Mark::at(1, 1),
-                "the file is empty",
-                format!("expected {}", help("")),
-            );
-            return Err(report.finish());
-        }
-        Err(errors) => {
-            for e in errors {
-                report.error(e.mark, e.message, e.help);
-            }
-            return Err(report.finish());
-        }
+    let Some(root) = crate::read_tree(&mut report, bytes, "a YAML trajectory file", help(""))
+    else {
+        return Err(report.finish());
     };
     let mut segments_mark = root.mark;
     let mut dec = Decoder {
