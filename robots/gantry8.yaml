@@ -29,10 +29,7 @@ mpc:
   dt: 0.02
   prediction_horizon: 8
   control_horizon: 2
-  weights:
-    state: [1e7, 1e7, 2e7, 1e7, 1e7, 1e7, 1e-3, 1e-3, 1e-3, 1e-3, 1e-3, 1e-3]
-    tension: 1e-2
-    tension_rate: 0.5
+  # No weights or tension_loop: derived from the robot (`cdpr check` prints them).
   qp_max_iterations: 24
   previous_tension: measured
 drives:
@@ -44,10 +41,6 @@ drives:
   tension_sensor_range: [-10, 500]
   fault_hold_time: 0.2
   cable_stiffness: 2e5        # EA, N: lengths from paid-out cable and the load pins
-tension_loop:
-  kp: 2e-3
-  ki: 5e-3
-  integral_limit: 30
 forward_kinematics:
   max_iterations: 25
   tolerance: 1e-11

@@ -24,10 +24,7 @@ mpc:
   dt: 0.01
   prediction_horizon: 6
   control_horizon: 3
-  weights:
-    state: [2e7, 2e7, 3.3e7, 2e7, 2e7, 2e7, 1.2e-3, 0.6e-3, 0.6e-3, 0.6e-3, 1.3e-3, 0.6e-3]
-    tension: 3.3e-3
-    tension_rate: 0.3
+  # No weights: derived from the robot (`cdpr check` prints them).
 drives:
   drum_radius: 0.075
   gear_ratio: 25

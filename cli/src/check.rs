@@ -1,6 +1,7 @@
 //! `cdpr check`: validate descriptions and summarise the valid ones.
 
 use cdpr_codegen::Checked;
+use cdpr_simulator::stability::{self, Margin};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -28,15 +29,108 @@ fn summary(path: &std::path::Path, checked: &Checked) -> String {
         r.mpc.qp_max_iterations,
         list(r.home.as_slice()),
         checked.home_margin,
+    ) + &derived(checked)
+}
+
+/// The values the description left out, as a fragment to paste and adjust.
+fn derived(checked: &Checked) -> String {
+    if checked.derived.is_empty() {
+        return String::new();
+    }
+    let fragment = cdpr_codegen::derive::fragment(&checked.derived);
+    let indented: Vec<String> = fragment.lines().map(|l| format!("    {l}")).collect();
+    format!(
+        "\n  derived   {} value{} the description leaves out (from the robot's own scales; paste to adjust):\n{}",
+        checked.derived.len(),
+        if checked.derived.len() == 1 { "" } else { "s" },
+        indented.join("\n")
     )
 }
 
+fn pose_text(p: &nalgebra::DVector<f64>) -> String {
+    let items: Vec<String> = p.iter().map(|x| format!("{x:.3}")).collect();
+    format!("[{}]", items.join(", "))
+}
+
+fn margin_text(m: &Margin) -> String {
+    let damping = if m.min_damping < 1.0 {
+        format!(
+            ", least damping ζ = {:.3} at {:.2} Hz",
+            m.min_damping, m.min_damping_hz
+        )
+    } else {
+        String::new()
+    };
+    format!("ρ = {:.5}{damping}", m.spectral_radius)
+}
+
+/// The closed loop linearised at home and across the workspace
+/// ([`cdpr_simulator::stability`]); false when it is unstable or lightly
+/// damped, with the single-field changes that would make it sound.
+fn stability(path: &std::path::Path, checked: &Checked) -> bool {
+    let robot = &checked.robot;
+    let params = crate::simulate::plant_params(checked);
+    let margins = stability::analyse(robot, robot, &params);
+    let Some(home) = margins.first() else {
+        return true;
+    };
+    let worst = stability::worst(&margins).unwrap_or(home);
+    outln!(
+        "  stability {} at home; worst of {} workspace poses: {} at {} ({} states, slowest mode: {})",
+        margin_text(home),
+        margins.len(),
+        margin_text(worst),
+        pose_text(&worst.pose),
+        worst.states,
+        worst.dominant
+    );
+    if worst.well_damped() {
+        return true;
+    }
+    let what = if worst.stable() {
+        format!(
+            "lightly damped (ζ = {:.3} < {})",
+            worst.min_damping,
+            stability::LIGHT_DAMPING
+        )
+    } else {
+        "unstable".to_string()
+    };
+    // A warning for now: the analysis's verdicts are being checked against
+    // the simulator (issue 12), and the bundled tunings sit at its edge.
+    errln!(
+        "{}: warning: the closed loop linearised without bounds is {what} holding {} ({}; the slowest mode is mostly the {})",
+        crate::shown(path),
+        pose_text(&worst.pose),
+        margin_text(worst),
+        worst.dominant
+    );
+    let fixes = stability::remedies(robot, robot, &params, &worst.pose);
+    if fixes.is_empty() {
+        errln!("  no single change of the MPC weights or tension-loop gains tried makes it sound: try `cdpr tune`");
+    }
+    for f in fixes {
+        errln!(
+            "  would fix it: {}: {} ({})",
+            f.field,
+            f.value,
+            margin_text(&f.margin)
+        );
+    }
+    false
+}
+
 /// Check every file; exit non-zero if any has a problem.
-pub fn run(robots: &[PathBuf]) -> ExitCode {
+pub fn run(robots: &[PathBuf], analyse: bool) -> ExitCode {
     let mut failed = false;
     for path in robots {
         match crate::load(path) {
-            Some(checked) => outln!("{}", summary(path, &checked)),
+            Some(checked) => {
+                outln!("{}", summary(path, &checked));
+                if analyse {
+                    stability(path, &checked);
+                }
+            }
             None => failed = true,
         }
     }

@@ -25,6 +25,7 @@ mod inspect;
 mod out;
 mod plot;
 mod simulate;
+mod workspace;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -48,6 +49,10 @@ enum Command {
         /// Robot description files (YAML).
         #[arg(required = true)]
         robots: Vec<PathBuf>,
+        /// Also linearise the closed loop at home and across the workspace
+        /// and print its margin (a few seconds per robot).
+        #[arg(long)]
+        stability: bool,
     },
     /// Emit the robot's no_std controller module, sized for it (to stdout by default).
     Generate {
@@ -132,6 +137,14 @@ enum Command {
         #[arg(long, default_value_t = 33.0)]
         seconds: f64,
     },
+    /// The wrench-feasible workspace: reach from home, how the experiments are sized, SVG slices.
+    Workspace {
+        /// Robot description file (YAML).
+        robot: PathBuf,
+        /// Write workspace_xy.svg (and xz, yz for spatial robots) into this directory.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+    },
     /// Show the kinematics, the tension distribution and the MPC's QP at one pose.
     Inspect {
         /// Robot description file (YAML).
@@ -170,7 +183,8 @@ fn main() -> ExitCode {
         }
     };
     let code = match cli.command {
-        Command::Check { robots } => check::run(&robots),
+        Command::Check { robots, stability } => check::run(&robots, stability),
+        Command::Workspace { robot, plot } => workspace::run(&robot, plot.as_deref()),
         Command::Generate { robot, output } => generate::generate(&robot, output.as_deref()),
         Command::Regen { root, check } => generate::regen(&root, check),
         Command::Bench {

@@ -64,7 +64,8 @@ fn load_trajectory(path: &Path, robot: &Robot) -> Option<Trajectory> {
 }
 
 /// The plant's parameters: the description's `plant:` section (its cable
-/// stiffness defaulting to the controller's), the simulator's defaults for the rest.
+/// stiffness and damping defaulting to the controller's, given or derived),
+/// the simulator's defaults for the rest.
 pub fn plant_params(checked: &cdpr_codegen::Checked) -> PlantParams {
     let d = PlantParams::default();
     let p = &checked.plant;
@@ -73,7 +74,10 @@ pub fn plant_params(checked: &cdpr_codegen::Checked) -> PlantParams {
             .cable_stiffness
             .or(checked.robot.drives.cable_stiffness)
             .unwrap_or(d.cable_stiffness),
-        cable_damping: p.cable_damping.unwrap_or(d.cable_damping),
+        cable_damping: p
+            .cable_damping
+            .or(checked.robot.drives.cable_damping)
+            .unwrap_or(d.cable_damping),
         winch_time_constant: p.winch_time_constant.unwrap_or(d.winch_time_constant),
         max_motor_acceleration: p.max_motor_acceleration.unwrap_or(d.max_motor_acceleration),
         encoder_counts_per_revolution: p

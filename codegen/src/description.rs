@@ -65,7 +65,9 @@ use crate::schema::{Decoder, Field, Section, Spanned};
 use crate::yaml::{Mark, Node, NodeKind};
 use cdpr_reference::robot::{KernelForm, Motion, PreviousTension};
 
-/// Defaults of the optional fields.
+/// Defaults of the optional fields that do not depend on the robot (those
+/// that do, the MPC weights, horizons, tension-loop gains and cable model,
+/// are derived by [`crate::derive`] from `cdpr_reference::tuning`).
 pub mod defaults {
     /// m.
     pub const DRUM_RADIUS: f64 = 0.05;
@@ -81,12 +83,6 @@ pub mod defaults {
     pub fn tension_sensor_range(tension_max: f64) -> [f64; 2] {
         [-0.1 * tension_max, 2.0 * tension_max]
     }
-    /// (m/s)/N.
-    pub const KP: f64 = 1.0e-3;
-    /// (m/s)/(N s).
-    pub const KI: f64 = 1.0e-2;
-    /// N s.
-    pub const INTEGRAL_LIMIT: f64 = 50.0;
     /// Gauss-Newton iterations.
     pub const FK_MAX_ITERATIONS: usize = 30;
     /// m, rad.
@@ -125,7 +121,7 @@ pub fn generic_path(path: &str) -> String {
 pub fn help(path: &str) -> &'static str {
     let normal = generic_path(path);
     match normal.as_str() {
-        "" => "a mapping with name, motion, gravity, platform, cables, tension, home and mpc",
+        "" => "a mapping with name, motion, gravity, platform, cables, tension and home (and optionally mpc, drives, tension_loop, forward_kinematics, plant, generator)",
         "name" => "an identifier: ASCII letters, digits and _, not starting with a digit, at most 64 characters, not a Rust keyword",
         "motion" => "`spatial` (n = 6) or `planar` (n = 3)",
         "gravity" => "[gx, gy, gz] in m/s² ([gx, gy] for planar motion)",
@@ -141,14 +137,14 @@ pub fn help(path: &str) -> &'static str {
         "tension.min" => "the minimum cable tension in N, a number >= 0 and below tension.max",
         "tension.max" => "the maximum cable tension in N, a number above tension.min",
         "home" => "the home pose: [x, y, z, roll, pitch, yaw] in m and rad ([x, y, angle] for planar motion)",
-        "mpc" => "a mapping with dt, prediction_horizon, control_horizon and weights",
-        "mpc.dt" => "the MPC sampling time in s, a number > 0",
-        "mpc.prediction_horizon" => "h_p, a whole number from 1 to 100",
-        "mpc.control_horizon" => "h_c, a whole number from 1 to h_p",
-        "mpc.weights" => "a mapping {state: [..], tension: .., tension_rate: ..}",
-        "mpc.weights.state" => "the K_Y diagonal: 2n numbers >= 0 (pose, then velocity)",
-        "mpc.weights.tension" => "K_U = tension · I, a number >= 0",
-        "mpc.weights.tension_rate" => "k_Δu, a number >= 0",
+        "mpc" => "a mapping with optional dt, prediction_horizon, control_horizon, weights, qp_max_iterations, previous_tension and disturbance_gain (each derived from the robot when absent: `cdpr check` prints them)",
+        "mpc.dt" => "the MPC sampling time in s, a number > 0 (default 0.01)",
+        "mpc.prediction_horizon" => "h_p, a whole number from 1 to 100 (default 6, or h_c if larger)",
+        "mpc.control_horizon" => "h_c, a whole number from 1 to h_p (default 3, or h_p if smaller)",
+        "mpc.weights" => "a mapping with optional state: [..], tension: .. and tension_rate: .. (each derived from the robot when absent)",
+        "mpc.weights.state" => "the K_Y diagonal: 2n numbers >= 0 (pose, then velocity; default derived from the robot's authority, see `cdpr check`)",
+        "mpc.weights.tension" => "K_U = tension · I, a number >= 0 (default 3e-4 · tension_rate)",
+        "mpc.weights.tension_rate" => "k_Δu, a number >= 0 (default 3e4 / (tension.max − tension.min)²)",
         "mpc.qp_max_iterations" => "a whole number from 1 to 10000 (default 3·m·h_c + 10)",
         "mpc.previous_tension" => "`commanded` (default) or `measured`",
         "drives" => "a mapping with optional drum_radius, gear_ratio, max_motor_velocity, counts_per_revolution, direction, tension_sensor_range, fault_hold_time and cable_stiffness",
@@ -160,13 +156,13 @@ pub fn help(path: &str) -> &'static str {
         "drives.tension_sensor_range" => "[lo, hi] in N with lo <= tension.min and hi >= tension.max: load-pin readings outside it are faults (default [-tension.max/10, 2·tension.max])",
         "drives.fault_hold_time" => "seconds of controlled hold on a persisting fault before the motors stop, a number >= 0 (default 0.5)",
         "drives.stuck_tension_time" => "how long a load pin may repeat its reading bit for bit before it counts as stuck, in s, a number >= 0 (0: never; default 0.25)",
-        "drives.cable_damping" => "the cables' damping c in N s/m, a number > 0 given with drives.cable_stiffness, so that the twist accounts for the cables' stretch rate (default: none)",
-        "mpc.disturbance_gain" => "the gain L of the disturbance estimate, a number from 0 (off, the default) to 1",
-        "drives.cable_stiffness" => "the cables' axial stiffness EA in N, a number > 0, so that lengths account for stretch under the measured tensions (default: none, inextensible cables)",
+        "drives.cable_damping" => "the cables' damping c in N s/m, a number > 0 given with drives.cable_stiffness, so that the twist accounts for the cables' stretch rate (default 2e-3 s · cable_stiffness)",
+        "mpc.disturbance_gain" => "the gain L of the disturbance estimate, a number from 0 (off) to 1 (default 1 − exp(−dt / 0.2 s))",
+        "drives.cable_stiffness" => "the cables' axial stiffness EA in N, a number > 0, so that lengths account for stretch under the measured tensions (default 250 · tension.max)",
         "tension_loop" => "a mapping with optional kp, ki and integral_limit",
-        "tension_loop.kp" => "the proportional gain in (m/s)/N, a number >= 0 (default 1e-3)",
-        "tension_loop.ki" => "the integral gain in (m/s)/(N s), a number >= 0 (default 1e-2)",
-        "tension_loop.integral_limit" => "the bound on the tension-error integral in N s, a number >= 0 (default 50)",
+        "tension_loop.kp" => "the proportional gain in (m/s)/N, a number >= 0 (default 0.5 · l_min / (EA · dt), from the stiffest cable at home)",
+        "tension_loop.ki" => "the integral gain in (m/s)/(N s), a number >= 0 (default kp / (20 · dt))",
+        "tension_loop.integral_limit" => "the bound on the tension-error integral in N s, a number >= 0 (default (tension.max − tension.min) / 4 · 1 s)",
         "forward_kinematics" => "a mapping with optional max_iterations, tolerance and residual_limit",
         "forward_kinematics.max_iterations" => "a whole number from 1 to 1000 (default 30)",
         "forward_kinematics.tolerance" => "the Gauss-Newton step tolerance in m and rad, a number > 0 (default 1e-10)",
@@ -174,8 +170,8 @@ pub fn help(path: &str) -> &'static str {
         "generator" => "a mapping of code-generation options: kernels",
         "generator.kernels" => "`auto` (default: unrolled up to 4 QP variables, loops above), `unrolled` or `loops`",
         "plant" => "a mapping of the simulated plant's parameters: cable_stiffness, cable_damping, integration_step, winch_time_constant, max_motor_acceleration, encoder_counts_per_revolution, load_pin_noise, seed",
-        "plant.cable_stiffness" => "the plant's cable stiffness EA in N, a number > 0 (default: drives.cable_stiffness, else 1e5)",
-        "plant.cable_damping" => "the plant's cable damping in N s/m, a number >= 0 (default 200)",
+        "plant.cable_stiffness" => "the plant's cable stiffness EA in N, a number > 0 (default: drives.cable_stiffness)",
+        "plant.cable_damping" => "the plant's cable damping in N s/m, a number >= 0 (default: drives.cable_damping)",
         "plant.integration_step" => "the plant's RK4 step in s, a number > 0, at most mpc.dt and at least mpc.dt / 1e4 (default 2e-4, or mpc.dt / 1e4 if longer)",
         "plant.winch_time_constant" => "the plant's motor velocity lag in s, a number >= 0 (default 0.01)",
         "plant.max_motor_acceleration" => "the plant's motor acceleration limit in rad/s^2, a number > 0 (default 5000)",
@@ -207,7 +203,7 @@ const TOP: &[Field] = &[
     required("cables"),
     required("tension"),
     required("home"),
-    required("mpc"),
+    optional("mpc"),
     optional("drives"),
     optional("tension_loop"),
     optional("forward_kinematics"),
@@ -233,18 +229,18 @@ const PLATFORM: &[Field] = &[
 const CABLE: &[Field] = &[required("frame"), required("platform")];
 const TENSION: &[Field] = &[required("min"), required("max")];
 const MPC: &[Field] = &[
-    required("dt"),
-    required("prediction_horizon"),
-    required("control_horizon"),
-    required("weights"),
+    optional("dt"),
+    optional("prediction_horizon"),
+    optional("control_horizon"),
+    optional("weights"),
     optional("qp_max_iterations"),
     optional("previous_tension"),
     optional("disturbance_gain"),
 ];
 const WEIGHTS: &[Field] = &[
-    required("state"),
-    required("tension"),
-    required("tension_rate"),
+    optional("state"),
+    optional("tension"),
+    optional("tension_rate"),
 ];
 const DRIVES: &[Field] = &[
     optional("drum_radius"),

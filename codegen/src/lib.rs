@@ -29,6 +29,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod builder;
+pub mod derive;
 pub mod description;
 pub mod diagnostics;
 pub mod emit;
@@ -52,6 +53,9 @@ use yaml::Mark;
 pub struct Checked {
     /// The validated robot.
     pub robot: Robot,
+    /// The values the description left out and that were derived from the
+    /// robot ([`derive`]), in the order they were derived.
+    pub derived: Vec<derive::Derived>,
     /// How far inside the tension limits the home pose can be held, N.
     pub home_margin: f64,
     /// The simulated plant's parameters (`plant:`), for the simulator.
@@ -100,13 +104,14 @@ fn parse_tree(report: &mut Reporter, bytes: &[u8]) -> Option<yaml::Node> {
 /// Decode, validate and model a parsed description.
 fn check_tree(mut report: Reporter, root: &yaml::Node) -> Result<Checked, Diagnostics> {
     let raw = description::decode(root, &mut report);
-    let robot = validate::build(&raw, &mut report);
-    let margin = robot
+    let built = validate::build(&raw, &mut report);
+    let margin = built
         .as_ref()
-        .and_then(|r| validate::check_model(r, &raw, &mut report));
-    match (robot, margin) {
-        (Some(robot), Some(home_margin)) if report.count() == 0 => Ok(Checked {
+        .and_then(|(r, _)| validate::check_model(r, &raw, &mut report));
+    match (built, margin) {
+        (Some((robot, derived)), Some(home_margin)) if report.count() == 0 => Ok(Checked {
             robot,
+            derived,
             home_margin,
             plant: validate::plant_section(&raw),
         }),

@@ -8,6 +8,7 @@
 //! and the QP Hessian is positive definite. Every problem of a stage is
 //! reported, each at the value it concerns.
 
+use crate::derive::Derived;
 use crate::description::{defaults, help, RawDescription, RawInertia};
 use crate::diagnostics::Reporter;
 use crate::limits;
@@ -19,6 +20,7 @@ use cdpr_reference::kinematics::{cable_lengths, wrench_matrix};
 use cdpr_reference::prediction::{condensed_prediction, hold_reference, mpc_qp};
 use cdpr_reference::qp::cholesky::cholesky;
 use cdpr_reference::robot::*;
+use cdpr_reference::tuning::{self, Knobs};
 use nalgebra::{DVector, Matrix3, Vector3};
 
 /// Most cables a description may have.
@@ -180,7 +182,7 @@ fn inertia_matrix(raw: &RawInertia) -> Matrix3<f64> {
 }
 
 /// First-stage rules, then the robot if they all pass.
-pub fn build(raw: &RawDescription, report: &mut Reporter) -> Option<Robot> {
+pub fn build(raw: &RawDescription, report: &mut Reporter) -> Option<(Robot, Vec<Derived>)> {
     let before = report.count();
     let mut r = Rules { report };
     if let Some(name) = &raw.name {
@@ -219,12 +221,13 @@ pub fn build(raw: &RawDescription, report: &mut Reporter) -> Option<Robot> {
         r.in_limits(t, "tension.max");
     }
     r.positive(&raw.dt, "mpc.dt");
-    r.periods(&raw.fault_hold_time, &raw.dt, "drives.fault_hold_time");
-    r.periods(
-        &raw.stuck_tension_time,
-        &raw.dt,
-        "drives.stuck_tension_time",
-    );
+    // Rules that compare with Δt use the derived one when none is given.
+    let dt = raw.dt.clone().or(Some(Spanned {
+        value: tuning::DEFAULT_DT,
+        mark: raw.root,
+    }));
+    r.periods(&raw.fault_hold_time, &dt, "drives.fault_hold_time");
+    r.periods(&raw.stuck_tension_time, &dt, "drives.stuck_tension_time");
     r.all_in_limits(&raw.gravity, "gravity");
     r.all_in_limits(&raw.home, "home");
     r.all_in_limits(&raw.center_of_mass, "platform.center_of_mass");
@@ -242,7 +245,12 @@ pub fn build(raw: &RawDescription, report: &mut Reporter) -> Option<Robot> {
         1,
         MAX_PREDICTION_HORIZON,
     );
-    r.count_in(&raw.control_horizon, "mpc.control_horizon", 1, usize::MAX);
+    r.count_in(
+        &raw.control_horizon,
+        "mpc.control_horizon",
+        1,
+        MAX_PREDICTION_HORIZON,
+    );
     if let (Some(hp), Some(hc)) = (&raw.prediction_horizon, &raw.control_horizon) {
         if hc.value > hp.value && hc.value >= 1 {
             r.report.error(
@@ -326,7 +334,7 @@ pub fn build(raw: &RawDescription, report: &mut Reporter) -> Option<Robot> {
     r.positive(&raw.plant_cable_stiffness, "plant.cable_stiffness");
     r.non_negative(&raw.plant_cable_damping, "plant.cable_damping");
     r.positive(&raw.plant_integration_step, "plant.integration_step");
-    if let (Some(h), Some(dt)) = (&raw.plant_integration_step, &raw.dt) {
+    if let (Some(h), Some(dt)) = (&raw.plant_integration_step, &dt) {
         if h.value > dt.value && dt.value > 0.0 {
             r.wrong(
                 h.mark,
@@ -476,7 +484,7 @@ pub fn build(raw: &RawDescription, report: &mut Reporter) -> Option<Robot> {
     if report.count() > before {
         return None;
     }
-    assemble(raw, inertia?)
+    assemble(raw, inertia?, &Knobs::default())
 }
 
 fn check_inertia(r: &mut Rules, s: &Spanned<RawInertia>) -> Option<Matrix3<f64>> {
@@ -548,8 +556,36 @@ fn or<T: Copy>(v: &Option<Spanned<T>>, default: T) -> T {
     v.as_ref().map(|s| s.value).unwrap_or(default)
 }
 
-/// The robot, once the first stage found nothing (every required value is present).
-fn assemble(raw: &RawDescription, inertia: Matrix3<f64>) -> Option<Robot> {
+/// h_p and h_c as given, or derived: the defaults, with h_c at most h_p
+/// and h_p at least h_c when only one is given.
+fn horizons(raw: &RawDescription) -> (usize, usize) {
+    let given = |v: &Option<Spanned<usize>>| v.as_ref().map(|s| s.value);
+    match (given(&raw.prediction_horizon), given(&raw.control_horizon)) {
+        (Some(hp), Some(hc)) => (hp, hc),
+        (Some(hp), None) => (hp, tuning::DEFAULT_CONTROL_HORIZON.min(hp)),
+        (None, Some(hc)) => (tuning::DEFAULT_PREDICTION_HORIZON.max(hc), hc),
+        (None, None) => (
+            tuning::DEFAULT_PREDICTION_HORIZON,
+            tuning::DEFAULT_CONTROL_HORIZON,
+        ),
+    }
+}
+
+/// The robot, once the first stage found nothing (every required value is
+/// present), with the values it leaves out derived ([`crate::derive`]).
+pub fn assemble(
+    raw: &RawDescription,
+    inertia: Matrix3<f64>,
+    knobs: &Knobs,
+) -> Option<(Robot, Vec<Derived>)> {
+    let mut robot = assemble_given(raw, inertia)?;
+    let derived = crate::derive::fill(raw, &mut robot, knobs);
+    Some((robot, derived))
+}
+
+/// The robot with the given values, Δt and the horizons; the derived ones
+/// are placeholders that [`crate::derive::fill`] replaces.
+fn assemble_given(raw: &RawDescription, inertia: Matrix3<f64>) -> Option<Robot> {
     let motion = raw.motion.as_ref()?.value;
     let cables: Vec<Cable> = raw
         .cables
@@ -563,7 +599,7 @@ fn assemble(raw: &RawDescription, inertia: Matrix3<f64>) -> Option<Robot> {
             })
         })
         .collect::<Option<_>>()?;
-    let control_horizon = raw.control_horizon.as_ref()?.value;
+    let (prediction_horizon, control_horizon) = horizons(raw);
     let qp_size = cables.len() * control_horizon;
     let cable_count = cables.len();
     Some(Robot {
@@ -582,12 +618,15 @@ fn assemble(raw: &RawDescription, inertia: Matrix3<f64>) -> Option<Robot> {
         tension_max: raw.tension_max.as_ref()?.value,
         home: DVector::from_vec(raw.home.as_ref()?.value.clone()),
         mpc: MpcParams {
-            dt: raw.dt.as_ref()?.value,
-            prediction_horizon: raw.prediction_horizon.as_ref()?.value,
+            dt: or(&raw.dt, tuning::DEFAULT_DT),
+            prediction_horizon,
             control_horizon,
-            state_weights: raw.state_weights.as_ref()?.value.clone(),
-            tension_weight: raw.tension_weight.as_ref()?.value,
-            tension_rate_weight: raw.tension_rate_weight.as_ref()?.value,
+            state_weights: raw
+                .state_weights
+                .as_ref()
+                .map_or_else(Vec::new, |w| w.value.clone()),
+            tension_weight: or(&raw.tension_weight, 0.0),
+            tension_rate_weight: or(&raw.tension_rate_weight, 0.0),
             qp_max_iterations: or(&raw.qp_max_iterations, defaults::qp_max_iterations(qp_size)),
             disturbance_gain: or(&raw.disturbance_gain, 0.0),
             previous_tension: or(&raw.previous_tension, PreviousTension::Commanded),
@@ -611,9 +650,9 @@ fn assemble(raw: &RawDescription, inertia: Matrix3<f64>) -> Option<Robot> {
             stuck_tension_time: or(&raw.stuck_tension_time, defaults::STUCK_TENSION_TIME),
         },
         tension_loop: TensionLoopParams {
-            kp: or(&raw.kp, defaults::KP),
-            ki: or(&raw.ki, defaults::KI),
-            integral_limit: or(&raw.integral_limit, defaults::INTEGRAL_LIMIT),
+            kp: or(&raw.kp, 0.0),
+            ki: or(&raw.ki, 0.0),
+            integral_limit: or(&raw.integral_limit, 0.0),
         },
         kernels: or(&raw.kernels, KernelForm::Auto),
         forward_kinematics: ForwardKinematicsParams {

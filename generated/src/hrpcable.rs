@@ -73,7 +73,7 @@ const MOTOR_RADIANS_PER_LENGTH: f64 = 3.333333333333333e2;
 pub const MAX_MOTOR_VELOCITY: f64 = 600.0;
 const TENSION_KP: f64 = 0.003;
 const TENSION_KI: f64 = 0.015;
-const TENSION_INTEGRAL_LIMIT: f64 = 50.0;
+const TENSION_INTEGRAL_LIMIT: f64 = 75.0;
 /// z of eq. (9) from the measured tensions (true) or the last set-point (false).
 pub const PREVIOUS_TENSION_MEASURED: bool = false;
 /// Cable damping c, N s/m (Kelvin-Voigt: τ = τ_e + c · stretch rate).

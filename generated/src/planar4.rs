@@ -47,23 +47,29 @@ pub const HOLD_TENSIONS: [f64; CABLES] = [
 ];
 /// Cable paid out at motor angle zero (unstretched under HOLD_TENSIONS), m.
 pub const UNSTRETCHED_HOME_LENGTHS: [f64; CABLES] = [
-    2.478911051248108e0,
-    2.478911051248108e0,
-    2.478911051248108e0,
-    2.478911051248108e0,
+    2.478415368174473e0,
+    2.478415368174473e0,
+    2.4765907020932403e0,
+    2.4765907020932403e0,
 ];
 /// 1/EA of the cables, 1/N (0: inextensible): a cable under τ is (1 + τ/EA) times its paid-out length.
-pub const CABLE_COMPLIANCE: f64 = 0.0;
+pub const CABLE_COMPLIANCE: f64 = 0.00002;
 /// Cable length per motor radian, drum_radius / gear_ratio, m/rad.
 pub const LENGTH_PER_MOTOR_RADIAN: f64 = 0.003;
 const MOTOR_RADIANS_PER_LENGTH: f64 = 3.333333333333333e2;
 /// Largest motor velocity command, rad/s.
 pub const MAX_MOTOR_VELOCITY: f64 = 400.0;
-const TENSION_KP: f64 = 0.001;
-const TENSION_KI: f64 = 0.01;
-const TENSION_INTEGRAL_LIMIT: f64 = 50.0;
+const TENSION_KP: f64 = 0.002479;
+const TENSION_KI: f64 = 0.01239;
+const TENSION_INTEGRAL_LIMIT: f64 = 47.5;
 /// z of eq. (9) from the measured tensions (true) or the last set-point (false).
 pub const PREVIOUS_TENSION_MEASURED: bool = false;
+/// Cable damping c, N s/m (Kelvin-Voigt: τ = τ_e + c · stretch rate).
+pub const CABLE_DAMPING: f64 = 100.0;
+/// Δt EA / c, m: Δt over the elastic-tension lag L c / EA is this over L.
+const STRETCH_FILTER_RATE: f64 = 5.0;
+/// Gain L of the disturbance estimate.
+pub const DISTURBANCE_GAIN: f64 = 0.04877;
 /// Shorter cables are treated as degenerate (the unit vector is undefined), m.
 const MIN_CABLE_LENGTH: f64 = 1e-9;
 /// Where a QP variable stands with respect to its bounds.
@@ -1483,6 +1489,9 @@ pub struct Controller {
     last_setpoints: Option<[f64; CABLES]>,
     active_set: [Bound; QP_SIZE],
     integral: [f64; CABLES],
+    elastic_tensions: Option<[f64; CABLES]>,
+    disturbance: [f64; DOF],
+    last_motion: Option<([f64; DOF], [f64; DOF])>,
 }
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Default for Controller {
@@ -1499,11 +1508,14 @@ impl Controller {
             last_setpoints: None,
             active_set: [Bound::Free; QP_SIZE],
             integral: [0.0; CABLES],
+            elastic_tensions: None,
+            disturbance: [0.0; DOF],
+            last_motion: None,
         }
     }
     /// d, the estimated unmodelled acceleration (zero when `mpc.disturbance_gain` is 0).
     pub fn disturbance(&self) -> [f64; DOF] {
-        [0.0; DOF]
+        self.disturbance
     }
     /// Set the QP's warm start (for tests and replays).
     pub fn set_active_set(&mut self, active_set: [Bound; QP_SIZE]) {
@@ -1589,6 +1601,28 @@ impl Controller {
         for (v, &t) in length_rates.iter_mut().zip(measurements.tensions.iter()) {
             *v = *v * LENGTH_PER_MOTOR_RADIAN * stretch(t);
         }
+        // Kelvin-Voigt cables: τ_e lags τ by T_c = L c/EA (backward Euler), and the stretch rate (τ − τ_e)/c adds to l̇.
+        let mut elastic = measurements.tensions;
+        if let Some(last) = self.elastic_tensions {
+            for (((e, &last_e), &t), &l) in elastic
+                .iter_mut()
+                .zip(last.iter())
+                .zip(measurements.tensions.iter())
+                .zip(unstretched.iter())
+            {
+                let x = STRETCH_FILTER_RATE / l;
+                if x.is_finite() && x > 0.0 {
+                    *e = (last_e + x * t) / (1.0 + x);
+                }
+            }
+        }
+        for ((v, &t), &e) in length_rates
+            .iter_mut()
+            .zip(measurements.tensions.iter())
+            .zip(elastic.iter())
+        {
+            *v += (t - e) / CABLE_DAMPING;
+        }
         let geometry = cable_geometry(&pose)
             .ok_or((StepStatus::ForwardKinematicsFailed, fk_iterations))?;
         let w = geometry.wrench;
@@ -1605,6 +1639,35 @@ impl Controller {
         // Dynamics (eqs. 1-2): ẍ = M⁻¹W τ + M⁻¹(g − C ẋ).
         let (per_tension, free_accel) = accelerations(&pose, &twist, &w)
             .ok_or((StepStatus::ModelSingular, fk_iterations))?;
+        // Disturbance d: the residual of the twist's change against M⁻¹(W τ + g − C ẋ), filtered, within what the cables could produce.
+        let mut accel = free_accel;
+        for (a, row) in accel.iter_mut().zip(per_tension.iter()) {
+            for (&p, &t) in row.iter().zip(measurements.tensions.iter()) {
+                *a += p * t;
+            }
+        }
+        let mut disturbance = self.disturbance;
+        if let Some((last_twist, last_accel)) = self.last_motion {
+            for (r, d) in disturbance.iter_mut().enumerate() {
+                let (Some(&v), Some(&lv), Some(&a), Some(&la), Some(row)) = (
+                    twist.get(r),
+                    last_twist.get(r),
+                    accel.get(r),
+                    last_accel.get(r),
+                    per_tension.get(r),
+                ) else {
+                    continue;
+                };
+                let residual = (v - lv) / DT - 0.5 * (la + a);
+                let bound = TENSION_MAX
+                    * row.iter().fold(0.0, |s, p| s + libm::fabs(*p));
+                *d = (*d + DISTURBANCE_GAIN * (residual - *d)).max(-bound).min(bound);
+            }
+        }
+        let mut free_accel = free_accel;
+        for (a, &d) in free_accel.iter_mut().zip(disturbance.iter()) {
+            *a += d;
+        }
         // z of eq. (9): the last set-point, or the measured tensions.
         let previous = match self.last_setpoints {
             Some(last) if !PREVIOUS_TENSION_MEASURED => last,
@@ -1676,6 +1739,9 @@ impl Controller {
         self.active_set = solution.active_set;
         self.last_setpoints = Some(setpoints);
         self.last_pose = pose;
+        self.elastic_tensions = Some(elastic);
+        self.disturbance = disturbance;
+        self.last_motion = Some((twist, accel));
         Ok(StepOutput {
             tension_setpoints: setpoints,
             motor_velocity_commands: commands,
@@ -1712,6 +1778,8 @@ impl Controller {
             _ => [0.0; CABLES],
         };
         self.last_setpoints = Some(setpoints);
+        self.elastic_tensions = None;
+        self.last_motion = None;
         StepOutput {
             tension_setpoints: setpoints,
             motor_velocity_commands: commands,

@@ -126,6 +126,8 @@ pub struct Controller {
     /// The last QP and its warm start, when recording (for benchmarks).
     recorded_qp: Option<(crate::qp::BoxQp, Vec<Bound>)>,
     record_qp: bool,
+    /// Apply the MPC's law without its bounds (see [`Controller::unconstrained_law`]).
+    unconstrained: bool,
 }
 
 impl Controller {
@@ -142,6 +144,7 @@ impl Controller {
             last_motion: None,
             recorded_qp: None,
             record_qp: false,
+            unconstrained: false,
             robot,
         }
     }
@@ -264,6 +267,11 @@ impl Controller {
         if self.record_qp {
             self.recorded_qp = Some((qp.clone(), self.active_set.clone()));
         }
+        let mut qp = qp;
+        if self.unconstrained {
+            qp.lower.fill(f64::NEG_INFINITY);
+            qp.upper.fill(f64::INFINITY);
+        }
         let solution = solve(&qp, Some(&self.active_set), robot.mpc.qp_max_iterations);
         // Overflowing inputs can make H or d non-finite; never pass that on.
         let finite = solution.x.iter().all(|x| x.is_finite());
@@ -280,7 +288,11 @@ impl Controller {
             }
         };
         let setpoints = DVector::from_fn(m, |i, _| {
-            solution.x[i].clamp(robot.tension_min, robot.tension_max)
+            if self.unconstrained {
+                solution.x[i]
+            } else {
+                solution.x[i].clamp(robot.tension_min, robot.tension_max)
+            }
         });
         let next = model.step(&state, &setpoints);
         let mpc_twist = next.rows(n, n).into_owned();
@@ -318,6 +330,59 @@ impl Controller {
                 fk_iterations: fk.iterations,
             },
         })
+    }
+
+    /// The controller's dynamic state as one vector, for linearising the
+    /// closed loop: the tension loop's integral, the previous set-points
+    /// (z of eq. 9), the stretch filter's τ_e, the disturbance estimate d,
+    /// and the last twist and acceleration the residual of d is formed
+    /// from (the parts not yet set are left out).
+    pub fn state_vector(&self) -> DVector<f64> {
+        let mut v: Vec<f64> = self.tension_loop.integral.iter().copied().collect();
+        let parts = [self.last_setpoints.as_ref(), self.elastic_tensions.as_ref()];
+        v.extend(parts.into_iter().flatten().flat_map(|p| p.iter().copied()));
+        v.extend(self.disturbance.iter());
+        if let Some((twist, accel)) = &self.last_motion {
+            v.extend(twist.iter().chain(accel.iter()));
+        }
+        DVector::from_vec(v)
+    }
+
+    /// Set the state [`Controller::state_vector`] returned, in the same
+    /// layout (a vector of another length is ignored).
+    pub fn set_state_vector(&mut self, v: &DVector<f64>) {
+        if v.len() != self.state_vector().len() {
+            return;
+        }
+        let mut at = 0;
+        let mut take = |dst: &mut DVector<f64>| {
+            let len = dst.len();
+            dst.copy_from(&v.rows(at, len));
+            at += len;
+        };
+        take(&mut self.tension_loop.integral);
+        if let Some(p) = self.last_setpoints.as_mut() {
+            take(p);
+        }
+        if let Some(p) = self.elastic_tensions.as_mut() {
+            take(p);
+        }
+        take(&mut self.disturbance);
+        if let Some((twist, accel)) = self.last_motion.as_mut() {
+            take(twist);
+            take(accel);
+        }
+    }
+
+    /// Drop the QP's bounds: the step then applies the MPC's unconstrained
+    /// law, affine in the measurements, which is what linearising the
+    /// closed loop needs. For analysis only: the set-points may then leave
+    /// [τ_min, τ_max], which a controller on a robot never does.
+    pub fn unconstrained_law(&mut self, on: bool) {
+        self.unconstrained = on;
+        if on {
+            self.active_set.fill(Bound::Free);
+        }
     }
 
     /// Keep a copy of every QP solved (see [`Controller::take_recorded_qp`]).

@@ -53,6 +53,7 @@ pub mod qp;
 pub mod robot;
 pub mod rotation;
 pub mod tension_loop;
+pub mod tuning;
 
 /// The names most users need.
 pub mod prelude {

@@ -11,7 +11,9 @@ pub mod faults;
 pub mod generated;
 pub mod plant;
 pub mod scenarios;
+pub mod stability;
 pub mod trajectory;
+pub mod workspace;
 
 pub use plant::{Plant, PlantParams, SensorReadings};
 pub use trajectory::{PayloadEvent, Segment, Trajectory};

@@ -329,6 +329,63 @@ impl Plant {
             .map(|a| (a / resolution).round() * resolution)
     }
 
+    /// The plant's dynamic state as one vector, for linearisation
+    /// ([`crate::stability`]): the centre of mass, the roll-pitch-yaw angles,
+    /// the velocity and the angular velocity (planar robots: the in-plane
+    /// components only), then per cable the motor angle, the motor velocity
+    /// and the encoders' velocity estimate of the last period.
+    pub fn state_vector(&self) -> DVector<f64> {
+        let s = &self.state;
+        let angles = angles_from_matrix(&s.rotation);
+        let mut v: Vec<f64> = match self.robot.motion {
+            Motion::Spatial => [s.com, angles, s.velocity, s.omega]
+                .iter()
+                .flat_map(|x| x.iter().copied())
+                .collect(),
+            Motion::Planar => vec![
+                s.com[0],
+                s.com[1],
+                angles[2],
+                s.velocity[0],
+                s.velocity[1],
+                s.omega[2],
+            ],
+        };
+        v.extend(s.motor_angle.iter());
+        v.extend(s.motor_velocity.iter());
+        v.extend(self.encoder_velocity.iter());
+        DVector::from_vec(v)
+    }
+
+    /// Set the state [`Plant::state_vector`] returns (a vector of another
+    /// length is ignored); the encoders then read the new motor angles.
+    pub fn set_state_vector(&mut self, v: &DVector<f64>) {
+        let m = self.robot.cable_count();
+        let rigid = 2 * self.robot.dof();
+        if v.len() != rigid + 3 * m {
+            return;
+        }
+        let s = &mut self.state;
+        match self.robot.motion {
+            Motion::Spatial => {
+                s.com = Vector3::new(v[0], v[1], v[2]);
+                s.rotation = rotation_matrix(&Vector3::new(v[3], v[4], v[5]));
+                s.velocity = Vector3::new(v[6], v[7], v[8]);
+                s.omega = Vector3::new(v[9], v[10], v[11]);
+            }
+            Motion::Planar => {
+                s.com = Vector3::new(v[0], v[1], s.com[2]);
+                s.rotation = rotation_matrix(&Vector3::new(0.0, 0.0, v[2]));
+                s.velocity = Vector3::new(v[3], v[4], 0.0);
+                s.omega = Vector3::new(0.0, 0.0, v[5]);
+            }
+        }
+        s.motor_angle.copy_from(&v.rows(rigid, m));
+        s.motor_velocity.copy_from(&v.rows(rigid + m, m));
+        self.encoder_velocity.copy_from(&v.rows(rigid + 2 * m, m));
+        self.last_encoder = self.encoder();
+    }
+
     /// What the sensors report now.
     pub fn sensors(&mut self) -> SensorReadings {
         let tensions = self.tensions();

@@ -3,9 +3,13 @@
 
 use crate::closed_loop::Sample;
 use crate::trajectory::{PayloadEvent, Segment, Trajectory};
+use crate::workspace::{
+    axes, frame_size, largest_fraction, reach, required_tension_max, working_margin, Axes,
+};
 use cdpr_reference::controller::StepStatus;
 use cdpr_reference::distribution::holding_margin;
 use cdpr_reference::robot::{Motion, Robot};
+use cdpr_reference::tuning;
 use nalgebra::DVector;
 
 /// A named run: a trajectory, and the controller's tension limit if it differs.
@@ -13,8 +17,8 @@ use nalgebra::DVector;
 pub struct Scenario {
     /// Name, as `--scenario` takes it.
     pub name: &'static str,
-    /// What it shows.
-    pub description: &'static str,
+    /// What it shows, with the sizes computed for this robot.
+    pub description: String,
     /// The reference (and plant-only payload events).
     pub trajectory: Trajectory,
     /// The controller's τ_max for this run (the plant is unchanged).
@@ -33,106 +37,271 @@ pub const SCENARIOS: &[&str] = &[
 /// the platform lifts it off its support (the set-up of the paper's Fig. 7).
 pub const PAYLOAD_PICKUP_TIME: f64 = 0.2;
 
-fn pose(robot: &Robot, v: [f64; 6]) -> DVector<f64> {
-    match robot.motion {
-        Motion::Spatial => DVector::from_row_slice(&v),
-        Motion::Planar => DVector::from_vec(vec![v[0], v[1], v[5]]),
+/// Peak acceleration of a sized motion, m/s² (HRPCable's 3.6 m in 8 s).
+const PEAK_ACCELERATION: f64 = 0.33;
+
+/// How a robot's experiments are sized from its own workspace.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sizing {
+    /// The coordinates moved along.
+    pub axes: Axes,
+    /// Reach from home (the shorter side) along the first and second
+    /// horizontal axes, the vertical one and the rotation, with the working margin.
+    pub reach: [f64; 4],
+    /// The pick-and-place waypoints, relative to home, as (u, v, w, rotation).
+    pub waypoints: Vec<[f64; 4]>,
+    /// The fraction of the template kept so that the whole path has the margin.
+    pub fraction: f64,
+    /// Largest acceleration of the motions, m/s².
+    pub peak_acceleration: f64,
+    /// The payload run's vertical travel, m.
+    pub payload_drop: f64,
+}
+
+/// A pose relative to home: (u, v, w, rotation) along `axes`.
+fn offset(robot: &Robot, axes: &Axes, d: [f64; 4]) -> DVector<f64> {
+    let mut p = robot.home.clone();
+    for (axis, delta) in [axes.horizontal[0], axes.horizontal[1]]
+        .into_iter()
+        .zip([d[0], d[1]])
+    {
+        if let Some(k) = axis {
+            p[k] += delta;
+        }
+    }
+    p[axes.vertical] += d[2];
+    p[axes.rotation] += d[3];
+    p
+}
+
+/// Poses along the straight lines between `waypoints` (what a quintic path visits).
+fn along(robot: &Robot, axes: &Axes, waypoints: &[[f64; 4]]) -> Vec<DVector<f64>> {
+    let mut poses = vec![robot.home.clone()];
+    let mut from = [0.0; 4];
+    for to in waypoints {
+        for i in 1..=8 {
+            let t = i as f64 / 8.0;
+            let mut d = [0.0; 4];
+            for k in 0..4 {
+                d[k] = from[k] + t * (to[k] - from[k]);
+            }
+            poses.push(offset(robot, axes, d));
+        }
+        from = *to;
+    }
+    poses
+}
+
+/// The shape of the paper's Fig. 4, in fractions of each axis's reach:
+/// out to ±60 % horizontally (±30 % on the second axis), up and down by
+/// 40 % with ±0.1 rad of rotation (at most half the rotational reach), a
+/// low pose, home.
+fn template(reach: [f64; 4]) -> Vec<[f64; 4]> {
+    let [u, v, w, r] = reach;
+    let rot = (0.5 * r).min(0.1);
+    vec![
+        [0.6 * u, 0.3 * v, -0.4 * w, rot],
+        [0.6 * u, 0.3 * v, 0.4 * w, rot],
+        [-0.6 * u, -0.3 * v, 0.4 * w, -rot],
+        [-0.6 * u, -0.3 * v, -0.4 * w, -rot],
+        [0.2 * u, 0.0, -0.6 * w, 0.0],
+        [0.0; 4],
+    ]
+}
+
+fn scaled(waypoints: &[[f64; 4]], k: f64) -> Vec<[f64; 4]> {
+    waypoints.iter().map(|w| w.map(|x| k * x)).collect()
+}
+
+/// The robot's experiments, sized from its wrench-feasible workspace
+/// ([`crate::workspace`]): the reaches from home with the working margin,
+/// the Fig. 4 template at those reaches, shrunk until its whole path keeps
+/// the margin; the accelerations within what the margin can give; the
+/// payload's travel within the reach of the platform carrying it.
+pub fn sizing(robot: &Robot) -> Sizing {
+    let axes = axes(robot);
+    let margin = working_margin(robot);
+    let size = frame_size(robot);
+    let both = |k: usize, limit: f64| {
+        reach(robot, &robot.home, k, 1.0, margin, limit).min(reach(
+            robot,
+            &robot.home,
+            k,
+            -1.0,
+            margin,
+            limit,
+        ))
+    };
+    let reach_of = [
+        axes.horizontal[0].map_or(0.0, |k| both(k, size)),
+        axes.horizontal[1].map_or(0.0, |k| both(k, size)),
+        both(axes.vertical, size),
+        both(axes.rotation, 1.0),
+    ];
+    let shape = template(reach_of);
+    let fraction = largest_fraction(robot, margin, |k| along(robot, &axes, &scaled(&shape, k)));
+    let waypoints = scaled(&shape, fraction);
+    // What the margin can accelerate: every cable's tension moving by half
+    // the margin, along the weakest translational direction.
+    let dims = robot.motion.point_dim();
+    let weakest = tuning::authorities(robot)
+        .map(|a| a[..dims].iter().copied().fold(f64::INFINITY, f64::min))
+        .unwrap_or(0.0);
+    let by_margin = 0.5 * margin * weakest * (robot.cable_count() as f64).sqrt();
+    let peak_acceleration = PEAK_ACCELERATION.min(by_margin).max(1e-3);
+    // The payload: the paper's 0.3 m down where the heavier platform still
+    // has half the margin over it.
+    let mut heavy = robot.clone();
+    heavy.mass *= 1.5;
+    let payload_drop = 0.6
+        * reach(&heavy, &robot.home, axes.vertical, -1.0, 0.5 * margin, 0.5).min(reach(
+            robot,
+            &robot.home,
+            axes.vertical,
+            -1.0,
+            margin,
+            0.5,
+        ));
+    Sizing {
+        axes,
+        reach: reach_of,
+        waypoints,
+        fraction,
+        peak_acceleration,
+        payload_drop: payload_drop.min(0.3),
     }
 }
 
-/// Six poses in the spirit of the paper's Fig. 4, relative to home: out to
-/// ±1.8 m in x and up to +0.2 m / −0.2 m in z with ±0.1 rad of yaw, inside
-/// HRPCable's 100-400 N region and outside its 100-260 N one.
-fn pick_and_place(robot: &Robot) -> Trajectory {
-    let h = robot.home.as_slice();
-    let (x0, y0, z0) = (h[0], h[1], if h.len() == 6 { h[2] } else { 0.0 });
-    let at = |dx: f64, dy: f64, dz: f64, yaw: f64| {
-        pose(robot, [x0 + dx, y0 + dy, z0 + dz, 0.0, 0.0, yaw])
-    };
-    let seg = |to: DVector<f64>, duration: f64| Segment {
-        to,
-        duration,
-        dwell: 1.0,
-    };
+/// A quintic's duration for a move of `distance` m at peak acceleration
+/// `a` (5.77 D / T²) and at most half the drives' cable speed (1.875 D / T).
+fn duration(robot: &Robot, distance: f64, a: f64) -> f64 {
+    let cable_speed = robot.drives.max_motor_velocity * robot.drives.length_per_motor_radian();
+    let by_acceleration = (5.774 * distance / a).sqrt();
+    let by_speed = 1.875 * distance / (0.5 * cable_speed);
+    (by_acceleration.max(by_speed).max(2.0) * 10.0).ceil() / 10.0
+}
+
+fn pick_and_place(robot: &Robot, s: &Sizing) -> Trajectory {
+    let mut from = [0.0; 4];
+    let segments = s
+        .waypoints
+        .iter()
+        .map(|to| {
+            let d: f64 = (0..3)
+                .map(|k| (to[k] - from[k]).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            from = *to;
+            Segment {
+                to: offset(robot, &s.axes, *to),
+                duration: duration(robot, d, s.peak_acceleration),
+                dwell: 1.0,
+            }
+        })
+        .collect();
     Trajectory {
         start: robot.home.clone(),
-        segments: vec![
-            seg(at(1.8, 0.3, -0.2, 0.1), 5.0),
-            seg(at(1.8, 0.3, 0.2, 0.1), 3.0),
-            seg(at(-1.8, -0.3, 0.2, -0.1), 8.0),
-            seg(at(-1.8, -0.3, -0.2, -0.1), 3.0),
-            seg(at(0.6, 0.0, -0.3, 0.0), 5.0),
-            seg(robot.home.clone(), 3.0),
-        ],
+        segments,
         payload: vec![],
     }
 }
 
-/// A vertical motion: down 0.3 m, back up lifting 50 % of the platform's
-/// mass on the way (at 6 s, coming on over `ramp` s), then down again with it.
-fn payload(robot: &Robot, ramp: f64) -> Trajectory {
-    let h = robot.home.as_slice();
-    let vertical = |dz: f64| {
-        let mut p = robot.home.clone();
-        let axis = if h.len() == 6 { 2 } else { 1 };
-        p[axis] += dz;
-        p
-    };
+/// A vertical motion: down, back up lifting 50 % of the platform's mass on
+/// the way (at 6 s, coming on over `ramp` s), then down again with it.
+fn payload(robot: &Robot, s: &Sizing, ramp: f64) -> Trajectory {
+    let down = offset(robot, &s.axes, [0.0, 0.0, -s.payload_drop, 0.0]);
+    let t = duration(robot, s.payload_drop, s.peak_acceleration).max(4.0);
     Trajectory {
         start: robot.home.clone(),
         segments: vec![
             Segment {
-                to: vertical(-0.3),
-                duration: 4.0,
+                to: down.clone(),
+                duration: t,
                 dwell: 1.0,
             },
             Segment {
                 to: robot.home.clone(),
-                duration: 4.0,
+                duration: t,
                 dwell: 2.0,
             },
             Segment {
-                to: vertical(-0.3),
-                duration: 4.0,
+                to: down,
+                duration: t,
                 dwell: 2.0,
             },
         ],
         payload: vec![PayloadEvent {
-            at: 6.0,
+            at: t + 1.0 + 1.0,
             mass: 0.5 * robot.mass,
             ramp,
         }],
     }
 }
 
-/// The scenario `name` for `robot` (built relative to its home pose).
+/// The reduced limit of the paper's second experiment (260 N of HRPCable's
+/// 400): halfway between what home needs and what the path needs, so that
+/// the start is held and the path leaves the reduced region.
+pub fn reduced_tension_max(robot: &Robot, s: &Sizing) -> f64 {
+    let path = along(robot, &s.axes, &s.waypoints);
+    let home = required_tension_max(robot, &[robot.home.clone()]).unwrap_or(robot.tension_min);
+    let needed = required_tension_max(robot, &path).unwrap_or(robot.tension_max);
+    home + 0.5 * (needed - home)
+}
+
+/// The scenario `name` for `robot`, sized from its workspace ([`sizing`]).
 pub fn scenario(robot: &Robot, name: &str) -> Option<Scenario> {
+    if !SCENARIOS.contains(&name) {
+        return None;
+    }
+    Some(scenario_sized(robot, name, &sizing(robot)))
+}
+
+/// The scenario `name` with `sizing` computed already (unknown names: the payload run).
+pub fn scenario_sized(robot: &Robot, name: &str, s: &Sizing) -> Scenario {
+    let path = |s: &Sizing| {
+        format!(
+            "{} poses across the workspace (reach {:.3} m × {:.3} m × {:.3} m from home, {:.0} % of the template kept)",
+            s.waypoints.len(),
+            s.reach[0],
+            s.reach[1],
+            s.reach[2],
+            100.0 * s.fraction
+        )
+    };
     match name {
-        "pick-and-place" => Some(Scenario {
+        "pick-and-place" => Scenario {
             name: "pick-and-place",
-            description: "six poses across the workspace with nominal limits",
-            trajectory: pick_and_place(robot),
+            description: format!("{} with nominal limits", path(s)),
+            trajectory: pick_and_place(robot, s),
             tension_max: None,
-        }),
-        "pick-and-place-reduced" => Some(Scenario {
-            name: "pick-and-place-reduced",
-            description: "the same motion with the controller's maximum tension at 65 % (260 N on HRPCable)",
-            trajectory: pick_and_place(robot),
-            tension_max: Some(robot.tension_min + 0.533_333_333_333_333_3 * (robot.tension_max - robot.tension_min)),
-        }),
-        "payload" => Some(Scenario {
-            name: "payload",
-            description: "a vertical motion lifting 50 % of the platform's mass at 6 s (picked up over 0.2 s), unknown to the controller",
-            trajectory: payload(robot, PAYLOAD_PICKUP_TIME),
-            tension_max: None,
-        }),
-        "payload-step" => Some(Scenario {
+        },
+        "pick-and-place-reduced" => {
+            let max = reduced_tension_max(robot, s);
+            Scenario {
+                name: "pick-and-place-reduced",
+                description: format!(
+                    "the same motion with the controller's maximum tension at {max:.1} N, halfway between what home and the path need"
+                ),
+                trajectory: pick_and_place(robot, s),
+                tension_max: Some(max),
+            }
+        }
+        "payload-step" => Scenario {
             name: "payload-step",
-            description: "the payload run with the mass on at once (a harder test than the paper's)",
-            trajectory: payload(robot, 0.0),
+            description: "the payload run with the mass on at once (a harder test than the paper's)"
+                .into(),
+            trajectory: payload(robot, s, 0.0),
             tension_max: None,
-        }),
-        _ => None,
+        },
+        _ => Scenario {
+            name: "payload",
+            description: format!(
+                "{:.3} m down and up, lifting 50 % of the platform's mass (picked up over 0.2 s), unknown to the controller",
+                s.payload_drop
+            ),
+            trajectory: payload(robot, s, PAYLOAD_PICKUP_TIME),
+            tension_max: None,
+        },
     }
 }
 

@@ -1,0 +1,198 @@
+//! A tuning derived from the robot itself: what a description may leave out.
+//!
+//! A weight or a gain means something only against the robot's own scales:
+//! a pose weight of 2e7 is stiff on a 23 kg platform and limp on a 500 kg
+//! one. Every value below is therefore a dimensionless constant ([`Knobs`])
+//! times a scale computed from the robot at home, so that the same constants
+//! give the same closed-loop behaviour (in seconds) on a 5 kg and a 500 kg
+//! robot, at 10 ms and at 2 ms.
+//!
+//! **Authority.** With G = M(home)⁻¹ W(home) (n × m, the acceleration one
+//! newton of each cable gives each degree of freedom), a_i = ‖row i of G‖₂
+//! is how many m/s² (rad/s²) a newton buys on DOF i. A tension change Δτ
+//! moves DOF i by about a_i Δt² Δτ in one period and changes its velocity
+//! by a_i Δt Δτ, so `e / (a_i Δt²)` and `ε / (a_i Δt)` are the tensions that
+//! a pose error e and a velocity error ε are worth.
+//!
+//! **MPC weights** (eqs. 5-7). Dividing the cost by k_Δu,
+//!
+//! ```text
+//! J / k_Δu = Σ β_p (e_i / (a_i Δt²))² + β_v (ε_i / (a_i Δt))² + γ τ² + Δτ²
+//! ```
+//!
+//! every term is in N², so the β's compare like with like on any robot:
+//!
+//! ```text
+//! K_Y pose_i     = β_p k_Δu / (a_i Δt²)²
+//! K_Y velocity_i = β_v k_Δu / (a_i Δt)²
+//! K_U            = γ k_Δu
+//! k_Δu           = 3e4 / (τ_max − τ_min)²     (the cost's scale only: 1/3 on HRPCable)
+//! ```
+//!
+//! Pose errors in m and rad are weighted alike per unit of authority: the
+//! acceptance budget (5 mm, 0.3° ≈ 5 mrad) is the same number in both.
+//! β_v is what damps the loop: the paper's velocity weights (~1e-3 against
+//! 2e7) are zero in effect, which is tolerable on HRPCable only because its
+//! tension rate term damps it; on a lighter or heavier robot it is not.
+//!
+//! **Cables.** Without a stiffness the controller assumes cables sized for
+//! their load, EA = 250 τ_max (a synthetic rope stretching 0.4 % at its
+//! working load; 1e5 N for HRPCable's 400 N), and a damping c = 2e-3 s · EA.
+//!
+//! **Tension loop** (section III-B). A cable of length l has an axial
+//! stiffness k = EA/l; reeling it in at k_p e m/s changes its tension by
+//! k k_p Δt e per period, so the stiffest cable at home, k_max = EA / l_min,
+//! sets the proportional gain as a fraction α of a deadbeat step, and the
+//! integral acts over T_i = 20 Δt:
+//!
+//! ```text
+//! k_p = α / (k_max Δt),   k_i = k_p / (20 Δt),   integral limit = (τ_max − τ_min) / 4 · 1 s
+//! ```
+//!
+//! **Disturbance estimate.** The gain L = 1 − exp(−Δt / T_d) with T_d = 0.2 s:
+//! the same time constant whatever the sampling time.
+//!
+//! **Sampling and horizons.** Δt = 10 ms, h_p = 6, h_c = 3: the paper's
+//! horizons at the rate its hardware class runs.
+
+use crate::dynamics::model_accelerations;
+use crate::kinematics::cable_lengths;
+use crate::robot::Robot;
+use nalgebra::DVector;
+
+/// Sampling time when none is given, s.
+pub const DEFAULT_DT: f64 = 0.01;
+/// h_p when none is given.
+pub const DEFAULT_PREDICTION_HORIZON: usize = 6;
+/// h_c when none is given (at most h_p).
+pub const DEFAULT_CONTROL_HORIZON: usize = 3;
+/// EA / τ_max assumed when no stiffness is given.
+pub const STIFFNESS_PER_MAX_TENSION: f64 = 250.0;
+/// c / EA assumed when no damping is given, s.
+pub const DAMPING_PER_STIFFNESS: f64 = 2e-3;
+
+/// The dimensionless constants of the derived tuning (see the module docs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Knobs {
+    /// β_p: pose weight per unit of authority.
+    pub pose: f64,
+    /// β_v: velocity weight per unit of authority.
+    pub velocity: f64,
+    /// γ = K_U / k_Δu.
+    pub tension: f64,
+    /// α: the tension loop's proportional step as a fraction of deadbeat.
+    pub loop_gain: f64,
+    /// T_i / Δt of the tension loop's integral.
+    pub integral_periods: f64,
+    /// T_d, s, of the disturbance estimate (0: off).
+    pub disturbance_time: f64,
+}
+
+impl Default for Knobs {
+    fn default() -> Self {
+        Knobs {
+            pose: 1.0e-3,
+            velocity: 0.1,
+            tension: 3.0e-4,
+            loop_gain: 0.5,
+            integral_periods: 20.0,
+            disturbance_time: 0.2,
+        }
+    }
+}
+
+/// a_i = ‖row i of M⁻¹W‖₂ at home (m/s² or rad/s² per N); None when M is singular.
+pub fn authorities(robot: &Robot) -> Option<Vec<f64>> {
+    let n = robot.dof();
+    let (per_tension, _) = model_accelerations(robot, &robot.home, &DVector::zeros(n))?;
+    let a: Vec<f64> = (0..n).map(|i| per_tension.row(i).norm()).collect();
+    a.iter().all(|v| v.is_finite() && *v > 0.0).then_some(a)
+}
+
+/// k_Δu for tension limits [min, max].
+pub fn tension_rate_weight(tension_min: f64, tension_max: f64) -> f64 {
+    3.0e4 / (tension_max - tension_min).powi(2)
+}
+
+/// EA assumed for cables of this robot when none is given, N.
+pub fn cable_stiffness(tension_max: f64) -> f64 {
+    STIFFNESS_PER_MAX_TENSION * tension_max
+}
+
+/// c assumed for cables of stiffness `ea` when none is given, N s/m.
+pub fn cable_damping(ea: f64) -> f64 {
+    DAMPING_PER_STIFFNESS * ea
+}
+
+/// The K_Y diagonal (2n values) for `robot`'s dt and k_Δu.
+pub fn state_weights(robot: &Robot, knobs: &Knobs) -> Option<Vec<f64>> {
+    let a = authorities(robot)?;
+    let dt = robot.mpc.dt;
+    let k_d = robot.mpc.tension_rate_weight;
+    let pose = a.iter().map(|a| knobs.pose * k_d / (a * dt * dt).powi(2));
+    let velocity = a.iter().map(|a| knobs.velocity * k_d / (a * dt).powi(2));
+    let w: Vec<f64> = pose.chain(velocity).collect();
+    w.iter().all(|v| v.is_finite()).then_some(w)
+}
+
+/// K_U for `robot`'s k_Δu.
+pub fn tension_weight(robot: &Robot, knobs: &Knobs) -> f64 {
+    knobs.tension * robot.mpc.tension_rate_weight
+}
+
+/// k_p, (m/s)/N, for cables of stiffness `ea` at `robot`'s home and dt.
+pub fn tension_loop_kp(robot: &Robot, ea: f64, knobs: &Knobs) -> f64 {
+    let shortest = cable_lengths(robot, &robot.home)
+        .iter()
+        .fold(f64::INFINITY, |a, &l| a.min(l));
+    knobs.loop_gain * shortest / (ea * robot.mpc.dt)
+}
+
+/// k_i, (m/s)/(N s), for proportional gain `kp`.
+pub fn tension_loop_ki(robot: &Robot, kp: f64, knobs: &Knobs) -> f64 {
+    kp / (knobs.integral_periods * robot.mpc.dt)
+}
+
+/// The tension loop's integral bound, N s.
+pub fn integral_limit(robot: &Robot) -> f64 {
+    0.25 * (robot.tension_max - robot.tension_min)
+}
+
+/// L of the disturbance estimate for `robot`'s dt.
+pub fn disturbance_gain(robot: &Robot, knobs: &Knobs) -> f64 {
+    if knobs.disturbance_time > 0.0 {
+        1.0 - (-robot.mpc.dt / knobs.disturbance_time).exp()
+    } else {
+        0.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::examples::planar_robot;
+
+    /// Scaling the platform's mass and inertia by s scales every authority
+    /// by 1/s and every state weight by s²: the cost, divided by k_Δu, is the same
+    /// function of the tensions it takes to correct an error.
+    #[test]
+    fn weights_scale_with_the_robot() {
+        let robot = planar_robot();
+        let knobs = Knobs::default();
+        let w1 = state_weights(&robot, &knobs).unwrap();
+        let mut heavy = robot.clone();
+        heavy.mass *= 10.0;
+        heavy.inertia *= 10.0;
+        let w10 = state_weights(&heavy, &knobs).unwrap();
+        for (a, b) in w1.iter().zip(&w10) {
+            assert!((b / a - 100.0).abs() < 1e-9, "{a} {b}");
+        }
+        let mut fast = robot.clone();
+        fast.mpc.dt /= 2.0;
+        let wf = state_weights(&fast, &knobs).unwrap();
+        let n = robot.dof();
+        assert!((wf[0] / w1[0] - 16.0).abs() < 1e-9);
+        assert!((wf[n] / w1[n] - 4.0).abs() < 1e-9);
+        assert!((disturbance_gain(&robot, &knobs) - (1.0 - (-0.05f64).exp())).abs() < 1e-12);
+    }
+}
