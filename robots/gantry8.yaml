@@ -29,7 +29,13 @@ mpc:
   dt: 0.02
   prediction_horizon: 8
   control_horizon: 2
-  # No weights or tension_loop: derived from the robot (`cdpr check` prints them).
+  # Weights, disturbance gain and tension loop from `cdpr tune robots/gantry8.yaml`
+  # (the derived defaults track pick-and-place to 13 mm here, these to 0.7 mm).
+  weights:
+    tension_rate: 0.3827
+    tension: 1.148e-4
+    state: [6.343e6, 6.836e6, 1.199e7, 8.04e6, 8.04e6, 8.04e6, 15860, 17090, 29970, 20100, 20100, 20100]
+  disturbance_gain: 0.1813
   qp_max_iterations: 24
   previous_tension: measured
 drives:
@@ -41,6 +47,9 @@ drives:
   tension_sensor_range: [-10, 500]
   fault_hold_time: 0.2
   cable_stiffness: 2e5        # EA, N: lengths from paid-out cable and the load pins
+tension_loop:
+  kp: 4.922e-4
+  ki: 0.001231
 forward_kinematics:
   max_iterations: 25
   tolerance: 1e-11

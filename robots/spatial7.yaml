@@ -24,8 +24,17 @@ mpc:
   dt: 0.01
   prediction_horizon: 6
   control_horizon: 3
-  # No weights: derived from the robot (`cdpr check` prints them).
+  # Weights, disturbance gain and tension loop from `cdpr tune robots/spatial7.yaml`
+  # (the derived defaults carry the payload to 14.5 mm here, these to 8.7 mm).
+  weights:
+    tension_rate: 0.3333
+    tension: 9.999e-5
+    state: [9.386e6, 1.251e7, 2.134e7, 1.358e7, 1.358e7, 1.358e7, 3.754e5, 5.002e5, 8.538e5, 5.433e5, 5.433e5, 5.433e5]
+  disturbance_gain: 0.09516
 drives:
   drum_radius: 0.075
   gear_ratio: 25
   max_motor_velocity: 600
+tension_loop:
+  kp: 7.234e-4
+  ki: 0.003617

@@ -25,6 +25,7 @@ mod inspect;
 mod out;
 mod plot;
 mod simulate;
+mod tune;
 mod workspace;
 
 use clap::{Parser, Subcommand};
@@ -137,6 +138,14 @@ enum Command {
         #[arg(long, default_value_t = 33.0)]
         seconds: f64,
     },
+    /// Search the derived tuning's constants against the loop's margin and the robot's own experiments; print the YAML found.
+    Tune {
+        /// Robot description file (YAML).
+        robot: PathBuf,
+        /// Most tunings to try (each is two simulated runs).
+        #[arg(long, default_value_t = 24)]
+        evaluations: usize,
+    },
     /// The wrench-feasible workspace: reach from home, how the experiments are sized, SVG slices.
     Workspace {
         /// Robot description file (YAML).
@@ -184,6 +193,7 @@ fn main() -> ExitCode {
     };
     let code = match cli.command {
         Command::Check { robots, stability } => check::run(&robots, stability),
+        Command::Tune { robot, evaluations } => tune::run(&robot, evaluations.min(1000)),
         Command::Workspace { robot, plot } => workspace::run(&robot, plot.as_deref()),
         Command::Generate { robot, output } => generate::generate(&robot, output.as_deref()),
         Command::Regen { root, check } => generate::regen(&root, check),

@@ -102,9 +102,35 @@ fn parse_tree(report: &mut Reporter, bytes: &[u8]) -> Option<yaml::Node> {
 }
 
 /// Decode, validate and model a parsed description.
-fn check_tree(mut report: Reporter, root: &yaml::Node) -> Result<Checked, Diagnostics> {
-    let raw = description::decode(root, &mut report);
-    let built = validate::build(&raw, &mut report);
+fn check_tree(report: Reporter, root: &yaml::Node) -> Result<Checked, Diagnostics> {
+    check_tree_with(report, root, &Tuning::default())
+}
+
+/// How the values a description leaves out are derived ([`derive`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Tuning {
+    /// The dimensionless constants of the derivation.
+    pub knobs: cdpr_reference::tuning::Knobs,
+    /// Derive the MPC weights, the tension-loop gains and the disturbance
+    /// gain even where the description gives them (what `cdpr tune` searches).
+    pub rederive: bool,
+}
+
+fn check_tree_with(
+    mut report: Reporter,
+    root: &yaml::Node,
+    tuning: &Tuning,
+) -> Result<Checked, Diagnostics> {
+    let mut raw = description::decode(root, &mut report);
+    if tuning.rederive {
+        raw.state_weights = None;
+        raw.tension_weight = None;
+        raw.tension_rate_weight = None;
+        raw.kp = None;
+        raw.ki = None;
+        raw.disturbance_gain = None;
+    }
+    let built = validate::build(&raw, &mut report, &tuning.knobs);
     let margin = built
         .as_ref()
         .and_then(|(r, _)| validate::check_model(r, &raw, &mut report));
@@ -121,9 +147,18 @@ fn check_tree(mut report: Reporter, root: &yaml::Node) -> Result<Checked, Diagno
 
 /// Run parse and validate on the bytes of a description; `file` names it in messages.
 pub fn check_source(file: &str, bytes: &[u8]) -> Result<Checked, Diagnostics> {
+    check_source_tuned(file, bytes, &Tuning::default())
+}
+
+/// [`check_source`] with the derived values computed as `tuning` says.
+pub fn check_source_tuned(
+    file: &str,
+    bytes: &[u8],
+    tuning: &Tuning,
+) -> Result<Checked, Diagnostics> {
     let mut report = Reporter::new(file);
     match parse_tree(&mut report, bytes) {
-        Some(root) => check_tree(report, &root),
+        Some(root) => check_tree_with(report, &root, tuning),
         None => Err(report.finish()),
     }
 }

@@ -182,7 +182,11 @@ fn inertia_matrix(raw: &RawInertia) -> Matrix3<f64> {
 }
 
 /// First-stage rules, then the robot if they all pass.
-pub fn build(raw: &RawDescription, report: &mut Reporter) -> Option<(Robot, Vec<Derived>)> {
+pub fn build(
+    raw: &RawDescription,
+    report: &mut Reporter,
+    knobs: &Knobs,
+) -> Option<(Robot, Vec<Derived>)> {
     let before = report.count();
     let mut r = Rules { report };
     if let Some(name) = &raw.name {
@@ -484,7 +488,7 @@ pub fn build(raw: &RawDescription, report: &mut Reporter) -> Option<(Robot, Vec<
     if report.count() > before {
         return None;
     }
-    assemble(raw, inertia?, &Knobs::default())
+    assemble(raw, inertia?, knobs)
 }
 
 fn check_inertia(r: &mut Rules, s: &Spanned<RawInertia>) -> Option<Matrix3<f64>> {

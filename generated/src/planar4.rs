@@ -59,8 +59,8 @@ pub const LENGTH_PER_MOTOR_RADIAN: f64 = 0.003;
 const MOTOR_RADIANS_PER_LENGTH: f64 = 3.333333333333333e2;
 /// Largest motor velocity command, rad/s.
 pub const MAX_MOTOR_VELOCITY: f64 = 400.0;
-const TENSION_KP: f64 = 0.002479;
-const TENSION_KI: f64 = 0.01239;
+const TENSION_KP: f64 = 0.001239;
+const TENSION_KI: f64 = 0.006195;
 const TENSION_INTEGRAL_LIMIT: f64 = 47.5;
 /// z of eq. (9) from the measured tensions (true) or the last set-point (false).
 pub const PREVIOUS_TENSION_MEASURED: bool = false;
@@ -69,7 +69,7 @@ pub const CABLE_DAMPING: f64 = 100.0;
 /// Δt EA / c, m: Δt over the elastic-tension lag L c / EA is this over L.
 const STRETCH_FILTER_RATE: f64 = 5.0;
 /// Gain L of the disturbance estimate.
-pub const DISTURBANCE_GAIN: f64 = 0.04877;
+pub const DISTURBANCE_GAIN: f64 = 0.09516;
 /// Shorter cables are treated as degenerate (the unit vector is undefined), m.
 const MIN_CABLE_LENGTH: f64 = 1e-9;
 /// Where a QP variable stands with respect to its bounds.

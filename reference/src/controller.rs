@@ -259,6 +259,8 @@ impl Controller {
         );
         let previous = match (robot.mpc.previous_tension, &self.last_setpoints) {
             (PreviousTension::Commanded, Some(last)) => last.clone(),
+            // Unconstrained (analysis): no clamp either, the law stays affine.
+            _ if self.unconstrained => measurements.tensions.clone(),
             _ => measurements
                 .tensions
                 .map(|t| t.clamp(robot.tension_min, robot.tension_max)),

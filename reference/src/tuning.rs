@@ -29,8 +29,10 @@
 //! k_Δu           = 3e4 / (τ_max − τ_min)²     (the cost's scale only: 1/3 on HRPCable)
 //! ```
 //!
-//! Pose errors in m and rad are weighted alike per unit of authority: the
-//! acceptance budget (5 mm, 0.3° ≈ 5 mrad) is the same number in both.
+//! A rotation's weights are at least the (geometric) mean of the
+//! translations': the acceptance budget (5 mm, 0.3° ≈ 5 mrad) is the same
+//! number in m and rad, and a platform whose cables turn it easily (high
+//! rotational authority) would otherwise trade its attitude for tension.
 //! β_v is what damps the loop: the paper's velocity weights (~1e-3 against
 //! 2e7) are zero in effect, which is tolerable on HRPCable only because its
 //! tension rate term damps it; on a lighter or heavier robot it is not.
@@ -92,11 +94,11 @@ impl Default for Knobs {
     fn default() -> Self {
         Knobs {
             pose: 1.0e-3,
-            velocity: 0.1,
+            velocity: 0.4,
             tension: 3.0e-4,
-            loop_gain: 0.5,
+            loop_gain: 0.25,
             integral_periods: 20.0,
-            disturbance_time: 0.2,
+            disturbance_time: 0.1,
         }
     }
 }
@@ -129,9 +131,26 @@ pub fn state_weights(robot: &Robot, knobs: &Knobs) -> Option<Vec<f64>> {
     let a = authorities(robot)?;
     let dt = robot.mpc.dt;
     let k_d = robot.mpc.tension_rate_weight;
-    let pose = a.iter().map(|a| knobs.pose * k_d / (a * dt * dt).powi(2));
-    let velocity = a.iter().map(|a| knobs.velocity * k_d / (a * dt).powi(2));
-    let w: Vec<f64> = pose.chain(velocity).collect();
+    let mut pose: Vec<f64> = a
+        .iter()
+        .map(|a| knobs.pose * k_d / (a * dt * dt).powi(2))
+        .collect();
+    let mut velocity: Vec<f64> = a
+        .iter()
+        .map(|a| knobs.velocity * k_d / (a * dt).powi(2))
+        .collect();
+    // A rotation is weighted at least as a translation: the budgets are
+    // alike in SI (5 mm, 0.3° ≈ 5 mrad), and a platform whose cables turn
+    // it easily would otherwise let its attitude go to save tension.
+    let translations = robot.motion.point_dim();
+    let mean = |w: &[f64]| (w.iter().map(|v| v.ln()).sum::<f64>() / w.len() as f64).exp();
+    let (pose_floor, velocity_floor) =
+        (mean(&pose[..translations]), mean(&velocity[..translations]));
+    for i in translations..a.len() {
+        pose[i] = pose[i].max(pose_floor);
+        velocity[i] = velocity[i].max(velocity_floor);
+    }
+    let w: Vec<f64> = pose.into_iter().chain(velocity).collect();
     w.iter().all(|v| v.is_finite()).then_some(w)
 }
 

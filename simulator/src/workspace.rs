@@ -17,9 +17,16 @@ use nalgebra::DVector;
 
 /// The tension margin a sized experiment keeps along its path: 15 % of
 /// the tension range, what the accelerations of the motion and the
-/// controller's transients need on top of holding the platform.
+/// controller's transients need on top of holding the platform; or half
+/// the margin at home where home itself has less (a light suspended
+/// platform cannot pull its cables far above τ_min), so that the region
+/// the experiments move in is never empty.
 pub fn working_margin(robot: &Robot) -> f64 {
-    0.15 * (robot.tension_max - robot.tension_min)
+    let range = 0.15 * (robot.tension_max - robot.tension_min);
+    match holding_margin(robot, &robot.home) {
+        Some(home) if home > 0.0 => range.min(0.5 * home),
+        _ => range,
+    }
 }
 
 /// Which pose coordinates an experiment moves along.

@@ -151,8 +151,9 @@ fn active_set_matches_clarabel_and_satisfies_kkt() {
         let mut max_iterations = 0;
         let count = 1000;
         for k in 0..count {
-            // From tracking errors of millimetres to half a metre: a third saturate heavily.
-            let reach = [0.002, 0.05, 0.5][k % 3];
+            // From tracking errors of millimetres to metres: the larger ones
+            // saturate heavily whatever the weights (derived ones are softer).
+            let reach = [0.002, 0.05, 0.5, 5.0][k % 4];
             let qp = random_qp(&robot, &mut rng, reach);
             // Exactness is what is tested here, not the cap (gantry8 has a tight one).
             let ours = active_set::solve(&qp, warm.as_deref(), 1000);

@@ -75,10 +75,10 @@ fn bytes_that_are_not_utf8() {
 #[test]
 fn empty_file() {
     expect(b"", &[
-            "robot.yaml:1:1: error: the file is empty (no YAML document); expected a mapping with name, motion, gravity, platform, cables, tension, home and mpc",
+            "robot.yaml:1:1: error: the file is empty (no YAML document); expected a mapping with name, motion, gravity, platform, cables, tension and home (and optionally mpc, drives, tension_loop, forward_kinematics, plant, generator)",
         ]);
     expect(b"# only a comment\n", &[
-            "robot.yaml:1:1: error: the file is empty (no YAML document); expected a mapping with name, motion, gravity, platform, cables, tension, home and mpc",
+            "robot.yaml:1:1: error: the file is empty (no YAML document); expected a mapping with name, motion, gravity, platform, cables, tension and home (and optionally mpc, drives, tension_loop, forward_kinematics, plant, generator)",
         ]);
 }
 
@@ -92,7 +92,7 @@ fn malformed_yaml() {
 #[test]
 fn description_that_is_not_a_mapping() {
     expect("- just\n- a list\n", &[
-            "robot.yaml:1:1: error: the description is a list of 2, not a mapping; expected a mapping with name, motion, gravity, platform, cables, tension, home and mpc",
+            "robot.yaml:1:1: error: the description is a list of 2, not a mapping; expected a mapping with name, motion, gravity, platform, cables, tension and home (and optionally mpc, drives, tension_loop, forward_kinematics, plant, generator)",
         ]);
 }
 
@@ -163,7 +163,7 @@ fn wrong_types() {
             "robot.yaml:6:10: error: `gravity` is `down`, not a list of numbers; expected [gx, gy, gz] in m/s² ([gx, gy] for planar motion)",
             "robot.yaml:8:9: error: `platform.mass` is `heavy`, not a number; expected the platform mass in kg, a number > 0",
             "robot.yaml:12:5: error: `cables[0]` is `3`, not a mapping; expected a mapping {frame: [..], platform: [..]}",
-            "robot.yaml:20:7: error: `mpc.dt` is the string \"0.01\", not a number; expected the MPC sampling time in s, a number > 0",
+            "robot.yaml:20:7: error: `mpc.dt` is the string \"0.01\", not a number; expected the MPC sampling time in s, a number > 0 (default 0.01)",
         ],
     );
 }
@@ -179,7 +179,7 @@ fn numbers_that_are_not_finite() {
         &[
             "robot.yaml:6:14: error: `gravity[1]` is `-.inf`, not a finite number; expected [gx, gy, gz] in m/s² ([gx, gy] for planar motion)",
             "robot.yaml:8:9: error: `platform.mass` is `.nan`, not a finite number; expected the platform mass in kg, a number > 0",
-            "robot.yaml:19:7: error: `mpc.dt` is `.inf`, not a finite number; expected the MPC sampling time in s, a number > 0",
+            "robot.yaml:19:7: error: `mpc.dt` is `.inf`, not a finite number; expected the MPC sampling time in s, a number > 0 (default 0.01)",
         ],
     );
 }
@@ -317,10 +317,10 @@ fn tension_limits() {
 #[test]
 fn sampling_time_and_horizons() {
     expect(planar(&[("dt: 0.01", "dt: 0")]), &[
-            "robot.yaml:19:7: error: `mpc.dt` is 0; expected the MPC sampling time in s, a number > 0",
+            "robot.yaml:19:7: error: `mpc.dt` is 0; expected the MPC sampling time in s, a number > 0 (default 0.01)",
         ]);
     expect(planar(&[("control_horizon: 3", "control_horizon: 8")]), &[
-            "robot.yaml:21:20: error: `mpc.control_horizon` (8) exceeds `mpc.prediction_horizon` (6); expected h_c, a whole number from 1 to h_p",
+            "robot.yaml:21:20: error: `mpc.control_horizon` (8) exceeds `mpc.prediction_horizon` (6); expected h_c, a whole number from 1 to h_p (default 3, or h_p if smaller)",
         ]);
     expect(
         planar(&[
@@ -328,20 +328,20 @@ fn sampling_time_and_horizons() {
             ("control_horizon: 3", "control_horizon: 0"),
         ]),
         &[
-            "robot.yaml:20:23: error: `mpc.prediction_horizon` is 0; expected h_p, a whole number from 1 to 100",
-            "robot.yaml:21:20: error: `mpc.control_horizon` is 0; expected h_c, a whole number from 1 to h_p",
+            "robot.yaml:20:23: error: `mpc.prediction_horizon` is 0; expected h_p, a whole number from 1 to 100 (default 6, or h_c if larger)",
+            "robot.yaml:21:20: error: `mpc.control_horizon` is 0; expected h_c, a whole number from 1 to h_p (default 3, or h_p if smaller)",
         ],
     );
     expect(
         planar(&[("prediction_horizon: 6", "prediction_horizon: 101")]),
         &[
-            "robot.yaml:20:23: error: `mpc.prediction_horizon` is 101; expected h_p, a whole number from 1 to 100",
+            "robot.yaml:20:23: error: `mpc.prediction_horizon` is 101; expected h_p, a whole number from 1 to 100 (default 6, or h_c if larger)",
         ],
     );
     expect(
         planar(&[("control_horizon: 3", "control_horizon: 2.5")]),
         &[
-            "robot.yaml:21:20: error: `mpc.control_horizon` is `2.5`, not a whole number; expected h_c, a whole number from 1 to h_p",
+            "robot.yaml:21:20: error: `mpc.control_horizon` is `2.5`, not a whole number; expected h_c, a whole number from 1 to h_p (default 3, or h_p if smaller)",
         ],
     );
 }
@@ -367,7 +367,7 @@ fn weights() {
             "state: [2e7, 2e7, 2e7, 1e-3, 1e-3]",
         )]),
         &[
-            "robot.yaml:23:12: error: `mpc.weights.state` has 5 values, a planar robot needs 6; expected the K_Y diagonal: 2n numbers >= 0 (pose, then velocity)",
+            "robot.yaml:23:12: error: `mpc.weights.state` has 5 values, a planar robot needs 6; expected the K_Y diagonal: 2n numbers >= 0 (pose, then velocity; default derived from the robot's authority, see `cdpr check`)",
         ],
     );
     expect(
@@ -379,8 +379,8 @@ fn weights() {
             ("tension: 3.3e-3", "tension: -1"),
         ]),
         &[
-            "robot.yaml:23:12: error: `mpc.weights.state[1]` is -2e7; expected the K_Y diagonal: 2n numbers >= 0 (pose, then velocity)",
-            "robot.yaml:24:14: error: `mpc.weights.tension` is -1; expected K_U = tension · I, a number >= 0",
+            "robot.yaml:23:12: error: `mpc.weights.state[1]` is -2e7; expected the K_Y diagonal: 2n numbers >= 0 (pose, then velocity; default derived from the robot's authority, see `cdpr check`)",
+            "robot.yaml:24:14: error: `mpc.weights.tension` is -1; expected K_U = tension · I, a number >= 0 (default 3e-4 · tension_rate)",
         ],
     );
     expect(
@@ -470,7 +470,7 @@ fn optional_sections() {
             "robot.yaml:27:21: error: `mpc.previous_tension` is `last`; expected `commanded` (default) or `measured`",
             "robot.yaml:30:15: error: `drives.gear_ratio` is 0; expected motor turns per drum turn, a number > 0 (default 10)",
             "robot.yaml:31:23: error: `drives.max_motor_velocity` is -1; expected the largest motor speed in rad/s, a number > 0 (default 400)",
-            "robot.yaml:32:21: error: `tension_loop.kp` is -1; expected the proportional gain in (m/s)/N, a number >= 0 (default 1e-3)",
+            "robot.yaml:32:21: error: `tension_loop.kp` is -1; expected the proportional gain in (m/s)/N, a number >= 0 (default 0.5 · l_min / (EA · dt), from the stiffest cable at home)",
             "robot.yaml:33:39: error: `forward_kinematics.max_iterations` is 0; expected a whole number from 1 to 1000 (default 30)",
             "robot.yaml:33:53: error: `forward_kinematics.tolerance` is 0; expected the Gauss-Newton step tolerance in m and rad, a number > 0 (default 1e-10)",
         ],
@@ -522,7 +522,7 @@ fn every_problem_is_reported_at_once() {
             "robot.yaml:8:9: error: `platform.mass` is -5; expected the platform mass in kg, a number > 0",
             "robot.yaml:16:10: error: missing field `max` in `tension`; expected the maximum cable tension in N, a number above tension.min",
             "robot.yaml:16:23: error: unknown field `maxx` in `tension` (did you mean `max`?); expected one of min, max",
-            "robot.yaml:19:7: error: `mpc.dt` is -0.01; expected the MPC sampling time in s, a number > 0",
+            "robot.yaml:19:7: error: `mpc.dt` is -0.01; expected the MPC sampling time in s, a number > 0 (default 0.01)",
         ],
     );
 }
@@ -538,8 +538,8 @@ fn estimation_fields_and_the_plant_section() {
             ("tension_rate: 0.3", "tension_rate: 0.3\n  disturbance_gain: 2"),
         ]),
         &[
-            "robot.yaml:26:21: error: `mpc.disturbance_gain` is 2; expected the gain L of the disturbance estimate, a number from 0 (off, the default) to 1",
-            "robot.yaml:30:18: error: `drives.cable_damping` is given without `drives.cable_stiffness`; expected the cables' damping c in N s/m, a number > 0 given with drives.cable_stiffness, so that the twist accounts for the cables' stretch rate (default: none)",
+            "robot.yaml:26:21: error: `mpc.disturbance_gain` is 2; expected the gain L of the disturbance estimate, a number from 0 (off) to 1 (default 1 − exp(−dt / 0.2 s))",
+            "robot.yaml:30:18: error: `drives.cable_damping` is given without `drives.cable_stiffness`; expected the cables' damping c in N s/m, a number > 0 given with drives.cable_stiffness, so that the twist accounts for the cables' stretch rate (default 2e-3 s · cable_stiffness)",
             "robot.yaml:31:28: error: `plant.integration_step` is 0.5, longer than `mpc.dt` (0.01); expected the plant's RK4 step in s, a number > 0, at most mpc.dt and at least mpc.dt / 1e4 (default 2e-4, or mpc.dt / 1e4 if longer)",
             "robot.yaml:31:49: error: `plant.load_pin_noise` is -1; expected the standard deviation of the plant's load-pin noise in N, a number >= 0 (default 0.5)",
             "robot.yaml:31:59: error: `plant.seed` is `1.5`, not a whole number; expected the seed of the plant's sensor noise, a whole number (default 1)",

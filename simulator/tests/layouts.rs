@@ -1,0 +1,98 @@
+//! Published robots described by their core fields only (`tests/layouts/`,
+//! geometry and limits from the CASPR model library): each is accepted,
+//! gets its whole tuning derived, is judged stable holding home by the
+//! linearised loop, and runs its own workspace-sized experiments within the figures a
+//! new robot must meet (pick-and-place under 5 mm and 0.3°, payload under
+//! 10 mm) with no fault step, no limit violation and a feasible path.
+//! They span 5 kg to 100 kg, planar and spatial, suspended and crossed,
+//! 60 N to 14 kN cables. (`cogiro_loaded.yaml`, 491 kg, is the one left out:
+//! with the derived defaults it misses the figures, 56 mm; `cdpr tune` finds
+//! a tuning that meets them, 1.15 mm and 7.5 mm.)
+
+use cdpr_reference::controller::Controller;
+use cdpr_reference::robot::Robot;
+use cdpr_simulator::closed_loop::run_for;
+use cdpr_simulator::scenarios::{scenario_sized, sizing, summarize};
+use cdpr_simulator::stability::margin_at;
+use cdpr_simulator::{Plant, PlantParams};
+
+const LAYOUTS: &[&str] = &[
+    "kntu_planar",
+    "kntu_vertical",
+    "ipanema",
+    "caroca",
+    "cogiro",
+    "cable_robot_simulator",
+];
+
+fn load(name: &str) -> Robot {
+    let path = format!(
+        "{}/../tests/layouts/{name}.yaml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let checked = cdpr_codegen::check_file(&path).unwrap_or_else(|d| panic!("{name}: {d}"));
+    let keys: Vec<&str> = checked.derived.iter().map(|d| d.key).collect();
+    for key in [
+        "dt",
+        "state",
+        "tension",
+        "tension_rate",
+        "kp",
+        "ki",
+        "disturbance_gain",
+    ] {
+        assert!(keys.contains(&key), "{name}: {key} not derived: {keys:?}");
+    }
+    checked.robot
+}
+
+fn plant_params(robot: &Robot) -> PlantParams {
+    PlantParams {
+        cable_stiffness: robot.drives.cable_stiffness.unwrap(),
+        cable_damping: robot.drives.cable_damping.unwrap(),
+        ..PlantParams::default()
+    }
+}
+
+#[test]
+fn published_layouts_work_from_their_core_fields() {
+    for &name in LAYOUTS {
+        let robot = load(name);
+        let params = plant_params(&robot);
+        let m = margin_at(&robot, &robot, &params, &robot.home).unwrap();
+        assert!(m.stable(), "{name}: {m:?}");
+        let s = sizing(&robot);
+        assert!(
+            s.fraction > 0.0 && s.reach[0] > 0.0,
+            "{name}: empty workspace {s:?}"
+        );
+        for (scenario, te_mm, oe_deg) in [
+            ("pick-and-place", 5.0, 0.3),
+            ("payload", 10.0, f64::INFINITY),
+        ] {
+            let sc = scenario_sized(&robot, scenario, &s);
+            let mut plant = Plant::at_home(&robot, params.clone());
+            let mut controller = Controller::new(robot.clone());
+            let samples = run_for(
+                &mut controller,
+                &robot,
+                &mut plant,
+                &sc.trajectory,
+                f64::INFINITY,
+            );
+            assert!(plant.diverged().is_none(), "{name} {scenario}: diverged");
+            let r = summarize(&samples, &robot);
+            assert_eq!(r.fault_steps, 0, "{name} {scenario}: {r:?}");
+            assert_eq!(r.tension_limit_violations, 0, "{name} {scenario}: {r:?}");
+            assert!(r.path_margin_min_n > 0.0, "{name} {scenario}: {r:?}");
+            assert!(
+                r.max_translation_error_m * 1e3 < te_mm,
+                "{name} {scenario}: {r:?}"
+            );
+            assert!(
+                r.max_orientation_error_deg < oe_deg,
+                "{name} {scenario}: {r:?}"
+            );
+        }
+    }
+}
