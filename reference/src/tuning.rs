@@ -20,7 +20,8 @@
 //! J / k_Δu = Σ β_p (e_i / (a_i Δt²))² + β_v (ε_i / (a_i Δt))² + γ τ² + Δτ²
 //! ```
 //!
-//! every term is in N², so the β's compare like with like on any robot:
+//! every term is in N², so the β's compare like with like on any robot
+//! (β_p = 1e-3, β_v = 0.4, γ = 3e-4):
 //!
 //! ```text
 //! K_Y pose_i     = β_p k_Δu / (a_i Δt²)²
@@ -44,15 +45,26 @@
 //! **Tension loop** (section III-B). A cable of length l has an axial
 //! stiffness k = EA/l; reeling it in at k_p e m/s changes its tension by
 //! k k_p Δt e per period, so the stiffest cable at home, k_max = EA / l_min,
-//! sets the proportional gain as a fraction α of a deadbeat step, and the
-//! integral acts over T_i = 20 Δt:
+//! sets the proportional gain as a fraction α = 1/4 of a deadbeat step
+//! (a quarter: the platform's own motion and the winches' lag add to the
+//! cable's response, and a heavy platform on stiff cables oscillates with
+//! more), and the integral acts over T_i = 20 Δt:
 //!
 //! ```text
 //! k_p = α / (k_max Δt),   k_i = k_p / (20 Δt),   integral limit = (τ_max − τ_min) / 4 · 1 s
 //! ```
 //!
-//! **Disturbance estimate.** The gain L = 1 − exp(−Δt / T_d) with T_d = 0.2 s:
+//! **Disturbance estimate.** The gain L = 1 − exp(−Δt / T_d) with T_d = 0.1 s:
 //! the same time constant whatever the sampling time.
+//!
+//! **How the constants were chosen.** On the bundled robots and the six
+//! published layouts of `tests/layouts/`, each with its core fields only:
+//! β_v = 0.1, α = 0.5, T_d = 0.2 s carried payloads to 8-14 mm; β_v = 0.4,
+//! α = 0.25, T_d = 0.1 s to 0.4-7.3 mm and kept every pick-and-place under
+//! 3.2 mm and 0.3° (the rotation floor took the Cable Robot Simulator's
+//! orientation error from 1.1° to 0.05°). β_p = 1e-2 stiffens the light
+//! robots but makes the 8-cable gantry oscillate (24 mm) and β_p = 1e-1
+//! loses it: what suits one robot is for `cdpr tune` to find.
 //!
 //! **Sampling and horizons.** Δt = 10 ms, h_p = 6, h_c = 3: the paper's
 //! horizons at the rate its hardware class runs.
@@ -212,6 +224,10 @@ mod tests {
         let n = robot.dof();
         assert!((wf[0] / w1[0] - 16.0).abs() < 1e-9);
         assert!((wf[n] / w1[n] - 4.0).abs() < 1e-9);
-        assert!((disturbance_gain(&robot, &knobs) - (1.0 - (-0.05f64).exp())).abs() < 1e-12);
+        // T_d in seconds: the same time constant at any dt.
+        let l = disturbance_gain(&robot, &knobs);
+        assert!((l - (1.0 - (-robot.mpc.dt / knobs.disturbance_time).exp())).abs() < 1e-12);
+        let lf = disturbance_gain(&fast, &knobs);
+        assert!(((1.0 - lf).powi(2) - (1.0 - l)).abs() < 1e-12);
     }
 }

@@ -470,7 +470,7 @@ fn optional_sections() {
             "robot.yaml:27:21: error: `mpc.previous_tension` is `last`; expected `commanded` (default) or `measured`",
             "robot.yaml:30:15: error: `drives.gear_ratio` is 0; expected motor turns per drum turn, a number > 0 (default 10)",
             "robot.yaml:31:23: error: `drives.max_motor_velocity` is -1; expected the largest motor speed in rad/s, a number > 0 (default 400)",
-            "robot.yaml:32:21: error: `tension_loop.kp` is -1; expected the proportional gain in (m/s)/N, a number >= 0 (default 0.5 · l_min / (EA · dt), from the stiffest cable at home)",
+            "robot.yaml:32:21: error: `tension_loop.kp` is -1; expected the proportional gain in (m/s)/N, a number >= 0 (default 0.25 · l_min / (EA · dt), from the stiffest cable at home)",
             "robot.yaml:33:39: error: `forward_kinematics.max_iterations` is 0; expected a whole number from 1 to 1000 (default 30)",
             "robot.yaml:33:53: error: `forward_kinematics.tolerance` is 0; expected the Gauss-Newton step tolerance in m and rad, a number > 0 (default 1e-10)",
         ],
@@ -538,7 +538,7 @@ fn estimation_fields_and_the_plant_section() {
             ("tension_rate: 0.3", "tension_rate: 0.3\n  disturbance_gain: 2"),
         ]),
         &[
-            "robot.yaml:26:21: error: `mpc.disturbance_gain` is 2; expected the gain L of the disturbance estimate, a number from 0 (off) to 1 (default 1 − exp(−dt / 0.2 s))",
+            "robot.yaml:26:21: error: `mpc.disturbance_gain` is 2; expected the gain L of the disturbance estimate, a number from 0 (off) to 1 (default 1 − exp(−dt / 0.1 s))",
             "robot.yaml:30:18: error: `drives.cable_damping` is given without `drives.cable_stiffness`; expected the cables' damping c in N s/m, a number > 0 given with drives.cable_stiffness, so that the twist accounts for the cables' stretch rate (default 2e-3 s · cable_stiffness)",
             "robot.yaml:31:28: error: `plant.integration_step` is 0.5, longer than `mpc.dt` (0.01); expected the plant's RK4 step in s, a number > 0, at most mpc.dt and at least mpc.dt / 1e4 (default 2e-4, or mpc.dt / 1e4 if longer)",
             "robot.yaml:31:49: error: `plant.load_pin_noise` is -1; expected the standard deviation of the plant's load-pin noise in N, a number >= 0 (default 0.5)",

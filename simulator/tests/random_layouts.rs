@@ -1,0 +1,152 @@
+//! A property over random valid layouts with their core fields only:
+//! accepted ⇒ judged stable by the linearised loop ⇒ holds home in
+//! simulation. Each case is a published layout (`tests/layouts/`) scaled in
+//! size and mass, its anchors moved by up to 5 % of the frame, its tension
+//! limits drawn around what holding the platform takes; a case the
+//! validator refuses (home not wrench-feasible, say) proves nothing and is
+//! skipped, but at least half of them must be accepted.
+
+use cdpr_reference::controller::Controller;
+use cdpr_reference::robot::{Motion, Robot};
+use cdpr_simulator::closed_loop::run_for;
+use cdpr_simulator::stability::margin_at;
+use cdpr_simulator::{Plant, PlantParams, Segment, Trajectory};
+use std::fmt::Write;
+
+const CASES: usize = 12;
+const BASES: &[&str] = &[
+    "kntu_vertical",
+    "ipanema",
+    "caroca",
+    "cogiro",
+    "cable_robot_simulator",
+];
+
+/// xorshift64*: deterministic, no dependency.
+struct Draw(u64);
+impl Draw {
+    fn unit(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn log_uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        (lo.ln() + self.unit() * (hi.ln() - lo.ln())).exp()
+    }
+    fn symmetric(&mut self, half: f64) -> f64 {
+        (2.0 * self.unit() - 1.0) * half
+    }
+}
+
+fn base(name: &str) -> Robot {
+    let path = format!(
+        "{}/../tests/layouts/{name}.yaml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    cdpr_codegen::check_file(&path).unwrap().robot
+}
+
+fn list(v: impl IntoIterator<Item = f64>) -> String {
+    let items: Vec<String> = v.into_iter().map(|x| format!("{x:e}")).collect();
+    format!("[{}]", items.join(", "))
+}
+
+fn description(d: &mut Draw, case: usize, b: &Robot) -> String {
+    let dim = b.motion.point_dim();
+    let size = d.log_uniform(0.5, 2.0);
+    let mass = b.mass * d.log_uniform(0.3, 3.0);
+    let frame = b
+        .cables
+        .iter()
+        .flat_map(|a| b.cables.iter().map(move |c| (a.frame - c.frame).norm()))
+        .fold(0.0_f64, f64::max);
+    let share = mass * 9.81 / b.cable_count() as f64;
+    let max = share * d.log_uniform(4.0, 40.0);
+    let min = max * d.log_uniform(0.01, 0.1);
+    let mut y = String::new();
+    writeln!(y, "name: random_{case}").unwrap();
+    writeln!(y, "motion: {}", b.motion.name()).unwrap();
+    writeln!(y, "gravity: {}", list((0..dim).map(|i| b.gravity[i]))).unwrap();
+    let inertia = b.inertia * (mass / b.mass) * size * size;
+    let inertia = match b.motion {
+        Motion::Planar => format!("{:e}", inertia[(2, 2)]),
+        Motion::Spatial => list((0..3).map(|i| inertia[(i, i)])),
+    };
+    writeln!(y, "platform: {{ mass: {mass:e}, inertia: {inertia} }}").unwrap();
+    writeln!(y, "cables:").unwrap();
+    for c in &b.cables {
+        let a = (0..dim).map(|i| c.frame[i] * size + d.symmetric(0.05 * frame * size));
+        let p = (0..dim).map(|i| c.platform[i] * size);
+        writeln!(
+            y,
+            "  - {{ frame: {}, platform: {} }}",
+            list(a),
+            list(p.collect::<Vec<_>>())
+        )
+        .unwrap();
+    }
+    writeln!(y, "tension: {{ min: {min:e}, max: {max:e} }}").unwrap();
+    let home = b
+        .home
+        .iter()
+        .enumerate()
+        .map(|(i, h)| if i < dim { h * size } else { *h });
+    writeln!(y, "home: {}", list(home)).unwrap();
+    y
+}
+
+fn holds_home(robot: &Robot, seconds: f64) -> f64 {
+    let params = PlantParams {
+        cable_stiffness: robot.drives.cable_stiffness.unwrap(),
+        cable_damping: robot.drives.cable_damping.unwrap(),
+        ..PlantParams::default()
+    };
+    let mut plant = Plant::at_home(robot, params);
+    let mut controller = Controller::new(robot.clone());
+    let hold = Trajectory {
+        start: robot.home.clone(),
+        segments: vec![Segment {
+            to: robot.home.clone(),
+            duration: seconds,
+            dwell: 0.0,
+        }],
+        payload: vec![],
+    };
+    let samples = run_for(&mut controller, robot, &mut plant, &hold, seconds);
+    if plant.diverged().is_some() {
+        return f64::INFINITY;
+    }
+    let dims = robot.motion.point_dim();
+    samples
+        .iter()
+        .map(|s| (s.actual.rows(0, dims) - s.desired.rows(0, dims)).norm())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn accepted_means_stable_means_holds_home() {
+    let bases: Vec<Robot> = BASES.iter().map(|n| base(n)).collect();
+    let mut d = Draw(0x5eed_cab1e);
+    let mut accepted = 0;
+    for case in 0..CASES {
+        let b = &bases[case % bases.len()];
+        let yaml = description(&mut d, case, b);
+        let Ok(checked) = cdpr_codegen::check_source("random.yaml", yaml.as_bytes()) else {
+            continue;
+        };
+        accepted += 1;
+        let r = checked.robot;
+        let params = PlantParams {
+            cable_stiffness: r.drives.cable_stiffness.unwrap(),
+            cable_damping: r.drives.cable_damping.unwrap(),
+            ..PlantParams::default()
+        };
+        let m =
+            margin_at(&r, &r, &params, &r.home).unwrap_or_else(|| panic!("{yaml}\nnot linearised"));
+        assert!(m.stable(), "{yaml}\n{m:?}");
+        let e = holds_home(&r, 2.0);
+        assert!(e < 1e-3, "{yaml}\ndrifts {e} m from home");
+    }
+    assert!(accepted >= CASES / 2, "only {accepted} of {CASES} accepted");
+}
