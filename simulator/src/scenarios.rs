@@ -243,7 +243,8 @@ fn payload(robot: &Robot, s: &Sizing, ramp: f64) -> Trajectory {
 /// the start is held and the path leaves the reduced region.
 pub fn reduced_tension_max(robot: &Robot, s: &Sizing) -> f64 {
     let path = along(robot, &s.axes, &s.waypoints);
-    let home = required_tension_max(robot, &[robot.home.clone()]).unwrap_or(robot.tension_min);
+    let home =
+        required_tension_max(robot, std::slice::from_ref(&robot.home)).unwrap_or(robot.tension_min);
     let needed = required_tension_max(robot, &path).unwrap_or(robot.tension_max);
     home + 0.5 * (needed - home)
 }

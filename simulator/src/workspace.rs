@@ -260,7 +260,7 @@ mod tests {
         assert!(feasible(&robot, &p, margin));
         p[0] += size / 500.0;
         assert!(!feasible(&robot, &p, margin));
-        let max = required_tension_max(&robot, &[robot.home.clone()]).unwrap();
+        let max = required_tension_max(&robot, std::slice::from_ref(&robot.home)).unwrap();
         assert!(max <= robot.tension_max && max > robot.tension_min);
         let held = robot.with_tension_limits(robot.tension_min, max);
         assert!(feasible(&held, &robot.home, 0.0));
