@@ -4,7 +4,7 @@
 
 use crate::simulate::{simulate, to_json, Run};
 use cdpr_reference::robot::Robot;
-use cdpr_simulator::scenarios::{scenario, SCENARIOS};
+use cdpr_simulator::scenarios::{scenario_sized, sizing, SCENARIOS};
 use cdpr_simulator::PlantParams;
 use serde_json::json;
 use std::path::Path;
@@ -38,10 +38,10 @@ pub fn run(s: &Setup) -> ExitCode {
     }
     let mut rows = Vec::new();
     let mut notes = Vec::new();
+    // One sizing (a few hundred LPs) for all four experiments.
+    let sized = sizing(s.robot);
     for &name in SCENARIOS {
-        let Some(sc) = scenario(s.robot, name) else {
-            continue;
-        };
+        let sc = scenario_sized(s.robot, name, &sized);
         // The generated code has its limits baked in: a changed limit runs the reference.
         let mpc = if s.controller == "generated" && sc.tension_max.is_some() {
             notes.push(format!(
