@@ -15,7 +15,7 @@
 //! optimum), so the first steps show the MPC moving the tensions to its own
 //! distribution, smoothly because of the J_D term (k_Δu).
 
-use crate::plant::{Plant, SensorReadings};
+use crate::plant::{Plant, PlantParams, SensorReadings};
 use crate::trajectory::Trajectory;
 use cdpr_reference::controller::{Controller, Measurements, StepStatus};
 use cdpr_reference::kinematics::spatial_pose;
@@ -165,6 +165,32 @@ pub fn run_for(
     duration: f64,
 ) -> Vec<Sample> {
     run_with_failures(controller, robot, plant, trajectory, duration, &[])
+}
+
+/// The reference controller of `robot` holding home for `seconds` on the
+/// nominal plant ([`PlantParams::nominal`]): the largest position error, m
+/// (∞ if the plant diverged).
+pub fn hold_error(robot: &Robot, seconds: f64) -> f64 {
+    let mut plant = Plant::at_home(robot, PlantParams::nominal(robot));
+    let mut controller = Controller::new(robot.clone());
+    let hold = Trajectory {
+        start: robot.home.clone(),
+        segments: vec![crate::trajectory::Segment {
+            to: robot.home.clone(),
+            duration: seconds,
+            dwell: 0.0,
+        }],
+        payload: vec![],
+    };
+    let samples = run_for(&mut controller, robot, &mut plant, &hold, seconds);
+    if plant.diverged().is_some() {
+        return f64::INFINITY;
+    }
+    let dims = robot.motion.point_dim();
+    samples
+        .iter()
+        .map(|s| (s.actual.rows(0, dims) - s.desired.rows(0, dims)).norm())
+        .fold(0.0, f64::max)
 }
 
 /// [`run_for`] with load pins failing as `failures` say.

@@ -91,6 +91,20 @@ impl Default for PlantParams {
     }
 }
 
+impl PlantParams {
+    /// The defaults with the cable model the controller of `robot` assumes
+    /// (its EA and damping, derived or given): the plant of the tests that
+    /// check a tuning rather than its robustness to model error.
+    pub fn nominal(robot: &cdpr_reference::robot::Robot) -> PlantParams {
+        let d = PlantParams::default();
+        PlantParams {
+            cable_stiffness: robot.drives.cable_stiffness.unwrap_or(d.cable_stiffness),
+            cable_damping: robot.drives.cable_damping.unwrap_or(d.cable_damping),
+            ..d
+        }
+    }
+}
+
 /// Most RK4 sub-steps in one call of [`Plant::advance`]: a description
 /// keeps `mpc.dt / plant.integration_step` at most 1e4, so a control period
 /// never reaches this; a caller's longer `duration` is integrated with a

@@ -13,7 +13,7 @@ use cdpr_reference::controller::Controller;
 use cdpr_reference::robot::Robot;
 use cdpr_simulator::closed_loop::run_for;
 use cdpr_simulator::scenarios::{scenario_sized, sizing, summarize};
-use cdpr_simulator::stability::margin_at;
+use cdpr_simulator::stability::{analyse, analysis_poses};
 use cdpr_simulator::{Plant, PlantParams};
 
 const LAYOUTS: &[&str] = &[
@@ -47,11 +47,7 @@ fn load(name: &str) -> Robot {
 }
 
 fn plant_params(robot: &Robot) -> PlantParams {
-    PlantParams {
-        cable_stiffness: robot.drives.cable_stiffness.unwrap(),
-        cable_damping: robot.drives.cable_damping.unwrap(),
-        ..PlantParams::default()
-    }
+    PlantParams::nominal(robot)
 }
 
 #[test]
@@ -59,8 +55,12 @@ fn published_layouts_work_from_their_core_fields() {
     for &name in LAYOUTS {
         let robot = load(name);
         let params = plant_params(&robot);
-        let m = margin_at(&robot, &robot, &params, &robot.home).unwrap();
-        assert!(m.stable(), "{name}: {m:?}");
+        // Judged stable at home and across the workspace (the poses `cdpr check` analyses).
+        let margins = analyse(&robot, &robot, &params);
+        assert_eq!(margins.len(), analysis_poses(&robot).len(), "{name}");
+        for m in &margins {
+            assert!(m.stable(), "{name}: {m:?}");
+        }
         let s = sizing(&robot);
         assert!(
             s.fraction > 0.0 && s.reach[0] > 0.0,

@@ -6,10 +6,9 @@
 
 use cdpr_reference::controller::Controller;
 use cdpr_reference::robot::Robot;
-use cdpr_simulator::closed_loop::run_for;
+use cdpr_simulator::closed_loop::{hold_error, run_for};
 use cdpr_simulator::scenarios::{scenario, summarize};
 use cdpr_simulator::stability::margin_at;
-use cdpr_simulator::trajectory::{Segment, Trajectory};
 use cdpr_simulator::{Plant, PlantParams};
 
 /// HRPCable with its core fields only (the geometry of robots/hrpcable.yaml).
@@ -57,35 +56,7 @@ fn robot(yaml: &str) -> Robot {
 }
 
 fn plant_params(robot: &Robot) -> PlantParams {
-    PlantParams {
-        cable_stiffness: robot.drives.cable_stiffness.unwrap(),
-        cable_damping: robot.drives.cable_damping.unwrap(),
-        ..PlantParams::default()
-    }
-}
-
-/// Largest position error holding home for `seconds`, m (∞ if the plant diverged).
-fn hold_error(robot: &Robot, seconds: f64) -> f64 {
-    let mut plant = Plant::at_home(robot, plant_params(robot));
-    let mut controller = Controller::new(robot.clone());
-    let hold = Trajectory {
-        start: robot.home.clone(),
-        segments: vec![Segment {
-            to: robot.home.clone(),
-            duration: seconds,
-            dwell: 0.0,
-        }],
-        payload: vec![],
-    };
-    let samples = run_for(&mut controller, robot, &mut plant, &hold, seconds);
-    if plant.diverged().is_some() {
-        return f64::INFINITY;
-    }
-    let dims = robot.motion.point_dim();
-    samples
-        .iter()
-        .map(|s| (s.actual.rows(0, dims) - s.desired.rows(0, dims)).norm())
-        .fold(0.0, f64::max)
+    PlantParams::nominal(robot)
 }
 
 #[test]

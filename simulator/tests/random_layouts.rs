@@ -6,11 +6,10 @@
 //! validator refuses (home not wrench-feasible, say) proves nothing and is
 //! skipped, but at least half of them must be accepted.
 
-use cdpr_reference::controller::Controller;
 use cdpr_reference::robot::{Motion, Robot};
-use cdpr_simulator::closed_loop::run_for;
+use cdpr_simulator::closed_loop::hold_error;
 use cdpr_simulator::stability::margin_at;
-use cdpr_simulator::{Plant, PlantParams, Segment, Trajectory};
+use cdpr_simulator::PlantParams;
 use std::fmt::Write;
 
 const CASES: usize = 12;
@@ -96,34 +95,6 @@ fn description(d: &mut Draw, case: usize, b: &Robot) -> String {
     y
 }
 
-fn holds_home(robot: &Robot, seconds: f64) -> f64 {
-    let params = PlantParams {
-        cable_stiffness: robot.drives.cable_stiffness.unwrap(),
-        cable_damping: robot.drives.cable_damping.unwrap(),
-        ..PlantParams::default()
-    };
-    let mut plant = Plant::at_home(robot, params);
-    let mut controller = Controller::new(robot.clone());
-    let hold = Trajectory {
-        start: robot.home.clone(),
-        segments: vec![Segment {
-            to: robot.home.clone(),
-            duration: seconds,
-            dwell: 0.0,
-        }],
-        payload: vec![],
-    };
-    let samples = run_for(&mut controller, robot, &mut plant, &hold, seconds);
-    if plant.diverged().is_some() {
-        return f64::INFINITY;
-    }
-    let dims = robot.motion.point_dim();
-    samples
-        .iter()
-        .map(|s| (s.actual.rows(0, dims) - s.desired.rows(0, dims)).norm())
-        .fold(0.0, f64::max)
-}
-
 #[test]
 fn accepted_means_stable_means_holds_home() {
     let bases: Vec<Robot> = BASES.iter().map(|n| base(n)).collect();
@@ -137,15 +108,11 @@ fn accepted_means_stable_means_holds_home() {
         };
         accepted += 1;
         let r = checked.robot;
-        let params = PlantParams {
-            cable_stiffness: r.drives.cable_stiffness.unwrap(),
-            cable_damping: r.drives.cable_damping.unwrap(),
-            ..PlantParams::default()
-        };
+        let params = PlantParams::nominal(&r);
         let m =
             margin_at(&r, &r, &params, &r.home).unwrap_or_else(|| panic!("{yaml}\nnot linearised"));
         assert!(m.stable(), "{yaml}\n{m:?}");
-        let e = holds_home(&r, 2.0);
+        let e = hold_error(&r, 2.0);
         assert!(e < 1e-3, "{yaml}\ndrifts {e} m from home");
     }
     assert!(accepted >= CASES / 2, "only {accepted} of {CASES} accepted");
