@@ -59,8 +59,8 @@ pub const LENGTH_PER_MOTOR_RADIAN: f64 = 0.003;
 const MOTOR_RADIANS_PER_LENGTH: f64 = 3.333333333333333e2;
 /// Largest motor velocity command, rad/s.
 pub const MAX_MOTOR_VELOCITY: f64 = 400.0;
-const TENSION_KP: f64 = 0.001239;
-const TENSION_KI: f64 = 0.006195;
+const TENSION_KP: f64 = 0.0006197;
+const TENSION_KI: f64 = 0.0006197;
 const TENSION_INTEGRAL_LIMIT: f64 = 47.5;
 /// z of eq. (9) from the measured tensions (true) or the last set-point (false).
 pub const PREVIOUS_TENSION_MEASURED: bool = false;

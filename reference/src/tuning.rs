@@ -21,7 +21,7 @@
 //! ```
 //!
 //! every term is in N², so the β's compare like with like on any robot
-//! (β_p = 1e-3, β_v = 0.4, γ = 3e-4):
+//! (β_p = 2e-3, β_v = 0.4, γ = 3e-4):
 //!
 //! ```text
 //! K_Y pose_i     = β_p k_Δu / (a_i Δt²)²
@@ -45,14 +45,28 @@
 //! **Tension loop** (section III-B). A cable of length l has an axial
 //! stiffness k = EA/l; reeling it in at k_p e m/s changes its tension by
 //! k k_p Δt e per period, so the stiffest cable at home, k_max = EA / l_min,
-//! sets the proportional gain as a fraction α = 1/4 of a deadbeat step
-//! (a quarter: the platform's own motion and the winches' lag add to the
-//! cable's response, and a heavy platform on stiff cables oscillates with
-//! more), and the integral acts over T_i = 20 Δt:
+//! sets the proportional gain as a fraction α = 1/8 of a deadbeat step,
+//! and the integral acts over T_i = 100 Δt:
 //!
 //! ```text
-//! k_p = α / (k_max Δt),   k_i = k_p / (20 Δt),   integral limit = (τ_max − τ_min) / 4 · 1 s
+//! k_p = α / (k_max Δt),   k_i = k_p / (100 Δt),   integral limit = (τ_max − τ_min) / 4 · 1 s
 //! ```
+//!
+//! Why these two, measured with the closed-loop analysis
+//! (`cdpr_simulator::stability`) at every pose `cdpr check` holds, on the
+//! six published layouts, CoGiRo at 200, 300, 400 and 491 kg and the twelve
+//! random layouts of the property test (25 robots): with α = 1/4 and
+//! T_i = 20 Δt, six of them were unstable somewhere in their workspace.
+//! A heavy platform on its cables leaves the tension loop nearly its full
+//! deadbeat fraction (the platform hardly moves in one period), and at
+//! α = 1/4 the loop, its winch lag and the MPC's response to the stretch
+//! rate it causes oscillate at 12-15 Hz (CoGiRo ≥ 200 kg at the top of its
+//! workspace); halving α removes that. The integral at 20 Δt (corner
+//! 0.8 Hz) then costs too much phase at the platform's slow elastic and
+//! pendulum modes (2-3 Hz on a suspended robot hanging low): at 100 Δt
+//! (0.16 Hz) it still removes a steady tension error within seconds and
+//! every one of the 25 is stable at every pose, the least damping 0.033
+//! (CoGiRo at 491 kg, 14 Hz) and otherwise ≥ 0.045.
 //!
 //! **Disturbance estimate.** The gain L = 1 − exp(−Δt / T_d) with T_d = 0.1 s:
 //! the same time constant whatever the sampling time.
@@ -64,7 +78,11 @@
 //! 3.2 mm and 0.3° (the rotation floor took the Cable Robot Simulator's
 //! orientation error from 1.1° to 0.05°). β_p = 1e-2 stiffens the light
 //! robots but makes the 8-cable gantry oscillate (24 mm) and β_p = 1e-1
-//! loses it: what suits one robot is for `cdpr tune` to find.
+//! loses it: what suits one robot is for `cdpr tune` to find. With the
+//! tension loop's α = 1/8 and T_i = 100 Δt (above), β_p = 2e-3 rather than
+//! 1e-3 took the 491 kg CoGiRo's payload error from 11.5 to 9.7 mm and
+//! every pick-and-place of the layouts under 2.3 mm, and all 25 robots of
+//! that measurement stay stable at every pose.
 //!
 //! **Sampling and horizons.** Δt = 10 ms, h_p = 6, h_c = 3: the paper's
 //! horizons at the rate its hardware class runs.
@@ -105,11 +123,11 @@ pub struct Knobs {
 impl Default for Knobs {
     fn default() -> Self {
         Knobs {
-            pose: 1.0e-3,
+            pose: 2.0e-3,
             velocity: 0.4,
             tension: 3.0e-4,
-            loop_gain: 0.25,
-            integral_periods: 20.0,
+            loop_gain: 0.125,
+            integral_periods: 100.0,
             disturbance_time: 0.1,
         }
     }

@@ -1,13 +1,11 @@
 //! Published robots described by their core fields only (`tests/layouts/`,
 //! geometry and limits from the CASPR model library): each is accepted,
-//! gets its whole tuning derived, is judged stable holding home by the
-//! linearised loop, and runs its own workspace-sized experiments within the figures a
+//! gets its whole tuning derived, is judged stable by the linearised loop
+//! at every pose `cdpr check` analyses, and runs its own workspace-sized experiments within the figures a
 //! new robot must meet (pick-and-place under 5 mm and 0.3°, payload under
 //! 10 mm) with no fault step, no limit violation and a feasible path.
-//! They span 5 kg to 100 kg, planar and spatial, suspended and crossed,
-//! 60 N to 14 kN cables. (`cogiro_loaded.yaml`, 491 kg, is the one left out:
-//! with the derived defaults it misses the figures, 56 mm; `cdpr tune` finds
-//! a tuning that meets them, 1.15 mm and 7.5 mm.)
+//! They span 5 kg to 491 kg (CoGiRo carrying 400 kg), planar and spatial,
+//! suspended and crossed, 60 N to 14 kN cables.
 
 use cdpr_reference::controller::Controller;
 use cdpr_reference::robot::Robot;
@@ -23,6 +21,7 @@ const LAYOUTS: &[&str] = &[
     "caroca",
     "cogiro",
     "cable_robot_simulator",
+    "cogiro_loaded",
 ];
 
 fn load(name: &str) -> Robot {
@@ -50,9 +49,19 @@ fn plant_params(robot: &Robot) -> PlantParams {
     PlantParams::nominal(robot)
 }
 
+// Two tests so that the two halves run on two cores.
 #[test]
-fn published_layouts_work_from_their_core_fields() {
-    for &name in LAYOUTS {
+fn published_layouts_up_to_30_kg_work_from_their_core_fields() {
+    layouts_work_from_their_core_fields(&LAYOUTS[..4]);
+}
+
+#[test]
+fn published_layouts_of_91_kg_and_more_work_from_their_core_fields() {
+    layouts_work_from_their_core_fields(&LAYOUTS[4..]);
+}
+
+fn layouts_work_from_their_core_fields(names: &[&str]) {
+    for &name in names {
         let robot = load(name);
         let params = plant_params(&robot);
         // Judged stable at home and across the workspace (the poses `cdpr check` analyses).

@@ -70,12 +70,13 @@ fn core_fields_give_a_stable_loop_that_holds_home() {
     }
 }
 
-/// A tension loop twenty times faster than a deadbeat step of the stiffest
-/// cable: the analysis calls it unstable, and the simulated robot cannot hold home.
+/// A tension loop ten times a deadbeat step of the stiffest cable (80 times
+/// the derived eighth): the analysis calls it unstable, and the simulated
+/// robot cannot hold home.
 #[test]
 fn an_unstable_tuning_is_called_unstable_and_does_not_hold() {
     let mut r = robot(PLANAR_CORE);
-    r.tension_loop.kp *= 40.0;
+    r.tension_loop.kp *= 80.0;
     let m = margin_at(&r, &r, &plant_params(&r), &r.home).unwrap();
     assert!(!m.stable(), "{m:?}");
     let e = hold_error(&r, 3.0);

@@ -1,6 +1,6 @@
 //! A property over random valid layouts with their core fields only:
-//! accepted ⇒ judged stable by the linearised loop ⇒ holds home in
-//! simulation. Each case is a published layout (`tests/layouts/`) scaled in
+//! accepted ⇒ judged stable by the linearised loop (at home and at every
+//! pose `cdpr check` analyses) ⇒ holds home in simulation. Each case is a published layout (`tests/layouts/`) scaled in
 //! size and mass, its anchors moved by up to 5 % of the frame, its tension
 //! limits drawn around what holding the platform takes; a case the
 //! validator refuses (home not wrench-feasible, say) proves nothing and is
@@ -8,7 +8,7 @@
 
 use cdpr_reference::robot::{Motion, Robot};
 use cdpr_simulator::closed_loop::hold_error;
-use cdpr_simulator::stability::margin_at;
+use cdpr_simulator::stability::{analyse, analysis_poses};
 use cdpr_simulator::PlantParams;
 use std::fmt::Write;
 
@@ -95,25 +95,51 @@ fn description(d: &mut Draw, case: usize, b: &Robot) -> String {
     y
 }
 
-#[test]
-fn accepted_means_stable_means_holds_home() {
+/// The CASES descriptions, drawn in one sequence.
+fn cases() -> Vec<String> {
     let bases: Vec<Robot> = BASES.iter().map(|n| base(n)).collect();
     let mut d = Draw(0x5eed_cab1e);
+    (0..CASES)
+        .map(|case| description(&mut d, case, &bases[case % bases.len()]))
+        .collect()
+}
+
+// Two tests (even and odd cases) so that the halves run on two cores.
+#[test]
+fn accepted_means_stable_means_holds_home_even_cases() {
+    accepted_means_stable_means_holds_home(0);
+}
+
+#[test]
+fn accepted_means_stable_means_holds_home_odd_cases() {
+    accepted_means_stable_means_holds_home(1);
+}
+
+fn accepted_means_stable_means_holds_home(parity: usize) {
     let mut accepted = 0;
-    for case in 0..CASES {
-        let b = &bases[case % bases.len()];
-        let yaml = description(&mut d, case, b);
+    for yaml in cases().into_iter().skip(parity).step_by(2) {
         let Ok(checked) = cdpr_codegen::check_source("random.yaml", yaml.as_bytes()) else {
             continue;
         };
         accepted += 1;
         let r = checked.robot;
         let params = PlantParams::nominal(&r);
-        let m =
-            margin_at(&r, &r, &params, &r.home).unwrap_or_else(|| panic!("{yaml}\nnot linearised"));
-        assert!(m.stable(), "{yaml}\n{m:?}");
+        // Judged stable at home and at every other pose `cdpr check` analyses.
+        let margins = analyse(&r, &r, &params);
+        assert_eq!(
+            margins.len(),
+            analysis_poses(&r).len(),
+            "{yaml}\nnot linearised"
+        );
+        for m in &margins {
+            assert!(m.stable(), "{yaml}\n{m:?}");
+        }
         let e = hold_error(&r, 2.0);
         assert!(e < 1e-3, "{yaml}\ndrifts {e} m from home");
     }
-    assert!(accepted >= CASES / 2, "only {accepted} of {CASES} accepted");
+    assert!(
+        accepted >= CASES / 4,
+        "only {accepted} of {} accepted",
+        CASES / 2
+    );
 }

@@ -1,26 +1,42 @@
 //! The stability analysis predicts the simulator (issue 12) on a published
-//! layout the derived tuning does not yet serve: CoGiRo carrying 400 kg is
-//! called unstable (ρ ≈ 1.16 at home) and cannot hold home in simulation,
-//! while two layouts called stable (the light KNTU planar robot, lightly
-//! damped, and CAROCA) hold it. (`own_robot.rs` has the constructed case.)
+//! layout: CoGiRo carrying 400 kg with the derivation's previous constants
+//! (a tension loop at a quarter of deadbeat with its integral over 20
+//! periods, β_p = 1e-3) is called unstable (ρ ≈ 1.16 at home) and cannot
+//! hold home in simulation; with today's it is called stable and holds, as
+//! do the light KNTU planar robot (the least damped of the layouts) and
+//! CAROCA. (`own_robot.rs` has a constructed case.)
 
+use cdpr_codegen::Tuning;
 use cdpr_reference::robot::Robot;
+use cdpr_reference::tuning::Knobs;
 use cdpr_simulator::closed_loop::hold_error;
 use cdpr_simulator::stability::margin_at;
 use cdpr_simulator::PlantParams;
 
-fn load(path: &str) -> Robot {
+fn load_with(path: &str, knobs: Knobs) -> Robot {
     let path = format!("{}/../{path}", env!("CARGO_MANIFEST_DIR"));
-    cdpr_codegen::check_file(&path)
+    let bytes = std::fs::read(&path).unwrap();
+    let tuning = Tuning {
+        knobs,
+        rederive: false,
+    };
+    cdpr_codegen::check_source_tuned(&path, &bytes, &tuning)
         .unwrap_or_else(|_| panic!("{path} does not check"))
         .robot
 }
 
-/// Called clearly unstable, the loaded CoGiRo with its derived tuning does
-/// not hold home with its bounds either; called stable, the others do.
+/// Called clearly unstable, the loaded CoGiRo with the previous constants
+/// does not hold home with its bounds either; called stable, the same robot
+/// with today's constants and two other layouts do.
 #[test]
 fn a_grossly_unstable_tuning_cannot_hold_home() {
-    let loaded = load("tests/layouts/cogiro_loaded.yaml");
+    let previous = Knobs {
+        pose: 1e-3,
+        loop_gain: 0.25,
+        integral_periods: 20.0,
+        ..Knobs::default()
+    };
+    let loaded = load_with("tests/layouts/cogiro_loaded.yaml", previous);
     let m = margin_at(
         &loaded,
         &loaded,
@@ -35,10 +51,11 @@ fn a_grossly_unstable_tuning_cannot_hold_home() {
         "cogiro_loaded holds home to {e} m although called unstable"
     );
     for stable in [
+        "tests/layouts/cogiro_loaded.yaml",
         "tests/layouts/kntu_planar.yaml",
         "tests/layouts/caroca.yaml",
     ] {
-        let r = load(stable);
+        let r = load_with(stable, Knobs::default());
         let m = margin_at(&r, &r, &PlantParams::nominal(&r), &r.home).unwrap();
         assert!(m.stable(), "{stable}: {m:?}");
         let e = hold_error(&r, 3.0);

@@ -1,6 +1,8 @@
 # CoGiRo carrying 400 kg (its published payload is up to 500 kg): the
 # geometry and limits of cogiro.yaml, the platform 491 kg with the load at
 # its centre of mass (inertia scaled with the mass). Core fields only.
+# The heavy end of the family: the reason the derived tension loop is
+# α = 1/8 with a slow integral (see cdpr_reference::tuning).
 name: cogiro_loaded
 motion: spatial
 gravity: [0, 0, -9.81]

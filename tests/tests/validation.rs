@@ -470,7 +470,7 @@ fn optional_sections() {
             "robot.yaml:27:21: error: `mpc.previous_tension` is `last`; expected `commanded` (default) or `measured`",
             "robot.yaml:30:15: error: `drives.gear_ratio` is 0; expected motor turns per drum turn, a number > 0 (default 10)",
             "robot.yaml:31:23: error: `drives.max_motor_velocity` is -1; expected the largest motor speed in rad/s, a number > 0 (default 400)",
-            "robot.yaml:32:21: error: `tension_loop.kp` is -1; expected the proportional gain in (m/s)/N, a number >= 0 (default 0.25 · l_min / (EA · dt), from the stiffest cable at home)",
+            "robot.yaml:32:21: error: `tension_loop.kp` is -1; expected the proportional gain in (m/s)/N, a number >= 0 (default 0.125 · l_min / (EA · dt), from the stiffest cable at home)",
             "robot.yaml:33:39: error: `forward_kinematics.max_iterations` is 0; expected a whole number from 1 to 1000 (default 30)",
             "robot.yaml:33:53: error: `forward_kinematics.tolerance` is 0; expected the Gauss-Newton step tolerance in m and rad, a number > 0 (default 1e-10)",
         ],
