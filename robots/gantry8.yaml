@@ -35,7 +35,10 @@ mpc:
     tension_rate: 0.3827
     tension: 1.148e-4
     state: [6.343e6, 6.836e6, 1.199e7, 8.04e6, 8.04e6, 8.04e6, 15860, 17090, 29970, 20100, 20100, 20100]
-  disturbance_gain: 0.1813
+  # Half what `cdpr tune` found (0.1813): `cdpr check` found the loop lightly
+  # damped (ζ 0.048 at 11.6 Hz) at one workspace pose and offered this;
+  # ζ ≥ 0.075 everywhere, pick-and-place 0.60 mm, payload 0.94 mm.
+  disturbance_gain: 0.09065
   qp_max_iterations: 24
   previous_tension: measured
 drives:

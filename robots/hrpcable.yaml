@@ -1,7 +1,7 @@
 # HRPCable (LIRMM): 6 DOF, 8 cables, fully constrained.
 # Geometry, mass, drums and limits as published; the inertia is an estimate
-# (none is published). MPC weights of Santos et al., ICRA 2020 but K_U (tuned
-# in simulation, see below); the paper gives no sampling time: 10 ms is ours.
+# (none is published). MPC weights of Santos et al., ICRA 2020 but K_U and
+# the velocity weights (tuned in simulation, see below); no sampling time: 10 ms is ours.
 name: hrpcable
 motion: spatial
 gravity: [0, 0, -9.81]
@@ -25,7 +25,7 @@ mpc:
   prediction_horizon: 6
   control_horizon: 3
   weights:
-    state: [2e7, 2e7, 3.3e7, 2e7, 2e7, 2e7, 1.2e-3, 0.6e-3, 0.6e-3, 0.6e-3, 1.3e-3, 0.6e-3]
+    state: [2e7, 2e7, 3.3e7, 2e7, 2e7, 2e7, 700, 3100, 6800, 2500, 2500, 2500]   # velocity: see the end
     tension: 1.0e-4           # the paper's 3.3e-3 biases the pose in steady state once stretch is modelled
     tension_rate: 0.3
   disturbance_gain: 0.05      # offset-free under an unknown payload (ours, not the paper's)
@@ -36,5 +36,11 @@ drives:
   cable_stiffness: 1e5        # EA of the 4 mm synthetic cables, N: lengths account for stretch
   cable_damping: 200          # N s/m: the twist accounts for the cables' stretch rate
 tension_loop:
-  kp: 3.0e-3                  # (m/s)/N: three times the default, to track τ_d while cables stretch
+  kp: 3.0e-3                  # (m/s)/N: 0.77 of a deadbeat step (the default is 1/8), to track τ_d while cables stretch
   ki: 1.5e-2                  # (m/s)/(N s): 3e-2 loses cables 50 % stiffer than described (ROBUSTNESS.md)
+
+# Velocity weights: the paper's (~1e-3) are zero in effect against 2e7, and
+# the loop without bounds is then unstable (ρ 1.0016 at 6.4 Hz, held in
+# practice by the cables at τ_min); 0.6 % of the derived ones make it well
+# damped at every pose `cdpr check` holds (ζ ≥ 0.065) and keep the paper's
+# figures (pick-and-place 0.11 mm, payload 4.6 mm, was 4.0).

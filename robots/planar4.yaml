@@ -21,8 +21,13 @@ mpc:
   control_horizon: 3
   weights:
     state: [2e7, 2e7, 2e7, 1e-3, 1e-3, 1e-3]
-    tension: 3.3e-3
+    tension: 9e-5      # the derived 3e-4 · tension_rate; see the note at the end
     tension_rate: 0.3
 drives:
   drum_radius: 0.03
   gear_ratio: 10
+
+# K_U is the derived value, not the paper's 3.3e-3: that pulls the tensions
+# toward zero hard enough that the loop without bounds drifts (ρ 1.011 at the
+# edge of the workspace, `cdpr check`); with 9e-5 it is stable at every
+# analysed pose (ζ ≥ 0.13) and tracks better (0.22 mm, payload 0.46 mm).

@@ -65,8 +65,9 @@ fn margin_text(m: &Margin) -> String {
 }
 
 /// The closed loop linearised at home and across the workspace
-/// ([`cdpr_simulator::stability`]); false when it is unstable or lightly
-/// damped, with the single-field changes that would make it sound.
+/// ([`cdpr_simulator::stability`]), with the single-field changes that
+/// would make it sound; false (an error) when it is unstable at some pose,
+/// true (a warning) when it is only lightly damped.
 fn stability(path: &std::path::Path, checked: &Checked) -> bool {
     let robot = &checked.robot;
     let params = crate::simulate::plant_params(checked);
@@ -87,19 +88,20 @@ fn stability(path: &std::path::Path, checked: &Checked) -> bool {
     if worst.well_damped() {
         return true;
     }
-    let what = if worst.stable() {
-        format!(
-            "lightly damped (ζ = {:.3} < {})",
-            worst.min_damping,
-            stability::LIGHT_DAMPING
+    let (level, what) = if worst.stable() {
+        (
+            "warning",
+            format!(
+                "lightly damped (ζ = {:.3} < {})",
+                worst.min_damping,
+                stability::LIGHT_DAMPING
+            ),
         )
     } else {
-        "unstable".to_string()
+        ("error", "unstable".to_string())
     };
-    // A warning for now: the analysis's verdicts are being checked against
-    // the simulator (issue 12), and the bundled tunings sit at its edge.
     errln!(
-        "{}: warning: the closed loop linearised without bounds is {what} holding {} ({}; the slowest mode is mostly the {})",
+        "{}: {level}: the closed loop linearised without bounds is {what} holding {} ({}; the slowest mode is mostly the {})",
         crate::shown(path),
         pose_text(&worst.pose),
         margin_text(worst),
@@ -117,7 +119,7 @@ fn stability(path: &std::path::Path, checked: &Checked) -> bool {
             margin_text(&f.margin)
         );
     }
-    false
+    worst.stable()
 }
 
 /// Check every file; exit non-zero if any has a problem.
@@ -127,8 +129,8 @@ pub fn run(robots: &[PathBuf], analyse: bool) -> ExitCode {
         match crate::load(path) {
             Some(checked) => {
                 outln!("{}", summary(path, &checked));
-                if analyse {
-                    stability(path, &checked);
+                if analyse && !stability(path, &checked) {
+                    failed = true;
                 }
             }
             None => failed = true,

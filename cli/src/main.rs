@@ -50,9 +50,13 @@ enum Command {
         /// Robot description files (YAML).
         #[arg(required = true)]
         robots: Vec<PathBuf>,
-        /// Also linearise the closed loop at home and across the workspace
-        /// and print its margin (a few seconds per robot).
+        /// Skip the closed-loop analysis (by default the loop is linearised
+        /// at home and across the workspace, a few seconds per robot, and an
+        /// unstable one is an error).
         #[arg(long)]
+        no_stability: bool,
+        /// The analysis is the default; kept so that older scripts still run.
+        #[arg(long, hide = true)]
         stability: bool,
     },
     /// Emit the robot's no_std controller module, sized for it (to stdout by default).
@@ -192,7 +196,11 @@ fn main() -> ExitCode {
         }
     };
     let code = match cli.command {
-        Command::Check { robots, stability } => check::run(&robots, stability),
+        Command::Check {
+            robots,
+            no_stability,
+            stability: _,
+        } => check::run(&robots, !no_stability),
         Command::Tune { robot, evaluations } => tune::run(&robot, evaluations.min(1000)),
         Command::Workspace { robot, plot } => workspace::run(&robot, plot.as_deref()),
         Command::Generate { robot, output } => generate::generate(&robot, output.as_deref()),

@@ -44,6 +44,41 @@ fn check_summarises_every_bundled_robot() {
         "{out}"
     );
     assert!(out.contains("tension margin"), "{out}");
+    // The closed loop is analysed by default, and all three are sound.
+    assert_eq!(out.matches("  stability ρ = ").count(), 3, "{out}");
+    assert!(!err.contains("error") && !err.contains("warning"), "{err}");
+}
+
+/// A tension loop ten times a deadbeat step: `cdpr check` calls the loop
+/// unstable, says at which pose and what would fix it, and fails; with
+/// `--no-stability` the same file passes.
+#[test]
+fn check_fails_on_an_unstable_loop() {
+    let dir = std::env::temp_dir().join(format!("cdpr-cli-unstable-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("fast_loop.yaml");
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../robots/planar4.yaml"
+    ))
+    .unwrap()
+        + "tension_loop:\n  kp: 0.05\n";
+    std::fs::write(&file, text).unwrap();
+    let path = file.to_string_lossy().into_owned();
+    let (code, out, err) = cdpr(&["check", &path]);
+    assert_eq!(code, 1, "{out}\n{err}");
+    assert!(out.contains(&format!("{path}: ok")), "{out}");
+    assert!(
+        err.contains(&format!(
+            "{path}: error: the closed loop linearised without bounds is unstable holding ["
+        )),
+        "{err}"
+    );
+    assert!(err.contains("would fix it: tension_loop.kp: "), "{err}");
+    let (code, out, err) = cdpr(&["check", "--no-stability", &path]);
+    assert_eq!(code, 0, "{err}");
+    assert!(!out.contains("stability"), "{out}");
+    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]

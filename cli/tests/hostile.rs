@@ -95,7 +95,12 @@ fn every_command(dir: &Path) -> Vec<Vec<String>> {
     vec![
         s(&["--help"]),
         s(&["--version"]),
-        s(&["check", "robots/hrpcable.yaml", "robots/planar4.yaml"]),
+        s(&[
+            "check",
+            "--no-stability",
+            "robots/hrpcable.yaml",
+            "robots/planar4.yaml",
+        ]),
         s(&["inspect", "robots/hrpcable.yaml"]),
         s(&["inspect", "robots/hrpcable.yaml", "--json"]),
         s(&["generate", "robots/hrpcable.yaml"]),

@@ -81,7 +81,7 @@ pub const CABLE_DAMPING: f64 = 400.0;
 /// Δt EA / c, m: Δt over the elastic-tension lag L c / EA is this over L.
 const STRETCH_FILTER_RATE: f64 = 10.0;
 /// Gain L of the disturbance estimate.
-pub const DISTURBANCE_GAIN: f64 = 0.1813;
+pub const DISTURBANCE_GAIN: f64 = 0.09065;
 /// Shorter cables are treated as degenerate (the unit vector is undefined), m.
 const MIN_CABLE_LENGTH: f64 = 1e-9;
 /// Where a QP variable stands with respect to its bounds.

@@ -27,6 +27,12 @@
 //! force mode decays through K_U alone (λ = 1/(1 + K_U/k_Δu), close to 1),
 //! which is why ρ close to 1 is not in itself a warning: a lightly damped
 //! *oscillation* (ζ < [`LIGHT_DAMPING`]) is.
+//!
+//! **Stable** means ρ < 2^(Δt / [`DRIFT_DOUBLING_S`]): a real mode that grows
+//! slower than doubling in a minute (ρ = 1.00003 on CoGiRo's geometry at
+//! 728 kg, doubling in 4 min) is a drift that the disturbance estimate and
+//! an operator see long before it matters, and within what the finite
+//! differences resolve near 1; anything faster is unstable.
 
 use crate::plant::{Plant, PlantParams, Pretension};
 use crate::workspace;
@@ -34,10 +40,13 @@ use cdpr_reference::controller::{Controller, Measurements};
 use cdpr_reference::length_model::LengthModel;
 use cdpr_reference::prediction::hold_reference;
 use cdpr_reference::robot::Robot;
+use cdpr_reference::tuning::{state_weights, Knobs};
 use nalgebra::{Complex, DMatrix, DVector, Schur};
 
 /// Damping ratio below which an oscillatory mode counts as near-unstable.
 pub const LIGHT_DAMPING: f64 = 0.05;
+/// A mode growing slower than doubling in this many seconds counts as a drift.
+pub const DRIFT_DOUBLING_S: f64 = 60.0;
 /// Control periods the loop holds a pose before it is linearised.
 const SETTLE_PERIODS: usize = 300;
 /// Control periods of the unconstrained law before it is linearised.
@@ -58,12 +67,14 @@ pub struct Margin {
     pub dominant: String,
     /// The state's size.
     pub states: usize,
+    /// The control period, s (what ρ is per).
+    pub period: f64,
 }
 
 impl Margin {
-    /// ρ < 1.
+    /// ρ < 2^(Δt / [`DRIFT_DOUBLING_S`]) (module docs).
     pub fn stable(&self) -> bool {
-        self.spectral_radius < 1.0
+        self.spectral_radius < 2f64.powf(self.period / DRIFT_DOUBLING_S)
     }
     /// Stable and every oscillation damped at least [`LIGHT_DAMPING`].
     pub fn well_damped(&self) -> bool {
@@ -271,7 +282,7 @@ pub fn margin_at(
     Some(from_jacobian(robot, pose, &jacobian, plant_states))
 }
 
-fn unstable(_robot: &Robot, pose: &DVector<f64>, why: &str) -> Margin {
+fn unstable(robot: &Robot, pose: &DVector<f64>, why: &str) -> Margin {
     Margin {
         pose: pose.clone(),
         spectral_radius: f64::INFINITY,
@@ -279,6 +290,7 @@ fn unstable(_robot: &Robot, pose: &DVector<f64>, why: &str) -> Margin {
         min_damping_hz: 0.0,
         dominant: why.into(),
         states: 0,
+        period: robot.mpc.dt,
     }
 }
 
@@ -325,6 +337,7 @@ fn from_jacobian(
         min_damping_hz,
         dominant,
         states: jacobian.nrows(),
+        period: dt,
     }
 }
 
@@ -392,14 +405,27 @@ pub fn analyse(robot: &Robot, plant_robot: &Robot, params: &PlantParams) -> Vec<
         .collect()
 }
 
-/// The worst of `margins`: the largest ρ, then the least damping.
+/// The worst of `margins`: an unstable one (the largest ρ), else a lightly damped one, else the least damped.
 pub fn worst(margins: &[Margin]) -> Option<&Margin> {
+    // Unstable before lightly damped before sound; among the unstable the
+    // fastest-growing, among the others the least damped.
+    let class = |m: &Margin| {
+        if !m.stable() {
+            2
+        } else if !m.well_damped() {
+            1
+        } else {
+            0
+        }
+    };
     margins.iter().max_by(|a, b| {
-        a.stable()
-            .cmp(&b.stable())
-            .reverse()
-            .then(a.well_damped().cmp(&b.well_damped()).reverse())
-            .then(a.spectral_radius.total_cmp(&b.spectral_radius))
+        class(a).cmp(&class(b)).then_with(|| {
+            if class(a) == 2 {
+                a.spectral_radius.total_cmp(&b.spectral_radius)
+            } else {
+                b.min_damping.total_cmp(&a.min_damping)
+            }
+        })
     })
 }
 
@@ -430,7 +456,29 @@ pub fn remedies(
     pose: &DVector<f64>,
 ) -> Vec<Remedy> {
     type Change = fn(&mut Robot, f64) -> String;
-    let changes: [(&'static str, Change, [f64; 3]); 6] = [
+    let changes: [(&'static str, Change, [f64; 3]); 8] = [
+        (
+            // Velocity weights near zero (the paper's) are not helped by a factor.
+            "mpc.weights.state",
+            |r, k| {
+                let n = r.dof();
+                if let Some(derived) = state_weights(r, &Knobs::default()) {
+                    for (w, d) in r.mpc.state_weights[n..].iter_mut().zip(&derived[n..]) {
+                        *w = d * k;
+                    }
+                }
+                yaml_list(&r.mpc.state_weights)
+            },
+            [0.01, 0.1, 1.0],
+        ),
+        (
+            "mpc.weights.tension",
+            |r, k| {
+                r.mpc.tension_weight /= k;
+                format!("{:.4e}", r.mpc.tension_weight)
+            },
+            [3.0, 10.0, 100.0],
+        ),
         (
             "mpc.weights.state",
             |r, k| {

@@ -229,10 +229,11 @@ fn long_text_from_the_file_is_clipped_in_messages() {
 #[test]
 fn a_long_zero_is_zero_and_a_long_tiny_number_is_refused() {
     let tiny = format!("0.{}1", "0".repeat(330));
-    let err = errors(&planar4().replace("tension: 3.3e-3", &format!("tension: {tiny}")));
+    let with_tension = |v: &str| planar4().replace("tension: 9e-5", &format!("tension: {v}"));
+    let err = errors(&with_tension(&tiny));
     assert!(err.contains("cannot be represented"), "{err}");
     let zero = format!("0.{}", "0".repeat(330));
-    let text = planar4().replace("tension: 3.3e-3", &format!("tension: {zero}"));
+    let text = with_tension(&zero);
     assert!(check_source("r.yaml", text.as_bytes()).is_ok());
 }
 

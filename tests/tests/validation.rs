@@ -109,7 +109,7 @@ fn aliases_and_second_documents() {
     );
     expect(
         planar(&[]) + "---\nname: again\n",
-        &["robot.yaml:30:1: error: a second YAML document begins here; expected one document per description"],
+        &["robot.yaml:35:1: error: a second YAML document begins here; expected one document per description"],
     );
 }
 
@@ -376,7 +376,7 @@ fn weights() {
                 "state: [2e7, 2e7, 2e7, 1e-3, 1e-3, 1e-3]",
                 "state: [2e7, -2e7, 2e7, 1e-3, 1e-3, 1e-3]",
             ),
-            ("tension: 3.3e-3", "tension: -1"),
+            ("tension: 9e-5", "tension: -1"),
         ]),
         &[
             "robot.yaml:23:12: error: `mpc.weights.state[1]` is -2e7; expected the K_Y diagonal: 2n numbers >= 0 (pose, then velocity; default derived from the robot's authority, see `cdpr check`)",
@@ -385,7 +385,7 @@ fn weights() {
     );
     expect(
         planar(&[
-            ("tension: 3.3e-3", "tension: 0"),
+            ("tension: 9e-5", "tension: 0"),
             ("tension_rate: 0.3", "tension_rate: 0"),
         ]),
         &[
