@@ -65,8 +65,8 @@
 //! 0.8 Hz) then costs too much phase at the platform's slow elastic and
 //! pendulum modes (2-3 Hz on a suspended robot hanging low): at 100 Δt
 //! (0.16 Hz) it still removes a steady tension error within seconds and
-//! every one of the 25 is stable at every pose, the least damping 0.033
-//! (CoGiRo at 491 kg, 14 Hz) and otherwise ≥ 0.045.
+//! every one of the 25 is stable at every pose (with β_p = 2e-3, below:
+//! the least damping 0.027 for CoGiRo at 491 kg, 13.5 Hz, otherwise ≥ 0.037).
 //!
 //! **Disturbance estimate.** The gain L = 1 − exp(−Δt / T_d) with T_d = 0.1 s:
 //! the same time constant whatever the sampling time.

@@ -455,12 +455,18 @@ pub fn remedies(
     params: &PlantParams,
     pose: &DVector<f64>,
 ) -> Vec<Remedy> {
-    type Change = fn(&mut Robot, f64) -> String;
+    /// How a remedy changes the robot by a factor k (returning the new value as YAML).
+    enum Change {
+        /// A change of the state weights.
+        Weights(fn(&mut Robot, f64) -> String),
+        /// A scalar field, multiplied (`true`) or divided by k.
+        Scalar(fn(&mut Robot) -> &mut f64, bool),
+    }
     let changes: [(&'static str, Change, [f64; 3]); 8] = [
         (
             // Velocity weights near zero (the paper's) are not helped by a factor.
             "mpc.weights.state",
-            |r, k| {
+            Change::Weights(|r, k| {
                 let n = r.dof();
                 if let Some(derived) = state_weights(r, &Knobs::default()) {
                     for (w, d) in r.mpc.state_weights[n..].iter_mut().zip(&derived[n..]) {
@@ -468,69 +474,54 @@ pub fn remedies(
                     }
                 }
                 yaml_list(&r.mpc.state_weights)
-            },
+            }),
             [0.01, 0.1, 1.0],
         ),
         (
             "mpc.weights.tension",
-            |r, k| {
-                r.mpc.tension_weight /= k;
-                format!("{:.4e}", r.mpc.tension_weight)
-            },
+            Change::Scalar(|r| &mut r.mpc.tension_weight, false),
             [3.0, 10.0, 100.0],
         ),
         (
             "mpc.weights.state",
-            |r, k| {
+            Change::Weights(|r, k| {
                 let n = r.dof();
                 for w in &mut r.mpc.state_weights[n..] {
                     *w = (*w).max(1e-300) * k;
                 }
                 yaml_list(&r.mpc.state_weights)
-            },
+            }),
             [10.0, 100.0, 1000.0],
         ),
         (
             "mpc.weights.state",
-            |r, k| {
+            Change::Weights(|r, k| {
                 let n = r.dof();
                 for w in &mut r.mpc.state_weights[..n] {
                     *w /= k;
                 }
                 yaml_list(&r.mpc.state_weights)
-            },
+            }),
             [3.0, 10.0, 100.0],
         ),
         (
             "tension_loop.kp",
-            |r, k| {
-                r.tension_loop.kp /= k;
-                format!("{:.4e}", r.tension_loop.kp)
-            },
+            Change::Scalar(|r| &mut r.tension_loop.kp, false),
             [2.0, 4.0, 10.0],
         ),
         (
             "tension_loop.ki",
-            |r, k| {
-                r.tension_loop.ki /= k;
-                format!("{:.4e}", r.tension_loop.ki)
-            },
+            Change::Scalar(|r| &mut r.tension_loop.ki, false),
             [2.0, 4.0, 10.0],
         ),
         (
             "mpc.disturbance_gain",
-            |r, k| {
-                r.mpc.disturbance_gain /= k;
-                format!("{:.4e}", r.mpc.disturbance_gain)
-            },
+            Change::Scalar(|r| &mut r.mpc.disturbance_gain, false),
             [2.0, 4.0, 10.0],
         ),
         (
             "mpc.weights.tension_rate",
-            |r, k| {
-                r.mpc.tension_rate_weight *= k;
-                format!("{:.4e}", r.mpc.tension_rate_weight)
-            },
+            Change::Scalar(|r| &mut r.mpc.tension_rate_weight, true),
             [3.0, 10.0, 100.0],
         ),
     ];
@@ -538,7 +529,18 @@ pub fn remedies(
     for (field, change, factors) in changes {
         for k in factors {
             let mut r = robot.clone();
-            let value = change(&mut r, k);
+            let value = match &change {
+                Change::Weights(apply) => apply(&mut r, k),
+                Change::Scalar(field, raise) => {
+                    let v = field(&mut r);
+                    if *raise {
+                        *v *= k;
+                    } else {
+                        *v /= k;
+                    }
+                    format!("{:.4e}", *v)
+                }
+            };
             if let Some(m) = margin_at(&r, plant_robot, params, pose) {
                 if m.well_damped() {
                     found.push(Remedy {
