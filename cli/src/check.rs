@@ -76,14 +76,24 @@ fn stability(path: &std::path::Path, checked: &Checked) -> bool {
         return true;
     };
     let worst = stability::worst(&margins).unwrap_or(home);
+    // No linearisation (it diverged, saturated, or had no eigenvalues): the reason instead of a mode.
+    let (mode, cause) = if worst.states == 0 {
+        (
+            format!("not linearised: {}", worst.dominant),
+            worst.dominant.clone(),
+        )
+    } else {
+        (
+            format!("{} states, slowest mode: {}", worst.states, worst.dominant),
+            format!("the slowest mode is mostly the {}", worst.dominant),
+        )
+    };
     outln!(
-        "  stability {} at home; worst of {} workspace poses: {} at {} ({} states, slowest mode: {})",
+        "  stability {} at home; worst of {} workspace poses: {} at {} ({mode})",
         margin_text(home),
         margins.len(),
         margin_text(worst),
         pose_text(&worst.pose),
-        worst.states,
-        worst.dominant
     );
     if worst.well_damped() {
         return true;
@@ -101,11 +111,10 @@ fn stability(path: &std::path::Path, checked: &Checked) -> bool {
         ("error", "unstable".to_string())
     };
     errln!(
-        "{}: {level}: the closed loop linearised without bounds is {what} holding {} ({}; the slowest mode is mostly the {})",
+        "{}: {level}: the closed loop linearised without bounds is {what} holding {} ({}; {cause})",
         crate::shown(path),
         pose_text(&worst.pose),
         margin_text(worst),
-        worst.dominant
     );
     let fixes = stability::remedies(robot, robot, &params, &worst.pose);
     if fixes.is_empty() {

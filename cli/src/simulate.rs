@@ -141,10 +141,19 @@ pub fn simulate(r: &Run) -> Result<Outcome, String> {
         "reference" => Box::new(Controller::new(controller_robot.clone())),
         "baseline" => Box::new(Baseline::new(controller_robot.clone())),
         "generated" => {
+            let mut controller = generated_controller(&robot.name).ok_or_else(|| format!("error: no generated controller named `{}` in generated/; add the description to robots/ and run `cdpr regen`", robot.name))?;
+            // A changed limit is set at run time, as a firmware would.
             if &controller_robot != robot {
-                return Err(format!("error: the generated controller has its tension limits baked in; use --controller reference for a changed limit, or generate a description with tension.max = {}", controller_robot.tension_max));
+                controller
+                    .set_tension_limits(controller_robot.tension_min, controller_robot.tension_max)
+                    .map_err(|e| {
+                        format!(
+                            "error: the generated controller refused the tension limits [{}, {}] N: {e}",
+                            controller_robot.tension_min, controller_robot.tension_max
+                        )
+                    })?;
             }
-            generated_controller(&robot.name).ok_or_else(|| format!("error: no generated controller named `{}` in generated/; add the description to robots/ and run `cdpr regen`", robot.name))?
+            controller
         }
         other => {
             return Err(format!(

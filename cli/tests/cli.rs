@@ -354,10 +354,15 @@ fn simulate_reports_its_metrics_as_json() {
         "--controller",
         "generated",
         "--tension-max",
-        "260",
+        "101",
     ]);
     assert_eq!(code, 1);
-    assert!(err.contains("tension limits baked in"), "{err}");
+    assert!(
+        err.contains(
+            "the generated controller refused the tension limits [100, 101] N: CannotHold"
+        ),
+        "{err}"
+    );
     std::fs::write(&trajectory, "start: [0, 0, 1.2]\nsegments: []\n").unwrap();
     let (code, _, err) = cdpr(&["simulate", "robots/hrpcable.yaml", "--trajectory", traj]);
     assert_eq!(code, 1);
@@ -366,6 +371,44 @@ fn simulate_reports_its_metrics_as_json() {
         "{err}"
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The reduced-limit experiment runs on the generated controller, its
+/// limits lowered at run time, exactly as on the reference.
+#[test]
+fn generated_controller_runs_the_reduced_limit_experiment() {
+    let run = |controller: &str| {
+        let (code, out, err) = cdpr(&[
+            "simulate",
+            "robots/planar4.yaml",
+            "--scenario",
+            "pick-and-place-reduced",
+            "--controller",
+            controller,
+            "--json",
+        ]);
+        assert_eq!(code, 0, "{err}");
+        serde_json::from_str::<serde_json::Value>(&out).unwrap()
+    };
+    let (generated, reference) = (run("generated"), run("reference"));
+    let limit = generated["tension_limits_n"][1].as_f64().unwrap();
+    assert!(limit < 200.0, "the limit was not lowered: {limit}");
+    assert!(generated["commanded_tension_max_n"].as_f64().unwrap() <= limit);
+    assert_eq!(generated["tension_limit_violations"], 0);
+    for key in [
+        "max_translation_error_m",
+        "rms_translation_error_m",
+        "commanded_tension_max_n",
+    ] {
+        let (a, b) = (
+            generated[key].as_f64().unwrap(),
+            reference[key].as_f64().unwrap(),
+        );
+        assert!(
+            (a - b).abs() <= 1e-6 * b.abs().max(1e-3),
+            "{key}: generated {a}, reference {b}"
+        );
+    }
 }
 
 /// The README's main job: the paper's experiments side by side, with plots.

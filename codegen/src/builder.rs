@@ -20,7 +20,10 @@
 //! The description's path is taken relative to the current directory, which
 //! for a build script is the crate's manifest directory. The module is
 //! written only when its bytes change (so an unchanged description does not
-//! recompile the firmware), `cargo:rerun-if-changed` is printed for the
+//! recompile the firmware), the module the same description was generated
+//! into under an earlier name is removed (so renaming `name:` cannot leave an
+//! `include!` compiling the old robot: it fails to find the file instead),
+//! `cargo:rerun-if-changed` is printed for the
 //! description (also when it is invalid, so that fixing it reruns the
 //! script), and a bad description fails with every `PATH:LINE:COL` problem:
 //! [`BuildError`]'s `Debug` is its `Display`, so returning it from `main`
@@ -144,12 +147,49 @@ impl Builder {
         }
         std::fs::create_dir_all(&out_dir)
             .and_then(|()| crate::regen::write_file_if_changed(&path, &contents))
+            .and_then(|_| forget_previous_output(&out_dir, &shown, &name))
             .map_err(|source| BuildError::Write {
                 path: path.clone(),
                 source,
             })?;
         Ok(path)
     }
+}
+
+/// Which module each description was last generated into, one
+/// `description<TAB>module` line per description, in the output directory.
+const OUTPUTS_FILE: &str = ".cdpr-outputs";
+
+/// Removes the module `description` was generated into before, when that was
+/// another name (its `name:` or the builder's `module_name` changed), and
+/// records the new one: an `include!` of the old file then fails to build
+/// instead of compiling the old robot.
+fn forget_previous_output(out_dir: &Path, description: &str, module: &str) -> std::io::Result<()> {
+    let record = out_dir.join(OUTPUTS_FILE);
+    let previous = match std::fs::read_to_string(&record) {
+        Ok(text) => text,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => String::new(),
+        Err(e) => return Err(e),
+    };
+    let mut outputs: std::collections::BTreeMap<String, String> = previous
+        .lines()
+        .filter_map(|line| line.split_once('\t'))
+        .map(|(d, m)| (d.to_owned(), m.to_owned()))
+        .collect();
+    if let Some(old) = outputs.insert(description.to_owned(), module.to_owned()) {
+        // Another description may have taken the old name since: keep its module.
+        let still_used = outputs.values().any(|m| *m == old);
+        if old != module && !still_used {
+            match std::fs::remove_file(out_dir.join(format!("{old}.rs"))) {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(e),
+                _ => {}
+            }
+        }
+    }
+    // Descriptions that now write the same module: only the latest owns it.
+    outputs.retain(|d, m| d == description || m != module);
+    let text: String = outputs.iter().map(|(d, m)| format!("{d}\t{m}\n")).collect();
+    crate::regen::write_file_if_changed(&record, &text).map(|_| ())
 }
 
 /// `Builder::new().compile(description)`.
@@ -191,6 +231,46 @@ mod tests {
                 .compile(robot("planar4.yaml")),
             Err(BuildError::BadModuleName(_))
         ));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// Renaming the robot removes the module of its old name, so that a
+    /// firmware still including it fails to build instead of building the old robot.
+    #[test]
+    fn a_renamed_robot_leaves_no_stale_module() {
+        let dir = std::env::temp_dir().join(format!("cdpr-builder-rename-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let source = std::fs::read_to_string(robot("planar4.yaml")).unwrap();
+        let description = dir.join("robot.yaml");
+        std::fs::write(&description, &source).unwrap();
+        let builder = Builder::new()
+            .out_dir(dir.join("out"))
+            .skip_rerun_if_changed();
+        let first = builder.compile(&description).unwrap();
+        assert_eq!(first, dir.join("out/planar4.rs"));
+        // Another description's module, which must survive.
+        let other = builder
+            .clone()
+            .module_name("other")
+            .compile(robot("planar4.yaml"))
+            .unwrap();
+        std::fs::write(
+            &description,
+            source.replace("name: planar4", "name: renamed"),
+        )
+        .unwrap();
+        let second = builder.compile(&description).unwrap();
+        assert_eq!(second, dir.join("out/renamed.rs"));
+        assert!(!first.exists(), "the old module is still there");
+        assert!(other.exists(), "another description's module went");
+        // A module name chosen by the builder counts as a rename too.
+        let third = builder
+            .clone()
+            .module_name("robot")
+            .compile(&description)
+            .unwrap();
+        assert!(!second.exists() && third.exists() && other.exists());
         let _ = std::fs::remove_dir_all(&dir);
     }
 

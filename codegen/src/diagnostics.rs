@@ -26,6 +26,18 @@ impl fmt::Display for Diagnostic {
     }
 }
 
+impl Diagnostic {
+    /// `PATH:LINE:COL: what is wrong; what is allowed`, without the `error:`
+    /// that `Display` puts after the location: for a front end whose host
+    /// already prefixes one (rustc's `compile_error!` prints `error: ` itself).
+    pub fn without_severity(&self) -> String {
+        format!(
+            "{}:{}:{}: {}; {}",
+            self.file, self.mark.line, self.mark.col, self.message, self.help
+        )
+    }
+}
+
 /// Every problem found in one description, in file order.
 #[derive(Clone, Debug, PartialEq, Eq, Default)]
 pub struct Diagnostics(pub Vec<Diagnostic>);

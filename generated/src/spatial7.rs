@@ -43,22 +43,22 @@ pub const HOME_LENGTHS: [f64; CABLES] = [
 ];
 /// Tensions held on a fault before the first good step: the tension distribution at home, N.
 pub const HOLD_TENSIONS: [f64; CABLES] = [
-    1.170043127315627e2,
-    1.6663372812197593e2,
-    1.1700431273156266e2,
-    1.66633728121976e2,
-    1.5224789795967837e2,
-    1.7309016924898782e2,
-    1.7503759615234415e2,
+    1.170043127314952e2,
+    1.666337281220359e2,
+    1.1700431273149508e2,
+    1.666337281220356e2,
+    1.5224789795967092e2,
+    1.730901692489795e2,
+    1.7503759615233594e2,
 ];
 /// Cable paid out at motor angle zero (unstretched under HOLD_TENSIONS), m.
 pub const UNSTRETCHED_HOME_LENGTHS: [f64; CABLES] = [
-    3.1312057252214496e0,
-    3.0947843747613324e0,
-    3.1312057252214496e0,
-    3.0947843747613324e0,
-    2.5273996225153743e0,
-    2.8727098125325115e0,
+    3.1312057252214527e0,
+    3.09478437476133e0,
+    3.1312057252214527e0,
+    3.09478437476133e0,
+    2.527399622515375e0,
+    2.872709812532512e0,
     2.9049659686890648e0,
 ];
 /// 1/EA of the cables, 1/N (0: inextensible): a cable under τ is (1 + τ/EA) times its paid-out length.
@@ -2036,7 +2036,7 @@ pub fn solve_box_qp(
     gradient: &[f64; QP_SIZE],
     warm: &[Bound; QP_SIZE],
 ) -> BoxQpSolution {
-    let s = solve_qp(hessian, gradient, warm);
+    let s = solve_qp(hessian, gradient, warm, TENSION_MIN, TENSION_MAX);
     BoxQpSolution {
         x: s.x,
         active_set: s.active_set,
@@ -2053,20 +2053,23 @@ struct QpSolution {
     status: QpStatus,
 }
 /// min ½ Uᵀ H U + dᵀ U s.t. τ_min ≤ U ≤ τ_max by the primal active-set method,
-/// starting from `warm` (the last active set).
+/// starting from `warm` (the last active set); τ_min, τ_max are `lower`, `upper`
+/// (the limits in force, see `Controller::set_tension_limits`).
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn solve_qp(
     h: &[[f64; QP_SIZE]; QP_SIZE],
     d: &[f64; QP_SIZE],
     warm: &[Bound; QP_SIZE],
+    lower: f64,
+    upper: f64,
 ) -> QpSolution {
     let mut working = *warm;
     let mut x = [0.0; QP_SIZE];
     for (xi, wi) in x.iter_mut().zip(working.iter()) {
         *xi = match wi {
-            Bound::Lower => TENSION_MIN,
-            Bound::Upper => TENSION_MAX,
-            Bound::Free => TENSION_MIN.max(0.0).min(TENSION_MAX),
+            Bound::Lower => lower,
+            Bound::Upper => upper,
+            Bound::Free => lower.max(0.0).min(upper),
         };
     }
     // ‖H‖∞ of the multipliers' tolerance, computed the first time a multiplier is negative.
@@ -2119,12 +2122,12 @@ fn solve_qp(
                 if !fi {
                     continue;
                 }
-                if ti < TENSION_MIN {
-                    *xi = TENSION_MIN;
+                if ti < lower {
+                    *xi = lower;
                     *wi = Bound::Lower;
                     clamped = true;
-                } else if ti > TENSION_MAX {
-                    *xi = TENSION_MAX;
+                } else if ti > upper {
+                    *xi = upper;
                     *wi = Bound::Upper;
                     clamped = true;
                 } else {
@@ -2148,14 +2151,14 @@ fn solve_qp(
                     continue;
                 }
                 let p = ti - xi;
-                if p < 0.0 && ti < TENSION_MIN {
-                    let a = (TENSION_MIN - xi) / p;
+                if p < 0.0 && ti < lower {
+                    let a = (lower - xi) / p;
                     if a < alpha {
                         alpha = a;
                         blocking = Some((i, Bound::Lower));
                     }
-                } else if p > 0.0 && ti > TENSION_MAX {
-                    let a = (TENSION_MAX - xi) / p;
+                } else if p > 0.0 && ti > upper {
+                    let a = (upper - xi) / p;
                     if a < alpha {
                         alpha = a;
                         blocking = Some((i, Bound::Upper));
@@ -2164,12 +2167,12 @@ fn solve_qp(
             }
             for ((xi, &ti), &fi) in x.iter_mut().zip(target.iter()).zip(free.iter()) {
                 if fi {
-                    *xi = clamp(*xi + alpha * (ti - *xi), TENSION_MIN, TENSION_MAX);
+                    *xi = clamp(*xi + alpha * (ti - *xi), lower, upper);
                 }
             }
             if let Some((i, bound)) = blocking {
                 if let (Some(xi), Some(wi)) = (x.get_mut(i), working.get_mut(i)) {
-                    *xi = if bound == Bound::Lower { TENSION_MIN } else { TENSION_MAX };
+                    *xi = if bound == Bound::Lower { lower } else { upper };
                     *wi = bound;
                 }
                 continue;
@@ -2709,13 +2712,15 @@ fn tension_loop(
 /// Faults make the step hold (τ_d stays at the last set-point, or
 /// HOLD_TENSIONS before the first; no feed-forward; the motors stop when the
 /// load pins themselves are not finite), and the status names the fault.
-/// Every output is finite and every τ_d lies in [TENSION_MIN, TENSION_MAX].
+/// Every output is finite and every τ_d lies in [TENSION_MIN, TENSION_MAX],
+/// or in the narrower limits set at run time (`set_tension_limits`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Controller {
     last_pose: [f64; DOF],
     last_setpoints: Option<[f64; CABLES]>,
     active_set: [Bound; QP_SIZE],
     integral: [f64; CABLES],
+    tension_limits: (f64, f64),
     elastic_tensions: Option<[f64; CABLES]>,
     disturbance: [f64; DOF],
     last_motion: Option<([f64; DOF], [f64; DOF])>,
@@ -2735,6 +2740,7 @@ impl Controller {
             last_setpoints: None,
             active_set: [Bound::Free; QP_SIZE],
             integral: [0.0; CABLES],
+            tension_limits: (TENSION_MIN, TENSION_MAX),
             elastic_tensions: None,
             disturbance: [0.0; DOF],
             last_motion: None,
@@ -2804,6 +2810,7 @@ impl Controller {
         measurements: &Measurements,
         reference: &[[f64; STATE_DIM]; PREDICTION_HORIZON],
     ) -> Result<StepOutput, (StepStatus, u32)> {
+        let (tension_min, tension_max) = self.tension_limits;
         // Faults first: a NaN or infinity anywhere makes the step hold.
         let finite = all_finite(&measurements.motor_positions)
             && all_finite(&measurements.motor_velocities)
@@ -2898,7 +2905,7 @@ impl Controller {
         // z of eq. (9): the last set-point, or the measured tensions.
         let previous = match self.last_setpoints {
             Some(last) if !PREVIOUS_TENSION_MEASURED => last,
-            _ => measurements.tensions.map(|t| clamp(t, TENSION_MIN, TENSION_MAX)),
+            _ => measurements.tensions.map(|t| clamp(t, tension_min, tension_max)),
         };
         let mut prediction = Prediction::ZERO;
         mpc_qp(
@@ -2916,6 +2923,8 @@ impl Controller {
             &prediction.hessian,
             &prediction.gradient,
             &self.active_set,
+            tension_min,
+            tension_max,
         );
         let status = match solution.status {
             _ if !all_finite(&solution.x) => {
@@ -2931,13 +2940,13 @@ impl Controller {
         };
         // τ_d: the first m entries of U* (inside the limits up to rounding, clamped for that).
         let setpoints = [
-            clamp(solution.x[0], TENSION_MIN, TENSION_MAX),
-            clamp(solution.x[1], TENSION_MIN, TENSION_MAX),
-            clamp(solution.x[2], TENSION_MIN, TENSION_MAX),
-            clamp(solution.x[3], TENSION_MIN, TENSION_MAX),
-            clamp(solution.x[4], TENSION_MIN, TENSION_MAX),
-            clamp(solution.x[5], TENSION_MIN, TENSION_MAX),
-            clamp(solution.x[6], TENSION_MIN, TENSION_MAX),
+            clamp(solution.x[0], tension_min, tension_max),
+            clamp(solution.x[1], tension_min, tension_max),
+            clamp(solution.x[2], tension_min, tension_max),
+            clamp(solution.x[3], tension_min, tension_max),
+            clamp(solution.x[4], tension_min, tension_max),
+            clamp(solution.x[5], tension_min, tension_max),
+            clamp(solution.x[6], tension_min, tension_max),
         ];
         // ẋ_MPC: the velocity rows of y(t + Δt) = A y + B τ_d + v (eq. 3).
         let mpc_twist = [
@@ -3024,7 +3033,12 @@ impl Controller {
         status: StepStatus,
         fk_iterations: u32,
     ) -> StepOutput {
-        let setpoints = self.last_setpoints.unwrap_or(HOLD_TENSIONS);
+        // Limits lowered since the last set-point apply to the hold as well.
+        let (tension_min, tension_max) = self.tension_limits;
+        let setpoints = self
+            .last_setpoints
+            .unwrap_or(HOLD_TENSIONS)
+            .map(|t| clamp(t, tension_min, tension_max));
         let commands = match cable_geometry(&self.last_pose) {
             Some(geometry) if all_finite(&measurements.tensions) => {
                 tension_loop(
@@ -3069,15 +3083,36 @@ pub const FAULT_HOLD_CYCLES: u32 = 50u32;
 /// A load pin that repeats its reading bit for bit this many consecutive
 /// cycles is stuck (stuck_tension_time / DT, rounded up; 0: never).
 pub const STUCK_TENSION_CYCLES: u32 = 25u32;
+/// A read of the drives or load pins that failed (a bus timeout, a bad
+/// checksum, a drive in fault): `code` is the firmware's own, passed
+/// through to the `SensorFault` so that a log can say which.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ReadError {
+    /// The firmware's error code.
+    pub code: u32,
+}
+/// Which of the three reads of a cycle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Reading {
+    /// `DriveInterface::motor_positions`.
+    MotorPositions,
+    /// `DriveInterface::motor_velocities`.
+    MotorVelocities,
+    /// `DriveInterface::tensions`.
+    Tensions,
+}
 /// What the firmware implements over its drives and load pins, in the
-/// drives' own units (see RADIANS_PER_UNIT and DIRECTION).
+/// drives' own units (see RADIANS_PER_UNIT and DIRECTION). A read that
+/// fails returns `Err`: the cycle then reacts as to any sensor fault
+/// (`SensorFault::ReadFailed`: zero velocity, `Holding`, and `Stopped`
+/// after FAULT_HOLD_CYCLES), rather than feeding the controller a guess.
 pub trait DriveInterface {
     /// Motor positions as the encoders report them.
-    fn motor_positions(&mut self) -> [f64; CABLES];
+    fn motor_positions(&mut self) -> Result<[f64; CABLES], ReadError>;
     /// Motor velocities, drive units per second.
-    fn motor_velocities(&mut self) -> [f64; CABLES];
+    fn motor_velocities(&mut self) -> Result<[f64; CABLES], ReadError>;
     /// Load-pin tensions, N.
-    fn tensions(&mut self) -> [f64; CABLES];
+    fn tensions(&mut self) -> Result<[f64; CABLES], ReadError>;
     /// Write the motor velocity set-points, drive units per second.
     fn command_motor_velocities(&mut self, commands: &[f64; CABLES]);
 }
@@ -3120,6 +3155,13 @@ pub enum SensorFault {
         /// The cable.
         cable: u32,
     },
+    /// A read returned `Err` (the first of the cycle's three that did).
+    ReadFailed {
+        /// Which read.
+        reading: Reading,
+        /// Its error.
+        error: ReadError,
+    },
 }
 /// Why calibration was refused.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -3135,6 +3177,13 @@ pub enum CalibrationError {
     Tension {
         /// The cable.
         cable: u32,
+    },
+    /// A read returned `Err`.
+    ReadFailed {
+        /// Which read.
+        reading: Reading,
+        /// Its error.
+        error: ReadError,
     },
 }
 /// What one cycle did.
@@ -3204,9 +3253,19 @@ impl DriveLoop {
         if !all_finite(pose) {
             return Err(CalibrationError::InvalidPose);
         }
-        let raw = drives.motor_positions();
+        let raw = drives
+            .motor_positions()
+            .map_err(|error| CalibrationError::ReadFailed {
+                reading: Reading::MotorPositions,
+                error,
+            })?;
         // Under the measured tensions: the cables' stretch at calibration is whatever the pretension is.
-        let tensions = drives.tensions();
+        let tensions = drives
+            .tensions()
+            .map_err(|error| CalibrationError::ReadFailed {
+                reading: Reading::Tensions,
+                error,
+            })?;
         for (i, &t) in tensions.iter().enumerate() {
             if !(TENSION_SENSOR_MIN..=TENSION_SENSOR_MAX).contains(&t) {
                 return Err(CalibrationError::Tension {
@@ -3251,12 +3310,39 @@ impl DriveLoop {
         drives: &mut D,
         reference: &[[f64; STATE_DIM]; PREDICTION_HORIZON],
     ) -> CycleReport {
+        // All three reads every cycle, whatever the state, so that a drive sees a steady bus.
         let raw_positions = drives.motor_positions();
         let raw_velocities = drives.motor_velocities();
         let tensions = drives.tensions();
         if matches!(self.state, DriveState::Uncalibrated | DriveState::Stopped) {
             return self.write(drives, None, None, [0.0; CABLES]);
         }
+        let (raw_positions, raw_velocities, tensions) = match (
+            raw_positions,
+            raw_velocities,
+            tensions,
+        ) {
+            (Ok(p), Ok(v), Ok(t)) => (p, v, t),
+            (p, v, t) => {
+                let (reading, error) = match (p, v, t) {
+                    (Err(e), _, _) => (Reading::MotorPositions, e),
+                    (_, Err(e), _) => (Reading::MotorVelocities, e),
+                    (_, _, Err(e)) => (Reading::Tensions, e),
+                    _ => (Reading::Tensions, ReadError { code: 0 }),
+                };
+                self.fault_cycle();
+                return self
+                    .write(
+                        drives,
+                        Some(SensorFault::ReadFailed {
+                            reading,
+                            error,
+                        }),
+                        None,
+                        [0.0; CABLES],
+                    );
+            }
+        };
         let mut measurements = Measurements {
             motor_positions: [0.0; CABLES],
             motor_velocities: [0.0; CABLES],
@@ -3385,4 +3471,188 @@ fn sensor_fault(
         }
     }
     None
+}
+/// Why `set_tension_limits` refused a set of limits (the limits in force stay).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TensionLimitsError {
+    /// A limit is NaN or infinite.
+    NotFinite,
+    /// The lower limit is not below the upper one.
+    Empty,
+    /// Outside the described [TENSION_MIN, TENSION_MAX].
+    OutsideDescription,
+    /// No tensions inside the limits hold the platform at its last pose.
+    CannotHold,
+}
+/// The hold test's allowed residual, as a fraction of ‖f‖∞ + ‖A‖∞ τ_max'.
+const HOLD_TOLERANCE: f64 = 0.001;
+/// The hold test's ε, relative to the largest diagonal entry of AᵀA.
+const HOLD_REGULARISATION: f64 = 0.0000000001;
+/// Whether some τ in [lower, upper] holds the platform at rest at `pose`:
+/// min ½‖A τ + f‖² + ½ε‖τ‖² over the box, A = M⁻¹W, f = M⁻¹g, and its residual.
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
+fn holds(pose: &[f64; DOF], lower: f64, upper: f64) -> bool {
+    let Some(geometry) = cable_geometry(pose) else {
+        return false;
+    };
+    let Some((a, f)) = accelerations(pose, &[0.0; DOF], &geometry.wrench) else {
+        return false;
+    };
+    let mut h = [[0.0; QP_SIZE]; QP_SIZE];
+    let mut d = [0.0; QP_SIZE];
+    let mut warm = [Bound::Lower; QP_SIZE];
+    let mut largest = 0.0f64;
+    for i in 0..CABLES {
+        for j in 0..CABLES {
+            h[i][j] = (0..DOF).fold(0.0, |s, r| s + a[r][i] * a[r][j]);
+        }
+        largest = largest.max(h[i][i]);
+        d[i] = (0..DOF).fold(0.0, |s, r| s + a[r][i] * f[r]);
+        warm[i] = Bound::Free;
+    }
+    for (i, row) in h.iter_mut().enumerate() {
+        row[i] += if i < CABLES { HOLD_REGULARISATION * largest } else { 1.0 };
+    }
+    let solution = solve_qp(&h, &d, &warm, lower, upper);
+    if solution.status != QpStatus::Optimal || !all_finite(&solution.x) {
+        return false;
+    }
+    let (mut residual, mut a_norm, mut f_norm) = (0.0f64, 0.0f64, 0.0f64);
+    for (row, &fr) in a.iter().zip(f.iter()) {
+        let value = row.iter().zip(solution.x.iter()).fold(fr, |s, (&p, &t)| s + p * t);
+        residual = residual.max(libm::fabs(value));
+        a_norm = a_norm.max(row.iter().fold(0.0, |s, p| s + libm::fabs(*p)));
+        f_norm = f_norm.max(libm::fabs(fr));
+    }
+    residual <= HOLD_TOLERANCE * (f_norm + a_norm * upper)
+}
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
+impl Controller {
+    /// The tension limits in force, (τ_min', τ_max') in N.
+    pub fn tension_limits(&self) -> (f64, f64) {
+        self.tension_limits
+    }
+    /// Bound the QP's tensions by [`lower`, `upper`] from the next step
+    /// on: inside [TENSION_MIN, TENSION_MAX], and only if some tensions
+    /// inside them hold the platform at rest at the last pose (a
+    /// least-squares test with the QP solver, bounded like a step);
+    /// otherwise the limits in force stay and the error says why.
+    pub fn set_tension_limits(
+        &mut self,
+        lower: f64,
+        upper: f64,
+    ) -> Result<(), TensionLimitsError> {
+        if !(lower.is_finite() && upper.is_finite()) {
+            return Err(TensionLimitsError::NotFinite);
+        }
+        if !(lower < upper) {
+            return Err(TensionLimitsError::Empty);
+        }
+        if lower < TENSION_MIN || upper > TENSION_MAX {
+            return Err(TensionLimitsError::OutsideDescription);
+        }
+        if !holds(&self.last_pose, lower, upper) {
+            return Err(TensionLimitsError::CannotHold);
+        }
+        self.tension_limits = (lower, upper);
+        Ok(())
+    }
+}
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
+impl DriveLoop {
+    /// `Controller::set_tension_limits` of the controller inside.
+    pub fn set_tension_limits(
+        &mut self,
+        lower: f64,
+        upper: f64,
+    ) -> Result<(), TensionLimitsError> {
+        self.controller.set_tension_limits(lower, upper)
+    }
+}
+/// The twist [ṗ; ω] of a pose moving at pose rate `rate` (ẋ of the
+/// position and of the angles): ω = S(ψ) ψ̇ (for a planar robot ω = θ̇).
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
+pub fn twist_of_pose_rate(pose: &[f64; DOF], rate: &[f64; DOF]) -> [f64; DOF] {
+    let s = angle_rate_map(pose);
+    let mut twist = *rate;
+    for (r, row) in s.iter().enumerate() {
+        twist[3 + r] = row[0] * rate[3] + row[1] * rate[4] + row[2] * rate[5];
+    }
+    twist
+}
+/// The pose rate of a twist, ψ̇ = S(ψ)⁻¹ ω; None where S(ψ) is singular
+/// (pitch ±90°) or the pose is not finite.
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
+pub fn pose_rate_of_twist(pose: &[f64; DOF], twist: &[f64; DOF]) -> Option<[f64; DOF]> {
+    if !all_finite(pose) {
+        return None;
+    }
+    let s = angle_rate_inverse(pose)?;
+    let mut rate = *twist;
+    for (r, row) in s.iter().enumerate() {
+        rate[3 + r] = row[0] * twist[3] + row[1] * twist[4] + row[2] * twist[5];
+    }
+    Some(rate)
+}
+/// Y_d from the desired poses and pose rates at t+Δt … t+h_pΔt.
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
+pub fn reference_from_samples(
+    samples: &[([f64; DOF], [f64; DOF]); PREDICTION_HORIZON],
+) -> [[f64; STATE_DIM]; PREDICTION_HORIZON] {
+    let mut reference = [[0.0; STATE_DIM]; PREDICTION_HORIZON];
+    for (row, (pose, rate)) in reference.iter_mut().zip(samples.iter()) {
+        let twist = twist_of_pose_rate(pose, rate);
+        let (p, v) = row.split_at_mut(DOF);
+        p.copy_from_slice(pose);
+        v.copy_from_slice(&twist);
+    }
+    reference
+}
+/// Y_d of a trajectory given as `trajectory(t) = (pose, pose rate)`,
+/// sampled at `now` + Δt … `now` + h_pΔt.
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
+pub fn sample_reference<F: FnMut(f64) -> ([f64; DOF], [f64; DOF])>(
+    now: f64,
+    mut trajectory: F,
+) -> [[f64; STATE_DIM]; PREDICTION_HORIZON] {
+    let mut samples = [([0.0; DOF], [0.0; DOF]); PREDICTION_HORIZON];
+    for (k, sample) in samples.iter_mut().enumerate() {
+        *sample = trajectory(now + (k as f64 + 1.0) * DT);
+    }
+    reference_from_samples(&samples)
+}
+/// Y_d that holds `pose` at rest.
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
+pub fn hold_reference(pose: &[f64; DOF]) -> [[f64; STATE_DIM]; PREDICTION_HORIZON] {
+    sample_reference(0.0, |_| (*pose, [0.0; DOF]))
+}
+/// Y_d along a minimum-jerk move from `from` to `to` (at rest at both
+/// ends) lasting `duration` seconds, `elapsed` seconds after it began;
+/// before the start it holds `from`, after the end `to`.
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
+pub fn min_jerk_reference(
+    from: &[f64; DOF],
+    to: &[f64; DOF],
+    duration: f64,
+    elapsed: f64,
+) -> [[f64; STATE_DIM]; PREDICTION_HORIZON] {
+    sample_reference(
+        elapsed,
+        |t| {
+            let s = if duration > 0.0 { clamp(t / duration, 0.0, 1.0) } else { 1.0 };
+            let position = s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
+            let speed = if duration > 0.0 && s > 0.0 && s < 1.0 {
+                30.0 * s * s * (1.0 - s) * (1.0 - s) / duration
+            } else {
+                0.0
+            };
+            let mut pose = [0.0; DOF];
+            let mut rate = [0.0; DOF];
+            for i in 0..DOF {
+                pose[i] = from[i] + (to[i] - from[i]) * position;
+                rate[i] = (to[i] - from[i]) * speed;
+            }
+            (pose, rate)
+        },
+    )
 }

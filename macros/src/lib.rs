@@ -22,7 +22,8 @@
 //! (`CARGO_MANIFEST_DIR`). The expansion includes the description's bytes
 //! with `include_bytes!`, so that the compiler tracks the file and an edit
 //! rebuilds the crate. A bad description expands to one `compile_error!` per
-//! problem, each `PATH:LINE:COL: error: <what is wrong>; <what is allowed>`,
+//! problem, each `PATH:LINE:COL: <what is wrong>; <what is allowed>` (which
+//! rustc shows as `error: PATH:LINE:COL: …`),
 //! pointing at the macro's argument. The expansion needs `libm` as a
 //! dependency of the invoking crate.
 
@@ -63,7 +64,8 @@ fn expand(literal: &LitStr) -> TokenStream2 {
         },
         Err(diagnostics) => {
             let errors = diagnostics.iter().map(|d| {
-                let message = d.to_string();
+                // rustc prints `error: ` before it: not twice.
+                let message = d.without_severity();
                 quote_spanned!(span=> compile_error!(#message);)
             });
             quote_spanned!(span=> #tracked #(#errors)*)

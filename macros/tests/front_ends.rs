@@ -136,9 +136,15 @@ fn macro_and_build_script_report_the_corpus_messages() {
         {
             assert!(line.starts_with(&at_argument), "{case}: {line}");
         }
+        // The macro's messages carry no `error:` of their own (rustc adds one
+        // before the path): the corpus line with it taken out.
         let got = messages(&stderr, case);
-        if got != expected {
-            failures.push(format!("{case} (controller!):\n--- got\n{got}--- expected\n{expected}\n--- cargo said\n{stderr}"));
+        let expected_macro: String = expected
+            .lines()
+            .map(|l| format!("{}\n", l.replacen(": error: ", ": ", 1)))
+            .collect();
+        if got != expected_macro {
+            failures.push(format!("{case} (controller!):\n--- got\n{got}--- expected\n{expected_macro}\n--- cargo said\n{stderr}"));
         }
 
         let out = cargo(&dir)

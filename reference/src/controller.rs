@@ -23,7 +23,8 @@
 //! are not finite, the motors are commanded to stop). The status names the
 //! fault. When the QP's iteration cap is reached the feasible iterate is
 //! used (it is inside the limits) and the status says so. Every output is
-//! finite and every τ_d lies in [τ_min, τ_max].
+//! finite and every τ_d lies in [τ_min, τ_max], or in the narrower limits
+//! set at run time ([`Controller::set_tension_limits`]).
 
 use crate::discrete::discrete_model_from;
 use crate::dynamics::model_accelerations;
@@ -35,6 +36,7 @@ use crate::prediction::{condensed_prediction, mpc_qp};
 use crate::qp::active_set::solve;
 use crate::qp::{Bound, QpStatus};
 use crate::robot::{PreviousTension, Robot};
+use crate::tension_limits::{check_tension_limits, TensionLimitsError};
 use crate::tension_loop::TensionLoop;
 use nalgebra::DVector;
 
@@ -128,6 +130,8 @@ pub struct Controller {
     record_qp: bool,
     /// Apply the MPC's law without its bounds (see [`Controller::unconstrained_law`]).
     unconstrained: bool,
+    /// [τ_min', τ_max'] in force: the description's unless lowered at run time.
+    tension_limits: (f64, f64),
 }
 
 impl Controller {
@@ -145,6 +149,7 @@ impl Controller {
             recorded_qp: None,
             record_qp: false,
             unconstrained: false,
+            tension_limits: (robot.tension_min, robot.tension_max),
             robot,
         }
     }
@@ -171,6 +176,21 @@ impl Controller {
         self.last_pose = pose;
     }
 
+    /// The tension limits in force, (τ_min', τ_max') in N.
+    pub fn tension_limits(&self) -> (f64, f64) {
+        self.tension_limits
+    }
+
+    /// Bound the QP's tensions by [`lower`, `upper`] from the next step on,
+    /// inside the description's limits and only if they hold the platform at
+    /// the last pose ([`crate::tension_limits`]); otherwise the limits in
+    /// force stay and the error says why.
+    pub fn set_tension_limits(&mut self, lower: f64, upper: f64) -> Result<(), TensionLimitsError> {
+        check_tension_limits(&self.robot, &self.last_pose, lower, upper)?;
+        self.tension_limits = (lower, upper);
+        Ok(())
+    }
+
     /// Motor angles at which the cables have the lengths of `pose` under the
     /// holding tensions of home (inverse of step 1).
     pub fn motor_positions_at(&self, pose: &DVector<f64>) -> DVector<f64> {
@@ -194,6 +214,7 @@ impl Controller {
     ) -> Result<StepOutput, (StepStatus, usize)> {
         let robot = &self.robot;
         let (n, m) = (robot.dof(), robot.cable_count());
+        let (tension_min, tension_max) = self.tension_limits;
         let inputs_finite = [
             &measurements.motor_positions,
             &measurements.motor_velocities,
@@ -263,7 +284,7 @@ impl Controller {
             _ if self.unconstrained => measurements.tensions.clone(),
             _ => measurements
                 .tensions
-                .map(|t| t.clamp(robot.tension_min, robot.tension_max)),
+                .map(|t| t.clamp(tension_min, tension_max)),
         };
         let qp = mpc_qp(robot, &prediction, &state, reference, &previous);
         if self.record_qp {
@@ -273,6 +294,9 @@ impl Controller {
         if self.unconstrained {
             qp.lower.fill(f64::NEG_INFINITY);
             qp.upper.fill(f64::INFINITY);
+        } else {
+            qp.lower.fill(tension_min);
+            qp.upper.fill(tension_max);
         }
         let solution = solve(&qp, Some(&self.active_set), robot.mpc.qp_max_iterations);
         // Overflowing inputs can make H or d non-finite; never pass that on.
@@ -293,7 +317,7 @@ impl Controller {
             if self.unconstrained {
                 solution.x[i]
             } else {
-                solution.x[i].clamp(robot.tension_min, robot.tension_max)
+                solution.x[i].clamp(tension_min, tension_max)
             }
         });
         let next = model.step(&state, &setpoints);
@@ -412,10 +436,13 @@ impl Controller {
     ) -> StepOutput {
         let robot = &self.robot;
         let (n, m) = (robot.dof(), robot.cable_count());
+        // Limits lowered since the last set-point apply to the hold as well.
+        let (tension_min, tension_max) = self.tension_limits;
         let setpoints = self
             .last_setpoints
             .clone()
-            .unwrap_or_else(|| self.length_model.hold_tensions.clone());
+            .unwrap_or_else(|| self.length_model.hold_tensions.clone())
+            .map(|t| t.clamp(tension_min, tension_max));
         let tensions_usable =
             measurements.tensions.len() == m && measurements.tensions.iter().all(|t| t.is_finite());
         let commands = if tensions_usable {

@@ -19,7 +19,6 @@
 
 use crate::dynamics::platform_dynamics;
 use crate::kinematics::wrench_matrix;
-use crate::qp::clarabel::solve_conic;
 use crate::robot::Robot;
 use nalgebra::{DMatrix, DVector};
 
@@ -30,63 +29,184 @@ pub fn holding_wrench(robot: &Robot, pose: &DVector<f64>) -> DVector<f64> {
 }
 
 /// Least-Σ τ² tensions inside `[lower, upper]` with W τ = `wrench`, or None when none exists.
+///
+/// Exact: a primal active-set method on the bounds (Nocedal and Wright,
+/// algorithm 16.3) started from the feasible point of [`tension_margin`]'s
+/// linear program, which is strictly inside the box whenever the margin is
+/// positive. On the free cables F with the others fixed at their bounds B,
+/// the step goes to the least-norm solution τ_F = W_F⁺ (w − W_B τ_B); a bound
+/// leaves B when its multiplier, τ_i + (Wᵀν)_i with ν = −(W_Fᵀ)⁺ τ_F, has the
+/// wrong sign (the KKT conditions of `min ½‖τ‖²` with the equality's
+/// multipliers ν). Pseudo-inverses, not normal equations, so a W_F that
+/// loses rank on the way does not stop it.
 pub fn tension_distribution(
     w: &DMatrix<f64>,
     wrench: &DVector<f64>,
     lower: f64,
     upper: f64,
 ) -> Option<DVector<f64>> {
-    let m = w.ncols();
-    let mut g = DMatrix::zeros(2 * m, m);
-    let mut h = DVector::zeros(2 * m);
-    for i in 0..m {
-        g[(i, i)] = 1.0;
-        h[i] = upper;
-        g[(m + i, i)] = -1.0;
-        h[m + i] = -lower;
+    let (margin, start) = margin_program(w, wrench, lower, upper)?;
+    let width = upper - lower;
+    if margin < -BORDERLINE * width {
+        return None;
     }
-    let sol = solve_conic(
-        &DMatrix::identity(m, m),
-        &DVector::zeros(m),
-        w,
-        wrench,
-        &g,
-        &h,
-    )
-    .ok()?;
-    let tau = sol.x.map(|t| t.clamp(lower, upper));
-    // Clarabel may report "almost solved" on a barely infeasible problem: check the balance.
+    let m = w.ncols();
+    let near = BORDERLINE * width;
+    let mut tau = start.map(|t| t.clamp(lower, upper));
+    // At a bound: Some(true) upper, Some(false) lower.
+    let mut fixed: Vec<Option<bool>> = tau
+        .iter()
+        .map(|&t| {
+            if t <= lower + near {
+                Some(false)
+            } else if t >= upper - near {
+                Some(true)
+            } else {
+                None
+            }
+        })
+        .collect();
+    for _ in 0..(10 * m + 10) {
+        let free: Vec<usize> = (0..m).filter(|&i| fixed[i].is_none()).collect();
+        let w_free = w.select_columns(&free);
+        let mut rest = wrench.clone();
+        for i in (0..m).filter(|&i| fixed[i].is_some()) {
+            rest -= w.column(i) * tau[i];
+        }
+        let target = if free.is_empty() {
+            DVector::zeros(0)
+        } else {
+            pseudo_inverse(&w_free) * &rest
+        };
+        let step: DVector<f64> = DVector::from_iterator(
+            free.len(),
+            free.iter().zip(target.iter()).map(|(&i, &t)| t - tau[i]),
+        );
+        if step.amax() <= 1e-12 * upper.abs().max(1.0) {
+            // Multipliers of the fixed bounds; release the worst wrong-signed one.
+            let nu = if free.is_empty() {
+                DVector::zeros(w.nrows())
+            } else {
+                -pseudo_inverse(&w_free.transpose()) * &target
+            };
+            let gradient = &tau + w.transpose() * nu;
+            let worst = (0..m)
+                .filter_map(|i| match fixed[i] {
+                    Some(false) => Some((gradient[i], i)),
+                    Some(true) => Some((-gradient[i], i)),
+                    None => None,
+                })
+                .filter(|&(mu, _)| mu < -1e-9 * upper.abs().max(1.0))
+                .min_by(|a, b| a.0.total_cmp(&b.0));
+            match worst {
+                Some((_, i)) => fixed[i] = None,
+                None => break,
+            }
+            continue;
+        }
+        // The longest step that stays inside the box; the bound that stops it joins B.
+        let mut alpha = 1.0;
+        let mut blocking = None;
+        for (k, &i) in free.iter().enumerate() {
+            let (p, t) = (step[k], tau[i]);
+            let limit = if p < 0.0 {
+                (lower - t) / p
+            } else if p > 0.0 {
+                (upper - t) / p
+            } else {
+                f64::INFINITY
+            };
+            if limit < alpha {
+                alpha = limit.max(0.0);
+                blocking = Some((i, p > 0.0));
+            }
+        }
+        for (k, &i) in free.iter().enumerate() {
+            tau[i] = (tau[i] + alpha * step[k]).clamp(lower, upper);
+        }
+        if let Some((i, at_upper)) = blocking {
+            tau[i] = if at_upper { upper } else { lower };
+            fixed[i] = Some(at_upper);
+        }
+    }
+    // The balance is what matters to a caller: check it.
     let residual = (w * &tau - wrench).amax();
     (residual <= 1e-6 * upper.max(1.0)).then_some(tau)
 }
 
+/// A margin within this fraction of the tension range from zero counts as
+/// holding (the linear program's vertex is exact to rounding, not further).
+const BORDERLINE: f64 = 1e-9;
+
+fn pseudo_inverse(a: &DMatrix<f64>) -> DMatrix<f64> {
+    let svd = a.clone().svd(true, true);
+    let eps = 1e-12 * svd.singular_values.max().max(f64::MIN_POSITIVE);
+    svd.pseudo_inverse(eps)
+        .unwrap_or_else(|_| DMatrix::zeros(a.ncols(), a.nrows()))
+}
+
 /// The tension margin (N) of `wrench`; None when W τ = wrench has no solution at all.
+///
+/// The linear program of the module docs, in the standard form of
+/// [`crate::linear_program`]: with the range normalised, t = (τ − τ_min)/(τ_max − τ_min)
+/// and σ the margin over the range, write t_i = a_i + σ and 1 − t_i = b_i + σ
+/// (a, b ≥ 0; σ = σ⁺ − σ⁻ free), so that
+///
+/// ```text
+/// max σ   s.t.   W a + (W 1) σ = (w − τ_min W 1)/(τ_max − τ_min),   a_i + b_i + 2σ = 1
+/// ```
+///
+/// (each row of W scaled to unit ∞-norm, since the simplex's tolerances are absolute).
 pub fn tension_margin(
     w: &DMatrix<f64>,
     wrench: &DVector<f64>,
     lower: f64,
     upper: f64,
 ) -> Option<f64> {
+    margin_program(w, wrench, lower, upper).map(|(margin, _)| margin)
+}
+
+/// The margin and the tensions at the linear program's optimum.
+fn margin_program(
+    w: &DMatrix<f64>,
+    wrench: &DVector<f64>,
+    lower: f64,
+    upper: f64,
+) -> Option<(f64, DVector<f64>)> {
     let (n, m) = w.shape();
-    // variables [τ; s]
-    let mut q = DVector::zeros(m + 1);
-    q[m] = -1.0;
-    let mut a_eq = DMatrix::zeros(n, m + 1);
-    a_eq.view_mut((0, 0), (n, m)).copy_from(w);
-    let mut g = DMatrix::zeros(2 * m + 1, m + 1);
-    let mut h = DVector::zeros(2 * m + 1);
-    for i in 0..m {
-        g[(i, i)] = 1.0;
-        g[(i, m)] = 1.0;
-        h[i] = upper;
-        g[(m + i, i)] = -1.0;
-        g[(m + i, m)] = 1.0;
-        h[m + i] = -lower;
+    let width = upper - lower;
+    if !(width > 0.0) || wrench.len() != n {
+        return None;
     }
-    g[(2 * m, m)] = 1.0;
-    h[2 * m] = 0.5 * (upper - lower);
-    let sol = solve_conic(&DMatrix::zeros(m + 1, m + 1), &q, &a_eq, wrench, &g, &h).ok()?;
-    Some(sol.x[m])
+    // variables [a (m) | b (m) | σ⁺ | σ⁻]
+    let vars = 2 * m + 2;
+    let mut a = DMatrix::zeros(n + m, vars);
+    let mut b = DVector::zeros(n + m);
+    for r in 0..n {
+        let row_sum: f64 = w.row(r).iter().sum();
+        let scale = w.row(r).amax();
+        let scale = if scale > 0.0 { 1.0 / scale } else { 1.0 };
+        for i in 0..m {
+            a[(r, i)] = scale * w[(r, i)];
+        }
+        a[(r, 2 * m)] = scale * row_sum;
+        a[(r, 2 * m + 1)] = -scale * row_sum;
+        b[r] = scale * (wrench[r] - lower * row_sum) / width;
+    }
+    for i in 0..m {
+        a[(n + i, i)] = 1.0;
+        a[(n + i, m + i)] = 1.0;
+        a[(n + i, 2 * m)] = 2.0;
+        a[(n + i, 2 * m + 1)] = -2.0;
+        b[n + i] = 1.0;
+    }
+    let mut c = DVector::zeros(vars);
+    c[2 * m] = -1.0;
+    c[2 * m + 1] = 1.0;
+    let x = crate::linear_program::solve(&a, &b, &c).ok()?;
+    let sigma = x[2 * m] - x[2 * m + 1];
+    let tau = DVector::from_fn(m, |i, _| lower + width * (x[i] + sigma));
+    Some((sigma * width, tau))
 }
 
 /// Tension distribution holding `pose` at rest within the robot's limits.

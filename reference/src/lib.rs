@@ -3,8 +3,10 @@
 //! A generic, runtime-sized implementation of the model predictive controller
 //! of Santos, Chemori and Gouttefarde, *Redundancy Resolution Integrated
 //! Model Predictive Control of CDPRs* (ICRA 2020), built on `nalgebra`, with
-//! Clarabel as an independent QP solver. It is the readable statement of the
-//! method that the generated, fully unrolled controllers are tested against.
+//! Clarabel as an independent QP solver behind the `clarabel` feature (off by
+//! default, so that the generator, and with it a firmware's build tree, has no
+//! QP solver of its own). It is the readable statement of the method that the
+//! generated controllers are tested against.
 //!
 //! The MPC integrates tension distribution: the cable tension limits are the
 //! constraints of its one QP (eq. 11), never clipped afterwards.
@@ -16,10 +18,12 @@
 //! | [`dynamics`] | M(x), C(x,ẋ)ẋ, g(x) | eqs. 1-2 |
 //! | [`discrete`] | A, B, v | eq. 3 |
 //! | [`prediction`] | D, E, F, Q, z, H_c, d | eqs. 4-11 |
-//! | [`qp`] | active-set and Clarabel solvers of the box QP | eqs. 11-13 |
+//! | [`qp`] | active-set (and, with `clarabel`, Clarabel) solvers of the box QP | eqs. 11-13 |
 //! | [`forward_kinematics`] | pose from cable lengths (Gauss-Newton + QR) | appendix |
+//! | [`tension_limits`] | tension limits lowered at run time, and whether they hold | eq. 11 |
 //! | [`tension_loop`] | PI + feed-forward motor velocity | section III-B |
 //! | [`distribution`] | static tension distribution, feasibility margin | — |
+//! | [`linear_program`] | dense two-phase simplex for the margin | — |
 //! | [`controller`] | the whole control period | Fig. 2 |
 //!
 //! ```
@@ -48,10 +52,12 @@ pub mod examples;
 pub mod forward_kinematics;
 pub mod kinematics;
 pub mod length_model;
+pub mod linear_program;
 pub mod prediction;
 pub mod qp;
 pub mod robot;
 pub mod rotation;
+pub mod tension_limits;
 pub mod tension_loop;
 pub mod tuning;
 

@@ -67,9 +67,20 @@ pub struct StepRecord {
 pub trait LoopController {
     /// One control period.
     fn step(&mut self, sensors: &SensorReadings, reference: &DVector<f64>) -> StepRecord;
+
+    /// Lower the tension limits at run time (the controllers' own
+    /// `set_tension_limits`); Err says why not, in words.
+    fn set_tension_limits(&mut self, lower: f64, upper: f64) -> Result<(), String> {
+        let _ = (lower, upper);
+        Err("this controller's tension limits cannot be changed at run time".into())
+    }
 }
 
 impl LoopController for Controller {
+    fn set_tension_limits(&mut self, lower: f64, upper: f64) -> Result<(), String> {
+        Controller::set_tension_limits(self, lower, upper).map_err(|e| e.to_string())
+    }
+
     fn step(&mut self, sensors: &SensorReadings, reference: &DVector<f64>) -> StepRecord {
         let out = Controller::step(
             self,

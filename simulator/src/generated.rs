@@ -1,148 +1,163 @@
-//! The generated controllers of `robots/` (the `cdpr-generated` crate) as
-//! loop controllers, chosen by robot name.
+//! Generated controllers as loop controllers: [`impl_loop_controller!`] for
+//! any generated module (a firmware's own, from outside this repository),
+//! and the modules of `robots/` (the `cdpr-generated` crate) chosen by name.
+//!
+//! A firmware crate runs its own controller on the simulated plant with the
+//! simulator as a dev-dependency:
+//!
+//! ```text
+//! // tests/closed_loop.rs of the firmware crate
+//! cdpr_simulator::impl_loop_controller!(my_firmware::robot);
+//!
+//! #[test]
+//! fn tracks_pick_and_place() {
+//!     let robot = cdpr_codegen::check_file("robots/my_robot.yaml").unwrap().robot;
+//!     let mut controller = my_firmware::robot::DriveLoop::new();   // or robot::Controller::new()
+//!     let run = cdpr_simulator::run_scenario(&robot, &mut controller, "pick-and-place").unwrap();
+//!     assert!(run.summary.max_translation_error_m < 0.01);
+//! }
+//! ```
 
-use crate::closed_loop::{LoopController, StepRecord};
-use crate::plant::SensorReadings;
-use cdpr_reference::controller::StepStatus;
-use nalgebra::DVector;
+use crate::closed_loop::LoopController;
 
-macro_rules! loop_controller {
-    ($module:ident, $file:literal) => {
-        impl From<cdpr_generated::$module::StepStatus> for Status {
-            fn from(s: cdpr_generated::$module::StepStatus) -> Status {
-                use cdpr_generated::$module::StepStatus as G;
-                Status(match s {
-                    G::Ok => StepStatus::Ok,
-                    G::QpIterationLimit => StepStatus::QpIterationLimit,
-                    G::QpNumericalFailure => StepStatus::QpNumericalFailure,
-                    G::ForwardKinematicsFailed => StepStatus::ForwardKinematicsFailed,
-                    G::NonFiniteInput => StepStatus::NonFiniteInput,
-                    G::ModelSingular => StepStatus::ModelSingular,
-                    G::InputOutOfRange => StepStatus::InputOutOfRange,
+/// Implements [`LoopController`] for the `Controller` and the `DriveLoop` of
+/// a generated module given by its path (`my_firmware::robot`,
+/// `cdpr_generated::hrpcable`), so that the simulator can run it in closed
+/// loop. The `DriveLoop` is the firmware's whole cycle: it reads the plant's
+/// sensors through a `DriveInterface` in the drives' units, calibrates at home
+/// on its first cycle (as a firmware does at power-up, resting at home), and
+/// applies the sensor checks and the fault hold.
+///
+/// Expand it in the crate that owns the module (a test of the firmware
+/// crate): the impls are then of a local type.
+#[macro_export]
+macro_rules! impl_loop_controller {
+    ($($module:ident)::+) => {
+        const _: () = {
+            use $($module)::+ as g;
+            use $crate::closed_loop::{LoopController, StepRecord};
+            use $crate::nalgebra::DVector;
+            use $crate::SensorReadings;
+            use $crate::StepStatus;
+
+            fn status(s: g::StepStatus) -> StepStatus {
+                match s {
+                    g::StepStatus::Ok => StepStatus::Ok,
+                    g::StepStatus::QpIterationLimit => StepStatus::QpIterationLimit,
+                    g::StepStatus::QpNumericalFailure => StepStatus::QpNumericalFailure,
+                    g::StepStatus::ForwardKinematicsFailed => StepStatus::ForwardKinematicsFailed,
+                    g::StepStatus::NonFiniteInput => StepStatus::NonFiniteInput,
+                    g::StepStatus::ModelSingular => StepStatus::ModelSingular,
+                    g::StepStatus::InputOutOfRange => StepStatus::InputOutOfRange,
+                }
+            }
+
+            fn stacked(reference: &DVector<f64>) -> [[f64; g::STATE_DIM]; g::PREDICTION_HORIZON] {
+                ::core::array::from_fn(|k| {
+                    ::core::array::from_fn(|i| {
+                        reference.get(k * g::STATE_DIM + i).copied().unwrap_or(f64::NAN)
+                    })
                 })
             }
-        }
 
-        impl LoopController for cdpr_generated::$module::Controller {
-            fn step(&mut self, sensors: &SensorReadings, reference: &DVector<f64>) -> StepRecord {
-                use cdpr_generated::$module as g;
-                let copy = |v: &DVector<f64>| -> [f64; g::CABLES] {
-                    std::array::from_fn(|i| v.get(i).copied().unwrap_or(f64::NAN))
-                };
-                let measurements = g::Measurements {
-                    motor_positions: copy(&sensors.motor_positions),
-                    motor_velocities: copy(&sensors.motor_velocities),
-                    tensions: copy(&sensors.tensions),
-                };
-                let stacked: [[f64; g::STATE_DIM]; g::PREDICTION_HORIZON] =
-                    std::array::from_fn(|k| {
-                        std::array::from_fn(|i| {
-                            reference
-                                .get(k * g::STATE_DIM + i)
-                                .copied()
-                                .unwrap_or(f64::NAN)
-                        })
-                    });
-                let out = g::Controller::step(self, &measurements, &stacked);
-                StepRecord {
-                    tension_setpoints: DVector::from_column_slice(&out.tension_setpoints),
-                    motor_velocity_commands: DVector::from_column_slice(
-                        &out.motor_velocity_commands,
-                    ),
-                    estimated_pose: DVector::from_column_slice(&out.pose),
-                    status: status_of(out.diagnostics.status),
-                    qp_iterations: out.diagnostics.qp_iterations as usize,
-                    clipped: false,
-                    sensor_fault: None,
-                    stopped: false,
-                    step_time_ns: 0,
+            fn cables(v: &DVector<f64>) -> [f64; g::CABLES] {
+                ::core::array::from_fn(|i| v.get(i).copied().unwrap_or(f64::NAN))
+            }
+
+            impl LoopController for g::Controller {
+                fn set_tension_limits(&mut self, lower: f64, upper: f64) -> Result<(), String> {
+                    g::Controller::set_tension_limits(self, lower, upper).map_err(|e| format!("{e:?}"))
+                }
+
+                fn step(&mut self, sensors: &SensorReadings, reference: &DVector<f64>) -> StepRecord {
+                    let measurements = g::Measurements {
+                        motor_positions: cables(&sensors.motor_positions),
+                        motor_velocities: cables(&sensors.motor_velocities),
+                        tensions: cables(&sensors.tensions),
+                    };
+                    let out = g::Controller::step(self, &measurements, &stacked(reference));
+                    StepRecord {
+                        tension_setpoints: DVector::from_column_slice(&out.tension_setpoints),
+                        motor_velocity_commands: DVector::from_column_slice(&out.motor_velocity_commands),
+                        estimated_pose: DVector::from_column_slice(&out.pose),
+                        status: status(out.diagnostics.status),
+                        qp_iterations: out.diagnostics.qp_iterations as usize,
+                        clipped: false,
+                        sensor_fault: None,
+                        stopped: false,
+                        step_time_ns: 0,
+                    }
                 }
             }
-        }
 
-        impl LoopController for DriveGlue<cdpr_generated::$module::DriveLoop> {
-            fn step(&mut self, sensors: &SensorReadings, reference: &DVector<f64>) -> StepRecord {
-                use cdpr_generated::$module as g;
-                struct Drives<'s>(&'s SensorReadings, Option<[f64; g::CABLES]>);
-                impl g::DriveInterface for Drives<'_> {
-                    fn motor_positions(&mut self) -> [f64; g::CABLES] {
-                        std::array::from_fn(|i| {
-                            g::DIRECTION[i]
-                                * self.0.motor_positions.get(i).copied().unwrap_or(f64::NAN)
-                                / g::RADIANS_PER_UNIT
-                        })
-                    }
-                    fn motor_velocities(&mut self) -> [f64; g::CABLES] {
-                        std::array::from_fn(|i| {
-                            g::DIRECTION[i]
-                                * self.0.motor_velocities.get(i).copied().unwrap_or(f64::NAN)
-                                / g::RADIANS_PER_UNIT
-                        })
-                    }
-                    fn tensions(&mut self) -> [f64; g::CABLES] {
-                        std::array::from_fn(|i| self.0.tensions.get(i).copied().unwrap_or(f64::NAN))
-                    }
-                    fn command_motor_velocities(&mut self, commands: &[f64; g::CABLES]) {
-                        self.1 = Some(*commands);
-                    }
+            /// The plant's readings in the drives' units (radians → drive units, directions applied).
+            struct Drives<'s>(&'s SensorReadings, Option<[f64; g::CABLES]>);
+
+            impl g::DriveInterface for Drives<'_> {
+                fn motor_positions(&mut self) -> Result<[f64; g::CABLES], g::ReadError> {
+                    let q = cables(&self.0.motor_positions);
+                    Ok(::core::array::from_fn(|i| g::DIRECTION[i] * q[i] / g::RADIANS_PER_UNIT))
                 }
-                let mut drives = Drives(sensors, None);
-                if self.0.state() == g::DriveState::Uncalibrated {
-                    // As the firmware does at power-up, resting at home.
-                    let _ = self.0.calibrate_at_home(&mut drives);
+                fn motor_velocities(&mut self) -> Result<[f64; g::CABLES], g::ReadError> {
+                    let v = cables(&self.0.motor_velocities);
+                    Ok(::core::array::from_fn(|i| g::DIRECTION[i] * v[i] / g::RADIANS_PER_UNIT))
                 }
-                let stacked: [[f64; g::STATE_DIM]; g::PREDICTION_HORIZON] =
-                    std::array::from_fn(|k| {
-                        std::array::from_fn(|i| {
-                            reference
-                                .get(k * g::STATE_DIM + i)
-                                .copied()
-                                .unwrap_or(f64::NAN)
-                        })
-                    });
-                let report = self.0.cycle(&mut drives, &stacked);
-                let commands: [f64; g::CABLES] = std::array::from_fn(|i| {
-                    g::DIRECTION[i] * report.commands[i] * g::RADIANS_PER_UNIT
-                });
-                let controller = self.0.controller();
-                let (tension_setpoints, status, qp_iterations) = match &report.step {
-                    Some(out) => (
-                        out.tension_setpoints,
-                        status_of(out.diagnostics.status),
-                        out.diagnostics.qp_iterations as usize,
-                    ),
-                    // Not stepped: the set-point in force is the controller's last one.
-                    None => (controller.last_setpoints(), StepStatus::NonFiniteInput, 0),
-                };
-                StepRecord {
-                    tension_setpoints: DVector::from_column_slice(&tension_setpoints),
-                    motor_velocity_commands: DVector::from_column_slice(&commands),
-                    estimated_pose: DVector::from_column_slice(&controller.last_pose()),
-                    status,
-                    qp_iterations,
-                    clipped: false,
-                    sensor_fault: report.sensor_fault.map(|f| format!("{f:?}")),
-                    stopped: report.state == g::DriveState::Stopped,
-                    step_time_ns: 0,
+                fn tensions(&mut self) -> Result<[f64; g::CABLES], g::ReadError> {
+                    Ok(cables(&self.0.tensions))
+                }
+                fn command_motor_velocities(&mut self, commands: &[f64; g::CABLES]) {
+                    self.1 = Some(*commands);
                 }
             }
-        }
+
+            impl LoopController for g::DriveLoop {
+                fn set_tension_limits(&mut self, lower: f64, upper: f64) -> Result<(), String> {
+                    g::DriveLoop::set_tension_limits(self, lower, upper).map_err(|e| format!("{e:?}"))
+                }
+
+                fn step(&mut self, sensors: &SensorReadings, reference: &DVector<f64>) -> StepRecord {
+                    let mut drives = Drives(sensors, None);
+                    if self.state() == g::DriveState::Uncalibrated {
+                        let _ = self.calibrate_at_home(&mut drives);
+                    }
+                    let report = self.cycle(&mut drives, &stacked(reference));
+                    let commands: [f64; g::CABLES] = ::core::array::from_fn(|i| {
+                        g::DIRECTION[i] * report.commands[i] * g::RADIANS_PER_UNIT
+                    });
+                    let controller = self.controller();
+                    let (tension_setpoints, step_status, qp_iterations) = match &report.step {
+                        Some(out) => (
+                            out.tension_setpoints,
+                            status(out.diagnostics.status),
+                            out.diagnostics.qp_iterations as usize,
+                        ),
+                        // Not stepped: the set-point in force is the controller's last one.
+                        None => (controller.last_setpoints(), StepStatus::NonFiniteInput, 0),
+                    };
+                    StepRecord {
+                        tension_setpoints: DVector::from_column_slice(&tension_setpoints),
+                        motor_velocity_commands: DVector::from_column_slice(&commands),
+                        estimated_pose: DVector::from_column_slice(&controller.last_pose()),
+                        status: step_status,
+                        qp_iterations,
+                        clipped: false,
+                        sensor_fault: report.sensor_fault.map(|f| format!("{f:?}")),
+                        stopped: report.state == g::DriveState::Stopped,
+                        step_time_ns: 0,
+                    }
+                }
+            }
+        };
     };
 }
 
-/// A generated module's status in the reference's terms.
-struct Status(StepStatus);
-
-fn status_of(s: impl Into<Status>) -> StepStatus {
-    s.into().0
+macro_rules! bundled {
+    ($module:ident, $file:literal) => {
+        $crate::impl_loop_controller!(cdpr_generated::$module);
+    };
 }
 
-/// A generated `DriveLoop` (the firmware's whole cycle: sensor checks,
-/// calibration at the first cycle, the step, the fault hold) as a loop
-/// controller, the plant's readings in the drives' units.
-pub struct DriveGlue<T>(pub T);
-
-cdpr_generated::for_each_robot!(loop_controller);
+cdpr_generated::for_each_robot!(bundled);
 
 /// The generated controller of the robot named `name`, if `robots/` had it
 /// when `generated/` was last regenerated.
@@ -158,14 +173,13 @@ pub fn generated_controller(name: &str) -> Option<Box<dyn LoopController>> {
     None
 }
 
-/// The generated `DriveLoop` of the robot named `name`.
+/// The generated `DriveLoop` of the robot named `name` (the firmware's whole
+/// cycle, see [`impl_loop_controller!`]).
 pub fn generated_drive_loop(name: &str) -> Option<Box<dyn LoopController>> {
     macro_rules! pick {
         ($module:ident, $file:literal) => {
             if name == cdpr_generated::$module::NAME {
-                return Some(Box::new(DriveGlue(
-                    cdpr_generated::$module::DriveLoop::new(),
-                )));
+                return Some(Box::new(cdpr_generated::$module::DriveLoop::new()));
             }
         };
     }

@@ -15,5 +15,10 @@ pub mod stability;
 pub mod trajectory;
 pub mod workspace;
 
+/// The step statuses, as the loop records them (what `impl_loop_controller!` maps to).
+pub use cdpr_reference::controller::StepStatus;
+/// nalgebra, as the simulator's types use it (for `impl_loop_controller!`).
+pub use nalgebra;
 pub use plant::{Plant, PlantParams, SensorReadings};
+pub use scenarios::{run_scenario, ScenarioRun};
 pub use trajectory::{PayloadEvent, Segment, Trajectory};

@@ -1,7 +1,8 @@
 //! The paper's three experiments (section IV) as simulation scenarios, and
 //! the metrics a run is judged by.
 
-use crate::closed_loop::Sample;
+use crate::closed_loop::{LoopController, Sample};
+use crate::plant::{Plant, PlantParams};
 use crate::trajectory::{PayloadEvent, Segment, Trajectory};
 use crate::workspace::{
     axes, frame_size, largest_fraction, reach, required_tension_max, working_margin, Axes,
@@ -354,6 +355,54 @@ pub struct Summary {
     pub diverged_at_s: Option<f64>,
     /// Why it diverged.
     pub divergence: Option<&'static str>,
+}
+
+/// A closed-loop run of a built-in scenario ([`run_scenario`]).
+#[derive(Clone, Debug)]
+pub struct ScenarioRun {
+    /// The scenario as sized for the robot.
+    pub scenario: Scenario,
+    /// Every control period.
+    pub samples: Vec<Sample>,
+    /// The metrics, judged against the limits the controller ran with.
+    pub summary: Summary,
+}
+
+/// Runs `controller` (any [`LoopController`]: the reference, a baseline, a
+/// generated module through [`crate::impl_loop_controller!`]) through the
+/// scenario `name` on the nominal plant of `robot` ([`PlantParams::nominal`]:
+/// the description's cable stiffness and damping, the default winches and
+/// sensors). A scenario with a lowered tension limit sets it at run time
+/// (`set_tension_limits`); Err when the name is unknown or the controller
+/// refuses the limits.
+pub fn run_scenario(
+    robot: &Robot,
+    controller: &mut dyn LoopController,
+    name: &str,
+) -> Result<ScenarioRun, String> {
+    let scenario = scenario(robot, name).ok_or_else(|| {
+        format!(
+            "unknown scenario `{name}`; expected one of {}",
+            SCENARIOS.join(", ")
+        )
+    })?;
+    let limits_robot = match scenario.tension_max {
+        Some(max) => {
+            controller.set_tension_limits(robot.tension_min, max)?;
+            robot.with_tension_limits(robot.tension_min, max)
+        }
+        None => robot.clone(),
+    };
+    let mut plant = Plant::at_home(robot, PlantParams::nominal(robot));
+    let samples = crate::closed_loop::run(controller, robot, &mut plant, &scenario.trajectory);
+    let mut summary = summarize(&samples, &limits_robot);
+    summary.diverged_at_s = plant.diverged().map(|(t, _)| t);
+    summary.divergence = plant.diverged().map(|(_, why)| why.describe());
+    Ok(ScenarioRun {
+        scenario,
+        samples,
+        summary,
+    })
 }
 
 /// The metrics of `samples` against the controller's robot (its limits).

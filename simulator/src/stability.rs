@@ -99,6 +99,8 @@ struct Loop {
     controller: Controller,
     calibration: DVector<f64>,
     reference: DVector<f64>,
+    /// The last period commanded a motor at its velocity limit.
+    saturated: bool,
 }
 
 impl Loop {
@@ -126,6 +128,7 @@ impl Loop {
             plant,
             calibration,
             reference,
+            saturated: false,
         }
     }
 
@@ -139,6 +142,11 @@ impl Loop {
             },
             &self.reference,
         );
+        let limit = self.robot.drives.max_motor_velocity;
+        self.saturated = out
+            .motor_velocity_commands
+            .iter()
+            .any(|v| v.abs() >= (1.0 - 1e-9) * limit);
         self.plant
             .command_motor_velocities(&out.motor_velocity_commands);
         self.plant.advance(self.robot.mpc.dt);
@@ -239,8 +247,20 @@ pub fn margin_at(
     // The law without bounds (see the module docs), and the transient of
     // its first set-points let pass.
     lp.controller.unconstrained_law(true);
+    let mut saturated = false;
     for _ in 0..UNCONSTRAINED_PERIODS {
         lp.period();
+        saturated |= lp.saturated;
+    }
+    // At the motors' velocity limit the loop is not linear: its finite
+    // differences see the clamp's zero slope and call a limit cycle stable
+    // (a tension loop at 80 times its derived gain did exactly that).
+    if saturated {
+        return Some(unstable(
+            robot,
+            pose,
+            "the motors at their velocity limit (a limit cycle)",
+        ));
     }
     let centre = lp.state();
     if !centre.iter().all(|v| v.is_finite()) {
@@ -259,6 +279,7 @@ pub fn margin_at(
             controller: lp.controller.clone(),
             calibration: lp.calibration.clone(),
             reference: lp.reference.clone(),
+            saturated: false,
         };
         l.set_state(x);
         l.period();
@@ -301,8 +322,17 @@ fn from_jacobian(
     plant_states: usize,
 ) -> Margin {
     let dt = robot.mpc.dt;
-    // nalgebra's complex_eigenvalues iterates without a cap: bound it.
-    let Some(schur) = Schur::try_new(jacobian.clone(), 1e-14, 10_000) else {
+    // nalgebra's complex_eigenvalues iterates without a cap: bound it. Its
+    // tolerance is absolute, so it is scaled by ‖J‖∞ (a Jacobian with entries
+    // of 10⁴, from stiff cables, never met 1e-14), then loosened.
+    let scale = jacobian
+        .row_iter()
+        .map(|r| r.iter().map(|v| v.abs()).sum::<f64>())
+        .fold(1.0, f64::max);
+    let Some(schur) = [1e-14, 1e-12, 1e-10]
+        .iter()
+        .find_map(|eps| Schur::try_new(jacobian.clone(), eps * scale, 10_000))
+    else {
         return unstable(robot, pose, "the eigenvalues did not converge");
     };
     let eigen = schur.complex_eigenvalues();

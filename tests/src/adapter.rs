@@ -44,6 +44,8 @@ pub trait GeneratedController {
     fn set_previous_setpoints(&mut self, setpoints: &DVector<f64>);
     /// Forward-kinematics warm start.
     fn set_last_pose(&mut self, pose: &DVector<f64>);
+    /// Lower the tension limits; Err is the error's `Debug` (the reference's variant names).
+    fn set_tension_limits(&mut self, lower: f64, upper: f64) -> Result<(), String>;
     /// One step; `reference` is Y_d stacked as in the reference (2n·h_p values).
     fn step(&mut self, measurements: &Measurements, reference: &DVector<f64>) -> GeneratedOutput;
     /// The generated `solve_box_qp` on H (QP_SIZE², row-major via nalgebra's
@@ -110,6 +112,12 @@ macro_rules! generated_adapter {
                     *slot = Self::to_generated(*b);
                 }
                 self.0.set_active_set(set);
+            }
+
+            fn set_tension_limits(&mut self, lower: f64, upper: f64) -> Result<(), String> {
+                self.0
+                    .set_tension_limits(lower, upper)
+                    .map_err(|e| format!("{e:?}"))
             }
 
             fn set_previous_setpoints(&mut self, setpoints: &nalgebra::DVector<f64>) {

@@ -16,6 +16,9 @@ macro_rules! fake_drive {
             /// bit of every other read (unless a test freezes them).
             frozen: bool,
             reads: u64,
+            /// Reads fail with this code: 0 positions, 1 velocities, 2 tensions.
+            failing: Option<u32>,
+            failing_read: u8,
         }
 
         impl FakeDrive {
@@ -25,26 +28,35 @@ macro_rules! fake_drive {
         }
 
         impl $g::DriveInterface for FakeDrive {
-            fn motor_positions(&mut self) -> [f64; $g::CABLES] {
+            fn motor_positions(&mut self) -> Result<[f64; $g::CABLES], $g::ReadError> {
+                if let Some(code) = self.failing.filter(|_| self.failing_read == 0) {
+                    return Err($g::ReadError { code });
+                }
                 let q = self.motor_angles();
-                core::array::from_fn(|i| {
+                Ok(core::array::from_fn(|i| {
                     self.mount_offset[i]
                         + $g::DIRECTION[i] * q[i] / $g::RADIANS_PER_UNIT
                         + self.position_glitch[i]
-                })
+                }))
             }
-            fn motor_velocities(&mut self) -> [f64; $g::CABLES] {
-                core::array::from_fn(|i| {
+            fn motor_velocities(&mut self) -> Result<[f64; $g::CABLES], $g::ReadError> {
+                if let Some(code) = self.failing.filter(|_| self.failing_read == 1) {
+                    return Err($g::ReadError { code });
+                }
+                Ok(core::array::from_fn(|i| {
                     $g::DIRECTION[i] * self.motor_velocities[i] / $g::RADIANS_PER_UNIT
-                })
+                }))
             }
-            fn tensions(&mut self) -> [f64; $g::CABLES] {
+            fn tensions(&mut self) -> Result<[f64; $g::CABLES], $g::ReadError> {
+                if let Some(code) = self.failing.filter(|_| self.failing_read == 2) {
+                    return Err($g::ReadError { code });
+                }
                 self.reads += 1;
-                if self.frozen || self.reads % 2 == 0 {
+                Ok(if self.frozen || self.reads % 2 == 0 {
                     self.tensions
                 } else {
                     self.tensions.map(|t| f64::from_bits(t.to_bits() ^ 1))
-                }
+                })
             }
             fn command_motor_velocities(&mut self, commands: &[f64; $g::CABLES]) {
                 self.written = Some(*commands);
@@ -67,6 +79,8 @@ macro_rules! drive_glue {
             written: None,
             frozen: false,
             reads: 0,
+            failing: None,
+            failing_read: 0,
         };
         let mut hold = [[0.0; g::STATE_DIM]; g::PREDICTION_HORIZON];
         for row in hold.iter_mut() {
@@ -246,6 +260,56 @@ macro_rules! drive_glue {
             let _ = lp.cycle(&mut drive, &hold);
             assert!(lp.cycle(&mut drive, &hold).sensor_fault.is_none(), "{name}");
         }
+
+        // A read that fails (a bus timeout) is a sensor fault naming the read
+        // and the firmware's code: no step, standing still, held, then stopped.
+        for (which, reading) in [
+            (0, g::Reading::MotorPositions),
+            (1, g::Reading::MotorVelocities),
+            (2, g::Reading::Tensions),
+        ] {
+            drive.failing = Some(40 + which as u32);
+            drive.failing_read = which;
+            for cycle in 1..=g::FAULT_HOLD_CYCLES + 1 {
+                let report = lp.cycle(&mut drive, &hold);
+                assert_eq!(
+                    report.sensor_fault,
+                    Some(g::SensorFault::ReadFailed {
+                        reading,
+                        error: g::ReadError {
+                            code: 40 + which as u32
+                        }
+                    }),
+                    "{name}"
+                );
+                assert!(report.step.is_none() && report.commands == [0.0; g::CABLES]);
+                let expected = if cycle > g::FAULT_HOLD_CYCLES {
+                    g::DriveState::Stopped
+                } else {
+                    g::DriveState::Holding { cycles: cycle }
+                };
+                assert_eq!(report.state, expected, "{name}: cycle {cycle}");
+            }
+            drive.failing = None;
+            lp.reset();
+            let _ = lp.cycle(&mut drive, &hold);
+            assert_eq!(
+                lp.cycle(&mut drive, &hold).state,
+                g::DriveState::Running,
+                "{name}"
+            );
+        }
+        // Calibration refuses a failed read.
+        drive.failing = Some(7);
+        drive.failing_read = 2;
+        assert_eq!(
+            g::DriveLoop::new().calibrate_at_home(&mut drive),
+            Err(g::CalibrationError::ReadFailed {
+                reading: g::Reading::Tensions,
+                error: g::ReadError { code: 7 }
+            })
+        );
+        drive.failing = None;
 
         // A controller fault (a NaN in the reference) is the controller's own hold.
         let mut bad = hold;

@@ -1,6 +1,7 @@
-//! The example firmware crate (`examples/firmware`), built and run the way
-//! its user would: as checked in, then with its robot's cable layout edited
-//! in `robot.yaml` and nothing else, which must change the controller.
+//! The example firmware crate (`examples/firmware`), built, tested and run
+//! the way its user would: its own closed-loop tests, its main as checked in,
+//! then with its robot's cable layout edited in `robot.yaml` and nothing
+//! else, which must change the controller.
 //!
 //! Both builds share the workspace's target directory (the example uses the
 //! same profiles), so only the example itself is compiled here.
@@ -8,11 +9,23 @@
 use cdpr_tests::{cargo, root};
 use std::path::Path;
 
-fn run_example(manifest: &Path, seconds: &str) -> (bool, String) {
-    let out = cargo()
-        .args(["run", "--offline", "--locked", "--quiet", "--manifest-path"])
-        .arg(manifest)
-        .args(["--", "--seconds", seconds])
+/// `cargo SUBCOMMAND --manifest-path MANIFEST [-- TAIL]` in the workspace's
+/// target directory: whether it succeeded, and what it printed.
+fn cargo_on(manifest: &Path, subcommand: &str, tail: &[&str]) -> (bool, String) {
+    let mut command = cargo();
+    command
+        .args([
+            subcommand,
+            "--offline",
+            "--locked",
+            "--quiet",
+            "--manifest-path",
+        ])
+        .arg(manifest);
+    if !tail.is_empty() {
+        command.arg("--").args(tail);
+    }
+    let out = command
         .env("CARGO_TARGET_DIR", root().join("target"))
         .output()
         .expect("cargo runs");
@@ -24,9 +37,18 @@ fn run_example(manifest: &Path, seconds: &str) -> (bool, String) {
     (out.status.success(), text)
 }
 
+fn run_example(manifest: &Path, seconds: &str) -> (bool, String) {
+    cargo_on(manifest, "run", &["--seconds", seconds])
+}
+
 #[test]
 fn example_firmware_runs_and_follows_its_description() {
     let example = root().join("examples/firmware");
+    // Its own tests first: the generated controller in closed loop on the
+    // simulated plant (tests/closed_loop.rs), as a firmware crate tests its robot.
+    let (ok, text) = cargo_on(&example.join("Cargo.toml"), "test", &[]);
+    assert!(ok, "the example firmware's tests failed:\n{text}");
+    assert!(text.contains("2 passed"), "{text}");
     let (ok, text) = run_example(&example.join("Cargo.toml"), "3");
     assert!(ok, "the example firmware failed:\n{text}");
     assert!(text.contains("hrpcable: 8 cables, 6 DOF"), "{text}");
@@ -37,7 +59,14 @@ fn example_firmware_runs_and_follows_its_description() {
     // because the copy lives elsewhere).
     let copy = root().join("target/firmware-example-edited");
     std::fs::create_dir_all(copy.join("src")).unwrap();
-    for file in ["build.rs", "Cargo.lock", "src/lib.rs", "src/main.rs"] {
+    std::fs::create_dir_all(copy.join("tests")).unwrap();
+    for file in [
+        "build.rs",
+        "Cargo.lock",
+        "src/lib.rs",
+        "src/main.rs",
+        "tests/closed_loop.rs",
+    ] {
         std::fs::copy(example.join(file), copy.join(file)).unwrap();
     }
     let manifest = std::fs::read_to_string(example.join("Cargo.toml"))

@@ -3,7 +3,7 @@
 
 use cdpr_codegen::regen::{generated_files, out_of_date, stale_files, write_if_changed};
 use cdpr_reference::controller::{Controller, Measurements, StepStatus};
-use cdpr_reference::kinematics::wrench_matrix;
+use cdpr_reference::kinematics::{pose_rate_map, wrench_matrix};
 use cdpr_reference::qp::Bound;
 use cdpr_reference::robot::Robot;
 use cdpr_tests::adapter::{GeneratedController, GeneratedOutput};
@@ -296,6 +296,9 @@ fn equivalence<G: GeneratedController>(file: &str) {
     let mut rng = rng(0x5eed);
     let mut coverage = Coverage::default();
     let probe = Controller::new(robot.clone());
+    // Its own generator, so that the other inputs stay those of the seed above.
+    let mut limits_rng = cdpr_tests::rng(0x1157);
+    let (mut lowered, mut refused) = (0, 0);
     for k in 0..10_000 {
         let mut reference_controller = Controller::new(robot.clone());
         let mut generated = G::new();
@@ -312,8 +315,36 @@ fn equivalence<G: GeneratedController>(file: &str) {
             reference_controller.set_last_pose(pose.clone());
             generated.set_last_pose(pose);
         }
+        // One case in five runs with limits lowered at run time (some too low to hold).
+        let mut limits = (robot.tension_min, robot.tension_max);
+        if k % 5 == 2 {
+            let range = robot.tension_max - robot.tension_min;
+            let lower = robot.tension_min + 0.3 * range * limits_rng.random::<f64>();
+            let upper = robot.tension_max - 0.8 * range * limits_rng.random::<f64>();
+            let theirs = reference_controller
+                .set_tension_limits(lower, upper)
+                .map_err(|e| format!("{e:?}"));
+            let ours = generated.set_tension_limits(lower, upper);
+            assert_eq!(
+                ours, theirs,
+                "{name} case {k}: set_tension_limits({lower}, {upper})"
+            );
+            if ours.is_ok() {
+                limits = (lower, upper);
+                lowered += 1;
+            } else {
+                refused += 1;
+            }
+        }
         let theirs = reference_controller.step(&inputs.measurements, &inputs.reference);
         let ours = generated.step(&inputs.measurements, &inputs.reference);
+        assert!(
+            ours.tension_setpoints
+                .iter()
+                .all(|t| (limits.0..=limits.1).contains(t)),
+            "{name} case {k}: {} outside {limits:?}",
+            ours.tension_setpoints
+        );
         compare(
             &name,
             &robot,
@@ -344,7 +375,11 @@ fn equivalence<G: GeneratedController>(file: &str) {
             );
         }
     }
-    eprintln!("{name}: {coverage:?}");
+    eprintln!("{name}: {coverage:?}, limits lowered {lowered}, refused {refused}");
+    assert!(
+        lowered >= 200 && refused >= 20,
+        "{name}: lowered limits {lowered} times, refused {refused}: both must be exercised"
+    );
     let count = |s: &str| coverage.by_status.get(s).copied().unwrap_or(0);
     assert!(
         count("Ok") + count("QpIterationLimit") >= coverage.cases / 2,
@@ -410,6 +445,75 @@ fn fresh_controllers_hold_alike() {
                 .map(|(a, b)| (a - b).abs())
                 .fold(0.0, f64::max);
             assert!(gap < 1e-6, "{}: holding tensions differ by {gap:e}", $file);
+        }};
+    }
+    cdpr_generated::for_each_robot!(check);
+}
+
+/// The public Y_d helpers: the twist of a pose rate is S_x ẋ of the reference
+/// (`pose_rate_map`) and inverts back; samples land at t+Δt … t+h_pΔt; a
+/// minimum-jerk move starts and ends at rest on its poses.
+#[test]
+fn desired_trajectory_helpers_follow_the_reference() {
+    macro_rules! check {
+        ($module:ident, $file:literal) => {{
+            use cdpr_generated::$module as g;
+            let robot = load($file);
+            let mut rng = rng(21);
+            for _ in 0..200 {
+                let pose = random_pose(&robot, &mut rng, 1.0);
+                let rate = random_twist(&robot, &mut rng, 1.0);
+                let p: [f64; g::DOF] = std::array::from_fn(|i| pose[i]);
+                let r: [f64; g::DOF] = std::array::from_fn(|i| rate[i]);
+                let expected = pose_rate_map(&robot, &pose) * &rate;
+                let twist = g::twist_of_pose_rate(&p, &r);
+                let gap = (0..g::DOF)
+                    .map(|i| (twist[i] - expected[i]).abs())
+                    .fold(0.0, f64::max);
+                assert!(gap < 1e-12, "{}: twist off by {gap:e}", $file);
+                let back = g::pose_rate_of_twist(&p, &twist).expect("a regular pose");
+                let gap = (0..g::DOF)
+                    .map(|i| (back[i] - r[i]).abs())
+                    .fold(0.0, f64::max);
+                assert!(gap < 1e-9, "{}: pose rate off by {gap:e}", $file);
+            }
+            let mut bad = g::HOME;
+            bad[0] = f64::NAN;
+            assert_eq!(g::pose_rate_of_twist(&bad, &[0.0; g::DOF]), None);
+            let reference = g::sample_reference(1.0, |t| ([t; g::DOF], [0.0; g::DOF]));
+            for (k, row) in reference.iter().enumerate() {
+                let t = 1.0 + (k + 1) as f64 * g::DT;
+                assert!(
+                    (row[0] - t).abs() < 1e-12,
+                    "{}: sample {k} at {}",
+                    $file,
+                    row[0]
+                );
+            }
+            let hold = g::hold_reference(&g::HOME);
+            assert!(hold
+                .iter()
+                .all(|row| row[..g::DOF] == g::HOME && row[g::DOF..].iter().all(|v| *v == 0.0)));
+            let mut to = g::HOME;
+            to[0] += 0.2;
+            let start = g::min_jerk_reference(&g::HOME, &to, 2.0, -1.0);
+            let end = g::min_jerk_reference(&g::HOME, &to, 2.0, 2.0);
+            assert!(start
+                .iter()
+                .all(|row| row[..g::DOF] == g::HOME && row[g::DOF] == 0.0));
+            assert!(end
+                .iter()
+                .all(|row| row[..g::DOF] == to && row[g::DOF] == 0.0));
+            // Half way: half the distance at the peak speed 1.875 d/T.
+            let middle = g::min_jerk_reference(&g::HOME, &to, 2.0, 1.0 - g::DT);
+            assert!((middle[0][0] - g::HOME[0] - 0.1).abs() < 1e-12, "{}", $file);
+            assert!(
+                (middle[0][g::DOF] - 1.875 * 0.2 / 2.0).abs() < 1e-12,
+                "{}",
+                $file
+            );
+            let step = g::min_jerk_reference(&g::HOME, &to, f64::NAN, 0.0);
+            assert!(step.iter().all(|row| row[..g::DOF] == to));
         }};
     }
     cdpr_generated::for_each_robot!(check);

@@ -41,7 +41,7 @@ pub fn emit(_ctx: &Ctx) -> TokenStream {
             gradient: &[f64; QP_SIZE],
             warm: &[Bound; QP_SIZE],
         ) -> BoxQpSolution {
-            let s = solve_qp(hessian, gradient, warm);
+            let s = solve_qp(hessian, gradient, warm, TENSION_MIN, TENSION_MAX);
             BoxQpSolution { x: s.x, active_set: s.active_set, iterations: s.iterations, status: s.status }
         }
 
@@ -55,15 +55,22 @@ pub fn emit(_ctx: &Ctx) -> TokenStream {
         }
 
         /// min ½ Uᵀ H U + dᵀ U s.t. τ_min ≤ U ≤ τ_max by the primal active-set method,
-        /// starting from `warm` (the last active set).
-        fn solve_qp(h: &[[f64; QP_SIZE]; QP_SIZE], d: &[f64; QP_SIZE], warm: &[Bound; QP_SIZE]) -> QpSolution {
+        /// starting from `warm` (the last active set); τ_min, τ_max are `lower`, `upper`
+        /// (the limits in force, see `Controller::set_tension_limits`).
+        fn solve_qp(
+            h: &[[f64; QP_SIZE]; QP_SIZE],
+            d: &[f64; QP_SIZE],
+            warm: &[Bound; QP_SIZE],
+            lower: f64,
+            upper: f64,
+        ) -> QpSolution {
             let mut working = *warm;
             let mut x = [0.0; QP_SIZE];
             for (xi, wi) in x.iter_mut().zip(working.iter()) {
                 *xi = match wi {
-                    Bound::Lower => TENSION_MIN,
-                    Bound::Upper => TENSION_MAX,
-                    Bound::Free => TENSION_MIN.max(0.0).min(TENSION_MAX),
+                    Bound::Lower => lower,
+                    Bound::Upper => upper,
+                    Bound::Free => lower.max(0.0).min(upper),
                 };
             }
             __cdpr_comment!("‖H‖∞ of the multipliers' tolerance, computed the first time a multiplier is negative.");
@@ -114,12 +121,12 @@ pub fn emit(_ctx: &Ctx) -> TokenStream {
                         if !fi {
                             continue;
                         }
-                        if ti < TENSION_MIN {
-                            *xi = TENSION_MIN;
+                        if ti < lower {
+                            *xi = lower;
                             *wi = Bound::Lower;
                             clamped = true;
-                        } else if ti > TENSION_MAX {
-                            *xi = TENSION_MAX;
+                        } else if ti > upper {
+                            *xi = upper;
                             *wi = Bound::Upper;
                             clamped = true;
                         } else {
@@ -138,14 +145,14 @@ pub fn emit(_ctx: &Ctx) -> TokenStream {
                             continue;
                         }
                         let p = ti - xi;
-                        if p < 0.0 && ti < TENSION_MIN {
-                            let a = (TENSION_MIN - xi) / p;
+                        if p < 0.0 && ti < lower {
+                            let a = (lower - xi) / p;
                             if a < alpha {
                                 alpha = a;
                                 blocking = Some((i, Bound::Lower));
                             }
-                        } else if p > 0.0 && ti > TENSION_MAX {
-                            let a = (TENSION_MAX - xi) / p;
+                        } else if p > 0.0 && ti > upper {
+                            let a = (upper - xi) / p;
                             if a < alpha {
                                 alpha = a;
                                 blocking = Some((i, Bound::Upper));
@@ -154,12 +161,12 @@ pub fn emit(_ctx: &Ctx) -> TokenStream {
                     }
                     for ((xi, &ti), &fi) in x.iter_mut().zip(target.iter()).zip(free.iter()) {
                         if fi {
-                            *xi = clamp(*xi + alpha * (ti - *xi), TENSION_MIN, TENSION_MAX);
+                            *xi = clamp(*xi + alpha * (ti - *xi), lower, upper);
                         }
                     }
                     if let Some((i, bound)) = blocking {
                         if let (Some(xi), Some(wi)) = (x.get_mut(i), working.get_mut(i)) {
-                            *xi = if bound == Bound::Lower { TENSION_MIN } else { TENSION_MAX };
+                            *xi = if bound == Bound::Lower { lower } else { upper };
                             *wi = bound;
                         }
                         continue;

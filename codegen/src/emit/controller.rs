@@ -19,7 +19,7 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
     });
     let setpoints = (0..m).map(|i| {
         let il = u(i);
-        quote!(clamp(solution.x[#il], TENSION_MIN, TENSION_MAX))
+        quote!(clamp(solution.x[#il], tension_min, tension_max))
     });
     let r = ctx.robot;
     let stretch_enabled = r.drives.cable_stiffness.is_some() && r.drives.cable_damping.is_some();
@@ -109,13 +109,15 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
         /// Faults make the step hold (τ_d stays at the last set-point, or
         /// HOLD_TENSIONS before the first; no feed-forward; the motors stop when the
         /// load pins themselves are not finite), and the status names the fault.
-        /// Every output is finite and every τ_d lies in [TENSION_MIN, TENSION_MAX].
+        /// Every output is finite and every τ_d lies in [TENSION_MIN, TENSION_MAX],
+        /// or in the narrower limits set at run time (`set_tension_limits`).
         #[derive(Clone, Copy, Debug, PartialEq)]
         pub struct Controller {
             last_pose: [f64; DOF],
             last_setpoints: Option<[f64; CABLES]>,
             active_set: [Bound; QP_SIZE],
             integral: [f64; CABLES],
+            tension_limits: (f64, f64),
             #stretch_field
             #dist_field
         }
@@ -134,6 +136,7 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
                     last_setpoints: None,
                     active_set: [Bound::Free; QP_SIZE],
                     integral: [0.0; CABLES],
+                    tension_limits: (TENSION_MIN, TENSION_MAX),
                     #stretch_init
                     #dist_init
                 }
@@ -199,6 +202,7 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
                 measurements: &Measurements,
                 reference: &[[f64; STATE_DIM]; PREDICTION_HORIZON],
             ) -> Result<StepOutput, (StepStatus, u32)> {
+                let (tension_min, tension_max) = self.tension_limits;
                 __cdpr_comment!("Faults first: a NaN or infinity anywhere makes the step hold.");
                 let finite = all_finite(&measurements.motor_positions)
                     && all_finite(&measurements.motor_velocities)
@@ -240,13 +244,13 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
                 __cdpr_comment!("z of eq. (9): the last set-point, or the measured tensions.");
                 let previous = match self.last_setpoints {
                     Some(last) if !PREVIOUS_TENSION_MEASURED => last,
-                    _ => measurements.tensions.map(|t| clamp(t, TENSION_MIN, TENSION_MAX)),
+                    _ => measurements.tensions.map(|t| clamp(t, tension_min, tension_max)),
                 };
                 let mut prediction = Prediction::ZERO;
                 mpc_qp(&pose, &twist, &per_tension, &free_accel, reference, &previous, &mut prediction)
                     .ok_or((StepStatus::ModelSingular, fk_iterations))?;
                 __cdpr_comment!("U* of eq. (11) by the active-set method, warm-started from the last active set.");
-                let solution = solve_qp(&prediction.hessian, &prediction.gradient, &self.active_set);
+                let solution = solve_qp(&prediction.hessian, &prediction.gradient, &self.active_set, tension_min, tension_max);
                 let status = match solution.status {
                     _ if !all_finite(&solution.x) => {
                         self.last_pose = pose;
@@ -292,7 +296,9 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
 
             /// The safe reaction to a fault.
             fn hold(&mut self, measurements: &Measurements, status: StepStatus, fk_iterations: u32) -> StepOutput {
-                let setpoints = self.last_setpoints.unwrap_or(HOLD_TENSIONS);
+                __cdpr_comment!("Limits lowered since the last set-point apply to the hold as well.");
+                let (tension_min, tension_max) = self.tension_limits;
+                let setpoints = self.last_setpoints.unwrap_or(HOLD_TENSIONS).map(|t| clamp(t, tension_min, tension_max));
                 let commands = match cable_geometry(&self.last_pose) {
                     Some(geometry) if all_finite(&measurements.tensions) => tension_loop(
                         &mut self.integral,

@@ -21,6 +21,11 @@
 //!   one period): the controller is not stepped, the motors are commanded to
 //!   zero velocity (the winches hold the cable lengths, so the platform stays
 //!   where it is, held by its cables), the state is `Holding`;
+//! - a **failed read** (`DriveInterface` returned `Err`): as a sensor out of
+//!   range, with `SensorFault::ReadFailed` naming the read and its code;
+//! - a **stuck load pin** (the same reading, bit for bit, for
+//!   `stuck_tension_time`: a live load pin always has some noise, a dead
+//!   one or a frozen bus value has none): as a sensor out of range;
 //! - a **controller fault** (any `StepStatus::is_fault`): the controller's own
 //!   hold is applied (τ_d kept, no feed-forward), the state is `Holding`;
 //! - a fault that persists for `fault_hold_time` makes the state `Stopped`:
@@ -68,15 +73,38 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
         /// cycles is stuck (stuck_tension_time / DT, rounded up; 0: never).
         pub const STUCK_TENSION_CYCLES: u32 = #stuck_cycles;
 
+        /// A read of the drives or load pins that failed (a bus timeout, a bad
+        /// checksum, a drive in fault): `code` is the firmware's own, passed
+        /// through to the `SensorFault` so that a log can say which.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        pub struct ReadError {
+            /// The firmware's error code.
+            pub code: u32,
+        }
+
+        /// Which of the three reads of a cycle.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        pub enum Reading {
+            /// `DriveInterface::motor_positions`.
+            MotorPositions,
+            /// `DriveInterface::motor_velocities`.
+            MotorVelocities,
+            /// `DriveInterface::tensions`.
+            Tensions,
+        }
+
         /// What the firmware implements over its drives and load pins, in the
-        /// drives' own units (see RADIANS_PER_UNIT and DIRECTION).
+        /// drives' own units (see RADIANS_PER_UNIT and DIRECTION). A read that
+        /// fails returns `Err`: the cycle then reacts as to any sensor fault
+        /// (`SensorFault::ReadFailed`: zero velocity, `Holding`, and `Stopped`
+        /// after FAULT_HOLD_CYCLES), rather than feeding the controller a guess.
         pub trait DriveInterface {
             /// Motor positions as the encoders report them.
-            fn motor_positions(&mut self) -> [f64; CABLES];
+            fn motor_positions(&mut self) -> Result<[f64; CABLES], ReadError>;
             /// Motor velocities, drive units per second.
-            fn motor_velocities(&mut self) -> [f64; CABLES];
+            fn motor_velocities(&mut self) -> Result<[f64; CABLES], ReadError>;
             /// Load-pin tensions, N.
-            fn tensions(&mut self) -> [f64; CABLES];
+            fn tensions(&mut self) -> Result<[f64; CABLES], ReadError>;
             /// Write the motor velocity set-points, drive units per second.
             fn command_motor_velocities(&mut self, commands: &[f64; CABLES]);
         }
@@ -121,6 +149,13 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
                 /// The cable.
                 cable: u32,
             },
+            /// A read returned `Err` (the first of the cycle's three that did).
+            ReadFailed {
+                /// Which read.
+                reading: Reading,
+                /// Its error.
+                error: ReadError,
+            },
         }
 
         /// Why calibration was refused.
@@ -137,6 +172,13 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
             Tension {
                 /// The cable.
                 cable: u32,
+            },
+            /// A read returned `Err`.
+            ReadFailed {
+                /// Which read.
+                reading: Reading,
+                /// Its error.
+                error: ReadError,
             },
         }
 
@@ -205,9 +247,13 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
                 if !all_finite(pose) {
                     return Err(CalibrationError::InvalidPose);
                 }
-                let raw = drives.motor_positions();
+                let raw = drives
+                    .motor_positions()
+                    .map_err(|error| CalibrationError::ReadFailed { reading: Reading::MotorPositions, error })?;
                 __cdpr_comment!("Under the measured tensions: the cables' stretch at calibration is whatever the pretension is.");
-                let tensions = drives.tensions();
+                let tensions = drives
+                    .tensions()
+                    .map_err(|error| CalibrationError::ReadFailed { reading: Reading::Tensions, error })?;
                 for (i, &t) in tensions.iter().enumerate() {
                     if !(TENSION_SENSOR_MIN..=TENSION_SENSOR_MAX).contains(&t) {
                         return Err(CalibrationError::Tension { cable: i as u32 });
@@ -247,12 +293,26 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
 
             /// One control period: read, check, step, write. `reference` is Y_d.
             pub fn cycle<D: DriveInterface>(&mut self, drives: &mut D, reference: &[[f64; STATE_DIM]; PREDICTION_HORIZON]) -> CycleReport {
+                __cdpr_comment!("All three reads every cycle, whatever the state, so that a drive sees a steady bus.");
                 let raw_positions = drives.motor_positions();
                 let raw_velocities = drives.motor_velocities();
                 let tensions = drives.tensions();
                 if matches!(self.state, DriveState::Uncalibrated | DriveState::Stopped) {
                     return self.write(drives, None, None, [0.0; CABLES]);
                 }
+                let (raw_positions, raw_velocities, tensions) = match (raw_positions, raw_velocities, tensions) {
+                    (Ok(p), Ok(v), Ok(t)) => (p, v, t),
+                    (p, v, t) => {
+                        let (reading, error) = match (p, v, t) {
+                            (Err(e), _, _) => (Reading::MotorPositions, e),
+                            (_, Err(e), _) => (Reading::MotorVelocities, e),
+                            (_, _, Err(e)) => (Reading::Tensions, e),
+                            _ => (Reading::Tensions, ReadError { code: 0 }),
+                        };
+                        self.fault_cycle();
+                        return self.write(drives, Some(SensorFault::ReadFailed { reading, error }), None, [0.0; CABLES]);
+                    }
+                };
                 let mut measurements = Measurements {
                     motor_positions: [0.0; CABLES],
                     motor_velocities: [0.0; CABLES],

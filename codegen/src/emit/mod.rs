@@ -17,6 +17,8 @@
 //! | [`tension_loop`] | PI + feed-forward motor velocities | section III-B |
 //! | [`controller`] | `Controller::new` and `Controller::step` | Fig. 2 |
 //! | [`drives`] | `DriveInterface`, unit conversions, `DriveLoop::cycle` and the fault reaction | — |
+//! | [`tension_limits`] | `Controller::set_tension_limits` and its hold test | eq. 11 |
+//! | [`desired_trajectory`] | the public helpers that build Y_d from poses and pose rates | footnote 1 |
 //!
 //! What is known at generation time is not computed at run time: the
 //! discrete model's A is [[I, Δt T],[0, I]], so every block of E is an
@@ -29,6 +31,7 @@
 pub mod active_set;
 pub mod cholesky;
 pub mod controller;
+pub mod desired_trajectory;
 pub mod drives;
 pub mod dynamics;
 pub mod forward_kinematics;
@@ -36,6 +39,7 @@ pub mod items;
 pub mod kinematics;
 pub mod least_squares;
 pub mod prediction;
+pub mod tension_limits;
 pub mod tension_loop;
 pub mod tokens;
 
@@ -113,6 +117,8 @@ pub fn emit(robot: &Robot, source: &str) -> Result<String, EmitError> {
         tension_loop::emit(&ctx),
         controller::emit(&ctx),
         drives::emit(&ctx),
+        tension_limits::emit(&ctx),
+        desired_trajectory::emit(&ctx),
     ]
     .into_iter()
     .collect();

@@ -7,7 +7,7 @@
 //! (or its first S seconds) and prints the tracking errors and tensions;
 //! it exits 1 when the controller faulted or the errors are out of bounds.
 
-use cdpr_firmware_example::{constant_reference, robot};
+use cdpr_firmware_example::robot;
 use cdpr_simulator::{Plant, PlantParams, Segment, Trajectory};
 use nalgebra::DVector;
 use std::process::ExitCode;
@@ -20,19 +20,22 @@ struct SimulatedDrives {
 }
 
 impl robot::DriveInterface for SimulatedDrives {
-    fn motor_positions(&mut self) -> [f64; robot::CABLES] {
+    fn motor_positions(&mut self) -> Result<[f64; robot::CABLES], robot::ReadError> {
         let angles = self.plant.sensors().motor_positions;
-        std::array::from_fn(|i| {
+        Ok(std::array::from_fn(|i| {
             self.mount_offset[i] + robot::DIRECTION[i] * angles[i] / robot::RADIANS_PER_UNIT
-        })
+        }))
     }
-    fn motor_velocities(&mut self) -> [f64; robot::CABLES] {
+    fn motor_velocities(&mut self) -> Result<[f64; robot::CABLES], robot::ReadError> {
         let rates = self.plant.sensors().motor_velocities;
-        std::array::from_fn(|i| robot::DIRECTION[i] * rates[i] / robot::RADIANS_PER_UNIT)
+        Ok(std::array::from_fn(|i| {
+            robot::DIRECTION[i] * rates[i] / robot::RADIANS_PER_UNIT
+        }))
     }
-    fn tensions(&mut self) -> [f64; robot::CABLES] {
+    fn tensions(&mut self) -> Result<[f64; robot::CABLES], robot::ReadError> {
+        // A bus timeout would be `Err(robot::ReadError { code })` here.
         let t = self.plant.sensors().tensions;
-        std::array::from_fn(|i| t[i])
+        Ok(std::array::from_fn(|i| t[i]))
     }
     fn command_motor_velocities(&mut self, commands: &[f64; robot::CABLES]) {
         let rad_per_s = DVector::from_fn(robot::CABLES, |i, _| {
@@ -105,11 +108,12 @@ fn main() -> ExitCode {
     let mut faults = 0;
     for k in 0..steps {
         let t = k as f64 * robot::DT;
-        let samples = std::array::from_fn(|j| {
-            let (p, v) = trajectory.sample(t + (j + 1) as f64 * robot::DT);
+        // Poses and pose rates at t + Δt … t + h_p Δt, as the trajectory generator has them.
+        let reference = robot::sample_reference(t, |time| {
+            let (p, v) = trajectory.sample(time);
             (std::array::from_fn(|i| p[i]), std::array::from_fn(|i| v[i]))
         });
-        let report = drive_loop.cycle(&mut drives, &constant_reference(&samples));
+        let report = drive_loop.cycle(&mut drives, &reference);
         if report.state != robot::DriveState::Running {
             faults += 1;
         }

@@ -10,11 +10,12 @@
 //!
 //! Two solvers implement [`BoxQpSolver`]: the primal active-set method of
 //! the paper's appendix ([`active_set`]), which the generated code mirrors,
-//! and Clarabel ([`clarabel`]), an interior-point solver kept as an
-//! independent check.
+//! and Clarabel (`clarabel`, with the feature of that name), an
+//! interior-point solver kept as an independent check.
 
 pub mod active_set;
 pub mod cholesky;
+#[cfg(feature = "clarabel")]
 pub mod clarabel;
 
 use nalgebra::{DMatrix, DVector};
