@@ -125,7 +125,7 @@ impl Builder {
             .module_name
             .clone()
             .unwrap_or_else(|| checked.robot.name.clone());
-        if name.is_empty() || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
+        if !valid_module_name(&name) {
             return Err(BuildError::BadModuleName(name));
         }
         let out_dir = match &self.out_dir {
@@ -147,24 +147,41 @@ impl Builder {
         }
         std::fs::create_dir_all(&out_dir)
             .and_then(|()| crate::regen::write_file_if_changed(&path, &contents))
-            .and_then(|_| forget_previous_output(&out_dir, &shown, &name))
             .map_err(|source| BuildError::Write {
                 path: path.clone(),
                 source,
             })?;
+        forget_previous_output(&out_dir, description, &name).map_err(|source| {
+            BuildError::Write {
+                path: out_dir.join(OUTPUTS_FILE),
+                source,
+            }
+        })?;
         Ok(path)
     }
 }
 
+/// A plain file stem: ASCII letters, digits and `_`.
+fn valid_module_name(name: &str) -> bool {
+    !name.is_empty() && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+}
+
 /// Which module each description was last generated into, one
-/// `description<TAB>module` line per description, in the output directory.
+/// `absolute description path<TAB>module` line per description, in the output directory.
 const OUTPUTS_FILE: &str = ".cdpr-outputs";
 
 /// Removes the module `description` was generated into before, when that was
 /// another name (its `name:` or the builder's `module_name` changed), and
 /// records the new one: an `include!` of the old file then fails to build
 /// instead of compiling the old robot.
-fn forget_previous_output(out_dir: &Path, description: &str, module: &str) -> std::io::Result<()> {
+fn forget_previous_output(out_dir: &Path, description: &Path, module: &str) -> std::io::Result<()> {
+    // Keyed by the absolute path, so that two crates sharing an output
+    // directory, each with its own `robot.yaml`, are two descriptions; a path
+    // that cannot be a record line is not recorded (nothing is removed for it).
+    let key = std::fs::canonicalize(description)?;
+    let Some(key) = key.to_str().filter(|k| !k.contains(['\t', '\n', '\r'])) else {
+        return Ok(());
+    };
     let record = out_dir.join(OUTPUTS_FILE);
     let previous = match std::fs::read_to_string(&record) {
         Ok(text) => text,
@@ -174,9 +191,11 @@ fn forget_previous_output(out_dir: &Path, description: &str, module: &str) -> st
     let mut outputs: std::collections::BTreeMap<String, String> = previous
         .lines()
         .filter_map(|line| line.split_once('\t'))
+        // Only module names the builder itself accepts: never a path.
+        .filter(|(_, m)| valid_module_name(m))
         .map(|(d, m)| (d.to_owned(), m.to_owned()))
         .collect();
-    if let Some(old) = outputs.insert(description.to_owned(), module.to_owned()) {
+    if let Some(old) = outputs.insert(key.to_owned(), module.to_owned()) {
         // Another description may have taken the old name since: keep its module.
         let still_used = outputs.values().any(|m| *m == old);
         if old != module && !still_used {
@@ -187,7 +206,7 @@ fn forget_previous_output(out_dir: &Path, description: &str, module: &str) -> st
         }
     }
     // Descriptions that now write the same module: only the latest owns it.
-    outputs.retain(|d, m| d == description || m != module);
+    outputs.retain(|d, m| d == key || m != module);
     let text: String = outputs.iter().map(|(d, m)| format!("{d}\t{m}\n")).collect();
     crate::regen::write_file_if_changed(&record, &text).map(|_| ())
 }
@@ -255,12 +274,22 @@ mod tests {
             .module_name("other")
             .compile(robot("planar4.yaml"))
             .unwrap();
+        // Another crate's `robot.yaml` (same relative name, another robot) in the same output directory.
+        std::fs::create_dir_all(dir.join("elsewhere")).unwrap();
+        let neighbour = dir.join("elsewhere/robot.yaml");
+        std::fs::write(
+            &neighbour,
+            source.replace("name: planar4", "name: neighbour"),
+        )
+        .unwrap();
+        let neighbours = builder.compile(&neighbour).unwrap();
         std::fs::write(
             &description,
             source.replace("name: planar4", "name: renamed"),
         )
         .unwrap();
         let second = builder.compile(&description).unwrap();
+        assert!(neighbours.exists(), "another crate's module went");
         assert_eq!(second, dir.join("out/renamed.rs"));
         assert!(!first.exists(), "the old module is still there");
         assert!(other.exists(), "another description's module went");

@@ -2758,9 +2758,13 @@ impl Controller {
     pub fn set_previous_setpoints(&mut self, setpoints: [f64; CABLES]) {
         self.last_setpoints = Some(setpoints);
     }
-    /// The tension set-point in force (HOLD_TENSIONS before the first step).
+    /// The tension set-point in force (HOLD_TENSIONS before the first
+    /// step), inside the limits in force, as a hold would apply it.
     pub fn last_setpoints(&self) -> [f64; CABLES] {
-        self.last_setpoints.unwrap_or(HOLD_TENSIONS)
+        let (tension_min, tension_max) = self.tension_limits;
+        self.last_setpoints
+            .unwrap_or(HOLD_TENSIONS)
+            .map(|t| clamp(t, tension_min, tension_max))
     }
     /// The last pose from forward kinematics (HOME before the first step).
     pub fn last_pose(&self) -> [f64; DOF] {
@@ -3510,8 +3514,9 @@ fn holds(pose: &[f64; DOF], lower: f64, upper: f64) -> bool {
         d[i] = (0..DOF).fold(0.0, |s, r| s + a[r][i] * f[r]);
         warm[i] = Bound::Free;
     }
+    // The decoupled blocks scaled like the first, so that ‖H‖∞ in the solver's tolerances is the reference's.
     for (i, row) in h.iter_mut().enumerate() {
-        row[i] += if i < CABLES { HOLD_REGULARISATION * largest } else { 1.0 };
+        row[i] += if i < CABLES { HOLD_REGULARISATION * largest } else { largest };
     }
     let solution = solve_qp(&h, &d, &warm, lower, upper);
     if solution.status != QpStatus::Optimal || !all_finite(&solution.x) {
@@ -3535,8 +3540,9 @@ impl Controller {
     /// Bound the QP's tensions by [`lower`, `upper`] from the next step
     /// on: inside [TENSION_MIN, TENSION_MAX], and only if some tensions
     /// inside them hold the platform at rest at the last pose (a
-    /// least-squares test with the QP solver, bounded like a step);
-    /// otherwise the limits in force stay and the error says why.
+    /// least-squares test with the QP solver, bounded like a step; not
+    /// made for a range containing the limits in force); otherwise the
+    /// limits in force stay and the error says why.
     pub fn set_tension_limits(
         &mut self,
         lower: f64,
@@ -3551,7 +3557,9 @@ impl Controller {
         if lower < TENSION_MIN || upper > TENSION_MAX {
             return Err(TensionLimitsError::OutsideDescription);
         }
-        if !holds(&self.last_pose, lower, upper) {
+        // Widening never makes holding harder: a firmware can always restore its limits.
+        let widening = lower <= self.tension_limits.0 && upper >= self.tension_limits.1;
+        if !widening && !holds(&self.last_pose, lower, upper) {
             return Err(TensionLimitsError::CannotHold);
         }
         self.tension_limits = (lower, upper);

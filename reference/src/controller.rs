@@ -183,10 +183,17 @@ impl Controller {
 
     /// Bound the QP's tensions by [`lower`, `upper`] from the next step on,
     /// inside the description's limits and only if they hold the platform at
-    /// the last pose ([`crate::tension_limits`]); otherwise the limits in
-    /// force stay and the error says why.
+    /// the last pose ([`crate::tension_limits`]; a range containing the limits
+    /// in force is never refused for that); otherwise the limits in force stay
+    /// and the error says why.
     pub fn set_tension_limits(&mut self, lower: f64, upper: f64) -> Result<(), TensionLimitsError> {
-        check_tension_limits(&self.robot, &self.last_pose, lower, upper)?;
+        check_tension_limits(
+            &self.robot,
+            &self.last_pose,
+            self.tension_limits,
+            lower,
+            upper,
+        )?;
         self.tension_limits = (lower, upper);
         Ok(())
     }

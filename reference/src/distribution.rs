@@ -30,7 +30,7 @@ pub fn holding_wrench(robot: &Robot, pose: &DVector<f64>) -> DVector<f64> {
 
 /// Least-Σ τ² tensions inside `[lower, upper]` with W τ = `wrench`, or None when none exists.
 ///
-/// Exact: a primal active-set method on the bounds (Nocedal and Wright,
+/// A primal active-set method on the bounds (Nocedal and Wright,
 /// algorithm 16.3) started from the feasible point of [`tension_margin`]'s
 /// linear program, which is strictly inside the box whenever the margin is
 /// positive. On the free cables F with the others fixed at their bounds B,
@@ -38,7 +38,10 @@ pub fn holding_wrench(robot: &Robot, pose: &DVector<f64>) -> DVector<f64> {
 /// leaves B when its multiplier, τ_i + (Wᵀν)_i with ν = −(W_Fᵀ)⁺ τ_F, has the
 /// wrong sign (the KKT conditions of `min ½‖τ‖²` with the equality's
 /// multipliers ν). Pseudo-inverses, not normal equations, so a W_F that
-/// loses rank on the way does not stop it.
+/// loses rank on the way does not stop it; a bound released there that blocks
+/// the next step at once is kept fixed (no cycling). It ends at the KKT point
+/// or after 10m + 10 iterations with its last feasible iterate (not seen in
+/// the tests, which compare it with Clarabel to 1e-5 of the range).
 pub fn tension_distribution(
     w: &DMatrix<f64>,
     wrench: &DVector<f64>,
@@ -66,6 +69,11 @@ pub fn tension_distribution(
             }
         })
         .collect();
+    // A bound released and then blocking the very next step at α = 0 (W_F
+    // lost rank, so its multiplier was not unique) stays fixed from then on:
+    // without that the method could cycle between the two.
+    let mut released: Option<usize> = None;
+    let mut pinned = vec![false; m];
     for _ in 0..(10 * m + 10) {
         let free: Vec<usize> = (0..m).filter(|&i| fixed[i].is_none()).collect();
         let w_free = w.select_columns(&free);
@@ -96,10 +104,13 @@ pub fn tension_distribution(
                     Some(true) => Some((-gradient[i], i)),
                     None => None,
                 })
-                .filter(|&(mu, _)| mu < -1e-9 * upper.abs().max(1.0))
+                .filter(|&(mu, i)| mu < -1e-9 * upper.abs().max(1.0) && !pinned[i])
                 .min_by(|a, b| a.0.total_cmp(&b.0));
             match worst {
-                Some((_, i)) => fixed[i] = None,
+                Some((_, i)) => {
+                    fixed[i] = None;
+                    released = Some(i);
+                }
                 None => break,
             }
             continue;
@@ -127,7 +138,11 @@ pub fn tension_distribution(
         if let Some((i, at_upper)) = blocking {
             tau[i] = if at_upper { upper } else { lower };
             fixed[i] = Some(at_upper);
+            if alpha <= 0.0 && released == Some(i) {
+                pinned[i] = true;
+            }
         }
+        released = None;
     }
     // The balance is what matters to a caller: check it.
     let residual = (w * &tau - wrench).amax();
@@ -145,7 +160,9 @@ fn pseudo_inverse(a: &DMatrix<f64>) -> DMatrix<f64> {
         .unwrap_or_else(|_| DMatrix::zeros(a.ncols(), a.nrows()))
 }
 
-/// The tension margin (N) of `wrench`; None when W τ = wrench has no solution at all.
+/// The tension margin (N) of `wrench`; None when W τ = wrench has no solution
+/// at all (or, not expected for this bounded program, the simplex reports
+/// it unbounded or out of pivots).
 ///
 /// The linear program of the module docs, in the standard form of
 /// [`crate::linear_program`]: with the range normalised, t = (τ − τ_min)/(τ_max − τ_min)

@@ -49,6 +49,9 @@ pub enum LpError {
 /// scaled tableau, whose entries are O(1)) counts as zero.
 const PIVOT_TOLERANCE: f64 = 1e-11;
 
+/// After phase 1, a row whose real entries are all below this is redundant.
+const REDUNDANT_TOLERANCE: f64 = 1e-9;
+
 /// A phase-1 optimum above this (relative to max(‖b‖∞, 1)) means infeasible.
 const FEASIBILITY_TOLERANCE: f64 = 1e-9;
 
@@ -157,15 +160,34 @@ pub fn solve(
     if -tableau.t[(rows, rhs)] > FEASIBILITY_TOLERANCE * b.amax().max(1.0) {
         return Err(LpError::Infeasible);
     }
-    // Drive the (zero-valued) artificials out of the basis where a real
-    // column can replace them; a row where none can is redundant and stays.
+    // Drive the artificials, zero up to the feasibility tolerance, out of the
+    // basis, each on its row's largest real entry (a tiny pivot would scale
+    // the tableau by its inverse); a row without a usable entry is a
+    // combination of the others and is dropped, so that later pivots cannot
+    // grow its remnants into pivots.
+    let mut redundant = Vec::new();
     for i in 0..rows {
         if tableau.basis[i] >= vars {
-            if let Some(j) = (0..vars).find(|&j| tableau.t[(i, j)].abs() > PIVOT_TOLERANCE) {
-                tableau.pivot(i, j);
+            tableau.t[(i, rhs)] = 0.0;
+            let best = (0..vars)
+                .map(|j| (tableau.t[(i, j)].abs(), j))
+                .max_by(|a, b| a.0.total_cmp(&b.0));
+            match best {
+                Some((size, j)) if size > REDUNDANT_TOLERANCE => tableau.pivot(i, j),
+                _ => redundant.push(i),
             }
         }
     }
+    if !redundant.is_empty() {
+        let kept: Vec<usize> = (0..=rows).filter(|i| !redundant.contains(i)).collect();
+        tableau.t = tableau.t.select_rows(&kept);
+        tableau.basis = kept[..kept.len() - 1]
+            .iter()
+            .map(|&i| tableau.basis[i])
+            .collect();
+        tableau.rows = kept.len() - 1;
+    }
+    let rows = tableau.rows;
     // Phase 2 reduced costs: c − c_Bᵀ B⁻¹ A, with the objective value in the rhs column.
     for j in 0..=rhs {
         let basic: f64 = (0..rows)

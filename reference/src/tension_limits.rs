@@ -46,10 +46,14 @@ pub enum TensionLimitsError {
     CannotHold,
 }
 
-/// Checks `[lower, upper]` for `robot` at `pose`; Ok when the controller may use it.
+/// Checks `[lower, upper]` for `robot` at `pose`, with `in_force` the limits
+/// used now; Ok when the controller may use it. A range that contains the
+/// limits in force is not tested for holding: widening never makes holding
+/// harder, and a firmware must always be able to restore its limits.
 pub fn check_tension_limits(
     robot: &Robot,
     pose: &DVector<f64>,
+    in_force: (f64, f64),
     lower: f64,
     upper: f64,
 ) -> Result<(), TensionLimitsError> {
@@ -61,6 +65,9 @@ pub fn check_tension_limits(
     }
     if lower < robot.tension_min || upper > robot.tension_max {
         return Err(TensionLimitsError::OutsideDescription);
+    }
+    if lower <= in_force.0 && upper >= in_force.1 {
+        return Ok(());
     }
     let n = robot.dof();
     let Some((a, f)) = model_accelerations(robot, pose, &DVector::zeros(n)) else {

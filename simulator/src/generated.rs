@@ -6,13 +6,18 @@
 //! simulator as a dev-dependency:
 //!
 //! ```text
-//! // tests/closed_loop.rs of the firmware crate
-//! cdpr_simulator::impl_loop_controller!(my_firmware::robot);
+//! // tests/closed_loop.rs of the firmware crate: the module again, local to
+//! // the test crate (an integration test is its own crate, and the orphan
+//! // rule wants the type or the trait local)
+//! mod robot {
+//!     include!(concat!(env!("OUT_DIR"), "/my_robot.rs"));
+//! }
+//! cdpr_simulator::impl_loop_controller!(robot);
 //!
 //! #[test]
 //! fn tracks_pick_and_place() {
 //!     let robot = cdpr_codegen::check_file("robots/my_robot.yaml").unwrap().robot;
-//!     let mut controller = my_firmware::robot::DriveLoop::new();   // or robot::Controller::new()
+//!     let mut controller = robot::DriveLoop::new();   // or robot::Controller::new()
 //!     let run = cdpr_simulator::run_scenario(&robot, &mut controller, "pick-and-place").unwrap();
 //!     assert!(run.summary.max_translation_error_m < 0.01);
 //! }
@@ -21,18 +26,18 @@
 use crate::closed_loop::LoopController;
 
 /// Implements [`LoopController`] for the `Controller` and the `DriveLoop` of
-/// a generated module given by its path (`my_firmware::robot`,
-/// `cdpr_generated::hrpcable`), so that the simulator can run it in closed
-/// loop. The `DriveLoop` is the firmware's whole cycle: it reads the plant's
+/// a generated module given by its path (`robot`, `cdpr_generated::hrpcable`),
+/// so that the simulator can run it in closed loop. The `DriveLoop` is the firmware's whole cycle: it reads the plant's
 /// sensors through a `DriveInterface` in the drives' units, calibrates at home
 /// on its first cycle (as a firmware does at power-up, resting at home), and
 /// applies the sensor checks and the fault hold.
 ///
-/// Expand it in the crate that owns the module (a test of the firmware
-/// crate): the impls are then of a local type.
+/// Expand it in the crate that defines the module (in a firmware's
+/// integration test, `include!` the module into the test first): the impls
+/// are then of local types.
 #[macro_export]
 macro_rules! impl_loop_controller {
-    ($($module:ident)::+) => {
+    ($(::)? $($module:ident)::+) => {
         const _: () = {
             use $($module)::+ as g;
             use $crate::closed_loop::{LoopController, StepRecord};
@@ -65,8 +70,8 @@ macro_rules! impl_loop_controller {
             }
 
             impl LoopController for g::Controller {
-                fn set_tension_limits(&mut self, lower: f64, upper: f64) -> Result<(), String> {
-                    g::Controller::set_tension_limits(self, lower, upper).map_err(|e| format!("{e:?}"))
+                fn set_tension_limits(&mut self, lower: f64, upper: f64) -> ::core::result::Result<(), ::std::string::String> {
+                    g::Controller::set_tension_limits(self, lower, upper).map_err(|e| ::std::format!("{e:?}"))
                 }
 
                 fn step(&mut self, sensors: &SensorReadings, reference: &DVector<f64>) -> StepRecord {
@@ -94,16 +99,16 @@ macro_rules! impl_loop_controller {
             struct Drives<'s>(&'s SensorReadings, Option<[f64; g::CABLES]>);
 
             impl g::DriveInterface for Drives<'_> {
-                fn motor_positions(&mut self) -> Result<[f64; g::CABLES], g::ReadError> {
+                fn motor_positions(&mut self) -> ::core::result::Result<[f64; g::CABLES], g::ReadError> {
                     let q = cables(&self.0.motor_positions);
-                    Ok(::core::array::from_fn(|i| g::DIRECTION[i] * q[i] / g::RADIANS_PER_UNIT))
+                    ::core::result::Result::Ok(::core::array::from_fn(|i| g::DIRECTION[i] * q[i] / g::RADIANS_PER_UNIT))
                 }
-                fn motor_velocities(&mut self) -> Result<[f64; g::CABLES], g::ReadError> {
+                fn motor_velocities(&mut self) -> ::core::result::Result<[f64; g::CABLES], g::ReadError> {
                     let v = cables(&self.0.motor_velocities);
-                    Ok(::core::array::from_fn(|i| g::DIRECTION[i] * v[i] / g::RADIANS_PER_UNIT))
+                    ::core::result::Result::Ok(::core::array::from_fn(|i| g::DIRECTION[i] * v[i] / g::RADIANS_PER_UNIT))
                 }
-                fn tensions(&mut self) -> Result<[f64; g::CABLES], g::ReadError> {
-                    Ok(cables(&self.0.tensions))
+                fn tensions(&mut self) -> ::core::result::Result<[f64; g::CABLES], g::ReadError> {
+                    ::core::result::Result::Ok(cables(&self.0.tensions))
                 }
                 fn command_motor_velocities(&mut self, commands: &[f64; g::CABLES]) {
                     self.1 = Some(*commands);
@@ -111,8 +116,8 @@ macro_rules! impl_loop_controller {
             }
 
             impl LoopController for g::DriveLoop {
-                fn set_tension_limits(&mut self, lower: f64, upper: f64) -> Result<(), String> {
-                    g::DriveLoop::set_tension_limits(self, lower, upper).map_err(|e| format!("{e:?}"))
+                fn set_tension_limits(&mut self, lower: f64, upper: f64) -> ::core::result::Result<(), ::std::string::String> {
+                    g::DriveLoop::set_tension_limits(self, lower, upper).map_err(|e| ::std::format!("{e:?}"))
                 }
 
                 fn step(&mut self, sensors: &SensorReadings, reference: &DVector<f64>) -> StepRecord {
@@ -141,7 +146,7 @@ macro_rules! impl_loop_controller {
                         status: step_status,
                         qp_iterations,
                         clipped: false,
-                        sensor_fault: report.sensor_fault.map(|f| format!("{f:?}")),
+                        sensor_fault: report.sensor_fault.map(|f| ::std::format!("{f:?}")),
                         stopped: report.state == g::DriveState::Stopped,
                         step_time_ns: 0,
                     }

@@ -52,6 +52,10 @@ const SETTLE_PERIODS: usize = 300;
 /// Control periods of the unconstrained law before it is linearised.
 const UNCONSTRAINED_PERIODS: usize = 50;
 
+/// Periods at the end of the unconstrained ones in which a motor at its
+/// velocity limit makes the loop nonlinear (see [`margin_at`]).
+const SATURATION_PERIODS: usize = 10;
+
 /// The loop's eigenvalues about one held pose.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Margin {
@@ -247,10 +251,12 @@ pub fn margin_at(
     // The law without bounds (see the module docs), and the transient of
     // its first set-points let pass.
     lp.controller.unconstrained_law(true);
+    // Only the last periods count: the transient of the first unconstrained
+    // set-points may touch the limit once and settle.
     let mut saturated = false;
-    for _ in 0..UNCONSTRAINED_PERIODS {
+    for k in 0..UNCONSTRAINED_PERIODS {
         lp.period();
-        saturated |= lp.saturated;
+        saturated |= lp.saturated && k + SATURATION_PERIODS >= UNCONSTRAINED_PERIODS;
     }
     // At the motors' velocity limit the loop is not linear: its finite
     // differences see the clamp's zero slope and call a limit cycle stable
@@ -323,15 +329,12 @@ fn from_jacobian(
 ) -> Margin {
     let dt = robot.mpc.dt;
     // nalgebra's complex_eigenvalues iterates without a cap: bound it. Its
-    // tolerance is absolute, so it is scaled by ‖J‖∞ (a Jacobian with entries
-    // of 10⁴, from stiff cables, never met 1e-14), then loosened.
-    let scale = jacobian
-        .row_iter()
-        .map(|r| r.iter().map(|v| v.abs()).sum::<f64>())
-        .fold(1.0, f64::max);
+    // test (relative to the neighbouring diagonal entries of the scaled
+    // matrix) can stall at 1e-14 where eigenvalues are near zero, as on a
+    // six-cable planar robot: loosen it in steps before giving up.
     let Some(schur) = [1e-14, 1e-12, 1e-10]
         .iter()
-        .find_map(|eps| Schur::try_new(jacobian.clone(), eps * scale, 10_000))
+        .find_map(|&eps| Schur::try_new(jacobian.clone(), eps, 10_000))
     else {
         return unstable(robot, pose, "the eigenvalues did not converge");
     };

@@ -298,6 +298,7 @@ fn equivalence<G: GeneratedController>(file: &str) {
     let probe = Controller::new(robot.clone());
     // Its own generator, so that the other inputs stay those of the seed above.
     let mut limits_rng = cdpr_tests::rng(0x1157);
+    // Lowered, and refused as unable to hold (the decision both must agree on).
     let (mut lowered, mut refused) = (0, 0);
     for k in 0..10_000 {
         let mut reference_controller = Controller::new(robot.clone());
@@ -329,11 +330,13 @@ fn equivalence<G: GeneratedController>(file: &str) {
                 ours, theirs,
                 "{name} case {k}: set_tension_limits({lower}, {upper})"
             );
-            if ours.is_ok() {
-                limits = (lower, upper);
-                lowered += 1;
-            } else {
-                refused += 1;
+            match &ours {
+                Ok(()) => {
+                    limits = (lower, upper);
+                    lowered += 1;
+                }
+                Err(e) if e == "CannotHold" => refused += 1,
+                Err(_) => {}
             }
         }
         let theirs = reference_controller.step(&inputs.measurements, &inputs.reference);
@@ -378,7 +381,7 @@ fn equivalence<G: GeneratedController>(file: &str) {
     eprintln!("{name}: {coverage:?}, limits lowered {lowered}, refused {refused}");
     assert!(
         lowered >= 200 && refused >= 20,
-        "{name}: lowered limits {lowered} times, refused {refused}: both must be exercised"
+        "{name}: lowered limits {lowered} times, refused {refused} as CannotHold: both must be exercised"
     );
     let count = |s: &str| coverage.by_status.get(s).copied().unwrap_or(0);
     assert!(

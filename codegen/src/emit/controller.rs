@@ -157,9 +157,11 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
                 self.last_setpoints = Some(setpoints);
             }
 
-            /// The tension set-point in force (HOLD_TENSIONS before the first step).
+            /// The tension set-point in force (HOLD_TENSIONS before the first
+            /// step), inside the limits in force, as a hold would apply it.
             pub fn last_setpoints(&self) -> [f64; CABLES] {
-                self.last_setpoints.unwrap_or(HOLD_TENSIONS)
+                let (tension_min, tension_max) = self.tension_limits;
+                self.last_setpoints.unwrap_or(HOLD_TENSIONS).map(|t| clamp(t, tension_min, tension_max))
             }
 
             /// The last pose from forward kinematics (HOME before the first step).

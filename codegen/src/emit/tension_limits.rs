@@ -5,9 +5,9 @@
 //!
 //! The test's m-variable box QP is solved by the controller's own solver,
 //! which is sized for U (m·h_c variables): the problem is its first block,
-//! the other blocks are decoupled (H = I, d = 0) and warm-started on their
-//! lower bounds, where they stay, so the first block's solution is the
-//! reference's.
+//! the other blocks are decoupled (H = max diag(AᵀA) I, d = 0, so that ‖H‖∞
+//! is the first block's) and warm-started on their lower bounds, where they
+//! stay, so the first block's solution is the reference's.
 
 use super::tokens::f;
 use super::Ctx;
@@ -60,8 +60,9 @@ pub fn emit(_ctx: &Ctx) -> TokenStream {
                 d[i] = (0..DOF).fold(0.0, |s, r| s + a[r][i] * f[r]);
                 warm[i] = Bound::Free;
             }
+            __cdpr_comment!("The decoupled blocks scaled like the first, so that ‖H‖∞ in the solver's tolerances is the reference's.");
             for (i, row) in h.iter_mut().enumerate() {
-                row[i] += if i < CABLES { HOLD_REGULARISATION * largest } else { 1.0 };
+                row[i] += if i < CABLES { HOLD_REGULARISATION * largest } else { largest };
             }
             let solution = solve_qp(&h, &d, &warm, lower, upper);
             if solution.status != QpStatus::Optimal || !all_finite(&solution.x) {
@@ -86,8 +87,9 @@ pub fn emit(_ctx: &Ctx) -> TokenStream {
             /// Bound the QP's tensions by [`lower`, `upper`] from the next step
             /// on: inside [TENSION_MIN, TENSION_MAX], and only if some tensions
             /// inside them hold the platform at rest at the last pose (a
-            /// least-squares test with the QP solver, bounded like a step);
-            /// otherwise the limits in force stay and the error says why.
+            /// least-squares test with the QP solver, bounded like a step; not
+            /// made for a range containing the limits in force); otherwise the
+            /// limits in force stay and the error says why.
             pub fn set_tension_limits(&mut self, lower: f64, upper: f64) -> Result<(), TensionLimitsError> {
                 if !(lower.is_finite() && upper.is_finite()) {
                     return Err(TensionLimitsError::NotFinite);
@@ -98,7 +100,9 @@ pub fn emit(_ctx: &Ctx) -> TokenStream {
                 if lower < TENSION_MIN || upper > TENSION_MAX {
                     return Err(TensionLimitsError::OutsideDescription);
                 }
-                if !holds(&self.last_pose, lower, upper) {
+                __cdpr_comment!("Widening never makes holding harder: a firmware can always restore its limits.");
+                let widening = lower <= self.tension_limits.0 && upper >= self.tension_limits.1;
+                if !widening && !holds(&self.last_pose, lower, upper) {
                     return Err(TensionLimitsError::CannotHold);
                 }
                 self.tension_limits = (lower, upper);
