@@ -18,11 +18,7 @@ pub struct Diagnostic {
 
 impl fmt::Display for Diagnostic {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "{}:{}:{}: error: {}; {}",
-            self.file, self.mark.line, self.mark.col, self.message, self.help
-        )
+        write!(f, "{}", self.located("error: "))
     }
 }
 
@@ -31,8 +27,13 @@ impl Diagnostic {
     /// that `Display` puts after the location: for a front end whose host
     /// already prefixes one (rustc's `compile_error!` prints `error: ` itself).
     pub fn without_severity(&self) -> String {
+        self.located("")
+    }
+
+    /// `PATH:LINE:COL: SEVERITY what is wrong; what is allowed`.
+    fn located(&self, severity: &str) -> String {
         format!(
-            "{}:{}:{}: {}; {}",
+            "{}:{}:{}: {severity}{}; {}",
             self.file, self.mark.line, self.mark.col, self.message, self.help
         )
     }

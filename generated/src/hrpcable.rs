@@ -3646,24 +3646,14 @@ impl DriveLoop {
             tensions,
         ) {
             (Ok(p), Ok(v), Ok(t)) => (p, v, t),
-            (p, v, t) => {
-                let (reading, error) = match (p, v, t) {
-                    (Err(e), _, _) => (Reading::MotorPositions, e),
-                    (_, Err(e), _) => (Reading::MotorVelocities, e),
-                    (_, _, Err(e)) => (Reading::Tensions, e),
-                    _ => (Reading::Tensions, ReadError { code: 0 }),
-                };
-                self.fault_cycle();
-                return self
-                    .write(
-                        drives,
-                        Some(SensorFault::ReadFailed {
-                            reading,
-                            error,
-                        }),
-                        None,
-                        [0.0; CABLES],
-                    );
+            (Err(error), _, _) => {
+                return self.read_failed(drives, Reading::MotorPositions, error);
+            }
+            (_, Err(error), _) => {
+                return self.read_failed(drives, Reading::MotorVelocities, error);
+            }
+            (_, _, Err(error)) => {
+                return self.read_failed(drives, Reading::Tensions, error);
             }
         };
         let mut measurements = Measurements {
@@ -3728,6 +3718,24 @@ impl DriveLoop {
             }
         }
         stuck
+    }
+    /// A read returned `Err`: the sensor-fault reaction, naming the read.
+    fn read_failed<D: DriveInterface>(
+        &mut self,
+        drives: &mut D,
+        reading: Reading,
+        error: ReadError,
+    ) -> CycleReport {
+        self.fault_cycle();
+        self.write(
+            drives,
+            Some(SensorFault::ReadFailed {
+                reading,
+                error,
+            }),
+            None,
+            [0.0; CABLES],
+        )
     }
     fn fault_cycle(&mut self) {
         let cycles = match self.state {

@@ -81,11 +81,13 @@ pub fn tension_distribution(
         for i in (0..m).filter(|&i| fixed[i].is_some()) {
             rest -= w.column(i) * tau[i];
         }
-        let target = if free.is_empty() {
-            DVector::zeros(0)
+        // One pseudo-inverse per iteration: (W_Fᵀ)⁺ = (W_F⁺)ᵀ serves the multipliers.
+        let w_free_pinv = if free.is_empty() {
+            DMatrix::zeros(0, w.nrows())
         } else {
-            pseudo_inverse(&w_free) * &rest
+            pseudo_inverse(&w_free)
         };
+        let target = &w_free_pinv * &rest;
         let step: DVector<f64> = DVector::from_iterator(
             free.len(),
             free.iter().zip(target.iter()).map(|(&i, &t)| t - tau[i]),
@@ -95,7 +97,7 @@ pub fn tension_distribution(
             let nu = if free.is_empty() {
                 DVector::zeros(w.nrows())
             } else {
-                -pseudo_inverse(&w_free.transpose()) * &target
+                -(w_free_pinv.transpose() * &target)
             };
             let gradient = &tau + w.transpose() * nu;
             let worst = (0..m)
