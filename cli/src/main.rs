@@ -24,6 +24,7 @@ mod generate;
 mod inspect;
 mod out;
 mod plot;
+mod resources;
 mod simulate;
 mod tune;
 mod workspace;
@@ -135,6 +136,29 @@ enum Command {
         #[arg(long)]
         instructions: bool,
     },
+    /// What the generated controller costs on a microcontroller: .text, stack, state, instructions per period.
+    Report {
+        /// Robot description file (YAML).
+        robot: PathBuf,
+        /// Cut each recorded run to this long, s (by default whole runs).
+        #[arg(long)]
+        seconds: Option<f64>,
+        /// Skip the instruction counts (they need valgrind and a host build).
+        #[arg(long)]
+        no_instructions: bool,
+        /// The core the embedded build is for (`-C target-cpu`); cortex-m4 emulates f64.
+        #[arg(long, default_value = "cortex-m7")]
+        cpu: String,
+        /// The embedded build's opt-level (3, 2, s or z).
+        #[arg(long, default_value = "3")]
+        opt_level: String,
+        /// Where the probe crate is built (default target/cdpr-report).
+        #[arg(long)]
+        scratch: Option<PathBuf>,
+        /// One JSON object instead of the text.
+        #[arg(long)]
+        json: bool,
+    },
     /// The replay `cdpr bench --instructions` runs under callgrind.
     #[command(hide = true)]
     BenchReplay {
@@ -219,6 +243,23 @@ fn main() -> ExitCode {
             instructions,
         }),
         Command::BenchReplay { robot, seconds } => bench::replay(&robot, seconds),
+        Command::Report {
+            robot,
+            seconds,
+            no_instructions,
+            cpu,
+            opt_level,
+            scratch,
+            json,
+        } => resources::run(&resources::Options {
+            robot: &robot,
+            seconds,
+            instructions: !no_instructions,
+            cpu: &cpu,
+            opt_level: &opt_level,
+            scratch: scratch.as_deref(),
+            json,
+        }),
         Command::Faults {
             robot,
             only,

@@ -134,6 +134,7 @@ fn every_command(dir: &Path) -> Vec<Vec<String>> {
             "--passes",
             "1",
         ]),
+        s(&["report", "robots/planar4.yaml", "--no-instructions"]),
     ]
 }
 

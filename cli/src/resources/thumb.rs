@@ -1,0 +1,701 @@
+//! What a Thumb-2 static library costs, read from its object files: the
+//! `.text` and read-only data the linker keeps for a set of entry points,
+//! the frame of every function and the deepest stack below each entry.
+//!
+//! The library is the one `cdpr report` builds for `thumbv7em-none-eabihf`
+//! (a `staticlib`, so `core`, `libm` and `compiler_builtins` are in it too).
+//! Rust puts every function in its own section, and the linker keeps exactly
+//! the sections reachable by relocations from what the firmware calls
+//! (`--gc-sections`), so the kept size is the sum over sections reached from
+//! the entries, following every relocation.
+//!
+//! The stack bound is the longest path of the call graph, each function
+//! weighted by its frame:
+//!
+//! ```text
+//! stack(f) = frame(f) + max_{g called by f} stack(g)
+//! ```
+//!
+//! where `frame(f)` is the sum of every stack-pointer decrement in `f`'s code
+//! (`push`, `vpush`, `sub sp`), so a function that allocates in two places
+//! counts both: a bound, never an underestimate. A tail call (`b.w` to another
+//! function) counts as a call, again an upper bound. A call edge is a `bl`,
+//! `b.w` or `b<cond>.w` whose target is another function, found from its
+//! relocation or, inside one section, from its encoded offset. An indirect
+//! call (`blx rN`, `bx rN` other than `bx lr`), recursion, an unresolved
+//! callee or a frame the decoder cannot size makes the bound unknown, and the
+//! report says which function is to blame rather than guessing.
+//!
+//! Data inside code (literal pools, `tbb` tables) is skipped by the ELF
+//! mapping symbols `$t`/`$d` that mark code and data.
+
+use object::read::archive::ArchiveFile;
+use object::{
+    Object, ObjectSection, ObjectSymbol, RelocationTarget, SectionIndex, SectionKind, SymbolKind,
+    SymbolSection,
+};
+use std::collections::{BTreeMap, HashMap};
+
+/// A section of one member of the archive.
+type SectionKey = (usize, usize);
+
+/// What a section holds, for the size split.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Holds {
+    Code,
+    ReadOnlyData,
+    Data,
+    Other,
+}
+
+struct Section {
+    crate_name: String,
+    holds: Holds,
+    size: u64,
+    /// The sections its relocations point into.
+    refers_to: Vec<SectionKey>,
+}
+
+/// A function's own stack use.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Frame {
+    /// Bytes below the stack pointer at entry.
+    Bytes(u64),
+    /// The decoder could not size it (e.g. `sub sp, sp, rN` of a non-constant).
+    Unknown(String),
+}
+
+/// One call out of a function.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Callee {
+    Function(usize),
+    /// A symbol no member of the archive defines.
+    Unresolved(String),
+    /// Through a register: the callee is not known statically.
+    Indirect,
+}
+
+/// A function of the archive.
+pub struct Function {
+    /// Demangled, without the hash.
+    pub name: String,
+    pub frame: Frame,
+    pub calls: Vec<Callee>,
+    section: SectionKey,
+}
+
+/// The parsed archive.
+pub struct Library {
+    pub functions: Vec<Function>,
+    sections: BTreeMap<SectionKey, Section>,
+    by_symbol: HashMap<String, usize>,
+    statics: HashMap<String, Vec<u8>>,
+}
+
+/// The deepest stack below an entry.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct StackBound {
+    pub bytes: u64,
+    /// The deepest path, entry first, each with its own frame.
+    pub path: Vec<(String, u64)>,
+}
+
+/// What the linker keeps for a set of entries.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Footprint {
+    pub text: u64,
+    pub read_only: u64,
+    /// `.text` by crate (the generated module, core, libm, compiler_builtins).
+    pub text_by_crate: BTreeMap<String, u64>,
+    /// Reachable functions whose name says they panic (none, for panic-free code).
+    pub panicking: Vec<String>,
+}
+
+const R_ARM_THM_CALL: u32 = 10;
+const R_ARM_THM_JUMP24: u32 = 30;
+const R_ARM_THM_JUMP19: u32 = 51;
+
+impl Library {
+    /// Parse a `staticlib` built for a Thumb-2 target.
+    pub fn read(archive_bytes: &[u8]) -> Result<Self, String> {
+        let archive = ArchiveFile::parse(archive_bytes).map_err(|e| e.to_string())?;
+        let mut members = Vec::new();
+        for member in archive.members() {
+            let member = member.map_err(|e| e.to_string())?;
+            let name = String::from_utf8_lossy(member.name()).into_owned();
+            if !name.ends_with(".o") {
+                continue;
+            }
+            let data = member.data(archive_bytes).map_err(|e| e.to_string())?;
+            let file = object::File::parse(data).map_err(|e| format!("{name}: {e}"))?;
+            let crate_name = name.split(['-', '.']).next().unwrap_or("").to_string();
+            members.push((crate_name, file));
+        }
+        let mut library = Library {
+            functions: Vec::new(),
+            sections: BTreeMap::new(),
+            by_symbol: HashMap::new(),
+            statics: HashMap::new(),
+        };
+        // Global definitions first: relocations of one member resolve into another.
+        let mut globals: HashMap<String, (usize, usize, u64)> = HashMap::new();
+        for (m, (_, file)) in members.iter().enumerate() {
+            for symbol in file.symbols() {
+                if let (true, SymbolSection::Section(s), Ok(name)) =
+                    (symbol.is_global(), symbol.section(), symbol.name())
+                {
+                    if symbol.is_definition() {
+                        globals.insert(name.to_string(), (m, s.0, symbol.address() & !1));
+                    }
+                }
+            }
+        }
+        let mut located: HashMap<SectionKey, Vec<(u64, usize)>> = HashMap::new();
+        for (m, (crate_name, file)) in members.iter().enumerate() {
+            let resolve =
+                |target: RelocationTarget| -> Option<(usize, usize, u64, Option<String>)> {
+                    match target {
+                        RelocationTarget::Symbol(i) => {
+                            let symbol = file.symbol_by_index(i).ok()?;
+                            match symbol.section() {
+                                SymbolSection::Section(s) => {
+                                    let at = if symbol.kind() == SymbolKind::Section {
+                                        0
+                                    } else {
+                                        symbol.address() & !1
+                                    };
+                                    Some((m, s.0, at, None))
+                                }
+                                _ => {
+                                    let name = symbol.name().ok()?.to_string();
+                                    match globals.get(&name) {
+                                        Some(&(gm, gs, at)) => Some((gm, gs, at, None)),
+                                        None => Some((usize::MAX, 0, 0, Some(name))),
+                                    }
+                                }
+                            }
+                        }
+                        RelocationTarget::Section(s) => Some((m, s.0, 0, None)),
+                        _ => None,
+                    }
+                };
+            for section in file.sections() {
+                let holds = match section.kind() {
+                    SectionKind::Text => Holds::Code,
+                    SectionKind::ReadOnlyData
+                    | SectionKind::ReadOnlyString
+                    | SectionKind::ReadOnlyDataWithRel => Holds::ReadOnlyData,
+                    SectionKind::Data | SectionKind::UninitializedData => Holds::Data,
+                    _ => Holds::Other,
+                };
+                let mut refers_to = Vec::new();
+                for (_, relocation) in section.relocations() {
+                    if let Some((tm, ts, _, None)) = resolve(relocation.target()) {
+                        refers_to.push((tm, ts));
+                    }
+                }
+                library.sections.insert(
+                    (m, section.index().0),
+                    Section {
+                        crate_name: crate_name.clone(),
+                        holds,
+                        size: section.size(),
+                        refers_to,
+                    },
+                );
+            }
+            // Functions: defined text symbols, sized by their symbol or, for
+            // assembly without `.size`, up to the next function.
+            let mut starts: BTreeMap<usize, Vec<(u64, u64, String)>> = BTreeMap::new();
+            let mut mapping: BTreeMap<usize, Vec<(u64, bool)>> = BTreeMap::new();
+            for symbol in file.symbols() {
+                let (SymbolSection::Section(s), Ok(name)) = (symbol.section(), symbol.name())
+                else {
+                    continue;
+                };
+                if name.starts_with("$t") || name.starts_with("$d") {
+                    mapping
+                        .entry(s.0)
+                        .or_default()
+                        .push((symbol.address(), name.starts_with("$t")));
+                } else if symbol.kind() == SymbolKind::Text {
+                    starts.entry(s.0).or_default().push((
+                        symbol.address() & !1,
+                        symbol.size(),
+                        name.to_string(),
+                    ));
+                } else if symbol.kind() == SymbolKind::Data && symbol.is_global() {
+                    if let Ok(section) = file.section_by_index(SectionIndex(s.0)) {
+                        if let Ok(bytes) = section.data() {
+                            let at = symbol.address() as usize;
+                            let end = (at + symbol.size() as usize).min(bytes.len());
+                            if at <= end {
+                                library
+                                    .statics
+                                    .insert(name.to_string(), bytes[at..end].to_vec());
+                            }
+                        }
+                    }
+                }
+            }
+            for (s, mut list) in starts {
+                list.sort();
+                list.dedup_by(|b, a| a.0 == b.0);
+                let Ok(section) = file.section_by_index(SectionIndex(s)) else {
+                    continue;
+                };
+                let bytes = section.data().unwrap_or(&[]);
+                let mut regions = mapping.remove(&s).unwrap_or_default();
+                regions.sort();
+                let relocated: HashMap<u64, (usize, usize, u64, Option<String>)> = section
+                    .relocations()
+                    .filter(|(_, r)| {
+                        matches!(
+                            r.flags(),
+                            object::RelocationFlags::Elf { r_type }
+                                if r_type == R_ARM_THM_CALL
+                                    || r_type == R_ARM_THM_JUMP24
+                                    || r_type == R_ARM_THM_JUMP19
+                        )
+                    })
+                    .filter_map(|(at, r)| resolve(r.target()).map(|t| (at, t)))
+                    .collect();
+                for (k, (start, size, name)) in list.iter().enumerate() {
+                    let end = match (*size, list.get(k + 1)) {
+                        (0, Some(next)) => next.0,
+                        (0, None) => bytes.len() as u64,
+                        (size, _) => start + size,
+                    }
+                    .min(bytes.len() as u64);
+                    let decoded = decode(bytes, *start, end, &regions);
+                    let mut calls = Vec::new();
+                    for branch in decoded.branches {
+                        let target = match relocated.get(&branch.at) {
+                            Some((tm, ts, at, unresolved)) => match unresolved {
+                                Some(name) => {
+                                    calls.push(Callee::Unresolved(name.clone()));
+                                    continue;
+                                }
+                                // REL: the instruction holds the addend A (-4 to
+                                // call the symbol itself) and the target is S + A + 4.
+                                None => (
+                                    *tm,
+                                    *ts,
+                                    at.wrapping_add(branch.target.wrapping_sub(branch.at)),
+                                ),
+                            },
+                            None if branch.target >= *start && branch.target < end => continue,
+                            None => (m, s, branch.target),
+                        };
+                        calls.push(Callee::Unresolved(format!(
+                            "\u{0}{}:{}:{}",
+                            target.0, target.1, target.2
+                        )));
+                    }
+                    if decoded.indirect {
+                        calls.push(Callee::Indirect);
+                    }
+                    let index = library.functions.len();
+                    located.entry((m, s)).or_default().push((*start, index));
+                    library.by_symbol.insert(name.clone(), index);
+                    library.functions.push(Function {
+                        name: format!("{:#}", rustc_demangle::demangle(name)),
+                        frame: decoded.frame,
+                        calls,
+                        section: (m, s),
+                    });
+                }
+            }
+        }
+        // Resolve the located call targets (encoded as "\0member:section:offset"
+        // above, since a callee may come later) to functions.
+        for list in located.values_mut() {
+            list.sort();
+        }
+        let find = |m: usize, s: usize, at: u64| -> Option<usize> {
+            let list = located.get(&(m, s))?;
+            let k = list.partition_point(|&(start, _)| start <= at);
+            list.get(k.checked_sub(1)?).map(|&(_, f)| f)
+        };
+        for function in &mut library.functions {
+            for call in &mut function.calls {
+                if let Callee::Unresolved(text) = call {
+                    if let Some(rest) = text.strip_prefix('\u{0}') {
+                        let parts: Vec<u64> =
+                            rest.split(':').filter_map(|p| p.parse().ok()).collect();
+                        *call = match parts[..] {
+                            [m, s, at] => match find(m as usize, s as usize, at) {
+                                Some(f) => Callee::Function(f),
+                                None => Callee::Unresolved(format!(
+                                    "a branch into section {s} of member {m} at {at:#x}"
+                                )),
+                            },
+                            _ => Callee::Indirect,
+                        };
+                    }
+                }
+            }
+            function.calls.sort_by_key(|c| format!("{c:?}"));
+            function.calls.dedup();
+        }
+        Ok(library)
+    }
+
+    /// The function whose (mangled) symbol is `symbol`.
+    pub fn function(&self, symbol: &str) -> Option<usize> {
+        self.by_symbol.get(symbol).copied()
+    }
+
+    /// The bytes of the global data symbol `symbol`.
+    pub fn static_bytes(&self, symbol: &str) -> Option<&[u8]> {
+        self.statics.get(symbol).map(|b| b.as_slice())
+    }
+
+    /// The deepest stack below `entry`, or why it cannot be bounded.
+    pub fn worst_stack(&self, entry: usize) -> Result<StackBound, String> {
+        let mut memo: HashMap<usize, Result<(u64, Option<usize>), String>> = HashMap::new();
+        let mut on_path = Vec::new();
+        self.deepest(entry, &mut memo, &mut on_path)?;
+        let mut path = Vec::new();
+        let mut at = Some(entry);
+        while let Some(f) = at {
+            let (_, next) = memo[&f].clone()?;
+            let Frame::Bytes(frame) = self.functions[f].frame else {
+                unreachable!("an unknown frame has no bound");
+            };
+            path.push((self.functions[f].name.clone(), frame));
+            at = next;
+        }
+        Ok(StackBound {
+            bytes: memo[&entry].clone()?.0,
+            path,
+        })
+    }
+
+    fn deepest(
+        &self,
+        f: usize,
+        memo: &mut HashMap<usize, Result<(u64, Option<usize>), String>>,
+        on_path: &mut Vec<usize>,
+    ) -> Result<u64, String> {
+        if let Some(known) = memo.get(&f) {
+            return known.clone().map(|(bytes, _)| bytes);
+        }
+        let function = &self.functions[f];
+        if on_path.contains(&f) {
+            return Err(format!("recursion through `{}`", function.name));
+        }
+        let result = (|| {
+            let frame = match &function.frame {
+                Frame::Bytes(b) => *b,
+                Frame::Unknown(why) => return Err(format!("`{}`: {why}", function.name)),
+            };
+            on_path.push(f);
+            let mut worst = (0, None);
+            for call in &function.calls {
+                match call {
+                    Callee::Function(g) => {
+                        let below = self.deepest(*g, memo, on_path)?;
+                        if below > worst.0 || worst.1.is_none() {
+                            worst = (below.max(worst.0), Some(*g));
+                        }
+                    }
+                    Callee::Unresolved(name) => {
+                        return Err(format!(
+                            "`{}` calls `{name}`, which the library does not define",
+                            function.name
+                        ))
+                    }
+                    Callee::Indirect => {
+                        return Err(format!("`{}` calls through a register", function.name))
+                    }
+                }
+            }
+            on_path.pop();
+            Ok((frame + worst.0, worst.1))
+        })();
+        if result.is_err() {
+            on_path.retain(|&g| g != f);
+        }
+        memo.insert(f, result.clone());
+        result.map(|(bytes, _)| bytes)
+    }
+
+    /// What the linker keeps when the firmware calls `entries`.
+    pub fn footprint(&self, entries: &[usize]) -> Footprint {
+        let mut seen: Vec<SectionKey> =
+            entries.iter().map(|&f| self.functions[f].section).collect();
+        let mut k = 0;
+        while k < seen.len() {
+            if let Some(section) = self.sections.get(&seen[k]) {
+                for target in &section.refers_to {
+                    if !seen.contains(target) {
+                        seen.push(*target);
+                    }
+                }
+            }
+            k += 1;
+        }
+        let mut footprint = Footprint::default();
+        for key in &seen {
+            let Some(section) = self.sections.get(key) else {
+                continue;
+            };
+            match section.holds {
+                Holds::Code => {
+                    footprint.text += section.size;
+                    *footprint
+                        .text_by_crate
+                        .entry(section.crate_name.clone())
+                        .or_default() += section.size;
+                }
+                Holds::ReadOnlyData => footprint.read_only += section.size,
+                Holds::Data | Holds::Other => {}
+            }
+        }
+        footprint.panicking = self
+            .functions
+            .iter()
+            .filter(|f| seen.contains(&f.section) && f.name.contains("panic"))
+            .map(|f| f.name.clone())
+            .collect();
+        footprint.panicking.sort();
+        footprint.panicking.dedup();
+        footprint
+    }
+}
+
+/// A branch to a known offset of the same section (or, relocated, elsewhere).
+struct Branch {
+    at: u64,
+    target: u64,
+}
+
+struct Decoded {
+    frame: Frame,
+    branches: Vec<Branch>,
+    indirect: bool,
+}
+
+fn halfword(bytes: &[u8], at: u64) -> Option<u16> {
+    let at = at as usize;
+    Some(u16::from_le_bytes([*bytes.get(at)?, *bytes.get(at + 1)?]))
+}
+
+/// ThumbExpandImm of the ARM ARM (A5.3.2): the 12-bit modified immediate.
+fn thumb_expand_immediate(imm12: u32) -> u32 {
+    if imm12 >> 10 == 0 {
+        let byte = imm12 & 0xff;
+        match (imm12 >> 8) & 3 {
+            0 => byte,
+            1 => byte << 16 | byte,
+            2 => byte << 24 | byte << 8,
+            _ => byte << 24 | byte << 16 | byte << 8 | byte,
+        }
+    } else {
+        let unrotated = 0x80 | (imm12 & 0x7f);
+        unrotated.rotate_right(imm12 >> 7)
+    }
+}
+
+/// The frame and the branches of the code in `[start, end)` of `bytes`.
+fn decode(bytes: &[u8], start: u64, end: u64, regions: &[(u64, bool)]) -> Decoded {
+    let mut frame = Some(0u64);
+    let mut unknown = None;
+    let mut branches = Vec::new();
+    let mut indirect = false;
+    let mut constants: [Option<u32>; 16] = [None; 16];
+    let is_code = |at: u64| {
+        let k = regions.partition_point(|&(o, _)| o <= at);
+        k == 0 || regions[k - 1].1
+    };
+    let mut at = start;
+    while at + 2 <= end {
+        if !is_code(at) {
+            // Skip to the next code mapping symbol (or the end).
+            at = regions
+                .iter()
+                .find(|&&(o, code)| o > at && code)
+                .map_or(end, |&(o, _)| o);
+            continue;
+        }
+        let Some(h1) = halfword(bytes, at) else { break };
+        let wide = h1 >> 11 >= 0b11101;
+        let mut add = |bytes: u64| {
+            if let Some(f) = frame.as_mut() {
+                *f += bytes;
+            }
+        };
+        if !wide {
+            if h1 & 0xfe00 == 0xb400 {
+                // push {list[, lr]}
+                add(4 * u64::from((h1 & 0xff).count_ones() + u32::from((h1 >> 8) & 1)));
+            } else if h1 & 0xff80 == 0xb080 {
+                // sub sp, #imm7*4
+                add(4 * u64::from(h1 & 0x7f));
+            } else if h1 & 0xff87 == 0x4780 {
+                // blx rm
+                indirect = true;
+            } else if h1 & 0xff87 == 0x4700 && (h1 >> 3) & 0xf != 14 {
+                // bx rm, other than a return
+                indirect = true;
+            }
+            at += 2;
+            continue;
+        }
+        let Some(h2) = halfword(bytes, at + 2) else {
+            break;
+        };
+        let imm12 = (u32::from((h1 >> 10) & 1) << 11)
+            | (u32::from((h2 >> 12) & 7) << 8)
+            | u32::from(h2 & 0xff);
+        let rd = usize::from((h2 >> 8) & 0xf);
+        if h1 == 0xe92d {
+            // push.w {list}
+            add(4 * u64::from((h2 & 0x5fff).count_ones()));
+        } else if h1 == 0xf84d && h2 & 0x0fff == 0x0d04 {
+            // str rt, [sp, #-4]!
+            add(4);
+        } else if h1 & 0xffbf == 0xed2d && h2 & 0x0e00 == 0x0a00 {
+            // vpush {list}
+            add(4 * u64::from(h2 & 0xff));
+        } else if h1 & 0xfbef == 0xf1ad && h2 & 0x8f00 == 0x0d00 {
+            // sub.w sp, sp, #const
+            add(u64::from(thumb_expand_immediate(imm12)));
+        } else if h1 & 0xfbff == 0xf2ad && h2 & 0x8f00 == 0x0d00 {
+            // subw sp, sp, #imm12
+            add(u64::from(imm12));
+        } else if h1 & 0xffef == 0xebad && h2 & 0x8f00 == 0x0d00 {
+            // sub.w sp, sp, rm
+            match constants[usize::from(h2 & 0xf)] {
+                Some(c) => add(u64::from(c)),
+                None => {
+                    frame = None;
+                    unknown.get_or_insert_with(|| {
+                        format!(
+                            "`sub sp, sp, r{}` by a value the decoder does not know",
+                            h2 & 0xf
+                        )
+                    });
+                }
+            }
+        } else if h1 & 0xfbf0 == 0xf240 && h2 & 0x8000 == 0 {
+            // movw rd, #imm16
+            constants[rd] = Some((u32::from(h1 & 0xf) << 12) | imm12);
+        } else if h1 & 0xfbf0 == 0xf2c0 && h2 & 0x8000 == 0 {
+            // movt rd, #imm16
+            let high = (u32::from(h1 & 0xf) << 12) | imm12;
+            constants[rd] = constants[rd].map(|low| (low & 0xffff) | (high << 16));
+        } else if h1 & 0xfbef == 0xf04f && h2 & 0x8000 == 0 {
+            // mov.w rd, #const
+            constants[rd] = Some(thumb_expand_immediate(imm12));
+        } else if h1 & 0xf800 == 0xf000 && h2 & 0x8000 == 0x8000 {
+            let s = u32::from((h1 >> 10) & 1);
+            let j1 = u32::from((h2 >> 13) & 1);
+            let j2 = u32::from((h2 >> 11) & 1);
+            match h2 & 0xd000 {
+                // bl, b.w: S:I1:I2:imm10:imm11:0, I = !(J ^ S)
+                0xd000 | 0x9000 => {
+                    let i1 = !(j1 ^ s) & 1;
+                    let i2 = !(j2 ^ s) & 1;
+                    let raw = (s << 24)
+                        | (i1 << 23)
+                        | (i2 << 22)
+                        | (u32::from(h1 & 0x3ff) << 12)
+                        | (u32::from(h2 & 0x7ff) << 1);
+                    let offset = ((raw << 7) as i32 >> 7) as i64;
+                    branches.push(Branch {
+                        at,
+                        target: (at as i64 + 4 + offset) as u64,
+                    });
+                }
+                // b<cond>.w: S:J2:J1:imm6:imm11:0
+                0x8000 if (h1 >> 6) & 0xf < 0xe => {
+                    let raw = (s << 20)
+                        | (j2 << 19)
+                        | (j1 << 18)
+                        | (u32::from(h1 & 0x3f) << 12)
+                        | (u32::from(h2 & 0x7ff) << 1);
+                    let offset = ((raw << 11) as i32 >> 11) as i64;
+                    branches.push(Branch {
+                        at,
+                        target: (at as i64 + 4 + offset) as u64,
+                    });
+                }
+                _ => {}
+            }
+        }
+        at += 4;
+    }
+    Decoded {
+        frame: match (frame, unknown) {
+            (Some(bytes), _) => Frame::Bytes(bytes),
+            (None, why) => Frame::Unknown(why.unwrap_or_default()),
+        },
+        branches,
+        indirect,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn code(halfwords: &[u16]) -> Vec<u8> {
+        halfwords.iter().flat_map(|h| h.to_le_bytes()).collect()
+    }
+
+    fn frame_of(halfwords: &[u16]) -> Frame {
+        let bytes = code(halfwords);
+        decode(&bytes, 0, bytes.len() as u64, &[]).frame
+    }
+
+    #[test]
+    fn prologues_are_sized() {
+        // Encodings as `llvm-mc -triple=thumbv7em -show-encoding` gives them.
+        // push {r4, r5, r6, r7, lr}; sub sp, #8
+        assert_eq!(frame_of(&[0xb5f0, 0xb082]), Frame::Bytes(28));
+        // push.w {r4-r11, lr}; vpush {d8-d15}; subw sp, sp, #0x1c8
+        assert_eq!(
+            frame_of(&[0xe92d, 0x4ff0, 0xed2d, 0x8b10, 0xf2ad, 0x1dc8]),
+            Frame::Bytes(36 + 64 + 0x1c8)
+        );
+        // sub.w sp, sp, #1024 (a modified immediate: 0x80 rotated)
+        assert_eq!(frame_of(&[0xf5ad, 0x6d80]), Frame::Bytes(1024));
+        assert_eq!(thumb_expand_immediate(0x1ab), 0x00ab_00ab);
+        // movw r4, #0x2340; sub.w sp, sp, r4
+        assert_eq!(
+            frame_of(&[0xf242, 0x3440, 0xebad, 0x0d04]),
+            Frame::Bytes(0x2340)
+        );
+        // sub.w sp, sp, r5 with r5 unknown
+        assert!(matches!(frame_of(&[0xebad, 0x0d05]), Frame::Unknown(_)));
+        // str lr, [sp, #-4]!
+        assert_eq!(frame_of(&[0xf84d, 0xed04]), Frame::Bytes(4));
+    }
+
+    #[test]
+    fn branches_and_indirect_calls_are_found() {
+        // bl to +0x100 from 0: target = 4 + 0x100 (imm11 = 0x80, S=0, J1=J2=1)
+        let bytes = code(&[0xf000, 0xf880]);
+        let d = decode(&bytes, 0, 4, &[]);
+        assert_eq!(d.branches.len(), 1);
+        assert_eq!(d.branches[0].target, 0x104);
+        // bl backwards by 8 from 0x10: S=1, imm10 = 0x3ff, J1=J2=1, imm11 = 0x7fc
+        let mut bytes = vec![0u8; 0x10];
+        bytes.extend(code(&[0xf7ff, 0xfffa]));
+        let d = decode(&bytes, 0x10, 0x14, &[]);
+        assert_eq!(d.branches[0].target, 0x10 + 4 - 12);
+        // blx r3 is indirect, bx lr is a return
+        assert!(decode(&code(&[0x4798]), 0, 2, &[]).indirect);
+        assert!(!decode(&code(&[0x4770]), 0, 2, &[]).indirect);
+    }
+
+    #[test]
+    fn data_in_code_is_skipped() {
+        // A literal pool that would decode as `push` is not counted.
+        let bytes = code(&[0xb580, 0xb5f0, 0xb082]);
+        let d = decode(&bytes, 0, 6, &[(0, true), (2, false), (4, true)]);
+        assert_eq!(d.frame, Frame::Bytes(8 + 8));
+    }
+}
