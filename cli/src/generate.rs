@@ -67,16 +67,13 @@ pub fn regen(root: &Path, check: bool) -> ExitCode {
         }
     };
     if check {
-        let stale: Vec<String> = out_of_date(root, &files)
-            .into_iter()
-            .map(|s| s.path)
-            .collect();
+        let stale = out_of_date(root, &files);
         if stale.is_empty() {
             outln!("generated/ is up to date ({} files)", files.len());
             return ExitCode::SUCCESS;
         }
-        for path in stale {
-            errln!("{path} is out of date");
+        for s in stale {
+            errln!("{} is out of date: it {}", s.path, s.problem);
         }
         errln!("error: run `cdpr regen` (or `CDPR_BLESS=1 cargo test`) to update generated/");
         return ExitCode::FAILURE;

@@ -35,6 +35,7 @@ pub mod diagnostics;
 pub mod emit;
 pub mod limits;
 pub mod regen;
+mod runtime;
 pub mod schema;
 pub mod trajectory;
 pub mod validate;

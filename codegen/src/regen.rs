@@ -197,15 +197,8 @@ pub fn out_of_date(root: &Path, files: &[GeneratedFile]) -> Vec<Stale> {
             let problem = match std::fs::read_to_string(root.join(&file.path)) {
                 Ok(current) if current == file.contents => return None,
                 Ok(current) => {
-                    let line = current
-                        .lines()
-                        .zip(file.contents.lines())
-                        .position(|(a, b)| a != b)
-                        .map_or_else(
-                            || current.lines().count().min(file.contents.lines().count()) + 1,
-                            |i| i + 1,
-                        );
-                    format!("differs from line {line}")
+                    let (line, diff) = unified_diff(&current, &file.contents, DIFF_LINES);
+                    format!("differs from line {line}:\n{diff}")
                 }
                 Err(_) => "is missing".to_string(),
             };
@@ -221,4 +214,126 @@ pub fn out_of_date(root: &Path, files: &[GeneratedFile]) -> Vec<Stale> {
     }));
     stale.sort_by(|a, b| a.path.cmp(&b.path));
     stale
+}
+
+/// Lines of diff a stale file's problem shows at most.
+const DIFF_LINES: usize = 40;
+
+/// The first differing line (1-based) and a unified diff of `old` → `new`
+/// (hunks with three lines of context, cut after `limit` lines). Between the
+/// common first and last lines the edit script is a longest common
+/// subsequence, when that region is small enough for the quadratic table
+/// (a golden file's usual change is); otherwise the region is one hunk.
+pub fn unified_diff(old: &str, new: &str, limit: usize) -> (usize, String) {
+    let a: Vec<&str> = old.lines().collect();
+    let b: Vec<&str> = new.lines().collect();
+    let prefix = a.iter().zip(&b).take_while(|(x, y)| x == y).count();
+    let suffix = a[prefix..]
+        .iter()
+        .rev()
+        .zip(b[prefix..].iter().rev())
+        .take_while(|(x, y)| x == y)
+        .count();
+    let (a_mid, b_mid) = (&a[prefix..a.len() - suffix], &b[prefix..b.len() - suffix]);
+    // The edit script: (tag, line of a, line of b) with ' ', '-', '+'.
+    let mut script: Vec<(char, usize, usize)> = (0..prefix).map(|k| (' ', k, k)).collect();
+    if a_mid.len().saturating_mul(b_mid.len()) <= 4_000_000 {
+        // lcs[i][j]: the longest common subsequence of a_mid[i..] and b_mid[j..].
+        let (n, m) = (a_mid.len(), b_mid.len());
+        let mut lcs = vec![vec![0u32; m + 1]; n + 1];
+        for i in (0..n).rev() {
+            for j in (0..m).rev() {
+                lcs[i][j] = if a_mid[i] == b_mid[j] {
+                    lcs[i + 1][j + 1] + 1
+                } else {
+                    lcs[i + 1][j].max(lcs[i][j + 1])
+                };
+            }
+        }
+        let (mut i, mut j) = (0, 0);
+        while i < n || j < m {
+            if i < n && j < m && a_mid[i] == b_mid[j] {
+                script.push((' ', prefix + i, prefix + j));
+                i += 1;
+                j += 1;
+            } else if i < n && (j == m || lcs[i + 1][j] >= lcs[i][j + 1]) {
+                script.push(('-', prefix + i, prefix + j));
+                i += 1;
+            } else {
+                script.push(('+', prefix + i, prefix + j));
+                j += 1;
+            }
+        }
+    } else {
+        script.extend((0..a_mid.len()).map(|k| ('-', prefix + k, prefix)));
+        script.extend((0..b_mid.len()).map(|k| ('+', a.len() - suffix, prefix + k)));
+    }
+    script.extend((0..suffix).map(|k| (' ', a.len() - suffix + k, b.len() - suffix + k)));
+    // Hunks: changes with up to three unchanged lines either side, joined when their context meets.
+    let changed: Vec<usize> = (0..script.len()).filter(|&k| script[k].0 != ' ').collect();
+    let mut lines = Vec::new();
+    let mut k = 0;
+    while k < changed.len() {
+        let start = changed[k].saturating_sub(3);
+        let mut end = changed[k];
+        while k < changed.len() && changed[k] <= end + 7 {
+            end = changed[k];
+            k += 1;
+        }
+        let end = (end + 4).min(script.len());
+        let hunk = &script[start..end];
+        let (old_count, new_count) = (
+            hunk.iter().filter(|e| e.0 != '+').count(),
+            hunk.iter().filter(|e| e.0 != '-').count(),
+        );
+        lines.push(format!(
+            "@@ -{},{old_count} +{},{new_count} @@",
+            hunk[0].1 + 1,
+            hunk[0].2 + 1
+        ));
+        for &(tag, i, j) in hunk {
+            let text = if tag == '+' { b[j] } else { a[i] };
+            lines.push(format!("{tag}{text}"));
+        }
+    }
+    let total = lines.len();
+    if total > limit {
+        lines.truncate(limit);
+        lines.push(format!("… {} more lines of diff", total - limit));
+    }
+    (prefix + 1, lines.join("\n"))
+}
+
+#[cfg(test)]
+mod diff_tests {
+    use super::unified_diff;
+
+    #[test]
+    fn a_changed_line_shows_as_a_hunk_with_context() {
+        let old = "a\nb\nc\nd\ne\nf\ng\nh\n";
+        let new = "a\nb\nc\nd\nE\nf\ng\nh\n";
+        let (line, diff) = unified_diff(old, new, 40);
+        assert_eq!(line, 5);
+        assert_eq!(diff, "@@ -2,7 +2,7 @@\n b\n c\n d\n-e\n+E\n f\n g\n h");
+    }
+
+    #[test]
+    fn insertions_at_the_end_and_long_diffs_are_cut() {
+        let (line, diff) = unified_diff("a\n", "a\nb\n", 40);
+        assert_eq!((line, diff.as_str()), (2, "@@ -1,1 +1,2 @@\n a\n+b"));
+        // An inserted line is one hunk, not everything after it.
+        let old: String = (0..50).map(|i| format!("{i}\n")).collect();
+        let new = old
+            .replacen("10\n", "10\ninserted\n", 1)
+            .replacen("40\n", "forty\n", 1);
+        let (line, diff) = unified_diff(&old, &new, 40);
+        assert_eq!(line, 12);
+        assert_eq!(
+            diff,
+            "@@ -9,6 +9,7 @@\n 8\n 9\n 10\n+inserted\n 11\n 12\n 13\n@@ -38,7 +39,7 @@\n 37\n 38\n 39\n-40\n+forty\n 41\n 42\n 43"
+        );
+        let long: String = (0..100).map(|i| format!("{i}\n")).collect();
+        let (_, diff) = unified_diff("", &long, 10);
+        assert!(diff.ends_with("… 91 more lines of diff"), "{diff}");
+    }
 }

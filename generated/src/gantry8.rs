@@ -2820,6 +2820,9 @@ fn least_squares(
         - a[0][5] * x[5]) / r_diag[0];
     Some(x)
 }
+/// A step at most this long (max |Δ|) is taken whole: below it, ‖r‖ is
+/// rounding and cannot decide (`cdpr_reference::forward_kinematics::LINE_SEARCH_THRESHOLD`).
+const LINE_SEARCH_THRESHOLD: f64 = 1e-6;
 /// x − y.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -2908,7 +2911,9 @@ fn forward_kinematics(
         let mut candidate_residual = difference(&cable_lengths(&candidate), lengths);
         let current = squared_norm(&residual);
         for _ in 0..8 {
-            if full_step <= 0.000001 || squared_norm(&candidate_residual) <= current {
+            if full_step <= LINE_SEARCH_THRESHOLD
+                || squared_norm(&candidate_residual) <= current
+            {
                 break;
             }
             alpha *= 0.5;

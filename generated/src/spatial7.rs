@@ -1793,7 +1793,9 @@ impl FreeFactor {
         // Gather the lower triangle of H_FF (entry by entry: a row copy would be a memcpy call per row).
         let order = self.order;
         for (k, row) in self.l.iter_mut().enumerate().take(count) {
-            let Some(h_i) = hessian.get(order[k]) else { continue };
+            let Some(h_i) = hessian.get(order[k]) else {
+                continue;
+            };
             for (slot, &o) in row.iter_mut().zip(order.iter()).take(k + 1) {
                 *slot = h_i.get(o).copied().unwrap_or(0.0);
             }
@@ -1935,7 +1937,7 @@ impl FreeFactor {
             }
             let (upper, lower) = self.l.split_at_mut(r + 1);
             let (Some(row), Some(below)) = (upper.last_mut(), lower.first()) else {
-                break
+                break;
             };
             w[r] = below.get(pos).copied().unwrap_or(0.0);
             for (a, &b) in row.iter_mut().zip(below.iter()).take(pos) {
@@ -2486,6 +2488,9 @@ fn least_squares(
         - a[0][5] * x[5]) / r_diag[0];
     Some(x)
 }
+/// A step at most this long (max |Δ|) is taken whole: below it, ‖r‖ is
+/// rounding and cannot decide (`cdpr_reference::forward_kinematics::LINE_SEARCH_THRESHOLD`).
+const LINE_SEARCH_THRESHOLD: f64 = 1e-6;
 /// x − y.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -2574,7 +2579,9 @@ fn forward_kinematics(
         let mut candidate_residual = difference(&cable_lengths(&candidate), lengths);
         let current = squared_norm(&residual);
         for _ in 0..8 {
-            if full_step <= 0.000001 || squared_norm(&candidate_residual) <= current {
+            if full_step <= LINE_SEARCH_THRESHOLD
+                || squared_norm(&candidate_residual) <= current
+            {
                 break;
             }
             alpha *= 0.5;

@@ -95,6 +95,9 @@ pub enum EmitError {
     /// [`crate::limits`] is missing or too wide).
     #[error("a generated constant would be {0}, not a finite number")]
     NonFinite(f64),
+    /// A robot-independent file of `codegen/src/runtime/` did not splice.
+    #[error("a runtime file does not splice: {0}")]
+    Runtime(String),
     /// A comment marker survived formatting (it was split over lines).
     #[error("a comment marker was not restored: {0}")]
     Comment(String),
@@ -105,6 +108,7 @@ pub enum EmitError {
 pub fn emit(robot: &Robot, source: &str) -> Result<String, EmitError> {
     let ctx = Ctx::new(robot);
     tokens::take_non_finite();
+    crate::runtime::take_splice_error();
     let tokens: TokenStream = [
         items::emit(&ctx),
         kinematics::emit(&ctx),
@@ -124,6 +128,9 @@ pub fn emit(robot: &Robot, source: &str) -> Result<String, EmitError> {
     .collect();
     if let Some(v) = tokens::take_non_finite() {
         return Err(EmitError::NonFinite(v));
+    }
+    if let Some(error) = crate::runtime::take_splice_error() {
+        return Err(EmitError::Runtime(error));
     }
     let mut file: syn::File =
         syn::parse2(quote!(#tokens)).map_err(|e| EmitError::Parse(e.to_string()))?;

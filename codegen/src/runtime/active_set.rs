@@ -1,0 +1,217 @@
+//! The primal active-set solver of the box QP (eqs. 11-13), step for step
+//! the method of `cdpr_reference::qp::active_set`: warm start from the last
+//! active set with the projection of eq. 13, then add the blocking bound or
+//! drop the most negative multiplier, until the KKT conditions hold or the
+//! iteration cap is reached. Every iterate is feasible.
+//!
+//! The equality subproblem of each iteration is solved with `FreeFactor`,
+//! which follows the working set by updates instead of refactoring. The
+//! right-hand side only needs the fixed columns of H, and ‖H‖∞ of the
+//! multipliers' tolerance is only computed when a multiplier is negative
+//! (the decision is the same: the most negative multiplier is the one that
+//! would leave). Spliced into every module.
+
+use super::*;
+
+/// What [`solve_box_qp`] returns.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BoxQpSolution {
+    /// U*.
+    pub x: [f64; QP_SIZE],
+    /// Its active set.
+    pub active_set: [Bound; QP_SIZE],
+    /// Active-set iterations.
+    pub iterations: u32,
+    /// How the solve ended.
+    pub status: QpStatus,
+}
+
+/// The QP of eq. 11 alone, as the step solves it: min ½ Uᵀ H U + dᵀ U (H symmetric positive definite)
+/// s.t. TENSION_MIN ≤ U ≤ TENSION_MAX, warm-started from `warm`, at most
+/// QP_MAX_ITERATIONS iterations (for benchmarks and tests; `step` builds H and d itself).
+pub fn solve_box_qp(
+    hessian: &[[f64; QP_SIZE]; QP_SIZE],
+    gradient: &[f64; QP_SIZE],
+    warm: &[Bound; QP_SIZE],
+) -> BoxQpSolution {
+    let s = solve_qp(hessian, gradient, warm, TENSION_MIN, TENSION_MAX);
+    BoxQpSolution {
+        x: s.x,
+        active_set: s.active_set,
+        iterations: s.iterations,
+        status: s.status,
+    }
+}
+
+/// A QP solution.
+#[derive(Clone, Copy)]
+pub(crate) struct QpSolution {
+    pub(crate) x: [f64; QP_SIZE],
+    pub(crate) active_set: [Bound; QP_SIZE],
+    pub(crate) iterations: u32,
+    pub(crate) status: QpStatus,
+}
+
+/// min ½ Uᵀ H U + dᵀ U s.t. τ_min ≤ U ≤ τ_max by the primal active-set method,
+/// starting from `warm` (the last active set); τ_min, τ_max are `lower`, `upper`
+/// (the limits in force, see `Controller::set_tension_limits`).
+pub(crate) fn solve_qp(
+    h: &[[f64; QP_SIZE]; QP_SIZE],
+    d: &[f64; QP_SIZE],
+    warm: &[Bound; QP_SIZE],
+    lower: f64,
+    upper: f64,
+) -> QpSolution {
+    let mut working = *warm;
+    let mut x = [0.0; QP_SIZE];
+    for (xi, wi) in x.iter_mut().zip(working.iter()) {
+        *xi = match wi {
+            Bound::Lower => lower,
+            Bound::Upper => upper,
+            Bound::Free => lower.max(0.0).min(upper),
+        };
+    }
+    // ‖H‖∞ of the multipliers' tolerance, computed the first time a multiplier is negative.
+    let mut h_norm: Option<f64> = None;
+    let d_norm = d.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)));
+    let mut first = true;
+    let mut iterations = 0u32;
+    let mut factor = FreeFactor::new();
+    let status = loop {
+        if iterations >= QP_MAX_ITERATIONS {
+            break QpStatus::IterationLimit;
+        }
+        iterations += 1;
+        let mut free = [false; QP_SIZE];
+        for (f, w) in free.iter_mut().zip(working.iter()) {
+            *f = *w == Bound::Free;
+        }
+        if let Err(pivot) = factor.sync(h, &free) {
+            break QpStatus::NumericalFailure { pivot };
+        }
+        // Right-hand side of eq. 12: −d_F − H_{F,A} U_A, column by fixed column (H is symmetric, so column j is row j, contiguous); fixed rows keep their bound.
+        let mut target = d.map(|di| -di);
+        for ((h_j, &fj), &xj) in h.iter().zip(free.iter()).zip(x.iter()) {
+            if fj {
+                continue;
+            }
+            for (r, &h_ij) in target.iter_mut().zip(h_j.iter()) {
+                *r -= h_ij * xj;
+            }
+        }
+        for ((r, &fi), &xi) in target.iter_mut().zip(free.iter()).zip(x.iter()) {
+            if !fi {
+                *r = xi;
+            }
+        }
+        // In place: the subproblem's optimum U*_F in the free entries.
+        factor.solve(&mut target);
+        if first {
+            // Warm start: project the subproblem's optimum onto the box (eq. 13).
+            first = false;
+            let mut clamped = false;
+            for (((xi, wi), &ti), &fi) in x
+                .iter_mut()
+                .zip(working.iter_mut())
+                .zip(target.iter())
+                .zip(free.iter())
+            {
+                if !fi {
+                    continue;
+                }
+                if ti < lower {
+                    *xi = lower;
+                    *wi = Bound::Lower;
+                    clamped = true;
+                } else if ti > upper {
+                    *xi = upper;
+                    *wi = Bound::Upper;
+                    clamped = true;
+                } else {
+                    *xi = ti;
+                }
+            }
+            if clamped {
+                continue;
+            }
+        } else {
+            // Add: step towards the subproblem's optimum until a bound blocks.
+            let mut alpha = 1.0;
+            let mut blocking: Option<(usize, Bound)> = None;
+            for (i, ((&xi, &ti), &fi)) in x.iter().zip(target.iter()).zip(free.iter()).enumerate() {
+                if !fi {
+                    continue;
+                }
+                let p = ti - xi;
+                if p < 0.0 && ti < lower {
+                    let a = (lower - xi) / p;
+                    if a < alpha {
+                        alpha = a;
+                        blocking = Some((i, Bound::Lower));
+                    }
+                } else if p > 0.0 && ti > upper {
+                    let a = (upper - xi) / p;
+                    if a < alpha {
+                        alpha = a;
+                        blocking = Some((i, Bound::Upper));
+                    }
+                }
+            }
+            for ((xi, &ti), &fi) in x.iter_mut().zip(target.iter()).zip(free.iter()) {
+                if fi {
+                    *xi = clamp(*xi + alpha * (ti - *xi), lower, upper);
+                }
+            }
+            if let Some((i, bound)) = blocking {
+                if let (Some(xi), Some(wi)) = (x.get_mut(i), working.get_mut(i)) {
+                    *xi = if bound == Bound::Lower { lower } else { upper };
+                    *wi = bound;
+                }
+                continue;
+            }
+        }
+        // Drop: the multipliers of the working set, λ = ±(H U + d).
+        let mut worst: Option<(usize, f64)> = None;
+        for (i, ((h_i, &di), &wi)) in h.iter().zip(d.iter()).zip(working.iter()).enumerate() {
+            if wi == Bound::Free {
+                continue;
+            }
+            let mut hx = 0.0;
+            for (a, b) in h_i.iter().zip(x.iter()) {
+                hx += a * b;
+            }
+            let g = hx + di;
+            let lambda = if wi == Bound::Lower { g } else { -g };
+            if lambda < 0.0 && worst.is_none_or(|(_, w)| lambda < w) {
+                worst = Some((i, lambda));
+            }
+        }
+        // The most negative multiplier leaves if it is below −tol, tol = 1e-10 · max(‖d‖∞, ‖H‖∞ ‖U‖∞, 1).
+        if let Some((_, lambda)) = worst {
+            let h_norm = *h_norm.get_or_insert_with(|| {
+                h.iter()
+                    .map(|row| row.iter().fold(0.0, |acc, v| acc + libm::fabs(*v)))
+                    .fold(0.0f64, f64::max)
+            });
+            let x_norm = x.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)));
+            let tol = 1e-10 * d_norm.max(h_norm * x_norm).max(1.0);
+            if !(lambda < -tol) {
+                worst = None;
+            }
+        }
+        match worst {
+            None => break QpStatus::Optimal,
+            Some((i, _)) => {
+                if let Some(wi) = working.get_mut(i) {
+                    *wi = Bound::Free;
+                }
+            }
+        }
+    };
+    QpSolution {
+        x,
+        active_set: working,
+        iterations,
+        status,
+    }
+}

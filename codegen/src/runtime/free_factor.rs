@@ -1,0 +1,336 @@
+//! `FreeFactor` as fixed-size loops over the gathered free block, updated
+//! when the working set changes (the maths: `crate::emit::cholesky`):
+//! O(QP_SIZE) code instead of O(QP_SIZE³), O(p²) work per active-set
+//! iteration after the first instead of O(p³). Spliced into the modules whose
+//! kernels are loops; `pub(crate)` marks what the rest of the module uses
+//! (it becomes private there).
+
+use super::*;
+
+/// The Cholesky factor of the gathered free block H_FF: row and column
+/// k < count belong to free variable order[k]; lower triangle only.
+pub(crate) struct FreeFactor {
+    l: [[f64; QP_SIZE]; QP_SIZE],
+    inv: [f64; QP_SIZE],
+    order: [usize; QP_SIZE],
+    count: usize,
+    free: [bool; QP_SIZE],
+    valid: bool,
+}
+
+impl FreeFactor {
+    /// No factor yet.
+    pub(crate) fn new() -> Self {
+        FreeFactor {
+            l: [[0.0; QP_SIZE]; QP_SIZE],
+            inv: [0.0; QP_SIZE],
+            order: [0; QP_SIZE],
+            count: 0,
+            free: [false; QP_SIZE],
+            valid: false,
+        }
+    }
+
+    /// Bring the factor to the free set `free`: factor it the first
+    /// time, then remove the variables that left and append those that
+    /// joined. Err(i) when variable i's pivot is not above the floor in
+    /// the factorisation in index order (the reference's). Pivots
+    /// depend on the order the variables joined in, so when one is not
+    /// above the floor (an appended one, or one the floor rose past
+    /// because a variable with a larger H_ii joined) the case is
+    /// decided, and named, by refactoring in index order.
+    pub(crate) fn sync(
+        &mut self,
+        hessian: &[[f64; QP_SIZE]; QP_SIZE],
+        free: &[bool; QP_SIZE],
+    ) -> Result<(), u32> {
+        if self.valid && self.free == *free {
+            return Ok(());
+        }
+        let mut diag_max = 0.0f64;
+        for (i, (row, &f_i)) in hessian.iter().zip(free.iter()).enumerate() {
+            if f_i {
+                diag_max = diag_max.max(libm::fabs(row.get(i).copied().unwrap_or(0.0)));
+            }
+        }
+        let floor = 1e-14 * diag_max;
+        if !self.valid {
+            self.factor(hessian, free, floor)?;
+            self.valid = true;
+            return Ok(());
+        }
+        self.valid = false;
+        for i in 0..QP_SIZE {
+            if self.free[i] && !free[i] {
+                self.remove(i);
+            }
+        }
+        let (mut joined, mut refactor) = (false, false);
+        for i in 0..QP_SIZE {
+            if !self.free[i] && free[i] {
+                joined = true;
+                if self.append(hessian, i, floor).is_err() {
+                    refactor = true;
+                    break;
+                }
+            }
+        }
+        // Removals only raise the pivots below them and lower the floor: only a join can leave a pivot under it.
+        if joined && !refactor {
+            for (j, row) in self.l.iter().enumerate().take(self.count) {
+                if !(row[j] * row[j] > floor) {
+                    refactor = true;
+                }
+            }
+        }
+        if refactor {
+            self.factor(hessian, free, floor)?;
+        }
+        self.valid = true;
+        Ok(())
+    }
+
+    /// Gather H_FF in index order and factor it, right-looking.
+    fn factor(
+        &mut self,
+        hessian: &[[f64; QP_SIZE]; QP_SIZE],
+        free: &[bool; QP_SIZE],
+        floor: f64,
+    ) -> Result<(), u32> {
+        let mut count = 0;
+        for (i, &f_i) in free.iter().enumerate() {
+            if f_i {
+                if let Some(slot) = self.order.get_mut(count) {
+                    *slot = i;
+                }
+                count += 1;
+            }
+        }
+        // Gather the lower triangle of H_FF (entry by entry: a row copy would be a memcpy call per row).
+        let order = self.order;
+        for (k, row) in self.l.iter_mut().enumerate().take(count) {
+            let Some(h_i) = hessian.get(order[k]) else {
+                continue;
+            };
+            for (slot, &o) in row.iter_mut().zip(order.iter()).take(k + 1) {
+                *slot = h_i.get(o).copied().unwrap_or(0.0);
+            }
+        }
+        self.count = count;
+        self.free = *free;
+        // Right-looking, two columns per pass over the trailing block: each entry still takes its terms in column order, as the row-by-row factorisation sums them, at half the passes.
+        let mut first = [0.0; QP_SIZE];
+        let mut second = [0.0; QP_SIZE];
+        for j in (0..QP_SIZE).step_by(2) {
+            if j >= count {
+                break;
+            }
+            self.factor_column(j, count, floor, &mut first)?;
+            let j1 = j + 1;
+            if j1 >= count || j1 >= QP_SIZE {
+                break;
+            }
+            for i in j1..QP_SIZE {
+                if i >= count {
+                    break;
+                }
+                self.l[i][j1] -= first[i] * first[j1];
+            }
+            self.factor_column(j1, count, floor, &mut second)?;
+            let start = j1 + 1;
+            for i in start..QP_SIZE {
+                if i >= count {
+                    break;
+                }
+                let (x0, x1) = (first[i], second[i]);
+                for ((a, &y0), &y1) in self.l[i][start..=i]
+                    .iter_mut()
+                    .zip(first[start..=i].iter())
+                    .zip(second[start..=i].iter())
+                {
+                    *a = (*a - x0 * y0) - x1 * y1;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Column j of the factor from its updated entries: the pivot's
+    /// square root and the entries below divided by it, copied to `column`.
+    fn factor_column(
+        &mut self,
+        j: usize,
+        count: usize,
+        floor: f64,
+        column: &mut [f64; QP_SIZE],
+    ) -> Result<(), u32> {
+        if j >= QP_SIZE {
+            return Ok(());
+        }
+        let pivot = self.l[j][j];
+        if !(pivot > floor) {
+            return Err(self.order[j] as u32);
+        }
+        let diag = libm::sqrt(pivot);
+        self.l[j][j] = diag;
+        let inv_j = 1.0 / diag;
+        self.inv[j] = inv_j;
+        for i in (j + 1)..QP_SIZE {
+            if i >= count {
+                break;
+            }
+            let v = self.l[i][j] * inv_j;
+            self.l[i][j] = v;
+            column[i] = v;
+        }
+        Ok(())
+    }
+
+    /// Variable i joins the free set as the last row of the factor.
+    fn append(
+        &mut self,
+        hessian: &[[f64; QP_SIZE]; QP_SIZE],
+        i: usize,
+        floor: f64,
+    ) -> Result<(), u32> {
+        let k = self.count;
+        let (Some(h_i), true) = (hessian.get(i), k < QP_SIZE) else {
+            return Ok(());
+        };
+        // L_F l = H_{F,i} by forward substitution, into row k in place.
+        let (done, rest) = self.l.split_at_mut(k);
+        let Some(row) = rest.first_mut() else {
+            return Ok(());
+        };
+        for (slot, &o) in row.iter_mut().zip(self.order.iter()).take(k) {
+            *slot = h_i.get(o).copied().unwrap_or(0.0);
+        }
+        let mut pivot = h_i.get(i).copied().unwrap_or(0.0);
+        for (a, (l_a, &inv_a)) in done.iter().zip(self.inv.iter()).enumerate() {
+            let (head, tail) = row.split_at_mut(a);
+            let Some(slot) = tail.first_mut() else { break };
+            let mut v = *slot;
+            for (x, y) in l_a.iter().zip(head.iter()) {
+                v -= x * y;
+            }
+            let v = v * inv_a;
+            *slot = v;
+            pivot -= v * v;
+        }
+        if !(pivot > floor) {
+            return Err(i as u32);
+        }
+        let diag = libm::sqrt(pivot);
+        if let (Some(d), Some(inv), Some(slot)) =
+            (row.get_mut(k), self.inv.get_mut(k), self.order.get_mut(k))
+        {
+            *d = diag;
+            *inv = 1.0 / diag;
+            *slot = i;
+        }
+        self.count = k + 1;
+        if let Some(f) = self.free.get_mut(i) {
+            *f = true;
+        }
+        Ok(())
+    }
+
+    /// Variable i leaves the free set: close its row and column, then
+    /// the rank-one update of the block below it.
+    fn remove(&mut self, i: usize) {
+        let count = self.count.min(QP_SIZE);
+        let Some(pos) = self.order[..count].iter().position(|&o| o == i) else {
+            return;
+        };
+        let last = count - 1;
+        let mut w = [0.0; QP_SIZE];
+        for r in 0..(QP_SIZE - 1) {
+            if r < pos {
+                continue;
+            }
+            if r >= last {
+                break;
+            }
+            let (upper, lower) = self.l.split_at_mut(r + 1);
+            let (Some(row), Some(below)) = (upper.last_mut(), lower.first()) else {
+                break;
+            };
+            w[r] = below.get(pos).copied().unwrap_or(0.0);
+            for (a, &b) in row.iter_mut().zip(below.iter()).take(pos) {
+                *a = b;
+            }
+            for (a, &b) in row.iter_mut().skip(pos).zip(below.iter().skip(pos + 1)) {
+                *a = b;
+            }
+            self.order[r] = self.order[r + 1];
+        }
+        for j in 0..QP_SIZE {
+            if j < pos {
+                continue;
+            }
+            if j >= last {
+                break;
+            }
+            let l_jj = self.l[j][j];
+            let w_j = w[j];
+            let r = libm::hypot(l_jj, w_j);
+            let c = r / l_jj;
+            let s = w_j / l_jj;
+            self.l[j][j] = r;
+            self.inv[j] = 1.0 / r;
+            for k in (j + 1)..QP_SIZE {
+                if k >= last {
+                    break;
+                }
+                let l_kj = (self.l[k][j] + s * w[k]) / c;
+                self.l[k][j] = l_kj;
+                w[k] = c * w[k] - s * l_kj;
+            }
+        }
+        self.count = last;
+        if let Some(f) = self.free.get_mut(i) {
+            *f = false;
+        }
+    }
+
+    /// r_F ← H_FF⁻¹ r_F in place; the fixed entries of r are left as they are.
+    pub(crate) fn solve(&self, r: &mut [f64; QP_SIZE]) {
+        let count = self.count;
+        let mut s = [0.0; QP_SIZE];
+        for a in 0..QP_SIZE {
+            if a >= count {
+                break;
+            }
+            s[a] = r.get(self.order[a]).copied().unwrap_or(0.0);
+        }
+        for a in 0..QP_SIZE {
+            if a >= count {
+                break;
+            }
+            let mut v = s[a];
+            for (x, y) in self.l[a][..a].iter().zip(s[..a].iter()) {
+                v -= x * y;
+            }
+            s[a] = v * self.inv[a];
+        }
+        // Lᵀ U = s by columns of Lᵀ (rows of L), so that the inner loop is contiguous.
+        for a in (0..QP_SIZE).rev() {
+            if a >= count {
+                continue;
+            }
+            let u_a = s[a] * self.inv[a];
+            s[a] = u_a;
+            for (v, &l_ac) in s[..a].iter_mut().zip(self.l[a].iter()) {
+                *v -= l_ac * u_a;
+            }
+        }
+        for a in 0..QP_SIZE {
+            if a >= count {
+                break;
+            }
+            if let Some(o) = r.get_mut(self.order[a]) {
+                *o = s[a];
+            }
+        }
+    }
+}

@@ -1,0 +1,235 @@
+//! The runtime files compiled as modules of this crate, against stand-ins
+//! for what a generated module defines around them, at two sizes (one QP
+//! variable, the edge of every loop, and seven), and tested here: the QP
+//! solver against the reference's active-set method and the KKT conditions,
+//! the factor's updates against a fresh factorisation.
+
+/// What a generated module defines around the runtime files, at QP size `$size`.
+macro_rules! stand_ins {
+    ($size:expr) => {
+        pub const QP_SIZE: usize = $size;
+        pub const CABLES: usize = 1;
+        pub const DOF: usize = 1;
+        pub const QP_MAX_ITERATIONS: u32 = 200;
+        pub const TENSION_MIN: f64 = 10.0;
+        pub const TENSION_MAX: f64 = 200.0;
+
+        /// As the forward-kinematics emitter writes it.
+        pub fn clamp(v: f64, lo: f64, hi: f64) -> f64 {
+            v.max(lo).min(hi)
+        }
+    };
+}
+use stand_ins;
+
+#[allow(dead_code)]
+mod one;
+#[allow(dead_code)]
+mod point;
+#[allow(dead_code)]
+mod seven;
+
+#[cfg(test)]
+mod tests {
+    use cdpr_reference::qp::{active_set, Bound as RefBound, BoxQp, QpStatus as RefStatus};
+    use nalgebra::{DMatrix, DVector};
+
+    /// A deterministic generator (xorshift), so failures reproduce.
+    struct Rng(u64);
+    impl Rng {
+        fn next(&mut self) -> f64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    /// H = AᵀA + εI (condition up to ~1e6) and d pushing some variables past each bound.
+    fn random_qp<const N: usize>(rng: &mut Rng) -> ([[f64; N]; N], [f64; N]) {
+        let mut a = [[0.0; N]; N];
+        for row in &mut a {
+            for v in row.iter_mut() {
+                *v = 2.0 * rng.next() - 1.0;
+            }
+        }
+        let eps = 10f64.powf(-6.0 * rng.next());
+        let mut h = [[0.0; N]; N];
+        for i in 0..N {
+            for j in 0..N {
+                h[i][j] =
+                    (0..N).map(|k| a[k][i] * a[k][j]).sum::<f64>() + if i == j { eps } else { 0.0 };
+            }
+        }
+        let d =
+            std::array::from_fn(|_| 400.0 * (2.0 * rng.next() - 1.0) * (1.0 + 10.0 * rng.next()));
+        (h, d)
+    }
+
+    fn reference_qp<const N: usize>(h: &[[f64; N]; N], d: &[f64; N]) -> BoxQp {
+        BoxQp {
+            hessian: DMatrix::from_fn(N, N, |i, j| h[i][j]),
+            gradient: DVector::from_column_slice(d),
+            lower: DVector::from_element(N, 10.0),
+            upper: DVector::from_element(N, 200.0),
+        }
+    }
+
+    macro_rules! solver_tests {
+        ($module:ident, $test:ident) => {
+            #[test]
+            fn $test() {
+                use super::$module::{solve_qp, Bound, QpStatus, QP_SIZE};
+                let mut rng = Rng(0x9e37_79b9_7f4a_7c15 ^ QP_SIZE as u64);
+                let mut active_seen = 0;
+                for case in 0..400 {
+                    let (h, d) = random_qp::<QP_SIZE>(&mut rng);
+                    let warm: [Bound; QP_SIZE] =
+                        std::array::from_fn(|_| match (rng.next() * 3.0) as u32 {
+                            0 => Bound::Free,
+                            1 => Bound::Lower,
+                            _ => Bound::Upper,
+                        });
+                    let ours = solve_qp(&h, &d, &warm, 10.0, 200.0);
+                    let qp = reference_qp(&h, &d);
+                    let warm_ref: Vec<RefBound> = warm
+                        .iter()
+                        .map(|b| match b {
+                            Bound::Free => RefBound::Free,
+                            Bound::Lower => RefBound::Lower,
+                            Bound::Upper => RefBound::Upper,
+                        })
+                        .collect();
+                    let theirs = active_set::solve(&qp, Some(&warm_ref), 200);
+                    assert_eq!(ours.status, QpStatus::Optimal, "case {case}");
+                    assert_eq!(theirs.status, RefStatus::Optimal, "case {case}");
+                    let x = DVector::from_column_slice(&ours.x);
+                    assert!(
+                        qp.kkt_residual(&x) < 1e-9,
+                        "case {case}: KKT {}",
+                        qp.kkt_residual(&x)
+                    );
+                    for (a, b) in ours.x.iter().zip(theirs.x.iter()) {
+                        assert!(
+                            (a - b).abs() <= 1e-7 * (1.0 + b.abs()),
+                            "case {case}: {a} vs {b}"
+                        );
+                    }
+                    assert!(
+                        ours.x.iter().all(|v| (10.0..=200.0).contains(v)),
+                        "case {case}"
+                    );
+                    active_seen += ours
+                        .active_set
+                        .iter()
+                        .filter(|b| **b != Bound::Free)
+                        .count();
+                }
+                assert!(active_seen > 0, "the cases never reach a bound");
+            }
+        };
+    }
+
+    solver_tests!(one, one_variable_solves_match_the_reference);
+    solver_tests!(seven, seven_variable_solves_match_the_reference);
+
+    /// The factor, synced to a random walk of free sets (joins and leaves one
+    /// at a time, and jumps), solves H_FF x = r_F as a fresh dense solve does.
+    #[test]
+    fn factor_updates_match_a_fresh_solve() {
+        use super::seven::{FreeFactor, QP_SIZE};
+        let mut rng = Rng(42);
+        for _ in 0..50 {
+            let (h, _) = random_qp::<QP_SIZE>(&mut rng);
+            let mut factor = FreeFactor::new();
+            let mut free = [true; QP_SIZE];
+            for step in 0..30 {
+                if step % 7 == 6 {
+                    free = std::array::from_fn(|_| rng.next() < 0.6);
+                } else {
+                    let i = (rng.next() * QP_SIZE as f64) as usize % QP_SIZE;
+                    free[i] = !free[i];
+                }
+                factor.sync(&h, &free).expect("positive definite");
+                let r: [f64; QP_SIZE] = std::array::from_fn(|_| rng.next() - 0.5);
+                let mut x = r;
+                factor.solve(&mut x);
+                let index: Vec<usize> = (0..QP_SIZE).filter(|&i| free[i]).collect();
+                // Fixed entries keep their right-hand side.
+                for i in (0..QP_SIZE).filter(|&i| !free[i]) {
+                    assert_eq!(x[i], r[i]);
+                }
+                if index.is_empty() {
+                    continue;
+                }
+                let hff = DMatrix::from_fn(index.len(), index.len(), |a, b| h[index[a]][index[b]]);
+                let rf = DVector::from_iterator(index.len(), index.iter().map(|&i| r[i]));
+                let expected = hff.lu().solve(&rf).expect("nonsingular");
+                for (k, &i) in index.iter().enumerate() {
+                    let scale = expected.amax().max(1.0);
+                    assert!(
+                        (x[i] - expected[k]).abs() <= 1e-6 * scale,
+                        "{} vs {}",
+                        x[i],
+                        expected[k]
+                    );
+                }
+            }
+        }
+    }
+
+    /// Gauss-Newton finds the pose whose lengths it is given, from elsewhere,
+    /// and says why when it cannot.
+    #[test]
+    fn forward_kinematics_finds_the_pose_or_says_why() {
+        use super::point::{cable_lengths, forward_kinematics, FkError, LINE_SEARCH_THRESHOLD};
+        assert_eq!(
+            LINE_SEARCH_THRESHOLD,
+            cdpr_reference::forward_kinematics::LINE_SEARCH_THRESHOLD
+        );
+        let mut rng = Rng(7);
+        for _ in 0..200 {
+            let pose = [0.5 + 3.0 * rng.next(), 0.3 + 2.0 * rng.next()];
+            let start = [
+                pose[0] + 0.4 * (rng.next() - 0.5),
+                pose[1] + 0.4 * (rng.next() - 0.5),
+            ];
+            let (found, iterations) =
+                forward_kinematics(&cable_lengths(&pose), &start).expect("converges");
+            assert!(
+                (found[0] - pose[0]).abs() < 1e-9 && (found[1] - pose[1]).abs() < 1e-9,
+                "{found:?} vs {pose:?}"
+            );
+            assert!(iterations >= 1 && iterations < 30);
+        }
+        let mut lengths = cable_lengths(&[2.0, 1.0]);
+        lengths[0] += 0.05;
+        assert_eq!(
+            forward_kinematics(&lengths, &[2.0, 1.0]),
+            Err(FkError::Inconsistent)
+        );
+        lengths[1] = f64::NAN;
+        assert_eq!(
+            forward_kinematics(&lengths, &[2.0, 1.0]),
+            Err(FkError::NonFinite)
+        );
+        // At an anchor a cable has no direction: the model is singular.
+        assert_eq!(
+            forward_kinematics(&cable_lengths(&[1.0, 1.0]), &[0.0, 0.0]),
+            Err(FkError::Singular)
+        );
+    }
+
+    /// A free block that is not positive definite names its pivot.
+    #[test]
+    fn an_indefinite_block_names_its_pivot() {
+        use super::seven::{FreeFactor, QP_SIZE};
+        let mut h = [[0.0; QP_SIZE]; QP_SIZE];
+        for (i, row) in h.iter_mut().enumerate() {
+            row[i] = 1.0;
+        }
+        h[3][3] = -1.0;
+        let mut factor = FreeFactor::new();
+        assert_eq!(factor.sync(&h, &[true; QP_SIZE]), Err(3));
+    }
+}

@@ -1,0 +1,67 @@
+//! The forward-kinematics runtime file on a robot small enough to write by
+//! hand: a point in the plane on three cables (DOF 2), with the generated
+//! functions it calls written out as the emitters would.
+
+pub const CABLES: usize = 3;
+pub const DOF: usize = 2;
+pub const FK_MAX_ITERATIONS: u32 = 30;
+pub const FK_TOLERANCE: f64 = 1e-10;
+pub const FK_RESIDUAL_LIMIT: f64 = 1e-3;
+pub const CABLE_COMPLIANCE: f64 = 1e-5;
+const ANCHORS: [[f64; 2]; CABLES] = [[0.0, 0.0], [4.0, 0.0], [2.0, 3.0]];
+
+pub struct Geometry {
+    pub wrench: [[f64; CABLES]; DOF],
+}
+
+pub fn cable_lengths(pose: &[f64; DOF]) -> [f64; CABLES] {
+    core::array::from_fn(|i| libm::hypot(ANCHORS[i][0] - pose[0], ANCHORS[i][1] - pose[1]))
+}
+
+/// W: the unit vectors from the point to the anchors, as columns.
+pub fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
+    let lengths = cable_lengths(pose);
+    if lengths.iter().any(|l| !(*l > 1e-9)) {
+        return None;
+    }
+    let mut wrench = [[0.0; CABLES]; DOF];
+    for i in 0..CABLES {
+        for a in 0..DOF {
+            wrench[a][i] = (ANCHORS[i][a] - pose[a]) / lengths[i];
+        }
+    }
+    Some(Geometry { wrench })
+}
+
+/// ∂l/∂x = −Wᵀ.
+pub fn length_jacobian(_pose: &[f64; DOF], w: &[[f64; CABLES]; DOF]) -> [[f64; DOF]; CABLES] {
+    core::array::from_fn(|i| core::array::from_fn(|a| -w[a][i]))
+}
+
+/// min ‖A x − b‖ by the normal equations (the generated one is QR; both
+/// are exact on these well-conditioned systems).
+pub fn least_squares(a: [[f64; DOF]; CABLES], b: [f64; CABLES]) -> Option<[f64; DOF]> {
+    let mut ata = [[0.0; DOF]; DOF];
+    let mut atb = [0.0; DOF];
+    for i in 0..CABLES {
+        for r in 0..DOF {
+            atb[r] += a[i][r] * b[i];
+            for c in 0..DOF {
+                ata[r][c] += a[i][r] * a[i][c];
+            }
+        }
+    }
+    let det = ata[0][0] * ata[1][1] - ata[0][1] * ata[1][0];
+    if !(det.abs() > 1e-12) {
+        return None;
+    }
+    Some([
+        (ata[1][1] * atb[0] - ata[0][1] * atb[1]) / det,
+        (ata[0][0] * atb[1] - ata[1][0] * atb[0]) / det,
+    ])
+}
+
+#[allow(clippy::all, clippy::pedantic, clippy::nursery, clippy::duplicate_mod)]
+#[path = "../forward_kinematics.rs"]
+mod forward_kinematics;
+pub(crate) use forward_kinematics::*;
