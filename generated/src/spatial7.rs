@@ -2488,9 +2488,6 @@ fn least_squares(
         - a[0][5] * x[5]) / r_diag[0];
     Some(x)
 }
-/// A step at most this long (max |Δ|) is taken whole: below it, ‖r‖ is
-/// rounding and cannot decide (`cdpr_reference::forward_kinematics::LINE_SEARCH_THRESHOLD`).
-const LINE_SEARCH_THRESHOLD: f64 = 1e-6;
 /// x − y.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -2541,6 +2538,9 @@ fn stretch(tension: f64) -> f64 {
 fn clamp(v: f64, lo: f64, hi: f64) -> f64 {
     v.max(lo).min(hi)
 }
+/// A step at most this long (max |Δ|) is taken whole: below it, ‖r‖ is
+/// rounding and cannot decide (`cdpr_reference::forward_kinematics::LINE_SEARCH_THRESHOLD`).
+const LINE_SEARCH_THRESHOLD: f64 = 1e-6;
 /// Why forward kinematics gave no pose.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum FkError {
@@ -3300,6 +3300,7 @@ impl DriveLoop {
                     cable: i as u32,
                 });
             }
+            // q = d (raw − o) k  ⇒  o = raw − d q / k (d = ±1).
             *o = r - d * q / RADIANS_PER_UNIT;
         }
         self.offsets = offsets;
@@ -3361,6 +3362,8 @@ impl DriveLoop {
         }
         let stuck = self.stuck_tension(&tensions);
         let fault = sensor_fault(&measurements, self.last_positions.as_ref()).or(stuck);
+        // A jumped encoder stays compared with its last good reading, so
+        // that a lasting jump keeps faulting instead of being accepted.
         if !matches!(fault, Some(SensorFault::Position { .. })) {
             self.last_positions = Some(measurements.motor_positions);
         }

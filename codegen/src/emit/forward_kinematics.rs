@@ -14,5 +14,7 @@ use proc_macro2::TokenStream;
 
 /// Emit `forward_kinematics` and the small array helpers it uses.
 pub fn emit(_ctx: &Ctx) -> TokenStream {
-    crate::runtime::splice(&crate::runtime::FORWARD_KINEMATICS)
+    let arrays = crate::runtime::splice(&crate::runtime::ARRAYS);
+    let forward_kinematics = crate::runtime::splice(&crate::runtime::FORWARD_KINEMATICS);
+    quote::quote!(#arrays #forward_kinematics)
 }

@@ -13,15 +13,13 @@ macro_rules! stand_ins {
         pub const QP_MAX_ITERATIONS: u32 = 200;
         pub const TENSION_MIN: f64 = 10.0;
         pub const TENSION_MAX: f64 = 200.0;
-
-        /// As the forward-kinematics emitter writes it.
-        pub fn clamp(v: f64, lo: f64, hi: f64) -> f64 {
-            v.max(lo).min(hi)
-        }
+        pub const CABLE_COMPLIANCE: f64 = 1e-5;
     };
 }
 use stand_ins;
 
+#[allow(dead_code)]
+mod drives;
 #[allow(dead_code)]
 mod one;
 #[allow(dead_code)]
@@ -200,7 +198,7 @@ mod tests {
                 (found[0] - pose[0]).abs() < 1e-9 && (found[1] - pose[1]).abs() < 1e-9,
                 "{found:?} vs {pose:?}"
             );
-            assert!(iterations >= 1 && iterations < 30);
+            assert!((1..30).contains(&iterations));
         }
         let mut lengths = cable_lengths(&[2.0, 1.0]);
         lengths[0] += 0.05;

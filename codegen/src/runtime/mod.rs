@@ -1,6 +1,7 @@
 //! The robot-independent part of every generated module, written once as
 //! ordinary Rust: the shared types, the active-set QP solver, the loop
-//! form of the free block's factor and Gauss-Newton forward kinematics. Each file here is a real module of this
+//! form of the free block's factor, Gauss-Newton forward kinematics, the
+//! array helpers and the drive loop. Each file here is a real module of this
 //! crate in its tests (`harness`, where it is compiled at a few sizes against
 //! small stand-ins for the robot's constants and checked against the
 //! reference), and is *spliced* into each generated module by [`splice`]:
@@ -53,15 +54,34 @@ pub const ACTIVE_SET: RuntimeFile = RuntimeFile {
     source: include_str!("active_set.rs"),
 };
 
-/// Gauss-Newton forward kinematics and the array helpers.
+/// The array helpers.
+pub const ARRAYS: RuntimeFile = RuntimeFile {
+    name: "arrays.rs",
+    source: include_str!("arrays.rs"),
+};
+
+/// Gauss-Newton forward kinematics.
 pub const FORWARD_KINEMATICS: RuntimeFile = RuntimeFile {
     name: "forward_kinematics.rs",
     source: include_str!("forward_kinematics.rs"),
 };
 
+/// `DriveInterface`, `DriveLoop` and their types.
+pub const DRIVE_LOOP: RuntimeFile = RuntimeFile {
+    name: "drive_loop.rs",
+    source: include_str!("drive_loop.rs"),
+};
+
 /// Every runtime file, for the tests.
 #[cfg(test)]
-pub const ALL: [&RuntimeFile; 4] = [&TYPES, &FREE_FACTOR, &ACTIVE_SET, &FORWARD_KINEMATICS];
+pub const ALL: [&RuntimeFile; 6] = [
+    &TYPES,
+    &FREE_FACTOR,
+    &ACTIVE_SET,
+    &ARRAYS,
+    &FORWARD_KINEMATICS,
+    &DRIVE_LOOP,
+];
 
 thread_local! {
     /// The first runtime file that did not splice, since [`take_splice_error`].

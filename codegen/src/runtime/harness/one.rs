@@ -9,6 +9,10 @@ super::stand_ins!(1);
 mod types;
 pub(crate) use types::*;
 #[allow(clippy::all, clippy::pedantic, clippy::nursery, clippy::duplicate_mod)]
+#[path = "../arrays.rs"]
+mod arrays;
+pub(crate) use arrays::*;
+#[allow(clippy::all, clippy::pedantic, clippy::nursery, clippy::duplicate_mod)]
 #[path = "../free_factor.rs"]
 mod free_factor;
 pub(crate) use free_factor::*;

@@ -62,6 +62,10 @@ pub fn least_squares(a: [[f64; DOF]; CABLES], b: [f64; CABLES]) -> Option<[f64; 
 }
 
 #[allow(clippy::all, clippy::pedantic, clippy::nursery, clippy::duplicate_mod)]
+#[path = "../arrays.rs"]
+mod arrays;
+pub(crate) use arrays::*;
+#[allow(clippy::all, clippy::pedantic, clippy::nursery, clippy::duplicate_mod)]
 #[path = "../forward_kinematics.rs"]
 mod forward_kinematics;
 pub(crate) use forward_kinematics::*;
