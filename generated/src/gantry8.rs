@@ -3847,6 +3847,17 @@ fn sensor_fault(
     }
     None
 }
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
+impl DriveLoop {
+    /// `Controller::set_tension_limits` of the controller inside.
+    pub fn set_tension_limits(
+        &mut self,
+        lower: f64,
+        upper: f64,
+    ) -> Result<(), TensionLimitsError> {
+        self.controller.set_tension_limits(lower, upper)
+    }
+}
 /// Why `set_tension_limits` refused a set of limits (the limits in force stay).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TensionLimitsError {
@@ -3860,9 +3871,9 @@ pub enum TensionLimitsError {
     CannotHold,
 }
 /// The hold test's allowed residual, as a fraction of ‖f‖∞ + ‖A‖∞ τ_max'.
-const HOLD_TOLERANCE: f64 = 0.001;
+const HOLD_TOLERANCE: f64 = 1e-3;
 /// The hold test's ε, relative to the largest diagonal entry of AᵀA.
-const HOLD_REGULARISATION: f64 = 0.0000000001;
+const HOLD_REGULARISATION: f64 = 1e-10;
 /// Whether some τ in [lower, upper] holds the platform at rest at `pose`:
 /// min ½‖A τ + f‖² + ½ε‖τ‖² over the box, A = M⁻¹W, f = M⁻¹g, and its residual.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -3937,17 +3948,6 @@ impl Controller {
         Ok(())
     }
 }
-#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
-impl DriveLoop {
-    /// `Controller::set_tension_limits` of the controller inside.
-    pub fn set_tension_limits(
-        &mut self,
-        lower: f64,
-        upper: f64,
-    ) -> Result<(), TensionLimitsError> {
-        self.controller.set_tension_limits(lower, upper)
-    }
-}
 /// The twist [ṗ; ω] of a pose moving at pose rate `rate` (ẋ of the
 /// position and of the angles): ω = S(ψ) ψ̇ (for a planar robot ω = θ̇).
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -4018,6 +4018,7 @@ pub fn min_jerk_reference(
     sample_reference(
         elapsed,
         |t| {
+            // A zero, negative or NaN duration is a step to `to`.
             let s = if duration > 0.0 { clamp(t / duration, 0.0, 1.0) } else { 1.0 };
             let position = s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
             let speed = if duration > 0.0 && s > 0.0 && s < 1.0 {

@@ -404,3 +404,10 @@ fn sensor_fault(m: &Measurements, last_positions: Option<&[f64; CABLES]>) -> Opt
     }
     None
 }
+
+impl DriveLoop {
+    /// `Controller::set_tension_limits` of the controller inside.
+    pub fn set_tension_limits(&mut self, lower: f64, upper: f64) -> Result<(), TensionLimitsError> {
+        self.controller.set_tension_limits(lower, upper)
+    }
+}

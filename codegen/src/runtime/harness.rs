@@ -218,6 +218,84 @@ mod tests {
         );
     }
 
+    /// Limits that can hold the point are taken, others refused with the reason.
+    #[test]
+    fn tension_limits_are_taken_only_when_they_hold_the_platform() {
+        use super::point::{Controller, TensionLimitsError, HOLD_REGULARISATION, HOLD_TOLERANCE};
+        use cdpr_reference::tension_limits as reference;
+        assert_eq!(HOLD_TOLERANCE, reference::HOLD_TOLERANCE);
+        assert_eq!(HOLD_REGULARISATION, reference::REGULARISATION);
+        let mut c = Controller {
+            tension_limits: (1.0, 100.0),
+            last_pose: [2.0, 1.0],
+        };
+        // Hanging below the top cable, the point needs about its weight (19.6 N) there.
+        assert_eq!(
+            c.set_tension_limits(1.0, 15.0),
+            Err(TensionLimitsError::CannotHold)
+        );
+        assert_eq!(
+            c.tension_limits,
+            (1.0, 100.0),
+            "a refused set leaves the limits in force"
+        );
+        assert_eq!(c.set_tension_limits(2.0, 40.0), Ok(()));
+        assert_eq!(c.tension_limits, (2.0, 40.0));
+        assert_eq!(
+            c.set_tension_limits(f64::NAN, 40.0),
+            Err(TensionLimitsError::NotFinite)
+        );
+        assert_eq!(
+            c.set_tension_limits(30.0, 30.0),
+            Err(TensionLimitsError::Empty)
+        );
+        assert_eq!(
+            c.set_tension_limits(0.5, 40.0),
+            Err(TensionLimitsError::OutsideDescription)
+        );
+        // Widening back is never refused, even where a narrow set could not hold.
+        c.last_pose = [2.0, 2.999_999];
+        assert_eq!(c.set_tension_limits(1.0, 100.0), Ok(()));
+    }
+
+    /// Y_d from a minimum-jerk move: sampled Δt apart, at rest at both ends,
+    /// the target reached, and a hold is one pose at rest.
+    #[test]
+    fn reference_helpers_sample_the_move() {
+        use super::point::{
+            hold_reference, min_jerk_reference, sample_reference, DT, PREDICTION_HORIZON,
+        };
+        let y = sample_reference(1.0, |t| ([t, 0.0], [1.0, 0.0]));
+        for (k, row) in y.iter().enumerate() {
+            assert!((row[0] - (1.0 + (k as f64 + 1.0) * DT)).abs() < 1e-12);
+            assert_eq!(row[2], 1.0);
+        }
+        let (from, to) = ([0.0, 0.0], [1.0, -2.0]);
+        let start = min_jerk_reference(&from, &to, 2.0, -10.0);
+        let end = min_jerk_reference(&from, &to, 2.0, 10.0);
+        for k in 0..PREDICTION_HORIZON {
+            assert_eq!(start[k], [0.0, 0.0, 0.0, 0.0]);
+            assert_eq!(end[k], [1.0, -2.0, 0.0, 0.0]);
+        }
+        let middle = min_jerk_reference(&from, &to, 2.0, 1.0 - DT);
+        assert!((middle[0][0] - 0.5).abs() < 1e-12 && (middle[0][1] + 1.0).abs() < 1e-12);
+        // Peak speed 15/8 of the mean at the middle.
+        assert!(
+            (middle[0][2] - 15.0 / 8.0 * 0.5).abs() < 1e-12,
+            "{}",
+            middle[0][2]
+        );
+        // A zero or NaN duration is a step.
+        assert_eq!(
+            min_jerk_reference(&from, &to, f64::NAN, 0.0)[0],
+            [1.0, -2.0, 0.0, 0.0]
+        );
+        assert_eq!(
+            hold_reference(&[3.0, 4.0])[PREDICTION_HORIZON - 1],
+            [3.0, 4.0, 0.0, 0.0]
+        );
+    }
+
     /// A free block that is not positive definite names its pivot.
     #[test]
     fn an_indefinite_block_names_its_pivot() {

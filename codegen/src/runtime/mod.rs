@@ -1,7 +1,8 @@
 //! The robot-independent part of every generated module, written once as
 //! ordinary Rust: the shared types, the active-set QP solver, the loop
 //! form of the free block's factor, Gauss-Newton forward kinematics, the
-//! array helpers and the drive loop. Each file here is a real module of this
+//! array helpers, the drive loop, the run-time tension limits and the Y_d
+//! helpers. Each file here is a real module of this
 //! crate in its tests (`harness`, where it is compiled at a few sizes against
 //! small stand-ins for the robot's constants and checked against the
 //! reference), and is *spliced* into each generated module by [`splice`]:
@@ -72,15 +73,29 @@ pub const DRIVE_LOOP: RuntimeFile = RuntimeFile {
     source: include_str!("drive_loop.rs"),
 };
 
+/// `TensionLimitsError` and `Controller::set_tension_limits`.
+pub const TENSION_LIMITS: RuntimeFile = RuntimeFile {
+    name: "tension_limits.rs",
+    source: include_str!("tension_limits.rs"),
+};
+
+/// The Y_d helpers.
+pub const REFERENCE: RuntimeFile = RuntimeFile {
+    name: "reference.rs",
+    source: include_str!("reference.rs"),
+};
+
 /// Every runtime file, for the tests.
 #[cfg(test)]
-pub const ALL: [&RuntimeFile; 6] = [
+pub const ALL: [&RuntimeFile; 8] = [
     &TYPES,
     &FREE_FACTOR,
     &ACTIVE_SET,
     &ARRAYS,
     &FORWARD_KINEMATICS,
     &DRIVE_LOOP,
+    &TENSION_LIMITS,
+    &REFERENCE,
 ];
 
 thread_local! {

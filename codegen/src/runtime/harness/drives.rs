@@ -18,6 +18,10 @@ pub const TENSION_SENSOR_MAX: f64 = 500.0;
 pub const FAULT_HOLD_CYCLES: u32 = 3;
 pub const STUCK_TENSION_CYCLES: u32 = 4;
 
+/// What the real `set_tension_limits` refuses with (tension_limits.rs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TensionLimitsError;
+
 thread_local! {
     /// The status the stand-in's step returns (per test thread).
     static STATUS: core::cell::Cell<StepStatus> = const { core::cell::Cell::new(StepStatus::Ok) };
@@ -61,6 +65,14 @@ impl Controller {
                 fk_iterations: 1,
             },
         }
+    }
+
+    pub fn set_tension_limits(
+        &mut self,
+        _lower: f64,
+        _upper: f64,
+    ) -> Result<(), TensionLimitsError> {
+        Ok(())
     }
 
     pub fn set_last_pose(&mut self, pose: [f64; DOF]) {

@@ -1,9 +1,15 @@
-//! The forward-kinematics runtime file on a robot small enough to write by
-//! hand: a point in the plane on three cables (DOF 2), with the generated
-//! functions it calls written out as the emitters would.
+//! The forward-kinematics and tension-limit runtime files on a robot small
+//! enough to write by hand: a point of 2 kg in the plane on three cables
+//! (DOF 2, h_c 2), with the generated functions they call written out as the
+//! emitters would.
 
 pub const CABLES: usize = 3;
 pub const DOF: usize = 2;
+pub const QP_SIZE: usize = 6;
+pub const QP_MAX_ITERATIONS: u32 = 50;
+pub const TENSION_MIN: f64 = 1.0;
+pub const TENSION_MAX: f64 = 100.0;
+const MASS: f64 = 2.0;
 pub const FK_MAX_ITERATIONS: u32 = 30;
 pub const FK_TOLERANCE: f64 = 1e-10;
 pub const FK_RESIDUAL_LIMIT: f64 = 1e-3;
@@ -60,6 +66,51 @@ pub fn least_squares(a: [[f64; DOF]; CABLES], b: [f64; CABLES]) -> Option<[f64; 
         (ata[0][0] * atb[1] - ata[1][0] * atb[0]) / det,
     ])
 }
+
+/// M⁻¹W and M⁻¹g of the point at rest: W/m and gravity.
+pub fn accelerations(
+    _pose: &[f64; DOF],
+    _twist: &[f64; DOF],
+    w: &[[f64; CABLES]; DOF],
+) -> Option<([[f64; CABLES]; DOF], [f64; DOF])> {
+    let a = core::array::from_fn(|r| core::array::from_fn(|i| w[r][i] / MASS));
+    Some((a, [0.0, -9.81]))
+}
+
+/// The part of the controller the tension limits use.
+pub struct Controller {
+    pub(crate) tension_limits: (f64, f64),
+    pub(crate) last_pose: [f64; DOF],
+}
+
+#[allow(clippy::all, clippy::pedantic, clippy::nursery, clippy::duplicate_mod)]
+#[path = "../types.rs"]
+mod types;
+pub(crate) use types::*;
+#[allow(clippy::all, clippy::pedantic, clippy::nursery, clippy::duplicate_mod)]
+#[path = "../free_factor.rs"]
+mod free_factor;
+pub(crate) use free_factor::*;
+#[allow(clippy::all, clippy::pedantic, clippy::nursery, clippy::duplicate_mod)]
+#[path = "../active_set.rs"]
+mod active_set;
+pub(crate) use active_set::*;
+#[allow(clippy::all, clippy::pedantic, clippy::nursery, clippy::duplicate_mod)]
+#[path = "../tension_limits.rs"]
+mod tension_limits;
+pub(crate) use tension_limits::*;
+#[allow(clippy::all, clippy::pedantic, clippy::nursery, clippy::duplicate_mod)]
+#[path = "../reference.rs"]
+mod reference;
+pub(crate) use reference::*;
+
+/// A planar robot's conversion: the pose rate is the twist.
+pub fn twist_of_pose_rate(_pose: &[f64; DOF], rate: &[f64; DOF]) -> [f64; DOF] {
+    *rate
+}
+pub const STATE_DIM: usize = 4;
+pub const PREDICTION_HORIZON: usize = 5;
+pub const DT: f64 = 0.1;
 
 #[allow(clippy::all, clippy::pedantic, clippy::nursery, clippy::duplicate_mod)]
 #[path = "../arrays.rs"]
