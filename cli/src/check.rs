@@ -70,7 +70,9 @@ fn margin_text(m: &Margin) -> String {
 /// true (a warning) when it is only lightly damped.
 fn stability(path: &std::path::Path, checked: &Checked) -> bool {
     let robot = &checked.robot;
-    let params = crate::simulate::plant_params(checked);
+    let Some(params) = crate::simulate::plant_params_or_report(path, checked) else {
+        return false;
+    };
     let margins = stability::analyse(robot, robot, &params);
     let Some(home) = margins.first() else {
         return true;

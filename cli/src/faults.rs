@@ -16,7 +16,9 @@ pub fn run(robot_path: &Path, only: Option<&str>, controller: &str, json_out: bo
     let Some(checked) = crate::load(robot_path) else {
         return ExitCode::FAILURE;
     };
-    let params = crate::simulate::plant_params(&checked);
+    let Some(params) = crate::simulate::plant_params_or_report(robot_path, &checked) else {
+        return ExitCode::FAILURE;
+    };
     let robot = checked.robot;
     let names: Vec<&str> = match only {
         Some(n) if FAULT_CASES.contains(&n) => vec![n],

@@ -65,11 +65,13 @@ fn load_trajectory(path: &Path, robot: &Robot) -> Option<Trajectory> {
 
 /// The plant's parameters: the description's `plant:` section (its cable
 /// stiffness and damping defaulting to the controller's, given or derived),
-/// the simulator's defaults for the rest.
-pub fn plant_params(checked: &cdpr_codegen::Checked) -> PlantParams {
+/// the simulator's defaults for the rest, and the RK4 step checked against
+/// the plant's stiffest mode or, when not given, chosen from it
+/// (`cdpr_simulator::integration`); an error names the step and its bound.
+pub fn plant_params(checked: &cdpr_codegen::Checked) -> Result<PlantParams, String> {
     let d = PlantParams::default();
     let p = &checked.plant;
-    PlantParams {
+    let params = PlantParams {
         cable_stiffness: p
             .cable_stiffness
             .or(checked.robot.drives.cable_stiffness)
@@ -84,14 +86,32 @@ pub fn plant_params(checked: &cdpr_codegen::Checked) -> PlantParams {
             .encoder_counts_per_revolution
             .unwrap_or(d.encoder_counts_per_revolution),
         load_pin_noise: p.load_pin_noise.unwrap_or(d.load_pin_noise),
-        // The default step, unless the period is so long that it would take
-        // more than MAX_SUBSTEPS_PER_PERIOD of them.
-        integration_step: p.integration_step.unwrap_or(
-            d.integration_step
-                .max(checked.robot.mpc.dt / cdpr_codegen::validate::MAX_SUBSTEPS_PER_PERIOD),
-        ),
+        integration_step: d.integration_step,
         seed: p.seed.unwrap_or(d.seed),
         pretension: d.pretension,
+    };
+    // Never more than MAX_SUBSTEPS_PER_PERIOD steps per control period.
+    let min_step = checked.robot.mpc.dt / cdpr_codegen::validate::MAX_SUBSTEPS_PER_PERIOD;
+    cdpr_simulator::integration::with_integration_step(
+        &checked.robot,
+        params,
+        p.integration_step,
+        min_step,
+    )
+    .map_err(|e| e.to_string())
+}
+
+/// [`plant_params`], or None with the error printed against `path`.
+pub fn plant_params_or_report(
+    path: &std::path::Path,
+    checked: &cdpr_codegen::Checked,
+) -> Option<PlantParams> {
+    match plant_params(checked) {
+        Ok(params) => Some(params),
+        Err(why) => {
+            errln!("error: {}: {why}", crate::shown(path));
+            None
+        }
     }
 }
 
@@ -201,7 +221,10 @@ pub fn run_simulation(o: &Options) -> ExitCode {
         },
         None => checked,
     };
-    let plant_params = plant_params(&plant_checked);
+    let Some(plant_params) = plant_params_or_report(o.plant.unwrap_or(o.robot), &plant_checked)
+    else {
+        return ExitCode::FAILURE;
+    };
     let plant_robot = plant_checked.robot;
     if plant_robot.cable_count() != robot.cable_count() || plant_robot.motion != robot.motion {
         errln!("error: the plant has {} cables ({:?}), the controller {} ({:?}); expected the same robot with other parameters", plant_robot.cable_count(), plant_robot.motion, robot.cable_count(), robot.motion);

@@ -39,7 +39,8 @@ struct Figures {
 
 fn evaluate(checked: &Checked) -> Figures {
     let robot = &checked.robot;
-    let params = plant_params(checked);
+    // `run` checked the plant's step once: tuning does not change the plant.
+    let params = plant_params(checked).unwrap_or_default();
     let margin = stability::margin_at(robot, robot, &params, &robot.home);
     let (radius, damped) = margin
         .as_ref()
@@ -115,6 +116,9 @@ pub fn run(path: &Path, evaluations: usize) -> ExitCode {
     let Some(as_written) = crate::load(path) else {
         return ExitCode::FAILURE;
     };
+    if crate::simulate::plant_params_or_report(path, &as_written).is_none() {
+        return ExitCode::FAILURE;
+    }
     let check = |knobs: Knobs| {
         cdpr_codegen::check_source_tuned(
             &shown,

@@ -751,3 +751,49 @@ fn report_gives_the_microcontroller_costs_of_a_new_robot() {
     assert_eq!(counts["step"]["runs"], 4, "{counts}");
     assert_eq!(counts["cycle"]["runs"], 11, "{counts}");
 }
+
+/// A steel cable (EA 2e6 N): a plant step too long for its stiffest mode is
+/// refused with the bound, and without a step one is chosen that integrates it.
+#[test]
+fn the_plant_step_follows_the_stiffest_mode() {
+    let dir = std::env::temp_dir().join(format!("cdpr-cli-steel-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../robots/planar4.yaml"
+    ))
+    .unwrap()
+    .replacen("drives:\n", "drives:\n  cable_stiffness: 2.0e6\n", 1);
+    let chosen = dir.join("steel.yaml");
+    std::fs::write(&chosen, &text).unwrap();
+    let given = dir.join("steel_step.yaml");
+    std::fs::write(&given, format!("{text}plant:\n  integration_step: 0.01\n")).unwrap();
+    let given = given.to_str().unwrap();
+    for command in [
+        vec!["simulate", given, "--scenario", "pick-and-place"],
+        vec!["check", given],
+        vec!["faults", given, "--only", "nominal"],
+    ] {
+        let (code, _, err) = cdpr(&command);
+        assert_ne!(code, 0, "{command:?}: {err}");
+        assert!(
+            err.contains("plant.integration_step 0.01 s is too long for the plant's stiffest mode")
+                && err.contains("so at most"),
+            "{command:?}: {err}"
+        );
+    }
+    let (code, out, err) = cdpr(&[
+        "simulate",
+        chosen.to_str().unwrap(),
+        "--scenario",
+        "pick-and-place",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    assert!(v["diverged_at_s"].is_null(), "{v}");
+    assert!(
+        v["max_translation_error_m"].as_f64().unwrap() < 0.005,
+        "{v}"
+    );
+}

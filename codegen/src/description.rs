@@ -172,7 +172,7 @@ pub fn help(path: &str) -> &'static str {
         "plant" => "a mapping of the simulated plant's parameters: cable_stiffness, cable_damping, integration_step, winch_time_constant, max_motor_acceleration, encoder_counts_per_revolution, load_pin_noise, seed",
         "plant.cable_stiffness" => "the plant's cable stiffness EA in N, a number > 0 (default: drives.cable_stiffness)",
         "plant.cable_damping" => "the plant's cable damping in N s/m, a number >= 0 (default: drives.cable_damping)",
-        "plant.integration_step" => "the plant's RK4 step in s, a number > 0, at most mpc.dt and at least mpc.dt / 1e4 (default 2e-4, or mpc.dt / 1e4 if longer)",
+        "plant.integration_step" => "the plant's RK4 step in s, a number > 0, at most mpc.dt and at least mpc.dt / 1e4 (default 2e-4, shorter where the stiffest cable mode needs it; the simulator refuses a step too long for that mode)",
         "plant.winch_time_constant" => "the plant's motor velocity lag in s, a number >= 0 (default 0.01)",
         "plant.max_motor_acceleration" => "the plant's motor acceleration limit in rad/s^2, a number > 0 (default 5000)",
         "plant.encoder_counts_per_revolution" => "the plant's encoder resolution, a number > 0 (default 16384)",

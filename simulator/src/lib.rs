@@ -9,6 +9,7 @@ pub mod baseline;
 pub mod closed_loop;
 pub mod faults;
 pub mod generated;
+pub mod integration;
 pub mod plant;
 pub mod scenarios;
 pub mod stability;

@@ -56,8 +56,9 @@ pub struct PlantParams {
     pub encoder_counts_per_revolution: f64,
     /// Load-pin noise, standard deviation, N (default 0.5).
     pub load_pin_noise: f64,
-    /// RK4 step, s (default 2e-4: ~35 steps per period of the stiffest cable mode
-    /// of HRPCable).
+    /// RK4 step, s (default 2e-4: 170 to 390 steps per period of the
+    /// stiffest mode of the bundled robots; [`crate::integration`] shortens
+    /// it for stiffer cables and refuses a given one too long for them).
     pub integration_step: f64,
     /// Seed of the sensor noise.
     pub seed: u64,
@@ -95,13 +96,19 @@ impl PlantParams {
     /// The defaults with the cable model the controller of `robot` assumes
     /// (its EA and damping, derived or given): the plant of the tests that
     /// check a tuning rather than its robustness to model error.
+    /// The step is the default unless the cables are so stiff that the plant
+    /// needs a shorter one ([`crate::integration::automatic_step`]).
     pub fn nominal(robot: &cdpr_reference::robot::Robot) -> PlantParams {
         let d = PlantParams::default();
-        PlantParams {
+        let mut params = PlantParams {
             cable_stiffness: robot.drives.cable_stiffness.unwrap_or(d.cable_stiffness),
             cable_damping: robot.drives.cable_damping.unwrap_or(d.cable_damping),
             ..d
-        }
+        };
+        let mode = crate::integration::stiffest_mode(robot, &params);
+        let dt = robot.mpc.dt;
+        params.integration_step = crate::integration::automatic_step(&mode, dt, dt / 1e4);
+        params
     }
 }
 
@@ -524,6 +531,51 @@ impl Plant {
             motor_angle: s.motor_velocity.clone(),
             motor_velocity: motor_accel,
         }
+    }
+
+    /// ∂ẏ/∂y of the continuous dynamics at the current state and commands,
+    /// by central differences, in local coordinates y = [centre of mass,
+    /// rotation increment δθ (R = exp([δθ]×) R₀), velocity, angular velocity,
+    /// motor angles, motor velocities]: the eigenvalues of this matrix are
+    /// the rates RK4 has to follow ([`crate::integration`]).
+    pub fn rate_jacobian(&self) -> nalgebra::DMatrix<f64> {
+        let m = self.robot.cable_count();
+        let size = 12 + 2 * m;
+        let rates = |s: &State| -> DVector<f64> {
+            let d = self.derivative(s);
+            let mut v = Vec::with_capacity(size);
+            v.extend(d.com.iter());
+            // δθ̇ = ω at the linearisation point (R' = [ω]× R).
+            v.extend(s.omega.iter());
+            v.extend(d.velocity.iter());
+            v.extend(d.omega.iter());
+            v.extend(d.motor_angle.iter());
+            v.extend(d.motor_velocity.iter());
+            DVector::from_vec(v)
+        };
+        let perturbed = |k: usize, e: f64| -> State {
+            let mut s = self.state.clone();
+            match k {
+                0..=2 => s.com[k] += e,
+                3..=5 => {
+                    let mut axis = Vector3::zeros();
+                    axis[k - 3] = e;
+                    s.rotation = nalgebra::Rotation3::new(axis).matrix() * s.rotation;
+                }
+                6..=8 => s.velocity[k - 6] += e,
+                9..=11 => s.omega[k - 9] += e,
+                _ if k < 12 + m => s.motor_angle[k - 12] += e,
+                _ => s.motor_velocity[k - 12 - m] += e,
+            }
+            s
+        };
+        let mut jacobian = nalgebra::DMatrix::zeros(size, size);
+        for k in 0..size {
+            let e = 1e-7;
+            let column = (rates(&perturbed(k, e)) - rates(&perturbed(k, -e))) / (2.0 * e);
+            jacobian.set_column(k, &column);
+        }
+        jacobian
     }
 
     fn rk4(&mut self, h: f64) {

@@ -540,7 +540,7 @@ fn estimation_fields_and_the_plant_section() {
         &[
             "robot.yaml:26:21: error: `mpc.disturbance_gain` is 2; expected the gain L of the disturbance estimate, a number from 0 (off) to 1 (default 1 − exp(−dt / 0.1 s))",
             "robot.yaml:30:18: error: `drives.cable_damping` is given without `drives.cable_stiffness`; expected the cables' damping c in N s/m, a number > 0 given with drives.cable_stiffness, so that the twist accounts for the cables' stretch rate (default 2e-3 s · cable_stiffness)",
-            "robot.yaml:31:28: error: `plant.integration_step` is 0.5, longer than `mpc.dt` (0.01); expected the plant's RK4 step in s, a number > 0, at most mpc.dt and at least mpc.dt / 1e4 (default 2e-4, or mpc.dt / 1e4 if longer)",
+            "robot.yaml:31:28: error: `plant.integration_step` is 0.5, longer than `mpc.dt` (0.01); expected the plant's RK4 step in s, a number > 0, at most mpc.dt and at least mpc.dt / 1e4 (default 2e-4, shorter where the stiffest cable mode needs it; the simulator refuses a step too long for that mode)",
             "robot.yaml:31:49: error: `plant.load_pin_noise` is -1; expected the standard deviation of the plant's load-pin noise in N, a number >= 0 (default 0.5)",
             "robot.yaml:31:59: error: `plant.seed` is `1.5`, not a whole number; expected the seed of the plant's sensor noise, a whole number (default 1)",
         ],

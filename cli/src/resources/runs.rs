@@ -82,9 +82,9 @@ fn record_one(
     (limits, recorder.periods)
 }
 
-fn record(checked: &cdpr_codegen::Checked, seconds: Option<f64>) -> Vec<Run> {
+fn record(checked: &cdpr_codegen::Checked, seconds: Option<f64>) -> Result<Vec<Run>, String> {
     let robot = &checked.robot;
-    let params = crate::simulate::plant_params(checked);
+    let params = crate::simulate::plant_params(checked)?;
     let mut runs = Vec::new();
     for name in SCENARIOS {
         if let Some(s) = scenario(robot, name) {
@@ -124,7 +124,7 @@ fn record(checked: &cdpr_codegen::Checked, seconds: Option<f64>) -> Vec<Run> {
             });
         }
     }
-    runs
+    Ok(runs)
 }
 
 /// The recording in the replay's format (see `probe/replay.rs`).
@@ -293,7 +293,7 @@ pub fn count(
         .arg(probe.join("target"));
     super::build(&mut command).map_err(|e| format!("the host replay did not build:\n{e}"))?;
     let replay = probe.join("target/release/replay");
-    let runs = record(checked, seconds);
+    let runs = record(checked, seconds)?;
     let recording = probe.join("runs.bin");
     let reference_len = 2 * robot.dof() * robot.mpc.prediction_horizon;
     std::fs::write(

@@ -1,0 +1,200 @@
+//! The plant's RK4 step, from its stiffest mode.
+//!
+//! Classical RK4 is stable for a linear mode ẏ = λy when hλ lies in its
+//! stability region, which holds the half-disc |hλ| ≤ 2.5 of the left
+//! half-plane (it reaches −2.785 on the real axis and ±2.828 on the
+//! imaginary one). The plant's λ are the eigenvalues of its linearised
+//! dynamics at home ([`Plant::rate_jacobian`]): the cables' springs on the
+//! platform (ω ≈ √(EA/(L m)), fastest for stiff, short cables and a light
+//! platform), their damping, and the winches' lag 1/τ. So:
+//!
+//! - a **given** step is refused when h·max|λ| > [`RK4_RADIUS`]: the run would
+//!   diverge (a steel cable, EA 2e6 N, with a 0.01 s step does) rather than
+//!   merely be inaccurate;
+//! - **without** one, the step is the default 2e-4 s (what every figure of
+//!   this repository was computed with) unless the stiffest oscillation
+//!   needs a shorter one: at most 1/[`STEPS_PER_PERIOD`] of its period
+//!   2π/max|Im λ| and half the stability bound, for accuracy and a margin
+//!   for the poses away from home, where cables shorten.
+//!
+//! The step a control period is integrated with is Δt / round(Δt / h)
+//! ([`Plant::advance`]); the checks use that effective step.
+
+use crate::plant::{Plant, PlantParams};
+use cdpr_reference::robot::Robot;
+
+/// |hλ| below which RK4 is stable for every λ of the left half-plane.
+pub const RK4_RADIUS: f64 = 2.5;
+
+/// RK4 steps per period of the stiffest oscillation, at least (accuracy).
+pub const STEPS_PER_PERIOD: f64 = 35.0;
+
+/// The fastest rates of the plant at home.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StiffestMode {
+    /// max |λ|, 1/s.
+    pub rate: f64,
+    /// max |Im λ|, rad/s (0: no oscillation).
+    pub angular_frequency: f64,
+}
+
+/// The eigenvalues' extremes of the plant of `robot` with `params` at home.
+pub fn stiffest_mode(robot: &Robot, params: &PlantParams) -> StiffestMode {
+    let plant = Plant::at_home(robot, params.clone());
+    let eigenvalues = plant.rate_jacobian().complex_eigenvalues();
+    let (mut rate, mut angular_frequency) = (0.0f64, 0.0f64);
+    for l in eigenvalues
+        .iter()
+        .filter(|l| l.re.is_finite() && l.im.is_finite())
+    {
+        rate = rate.max(l.norm());
+        angular_frequency = angular_frequency.max(l.im.abs());
+    }
+    StiffestMode {
+        rate,
+        angular_frequency,
+    }
+}
+
+/// The step [`Plant::advance`] takes for a control period of `dt` with a step of `h`.
+pub fn effective_step(h: f64, dt: f64) -> f64 {
+    dt / (dt / h).round().max(1.0)
+}
+
+/// Why a given step cannot integrate the plant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepTooLong {
+    /// The step given, s.
+    pub step: f64,
+    /// The longest the stiffest mode allows, s.
+    pub longest: f64,
+    /// That mode.
+    pub mode: StiffestMode,
+}
+
+impl std::fmt::Display for StepTooLong {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "plant.integration_step {} s is too long for the plant's stiffest mode \
+             (|λ| = {:.4e} 1/s at home, {:.1} Hz): RK4 needs h·|λ| ≤ {RK4_RADIUS}, so at most {:.3e} s \
+             (or leave it out and the step is chosen from the mode)",
+            self.step,
+            self.mode.rate,
+            self.mode.angular_frequency / (2.0 * std::f64::consts::PI),
+            self.longest
+        )
+    }
+}
+
+/// The step for `params` when none is given: [`PlantParams::default`]'s
+/// unless the stiffest mode of `mode` needs a shorter one, and never below
+/// `min_step` (the limit on steps per period) nor above the period `dt`.
+pub fn automatic_step(mode: &StiffestMode, dt: f64, min_step: f64) -> f64 {
+    let mut h = PlantParams::default().integration_step;
+    if mode.rate > 0.0 {
+        h = h.min(0.5 * RK4_RADIUS / mode.rate);
+    }
+    if mode.angular_frequency > 0.0 {
+        h = h.min(2.0 * std::f64::consts::PI / (STEPS_PER_PERIOD * mode.angular_frequency));
+    }
+    h.max(min_step).min(dt)
+}
+
+/// `params` with its step checked (`given`) or chosen from the stiffest mode
+/// ([`automatic_step`]), for control periods of `robot.mpc.dt`. An error when
+/// the step (given, or the shortest allowed) cannot integrate the plant.
+pub fn with_integration_step(
+    robot: &Robot,
+    mut params: PlantParams,
+    given: Option<f64>,
+    min_step: f64,
+) -> Result<PlantParams, StepTooLong> {
+    let dt = robot.mpc.dt;
+    let mode = stiffest_mode(robot, &params);
+    let longest = if mode.rate > 0.0 {
+        RK4_RADIUS / mode.rate
+    } else {
+        f64::INFINITY
+    };
+    let step = given.unwrap_or_else(|| automatic_step(&mode, dt, min_step));
+    if effective_step(step, dt) > longest {
+        return Err(StepTooLong {
+            step,
+            longest,
+            mode,
+        });
+    }
+    params.integration_step = step;
+    Ok(params)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use cdpr_reference::robot::Robot;
+
+    fn planar4() -> Robot {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../robots/planar4.yaml");
+        cdpr_codegen::check_file(path)
+            .expect("robots/planar4.yaml")
+            .robot
+    }
+
+    #[test]
+    fn a_steel_cable_needs_a_shorter_step_and_gets_one() {
+        let robot = planar4();
+        let steel = PlantParams {
+            cable_stiffness: 2e6,
+            ..PlantParams::default()
+        };
+        let refused = with_integration_step(&robot, steel.clone(), Some(0.01), 1e-7).unwrap_err();
+        assert!(refused.longest < 0.01, "{refused}");
+        let chosen = with_integration_step(&robot, steel.clone(), None, 1e-7).unwrap();
+        assert!(chosen.integration_step <= 0.5 * refused.longest);
+        // Knocked off its rest (1 mm/s), the plant integrated with the chosen
+        // step stays bounded; with twice the bound it diverges.
+        let knocked = |params: PlantParams| {
+            let mut plant = Plant::at_home(&robot, params);
+            let mut state = plant.state_vector();
+            state[3] += 1e-3;
+            plant.set_state_vector(&state);
+            for _ in 0..100 {
+                plant.advance(robot.mpc.dt);
+            }
+            plant
+        };
+        let plant = knocked(chosen);
+        assert!(plant.diverged().is_none());
+        assert!(
+            (plant.pose() - &robot.home).amax() < 1e-3,
+            "{}",
+            plant.pose()
+        );
+        let plant = knocked(PlantParams {
+            integration_step: 2.0 * refused.longest,
+            ..steel.clone()
+        });
+        assert!(
+            plant.diverged().is_some(),
+            "the refused step really diverges: {refused}"
+        );
+        // And the bound is the stability limit, not a guess: just inside it, bounded.
+        let inside = 0.9 * refused.longest;
+        assert!(effective_step(inside, robot.mpc.dt) <= refused.longest);
+        let plant = knocked(PlantParams {
+            integration_step: inside,
+            ..steel
+        });
+        assert!(plant.diverged().is_none(), "{refused}");
+    }
+
+    #[test]
+    fn the_default_step_stands_where_the_mode_allows_it() {
+        let robot = planar4();
+        let p = with_integration_step(&robot, PlantParams::default(), None, 1e-7).unwrap();
+        assert_eq!(p.integration_step, PlantParams::default().integration_step);
+        let mode = stiffest_mode(&robot, &PlantParams::default());
+        assert!(mode.rate > 0.0 && mode.angular_frequency > 0.0, "{mode:?}");
+    }
+}
