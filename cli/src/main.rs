@@ -141,16 +141,16 @@ enum Command {
         /// Robot description file (YAML).
         robot: PathBuf,
         /// Cut each recorded run to this long, s (by default whole runs).
-        #[arg(long)]
+        #[arg(long, value_parser = positive_seconds)]
         seconds: Option<f64>,
         /// Skip the instruction counts (they need valgrind and a host build).
         #[arg(long)]
         no_instructions: bool,
-        /// The core the embedded build is for (`-C target-cpu`); cortex-m4 emulates f64.
-        #[arg(long, default_value = "cortex-m7")]
+        /// The core the embedded build is for (`-C target-cpu`): cortex-m7 has f64 in hardware, cortex-m4 emulates it.
+        #[arg(long, default_value = "cortex-m7", value_parser = ["cortex-m7", "cortex-m4"])]
         cpu: String,
-        /// The embedded build's opt-level (3, 2, s or z).
-        #[arg(long, default_value = "3")]
+        /// The embedded build's opt-level.
+        #[arg(long, default_value = "3", value_parser = ["0", "1", "2", "3", "s", "z"])]
         opt_level: String,
         /// Where the probe crate is built (default target/cdpr-report).
         #[arg(long)]
@@ -336,5 +336,15 @@ fn report(
             );
             None
         }
+    }
+}
+
+/// A duration in seconds: finite and above zero.
+fn positive_seconds(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!(
+            "`{text}` is not a duration; expected seconds, a number > 0"
+        )),
     }
 }

@@ -17,11 +17,12 @@
 //! sweep finds nothing. Each evaluation is two simulated runs (about 2-5 s
 //! in release), so the search is bounded by `--evaluations`.
 
-use crate::simulate::{plant_params, simulate, Run};
+use crate::simulate::{simulate, Run};
 use cdpr_codegen::{Checked, Tuning};
 use cdpr_reference::tuning::Knobs;
 use cdpr_simulator::scenarios::{scenario_sized, sizing};
 use cdpr_simulator::stability;
+use cdpr_simulator::PlantParams;
 use std::path::Path;
 use std::process::ExitCode;
 
@@ -37,11 +38,11 @@ struct Figures {
     score: f64,
 }
 
-fn evaluate(checked: &Checked) -> Figures {
+/// The figures of `checked` on the plant of `params` (the description's
+/// plant, checked once by `run`: a tuning does not change the plant).
+fn evaluate(checked: &Checked, params: &PlantParams) -> Figures {
     let robot = &checked.robot;
-    // `run` checked the plant's step once: tuning does not change the plant.
-    let params = plant_params(checked).unwrap_or_default();
-    let margin = stability::margin_at(robot, robot, &params, &robot.home);
+    let margin = stability::margin_at(robot, robot, params, &robot.home);
     let (radius, damped) = margin
         .as_ref()
         .map_or((f64::NAN, false), |m| (m.spectral_radius, m.well_damped()));
@@ -60,7 +61,7 @@ fn evaluate(checked: &Checked) -> Figures {
         let Ok(outcome) = simulate(&Run {
             robot,
             plant_robot: robot,
-            plant_params: &params,
+            plant_params: params,
             trajectory: &sc.trajectory,
             tension_max: None,
             controller: "reference",
@@ -116,9 +117,9 @@ pub fn run(path: &Path, evaluations: usize) -> ExitCode {
     let Some(as_written) = crate::load(path) else {
         return ExitCode::FAILURE;
     };
-    if crate::simulate::plant_params_or_report(path, &as_written).is_none() {
+    let Some(params) = crate::simulate::plant_params_or_report(path, &as_written) else {
         return ExitCode::FAILURE;
-    }
+    };
     let check = |knobs: Knobs| {
         cdpr_codegen::check_source_tuned(
             &shown,
@@ -131,13 +132,13 @@ pub fn run(path: &Path, evaluations: usize) -> ExitCode {
         .ok()
     };
     outln!("{shown}: tuning against the loop's margin at home and the robot's own pick-and-place and payload runs");
-    let before = evaluate(&as_written);
+    let before = evaluate(&as_written, &params);
     outln!("{}", line("before", &before));
     let mut best_knobs = Knobs::default();
     let Some(mut best_checked) = check(best_knobs) else {
         return ExitCode::FAILURE;
     };
-    let mut best = evaluate(&best_checked);
+    let mut best = evaluate(&best_checked, &params);
     outln!("{}", line("derived", &best));
     let mut used = 1;
     let mut factor: f64 = 4.0;
@@ -161,7 +162,7 @@ pub fn run(path: &Path, evaluations: usize) -> ExitCode {
                     continue;
                 };
                 used += 1;
-                let f = evaluate(&c);
+                let f = evaluate(&c, &params);
                 if f.score < best.score {
                     outln!("  {name} ×{step:.3}: score {:.3}", f.score);
                     best = f;

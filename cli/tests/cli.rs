@@ -778,7 +778,7 @@ fn the_plant_step_follows_the_stiffest_mode() {
         assert_ne!(code, 0, "{command:?}: {err}");
         assert!(
             err.contains("plant.integration_step 0.01 s is too long for the plant's stiffest mode")
-                && err.contains("so at most"),
+                && err.contains("at most"),
             "{command:?}: {err}"
         );
     }

@@ -314,41 +314,46 @@ fn simulated_runs_are_bounded_and_divergence_ends_them() {
         assert_eq!(code, 1, "{err}");
         assert!(err.contains(expected), "{err}");
     }
-    // A plant whose stiff cables the integration step cannot follow: the
-    // state blows up, the run stops and says when.
-    let plant = dir.join("stiff.yaml");
-    std::fs::write(
-        &plant,
-        "plant:\n  cable_stiffness: 1e10\n  integration_step: 0.01\n",
-    )
-    .unwrap();
+    // A plant whose stiff cables the integration step cannot follow is
+    // refused before the run, with the longest step that would do.
+    // (A state that blows up mid-run still stops it and says when: the
+    // plant's own test `a_state_that_blows_up_stops_the_plant_and_says_when`.)
     let trajectory = short_trajectory(&dir);
-    let child = command(&[
-        "simulate",
-        "robots/hrpcable.yaml",
-        "--trajectory",
-        &trajectory,
-        "--plant",
-        plant.to_str().unwrap(),
-        "--json",
-    ])
-    .stdout(Stdio::piped())
-    .stderr(Stdio::piped())
-    .spawn()
-    .unwrap();
-    let (code, out, err) =
-        wait_bounded_with_output(child, Duration::from_secs(120), "simulate --plant stiff");
-    assert_eq!(code, 0, "{err}");
-    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-    assert!(v["diverged_at_s"].as_f64().is_some(), "{out}");
-    assert!(
-        [
-            "the plant's state became non-finite",
-            "the platform left the reach of its cables"
-        ]
-        .contains(&v["divergence"].as_str().unwrap_or("")),
-        "{out}"
-    );
+    // The second step is inside RK4's bound at home but not a quarter inside it.
+    for (text, expected) in [
+        (
+            "plant:\n  cable_stiffness: 1e10\n  integration_step: 0.01\n",
+            "plant.integration_step 0.01 s is too long for the plant's stiffest mode",
+        ),
+        (
+            "plant:\n  cable_stiffness: 1e10\n  integration_step: 8.0e-5\n",
+            "plant.integration_step 0.00008 s is too long",
+        ),
+    ] {
+        let plant = dir.join("stiff.yaml");
+        std::fs::write(&plant, text).unwrap();
+        let child = command(&[
+            "simulate",
+            "robots/hrpcable.yaml",
+            "--trajectory",
+            &trajectory,
+            "--plant",
+            plant.to_str().unwrap(),
+            "--json",
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+        let (code, out, err) =
+            wait_bounded_with_output(child, Duration::from_secs(120), "simulate --plant stiff");
+        assert_eq!(code, 1, "{out}{err}");
+        assert!(
+            err.contains(expected) && err.contains("stiff.yaml"),
+            "{err}"
+        );
+        assert!(out.is_empty(), "{out}");
+    }
     // A sound run says null.
     let (code, out, err) = run(&[
         "simulate",

@@ -196,6 +196,9 @@ pub fn out_of_date(root: &Path, files: &[GeneratedFile]) -> Vec<Stale> {
         .filter_map(|file| {
             let problem = match std::fs::read_to_string(root.join(&file.path)) {
                 Ok(current) if current == file.contents => return None,
+                Ok(current) if current.lines().eq(file.contents.lines()) => {
+                    "differs only in its line endings or its final newline".to_string()
+                }
                 Ok(current) => {
                     let (line, diff) = unified_diff(&current, &file.contents, DIFF_LINES);
                     format!("differs from line {line}:\n{diff}")

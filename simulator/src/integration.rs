@@ -8,9 +8,10 @@
 //! platform (ω ≈ √(EA/(L m)), fastest for stiff, short cables and a light
 //! platform), their damping, and the winches' lag 1/τ. So:
 //!
-//! - a **given** step is refused when h·max|λ| > [`RK4_RADIUS`]: the run would
-//!   diverge (a steel cable, EA 2e6 N, with a 0.01 s step does) rather than
-//!   merely be inaccurate;
+//! - a **given** step is refused when h·max|λ| > [`GIVEN_STEP_MARGIN`] ·
+//!   [`RK4_RADIUS`]: the run would diverge (a steel cable, EA 2e6 N, with a
+//!   0.01 s step does) rather than merely be inaccurate, at home or in the
+//!   fault campaign's stiffer and lighter plants;
 //! - **without** one, the step is the default 2e-4 s (what every figure of
 //!   this repository was computed with) unless the stiffest oscillation
 //!   needs a shorter one: at most 1/[`STEPS_PER_PERIOD`] of its period
@@ -38,17 +39,51 @@ pub struct StiffestMode {
     pub angular_frequency: f64,
 }
 
+/// Winch time constants below this, s, are an ideal velocity loop: the lag's
+/// rate 1/τ is left out of the bound, since the acceleration limit, not the
+/// lag, then sets how fast the motors move (an RK4 step longer than the lag
+/// cannot grow beyond that limit).
+pub const IDEAL_WINCH_TIME_CONSTANT: f64 = 1e-4;
+
+/// Most QR iterations of the eigenvalue computation (it converges in a few
+/// per eigenvalue; the cap only stops a matrix it cannot split).
+const SCHUR_ITERATIONS: usize = 10_000;
+
 /// The eigenvalues' extremes of the plant of `robot` with `params` at home.
+///
+/// The linearisation is block-triangular: the motor angles drive the
+/// platform through the cables, the motor velocities follow their commands
+/// alone (λ = −1/τ, one per winch), so the platform and cable block (12
+/// states, the motor angles held) is analysed on its own and the winches'
+/// rate added. Where the eigenvalues cannot be computed (a non-finite
+/// Jacobian, or no convergence within the cap), ‖J‖∞, which bounds every
+/// |λ| from above, stands in for max |λ| and for the frequency.
 pub fn stiffest_mode(robot: &Robot, params: &PlantParams) -> StiffestMode {
     let plant = Plant::at_home(robot, params.clone());
-    let eigenvalues = plant.rate_jacobian().complex_eigenvalues();
-    let (mut rate, mut angular_frequency) = (0.0f64, 0.0f64);
-    for l in eigenvalues
+    let rigid = plant.rate_jacobian().view((0, 0), (12, 12)).into_owned();
+    let bound = rigid
+        .row_iter()
+        .map(|r| r.iter().map(|v| v.abs()).sum::<f64>())
+        .fold(0.0f64, f64::max);
+    let schur = rigid
         .iter()
-        .filter(|l| l.re.is_finite() && l.im.is_finite())
-    {
-        rate = rate.max(l.norm());
-        angular_frequency = angular_frequency.max(l.im.abs());
+        .all(|v| v.is_finite())
+        .then(|| nalgebra::linalg::Schur::try_new(rigid, 1e-12, SCHUR_ITERATIONS))
+        .flatten();
+    let (mut rate, mut angular_frequency) = match schur {
+        Some(schur) => schur
+            .complex_eigenvalues()
+            .iter()
+            .fold((0.0f64, 0.0f64), |(r, w), l| {
+                (r.max(l.norm()), w.max(l.im.abs()))
+            }),
+        None => (bound, bound),
+    };
+    if !(rate.is_finite() && angular_frequency.is_finite()) {
+        (rate, angular_frequency) = (f64::INFINITY, f64::INFINITY);
+    }
+    if params.winch_time_constant >= IDEAL_WINCH_TIME_CONSTANT {
+        rate = rate.max(1.0 / params.winch_time_constant);
     }
     StiffestMode {
         rate,
@@ -61,12 +96,20 @@ pub fn effective_step(h: f64, dt: f64) -> f64 {
     dt / (dt / h).round().max(1.0)
 }
 
-/// Why a given step cannot integrate the plant.
+/// The fraction of the stability bound a given step may use: the fault
+/// campaign's stiffer (+50 % EA) and lighter (−30 % mass) plants and the
+/// poses away from home, where cables are shorter, raise max |λ| by up to
+/// about a quarter.
+pub const GIVEN_STEP_MARGIN: f64 = 0.75;
+
+/// Why the plant cannot be integrated with the step given or chosen.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepTooLong {
-    /// The step given, s.
+    /// The step, s.
     pub step: f64,
-    /// The longest the stiffest mode allows, s.
+    /// Whether the description gave it (otherwise the shortest allowed was too long).
+    pub given: bool,
+    /// The longest the stiffest mode allows, s (with [`GIVEN_STEP_MARGIN`] for a given one).
     pub longest: f64,
     /// That mode.
     pub mode: StiffestMode,
@@ -74,16 +117,26 @@ pub struct StepTooLong {
 
 impl std::fmt::Display for StepTooLong {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "plant.integration_step {} s is too long for the plant's stiffest mode \
-             (|λ| = {:.4e} 1/s at home, {:.1} Hz): RK4 needs h·|λ| ≤ {RK4_RADIUS}, so at most {:.3e} s \
-             (or leave it out and the step is chosen from the mode)",
-            self.step,
+        let mode = format!(
+            "the plant's stiffest mode (|λ| = {:.4e} 1/s at home, {:.1} Hz; RK4 needs h·|λ| ≤ {RK4_RADIUS})",
             self.mode.rate,
             self.mode.angular_frequency / (2.0 * std::f64::consts::PI),
-            self.longest
-        )
+        );
+        if self.given {
+            write!(
+                f,
+                "plant.integration_step {} s is too long for {mode}: at most {:.3e} s, a quarter inside \
+                 the bound for the fault campaign's stiffer plants (or leave it out and the step is chosen from the mode)",
+                self.step, self.longest
+            )
+        } else {
+            write!(
+                f,
+                "{mode} needs a plant step below {:.3e} s, shorter than mpc.dt / 1e4 ({:.3e} s), the most \
+                 steps per period the simulator takes: softer cables (plant.cable_stiffness) or a shorter mpc.dt",
+                self.longest, self.step
+            )
+        }
     }
 }
 
@@ -112,15 +165,23 @@ pub fn with_integration_step(
 ) -> Result<PlantParams, StepTooLong> {
     let dt = robot.mpc.dt;
     let mode = stiffest_mode(robot, &params);
-    let longest = if mode.rate > 0.0 {
+    let stable = if mode.rate > 0.0 {
         RK4_RADIUS / mode.rate
     } else {
         f64::INFINITY
     };
-    let step = given.unwrap_or_else(|| automatic_step(&mode, dt, min_step));
-    if effective_step(step, dt) > longest {
+    let (step, longest) = match given {
+        Some(h) => (h, GIVEN_STEP_MARGIN * stable),
+        None => (automatic_step(&mode, dt, min_step), stable),
+    };
+    // A NaN step or bound is refused too.
+    let fits = effective_step(step, dt)
+        .partial_cmp(&longest)
+        .is_some_and(|o| o.is_le());
+    if !fits {
         return Err(StepTooLong {
             step,
+            given: given.is_some(),
             longest,
             mode,
         });
@@ -151,7 +212,8 @@ mod tests {
         let refused = with_integration_step(&robot, steel.clone(), Some(0.01), 1e-7).unwrap_err();
         assert!(refused.longest < 0.01, "{refused}");
         let chosen = with_integration_step(&robot, steel.clone(), None, 1e-7).unwrap();
-        assert!(chosen.integration_step <= 0.5 * refused.longest);
+        let stable = refused.longest / GIVEN_STEP_MARGIN;
+        assert!(chosen.integration_step <= 0.5 * stable);
         // Knocked off its rest (1 mm/s), the plant integrated with the chosen
         // step stays bounded; with twice the bound it diverges.
         let knocked = |params: PlantParams| {
@@ -172,7 +234,7 @@ mod tests {
             plant.pose()
         );
         let plant = knocked(PlantParams {
-            integration_step: 2.0 * refused.longest,
+            integration_step: 2.0 * stable,
             ..steel.clone()
         });
         assert!(
@@ -180,13 +242,31 @@ mod tests {
             "the refused step really diverges: {refused}"
         );
         // And the bound is the stability limit, not a guess: just inside it, bounded.
-        let inside = 0.9 * refused.longest;
-        assert!(effective_step(inside, robot.mpc.dt) <= refused.longest);
+        let inside = 0.9 * stable;
+        assert!(effective_step(inside, robot.mpc.dt) <= stable);
         let plant = knocked(PlantParams {
             integration_step: inside,
             ..steel
         });
         assert!(plant.diverged().is_none(), "{refused}");
+    }
+
+    #[test]
+    fn a_mode_faster_than_the_least_step_is_an_error_that_says_so() {
+        let robot = planar4();
+        let stiff = PlantParams {
+            cable_stiffness: 1e10,
+            ..PlantParams::default()
+        };
+        // With at most 100 steps per period the least step is 1e-4 s.
+        let refused = with_integration_step(&robot, stiff.clone(), None, 1e-4).unwrap_err();
+        assert!(!refused.given);
+        assert!(
+            refused.to_string().contains("shorter than mpc.dt / 1e4"),
+            "{refused}"
+        );
+        let chosen = with_integration_step(&robot, stiff, None, 1e-7).unwrap();
+        assert!(chosen.integration_step < 1e-4);
     }
 
     #[test]

@@ -17,6 +17,8 @@
 //! instructions, not ARM ones, so a guide to the order of magnitude, not a
 //! measurement on the core.
 
+#[cfg(test)]
+mod cross_check;
 mod runs;
 mod thumb;
 
@@ -49,11 +51,16 @@ fn cargo() -> Command {
     Command::new(std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into()))
 }
 
+/// Write `contents` to `path` unless it holds them already, through a
+/// temporary file and a rename, so that a cargo of another report reading
+/// the probe at the same time never sees a half-written file.
 fn write_if_changed(path: &Path, contents: &str) -> std::io::Result<()> {
-    if std::fs::read_to_string(path).ok().as_deref() != Some(contents) {
-        std::fs::write(path, contents)?;
+    if std::fs::read_to_string(path).ok().as_deref() == Some(contents) {
+        return Ok(());
     }
-    Ok(())
+    let partial = path.with_extension(format!("partial.{}", std::process::id()));
+    std::fs::write(&partial, contents)?;
+    std::fs::rename(&partial, path)
 }
 
 /// Write the probe crate for `module_source` into `dir`.
@@ -65,7 +72,7 @@ fn write_probe(dir: &Path, module_source: &str) -> std::io::Result<()> {
         [dependencies]\nlibm = \"0.2\"\n\n[profile.release]\ndebug = false\n\n[workspace]\n";
     write_if_changed(&dir.join("Cargo.toml"), manifest)?;
     if !dir.join("Cargo.lock").exists() {
-        std::fs::write(dir.join("Cargo.lock"), LOCK)?;
+        write_if_changed(&dir.join("Cargo.lock"), LOCK)?;
     }
     write_if_changed(&dir.join("src/robot.rs"), module_source)?;
     write_if_changed(&dir.join("src/lib.rs"), PROBE_LIB)?;
@@ -130,10 +137,10 @@ fn embedded(dir: &Path, o: &Options) -> Result<Embedded, String> {
         .arg("--target-dir")
         .arg(dir.join("target"))
         .env("CARGO_PROFILE_RELEASE_OPT_LEVEL", o.opt_level)
-        .env(
-            "CARGO_TARGET_THUMBV7EM_NONE_EABIHF_RUSTFLAGS",
-            format!("-C target-cpu={}", o.cpu),
-        );
+        // Exactly these flags: a RUSTFLAGS of the caller's would win over a
+        // target's own and make the figures another core's.
+        .env_remove("RUSTFLAGS")
+        .env("CARGO_ENCODED_RUSTFLAGS", format!("-Ctarget-cpu={}", o.cpu));
     build(&mut command).map_err(|e| format!("the {TARGET} build failed:\n{e}"))?;
     let archive = dir.join(format!("target/{TARGET}/release/libcdpr_report_probe.a"));
     let bytes = std::fs::read(&archive).map_err(|e| format!("{}: {e}", archive.display()))?;

@@ -261,13 +261,20 @@ fn callgrind(replay: &Path, mode: &str, recording: &Path, out: &Path) -> Result<
     }
     let text = std::fs::read_to_string(out).map_err(|e| format!("{}: {e}", out.display()))?;
     let _ = std::fs::remove_file(out);
-    // The last dump is callgrind's own at exit, outside any period (zero).
+    // One dump per measured call, then callgrind's own at exit, outside
+    // any period (zero): anything else means the counts are not per period.
     let mut totals = dump_totals(&text);
     let expected = String::from_utf8_lossy(&output.stdout)
         .lines()
         .filter_map(|l| l.split_whitespace().nth(2)?.parse::<usize>().ok())
         .sum::<usize>();
-    totals.truncate(expected.min(totals.len()));
+    if totals.len() != expected + 1 || totals.last() != Some(&0) {
+        return Err(format!(
+            "callgrind dumped {} parts for {expected} periods (expected one per period and a last empty one)",
+            totals.len()
+        ));
+    }
+    totals.truncate(expected);
     tally(&String::from_utf8_lossy(&output.stdout), &totals)
 }
 
@@ -290,7 +297,9 @@ pub fn count(
         ])
         .arg(probe.join("Cargo.toml"))
         .arg("--target-dir")
-        .arg(probe.join("target"));
+        .arg(probe.join("target"))
+        .env_remove("RUSTFLAGS")
+        .env_remove("CARGO_ENCODED_RUSTFLAGS");
     super::build(&mut command).map_err(|e| format!("the host replay did not build:\n{e}"))?;
     let replay = probe.join("target/release/replay");
     let runs = record(checked, seconds)?;

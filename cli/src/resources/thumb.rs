@@ -269,28 +269,34 @@ impl Library {
                     .min(bytes.len() as u64);
                     let decoded = decode(bytes, *start, end, &regions);
                     let mut calls = Vec::new();
-                    for branch in decoded.branches {
-                        let target = match relocated.get(&branch.at) {
-                            Some((tm, ts, at, unresolved)) => match unresolved {
-                                Some(name) => {
-                                    calls.push(Callee::Unresolved(name.clone()));
-                                    continue;
-                                }
-                                // REL: the instruction holds the addend A (-4 to
-                                // call the symbol itself) and the target is S + A + 4.
-                                None => (
+                    let decoded_at: HashMap<u64, u64> =
+                        decoded.branches.iter().map(|b| (b.at, b.target)).collect();
+                    // Every call relocation inside the function is an edge, whether
+                    // or not the decoder's walk met its instruction.
+                    for (&at, (tm, ts, symbol_at, unresolved)) in
+                        relocated.iter().filter(|(&at, _)| at >= *start && at < end)
+                    {
+                        match unresolved {
+                            Some(name) => calls.push(Callee::Unresolved(name.clone())),
+                            None => {
+                                // REL: the instruction holds the addend A (−4 to call
+                                // the symbol itself) and the target is S + A + 4.
+                                let a_plus_4 =
+                                    decoded_at.get(&at).map_or(0, |t| t.wrapping_sub(at));
+                                calls.push(located_call(
                                     *tm,
                                     *ts,
-                                    at.wrapping_add(branch.target.wrapping_sub(branch.at)),
-                                ),
-                            },
-                            None if branch.target >= *start && branch.target < end => continue,
-                            None => (m, s, branch.target),
-                        };
-                        calls.push(Callee::Unresolved(format!(
-                            "\u{0}{}:{}:{}",
-                            target.0, target.1, target.2
-                        )));
+                                    symbol_at.wrapping_add(a_plus_4),
+                                ));
+                            }
+                        }
+                    }
+                    // Branches resolved at assembly time: a call when they leave the function.
+                    for branch in &decoded.branches {
+                        let inside = (*start..end).contains(&branch.target);
+                        if !relocated.contains_key(&branch.at) && !inside {
+                            calls.push(located_call(m, s, branch.target));
+                        }
                     }
                     if decoded.indirect {
                         calls.push(Callee::Indirect);
@@ -358,18 +364,20 @@ impl Library {
         self.deepest(entry, &mut memo, &mut on_path)?;
         let mut path = Vec::new();
         let mut at = Some(entry);
+        let lost = || "the stack bound lost its path".to_string();
         while let Some(f) = at {
-            let (_, next) = memo[&f].clone()?;
-            let Frame::Bytes(frame) = self.functions[f].frame else {
-                unreachable!("an unknown frame has no bound");
+            let (_, next) = memo.get(&f).cloned().ok_or_else(lost)??;
+            let (Some(function), Some(Frame::Bytes(frame))) = (
+                self.functions.get(f),
+                self.functions.get(f).map(|g| &g.frame),
+            ) else {
+                return Err(lost());
             };
-            path.push((self.functions[f].name.clone(), frame));
+            path.push((function.name.clone(), *frame));
             at = next;
         }
-        Ok(StackBound {
-            bytes: memo[&entry].clone()?.0,
-            path,
-        })
+        let bytes = memo.get(&entry).cloned().ok_or_else(lost)??.0;
+        Ok(StackBound { bytes, path })
     }
 
     fn deepest(
@@ -465,6 +473,12 @@ impl Library {
     }
 }
 
+/// A call to `offset` of section `section` of member `member`, resolved to
+/// its function once every function is known (see the end of [`Library::read`]).
+fn located_call(member: usize, section: usize, offset: u64) -> Callee {
+    Callee::Unresolved(format!("\u{0}{member}:{section}:{offset}"))
+}
+
 /// A branch to a known offset of the same section (or, relocated, elsewhere).
 struct Branch {
     at: u64,
@@ -504,7 +518,14 @@ fn decode(bytes: &[u8], start: u64, end: u64, regions: &[(u64, bool)]) -> Decode
     let mut unknown = None;
     let mut branches = Vec::new();
     let mut indirect = false;
-    let mut constants: [Option<u32>; 16] = [None; 16];
+    // A register's constant from movw/movt/mov.w, with the index of the
+    // instruction that set it: only trusted two instructions on (the
+    // `movw; movt; sub sp, sp, rN` of a large frame), since the decoder does
+    // not follow every other write to a register.
+    let mut constants: [Option<(u32, usize)>; 16] = [None; 16];
+    // A register just cleared to an alignment by `bfc rN, #0, #k`: 2^k.
+    let mut aligned: [Option<(u64, usize)>; 16] = [None; 16];
+    let mut index = 0usize;
     let is_code = |at: u64| {
         let k = regions.partition_point(|&(o, _)| o <= at);
         k == 0 || regions[k - 1].1
@@ -521,6 +542,8 @@ fn decode(bytes: &[u8], start: u64, end: u64, regions: &[(u64, bool)]) -> Decode
         }
         let Some(h1) = halfword(bytes, at) else { break };
         let wide = h1 >> 11 >= 0b11101;
+        index += 1;
+        let recent = |set: usize| index <= set + 2;
         let mut add = |bytes: u64| {
             if let Some(f) = frame.as_mut() {
                 *f += bytes;
@@ -533,6 +556,18 @@ fn decode(bytes: &[u8], start: u64, end: u64, regions: &[(u64, bool)]) -> Decode
             } else if h1 & 0xff80 == 0xb080 {
                 // sub sp, #imm7*4
                 add(4 * u64::from(h1 & 0x7f));
+            } else if h1 & 0xff87 == 0x4685 {
+                // mov sp, rm: a realignment lowers sp by up to 2^k − 4 bytes;
+                // any other is the epilogue restoring a saved stack pointer.
+                if let Some((alignment, set)) = aligned[usize::from((h1 >> 3) & 0xf)] {
+                    if recent(set) {
+                        add(alignment.saturating_sub(4));
+                    }
+                }
+            } else if h1 & 0xff87 == 0x4485 {
+                // add sp, rm: by a value the decoder does not follow.
+                frame = None;
+                unknown.get_or_insert_with(|| "`add sp, rN`".to_string());
             } else if h1 & 0xff87 == 0x4780 {
                 // blx rm
                 indirect = true;
@@ -553,9 +588,26 @@ fn decode(bytes: &[u8], start: u64, end: u64, regions: &[(u64, bool)]) -> Decode
         if h1 == 0xe92d {
             // push.w {list}
             add(4 * u64::from((h2 & 0x5fff).count_ones()));
-        } else if h1 == 0xf84d && h2 & 0x0fff == 0x0d04 {
-            // str rt, [sp, #-4]!
-            add(4);
+        } else if h1 == 0xf84d && h2 & 0x0f00 == 0x0d00 {
+            // str rt, [sp, #-imm8]!
+            add(u64::from(h2 & 0xff));
+        } else if h1 == 0xea4f && h2 & 0x7ff0 == 0x0d00 {
+            // mov.w sp, rm: as the 16-bit form.
+            if let Some((alignment, set)) = aligned[usize::from(h2 & 0xf)] {
+                if recent(set) {
+                    add(alignment.saturating_sub(4));
+                }
+            }
+        } else if h1 == 0xe96d {
+            // strd rt, rt2, [sp, #-imm8*4]!
+            add(4 * u64::from(h2 & 0xff));
+        } else if h1 == 0xf36f && h2 & 0x8000 == 0 {
+            // bfc rd, #lsb, #width: an alignment when lsb = 0.
+            let lsb = ((h2 >> 12) & 7) << 2 | ((h2 >> 6) & 3);
+            let msb = h2 & 0x1f;
+            if lsb == 0 && msb < 15 {
+                aligned[rd] = Some((1u64 << (msb + 1), index));
+            }
         } else if h1 & 0xffbf == 0xed2d && h2 & 0x0e00 == 0x0a00 {
             // vpush {list}
             add(4 * u64::from(h2 & 0xff));
@@ -568,8 +620,9 @@ fn decode(bytes: &[u8], start: u64, end: u64, regions: &[(u64, bool)]) -> Decode
         } else if h1 & 0xffef == 0xebad && h2 & 0x8f00 == 0x0d00 {
             // sub.w sp, sp, rm
             match constants[usize::from(h2 & 0xf)] {
-                Some(c) => add(u64::from(c)),
-                None => {
+                // Unshifted only: a shifted register is not followed.
+                Some((c, set)) if recent(set) && h2 & 0x70f0 == 0 => add(u64::from(c)),
+                _ => {
                     frame = None;
                     unknown.get_or_insert_with(|| {
                         format!(
@@ -581,14 +634,14 @@ fn decode(bytes: &[u8], start: u64, end: u64, regions: &[(u64, bool)]) -> Decode
             }
         } else if h1 & 0xfbf0 == 0xf240 && h2 & 0x8000 == 0 {
             // movw rd, #imm16
-            constants[rd] = Some((u32::from(h1 & 0xf) << 12) | imm12);
+            constants[rd] = Some(((u32::from(h1 & 0xf) << 12) | imm12, index));
         } else if h1 & 0xfbf0 == 0xf2c0 && h2 & 0x8000 == 0 {
             // movt rd, #imm16
             let high = (u32::from(h1 & 0xf) << 12) | imm12;
-            constants[rd] = constants[rd].map(|low| (low & 0xffff) | (high << 16));
+            constants[rd] = constants[rd].map(|(low, _)| ((low & 0xffff) | (high << 16), index));
         } else if h1 & 0xfbef == 0xf04f && h2 & 0x8000 == 0 {
             // mov.w rd, #const
-            constants[rd] = Some(thumb_expand_immediate(imm12));
+            constants[rd] = Some((thumb_expand_immediate(imm12), index));
         } else if h1 & 0xf800 == 0xf000 && h2 & 0x8000 == 0x8000 {
             let s = u32::from((h1 >> 10) & 1);
             let j1 = u32::from((h2 >> 13) & 1);
@@ -681,7 +734,7 @@ mod tests {
         let d = decode(&bytes, 0, 4, &[]);
         assert_eq!(d.branches.len(), 1);
         assert_eq!(d.branches[0].target, 0x104);
-        // bl backwards by 8 from 0x10: S=1, imm10 = 0x3ff, J1=J2=1, imm11 = 0x7fc
+        // bl backwards by 8 from 0x10: S=1, imm10 = 0x3ff, J1=J2=1, imm11 = 0x7fa
         let mut bytes = vec![0u8; 0x10];
         bytes.extend(code(&[0xf7ff, 0xfffa]));
         let d = decode(&bytes, 0x10, 0x14, &[]);
@@ -689,6 +742,99 @@ mod tests {
         // blx r3 is indirect, bx lr is a return
         assert!(decode(&code(&[0x4798]), 0, 2, &[]).indirect);
         assert!(!decode(&code(&[0x4770]), 0, 2, &[]).indirect);
+    }
+
+    #[test]
+    fn other_stack_writes_are_sized_or_refused() {
+        // str r4, [sp, #-8]!; strd r4, r5, [sp, #-16]!
+        assert_eq!(
+            frame_of(&[0xf84d, 0x4d08, 0xe96d, 0x4504]),
+            Frame::Bytes(8 + 16)
+        );
+        // bfc r4, #0, #4; mov sp, r4: realigned to 16, up to 12 bytes lower.
+        assert_eq!(frame_of(&[0xf36f, 0x0403, 0x46a5]), Frame::Bytes(12));
+        assert_eq!(
+            frame_of(&[0xf36f, 0x0403, 0xea4f, 0x0d04]),
+            Frame::Bytes(12)
+        );
+        // mov sp, r4 on its own restores a saved stack pointer.
+        assert_eq!(frame_of(&[0x46a5]), Frame::Bytes(0));
+        // add sp, r4 and a shifted or stale register are not followed.
+        assert!(matches!(frame_of(&[0x44a5]), Frame::Unknown(_)));
+        assert!(matches!(
+            frame_of(&[0xf242, 0x3440, 0xebad, 0x0d84]),
+            Frame::Unknown(_)
+        ));
+        // movw r4, …; movs r4, #1; (two more); sub.w sp, sp, r4: r4 no longer known.
+        assert!(matches!(
+            frame_of(&[0xf242, 0x3440, 0x2401, 0xbf00, 0xbf00, 0xebad, 0x0d04]),
+            Frame::Unknown(_)
+        ));
+    }
+
+    #[test]
+    fn wide_branches_reach_both_ways() {
+        // b.w #-256 at 0x200; beq.w #512 at 0x204; bne.w #-64 at 0x208
+        let mut bytes = vec![0u8; 0x200];
+        bytes.extend(code(&[0xf7ff, 0xbf80, 0xf000, 0x8100, 0xf47f, 0xafe0]));
+        let d = decode(&bytes, 0x200, 0x20c, &[]);
+        let targets: Vec<u64> = d.branches.iter().map(|b| b.target).collect();
+        assert_eq!(targets, vec![0x204 - 256, 0x208 + 512, 0x20c - 64]);
+    }
+
+    fn function(name: &str, frame: Frame, calls: Vec<Callee>) -> Function {
+        Function {
+            name: name.to_string(),
+            frame,
+            calls,
+            section: (0, 0),
+        }
+    }
+
+    fn library(functions: Vec<Function>) -> Library {
+        Library {
+            functions,
+            sections: BTreeMap::new(),
+            by_symbol: HashMap::new(),
+            statics: HashMap::new(),
+        }
+    }
+
+    #[test]
+    fn the_deepest_path_is_found_and_what_cannot_be_bounded_is_named() {
+        use Callee::Function as F;
+        // a(8) → b(16) → d(100); a → c(32) → d: the deepest is a, c, d = 140.
+        let l = library(vec![
+            function("a", Frame::Bytes(8), vec![F(1), F(2)]),
+            function("b", Frame::Bytes(16), vec![F(3)]),
+            function("c", Frame::Bytes(32), vec![F(3)]),
+            function("d", Frame::Bytes(100), vec![]),
+        ]);
+        let bound = l.worst_stack(0).unwrap();
+        assert_eq!(bound.bytes, 140);
+        let names: Vec<&str> = bound.path.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(names, ["a", "c", "d"]);
+        let recursive = library(vec![
+            function("a", Frame::Bytes(8), vec![F(1)]),
+            function("b", Frame::Bytes(8), vec![F(0)]),
+        ]);
+        assert!(recursive.worst_stack(0).unwrap_err().contains("recursion"));
+        let indirect = library(vec![function("a", Frame::Bytes(8), vec![Callee::Indirect])]);
+        assert!(indirect
+            .worst_stack(0)
+            .unwrap_err()
+            .contains("through a register"));
+        let unknown = library(vec![
+            function("a", Frame::Bytes(8), vec![F(1)]),
+            function("b", Frame::Unknown("`add sp, rN`".into()), vec![]),
+        ]);
+        assert!(unknown.worst_stack(0).unwrap_err().contains("`b`"));
+        let undefined = library(vec![function(
+            "a",
+            Frame::Bytes(8),
+            vec![Callee::Unresolved("memcpy".into())],
+        )]);
+        assert!(undefined.worst_stack(0).unwrap_err().contains("memcpy"));
     }
 
     #[test]

@@ -262,6 +262,13 @@ mod tests {
             report.sensor_fault,
             Some(SensorFault::Position { cable: 1 })
         );
+        // A lasting jump keeps faulting: it is compared with the last good reading.
+        live(&mut bus, 3);
+        let report = drive_loop.cycle(&mut bus, &REFERENCE);
+        assert_eq!(
+            report.sensor_fault,
+            Some(SensorFault::Position { cable: 1 })
+        );
         // A controller that holds: stepped, its commands applied, the loop Holding;
         // back to Running on the first good step.
         let (mut drive_loop, mut bus) = running();
