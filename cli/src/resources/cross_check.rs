@@ -82,22 +82,7 @@ fn llvm_stack_sizes(archive_bytes: &[u8]) -> HashMap<String, u64> {
 }
 
 fn build(dir: &Path, target_dir: &Path, flags: &str, bootstrap: bool) -> Vec<u8> {
-    let mut command = super::cargo();
-    command
-        .args([
-            "rustc",
-            "--release",
-            "--lib",
-            "--crate-type",
-            "staticlib",
-            "--quiet",
-        ])
-        .args(["--target", super::TARGET, "--manifest-path"])
-        .arg(dir.join("Cargo.toml"))
-        .arg("--target-dir")
-        .arg(target_dir)
-        .env_remove("RUSTFLAGS")
-        .env("CARGO_ENCODED_RUSTFLAGS", flags);
+    let mut command = super::embedded_build(dir, target_dir, flags);
     if bootstrap {
         command.env("RUSTC_BOOTSTRAP", "1");
     }
@@ -114,19 +99,20 @@ fn every_frame_of_the_module_is_at_least_llvms() {
     }
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let source = cdpr_codegen::generate_file(root.join("robots/planar4.yaml")).unwrap();
-    let scratch = root.join("target/cdpr-report-cross-check");
-    let dir = scratch.join("planar4");
+    // The report's own probe of planar4 and its target directory, so that
+    // the first build is the one `cdpr report robots/planar4.yaml` makes.
+    let dir = root.join("target/cdpr-report/planar4");
     super::write_probe(&dir, &source).unwrap();
     let ours = Library::read(&build(
         &dir,
-        &scratch.join("report"),
+        &dir.join("target"),
         "-Ctarget-cpu=cortex-m7",
         false,
     ))
     .unwrap();
     let llvm = llvm_stack_sizes(&build(
         &dir,
-        &scratch.join("stack-sizes"),
+        &dir.join("target-stack-sizes"),
         "-Ctarget-cpu=cortex-m7\u{1f}-Zemit-stack-sizes",
         true,
     ));

@@ -121,7 +121,11 @@ const ENTRIES: [&str; 4] = [
     "cdpr_report_set_tension_limits",
 ];
 
-fn embedded(dir: &Path, o: &Options) -> Result<Embedded, String> {
+/// The cargo command that builds the probe in `dir` for the embedded target
+/// into `target_dir` with exactly the rustc flags `flags` (0x1f-separated): a
+/// RUSTFLAGS of the caller's would win over them and make the figures
+/// another core's.
+fn embedded_build(dir: &Path, target_dir: &Path, flags: &str) -> Command {
     let mut command = cargo();
     command
         .args([
@@ -135,12 +139,15 @@ fn embedded(dir: &Path, o: &Options) -> Result<Embedded, String> {
         .args(["--target", TARGET, "--manifest-path"])
         .arg(dir.join("Cargo.toml"))
         .arg("--target-dir")
-        .arg(dir.join("target"))
-        .env("CARGO_PROFILE_RELEASE_OPT_LEVEL", o.opt_level)
-        // Exactly these flags: a RUSTFLAGS of the caller's would win over a
-        // target's own and make the figures another core's.
+        .arg(target_dir)
         .env_remove("RUSTFLAGS")
-        .env("CARGO_ENCODED_RUSTFLAGS", format!("-Ctarget-cpu={}", o.cpu));
+        .env("CARGO_ENCODED_RUSTFLAGS", flags);
+    command
+}
+
+fn embedded(dir: &Path, o: &Options) -> Result<Embedded, String> {
+    let mut command = embedded_build(dir, &dir.join("target"), &format!("-Ctarget-cpu={}", o.cpu));
+    command.env("CARGO_PROFILE_RELEASE_OPT_LEVEL", o.opt_level);
     build(&mut command).map_err(|e| format!("the {TARGET} build failed:\n{e}"))?;
     let archive = dir.join(format!("target/{TARGET}/release/libcdpr_report_probe.a"));
     let bytes = std::fs::read(&archive).map_err(|e| format!("{}: {e}", archive.display()))?;

@@ -18,6 +18,21 @@ macro_rules! stand_ins {
 }
 use stand_ins;
 
+/// Loads runtime files as modules of the harness module it is invoked in,
+/// their items re-exported, with the lints the generated module allows on
+/// every item (`emit::emit`); the same files load once per harness on purpose.
+macro_rules! runtime {
+    ($($name:ident = $file:literal),* $(,)?) => {
+        $(
+            #[allow(clippy::all, clippy::pedantic, clippy::nursery, clippy::duplicate_mod)]
+            #[path = $file]
+            mod $name;
+            pub(crate) use $name::*;
+        )*
+    };
+}
+use runtime;
+
 #[allow(dead_code)]
 mod drives;
 #[allow(dead_code)]

@@ -37,53 +37,49 @@ pub struct RuntimeFile {
     pub source: &'static str,
 }
 
-/// `Bound`, `QpStatus`, `StepStatus`, `Measurements`, `Diagnostics`, `StepOutput`.
-pub const TYPES: RuntimeFile = RuntimeFile {
-    name: "types.rs",
-    source: include_str!("types.rs"),
-};
+/// Declares `$name`, the runtime file `$file` of this folder.
+macro_rules! runtime_file {
+    ($(#[doc = $doc:literal])* $name:ident = $file:literal) => {
+        $(#[doc = $doc])*
+        pub const $name: RuntimeFile = RuntimeFile {
+            name: $file,
+            source: include_str!($file),
+        };
+    };
+}
 
-/// `FreeFactor` as fixed-size loops.
-pub const FREE_FACTOR: RuntimeFile = RuntimeFile {
-    name: "free_factor.rs",
-    source: include_str!("free_factor.rs"),
-};
-
-/// `solve_qp`, `solve_box_qp` and their solutions.
-pub const ACTIVE_SET: RuntimeFile = RuntimeFile {
-    name: "active_set.rs",
-    source: include_str!("active_set.rs"),
-};
-
-/// The array helpers.
-pub const ARRAYS: RuntimeFile = RuntimeFile {
-    name: "arrays.rs",
-    source: include_str!("arrays.rs"),
-};
-
-/// Gauss-Newton forward kinematics.
-pub const FORWARD_KINEMATICS: RuntimeFile = RuntimeFile {
-    name: "forward_kinematics.rs",
-    source: include_str!("forward_kinematics.rs"),
-};
-
-/// `DriveInterface`, `DriveLoop` and their types.
-pub const DRIVE_LOOP: RuntimeFile = RuntimeFile {
-    name: "drive_loop.rs",
-    source: include_str!("drive_loop.rs"),
-};
-
-/// `TensionLimitsError` and `Controller::set_tension_limits`.
-pub const TENSION_LIMITS: RuntimeFile = RuntimeFile {
-    name: "tension_limits.rs",
-    source: include_str!("tension_limits.rs"),
-};
-
-/// The Y_d helpers.
-pub const REFERENCE: RuntimeFile = RuntimeFile {
-    name: "reference.rs",
-    source: include_str!("reference.rs"),
-};
+runtime_file! {
+    /// `Bound`, `QpStatus`, `StepStatus`, `Measurements`, `Diagnostics`, `StepOutput`.
+    TYPES = "types.rs"
+}
+runtime_file! {
+    /// `FreeFactor` as fixed-size loops.
+    FREE_FACTOR = "free_factor.rs"
+}
+runtime_file! {
+    /// `solve_qp`, `solve_box_qp` and their solutions.
+    ACTIVE_SET = "active_set.rs"
+}
+runtime_file! {
+    /// The array helpers.
+    ARRAYS = "arrays.rs"
+}
+runtime_file! {
+    /// Gauss-Newton forward kinematics.
+    FORWARD_KINEMATICS = "forward_kinematics.rs"
+}
+runtime_file! {
+    /// `DriveInterface`, `DriveLoop` and their types.
+    DRIVE_LOOP = "drive_loop.rs"
+}
+runtime_file! {
+    /// `TensionLimitsError` and `Controller::set_tension_limits`.
+    TENSION_LIMITS = "tension_limits.rs"
+}
+runtime_file! {
+    /// The Y_d helpers.
+    REFERENCE = "reference.rs"
+}
 
 /// Every runtime file, for the tests.
 #[cfg(test)]

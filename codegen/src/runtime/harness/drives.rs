@@ -85,18 +85,11 @@ impl Controller {
     }
 }
 
-#[allow(clippy::all, clippy::pedantic, clippy::nursery, clippy::duplicate_mod)]
-#[path = "../types.rs"]
-mod types;
-pub(crate) use types::*;
-#[allow(clippy::all, clippy::pedantic, clippy::nursery, clippy::duplicate_mod)]
-#[path = "../arrays.rs"]
-mod arrays;
-pub(crate) use arrays::*;
-#[allow(clippy::all, clippy::pedantic, clippy::nursery, clippy::duplicate_mod)]
-#[path = "../drive_loop.rs"]
-mod drive_loop;
-pub(crate) use drive_loop::*;
+super::runtime! {
+    types = "../types.rs",
+    arrays = "../arrays.rs",
+    drive_loop = "../drive_loop.rs",
+}
 
 /// A bus the test drives: raw readings, a failing read, the last commands.
 #[cfg(test)]

@@ -83,26 +83,15 @@ pub struct Controller {
     pub(crate) last_pose: [f64; DOF],
 }
 
-#[allow(clippy::all, clippy::pedantic, clippy::nursery, clippy::duplicate_mod)]
-#[path = "../types.rs"]
-mod types;
-pub(crate) use types::*;
-#[allow(clippy::all, clippy::pedantic, clippy::nursery, clippy::duplicate_mod)]
-#[path = "../free_factor.rs"]
-mod free_factor;
-pub(crate) use free_factor::*;
-#[allow(clippy::all, clippy::pedantic, clippy::nursery, clippy::duplicate_mod)]
-#[path = "../active_set.rs"]
-mod active_set;
-pub(crate) use active_set::*;
-#[allow(clippy::all, clippy::pedantic, clippy::nursery, clippy::duplicate_mod)]
-#[path = "../tension_limits.rs"]
-mod tension_limits;
-pub(crate) use tension_limits::*;
-#[allow(clippy::all, clippy::pedantic, clippy::nursery, clippy::duplicate_mod)]
-#[path = "../reference.rs"]
-mod reference;
-pub(crate) use reference::*;
+super::runtime! {
+    types = "../types.rs",
+    free_factor = "../free_factor.rs",
+    active_set = "../active_set.rs",
+    tension_limits = "../tension_limits.rs",
+    reference = "../reference.rs",
+    arrays = "../arrays.rs",
+    forward_kinematics = "../forward_kinematics.rs",
+}
 
 /// A planar robot's conversion: the pose rate is the twist.
 pub fn twist_of_pose_rate(_pose: &[f64; DOF], rate: &[f64; DOF]) -> [f64; DOF] {
@@ -111,12 +100,3 @@ pub fn twist_of_pose_rate(_pose: &[f64; DOF], rate: &[f64; DOF]) -> [f64; DOF] {
 pub const STATE_DIM: usize = 4;
 pub const PREDICTION_HORIZON: usize = 5;
 pub const DT: f64 = 0.1;
-
-#[allow(clippy::all, clippy::pedantic, clippy::nursery, clippy::duplicate_mod)]
-#[path = "../arrays.rs"]
-mod arrays;
-pub(crate) use arrays::*;
-#[allow(clippy::all, clippy::pedantic, clippy::nursery, clippy::duplicate_mod)]
-#[path = "../forward_kinematics.rs"]
-mod forward_kinematics;
-pub(crate) use forward_kinematics::*;
