@@ -71,6 +71,9 @@ pub enum Callee {
     Function(usize),
     /// A symbol no member of the archive defines.
     Unresolved(String),
+    /// Offset `.2` of section `.1` of member `.0`: only while the archive is
+    /// read, until every function is known ([`Library::read`] resolves it).
+    Located(usize, usize, u64),
     /// Through a register: the callee is not known statically.
     Indirect,
 }
@@ -325,20 +328,13 @@ impl Library {
         };
         for function in &mut library.functions {
             for call in &mut function.calls {
-                if let Callee::Unresolved(text) = call {
-                    if let Some(rest) = text.strip_prefix('\u{0}') {
-                        let parts: Vec<u64> =
-                            rest.split(':').filter_map(|p| p.parse().ok()).collect();
-                        *call = match parts[..] {
-                            [m, s, at] => match find(m as usize, s as usize, at) {
-                                Some(f) => Callee::Function(f),
-                                None => Callee::Unresolved(format!(
-                                    "a branch into section {s} of member {m} at {at:#x}"
-                                )),
-                            },
-                            _ => Callee::Indirect,
-                        };
-                    }
+                if let Callee::Located(m, s, at) = *call {
+                    *call = match find(m, s, at) {
+                        Some(f) => Callee::Function(f),
+                        None => Callee::Unresolved(format!(
+                            "a branch into section {s} of member {m} at {at:#x}"
+                        )),
+                    };
                 }
             }
             function.calls.sort_by_key(|c| format!("{c:?}"));
@@ -414,6 +410,12 @@ impl Library {
                             function.name
                         ))
                     }
+                    Callee::Located(..) => {
+                        return Err(format!(
+                            "`{}` calls a branch target left unresolved",
+                            function.name
+                        ))
+                    }
                     Callee::Indirect => {
                         return Err(format!("`{}` calls through a register", function.name))
                     }
@@ -476,7 +478,7 @@ impl Library {
 /// A call to `offset` of section `section` of member `member`, resolved to
 /// its function once every function is known (see the end of [`Library::read`]).
 fn located_call(member: usize, section: usize, offset: u64) -> Callee {
-    Callee::Unresolved(format!("\u{0}{member}:{section}:{offset}"))
+    Callee::Located(member, section, offset)
 }
 
 /// A branch to a known offset of the same section (or, relocated, elsewhere).
@@ -494,6 +496,20 @@ struct Decoded {
 fn halfword(bytes: &[u8], at: u64) -> Option<u16> {
     let at = at as usize;
     Some(u16::from_le_bytes([*bytes.get(at)?, *bytes.get(at + 1)?]))
+}
+
+/// How far `mov sp, r{register}` can lower sp: up to 2^k − 4 bytes right
+/// after `bfc r{register}, #0, #k`, nothing otherwise (the epilogue
+/// restoring a saved stack pointer).
+fn realignment(
+    aligned: &[Option<(u64, usize)>; 16],
+    register: u16,
+    recent: &impl Fn(usize) -> bool,
+) -> u64 {
+    match aligned[usize::from(register & 0xf)] {
+        Some((alignment, set)) if recent(set) => alignment.saturating_sub(4),
+        _ => 0,
+    }
 }
 
 /// ThumbExpandImm of the ARM ARM (A5.3.2): the 12-bit modified immediate.
@@ -559,11 +575,7 @@ fn decode(bytes: &[u8], start: u64, end: u64, regions: &[(u64, bool)]) -> Decode
             } else if h1 & 0xff87 == 0x4685 {
                 // mov sp, rm: a realignment lowers sp by up to 2^k − 4 bytes;
                 // any other is the epilogue restoring a saved stack pointer.
-                if let Some((alignment, set)) = aligned[usize::from((h1 >> 3) & 0xf)] {
-                    if recent(set) {
-                        add(alignment.saturating_sub(4));
-                    }
-                }
+                add(realignment(&aligned, (h1 >> 3) & 0xf, &recent));
             } else if h1 & 0xff87 == 0x4485 {
                 // add sp, rm: by a value the decoder does not follow.
                 frame = None;
@@ -593,11 +605,7 @@ fn decode(bytes: &[u8], start: u64, end: u64, regions: &[(u64, bool)]) -> Decode
             add(u64::from(h2 & 0xff));
         } else if h1 == 0xea4f && h2 & 0x7ff0 == 0x0d00 {
             // mov.w sp, rm: as the 16-bit form.
-            if let Some((alignment, set)) = aligned[usize::from(h2 & 0xf)] {
-                if recent(set) {
-                    add(alignment.saturating_sub(4));
-                }
-            }
+            add(realignment(&aligned, h2 & 0xf, &recent));
         } else if h1 == 0xe96d {
             // strd rt, rt2, [sp, #-imm8*4]!
             add(4 * u64::from(h2 & 0xff));
