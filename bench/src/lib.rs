@@ -25,8 +25,18 @@ use cdpr_simulator::{Plant, PlantParams, SensorReadings};
 use nalgebra::DVector;
 use std::time::Instant;
 
+#[cfg(feature = "daqp")]
+pub mod daqp_solver;
 #[cfg(feature = "osqp")]
 pub mod osqp_solver;
+
+/// max_i |x_i − exact_i|, N: a contender's distance from the exact optimum.
+pub(crate) fn max_deviation<'a>(x: impl IntoIterator<Item = &'a f64>, exact: &DVector<f64>) -> f64 {
+    x.into_iter()
+        .zip(exact.iter())
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max)
+}
 
 /// One recorded control period.
 #[derive(Clone, Debug)]
@@ -139,6 +149,11 @@ pub struct Contender {
     pub iterations_max: Option<usize>,
     /// Settings or notes.
     pub note: String,
+    /// The median over QPs of this contender's time over the generated
+    /// solver's on the same QP, timed back to back (order alternating), for
+    /// contenders paired that way: steadier on a busy machine than the ratio
+    /// of separate medians.
+    pub paired_ratio: Option<f64>,
 }
 
 /// A generated controller, replayable on a recording.
@@ -164,6 +179,8 @@ pub trait Replay {
     fn replay(&self);
     /// Every recorded QP once, with the generated solver.
     fn solve_all(&self);
+    /// Recorded QP `k` once, with the generated solver from its warm start.
+    fn solve_one(&self, k: usize);
     /// Steps in the recording.
     fn steps(&self) -> usize;
     /// QPs in the recording.
@@ -245,6 +262,15 @@ macro_rules! generated_bench {
                         ));
                     }
                 }
+                fn solve_one(&self, k: usize) {
+                    if let Some((h, d, w)) = self.qps.get(k) {
+                        std::hint::black_box(g::solve_box_qp(
+                            std::hint::black_box(h),
+                            std::hint::black_box(d),
+                            std::hint::black_box(w),
+                        ));
+                    }
+                }
                 fn steps(&self) -> usize {
                     self.steps.len()
                 }
@@ -293,12 +319,7 @@ macro_rules! generated_bench {
                             );
                             t.ns.push(start.elapsed().as_nanos() as u64);
                             if pass == 0 {
-                                worst = worst.max(
-                                    s.x.iter()
-                                        .zip(exact[k].iter())
-                                        .map(|(a, b)| (a - b).abs())
-                                        .fold(0.0, f64::max),
-                                );
+                                worst = worst.max(max_deviation(&s.x, &exact[k]));
                                 iterations = iterations.max(s.iterations as usize);
                             }
                         }
@@ -357,6 +378,7 @@ pub fn run(recording: &Recording, passes: usize) -> Result<Vec<Contender>, Strin
         timings: generated.time_steps(recording, passes),
         accuracy_n: None,
         iterations_max: None,
+        paired_ratio: None,
         note: "Controller::step, everything from the measurements to the motor commands".into(),
     });
     let mut reference_steps = Timings::default();
@@ -378,6 +400,7 @@ pub fn run(recording: &Recording, passes: usize) -> Result<Vec<Contender>, Strin
         timings: reference_steps,
         accuracy_n: None,
         iterations_max: None,
+        paired_ratio: None,
         note: "cdpr_reference::controller::Controller::step (nalgebra, heap)".into(),
     });
     let (t, acc, it) = generated.time_qps(recording, &exact, passes);
@@ -387,6 +410,7 @@ pub fn run(recording: &Recording, passes: usize) -> Result<Vec<Contender>, Strin
         timings: t,
         accuracy_n: Some(acc),
         iterations_max: Some(it),
+        paired_ratio: None,
         note: format!("solve_box_qp, warm-started as in the run, cap {cap}"),
     });
     let mut t = Timings::default();
@@ -408,6 +432,7 @@ pub fn run(recording: &Recording, passes: usize) -> Result<Vec<Contender>, Strin
         timings: t,
         accuracy_n: Some(acc),
         iterations_max: Some(it),
+        paired_ratio: None,
         note: format!("cdpr_reference::qp::active_set, same warm start, cap {cap}"),
     });
     let mut t = Timings::default();
@@ -426,13 +451,36 @@ pub fn run(recording: &Recording, passes: usize) -> Result<Vec<Contender>, Strin
         timings: t,
         accuracy_n: Some(acc),
         iterations_max: Some(it),
+        paired_ratio: None,
         note: "interior point, default settings (tol 1e-8), box scaled to [-1, 1], no warm start"
             .into(),
     });
     #[cfg(feature = "osqp")]
     out.push(osqp_solver::time(&qps, &exact)?);
+    #[cfg(feature = "daqp")]
+    {
+        let replay = generated.prepare(recording);
+        for (start, tol) in [
+            (daqp_solver::Start::Warm, 0.0),
+            (daqp_solver::Start::Cold, 0.0),
+            (daqp_solver::Start::Warm, 1e-10),
+            (daqp_solver::Start::Cold, 1e-10),
+        ] {
+            out.push(daqp_solver::time(
+                &qps,
+                &exact,
+                passes,
+                start,
+                tol,
+                replay.as_ref(),
+            )?);
+        }
+    }
     Ok(out)
 }
 
 /// Whether OSQP is compiled in.
 pub const WITH_OSQP: bool = cfg!(feature = "osqp");
+
+/// Whether DAQP is compiled in.
+pub const WITH_DAQP: bool = cfg!(feature = "daqp");

@@ -62,12 +62,7 @@ pub fn time(qps: &[(BoxQp, Vec<Bound>)], exact: &[DVector<f64>]) -> Result<Conte
         t.ns.push(elapsed);
         match status.x() {
             Some(x) => {
-                let dev = x
-                    .iter()
-                    .zip(exact[k].iter())
-                    .map(|(a, b)| (a - b).abs())
-                    .fold(0.0, f64::max);
-                worst = worst.max(dev);
+                worst = worst.max(crate::max_deviation(x, &exact[k]));
                 iterations = iterations.max(status.iter() as usize);
             }
             None => failures += 1,
@@ -79,6 +74,7 @@ pub fn time(qps: &[(BoxQp, Vec<Bound>)], exact: &[DVector<f64>]) -> Result<Conte
         timings: t,
         accuracy_n: Some(worst),
         iterations_max: Some(iterations),
+        paired_ratio: None,
         note: format!(
             "ADMM, eps_abs = eps_rel = 1e-7, polish on, warm-started from the last solution, P and q updated in place{}",
             if failures > 0 { format!("; {failures} solves returned no solution") } else { String::new() }

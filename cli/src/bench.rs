@@ -61,6 +61,7 @@ pub fn run(o: &Options) -> ExitCode {
         map.insert("qps".into(), json!(qps));
         map.insert("qp_size".into(), json!(robot.qp_size()));
         map.insert("osqp".into(), json!(cdpr_bench::WITH_OSQP));
+        map.insert("daqp".into(), json!(cdpr_bench::WITH_DAQP));
         let mut iterations_max = 0;
         for c in &contenders {
             let k = c.key;
@@ -77,6 +78,9 @@ pub fn run(o: &Options) -> ExitCode {
             if let Some(a) = c.accuracy_n {
                 map.insert(format!("{k}_max_error_n"), json!(a));
             }
+            if let Some(r) = c.paired_ratio {
+                map.insert(format!("{k}_paired_ratio_to_generated"), json!(r));
+            }
             if let Some(i) = c.iterations_max {
                 map.insert(format!("{k}_iterations_max"), json!(i));
                 if k == "generated_qp" {
@@ -90,6 +94,20 @@ pub fn run(o: &Options) -> ExitCode {
                 map.insert(format!("osqp_qp_ns_{s}"), Value::Null);
             }
             map.insert("osqp_note".into(), json!("built without the `osqp` feature: cargo run --release --features osqp --bin cdpr -- bench"));
+        }
+        if !cdpr_bench::WITH_DAQP {
+            for k in [
+                "daqp_warm_qp",
+                "daqp_cold_qp",
+                "daqp_warm_tight_qp",
+                "daqp_cold_tight_qp",
+            ] {
+                for s in ["median", "p99", "max"] {
+                    map.insert(format!("{k}_ns_{s}"), Value::Null);
+                }
+                map.insert(format!("{k}_paired_ratio_to_generated"), Value::Null);
+            }
+            map.insert("daqp_note".into(), json!("built without the `daqp` feature: DAQP_SRC=<a DAQP checkout> cargo run --release --features daqp --bin cdpr -- bench"));
         }
         outln!("{}", Value::Object(map));
         return ExitCode::SUCCESS;
@@ -129,6 +147,17 @@ pub fn run(o: &Options) -> ExitCode {
     }
     if !cdpr_bench::WITH_OSQP {
         outln!("(OSQP: build with `--features osqp`, which needs cmake)");
+    }
+    let paired: Vec<String> = contenders
+        .iter()
+        .filter_map(|c| c.paired_ratio.map(|r| format!("{} {r:.2}x", c.label)))
+        .collect();
+    if !paired.is_empty() {
+        outln!();
+        outln!("paired per QP with the generated solver (median of time / generated time, back to back): {}", paired.join(", "));
+    }
+    if !cdpr_bench::WITH_DAQP {
+        outln!("(DAQP: build with `--features daqp` and DAQP_SRC set to a checkout of https://github.com/darnstrom/daqp)");
     }
     ExitCode::SUCCESS
 }

@@ -602,6 +602,8 @@ fn bench_reports_every_contender() {
         "reference_qp",
         "clarabel_qp",
         "osqp_qp",
+        "daqp_warm_qp",
+        "daqp_cold_qp",
     ] {
         for s in ["median", "p99", "max"] {
             assert!(

@@ -152,6 +152,12 @@ pub struct Diagnostics {
     pub qp_status: Option<QpStatus>,
     /// Active-set iterations.
     pub qp_iterations: u32,
+    /// When the iteration cap stopped the QP (`qp_status` IterationLimit): an
+    /// upper bound on how far the applied U's cost is above the optimum's,
+    /// the Frank-Wolfe gap of the feasible iterate (see `optimality_gap`).
+    /// 0 when the QP was solved to tolerance, and when none was solved
+    /// (`qp_status` None: the set-points are a hold's, not a QP's).
+    pub qp_gap: f64,
     /// The active set of U*.
     pub active_set: [Bound; QP_SIZE],
     /// Gauss-Newton iterations.
@@ -2316,6 +2322,17 @@ impl FreeFactor {
     fn solve(&self, r: &mut [f64; QP_SIZE]) {
         *r = solve_factored(&self.l, &self.inv, r);
     }
+    /// The unrolled factor is redone for every free set, so no forward substitution carries over: the caller solves afresh.
+    const REUSES_FORWARD: bool = false;
+    fn solve_after_join(
+        &mut self,
+        _joined: usize,
+        _x_joined: f64,
+        _r_joined: f64,
+        _r: &mut [f64; QP_SIZE],
+    ) -> bool {
+        false
+    }
 }
 /// What [`solve_box_qp`] returns.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -2328,6 +2345,11 @@ pub struct BoxQpSolution {
     pub iterations: u32,
     /// How the solve ended.
     pub status: QpStatus,
+    /// For a solve the cap (or a numerical failure) stopped, an upper bound
+    /// on how far U's cost is above the optimum's (see `optimality_gap`).
+    /// 0 when optimal: solved to the multipliers' tolerance, what is left is
+    /// rounding, and it is not computed.
+    pub gap: f64,
 }
 /// The QP of eq. 11 alone, as the step solves it: min ½ Uᵀ H U + dᵀ U (H symmetric positive definite)
 /// s.t. TENSION_MIN ≤ U ≤ TENSION_MAX, warm-started from `warm`, at most
@@ -2344,6 +2366,7 @@ pub fn solve_box_qp(
         active_set: s.active_set,
         iterations: s.iterations,
         status: s.status,
+        gap: s.gap,
     }
 }
 /// A QP solution.
@@ -2353,6 +2376,7 @@ struct QpSolution {
     active_set: [Bound; QP_SIZE],
     iterations: u32,
     status: QpStatus,
+    gap: f64,
 }
 /// min ½ Uᵀ H U + dᵀ U s.t. τ_min ≤ U ≤ τ_max by the primal active-set method,
 /// starting from `warm` (the last active set); τ_min, τ_max are `lower`, `upper`
@@ -2374,12 +2398,15 @@ fn solve_qp(
             Bound::Free => lower.max(0.0).min(upper),
         };
     }
-    // ‖H‖∞ of the multipliers' tolerance, computed the first time a multiplier is negative.
+    // ‖H‖∞ of the multipliers' tolerance, computed the first time a multiplier is near it.
     let mut h_norm: Option<f64> = None;
+    let mut diag_max: Option<f64> = None;
     let d_norm = d.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)));
     let mut first = true;
     let mut iterations = 0u32;
     let mut factor = FreeFactor::new();
+    // The variable the last iteration dropped and the bound it was fixed at.
+    let mut joined: Option<(usize, f64)> = None;
     let status = loop {
         if iterations >= QP_MAX_ITERATIONS {
             break QpStatus::IterationLimit;
@@ -2394,23 +2421,41 @@ fn solve_qp(
                 pivot,
             };
         }
-        // Right-hand side of eq. 12: −d_F − H_{F,A} U_A, column by fixed column (H is symmetric, so column j is row j, contiguous); fixed rows keep their bound.
-        let mut target = d.map(|di| -di);
-        for ((h_j, &fj), &xj) in h.iter().zip(free.iter()).zip(x.iter()) {
-            if fj {
-                continue;
+        // The subproblem's optimum U*_F (eq. 12) in the free entries of `target`, the fixed ones at their bound. After a drop, from the last solve's forward substitution (`FreeFactor::solve_after_join`): only the dropped variable's row of the right-hand side is new.
+        let mut target = x;
+        let reused = match joined.take() {
+            Some((i, x_i)) if FreeFactor::REUSES_FORWARD => {
+                let mut r_i = d.get(i).map_or(0.0, |d_i| -d_i);
+                if let Some(h_i) = h.get(i) {
+                    for ((&h_ij, &fj), &xj) in h_i.iter().zip(free.iter()).zip(x.iter())
+                    {
+                        if !fj {
+                            r_i -= h_ij * xj;
+                        }
+                    }
+                }
+                factor.solve_after_join(i, x_i, r_i, &mut target)
             }
-            for (r, &h_ij) in target.iter_mut().zip(h_j.iter()) {
-                *r -= h_ij * xj;
+            _ => false,
+        };
+        if !reused {
+            // −d_F − H_{F,A} U_A, column by fixed column (H is symmetric, so column j is row j, contiguous).
+            let mut rhs = d.map(|di| -di);
+            for ((h_j, &fj), &xj) in h.iter().zip(free.iter()).zip(x.iter()) {
+                if fj {
+                    continue;
+                }
+                for (r, &h_ij) in rhs.iter_mut().zip(h_j.iter()) {
+                    *r -= h_ij * xj;
+                }
             }
+            for ((t, &fi), &r) in target.iter_mut().zip(free.iter()).zip(rhs.iter()) {
+                if fi {
+                    *t = r;
+                }
+            }
+            factor.solve(&mut target);
         }
-        for ((r, &fi), &xi) in target.iter_mut().zip(free.iter()).zip(x.iter()) {
-            if !fi {
-                *r = xi;
-            }
-        }
-        // In place: the subproblem's optimum U*_F in the free entries.
-        factor.solve(&mut target);
         if first {
             // Warm start: project the subproblem's optimum onto the box (eq. 13).
             first = false;
@@ -2503,33 +2548,84 @@ fn solve_qp(
         }
         // The most negative multiplier leaves if it is below −tol, tol = 1e-10 · max(‖d‖∞, ‖H‖∞ ‖U‖∞, 1).
         if let Some((_, lambda)) = worst {
-            let h_norm = *h_norm
+            let x_norm = x.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)));
+            // H is positive definite, so |H_ij| ≤ √(H_ii H_jj) and ‖H‖∞ ≤ QP_SIZE · max H_ii: a multiplier below the tolerance of that bound is below tol, and the n² sum for ‖H‖∞ is only needed for one between the two.
+            let diag_max = *diag_max
                 .get_or_insert_with(|| {
                     h.iter()
-                        .map(|row| row.iter().fold(0.0, |acc, v| acc + libm::fabs(*v)))
-                        .fold(0.0f64, f64::max)
+                        .enumerate()
+                        .fold(
+                            0.0f64,
+                            |acc, (i, row)| acc.max(row.get(i).copied().unwrap_or(0.0)),
+                        )
                 });
-            let x_norm = x.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)));
-            let tol = 1e-10 * d_norm.max(h_norm * x_norm).max(1.0);
-            if !(lambda < -tol) {
-                worst = None;
+            let tol_bound = 1e-10
+                * d_norm.max(QP_SIZE as f64 * diag_max * x_norm).max(1.0);
+            if !(lambda < -tol_bound) {
+                let h_norm = *h_norm
+                    .get_or_insert_with(|| {
+                        h.iter()
+                            .map(|row| {
+                                row.iter().fold(0.0, |acc, v| acc + libm::fabs(*v))
+                            })
+                            .fold(0.0f64, f64::max)
+                    });
+                let tol = 1e-10 * d_norm.max(h_norm * x_norm).max(1.0);
+                if !(lambda < -tol) {
+                    worst = None;
+                }
             }
         }
         match worst {
             None => break QpStatus::Optimal,
             Some((i, _)) => {
-                if let Some(wi) = working.get_mut(i) {
+                if let (Some(wi), Some(&xi)) = (working.get_mut(i), x.get(i)) {
                     *wi = Bound::Free;
+                    joined = Some((i, xi));
                 }
             }
         }
+    };
+    // Optimal means the KKT conditions hold to the tolerance: the gap is zero there by definition, and the n² work is only spent on a solve the cap (or a failure) stopped.
+    let gap = if status == QpStatus::Optimal {
+        0.0
+    } else {
+        optimality_gap(h, d, &x, lower, upper)
     };
     QpSolution {
         x,
         active_set: working,
         iterations,
         status,
+        gap,
     }
+}
+/// The worst case of a capped solve, stated: for U in the box,
+/// f(U) − f(U*) ≤ max_{V in the box} ∇f(U)ᵀ(U − V) = Σ_i g_i (U_i − V_i),
+/// g = H U + d, V_i the lower bound where g_i > 0 and the upper one where
+/// g_i < 0, because f(U) = ½ Uᵀ H U + dᵀ U is convex, so that
+/// f(U*) ≥ f(U) + gᵀ(U* − U) ≥ f(U) − Σ_i g_i (U_i − V_i) (the
+/// Frank-Wolfe gap). It is zero exactly at the optimum and, H being
+/// positive definite with smallest eigenvalue μ, it bounds the distance
+/// too: ‖U − U*‖² ≤ 2 gap / μ. Infinite when U is not finite.
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
+fn optimality_gap(
+    h: &[[f64; QP_SIZE]; QP_SIZE],
+    d: &[f64; QP_SIZE],
+    x: &[f64; QP_SIZE],
+    lower: f64,
+    upper: f64,
+) -> f64 {
+    let mut gap = 0.0;
+    for ((h_i, &d_i), &x_i) in h.iter().zip(d.iter()).zip(x.iter()) {
+        let mut g = d_i;
+        for (a, b) in h_i.iter().zip(x.iter()) {
+            g += a * b;
+        }
+        gap += if g > 0.0 { g * (x_i - lower) } else { g * (x_i - upper) };
+    }
+    // Each term is ≥ 0 for U in the box; rounding can leave a sum a little below.
+    if gap.is_nan() { f64::INFINITY } else { gap.max(0.0) }
 }
 /// argmin ‖a x − b‖ for the m × n matrix `a` (Householder QR); None when `a` is rank deficient.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -3385,6 +3481,7 @@ impl Controller {
                 status,
                 qp_status: Some(solution.status),
                 qp_iterations: solution.iterations,
+                qp_gap: solution.gap,
                 active_set: solution.active_set,
                 fk_iterations,
             },
@@ -3428,6 +3525,7 @@ impl Controller {
                 status,
                 qp_status: None,
                 qp_iterations: 0,
+                qp_gap: 0.0,
                 active_set: self.active_set,
                 fk_iterations,
             },

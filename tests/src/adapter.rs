@@ -50,12 +50,12 @@ pub trait GeneratedController {
     fn step(&mut self, measurements: &Measurements, reference: &DVector<f64>) -> GeneratedOutput;
     /// The generated `solve_box_qp` on H (QP_SIZE², row-major via nalgebra's
     /// indexing) and d, warm-started from `warm`: U*, its active set, the
-    /// iterations and the status.
+    /// iterations, the status and the stated optimality gap.
     fn solve_box_qp(
         hessian: &nalgebra::DMatrix<f64>,
         gradient: &DVector<f64>,
         warm: &[Bound],
-    ) -> (DVector<f64>, Vec<Bound>, usize, QpStatus);
+    ) -> (DVector<f64>, Vec<Bound>, usize, QpStatus, f64);
 }
 
 /// Implements [`GeneratedController`] for `cdpr_generated::$module` as `$adapter`.
@@ -145,6 +145,7 @@ macro_rules! generated_adapter {
                 Vec<cdpr_reference::qp::Bound>,
                 usize,
                 cdpr_reference::qp::QpStatus,
+                f64,
             ) {
                 use cdpr_generated::$module as g;
                 let h: [[f64; g::QP_SIZE]; g::QP_SIZE] =
@@ -161,6 +162,7 @@ macro_rules! generated_adapter {
                         .collect(),
                     s.iterations as usize,
                     Self::qp_status(s.status),
+                    s.gap,
                 )
             }
 

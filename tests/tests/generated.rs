@@ -522,12 +522,13 @@ fn desired_trajectory_helpers_follow_the_reference() {
     cdpr_generated::for_each_robot!(check);
 }
 
-/// What the generated solver returns: U*, its active set, the iterations, the status.
+/// What the generated solver returns: U*, its active set, the iterations, the status, the stated gap.
 type GeneratedQp = (
     DVector<f64>,
     Vec<Bound>,
     usize,
     cdpr_reference::qp::QpStatus,
+    f64,
 );
 
 /// The box QP with the robot's tension limits, solved by the reference's
@@ -568,6 +569,7 @@ fn box_qp_equivalence<G: GeneratedController>(file: &str) {
     let span = hi - lo;
     let mut rng = rng(0xb0c5);
     let (mut long_solves, mut mismatched, mut worst) = (0, 0, 0.0f64);
+    let (mut capped, mut loosest) = (0, 0.0f64);
     let cases = 2000;
     for k in 0..cases {
         // H = Q diag(σ) Qᵀ-like: AᵀA/n with a spread of column scales, plus μI.
@@ -579,9 +581,39 @@ fn box_qp_equivalence<G: GeneratedController>(file: &str) {
         let optimum = DVector::from_fn(n, |_, _| rng.random_range((lo - span)..(hi + span)));
         let gradient = -(&hessian * &optimum);
         let warm = random_bounds(n, &mut rng);
-        let (qp, theirs, (x, set, iterations, status)) =
+        let (qp, theirs, (x, set, iterations, status, gap)) =
             solve_both::<G>(&robot, hessian, gradient, &warm);
         assert_eq!(status, theirs.status, "{file}: QP {k}: status differs");
+        if status == QpStatus::IterationLimit {
+            // The cap's worst case, stated: the gap bounds how far the applied cost is above the optimum's.
+            let exact = cdpr_reference::qp::active_set::solve(&qp, None, 100 * n + 100);
+            assert_eq!(
+                exact.status,
+                QpStatus::Optimal,
+                "{file}: QP {k}: no exact optimum"
+            );
+            let above = qp.objective(&x) - qp.objective(&exact.x);
+            let tol = 1e-9 * (1.0 + qp.objective(&exact.x).abs());
+            let ours = frank_wolfe_gap(&qp, &x);
+            assert!(
+                (gap - ours).abs() <= 1e-9 * (1.0 + ours.abs()),
+                "{file}: QP {k}: stated gap {gap:e}, Frank-Wolfe gap {ours:e}"
+            );
+            assert!(
+                above <= gap + tol && gap.is_finite() && gap > 0.0,
+                "{file}: QP {k}: capped with f(U) − f* = {above:e} but a stated gap of {gap:e}"
+            );
+            loosest = loosest.max(gap / above.max(tol));
+            capped += 1;
+        } else if status == QpStatus::Optimal {
+            // Zero by contract; what it stands for: the iterate's own gap is rounding.
+            assert_eq!(gap, 0.0, "{file}: QP {k}: optimal with a gap of {gap:e}");
+            let ours = frank_wolfe_gap(&qp, &x);
+            assert!(
+                ours <= 1e-8 * (1.0 + qp.objective(&x).abs()),
+                "{file}: QP {k}: optimal, but its Frank-Wolfe gap is {ours:e}"
+            );
+        }
         assert!(
             x.iter().all(|v| (lo..=hi).contains(v)),
             "{file}: QP {k}: U* leaves the box"
@@ -604,7 +636,13 @@ fn box_qp_equivalence<G: GeneratedController>(file: &str) {
         }
     }
     eprintln!(
-        "{file}: {cases} QPs, {long_solves} of ≥ 5 iterations, {mismatched} with other iterations or active set, worst |ΔU| {worst:.1e} of the box"
+        "{file}: {cases} QPs, {long_solves} of ≥ 5 iterations, {mismatched} with other iterations or active set, worst |ΔU| {worst:.1e} of the box, {capped} capped (stated gap at most {loosest:.1}× the true excess cost)"
+    );
+    // A cap under 2·QP_SIZE (gantry8's) stops some of these solves: the gap's check above must then have run.
+    assert!(
+        robot.mpc.qp_max_iterations >= 2 * n || capped > 0,
+        "{file}: a cap of {} and no capped solve: the stated gap went unchecked",
+        robot.mpc.qp_max_iterations
     );
     assert!(
         long_solves > cases / 4,
@@ -614,6 +652,18 @@ fn box_qp_equivalence<G: GeneratedController>(file: &str) {
         mismatched <= cases / 100,
         "{file}: {mismatched} solves took another path than the reference's"
     );
+}
+
+/// max over the box of ∇f(U)ᵀ(U − V), computed here apart from the
+/// generated `optimality_gap`.
+fn frank_wolfe_gap(qp: &cdpr_reference::qp::BoxQp, u: &DVector<f64>) -> f64 {
+    let g = &qp.hessian * u + &qp.gradient;
+    (0..u.len())
+        .map(|i| {
+            let v = if g[i] > 0.0 { qp.lower[i] } else { qp.upper[i] };
+            g[i] * (u[i] - v)
+        })
+        .sum()
 }
 
 /// A Hessian whose free block turns singular: variables 1 and 2 are the same
@@ -661,7 +711,7 @@ fn singular_free_blocks<G: GeneratedController>(file: &str) {
                 gradient[1] = gradient[2] - 10.0;
             }
         }
-        let (_, theirs, (_, _, iterations, status)) =
+        let (_, theirs, (_, _, iterations, status, _)) =
             solve_both::<G>(&robot, hessian, gradient, &warm);
         assert_eq!(status, theirs.status, "{file}: QP {k}: status differs");
         if let QpStatus::NumericalFailure { pivot } = status {

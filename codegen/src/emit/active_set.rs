@@ -9,9 +9,9 @@
 //! instead of refactoring: the reference's iterates up to rounding (see
 //! there for the one case that can differ), O(p²) work per iteration after
 //! the first. The right-hand side only needs the fixed
-//! columns of H, and ‖H‖∞ of the multipliers' tolerance is only computed
-//! when a multiplier is negative (the decision is the same: the most
-//! negative multiplier is the one that would leave).
+//! columns of H, and ‖H‖∞ of the multipliers' tolerance is only summed
+//! when the bound ‖H‖∞ ≤ QP_SIZE · max H_ii cannot decide (see the
+//! runtime file: the decisions are the exact tolerance's).
 
 //! Robot-independent: written as ordinary Rust in
 //! `codegen/src/runtime/active_set.rs` (tested there against the reference)

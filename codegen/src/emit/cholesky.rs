@@ -27,8 +27,9 @@
 //!     lose column k, w; the trailing block T then satisfies
 //!     T' T'ᵀ = T Tᵀ + w wᵀ, a rank-one *update* (never a downdate, so it
 //!     cannot fail), done by the rotations
-//!     r = hypot(T_jj, w_j), c = r/T_jj, s = w_j/T_jj,
-//!     T_ij ← (T_ij + s w_i)/c, w_i ← c w_i − s T_ij.
+//!     r = √(T_jj² + w_j²), c = r/T_jj, s = w_j/T_jj,
+//!     T_ij ← (T_ij + s w_i)·(T_jj/r), w_i ← c w_i − s T_ij
+//!     (two divisions per column, none per entry).
 //!
 //! Pivots must exceed 1e-14 · max_F |H_kk| (the reference's floor). The
 //! decisions are the reference's except in one case: pivots depend on the
@@ -165,6 +166,13 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
             /// r_F ← H_FF⁻¹ r_F in place; the fixed entries of r are left as they are.
             fn solve(&self, r: &mut [f64; QP_SIZE]) {
                 *r = solve_factored(&self.l, &self.inv, r);
+            }
+
+            /// The unrolled factor is redone for every free set, so no forward substitution carries over: the caller solves afresh.
+            const REUSES_FORWARD: bool = false;
+
+            fn solve_after_join(&mut self, _joined: usize, _x_joined: f64, _r_joined: f64, _r: &mut [f64; QP_SIZE]) -> bool {
+                false
             }
         }
     }

@@ -16,9 +16,18 @@ pub(crate) struct FreeFactor {
     count: usize,
     free: [bool; QP_SIZE],
     valid: bool,
+    /// L⁻¹ r_F of the last `solve`, in factor order, over its first
+    /// `forward_rows` rows; `forward_valid` until a variable leaves or the
+    /// block is refactored (a join keeps it: see `solve_after_join`).
+    forward: [f64; QP_SIZE],
+    forward_rows: usize,
+    forward_valid: bool,
 }
 
 impl FreeFactor {
+    /// A join is solved from the last forward substitution (`solve_after_join`).
+    pub(crate) const REUSES_FORWARD: bool = true;
+
     /// No factor yet.
     pub(crate) fn new() -> Self {
         FreeFactor {
@@ -28,6 +37,9 @@ impl FreeFactor {
             count: 0,
             free: [false; QP_SIZE],
             valid: false,
+            forward: [0.0; QP_SIZE],
+            forward_rows: 0,
+            forward_valid: false,
         }
     }
 
@@ -62,6 +74,7 @@ impl FreeFactor {
         self.valid = false;
         for i in 0..QP_SIZE {
             if self.free[i] && !free[i] {
+                self.forward_valid = false;
                 self.remove(i);
             }
         }
@@ -97,6 +110,7 @@ impl FreeFactor {
         free: &[bool; QP_SIZE],
         floor: f64,
     ) -> Result<(), u32> {
+        self.forward_valid = false;
         let mut count = 0;
         for (i, &f_i) in free.iter().enumerate() {
             if f_i {
@@ -273,16 +287,20 @@ impl FreeFactor {
             }
             let l_jj = self.l[j][j];
             let w_j = w[j];
-            let r = libm::hypot(l_jj, w_j);
-            let c = r / l_jj;
-            let s = w_j / l_jj;
+            // Two divisions per column, not one per entry (a division costs several multiplications). No overflow to guard against, as hypot would: l_jj² is a pivot of H_FF.
+            let r = libm::sqrt(l_jj * l_jj + w_j * w_j);
+            let inv_r = 1.0 / r;
+            let inv_l = 1.0 / l_jj;
+            let c = r * inv_l;
+            let inv_c = l_jj * inv_r;
+            let s = w_j * inv_l;
             self.l[j][j] = r;
-            self.inv[j] = 1.0 / r;
+            self.inv[j] = inv_r;
             for k in (j + 1)..QP_SIZE {
                 if k >= last {
                     break;
                 }
-                let l_kj = (self.l[k][j] + s * w[k]) / c;
+                let l_kj = (self.l[k][j] + s * w[k]) * inv_c;
                 self.l[k][j] = l_kj;
                 w[k] = c * w[k] - s * l_kj;
             }
@@ -294,7 +312,7 @@ impl FreeFactor {
     }
 
     /// r_F ← H_FF⁻¹ r_F in place; the fixed entries of r are left as they are.
-    pub(crate) fn solve(&self, r: &mut [f64; QP_SIZE]) {
+    pub(crate) fn solve(&mut self, r: &mut [f64; QP_SIZE]) {
         let count = self.count;
         let mut s = [0.0; QP_SIZE];
         for a in 0..QP_SIZE {
@@ -313,6 +331,53 @@ impl FreeFactor {
             }
             s[a] = v * self.inv[a];
         }
+        self.forward = s;
+        self.forward_rows = count;
+        self.forward_valid = true;
+        self.backward(&mut s, r);
+    }
+
+    /// The solve that follows a drop, from the last one's forward
+    /// substitution: when the only change since that `solve` is that
+    /// variable i joined as the last row k, fixed until then at x_i, the
+    /// right-hand side changed by r_F ← r_F + H_{F,i} x_i, and the joined
+    /// row l solves L_F l = H_{F,i}, so L⁻¹ r_F ← s + x_i l without a
+    /// forward substitution; row k's entry is (r_i − l·s)/L_kk from `r_joined`,
+    /// the new right-hand side's entry of i. Returns false, doing nothing,
+    /// when the last forward substitution does not fit (anything else
+    /// changed, or the last row is not variable `joined`).
+    pub(crate) fn solve_after_join(
+        &mut self,
+        joined: usize,
+        x_joined: f64,
+        r_joined: f64,
+        r: &mut [f64; QP_SIZE],
+    ) -> bool {
+        let k = self.forward_rows;
+        if !(self.forward_valid && self.valid && self.count == k + 1 && k < QP_SIZE)
+            || self.order[k] != joined
+        {
+            return false;
+        }
+        let mut s = self.forward;
+        let row = &self.l[k];
+        let mut v = r_joined;
+        for (s_a, &l_a) in s.iter_mut().zip(row.iter()).take(k) {
+            *s_a += x_joined * l_a;
+            v -= l_a * *s_a;
+        }
+        s[k] = v * self.inv[k];
+        self.forward = s;
+        self.forward_rows = k + 1;
+        self.backward(&mut s, r);
+        true
+    }
+
+    /// Lᵀ U = s, scattered into the free entries of r (s is overwritten).
+    // Inlined in both solves (out of line it costs a call and a copy of s per solve: measured, 3 % more instructions per step on planar4).
+    #[inline(always)]
+    fn backward(&self, s: &mut [f64; QP_SIZE], r: &mut [f64; QP_SIZE]) {
+        let count = self.count;
         // Lᵀ U = s by columns of Lᵀ (rows of L), so that the inner loop is contiguous.
         for a in (0..QP_SIZE).rev() {
             if a >= count {

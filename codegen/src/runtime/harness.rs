@@ -146,6 +146,72 @@ mod tests {
     solver_tests!(one, one_variable_solves_match_the_reference);
     solver_tests!(seven, seven_variable_solves_match_the_reference);
 
+    /// The gap a capped solve states is a true bound: at points all over
+    /// the box, f(U) − f(U*) ≤ gap(U) and ½ μ ‖U − U*‖² ≤ gap(U) (μ the
+    /// smallest eigenvalue of H), it vanishes at the optimum, and a point that
+    /// is not finite has no bound.
+    #[test]
+    fn the_stated_gap_bounds_cost_and_distance_to_the_optimum() {
+        use super::seven::{optimality_gap, solve_qp, Bound, QpStatus, QP_SIZE};
+        let mut rng = Rng(0x6a09_e667_f3bc_c908);
+        let f = |h: &[[f64; QP_SIZE]; QP_SIZE], d: &[f64; QP_SIZE], u: &[f64; QP_SIZE]| {
+            (0..QP_SIZE)
+                .map(|i| u[i] * (0.5 * (0..QP_SIZE).map(|j| h[i][j] * u[j]).sum::<f64>() + d[i]))
+                .sum::<f64>()
+        };
+        let (mut tight, mut points) = (0usize, 0usize);
+        for case in 0..200 {
+            let (h, d) = random_qp::<QP_SIZE>(&mut rng);
+            let best = solve_qp(&h, &d, &[Bound::Free; QP_SIZE], 10.0, 200.0);
+            assert_eq!(best.status, QpStatus::Optimal, "case {case}");
+            let scale = 1.0 + f(&h, &d, &best.x).abs();
+            let at_optimum = optimality_gap(&h, &d, &best.x, 10.0, 200.0);
+            assert!(
+                at_optimum <= 1e-8 * scale,
+                "case {case}: gap {at_optimum:e} at U*"
+            );
+            let mu =
+                nalgebra::SymmetricEigen::new(DMatrix::from_fn(QP_SIZE, QP_SIZE, |i, j| h[i][j]))
+                    .eigenvalues
+                    .min();
+            for _ in 0..20 {
+                // Anywhere in the box, and on the segment towards U*, where the bound is tighter.
+                let far: [f64; QP_SIZE] = std::array::from_fn(|_| 10.0 + 190.0 * rng.next());
+                let t = rng.next();
+                let near: [f64; QP_SIZE] =
+                    std::array::from_fn(|i| best.x[i] + t * (far[i] - best.x[i]));
+                for u in [far, near] {
+                    let gap = optimality_gap(&h, &d, &u, 10.0, 200.0);
+                    let above = f(&h, &d, &u) - f(&h, &d, &best.x);
+                    assert!(
+                        above <= gap + 1e-9 * scale,
+                        "case {case}: f(U) − f* = {above:e} > gap {gap:e}"
+                    );
+                    let distance: f64 = u
+                        .iter()
+                        .zip(best.x.iter())
+                        .map(|(a, b)| (a - b) * (a - b))
+                        .sum();
+                    assert!(
+                        0.5 * mu * distance <= gap + 1e-9 * scale,
+                        "case {case}: ½μ‖U − U*‖² above the gap"
+                    );
+                    tight += usize::from(gap <= 4.0 * above.max(1e-300));
+                    points += 1;
+                }
+            }
+        }
+        // A bound is only useful if it is not vacuous: within 4× of the true excess at some of the points.
+        assert!(
+            tight * 20 > points,
+            "the gap is within 4× of f(U) − f* at only {tight} of {points} points"
+        );
+        let (h, d) = random_qp::<QP_SIZE>(&mut rng);
+        let mut u = [50.0; QP_SIZE];
+        u[3] = f64::NAN;
+        assert_eq!(optimality_gap(&h, &d, &u, 10.0, 200.0), f64::INFINITY);
+    }
+
     /// The factor, synced to a random walk of free sets (joins and leaves one
     /// at a time, and jumps), solves H_FF x = r_F as a fresh dense solve does.
     #[test]
@@ -189,6 +255,89 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// After one variable joins, the solve from the last forward
+    /// substitution equals a fresh dense solve of the new subproblem; it is
+    /// refused (false, nothing written) after a leave, for another variable
+    /// than the one that joined, and before any solve.
+    #[test]
+    fn a_solve_after_a_join_reuses_the_last_forward_substitution() {
+        use super::seven::{FreeFactor, QP_SIZE};
+        let mut rng = Rng(7);
+        let (mut reused, mut cases) = (0, 0);
+        for _ in 0..200 {
+            let (h, g) = random_qp::<QP_SIZE>(&mut rng);
+            let x: [f64; QP_SIZE] = std::array::from_fn(|_| 10.0 + 190.0 * rng.next());
+            let mut free: [bool; QP_SIZE] = std::array::from_fn(|_| rng.next() < 0.7);
+            let Some(i) = (0..QP_SIZE).find(|&i| !free[i]) else {
+                continue;
+            };
+            // r_F = g_F − H_{F,A} x_A: the subproblem's right-hand side with A fixed at x_A.
+            let rhs = |free: &[bool; QP_SIZE]| -> [f64; QP_SIZE] {
+                std::array::from_fn(|a| {
+                    g[a] - (0..QP_SIZE)
+                        .filter(|&j| !free[j])
+                        .map(|j| h[a][j] * x[j])
+                        .sum::<f64>()
+                })
+            };
+            let mut factor = FreeFactor::new();
+            factor.sync(&h, &free).expect("positive definite");
+            let mut untouched = rhs(&free);
+            assert!(
+                !factor.solve_after_join(i, x[i], 0.0, &mut untouched),
+                "reused before any solve"
+            );
+            let mut t = rhs(&free);
+            factor.solve(&mut t);
+            free[i] = true;
+            factor.sync(&h, &free).expect("positive definite");
+            let r = rhs(&free);
+            let other = (i + 1) % QP_SIZE;
+            let mut probe = r;
+            assert!(
+                !factor.solve_after_join(other, x[i], r[i], &mut probe),
+                "reused for another variable"
+            );
+            assert_eq!(probe, r, "a refused reuse wrote");
+            let mut t = x;
+            cases += 1;
+            if !factor.solve_after_join(i, x[i], r[i], &mut t) {
+                continue; // refactored (the floor rose): no forward substitution to reuse
+            }
+            reused += 1;
+            let index: Vec<usize> = (0..QP_SIZE).filter(|&a| free[a]).collect();
+            let hff = DMatrix::from_fn(index.len(), index.len(), |a, b| h[index[a]][index[b]]);
+            let rf = DVector::from_iterator(index.len(), index.iter().map(|&a| r[a]));
+            let expected = hff.lu().solve(&rf).expect("nonsingular");
+            let scale = expected.amax().max(1.0);
+            for (k, &a) in index.iter().enumerate() {
+                assert!(
+                    (t[a] - expected[k]).abs() <= 1e-6 * scale,
+                    "{} vs {}",
+                    t[a],
+                    expected[k]
+                );
+            }
+            for a in (0..QP_SIZE).filter(|&a| !free[a]) {
+                assert_eq!(t[a], x[a], "a fixed entry was written");
+            }
+            // A leave invalidates the forward substitution.
+            if let Some(j) = index.iter().copied().find(|&j| j != i) {
+                free[j] = false;
+                factor.sync(&h, &free).expect("positive definite");
+                let mut t = x;
+                assert!(
+                    !factor.solve_after_join(i, x[i], r[i], &mut t),
+                    "reused after a leave"
+                );
+            }
+        }
+        assert!(
+            reused * 10 > cases * 9,
+            "only {reused} of {cases} joins reused the forward substitution"
+        );
     }
 
     /// Gauss-Newton finds the pose whose lengths it is given, from elsewhere,

@@ -77,6 +77,12 @@ pub struct Diagnostics {
     pub qp_status: Option<QpStatus>,
     /// Active-set iterations.
     pub qp_iterations: u32,
+    /// When the iteration cap stopped the QP (`qp_status` IterationLimit): an
+    /// upper bound on how far the applied U's cost is above the optimum's,
+    /// the Frank-Wolfe gap of the feasible iterate (see `optimality_gap`).
+    /// 0 when the QP was solved to tolerance, and when none was solved
+    /// (`qp_status` None: the set-points are a hold's, not a QP's).
+    pub qp_gap: f64,
     /// The active set of U*.
     pub active_set: [Bound; QP_SIZE],
     /// Gauss-Newton iterations.

@@ -61,6 +61,7 @@ impl Controller {
                 status: STATUS.with(|s| s.get()),
                 qp_status: None,
                 qp_iterations: 1,
+                qp_gap: 0.0,
                 active_set: [Bound::Free; QP_SIZE],
                 fk_iterations: 1,
             },
