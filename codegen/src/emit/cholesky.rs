@@ -29,7 +29,13 @@
 //!     cannot fail), done by the rotations
 //!     r = √(T_jj² + w_j²), c = r/T_jj, s = w_j/T_jj,
 //!     T_ij ← (T_ij + s w_i)·(T_jj/r), w_i ← c w_i − s T_ij
-//!     (two divisions per column, none per entry).
+//!     (two divisions per column, none per entry);
+//!   - the solve after a join starts from the last forward substitution
+//!     y = L_F⁻¹ r_F: the right-hand side only changed by H_{F,i} x_i (i
+//!     left the fixed set at x_i), and the joined row l solves
+//!     L_F l = H_{F,i}, so y ← y + x_i l, and the new last entry is
+//!     (r_i − l·y)/L_kk (`FreeFactor::solve_after_join`; any leave or
+//!     refactor since the last solve makes it solve afresh).
 //!
 //! Pivots must exceed 1e-14 · max_F |H_kk| (the reference's floor). The
 //! decisions are the reference's except in one case: pivots depend on the
