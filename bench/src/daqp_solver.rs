@@ -17,7 +17,7 @@
 //! load: on a shared machine it moves much less than the ratio of medians
 //! taken minutes apart.
 
-use crate::{Contender, Replay, Timings};
+use crate::{Contender, Replay, Timings, DAQP_KEYS};
 use cdpr_reference::qp::{Bound, BoxQp};
 use nalgebra::DVector;
 use std::time::Instant;
@@ -127,15 +127,15 @@ pub fn time(
         }
     }
     let (key, label, how) = match (start, primal_tol > 0.0) {
-        (Start::Warm, false) => ("daqp_warm_qp", "DAQP warm", "from the recorded warm start"),
-        (Start::Cold, false) => ("daqp_cold_qp", "DAQP cold", "from nothing active"),
+        (Start::Warm, false) => (DAQP_KEYS[0], "DAQP warm", "from the recorded warm start"),
+        (Start::Cold, false) => (DAQP_KEYS[1], "DAQP cold", "from nothing active"),
         (Start::Warm, true) => (
-            "daqp_warm_tight_qp",
+            DAQP_KEYS[2],
             "DAQP warm, tight",
             "from the recorded warm start",
         ),
         (Start::Cold, true) => (
-            "daqp_cold_tight_qp",
+            DAQP_KEYS[3],
             "DAQP cold, tight",
             "from nothing active",
         ),

@@ -484,3 +484,11 @@ pub const WITH_OSQP: bool = cfg!(feature = "osqp");
 
 /// Whether DAQP is compiled in.
 pub const WITH_DAQP: bool = cfg!(feature = "daqp");
+
+/// The DAQP contenders' keys: warm, cold, warm with tight tolerance, cold with tight tolerance.
+pub const DAQP_KEYS: [&str; 4] = [
+    "daqp_warm_qp",
+    "daqp_cold_qp",
+    "daqp_warm_tight_qp",
+    "daqp_cold_tight_qp",
+];

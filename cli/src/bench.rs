@@ -96,12 +96,7 @@ pub fn run(o: &Options) -> ExitCode {
             map.insert("osqp_note".into(), json!("built without the `osqp` feature: cargo run --release --features osqp --bin cdpr -- bench"));
         }
         if !cdpr_bench::WITH_DAQP {
-            for k in [
-                "daqp_warm_qp",
-                "daqp_cold_qp",
-                "daqp_warm_tight_qp",
-                "daqp_cold_tight_qp",
-            ] {
+            for k in cdpr_bench::DAQP_KEYS {
                 for s in ["median", "p99", "max"] {
                     map.insert(format!("{k}_ns_{s}"), Value::Null);
                 }

@@ -2323,12 +2323,12 @@ impl FreeFactor {
         *r = solve_factored(&self.l, &self.inv, r);
     }
     /// The unrolled factor is redone for every free set, so no forward substitution carries over: the caller solves afresh.
-    const REUSES_FORWARD: bool = false;
     fn solve_after_join(
         &mut self,
+        _hessian: &[[f64; QP_SIZE]; QP_SIZE],
+        _gradient: &[f64; QP_SIZE],
+        _x: &[f64; QP_SIZE],
         _joined: usize,
-        _x_joined: f64,
-        _r_joined: f64,
         _r: &mut [f64; QP_SIZE],
     ) -> bool {
         false
@@ -2405,8 +2405,8 @@ fn solve_qp(
     let mut first = true;
     let mut iterations = 0u32;
     let mut factor = FreeFactor::new();
-    // The variable the last iteration dropped and the bound it was fixed at.
-    let mut joined: Option<(usize, f64)> = None;
+    // The variable the last iteration dropped (still at the bound it was fixed at).
+    let mut joined: Option<usize> = None;
     let status = loop {
         if iterations >= QP_MAX_ITERATIONS {
             break QpStatus::IterationLimit;
@@ -2423,35 +2423,23 @@ fn solve_qp(
         }
         // The subproblem's optimum U*_F (eq. 12) in the free entries of `target`, the fixed ones at their bound. After a drop, from the last solve's forward substitution (`FreeFactor::solve_after_join`): only the dropped variable's row of the right-hand side is new.
         let mut target = x;
-        let reused = match joined.take() {
-            Some((i, x_i)) if FreeFactor::REUSES_FORWARD => {
-                let mut r_i = d.get(i).map_or(0.0, |d_i| -d_i);
-                if let Some(h_i) = h.get(i) {
-                    for ((&h_ij, &fj), &xj) in h_i.iter().zip(free.iter()).zip(x.iter())
-                    {
-                        if !fj {
-                            r_i -= h_ij * xj;
-                        }
-                    }
-                }
-                factor.solve_after_join(i, x_i, r_i, &mut target)
-            }
-            _ => false,
-        };
+        let reused = joined
+            .take()
+            .is_some_and(|i| factor.solve_after_join(h, d, &x, i, &mut target));
         if !reused {
-            // −d_F − H_{F,A} U_A, column by fixed column (H is symmetric, so column j is row j, contiguous).
-            let mut rhs = d.map(|di| -di);
+            // Right-hand side −d_F − H_{F,A} U_A, column by fixed column (H is symmetric, so column j is row j, contiguous); fixed rows keep their bound.
+            target = d.map(|di| -di);
             for ((h_j, &fj), &xj) in h.iter().zip(free.iter()).zip(x.iter()) {
                 if fj {
                     continue;
                 }
-                for (r, &h_ij) in rhs.iter_mut().zip(h_j.iter()) {
+                for (r, &h_ij) in target.iter_mut().zip(h_j.iter()) {
                     *r -= h_ij * xj;
                 }
             }
-            for ((t, &fi), &r) in target.iter_mut().zip(free.iter()).zip(rhs.iter()) {
-                if fi {
-                    *t = r;
+            for ((r, &fi), &xi) in target.iter_mut().zip(free.iter()).zip(x.iter()) {
+                if !fi {
+                    *r = xi;
                 }
             }
             factor.solve(&mut target);
@@ -2579,9 +2567,9 @@ fn solve_qp(
         match worst {
             None => break QpStatus::Optimal,
             Some((i, _)) => {
-                if let (Some(wi), Some(&xi)) = (working.get_mut(i), x.get(i)) {
+                if let Some(wi) = working.get_mut(i) {
                     *wi = Bound::Free;
-                    joined = Some((i, xi));
+                    joined = Some(i);
                 }
             }
         }

@@ -1983,8 +1983,6 @@ struct FreeFactor {
 }
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl FreeFactor {
-    /// A join is solved from the last forward substitution (`solve_after_join`).
-    const REUSES_FORWARD: bool = true;
     /// No factor yet.
     fn new() -> Self {
         FreeFactor {
@@ -2292,18 +2290,20 @@ impl FreeFactor {
     }
     /// The solve that follows a drop, from the last one's forward
     /// substitution: when the only change since that `solve` is that
-    /// variable i joined as the last row k, fixed until then at x_i, the
-    /// right-hand side changed by r_F ← r_F + H_{F,i} x_i, and the joined
-    /// row l solves L_F l = H_{F,i}, so L⁻¹ r_F ← s + x_i l without a
-    /// forward substitution; row k's entry is (r_i − l·s)/L_kk from `r_joined`,
-    /// the new right-hand side's entry of i. Returns false, doing nothing,
-    /// when the last forward substitution does not fit (anything else
-    /// changed, or the last row is not variable `joined`).
+    /// variable i (`joined`) joined as the last row k, fixed until then at
+    /// x_i, the right-hand side −d_F − H_{F,A} x_A changed by
+    /// r_F ← r_F + H_{F,i} x_i, and the joined row l solves L_F l = H_{F,i},
+    /// so L⁻¹ r_F ← s + x_i l without a forward substitution; row k's entry
+    /// is (r_i − l·s)/L_kk, r_i = −d_i − H_{i,A} x_A. The subproblem's
+    /// optimum goes into the free entries of r. Returns false, doing
+    /// nothing, when the last forward substitution does not fit (anything
+    /// else changed, or the last row is not variable `joined`).
     fn solve_after_join(
         &mut self,
+        hessian: &[[f64; QP_SIZE]; QP_SIZE],
+        gradient: &[f64; QP_SIZE],
+        x: &[f64; QP_SIZE],
         joined: usize,
-        x_joined: f64,
-        r_joined: f64,
         r: &mut [f64; QP_SIZE],
     ) -> bool {
         let k = self.forward_rows;
@@ -2312,9 +2312,21 @@ impl FreeFactor {
         {
             return false;
         }
+        let (Some(h_i), Some(&d_i), Some(&x_joined)) = (
+            hessian.get(joined),
+            gradient.get(joined),
+            x.get(joined),
+        ) else {
+            return false;
+        };
+        let mut v = -d_i;
+        for ((&h_ij, &f_j), &x_j) in h_i.iter().zip(self.free.iter()).zip(x.iter()) {
+            if !f_j {
+                v -= h_ij * x_j;
+            }
+        }
         let mut s = self.forward;
         let row = &self.l[k];
-        let mut v = r_joined;
         for (s_a, &l_a) in s.iter_mut().zip(row.iter()).take(k) {
             *s_a += x_joined * l_a;
             v -= l_a * *s_a;
@@ -2422,8 +2434,8 @@ fn solve_qp(
     let mut first = true;
     let mut iterations = 0u32;
     let mut factor = FreeFactor::new();
-    // The variable the last iteration dropped and the bound it was fixed at.
-    let mut joined: Option<(usize, f64)> = None;
+    // The variable the last iteration dropped (still at the bound it was fixed at).
+    let mut joined: Option<usize> = None;
     let status = loop {
         if iterations >= QP_MAX_ITERATIONS {
             break QpStatus::IterationLimit;
@@ -2440,35 +2452,23 @@ fn solve_qp(
         }
         // The subproblem's optimum U*_F (eq. 12) in the free entries of `target`, the fixed ones at their bound. After a drop, from the last solve's forward substitution (`FreeFactor::solve_after_join`): only the dropped variable's row of the right-hand side is new.
         let mut target = x;
-        let reused = match joined.take() {
-            Some((i, x_i)) if FreeFactor::REUSES_FORWARD => {
-                let mut r_i = d.get(i).map_or(0.0, |d_i| -d_i);
-                if let Some(h_i) = h.get(i) {
-                    for ((&h_ij, &fj), &xj) in h_i.iter().zip(free.iter()).zip(x.iter())
-                    {
-                        if !fj {
-                            r_i -= h_ij * xj;
-                        }
-                    }
-                }
-                factor.solve_after_join(i, x_i, r_i, &mut target)
-            }
-            _ => false,
-        };
+        let reused = joined
+            .take()
+            .is_some_and(|i| factor.solve_after_join(h, d, &x, i, &mut target));
         if !reused {
-            // −d_F − H_{F,A} U_A, column by fixed column (H is symmetric, so column j is row j, contiguous).
-            let mut rhs = d.map(|di| -di);
+            // Right-hand side −d_F − H_{F,A} U_A, column by fixed column (H is symmetric, so column j is row j, contiguous); fixed rows keep their bound.
+            target = d.map(|di| -di);
             for ((h_j, &fj), &xj) in h.iter().zip(free.iter()).zip(x.iter()) {
                 if fj {
                     continue;
                 }
-                for (r, &h_ij) in rhs.iter_mut().zip(h_j.iter()) {
+                for (r, &h_ij) in target.iter_mut().zip(h_j.iter()) {
                     *r -= h_ij * xj;
                 }
             }
-            for ((t, &fi), &r) in target.iter_mut().zip(free.iter()).zip(rhs.iter()) {
-                if fi {
-                    *t = r;
+            for ((r, &fi), &xi) in target.iter_mut().zip(free.iter()).zip(x.iter()) {
+                if !fi {
+                    *r = xi;
                 }
             }
             factor.solve(&mut target);
@@ -2596,9 +2596,9 @@ fn solve_qp(
         match worst {
             None => break QpStatus::Optimal,
             Some((i, _)) => {
-                if let (Some(wi), Some(&xi)) = (working.get_mut(i), x.get(i)) {
+                if let Some(wi) = working.get_mut(i) {
                     *wi = Bound::Free;
-                    joined = Some((i, xi));
+                    joined = Some(i);
                 }
             }
         }

@@ -175,9 +175,14 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
             }
 
             /// The unrolled factor is redone for every free set, so no forward substitution carries over: the caller solves afresh.
-            const REUSES_FORWARD: bool = false;
-
-            fn solve_after_join(&mut self, _joined: usize, _x_joined: f64, _r_joined: f64, _r: &mut [f64; QP_SIZE]) -> bool {
+            fn solve_after_join(
+                &mut self,
+                _hessian: &[[f64; QP_SIZE]; QP_SIZE],
+                _gradient: &[f64; QP_SIZE],
+                _x: &[f64; QP_SIZE],
+                _joined: usize,
+                _r: &mut [f64; QP_SIZE],
+            ) -> bool {
                 false
             }
         }

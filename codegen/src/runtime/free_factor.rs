@@ -25,9 +25,6 @@ pub(crate) struct FreeFactor {
 }
 
 impl FreeFactor {
-    /// A join is solved from the last forward substitution (`solve_after_join`).
-    pub(crate) const REUSES_FORWARD: bool = true;
-
     /// No factor yet.
     pub(crate) fn new() -> Self {
         FreeFactor {
@@ -339,18 +336,20 @@ impl FreeFactor {
 
     /// The solve that follows a drop, from the last one's forward
     /// substitution: when the only change since that `solve` is that
-    /// variable i joined as the last row k, fixed until then at x_i, the
-    /// right-hand side changed by r_F ← r_F + H_{F,i} x_i, and the joined
-    /// row l solves L_F l = H_{F,i}, so L⁻¹ r_F ← s + x_i l without a
-    /// forward substitution; row k's entry is (r_i − l·s)/L_kk from `r_joined`,
-    /// the new right-hand side's entry of i. Returns false, doing nothing,
-    /// when the last forward substitution does not fit (anything else
-    /// changed, or the last row is not variable `joined`).
+    /// variable i (`joined`) joined as the last row k, fixed until then at
+    /// x_i, the right-hand side −d_F − H_{F,A} x_A changed by
+    /// r_F ← r_F + H_{F,i} x_i, and the joined row l solves L_F l = H_{F,i},
+    /// so L⁻¹ r_F ← s + x_i l without a forward substitution; row k's entry
+    /// is (r_i − l·s)/L_kk, r_i = −d_i − H_{i,A} x_A. The subproblem's
+    /// optimum goes into the free entries of r. Returns false, doing
+    /// nothing, when the last forward substitution does not fit (anything
+    /// else changed, or the last row is not variable `joined`).
     pub(crate) fn solve_after_join(
         &mut self,
+        hessian: &[[f64; QP_SIZE]; QP_SIZE],
+        gradient: &[f64; QP_SIZE],
+        x: &[f64; QP_SIZE],
         joined: usize,
-        x_joined: f64,
-        r_joined: f64,
         r: &mut [f64; QP_SIZE],
     ) -> bool {
         let k = self.forward_rows;
@@ -359,9 +358,19 @@ impl FreeFactor {
         {
             return false;
         }
+        let (Some(h_i), Some(&d_i), Some(&x_joined)) =
+            (hessian.get(joined), gradient.get(joined), x.get(joined))
+        else {
+            return false;
+        };
+        let mut v = -d_i;
+        for ((&h_ij, &f_j), &x_j) in h_i.iter().zip(self.free.iter()).zip(x.iter()) {
+            if !f_j {
+                v -= h_ij * x_j;
+            }
+        }
         let mut s = self.forward;
         let row = &self.l[k];
-        let mut v = r_joined;
         for (s_a, &l_a) in s.iter_mut().zip(row.iter()).take(k) {
             *s_a += x_joined * l_a;
             v -= l_a * *s_a;

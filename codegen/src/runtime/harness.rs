@@ -273,7 +273,8 @@ mod tests {
             let Some(i) = (0..QP_SIZE).find(|&i| !free[i]) else {
                 continue;
             };
-            // r_F = g_F − H_{F,A} x_A: the subproblem's right-hand side with A fixed at x_A.
+            // r_F = g_F − H_{F,A} x_A: the subproblem's right-hand side with A fixed at x_A (the solver's −d_F − H_{F,A} x_A, d = −g).
+            let d = g.map(|v| -v);
             let rhs = |free: &[bool; QP_SIZE]| -> [f64; QP_SIZE] {
                 std::array::from_fn(|a| {
                     g[a] - (0..QP_SIZE)
@@ -286,7 +287,7 @@ mod tests {
             factor.sync(&h, &free).expect("positive definite");
             let mut untouched = rhs(&free);
             assert!(
-                !factor.solve_after_join(i, x[i], 0.0, &mut untouched),
+                !factor.solve_after_join(&h, &d, &x, i, &mut untouched),
                 "reused before any solve"
             );
             let mut t = rhs(&free);
@@ -297,13 +298,13 @@ mod tests {
             let other = (i + 1) % QP_SIZE;
             let mut probe = r;
             assert!(
-                !factor.solve_after_join(other, x[i], r[i], &mut probe),
+                !factor.solve_after_join(&h, &d, &x, other, &mut probe),
                 "reused for another variable"
             );
             assert_eq!(probe, r, "a refused reuse wrote");
             let mut t = x;
             cases += 1;
-            if !factor.solve_after_join(i, x[i], r[i], &mut t) {
+            if !factor.solve_after_join(&h, &d, &x, i, &mut t) {
                 continue; // refactored (the floor rose): no forward substitution to reuse
             }
             reused += 1;
@@ -329,7 +330,7 @@ mod tests {
                 factor.sync(&h, &free).expect("positive definite");
                 let mut t = x;
                 assert!(
-                    !factor.solve_after_join(i, x[i], r[i], &mut t),
+                    !factor.solve_after_join(&h, &d, &x, i, &mut t),
                     "reused after a leave"
                 );
             }
