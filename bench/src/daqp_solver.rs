@@ -134,11 +134,7 @@ pub fn time(
             "DAQP warm, tight",
             "from the recorded warm start",
         ),
-        (Start::Cold, true) => (
-            DAQP_KEYS[3],
-            "DAQP cold, tight",
-            "from nothing active",
-        ),
+        (Start::Cold, true) => (DAQP_KEYS[3], "DAQP cold, tight", "from nothing active"),
     };
     let tol = if primal_tol > 0.0 {
         format!("primal_tol {primal_tol:e}")
