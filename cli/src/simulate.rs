@@ -64,27 +64,87 @@ pub struct PlantChoice {
     pub described: String,
 }
 
+/// The realistic plant's hardware: [`Hardware::typical`], never less delay
+/// or filtering than the description `declared` for its own drives, and
+/// whatever `plant.realistic` gives instead.
+pub fn realistic_hardware(
+    section: &cdpr_codegen::validate::PlantSection,
+    declared: &cdpr_simulator::plant::Hardware,
+    dt: f64,
+) -> cdpr_simulator::plant::Hardware {
+    use cdpr_simulator::plant::{Hardware, RelaxationBranch, MAX_BRANCHES};
+    let mut h = Hardware::typical();
+    let given = section.realistic.clone().unwrap_or_default();
+    match given.actuation_delay {
+        Some(d) => h.set_delay(d, dt),
+        None if declared.delay(dt) > h.delay(dt) => {
+            h.delay_periods = declared.delay_periods;
+            h.delay_extra = declared.delay_extra;
+        }
+        None => {}
+    }
+    h.load_pin_filter = given
+        .load_pin_filter
+        .unwrap_or(h.load_pin_filter.max(declared.load_pin_filter));
+    if given.rotor_inertia == Some(0.0) {
+        h.drive = None;
+    } else if let Some(drive) = h.drive.as_mut() {
+        drive.rotor_inertia = given.rotor_inertia.unwrap_or(drive.rotor_inertia);
+        drive.torque_limit = given.torque_limit.unwrap_or(drive.torque_limit);
+        drive.viscous_friction = given.viscous_friction.unwrap_or(drive.viscous_friction);
+        drive.coulomb_friction = given.coulomb_friction.unwrap_or(drive.coulomb_friction);
+    }
+    if let Some(creep) = &given.creep {
+        h.relaxation = [None; MAX_BRANCHES];
+        for (slot, b) in h.relaxation.iter_mut().zip(creep) {
+            *slot = Some(RelaxationBranch {
+                fraction: b.fraction,
+                time_constant: b.time_constant,
+            });
+        }
+    }
+    h.pulley_radius = given.pulley_radius.unwrap_or(h.pulley_radius);
+    h.load_pin_bias = given.load_pin_bias.unwrap_or(h.load_pin_bias);
+    h
+}
+
+/// The realistic plant's model error: [`ModelError::typical`] with
+/// whatever `plant.model_error` gives instead.
+pub fn realistic_model_error(
+    section: &cdpr_codegen::validate::PlantSection,
+) -> cdpr_simulator::model_error::ModelError {
+    let mut e = cdpr_simulator::model_error::ModelError::typical();
+    if let Some(g) = &section.model_error {
+        let set = |v: &mut f64, given: Option<f64>| *v = given.unwrap_or(*v);
+        set(&mut e.mass, g.mass);
+        set(&mut e.inertia, g.inertia);
+        set(&mut e.center_of_mass, g.center_of_mass);
+        set(&mut e.frame_points, g.frame_points);
+        set(&mut e.platform_points, g.platform_points);
+        set(&mut e.drum_radius, g.drum_radius);
+        set(&mut e.cable_stiffness, g.cable_stiffness);
+        set(&mut e.home, g.homing);
+        e.seed = g.seed.unwrap_or(e.seed);
+    }
+    e
+}
+
 /// The realistic plant of `robot` with `params` (the description's plant):
 /// [`Hardware::typical`] (with the declared delay and filter where they are
-/// longer) and [`ModelError::typical`], the integration step checked again
-/// (the cables are stiffer against fast changes).
+/// longer) and [`ModelError::typical`], each overridden where the plant
+/// description's `plant.realistic` and `plant.model_error` say otherwise;
+/// the integration step checked again (the cables are stiffer against fast
+/// changes).
 pub fn realistic_choice(
     robot: &Robot,
     params: &PlantParams,
+    section: &cdpr_codegen::validate::PlantSection,
     given_step: Option<f64>,
 ) -> Result<PlantChoice, String> {
-    use cdpr_simulator::model_error::{realistic_plant, ModelError};
-    use cdpr_simulator::plant::Hardware;
-    // Typical hardware, but never less delay or filtering than the
-    // description declares for its own drives.
-    let mut hardware = Hardware::typical();
-    let declared = &params.hardware;
-    if declared.delay(robot.mpc.dt) > hardware.delay(robot.mpc.dt) {
-        hardware.delay_periods = declared.delay_periods;
-        hardware.delay_extra = declared.delay_extra;
-    }
-    hardware.load_pin_filter = hardware.load_pin_filter.max(declared.load_pin_filter);
-    let setup = realistic_plant(robot, params, hardware.clone(), &ModelError::typical());
+    use cdpr_simulator::model_error::realistic_plant;
+    let hardware = realistic_hardware(section, &params.hardware, robot.mpc.dt);
+    let error = realistic_model_error(section);
+    let setup = realistic_plant(robot, params, hardware.clone(), &error);
     let min_step = robot.mpc.dt / cdpr_codegen::validate::MAX_SUBSTEPS_PER_PERIOD;
     let params = cdpr_simulator::integration::with_integration_step(
         &setup.robot,
@@ -98,9 +158,33 @@ pub fn realistic_choice(
         fidelity: Fidelity::Realistic,
         robot: setup.robot,
         described: format!(
-            "realistic plant: {:.1} ms measurement-to-actuation delay, drives with inertia, friction and torque limit, cable creep and hysteresis, {:.0} mm pulleys, load pins with {:.0} N bias and a {:.1} ms filter; model error: {}",
+            "realistic plant: {:.1} ms measurement-to-actuation delay, {}, {}, {}, load pins with {:.0} N bias and a {:.1} ms filter; model error: {}",
             1e3 * delay,
-            1e3 * hardware.pulley_radius,
+            match &hardware.drive {
+                Some(d) => format!(
+                    "drives with inertia ({:.3e} kg m²), friction and a {:.0} N m torque limit",
+                    d.rotor_inertia, d.torque_limit
+                ),
+                None => "ideal velocity-source winches".into(),
+            },
+            {
+                let branches: Vec<String> = hardware
+                    .relaxation
+                    .iter()
+                    .flatten()
+                    .map(|b| format!("{} EA in {} s", b.fraction, b.time_constant))
+                    .collect();
+                if branches.is_empty() {
+                    "linearly elastic cables".to_string()
+                } else {
+                    format!("cable creep and hysteresis ({})", branches.join(", "))
+                }
+            },
+            if hardware.pulley_radius > 0.0 {
+                format!("{:.0} mm pulleys", 1e3 * hardware.pulley_radius)
+            } else {
+                "fixed drawing points".into()
+            },
             hardware.load_pin_bias,
             1e3 * hardware.load_pin_filter,
             setup.drawn
@@ -322,6 +406,7 @@ pub fn run_simulation(o: &Options) -> ExitCode {
         return ExitCode::FAILURE;
     };
     let given_step = plant_checked.plant.integration_step;
+    let plant_section = plant_checked.plant.clone();
     let plant_robot = plant_checked.robot;
     if plant_robot.cable_count() != robot.cable_count() || plant_robot.motion != robot.motion {
         errln!("error: the plant has {} cables ({:?}), the controller {} ({:?}); expected the same robot with other parameters", plant_robot.cable_count(), plant_robot.motion, robot.cable_count(), robot.motion);
@@ -336,7 +421,7 @@ pub fn run_simulation(o: &Options) -> ExitCode {
     let mut plants = Vec::new();
     for &f in fidelity.plants() {
         plants.push(match f {
-            Fidelity::Realistic => match realistic_choice(&plant_robot, &plant_params, given_step) {
+            Fidelity::Realistic => match realistic_choice(&plant_robot, &plant_params, &plant_section, given_step) {
                 Ok(c) => c,
                 Err(e) => {
                     errln!("{e}");
@@ -422,7 +507,8 @@ pub fn run_simulation(o: &Options) -> ExitCode {
         v["plant"] = json!(plant.fidelity.label());
         v["plant_description"] = json!(plant.described);
         if !o.json {
-            if plants.len() > 1 {
+            // The exact plant alone needs no introduction; any realistic one does.
+            if plants.len() > 1 || plant.fidelity == Fidelity::Realistic {
                 outln!("{}", plant.described);
             }
             print_summary(

@@ -636,6 +636,63 @@ fn simulate_with_a_plant_file_and_its_errors() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// `plant.realistic` and `plant.model_error` in a plant file: the realistic
+/// plant the user asked for, said so beside the results, and another run.
+#[test]
+fn a_realistic_plant_of_ones_own() {
+    let dir = std::env::temp_dir().join(format!("cdpr-realistic-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let own = dir.join("own.yaml");
+    std::fs::write(
+        &own,
+        "plant:\n  realistic:\n    actuation_delay: 0.004\n    rotor_inertia: 0\n    creep: []\n    pulley_radius: 0\n  model_error:\n    frame_points: 0.002\n    seed: 3\n",
+    )
+    .unwrap();
+    let run = |plant: Option<&str>| {
+        let mut args = vec![
+            "simulate",
+            "robots/planar4.yaml",
+            "--scenario",
+            "pick-and-place",
+            "--fidelity",
+            "realistic",
+            "--json",
+        ];
+        if let Some(p) = plant {
+            args.extend(["--plant", p]);
+        }
+        let (code, out, err) = cdpr(&args);
+        assert_eq!(code, 0, "{err}");
+        serde_json::from_str::<Value>(&out).unwrap()
+    };
+    let own_run = run(Some(own.to_str().unwrap()));
+    let described = own_run["plant_description"].as_str().unwrap();
+    for part in [
+        "4.0 ms measurement-to-actuation delay",
+        "ideal velocity-source winches",
+        "linearly elastic cables",
+        "fixed drawing points",
+        "drawing points 2.0 mm",
+        "(seed 3)",
+    ] {
+        assert!(described.contains(part), "{part} not in {described}");
+    }
+    assert_eq!(own_run["tension_limit_violations"], 0, "{own_run}");
+    assert_eq!(own_run["fault_steps"], 0, "{own_run}");
+    let typical = run(None);
+    let described = typical["plant_description"].as_str().unwrap();
+    assert!(
+        described.contains("cable creep and hysteresis (0.35 EA in 1.6 s, 0.4 EA in 640 s)")
+            && described.contains("(seed 7)"),
+        "{described}"
+    );
+    assert_ne!(
+        own_run["max_translation_error_m"],
+        typical["max_translation_error_m"]
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// The fault campaign from the command line: every case, its reaction, and
 /// the worst QP iteration count and step time against the cap.
 #[test]

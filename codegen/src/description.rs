@@ -175,7 +175,7 @@ pub fn help(path: &str) -> &'static str {
         "forward_kinematics.residual_limit" => "the largest cable-length residual in m taken as consistent, a number > 0 (default 0.01)",
         "generator" => "a mapping of code-generation options: kernels",
         "generator.kernels" => "`auto` (default: unrolled up to 4 QP variables, loops above), `unrolled` or `loops`",
-        "plant" => "a mapping of the simulated plant's parameters: cable_stiffness, cable_damping, integration_step, winch_time_constant, max_motor_acceleration, encoder_counts_per_revolution, load_pin_noise, seed",
+        "plant" => "a mapping of the simulated plant's parameters: cable_stiffness, cable_damping, integration_step, winch_time_constant, max_motor_acceleration, encoder_counts_per_revolution, load_pin_noise, seed, and the realistic plant's realistic and model_error",
         "plant.cable_stiffness" => "the plant's cable stiffness EA in N, a number > 0 (default: drives.cable_stiffness)",
         "plant.cable_damping" => "the plant's cable damping in N s/m, a number >= 0 (default: drives.cable_damping)",
         "plant.integration_step" => "the plant's RK4 step in s, a number > 0, at most mpc.dt and at least mpc.dt / 1e4 (default 2e-4, shorter where the stiffest cable mode needs it; the simulator refuses a step too long for that mode)",
@@ -184,7 +184,7 @@ pub fn help(path: &str) -> &'static str {
         "plant.encoder_counts_per_revolution" => "the plant's encoder resolution, a number > 0 (default 16384)",
         "plant.load_pin_noise" => "the standard deviation of the plant's load-pin noise in N, a number >= 0 (default 0.5)",
         "plant.seed" => "the seed of the plant's sensor noise, a whole number (default 1)",
-        _ => "a value this field accepts",
+        other => crate::plant_section::help(other).unwrap_or("a value this field accepts"),
     }
 }
 
@@ -226,6 +226,8 @@ const PLANT: &[Field] = &[
     optional("encoder_counts_per_revolution"),
     optional("load_pin_noise"),
     optional("seed"),
+    optional("realistic"),
+    optional("model_error"),
 ];
 const PLATFORM: &[Field] = &[
     required("mass"),
@@ -351,6 +353,8 @@ pub struct RawDescription {
     pub plant_encoder_counts: Num,
     pub plant_load_pin_noise: Num,
     pub plant_seed: Count,
+    pub plant_realistic: Option<crate::plant_section::RealisticSection>,
+    pub plant_model_error: Option<crate::plant_section::ModelErrorSection>,
     pub kernels: Option<Spanned<KernelForm>>,
 }
 
@@ -495,6 +499,12 @@ pub fn decode(root: &Node, report: &mut Reporter) -> RawDescription {
         raw.plant_encoder_counts = field_number(&mut dec, &p, "encoder_counts_per_revolution");
         raw.plant_load_pin_noise = field_number(&mut dec, &p, "load_pin_noise");
         raw.plant_seed = field_count(&mut dec, &p, "seed");
+        raw.plant_realistic = p
+            .get("realistic")
+            .and_then(|n| crate::plant_section::decode_realistic(&mut dec, n));
+        raw.plant_model_error = p
+            .get("model_error")
+            .and_then(|n| crate::plant_section::decode_model_error(&mut dec, n));
     }
     if let Some(g) = top
         .get("generator")

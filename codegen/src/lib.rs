@@ -34,6 +34,7 @@ pub mod description;
 pub mod diagnostics;
 pub mod emit;
 pub mod limits;
+pub mod plant_section;
 pub mod regen;
 mod runtime;
 pub mod schema;

@@ -41,6 +41,7 @@
 //! | `plant.load_pin_noise` | 0 | 1e6 | N |
 //! | `mpc.disturbance_gain` | 0 | 1 | — |
 //! | `mpc.dt / plant.integration_step` | 1 | 1e4 | — |
+//! | `plant.realistic.*`, `plant.model_error.*` | as [`crate::plant_section::limit`] says | | |
 //!
 //! Besides: whole numbers (horizons, iteration caps, the seed) at most
 //! [`MAX_COUNT`]; a number whose magnitude is below the smallest normal
@@ -108,7 +109,7 @@ pub fn of(path: &str) -> Option<Limit> {
         "plant.max_motor_acceleration" => limit(1e-3, 1e8, "rad/s²"),
         "plant.load_pin_noise" => limit(0.0, 1e6, "N"),
         "mpc.disturbance_gain" => limit(0.0, 1.0, ""),
-        _ => return None,
+        other => return crate::plant_section::limit(other),
     })
 }
 

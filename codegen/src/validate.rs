@@ -81,20 +81,27 @@ impl Rules<'_> {
         }
     }
 
-    fn non_negative(&mut self, v: &Option<Spanned<f64>>, path: &str) {
-        if let Some(s) = v {
-            if s.value < 0.0 {
+    /// Whether `v` is absent or passed (so that a rule built on it runs
+    /// only on a value already accepted: one message per wrong value).
+    fn non_negative(&mut self, v: &Option<Spanned<f64>>, path: &str) -> bool {
+        match v {
+            Some(s) if s.value < 0.0 => {
                 self.wrong(s.mark, path, format!("is {}", fmt_num(s.value)));
-            } else {
-                self.in_limits(s, path);
+                false
             }
+            Some(s) => self.in_limits(s, path),
+            None => true,
         }
     }
 
-    /// The value inside the range [`limits::of`] gives its field.
-    fn in_limits(&mut self, s: &Spanned<f64>, path: &str) {
-        if let Some(why) = limits::of(path).and_then(|l| limits::violation(s.value, l)) {
-            self.wrong(s.mark, path, why);
+    /// The value inside the range [`limits::of`] gives its field (whether it is).
+    fn in_limits(&mut self, s: &Spanned<f64>, path: &str) -> bool {
+        match limits::of(path).and_then(|l| limits::violation(s.value, l)) {
+            Some(why) => {
+                self.wrong(s.mark, path, why);
+                false
+            }
+            None => true,
         }
     }
 
@@ -287,8 +294,8 @@ pub fn build(
         (&raw.velocity_time_constant, "drives.velocity_time_constant"),
         (&raw.load_pin_filter, "drives.load_pin_filter"),
     ] {
-        r.non_negative(v, path);
-        if let (Some(t), Some(dt)) = (v, &dt) {
+        let accepted = r.non_negative(v, path);
+        if let (true, Some(t), Some(dt)) = (accepted, v, &dt) {
             let periods = t.value / dt.value;
             if dt.value > 0.0 && periods > MAX_TIMING_PERIODS {
                 r.wrong(
@@ -790,27 +797,7 @@ pub fn check_model(robot: &Robot, raw: &RawDescription, report: &mut Reporter) -
     margin.filter(|m| *m >= 0.0)
 }
 
-/// The simulated plant's parameters as the description gives them (`plant:`;
-/// `None` where it does not). Only the simulator reads them.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct PlantSection {
-    /// EA, N.
-    pub cable_stiffness: Option<f64>,
-    /// N s/m.
-    pub cable_damping: Option<f64>,
-    /// s.
-    pub integration_step: Option<f64>,
-    /// s.
-    pub winch_time_constant: Option<f64>,
-    /// rad/s².
-    pub max_motor_acceleration: Option<f64>,
-    /// Counts per motor revolution.
-    pub encoder_counts_per_revolution: Option<f64>,
-    /// N.
-    pub load_pin_noise: Option<f64>,
-    /// Noise seed.
-    pub seed: Option<u64>,
-}
+pub use crate::plant_section::PlantSection;
 
 /// The `plant:` section of a validated description.
 pub fn plant_section(raw: &RawDescription) -> PlantSection {
@@ -824,5 +811,7 @@ pub fn plant_section(raw: &RawDescription) -> PlantSection {
         encoder_counts_per_revolution: v(&raw.plant_encoder_counts),
         load_pin_noise: v(&raw.plant_load_pin_noise),
         seed: raw.plant_seed.as_ref().map(|s| s.value as u64),
+        realistic: raw.plant_realistic.clone(),
+        model_error: raw.plant_model_error.clone(),
     }
 }

@@ -1,5 +1,6 @@
-# Drive timings the controller cannot compensate: a negative delay, and a
-# load-pin filter of 20 control periods (at most 10).
+# Drive timings the controller cannot compensate: a negative delay, a lag
+# far outside its range (one message, not two) and a load-pin filter of 20
+# control periods (at most 10).
 name: planar4
 motion: planar
 gravity: [0, -9.81]
@@ -26,4 +27,5 @@ drives:
   drum_radius: 0.03
   gear_ratio: 10
   actuation_delay: -0.01
+  velocity_time_constant: 1e300   # one message (its range), not a second one counting periods
   load_pin_filter: 0.2

@@ -137,18 +137,25 @@ impl Hardware {
     /// `drives.load_pin_filter`, what its controller compensates): the
     /// exact plant of that description has them and nothing else.
     pub fn declared(timing: &cdpr_reference::robot::DriveTiming, dt: f64) -> Hardware {
-        let d = timing.actuation_delay.max(0.0);
+        let mut h = Hardware {
+            load_pin_filter: timing.load_pin_filter.max(0.0),
+            ..Hardware::IDEAL
+        };
+        h.set_delay(timing.actuation_delay, dt);
+        h
+    }
+
+    /// The delay set to `seconds` for a control period of `dt`: whole
+    /// periods plus the rest (at most 10⁶ periods).
+    pub fn set_delay(&mut self, seconds: f64, dt: f64) {
+        let d = seconds.max(0.0);
         let periods = if dt > 0.0 {
             (d / dt + 1e-9).floor().clamp(0.0, 1e6)
         } else {
             0.0
         };
-        Hardware {
-            delay_periods: periods as u32,
-            delay_extra: (d - periods * dt).max(0.0),
-            load_pin_filter: timing.load_pin_filter.max(0.0),
-            ..Hardware::IDEAL
-        }
+        self.delay_periods = periods as u32;
+        self.delay_extra = (d - periods * dt).max(0.0);
     }
 
     /// Whether every effect is off.
