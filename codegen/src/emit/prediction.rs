@@ -50,37 +50,32 @@ pub fn block_coefficients(hp: usize, hc: usize) -> (Vec<Vec<f64>>, Vec<Vec<f64>>
     (alpha, beta)
 }
 
-/// Emit `mpc_qp`.
-pub fn emit(ctx: &Ctx) -> TokenStream {
-    let r = ctx.robot;
-    let (n, m, hp, hc) = (ctx.n, ctx.m, ctx.hp, ctx.hc);
-    let s = 2 * n;
-    let dt = r.mpc.dt;
-    let wp: Vec<f64> = r.mpc.state_weights[..n].to_vec();
-    let wv: Vec<f64> = r.mpc.state_weights[n..].to_vec();
-    let (alpha, beta) = block_coefficients(hp, hc);
-    let rot0 = if ctx.spatial() { 3 } else { n };
+/// What every block of `mpc_qp` is emitted from: the sizes, Δt, the
+/// weights and the integer block coefficients of E.
+struct Blocks<'a> {
+    ctx: &'a Ctx<'a>,
+    n: usize,
+    m: usize,
+    hp: usize,
+    hc: usize,
+    dt: f64,
+    /// K_Y's pose and velocity diagonals.
+    wp: Vec<f64>,
+    wv: Vec<f64>,
+    /// α_kj, β_kj ([`block_coefficients`]).
+    alpha: Vec<Vec<f64>>,
+    beta: Vec<Vec<f64>>,
+    /// The first rotation row of the pose (n for planar motion: none).
+    rot0: usize,
+    /// Whether the state is predicted over a declared delay.
+    ahead: bool,
+}
 
-    let mut body = Vec::new();
-    body.push(comment(
-        "eq. (3): velocity rows of B and v, B_v = Δt M⁻¹W and v_v = Δt M⁻¹(g − Cẋ)",
-    ));
-    if ctx.spatial() {
-        body.push(quote!(let t_inv = angle_rate_inverse(pose)?;));
-    }
-    let dtl = f(dt);
-    for row in 0..n {
-        let rl = u(row);
-        for i in 0..m {
-            let il = u(i);
-            body.push(quote!(b_v[#rl][#il] = #dtl * per_tension[#rl][#il];));
-        }
-        body.push(quote!(v_v[#rl] = #dtl * free_accel[#rl];));
-    }
-    let ahead = cdpr_reference::delay_compensation::prediction_periods(dt, &r.drives.timing) > 0;
-    // T applied to a vector given by a closure over rows.
-    let t_times = |row: usize, of: &dyn Fn(usize) -> TokenStream| -> TokenStream {
-        if row < rot0 {
+impl Blocks<'_> {
+    /// Row `row` of T (twist to pose rate) applied to the vector whose entry
+    /// k is `of(k)`: the identity on positions, T⁻¹'s rows on rotations.
+    fn t_times(&self, row: usize, of: &dyn Fn(usize) -> TokenStream) -> TokenStream {
+        if row < self.rot0 {
             of(row)
         } else {
             let a = u(row - 3);
@@ -94,57 +89,132 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
                 .collect();
             combo(0.0, terms)
         }
-    };
-    if ahead {
-        body.push(comment("The state the first set-point acts on (delay_compensation): y ← A y + B τ_acting + v, PREDICTION_PERIODS times, the model held at the measured pose"));
-        let twist_rows = (0..n).map(|row| {
-            let rl = u(row);
-            let terms = (0..m).map(|i| {
-                let il = u(i);
-                quote!(b_v[#rl][#il] * acting[#il])
-            });
-            quote!(twist[#rl] #(+ #terms)* + v_v[#rl])
-        });
-        let pose_rows: Vec<_> = (0..n)
-            .map(|row| {
-                let rl = u(row);
-                let rate = t_times(row, &|k| {
-                    let kl = u(k);
-                    quote!(twist[#kl])
-                });
-                quote!(pose[#rl] + #dtl * (#rate))
-            })
-            .collect();
-        body.push(quote! {
-            let (mut pose, mut twist) = (*pose, *twist);
-            for _ in 0..PREDICTION_PERIODS {
-                twist = [#(#twist_rows),*];
-                pose = [#(#pose_rows),*];
-            }
-        });
     }
+}
+
+/// Emit `mpc_qp`: each block of eqs. 3-11 in the order they depend on.
+pub fn emit(ctx: &Ctx) -> TokenStream {
+    let r = ctx.robot;
+    let (n, hp, hc) = (ctx.n, ctx.hp, ctx.hc);
+    let (alpha, beta) = block_coefficients(hp, hc);
+    let b = Blocks {
+        ctx,
+        n,
+        m: ctx.m,
+        hp,
+        hc,
+        dt: r.mpc.dt,
+        wp: r.mpc.state_weights[..n].to_vec(),
+        wv: r.mpc.state_weights[n..].to_vec(),
+        alpha,
+        beta,
+        rot0: if ctx.spatial() { 3 } else { n },
+        ahead: cdpr_reference::delay_compensation::prediction_periods(r.mpc.dt, &r.drives.timing)
+            > 0,
+    };
+    let mut body = Vec::new();
+    for block in [
+        velocity_rows,
+        state_over_delay,
+        pose_rows,
+        free_response_errors,
+        weighted_error_sums,
+        gradient,
+        gram_matrices,
+        hessian_blocks,
+        free_velocity,
+    ] {
+        block(&b, &mut body);
+    }
+    items(&b, &body)
+}
+
+/// eq. (3): the velocity rows of B and v.
+fn velocity_rows(b: &Blocks, body: &mut Vec<TokenStream>) {
+    let (n, m) = (b.n, b.m);
+    let dtl = f(b.dt);
+    body.push(comment(
+        "eq. (3): velocity rows of B and v, B_v = Δt M⁻¹W and v_v = Δt M⁻¹(g − Cẋ)",
+    ));
+    if b.ctx.spatial() {
+        body.push(quote!(let t_inv = angle_rate_inverse(pose)?;));
+    }
+    for row in 0..n {
+        let rl = u(row);
+        for i in 0..m {
+            let il = u(i);
+            body.push(quote!(b_v[#rl][#il] = #dtl * per_tension[#rl][#il];));
+        }
+        body.push(quote!(v_v[#rl] = #dtl * free_accel[#rl];));
+    }
+}
+
+/// The state the first set-point acts on, over a declared delay (`delay_compensation`).
+fn state_over_delay(b: &Blocks, body: &mut Vec<TokenStream>) {
+    let (n, m) = (b.n, b.m);
+    let dtl = f(b.dt);
+    if !b.ahead {
+        return;
+    }
+    body.push(comment("The state the first set-point acts on (delay_compensation): y ← A y + B τ_acting + v, PREDICTION_PERIODS times, the model held at the measured pose"));
+    let twist_rows = (0..n).map(|row| {
+        let rl = u(row);
+        let terms = (0..m).map(|i| {
+            let il = u(i);
+            quote!(b_v[#rl][#il] * acting[#il])
+        });
+        quote!(twist[#rl] #(+ #terms)* + v_v[#rl])
+    });
+    let pose_rows: Vec<_> = (0..n)
+        .map(|row| {
+            let rl = u(row);
+            let rate = b.t_times(row, &|k| {
+                let kl = u(k);
+                quote!(twist[#kl])
+            });
+            quote!(pose[#rl] + #dtl * (#rate))
+        })
+        .collect();
+    body.push(quote! {
+        let (mut pose, mut twist) = (*pose, *twist);
+        for _ in 0..PREDICTION_PERIODS {
+            twist = [#(#twist_rows),*];
+            pose = [#(#pose_rows),*];
+        }
+    });
+}
+
+/// eq. (3): the pose rows of B and v, and Tν.
+fn pose_rows(b: &Blocks, body: &mut Vec<TokenStream>) {
+    let (n, m) = (b.n, b.m);
+    let dtl = f(b.dt);
     body.push(comment("eq. (3): pose rows of B and v, P = Δt T B_v and v_p = Δt T v_v, and Tν (T: twist to pose rate)"));
     for row in 0..n {
         let rl = u(row);
         for i in 0..m {
             let il = u(i);
-            let tb = t_times(row, &|k| {
+            let tb = b.t_times(row, &|k| {
                 let kl = u(k);
                 quote!(b_v[#kl][#il])
             });
             body.push(quote!(p[#rl][#il] = #dtl * (#tb);));
         }
-        let tv = t_times(row, &|k| {
+        let tv = b.t_times(row, &|k| {
             let kl = u(k);
             quote!(v_v[#kl])
         });
         body.push(quote!(v_p[#rl] = #dtl * (#tv);));
-        let tn = t_times(row, &|k| {
+        let tn = b.t_times(row, &|k| {
             let kl = u(k);
             quote!(twist[#kl])
         });
         body.push(quote!(t_nu[#rl] = #tn;));
     }
+}
+
+/// eq. (4) with U = 0, minus Y_d: the free response's errors e_k.
+fn free_response_errors(b: &Blocks, body: &mut Vec<TokenStream>) {
+    let (n, hp, dt) = (b.n, b.hp, b.dt);
     body.push(comment(
         "eq. (4) with U = 0, minus Y_d: the free response's error e_k = D_k y + F_k − y_d,k",
     ));
@@ -154,7 +224,7 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
         let ev = format_ident!("e_vel_{}", k);
         let pose_rows = (0..n).map(|row| {
             let rl = u(row);
-            if wp[row] == 0.0 {
+            if b.wp[row] == 0.0 {
                 return quote!(0.0);
             }
             combo(
@@ -170,7 +240,7 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
         let vel_rows = (0..n).map(|row| {
             let rl = u(row);
             let rs = u(n + row);
-            if wv[row] == 0.0 {
+            if b.wv[row] == 0.0 {
                 return quote!(0.0);
             }
             combo(
@@ -187,6 +257,11 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
             let #ev: [f64; DOF] = [#(#vel_rows),*];
         });
     }
+}
+
+/// eqs. (5), (11): the K_Y-weighted error sums of each input block.
+fn weighted_error_sums(b: &Blocks, body: &mut Vec<TokenStream>) {
+    let (n, hp, hc) = (b.n, b.hp, b.hc);
     body.push(comment("eqs. (5), (11): K_Y-weighted error sums of each input block j, Σ_k α_kj e_k^p and Σ_k β_kj e_k^v"));
     for j in 0..hc {
         let sp = format_ident!("s_pose_{}", j);
@@ -196,12 +271,12 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
             let terms: Vec<(f64, TokenStream)> = (1..=hp)
                 .map(|k| {
                     let ep = format_ident!("e_pose_{}", k);
-                    (alpha[k - 1][j], quote!(#ep[#rl]))
+                    (b.alpha[k - 1][j], quote!(#ep[#rl]))
                 })
                 .collect();
             let sum = combo(0.0, terms);
-            let w = f(wp[row]);
-            if wp[row] == 0.0 {
+            let w = f(b.wp[row]);
+            if b.wp[row] == 0.0 {
                 quote!(0.0)
             } else {
                 quote!(#w * (#sum))
@@ -212,12 +287,12 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
             let terms: Vec<(f64, TokenStream)> = (1..=hp)
                 .map(|k| {
                     let ev = format_ident!("e_vel_{}", k);
-                    (beta[k - 1][j], quote!(#ev[#rl]))
+                    (b.beta[k - 1][j], quote!(#ev[#rl]))
                 })
                 .collect();
             let sum = combo(0.0, terms);
-            let w = f(wv[row]);
-            if wv[row] == 0.0 {
+            let w = f(b.wv[row]);
+            if b.wv[row] == 0.0 {
                 quote!(0.0)
             } else {
                 quote!(#w * (#sum))
@@ -228,9 +303,13 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
             let #sv: [f64; DOF] = [#(#vel_rows),*];
         });
     }
+}
+
+/// eq. (11): the gradient d.
+fn gradient(b: &Blocks, body: &mut Vec<TokenStream>) {
+    let (n, m, hc) = (b.n, b.m, b.hc);
     body.push(comment("eq. (11): d = Eᵀ K_Y (D y + F − Y_d) − k_Δu Qᵀ z"));
-    let kd = r.mpc.tension_rate_weight;
-    let ku = r.mpc.tension_weight;
+    let kd = b.ctx.robot.mpc.tension_rate_weight;
     for j in 0..hc {
         let sp = format_ident!("s_pose_{}", j);
         let sv = format_ident!("s_vel_{}", j);
@@ -240,10 +319,10 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
             let mut terms: Vec<(f64, TokenStream)> = Vec::new();
             for row in 0..n {
                 let rl = u(row);
-                if wp[row] != 0.0 {
+                if b.wp[row] != 0.0 {
                     terms.push((1.0, quote!(p[#rl][#il] * #sp[#rl])));
                 }
-                if wv[row] != 0.0 {
+                if b.wv[row] != 0.0 {
                     terms.push((1.0, quote!(b_v[#rl][#il] * #sv[#rl])));
                 }
             }
@@ -254,22 +333,27 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
             body.push(quote!(gradient[#idx] = #e;));
         }
     }
+}
+
+/// eq. (11): the Gram matrices G_P and G_V.
+fn gram_matrices(b: &Blocks, body: &mut Vec<TokenStream>) {
+    let (n, m) = (b.n, b.m);
     body.push(comment(
         "eq. (11): Gram matrices G_P = Pᵀ diag(w_p) P and G_V = B_vᵀ diag(w_v) B_v",
     ));
     for a in 0..m {
-        for b in a..m {
-            let (al, bl) = (u(a), u(b));
+        for c in a..m {
+            let (al, bl) = (u(a), u(c));
             let gp: Vec<(f64, TokenStream)> = (0..n)
                 .map(|row| {
                     let rl = u(row);
-                    (wp[row], quote!(p[#rl][#al] * p[#rl][#bl]))
+                    (b.wp[row], quote!(p[#rl][#al] * p[#rl][#bl]))
                 })
                 .collect();
             let gv: Vec<(f64, TokenStream)> = (0..n)
                 .map(|row| {
                     let rl = u(row);
-                    (wv[row], quote!(b_v[#rl][#al] * b_v[#rl][#bl]))
+                    (b.wv[row], quote!(b_v[#rl][#al] * b_v[#rl][#bl]))
                 })
                 .collect();
             let (gp, gv) = (combo(0.0, gp), combo(0.0, gv));
@@ -279,9 +363,17 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
             });
         }
     }
-    // H_c blocks.
-    let c1 = |j: usize, l: usize| (0..hp).map(|k| alpha[k][j] * alpha[k][l]).sum::<f64>();
-    let c2 = |j: usize, l: usize| (0..hp).map(|k| beta[k][j] * beta[k][l]).sum::<f64>();
+}
+
+/// eq. (11): H_c block by block, C₁ G_P + C₂ G_V + a constant.
+fn hessian_blocks(b: &Blocks, body: &mut Vec<TokenStream>) {
+    let (m, hp, hc) = (b.m, b.hp, b.hc);
+    let (kd, ku) = (
+        b.ctx.robot.mpc.tension_rate_weight,
+        b.ctx.robot.mpc.tension_weight,
+    );
+    let c1 = |j: usize, l: usize| (0..hp).map(|k| b.alpha[k][j] * b.alpha[k][l]).sum::<f64>();
+    let c2 = |j: usize, l: usize| (0..hp).map(|k| b.beta[k][j] * b.beta[k][l]).sum::<f64>();
     let qtq = |j: usize, l: usize| -> f64 {
         if j == l {
             if j + 1 < hc {
@@ -302,10 +394,10 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
         for l in j..hc {
             for a in 0..m {
                 let b_start = if j == l { a } else { 0 };
-                for b in b_start..m {
-                    let (lo, hi) = (a.min(b), a.max(b));
+                for c in b_start..m {
+                    let (lo, hi) = (a.min(c), a.max(c));
                     let (lol, hil) = (u(lo), u(hi));
-                    let constant = if a == b {
+                    let constant = if a == c {
                         ku * f64::from(u8::from(j == l)) + kd * qtq(j, l)
                     } else {
                         0.0
@@ -317,7 +409,7 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
                             (c2(j, l), quote!(g_v[#lol][#hil])),
                         ],
                     );
-                    let (row_index, col_index) = (j * m + a, l * m + b);
+                    let (row_index, col_index) = (j * m + a, l * m + c);
                     let (ri, ci) = (u(row_index), u(col_index));
                     body.push(quote!(hessian[#ri][#ci] = #e;));
                     if row_index != col_index {
@@ -327,13 +419,21 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
             }
         }
     }
+}
+
+/// eq. (3): the velocity rows of A y + v, for ẋ_MPC.
+fn free_velocity(b: &Blocks, body: &mut Vec<TokenStream>) {
+    let n = b.n;
     body.push(comment("eq. (3): velocity rows of A y + v, for ẋ_MPC"));
     for row in 0..n {
         let rl = u(row);
         body.push(quote!(free_velocity[#rl] = twist[#rl] + v_v[#rl];));
     }
-    let _ = s;
-    let acting_param = if ahead {
+}
+
+/// `Prediction` and `mpc_qp` around the blocks.
+fn items(b: &Blocks, body: &[TokenStream]) -> TokenStream {
+    let acting_param = if b.ahead {
         quote!(acting: &[f64; CABLES],)
     } else {
         quote!()
