@@ -388,15 +388,25 @@ pub fn decode(root: &Node, report: &mut Reporter) -> RawDescription {
     });
     raw.gravity = field_list(&mut dec, &top, "gravity");
     raw.home = field_list(&mut dec, &top, "home");
+    platform_and_cables(&mut dec, &top, &mut raw);
+    mpc_section(&mut dec, &top, &mut raw);
+    drives_section(&mut dec, &top, &mut raw);
+    loop_sections(&mut dec, &top, &mut raw);
+    plant_section(&mut dec, &top, &mut raw);
+    generator_section(&mut dec, &top, &mut raw);
+    raw
+}
 
+/// `platform`, `cables` and `tension`.
+fn platform_and_cables(dec: &mut Decoder, top: &Section, raw: &mut RawDescription) {
     if let Some(p) = top
         .get("platform")
         .and_then(|n| dec.section(n, "platform", PLATFORM))
     {
         raw.platform = Some(p.mark);
-        raw.mass = field_number(&mut dec, &p, "mass");
-        raw.center_of_mass = field_list(&mut dec, &p, "center_of_mass");
-        raw.inertia = p.get("inertia").and_then(|n| inertia(&mut dec, n));
+        raw.mass = field_number(dec, &p, "mass");
+        raw.center_of_mass = field_list(dec, &p, "center_of_mass");
+        raw.inertia = p.get("inertia").and_then(|n| inertia(dec, n));
     }
     if let Some(list) = top.get("cables").and_then(|n| dec.list(n, "cables")) {
         let mut cables = Vec::with_capacity(list.len());
@@ -408,8 +418,8 @@ pub fn decode(root: &Node, report: &mut Reporter) -> RawDescription {
                 platform: None,
             };
             if let Some(c) = dec.section(node, &path, CABLE) {
-                cable.frame = field_list(&mut dec, &c, "frame");
-                cable.platform = field_list(&mut dec, &c, "platform");
+                cable.frame = field_list(dec, &c, "frame");
+                cable.platform = field_list(dec, &c, "platform");
             }
             cables.push(cable);
         }
@@ -423,16 +433,20 @@ pub fn decode(root: &Node, report: &mut Reporter) -> RawDescription {
         .and_then(|n| dec.section(n, "tension", TENSION))
     {
         raw.tension = Some(t.mark);
-        raw.tension_min = field_number(&mut dec, &t, "min");
-        raw.tension_max = field_number(&mut dec, &t, "max");
+        raw.tension_min = field_number(dec, &t, "min");
+        raw.tension_max = field_number(dec, &t, "max");
     }
+}
+
+/// `mpc` and its `weights`.
+fn mpc_section(dec: &mut Decoder, top: &Section, raw: &mut RawDescription) {
     if let Some(m) = top.get("mpc").and_then(|n| dec.section(n, "mpc", MPC)) {
         raw.mpc = Some(m.mark);
-        raw.dt = field_number(&mut dec, &m, "dt");
-        raw.prediction_horizon = field_count(&mut dec, &m, "prediction_horizon");
-        raw.control_horizon = field_count(&mut dec, &m, "control_horizon");
-        raw.qp_max_iterations = field_count(&mut dec, &m, "qp_max_iterations");
-        raw.disturbance_gain = field_number(&mut dec, &m, "disturbance_gain");
+        raw.dt = field_number(dec, &m, "dt");
+        raw.prediction_horizon = field_count(dec, &m, "prediction_horizon");
+        raw.control_horizon = field_count(dec, &m, "control_horizon");
+        raw.qp_max_iterations = field_count(dec, &m, "qp_max_iterations");
+        raw.disturbance_gain = field_number(dec, &m, "disturbance_gain");
         raw.previous_tension = m.get("previous_tension").and_then(|n| {
             dec.choice(
                 n,
@@ -448,64 +462,80 @@ pub fn decode(root: &Node, report: &mut Reporter) -> RawDescription {
             .and_then(|n| dec.section(n, "mpc.weights", WEIGHTS))
         {
             raw.weights = Some(w.mark);
-            raw.state_weights = field_list(&mut dec, &w, "state");
-            raw.tension_weight = field_number(&mut dec, &w, "tension");
-            raw.tension_rate_weight = field_number(&mut dec, &w, "tension_rate");
+            raw.state_weights = field_list(dec, &w, "state");
+            raw.tension_weight = field_number(dec, &w, "tension");
+            raw.tension_rate_weight = field_number(dec, &w, "tension_rate");
         }
     }
+}
+
+/// `drives`.
+fn drives_section(dec: &mut Decoder, top: &Section, raw: &mut RawDescription) {
     if let Some(d) = top
         .get("drives")
         .and_then(|n| dec.section(n, "drives", DRIVES))
     {
-        raw.drum_radius = field_number(&mut dec, &d, "drum_radius");
-        raw.gear_ratio = field_number(&mut dec, &d, "gear_ratio");
-        raw.max_motor_velocity = field_number(&mut dec, &d, "max_motor_velocity");
-        raw.counts_per_revolution = field_number(&mut dec, &d, "counts_per_revolution");
-        raw.direction = field_list(&mut dec, &d, "direction");
-        raw.tension_sensor_range = field_list(&mut dec, &d, "tension_sensor_range");
-        raw.fault_hold_time = field_number(&mut dec, &d, "fault_hold_time");
-        raw.cable_stiffness = field_number(&mut dec, &d, "cable_stiffness");
-        raw.cable_damping = field_number(&mut dec, &d, "cable_damping");
-        raw.stuck_tension_time = field_number(&mut dec, &d, "stuck_tension_time");
-        raw.actuation_delay = field_number(&mut dec, &d, "actuation_delay");
-        raw.velocity_time_constant = field_number(&mut dec, &d, "velocity_time_constant");
-        raw.load_pin_filter = field_number(&mut dec, &d, "load_pin_filter");
+        raw.drum_radius = field_number(dec, &d, "drum_radius");
+        raw.gear_ratio = field_number(dec, &d, "gear_ratio");
+        raw.max_motor_velocity = field_number(dec, &d, "max_motor_velocity");
+        raw.counts_per_revolution = field_number(dec, &d, "counts_per_revolution");
+        raw.direction = field_list(dec, &d, "direction");
+        raw.tension_sensor_range = field_list(dec, &d, "tension_sensor_range");
+        raw.fault_hold_time = field_number(dec, &d, "fault_hold_time");
+        raw.cable_stiffness = field_number(dec, &d, "cable_stiffness");
+        raw.cable_damping = field_number(dec, &d, "cable_damping");
+        raw.stuck_tension_time = field_number(dec, &d, "stuck_tension_time");
+        raw.actuation_delay = field_number(dec, &d, "actuation_delay");
+        raw.velocity_time_constant = field_number(dec, &d, "velocity_time_constant");
+        raw.load_pin_filter = field_number(dec, &d, "load_pin_filter");
     }
+}
+
+/// `tension_loop` and `forward_kinematics`.
+fn loop_sections(dec: &mut Decoder, top: &Section, raw: &mut RawDescription) {
     if let Some(t) = top
         .get("tension_loop")
         .and_then(|n| dec.section(n, "tension_loop", TENSION_LOOP))
     {
-        raw.kp = field_number(&mut dec, &t, "kp");
-        raw.ki = field_number(&mut dec, &t, "ki");
-        raw.integral_limit = field_number(&mut dec, &t, "integral_limit");
+        raw.kp = field_number(dec, &t, "kp");
+        raw.ki = field_number(dec, &t, "ki");
+        raw.integral_limit = field_number(dec, &t, "integral_limit");
     }
     if let Some(f) = top
         .get("forward_kinematics")
         .and_then(|n| dec.section(n, "forward_kinematics", FORWARD_KINEMATICS))
     {
-        raw.fk_max_iterations = field_count(&mut dec, &f, "max_iterations");
-        raw.fk_tolerance = field_number(&mut dec, &f, "tolerance");
-        raw.fk_residual_limit = field_number(&mut dec, &f, "residual_limit");
+        raw.fk_max_iterations = field_count(dec, &f, "max_iterations");
+        raw.fk_tolerance = field_number(dec, &f, "tolerance");
+        raw.fk_residual_limit = field_number(dec, &f, "residual_limit");
     }
+}
+
+/// `plant` (the simulator's; `plant.realistic` and `plant.model_error` in [`crate::plant_section`]).
+fn plant_section(dec: &mut Decoder, top: &Section, raw: &mut RawDescription) {
     if let Some(p) = top
         .get("plant")
         .and_then(|n| dec.section(n, "plant", PLANT))
     {
-        raw.plant_cable_stiffness = field_number(&mut dec, &p, "cable_stiffness");
-        raw.plant_cable_damping = field_number(&mut dec, &p, "cable_damping");
-        raw.plant_integration_step = field_number(&mut dec, &p, "integration_step");
-        raw.plant_winch_time_constant = field_number(&mut dec, &p, "winch_time_constant");
-        raw.plant_max_motor_acceleration = field_number(&mut dec, &p, "max_motor_acceleration");
-        raw.plant_encoder_counts = field_number(&mut dec, &p, "encoder_counts_per_revolution");
-        raw.plant_load_pin_noise = field_number(&mut dec, &p, "load_pin_noise");
-        raw.plant_seed = field_count(&mut dec, &p, "seed");
+        raw.plant_cable_stiffness = field_number(dec, &p, "cable_stiffness");
+        raw.plant_cable_damping = field_number(dec, &p, "cable_damping");
+        raw.plant_integration_step = field_number(dec, &p, "integration_step");
+        raw.plant_winch_time_constant = field_number(dec, &p, "winch_time_constant");
+        raw.plant_max_motor_acceleration = field_number(dec, &p, "max_motor_acceleration");
+        raw.plant_encoder_counts = field_number(dec, &p, "encoder_counts_per_revolution");
+        raw.plant_load_pin_noise = field_number(dec, &p, "load_pin_noise");
+        raw.plant_seed = field_count(dec, &p, "seed");
         raw.plant_realistic = p
             .get("realistic")
-            .and_then(|n| crate::plant_section::decode_realistic(&mut dec, n));
+            .and_then(|n| crate::plant_section::decode_realistic(dec, n));
         raw.plant_model_error = p
             .get("model_error")
-            .and_then(|n| crate::plant_section::decode_model_error(&mut dec, n));
+            .and_then(|n| crate::plant_section::decode_model_error(dec, n));
     }
+}
+
+/// `generator`.
+fn generator_section(dec: &mut Decoder, top: &Section, raw: &mut RawDescription) {
     if let Some(g) = top
         .get("generator")
         .and_then(|n| dec.section(n, "generator", GENERATOR))
@@ -522,7 +552,6 @@ pub fn decode(root: &Node, report: &mut Reporter) -> RawDescription {
             )
         });
     }
-    raw
 }
 
 /// `izz`, `[ixx, iyy, izz]` or `[[..], [..], [..]]`.
