@@ -15,8 +15,8 @@
 //! ```
 
 use crate::diagnostics::{Diagnostics, Reporter};
-use crate::schema::{Decoder, Field};
-use crate::yaml;
+use crate::schema::{Decoder, Field, Section, Spanned};
+use crate::yaml::{self, Mark};
 
 /// One segment as read.
 #[derive(Clone, Debug, PartialEq)]
@@ -145,7 +145,6 @@ pub fn parse_trajectory(
     bytes: &[u8],
     limits: TrajectoryLimits,
 ) -> Result<TrajectoryFile, Diagnostics> {
-    let dof = limits.dof;
     let mut report = Reporter::new(file);
     let Some(root) = crate::read_tree(&mut report, bytes, "a YAML trajectory file", help(""))
     else {
@@ -162,180 +161,184 @@ pub fn parse_trajectory(
         payload: vec![],
     };
     if let Some(top) = dec.section(&root, "", TOP) {
-        let pose = |dec: &mut Decoder, node: &yaml::Node, path: &str| -> Vec<f64> {
-            match dec.numbers(node, path) {
-                Some(p) if p.value.len() == dof => {
-                    if let Some(i) = p.value.iter().position(|v| v.abs() > MAX_COORDINATE) {
-                        dec.wrong(
-                            p.mark,
-                            path,
-                            format!(
-                                "has {} at [{i}], farther than {MAX_COORDINATE} m (rad) from the origin",
-                                p.value[i]
-                            ),
-                        );
-                        return vec![];
-                    }
-                    p.value
-                }
-                Some(p) => {
-                    dec.wrong(
-                        p.mark,
-                        path,
-                        format!("has {} values, the robot has n = {dof}", p.value.len()),
-                    );
-                    vec![]
-                }
-                None => vec![],
-            }
-        };
         if let Some(n) = top.get("start") {
-            out.start = pose(&mut dec, n, "start");
+            out.start = pose(&mut dec, n, "start", limits.dof);
         }
         if let Some(n) = top.get("segments") {
             segments_mark = n.mark;
         }
-        if let Some(items) = top.get("segments").and_then(|n| dec.list(n, "segments")) {
-            if items.is_empty() {
-                dec.wrong(top.mark, "segments", "is empty");
-            } else if items.len() > MAX_SEGMENTS {
-                dec.wrong(
-                    segments_mark,
-                    "segments",
-                    format!("has {} segments, more than {MAX_SEGMENTS}", items.len()),
-                );
-            }
-            for (i, item) in items.iter().enumerate() {
-                let path = format!("segments[{i}]");
-                let Some(s) = dec.section(item, &path, SEGMENT) else {
-                    continue;
-                };
-                let to = s
-                    .get("to")
-                    .map(|n| pose(&mut dec, n, &format!("{path}.to")))
-                    .unwrap_or_default();
-                let duration = s
-                    .get("duration")
-                    .and_then(|n| dec.number(n, &format!("{path}.duration")));
-                let dwell = s
-                    .get("dwell")
-                    .and_then(|n| dec.number(n, &format!("{path}.dwell")));
-                if let Some(d) = &duration {
-                    if !(d.value > 0.0 && d.value <= MAX_TIME) {
-                        dec.wrong(
-                            d.mark,
-                            &format!("{path}.duration"),
-                            format!("is {}", crate::limits::number_text(d.value)),
-                        );
-                    }
-                }
-                if let Some(d) = &dwell {
-                    if !(d.value >= 0.0 && d.value <= MAX_TIME) {
-                        dec.wrong(
-                            d.mark,
-                            &format!("{path}.dwell"),
-                            format!("is {}", crate::limits::number_text(d.value)),
-                        );
-                    }
-                }
-                out.segments.push(SegmentFile {
-                    to,
-                    duration: duration.map_or(0.0, |d| d.value),
-                    dwell: dwell.map_or(0.0, |d| d.value),
-                });
-            }
-        }
-        if let Some(items) = top.get("payload").and_then(|n| dec.list(n, "payload")) {
-            if items.len() > MAX_SEGMENTS {
-                let mark = top.get("payload").map_or(top.mark, |n| n.mark);
-                dec.wrong(
-                    mark,
-                    "payload",
-                    format!("has {} events, more than {MAX_SEGMENTS}", items.len()),
-                );
-            }
-            for (i, item) in items.iter().enumerate() {
-                let path = format!("payload[{i}]");
-                let Some(s) = dec.section(item, &path, EVENT) else {
-                    continue;
-                };
-                let at = s
-                    .get("at")
-                    .and_then(|n| dec.number(n, &format!("{path}.at")));
-                let mass = s
-                    .get("mass")
-                    .and_then(|n| dec.number(n, &format!("{path}.mass")));
-                if let Some(m) = &mass {
-                    if m.value.abs() > MAX_PAYLOAD {
-                        dec.wrong(
-                            m.mark,
-                            &format!("{path}.mass"),
-                            format!("is {}", crate::limits::number_text(m.value)),
-                        );
-                    }
-                }
-                if let Some(a) = &at {
-                    if !(a.value >= 0.0 && a.value <= MAX_TIME) {
-                        dec.wrong(
-                            a.mark,
-                            &format!("{path}.at"),
-                            format!("is {}", crate::limits::number_text(a.value)),
-                        );
-                    }
-                }
-                let ramp = s
-                    .get("ramp")
-                    .and_then(|n| dec.number(n, &format!("{path}.ramp")));
-                if let Some(r) = &ramp {
-                    if !(r.value >= 0.0 && r.value <= MAX_TIME) {
-                        dec.wrong(
-                            r.mark,
-                            &format!("{path}.ramp"),
-                            format!("is {}", crate::limits::number_text(r.value)),
-                        );
-                    }
-                }
-                if let (Some(a), Some(m)) = (at, mass) {
-                    out.payload.push(PayloadFile {
-                        at: a.value,
-                        mass: m.value,
-                        ramp: ramp.map_or(0.0, |r| r.value.max(0.0)),
-                    });
-                }
-            }
-        }
+        out.segments = segments(&mut dec, &top, segments_mark, limits.dof);
+        out.payload = payload_events(&mut dec, &top);
     }
     if report.count() == 0 {
-        let total: f64 = out.segments.iter().map(|s| s.duration + s.dwell).sum();
-        let periods = total / limits.dt;
-        let mark = segments_mark;
-        if !(periods >= 0.5) {
-            report.error(
-                mark,
-                format!(
-                    "the trajectory lasts {total} s, shorter than one control period (mpc.dt = {} s)",
-                    limits.dt
-                ),
-                "expected segments lasting at least one control period in all",
-            );
-        } else if periods > limits.max_steps as f64 + 0.5 {
-            report.error(
-                mark,
-                format!(
-                    "the trajectory lasts {total} s, {periods:.0} control periods of {} s",
-                    limits.dt
-                ),
-                format!(
-                    "expected at most {} control periods in one run (split the trajectory, or simulate fewer seconds)",
-                    limits.max_steps
-                ),
-            );
-        }
+        check_duration(&mut report, &out, &limits, segments_mark);
     }
     if report.count() > 0 {
         return Err(report.finish());
     }
     Ok(out)
+}
+
+/// A pose of n coordinates within reach of the origin (empty when wrong: reported).
+fn pose(dec: &mut Decoder, node: &yaml::Node, path: &str, dof: usize) -> Vec<f64> {
+    match dec.numbers(node, path) {
+        Some(p) if p.value.len() == dof => {
+            if let Some(i) = p.value.iter().position(|v| v.abs() > MAX_COORDINATE) {
+                dec.wrong(
+                    p.mark,
+                    path,
+                    format!(
+                        "has {} at [{i}], farther than {MAX_COORDINATE} m (rad) from the origin",
+                        p.value[i]
+                    ),
+                );
+                return vec![];
+            }
+            p.value
+        }
+        Some(p) => {
+            dec.wrong(
+                p.mark,
+                path,
+                format!("has {} values, the robot has n = {dof}", p.value.len()),
+            );
+            vec![]
+        }
+        None => vec![],
+    }
+}
+
+/// The number at `key` of `s` (path `{path}.{key}`), reported unless `ok` holds for it.
+fn number_where(
+    dec: &mut Decoder,
+    s: &Section,
+    path: &str,
+    key: &str,
+    ok: impl Fn(f64) -> bool,
+) -> Option<Spanned<f64>> {
+    let here = format!("{path}.{key}");
+    let v = s.get(key).and_then(|n| dec.number(n, &here))?;
+    if !ok(v.value) {
+        dec.wrong(
+            v.mark,
+            &here,
+            format!("is {}", crate::limits::number_text(v.value)),
+        );
+    }
+    Some(v)
+}
+
+/// `segments`: at least one, at most [`MAX_SEGMENTS`], each a pose, a
+/// duration and a dwell.
+fn segments(dec: &mut Decoder, top: &Section, mark: Mark, dof: usize) -> Vec<SegmentFile> {
+    let Some(items) = top.get("segments").and_then(|n| dec.list(n, "segments")) else {
+        return vec![];
+    };
+    if items.is_empty() {
+        dec.wrong(top.mark, "segments", "is empty");
+    } else if items.len() > MAX_SEGMENTS {
+        dec.wrong(
+            mark,
+            "segments",
+            format!("has {} segments, more than {MAX_SEGMENTS}", items.len()),
+        );
+    }
+    let mut out = Vec::new();
+    for (i, item) in items.iter().enumerate() {
+        let path = format!("segments[{i}]");
+        let Some(s) = dec.section(item, &path, SEGMENT) else {
+            continue;
+        };
+        let to = s
+            .get("to")
+            .map(|n| pose(dec, n, &format!("{path}.to"), dof))
+            .unwrap_or_default();
+        let duration = number_where(dec, &s, &path, "duration", |d| d > 0.0 && d <= MAX_TIME);
+        let dwell = number_where(dec, &s, &path, "dwell", |d| (0.0..=MAX_TIME).contains(&d));
+        out.push(SegmentFile {
+            to,
+            duration: duration.map_or(0.0, |d| d.value),
+            dwell: dwell.map_or(0.0, |d| d.value),
+        });
+    }
+    out
+}
+
+/// `payload`: at most [`MAX_SEGMENTS`] events, each a time, a mass and a ramp.
+fn payload_events(dec: &mut Decoder, top: &Section) -> Vec<PayloadFile> {
+    let Some(items) = top.get("payload").and_then(|n| dec.list(n, "payload")) else {
+        return vec![];
+    };
+    if items.len() > MAX_SEGMENTS {
+        let mark = top.get("payload").map_or(top.mark, |n| n.mark);
+        dec.wrong(
+            mark,
+            "payload",
+            format!("has {} events, more than {MAX_SEGMENTS}", items.len()),
+        );
+    }
+    let mut out = Vec::new();
+    for (i, item) in items.iter().enumerate() {
+        let path = format!("payload[{i}]");
+        let Some(s) = dec.section(item, &path, EVENT) else {
+            continue;
+        };
+        let at_node = s
+            .get("at")
+            .and_then(|n| dec.number(n, &format!("{path}.at")));
+        let mass = number_where(dec, &s, &path, "mass", |m| m.abs() <= MAX_PAYLOAD);
+        let at = at_node.inspect(|a| {
+            if !(a.value >= 0.0 && a.value <= MAX_TIME) {
+                dec.wrong(
+                    a.mark,
+                    &format!("{path}.at"),
+                    format!("is {}", crate::limits::number_text(a.value)),
+                );
+            }
+        });
+        let ramp = number_where(dec, &s, &path, "ramp", |r| (0.0..=MAX_TIME).contains(&r));
+        if let (Some(a), Some(m)) = (at, mass) {
+            out.push(PayloadFile {
+                at: a.value,
+                mass: m.value,
+                ramp: ramp.map_or(0.0, |r| r.value.max(0.0)),
+            });
+        }
+    }
+    out
+}
+
+/// The whole trajectory lasts at least one control period and at most what one run takes.
+fn check_duration(
+    report: &mut Reporter,
+    out: &TrajectoryFile,
+    limits: &TrajectoryLimits,
+    mark: Mark,
+) {
+    let total: f64 = out.segments.iter().map(|s| s.duration + s.dwell).sum();
+    let periods = total / limits.dt;
+    if !(periods >= 0.5) {
+        report.error(
+            mark,
+            format!(
+                "the trajectory lasts {total} s, shorter than one control period (mpc.dt = {} s)",
+                limits.dt
+            ),
+            "expected segments lasting at least one control period in all",
+        );
+    } else if periods > limits.max_steps as f64 + 0.5 {
+        report.error(
+            mark,
+            format!(
+                "the trajectory lasts {total} s, {periods:.0} control periods of {} s",
+                limits.dt
+            ),
+            format!(
+                "expected at most {} control periods in one run (split the trajectory, or simulate fewer seconds)",
+                limits.max_steps
+            ),
+        );
+    }
 }
 
 #[cfg(test)]
