@@ -27,19 +27,37 @@
 //! set at run time ([`Controller::set_tension_limits`]).
 
 use crate::delay_compensation::prediction_periods;
-use crate::discrete::discrete_model_from;
+use crate::discrete::{discrete_model_from, DiscreteModel};
 use crate::dynamics::model_accelerations;
 use crate::estimation::{disturbance_update, stretch_rates};
-use crate::forward_kinematics::{forward_kinematics, twist_from_length_rates};
+use crate::forward_kinematics::{
+    forward_kinematics, twist_from_length_rates, ForwardKinematicsSolution,
+};
 use crate::kinematics::wrench_matrix;
 use crate::length_model::LengthModel;
 use crate::prediction::{condensed_prediction, mpc_qp};
 use crate::qp::active_set::solve;
-use crate::qp::{Bound, QpStatus};
+use crate::qp::{Bound, BoxQp, QpSolution, QpStatus};
 use crate::robot::{PreviousTension, Robot};
 use crate::tension_limits::{check_tension_limits, TensionLimitsError};
 use crate::tension_loop::TensionLoop;
-use nalgebra::DVector;
+use nalgebra::{DMatrix, DVector};
+
+/// [`Controller::estimate`]'s result: the state the QP is formed at.
+struct Estimate {
+    lengths: DVector<f64>,
+    fk: ForwardKinematicsSolution,
+    twist: DVector<f64>,
+    elastic: Option<DVector<f64>>,
+    /// y = [pose; twist].
+    state: DVector<f64>,
+    /// M⁻¹W and M⁻¹(g − C ẋ).
+    per_tension: DMatrix<f64>,
+    free_accel: DVector<f64>,
+    /// The model's acceleration under the measured tensions.
+    accel: DVector<f64>,
+    disturbance: DVector<f64>,
+}
 
 /// What the drives and load pins report.
 #[derive(Clone, Debug, PartialEq)]
@@ -245,44 +263,17 @@ impl Controller {
         if !inputs_finite || !sizes_ok {
             return Err((StepStatus::NonFiniteInput, 0));
         }
-        let (lengths, mut length_rates) = self.length_model.lengths_and_rates(
-            robot,
-            &measurements.motor_positions,
-            &measurements.motor_velocities,
-            &measurements.tensions,
-        );
-        let elastic = stretch_rates(
-            robot,
-            self.elastic_tensions.as_ref(),
-            &measurements.tensions,
-            &lengths,
-        )
-        .map(|(rates, elastic)| {
-            length_rates += rates;
-            elastic
-        });
-        let fk = match forward_kinematics(robot, &lengths, &self.last_pose) {
-            Ok(fk) => fk,
-            Err(_) => return Err((StepStatus::ForwardKinematicsFailed, 0)),
-        };
-        let Some(twist) = twist_from_length_rates(robot, &fk.pose, &length_rates) else {
-            return Err((StepStatus::ForwardKinematicsFailed, fk.iterations));
-        };
-        let mut state = DVector::zeros(2 * n);
-        state.rows_mut(0, n).copy_from(&fk.pose);
-        state.rows_mut(n, n).copy_from(&twist);
-        let Some((per_tension, free_accel)) = model_accelerations(robot, &fk.pose, &twist) else {
-            return Err((StepStatus::ModelSingular, fk.iterations));
-        };
-        let accel = &per_tension * &measurements.tensions + &free_accel;
-        let disturbance = disturbance_update(
-            robot,
-            &self.disturbance,
-            self.last_motion.as_ref(),
-            &twist,
-            &accel,
-            &per_tension,
-        );
+        let Estimate {
+            lengths,
+            fk,
+            twist,
+            elastic,
+            state,
+            per_tension,
+            free_accel,
+            accel,
+            disturbance,
+        } = self.estimate(measurements)?;
         let Ok(model) =
             discrete_model_from(robot, &fk.pose, &per_tension, &(&free_accel + &disturbance))
         else {
@@ -301,52 +292,17 @@ impl Controller {
                 .tensions
                 .map(|t| t.clamp(tension_min, tension_max)),
         };
-        // The delay (crate::delay_compensation): the QP starts from the state
-        // its first set-point will act on, the reference as far ahead.
-        let ahead = prediction_periods(robot.mpc.dt, &robot.drives.timing);
-        let mut reference_ahead = std::borrow::Cow::Borrowed(reference);
-        if ahead > 0 {
-            let acting = self
-                .last_setpoints
-                .clone()
-                .unwrap_or_else(|| measurements.tensions.clone());
-            for _ in 0..ahead {
-                state = model.step(&state, &acting);
-            }
-            let (block, hp) = (2 * n, robot.mpc.prediction_horizon);
-            let shifted = reference_ahead.to_mut();
-            for k in 0..hp {
-                let from = (k + ahead).min(hp - 1);
-                shifted
-                    .rows_mut(k * block, block)
-                    .copy_from(&reference.rows(from * block, block));
-            }
-        }
+        let (state, reference_ahead) =
+            self.over_the_delay(&model, state, reference, &measurements.tensions);
         let qp = mpc_qp(robot, &prediction, &state, &reference_ahead, &previous);
         if self.record_qp {
             self.recorded_qp = Some((qp.clone(), self.active_set.clone()));
         }
-        let mut qp = qp;
-        if self.unconstrained {
-            qp.lower.fill(f64::NEG_INFINITY);
-            qp.upper.fill(f64::INFINITY);
-        } else {
-            qp.lower.fill(tension_min);
-            qp.upper.fill(tension_max);
-        }
-        let solution = solve(&qp, Some(&self.active_set), robot.mpc.qp_max_iterations);
-        // Overflowing inputs can make H or d non-finite; never pass that on.
-        let finite = solution.x.iter().all(|x| x.is_finite());
-        let status = match solution.status {
-            _ if !finite => {
+        let (solution, status) = match self.solve_within_limits(qp) {
+            Ok(solved) => solved,
+            Err(status) => {
                 self.last_pose = fk.pose;
-                return Err((StepStatus::QpNumericalFailure, fk.iterations));
-            }
-            QpStatus::Optimal => StepStatus::Ok,
-            QpStatus::IterationLimit => StepStatus::QpIterationLimit,
-            QpStatus::NumericalFailure { .. } | QpStatus::SolverFailure => {
-                self.last_pose = fk.pose;
-                return Err((StepStatus::QpNumericalFailure, fk.iterations));
+                return Err((status, fk.iterations));
             }
         };
         let setpoints = DVector::from_fn(m, |i, _| {
@@ -396,6 +352,125 @@ impl Controller {
                 active_set: solution.active_set,
                 fk_iterations: fk.iterations,
             },
+        })
+    }
+
+    /// U* of eq. (11) inside the limits in force (none in the unconstrained
+    /// analysis), warm-started from the last active set, and the step's
+    /// status; a non-finite or failed solve is an error.
+    fn solve_within_limits(&self, mut qp: BoxQp) -> Result<(QpSolution, StepStatus), StepStatus> {
+        let (tension_min, tension_max) = self.tension_limits;
+        if self.unconstrained {
+            qp.lower.fill(f64::NEG_INFINITY);
+            qp.upper.fill(f64::INFINITY);
+        } else {
+            qp.lower.fill(tension_min);
+            qp.upper.fill(tension_max);
+        }
+        let solution = solve(
+            &qp,
+            Some(&self.active_set),
+            self.robot.mpc.qp_max_iterations,
+        );
+        // Overflowing inputs can make H or d non-finite; never pass that on.
+        let finite = solution.x.iter().all(|x| x.is_finite());
+        let status = match solution.status {
+            _ if !finite => return Err(StepStatus::QpNumericalFailure),
+            QpStatus::Optimal => StepStatus::Ok,
+            QpStatus::IterationLimit => StepStatus::QpIterationLimit,
+            QpStatus::NumericalFailure { .. } | QpStatus::SolverFailure => {
+                return Err(StepStatus::QpNumericalFailure)
+            }
+        };
+        Ok((solution, status))
+    }
+
+    /// The delay (crate::delay_compensation): the state the QP's first
+    /// set-point will act on, predicted with the set-points already given
+    /// (the measured tensions before the first), and the reference as far
+    /// ahead (its last sample repeated). Unchanged without a declared delay.
+    fn over_the_delay<'r>(
+        &self,
+        model: &DiscreteModel,
+        mut state: DVector<f64>,
+        reference: &'r DVector<f64>,
+        measured: &DVector<f64>,
+    ) -> (DVector<f64>, std::borrow::Cow<'r, DVector<f64>>) {
+        let robot = &self.robot;
+        let ahead = prediction_periods(robot.mpc.dt, &robot.drives.timing);
+        let mut reference_ahead = std::borrow::Cow::Borrowed(reference);
+        if ahead > 0 {
+            let acting = self.last_setpoints.as_ref().unwrap_or(measured);
+            for _ in 0..ahead {
+                state = model.step(&state, acting);
+            }
+            let (block, hp) = (2 * robot.dof(), robot.mpc.prediction_horizon);
+            let shifted = reference_ahead.to_mut();
+            for k in 0..hp {
+                let from = (k + ahead).min(hp - 1);
+                shifted
+                    .rows_mut(k * block, block)
+                    .copy_from(&reference.rows(from * block, block));
+            }
+        }
+        (state, reference_ahead)
+    }
+
+    /// What the sensors say, as the model needs it: the cable lengths (with
+    /// stretch), the pose by forward kinematics, the twist (with the
+    /// stretch rate), the dynamics' two parts at that state, and the
+    /// disturbance estimate updated.
+    fn estimate(&self, measurements: &Measurements) -> Result<Estimate, (StepStatus, usize)> {
+        let robot = &self.robot;
+        let n = robot.dof();
+        let (lengths, mut length_rates) = self.length_model.lengths_and_rates(
+            robot,
+            &measurements.motor_positions,
+            &measurements.motor_velocities,
+            &measurements.tensions,
+        );
+        let elastic = stretch_rates(
+            robot,
+            self.elastic_tensions.as_ref(),
+            &measurements.tensions,
+            &lengths,
+        )
+        .map(|(rates, elastic)| {
+            length_rates += rates;
+            elastic
+        });
+        let fk = match forward_kinematics(robot, &lengths, &self.last_pose) {
+            Ok(fk) => fk,
+            Err(_) => return Err((StepStatus::ForwardKinematicsFailed, 0)),
+        };
+        let Some(twist) = twist_from_length_rates(robot, &fk.pose, &length_rates) else {
+            return Err((StepStatus::ForwardKinematicsFailed, fk.iterations));
+        };
+        let mut state = DVector::zeros(2 * n);
+        state.rows_mut(0, n).copy_from(&fk.pose);
+        state.rows_mut(n, n).copy_from(&twist);
+        let Some((per_tension, free_accel)) = model_accelerations(robot, &fk.pose, &twist) else {
+            return Err((StepStatus::ModelSingular, fk.iterations));
+        };
+        let accel = &per_tension * &measurements.tensions + &free_accel;
+        let disturbance = disturbance_update(
+            robot,
+            &self.disturbance,
+            self.last_motion.as_ref(),
+            &twist,
+            &accel,
+            &per_tension,
+        );
+        Ok(Estimate {
+            lengths,
+            fk,
+            twist,
+            elastic,
+            state,
+            per_tension,
+            free_accel,
+            accel,
+            disturbance,
         })
     }
 
