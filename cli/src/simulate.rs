@@ -108,6 +108,21 @@ pub fn realistic_hardware(
     h
 }
 
+/// `v` to three significant digits, without trailing zeros (`12`,
+/// `0.00164`, `10.6`).
+fn number(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let decimals = (2.0 - v.abs().log10().floor()).clamp(0.0, 12.0) as usize;
+    let text = format!("{v:.decimals$}");
+    if text.contains('.') {
+        text.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        text
+    }
+}
+
 /// The realistic plant's model error: [`ModelError::typical`] with
 /// whatever `plant.model_error` gives instead.
 pub fn realistic_model_error(
@@ -158,12 +173,17 @@ pub fn realistic_choice(
         fidelity: Fidelity::Realistic,
         robot: setup.robot,
         described: format!(
-            "realistic plant: {:.1} ms measurement-to-actuation delay, {}, {}, {}, load pins with {:.0} N bias and a {:.1} ms filter; model error: {}",
-            1e3 * delay,
+            "realistic plant: {}, {}, {}, {}, {}; model error: {}",
+            if delay > 0.0 {
+                format!("{} ms measurement-to-actuation delay", number(1e3 * delay))
+            } else {
+                "no measurement-to-actuation delay".into()
+            },
             match &hardware.drive {
                 Some(d) => format!(
-                    "drives with inertia ({:.3e} kg m²), friction and a {:.0} N m torque limit",
-                    d.rotor_inertia, d.torque_limit
+                    "drives with inertia ({} kg m²), friction and a {} N m torque limit",
+                    number(d.rotor_inertia),
+                    number(d.torque_limit)
                 ),
                 None => "ideal velocity-source winches".into(),
             },
@@ -181,12 +201,26 @@ pub fn realistic_choice(
                 }
             },
             if hardware.pulley_radius > 0.0 {
-                format!("{:.0} mm pulleys", 1e3 * hardware.pulley_radius)
+                format!("{} mm pulleys", number(1e3 * hardware.pulley_radius))
             } else {
                 "fixed drawing points".into()
             },
-            hardware.load_pin_bias,
-            1e3 * hardware.load_pin_filter,
+            match (hardware.load_pin_bias > 0.0, hardware.load_pin_filter > 0.0) {
+                (false, false) => "ideal load pins".to_string(),
+                (bias, filter) => format!(
+                    "load pins with {} and {}",
+                    if bias {
+                        format!("a {} N bias", number(hardware.load_pin_bias))
+                    } else {
+                        "no bias".into()
+                    },
+                    if filter {
+                        format!("a {} ms filter", number(1e3 * hardware.load_pin_filter))
+                    } else {
+                        "no filter".into()
+                    }
+                ),
+            },
             setup.drawn
         ),
         params,
@@ -418,6 +452,10 @@ pub fn run_simulation(o: &Options) -> ExitCode {
     } else {
         Fidelity::Exact
     });
+    let realistic_given = plant_section.realistic.is_some() || plant_section.model_error.is_some();
+    if realistic_given && !fidelity.plants().contains(&Fidelity::Realistic) {
+        errln!("warning: `plant.realistic` and `plant.model_error` set the realistic plant only, and this run is on the exact one; add `--fidelity realistic` (or `both`)");
+    }
     let mut plants = Vec::new();
     for &f in fidelity.plants() {
         plants.push(match f {
@@ -607,5 +645,30 @@ fn print_summary(s: &Summary, name: &str, controller: &str, robot: &Robot, sampl
             "  feasibility   the path stays {:.1} N inside the limits",
             s.path_margin_min_n
         );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A plant file's creep branches fill the simulator's fixed-size cable
+    /// state: the description takes no more than the simulator holds.
+    #[test]
+    fn the_creep_branches_a_plant_file_takes_fit_the_simulator() {
+        assert_eq!(
+            cdpr_codegen::plant_section::MAX_CREEP_BRANCHES,
+            cdpr_simulator::plant::MAX_BRANCHES
+        );
+    }
+
+    #[test]
+    fn numbers_in_the_plant_description() {
+        assert_eq!(number(12.0), "12");
+        assert_eq!(number(1.64e-3), "0.00164");
+        assert_eq!(number(10.610_33), "10.6");
+        assert_eq!(number(0.35), "0.35");
+        assert_eq!(number(37.1), "37.1");
+        assert_eq!(number(0.0), "0");
     }
 }

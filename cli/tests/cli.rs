@@ -668,7 +668,7 @@ fn a_realistic_plant_of_ones_own() {
     let own_run = run(Some(own.to_str().unwrap()));
     let described = own_run["plant_description"].as_str().unwrap();
     for part in [
-        "4.0 ms measurement-to-actuation delay",
+        "4 ms measurement-to-actuation delay",
         "ideal velocity-source winches",
         "linearly elastic cables",
         "fixed drawing points",

@@ -9,6 +9,8 @@
 //! `file:LINE:COL: what is wrong; expected what is allowed`), and a field not
 //! given keeps the simulator's typical value (FIDELITY.md gives its source).
 //!
+//! For example (every key optional, the defaults in FIDELITY.md):
+//!
 //! ```yaml
 //! plant:
 //!   realistic:
@@ -162,25 +164,26 @@ pub fn help(path: &str) -> Option<&'static str> {
     Some(match path {
         "plant.realistic" => "a mapping of the realistic plant's hardware (`cdpr simulate --fidelity realistic`) with optional actuation_delay, rotor_inertia, torque_limit, viscous_friction, coulomb_friction, creep, pulley_radius, load_pin_bias and load_pin_filter (each defaulting to the typical industrial winch robot of FIDELITY.md)",
         "plant.realistic.actuation_delay" => "the realistic plant's measurement-to-actuation delay in s, a number from 0 to 1 (default: one control period + 2 ms, or the description's drives.actuation_delay if longer)",
-        "plant.realistic.rotor_inertia" => "the rotor, gearbox and drum inertia at the motor in kg m², a number from 0 (an ideal velocity source) to 10 (default 1.64e-3)",
+        "plant.realistic.rotor_inertia" => "the rotor, gearbox and drum inertia at the motor in kg m², 0 (ideal velocity-source winches, then without torque_limit, viscous_friction and coulomb_friction) or a number from 1e-6 to 10 (default 1.64e-3)",
         "plant.realistic.torque_limit" => "the drive's peak torque at the motor in N m, a number from 1e-3 to 1e5 (default 37)",
         "plant.realistic.viscous_friction" => "the viscous friction at the motor in N m s/rad, a number from 0 to 1e3 (default 2e-3)",
         "plant.realistic.coulomb_friction" => "the Coulomb friction at the motor in N m, a number from 0 to 1e4 (default 0.4)",
         "plant.realistic.creep" => "a list of at most 3 Maxwell branches `{ fraction: f, time_constant: T }` (f · EA relaxing in T s), or [] for linearly elastic cables (default: 0.35 in 1.6 s and 0.4 in 640 s)",
+        "plant.realistic.creep[]" => "a Maxwell branch `{ fraction: f, time_constant: T }`",
         "plant.realistic.creep[].fraction" => "the branch's stiffness as a fraction of EA, a number from 0 to 10",
         "plant.realistic.creep[].time_constant" => "the branch's relaxation time in s, a number from 1e-3 to 1e7",
-        "plant.realistic.pulley_radius" => "the swivelling pulleys' radius in m, a number from 0 (fixed drawing points) to 10 (default 0.04)",
+        "plant.realistic.pulley_radius" => "the swivelling pulleys' radius in m, a number from 0 (fixed drawing points) to 1 (default 0.04)",
         "plant.realistic.load_pin_bias" => "the standard deviation of each load pin's constant bias in N, a number from 0 to 1e6 (default 10)",
         "plant.realistic.load_pin_filter" => "the load pins' first-order filter time constant in s, a number from 0 to 10 (default 1/(2π·15 Hz), or the description's drives.load_pin_filter if longer)",
         "plant.model_error" => "a mapping of the realistic plant's departures from the description with optional mass, inertia, center_of_mass, frame_points, platform_points, drum_radius, cable_stiffness, homing and seed (each defaulting to a calibrated robot's: FIDELITY.md)",
         "plant.model_error.mass" => "the mass's relative error, a number from 0 to 0.9 (default 0.03)",
         "plant.model_error.inertia" => "the inertia's relative error, a number from 0 to 0.9 (default 0.1)",
-        "plant.model_error.center_of_mass" => "the centre of mass's offset in m, a number from 0 to 10 (default 0.005)",
-        "plant.model_error.frame_points" => "each drawing point's offset in m, a number from 0 to 10 (default 0.003)",
-        "plant.model_error.platform_points" => "each attachment point's offset in m, a number from 0 to 10 (default 0.001)",
+        "plant.model_error.center_of_mass" => "the centre of mass's offset in m, a number from 0 to 0.1 (default 0.005)",
+        "plant.model_error.frame_points" => "each drawing point's offset in m, a number from 0 to 0.1 (default 0.003)",
+        "plant.model_error.platform_points" => "each attachment point's offset in m, a number from 0 to 0.1 (default 0.001)",
         "plant.model_error.drum_radius" => "the drums' relative radius error, a number from 0 to 0.5 (default 0.003)",
         "plant.model_error.cable_stiffness" => "EA's relative error, a number from 0 to 0.9 (default 0.25)",
-        "plant.model_error.homing" => "the homing error (the true pose at calibration) in m, a number from 0 to 10 (default 0.001)",
+        "plant.model_error.homing" => "the homing error (the true pose at calibration) in m, a number from 0 to 0.1 (default 0.001)",
         "plant.model_error.seed" => "the seed the error's directions and signs are drawn from, a whole number (default 7)",
         _ => return None,
     })
@@ -197,7 +200,7 @@ pub fn limit(path: &str) -> Option<Limit> {
         "plant.realistic.coulomb_friction" => l(0.0, 1e4, "N m"),
         "plant.realistic.creep[].fraction" => l(0.0, 10.0, ""),
         "plant.realistic.creep[].time_constant" => l(1e-3, 1e7, "s"),
-        "plant.realistic.pulley_radius" => l(0.0, 10.0, "m"),
+        "plant.realistic.pulley_radius" => l(0.0, 1.0, "m"),
         "plant.realistic.load_pin_bias" => l(0.0, 1e6, "N"),
         "plant.realistic.load_pin_filter" => l(0.0, 10.0, "s"),
         "plant.model_error.mass"
@@ -207,7 +210,7 @@ pub fn limit(path: &str) -> Option<Limit> {
         "plant.model_error.center_of_mass"
         | "plant.model_error.frame_points"
         | "plant.model_error.platform_points"
-        | "plant.model_error.homing" => l(0.0, 10.0, "m"),
+        | "plant.model_error.homing" => l(0.0, 0.1, "m"),
         _ => return None,
     })
 }
@@ -233,7 +236,7 @@ fn ranged_at(dec: &mut Decoder, node: &Node, path: &str) -> Option<f64> {
 pub fn decode_realistic(dec: &mut Decoder, node: &Node) -> Option<RealisticSection> {
     let s = dec.section(node, "plant.realistic", REALISTIC)?;
     let creep = s.get("creep").and_then(|n| decode_creep(dec, n));
-    Some(RealisticSection {
+    let section = RealisticSection {
         actuation_delay: ranged(dec, &s, "actuation_delay"),
         rotor_inertia: ranged(dec, &s, "rotor_inertia"),
         torque_limit: ranged(dec, &s, "torque_limit"),
@@ -243,7 +246,40 @@ pub fn decode_realistic(dec: &mut Decoder, node: &Node) -> Option<RealisticSecti
         pulley_radius: ranged(dec, &s, "pulley_radius"),
         load_pin_bias: ranged(dec, &s, "load_pin_bias"),
         load_pin_filter: ranged(dec, &s, "load_pin_filter"),
-    })
+    };
+    check_drive(dec, &s, &section);
+    Some(section)
+}
+
+/// The least rotor inertia taken, kg m²: below it the rotor's mode on the
+/// cable's spring needs steps far shorter than any plant here takes.
+pub const MIN_ROTOR_INERTIA: f64 = 1e-6;
+
+/// A rotor inertia of 0 (no drive dynamics) or at least
+/// [`MIN_ROTOR_INERTIA`]; no torque or friction without a drive.
+fn check_drive(dec: &mut Decoder, s: &Section, section: &RealisticSection) {
+    let Some(j) = section.rotor_inertia else {
+        return;
+    };
+    let mark = |key: &str| s.get(key).map(|n| n.mark).unwrap_or(s.mark);
+    if j > 0.0 && j < MIN_ROTOR_INERTIA {
+        dec.wrong(
+            mark("rotor_inertia"),
+            "plant.realistic.rotor_inertia",
+            format!("is {}", limits::number_text(j)),
+        );
+    }
+    if j == 0.0 {
+        for key in ["torque_limit", "viscous_friction", "coulomb_friction"] {
+            if s.get(key).is_some() {
+                dec.wrong(
+                    mark(key),
+                    &s.path_of(key),
+                    "is given with `plant.realistic.rotor_inertia: 0` (ideal velocity-source winches have no torque limit or friction)",
+                );
+            }
+        }
+    }
 }
 
 fn decode_creep(dec: &mut Decoder, node: &Node) -> Option<Vec<CreepBranch>> {
@@ -362,6 +398,11 @@ mod tests {
         }
         assert_eq!(errors.len(), expect.len(), "{errors:#?}");
         let many = "plant:\n  realistic:\n    creep: [{fraction: 1, time_constant: 1}, {fraction: 1, time_constant: 1}, {fraction: 1, time_constant: 1}, {fraction: 1, time_constant: 1}]\n";
+        let light = check("plant:\n  realistic:\n    rotor_inertia: 1e-9\n").unwrap_err();
+        assert!(
+            light[0].contains("`plant.realistic.rotor_inertia` is 1e-9"),
+            "{light:?}"
+        );
         let errors = check(many).unwrap_err();
         assert!(
             errors[0]

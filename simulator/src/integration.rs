@@ -62,8 +62,10 @@ const SCHUR_ITERATIONS: usize = 10_000;
 /// With hardware effects ([`crate::plant::Hardware`]) the platform block is
 /// analysed with the cables' stiffness against a fast change, EA (1 + Σ f_k)
 /// (the Maxwell branches' springs in parallel), and the drives' rates are
-/// added: their velocity loop's 1/τ and the friction's slope
-/// (b + T_c/ω_s)/J.
+/// added: their velocity loop's 1/τ, the friction's slope (b + T_c/ω_s)/J,
+/// the rotor's mode on the cable's spring through the drum,
+/// √(k (r/G)² / J) with k = EA (1 + Σ f_k)/l of the shortest cable at home,
+/// and each Maxwell branch's relaxation rate 1/T_k.
 pub fn stiffest_mode(robot: &Robot, params: &PlantParams) -> StiffestMode {
     let hardware = &params.hardware;
     let analysed = PlantParams {
@@ -71,6 +73,7 @@ pub fn stiffest_mode(robot: &Robot, params: &PlantParams) -> StiffestMode {
         hardware: crate::plant::Hardware::IDEAL,
         ..params.clone()
     };
+    let fast_stiffness = analysed.cable_stiffness;
     let plant = Plant::at_home(robot, analysed);
     let rigid = plant.rate_jacobian().view((0, 0), (12, 12)).into_owned();
     let bound = rigid
@@ -100,9 +103,25 @@ pub fn stiffest_mode(robot: &Robot, params: &PlantParams) -> StiffestMode {
     if let Some(d) = &hardware.drive {
         let friction = (d.viscous_friction + d.coulomb_friction / d.friction_speed.max(1e-9))
             / d.rotor_inertia.max(1e-12);
+        // The rotor on the cable's spring through the drum: k (r/G)² / J,
+        // with k = EA (1 + Σ f_k) / l of the shortest cable at home.
+        let shortest = cdpr_reference::kinematics::cable_lengths(robot, &robot.home)
+            .iter()
+            .fold(f64::INFINITY, |a, &l| a.min(l))
+            .max(1e-6);
+        let per_radian = robot.drives.length_per_motor_radian();
+        let rotor = (fast_stiffness / shortest * per_radian * per_radian
+            / d.rotor_inertia.max(1e-12))
+        .sqrt();
         rate = rate
             .max(friction)
+            .max(rotor)
             .max(1.0 / params.winch_time_constant.max(1e-4));
+        angular_frequency = angular_frequency.max(rotor);
+    }
+    // Each Maxwell branch relaxes at its own rate 1/T_k.
+    for branch in hardware.relaxation.iter().flatten() {
+        rate = rate.max(1.0 / branch.time_constant.max(1e-12));
     }
     StiffestMode {
         rate,
@@ -295,5 +314,44 @@ mod tests {
         assert_eq!(p.integration_step, PlantParams::default().integration_step);
         let mode = stiffest_mode(&robot, &PlantParams::default());
         assert!(mode.rate > 0.0 && mode.angular_frequency > 0.0, "{mode:?}");
+    }
+
+    /// A fast creep branch and a light rotor are modes of their own: a step
+    /// too long for either is refused (both used to pass and then diverge).
+    #[test]
+    fn fast_creep_and_a_light_rotor_count_in_the_stiffest_mode() {
+        use crate::plant::{DriveDynamics, Hardware, RelaxationBranch, MAX_BRANCHES};
+        let robot = planar4();
+        let base = PlantParams::default();
+        let ideal = stiffest_mode(&robot, &base).rate;
+        let mut relaxation = [None; MAX_BRANCHES];
+        relaxation[0] = Some(RelaxationBranch {
+            fraction: 0.3,
+            time_constant: 1e-3,
+        });
+        let creeping = PlantParams {
+            hardware: Hardware {
+                relaxation,
+                ..Hardware::IDEAL
+            },
+            ..base.clone()
+        };
+        assert!(stiffest_mode(&robot, &creeping).rate >= 1e3);
+        assert!(with_integration_step(&robot, creeping, Some(5e-3), 1e-7).is_err());
+        let light = PlantParams {
+            hardware: Hardware {
+                drive: Some(DriveDynamics {
+                    rotor_inertia: 1e-12,
+                    torque_limit: 37.0,
+                    viscous_friction: 0.0,
+                    coulomb_friction: 0.0,
+                    friction_speed: 1.0,
+                }),
+                ..Hardware::IDEAL
+            },
+            ..base
+        };
+        let rotor = stiffest_mode(&robot, &light);
+        assert!(rotor.rate > 100.0 * ideal, "{rotor:?} against {ideal}");
     }
 }

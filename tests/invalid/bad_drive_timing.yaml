@@ -1,6 +1,6 @@
 # Drive timings the controller cannot compensate: a negative delay, a lag
-# far outside its range (one message, not two) and a load-pin filter of 20
-# control periods (at most 10).
+# far outside its range and a hold time beyond any (one message each, not
+# two) and a load-pin filter of 20 control periods (at most 10).
 name: planar4
 motion: planar
 gravity: [0, -9.81]
@@ -26,6 +26,7 @@ mpc:
 drives:
   drum_radius: 0.03
   gear_ratio: 10
+  fault_hold_time: 1e300         # its range only, not its period count too
   actuation_delay: -0.01
   velocity_time_constant: 1e300   # one message (its range), not a second one counting periods
   load_pin_filter: 0.2

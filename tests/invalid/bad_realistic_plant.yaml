@@ -1,6 +1,7 @@
 # A realistic plant (`cdpr simulate --fidelity realistic`) of one's own with
 # values out of range, a branch without its time constant, a unit in a
-# number and an unknown key: each reported where it stands.
+# number, a torque limit without a drive and an unknown key: each reported
+# where it stands.
 name: planar4
 motion: planar
 gravity: [0, -9.81]
@@ -29,7 +30,8 @@ drives:
 plant:
   realistic:
     actuation_delay: 2          # above the 1 s the plant takes
-    rotor_inertia: -1e-3
+    rotor_inertia: 0            # ideal velocity-source winches …
+    torque_limit: 30            # … have no torque limit
     creep:
       - { fraction: 0.35, time_constant: 1.6 }
       - { fraction: 0.4 }       # no time constant

@@ -16,13 +16,15 @@ impl Rules<'_> {
         );
     }
 
-    pub(super) fn positive(&mut self, v: &Option<Spanned<f64>>, path: &str) {
-        if let Some(s) = v {
-            if s.value <= 0.0 {
+    /// Whether `v` is absent or passed (as [`Rules::non_negative`]).
+    pub(super) fn positive(&mut self, v: &Option<Spanned<f64>>, path: &str) -> bool {
+        match v {
+            Some(s) if s.value <= 0.0 => {
                 self.wrong(s.mark, path, format!("is {}", fmt_num(s.value)));
-            } else {
-                self.in_limits(s, path);
+                false
             }
+            Some(s) => self.in_limits(s, path),
+            None => true,
         }
     }
 
@@ -80,6 +82,11 @@ impl Rules<'_> {
         path: &str,
     ) {
         if let (Some(t), Some(dt)) = (v, dt) {
+            // A value outside its range is the range rule's to report.
+            let in_range = limits::of(path).is_none_or(|l| limits::violation(t.value, l).is_none());
+            if !in_range || t.value < 0.0 {
+                return;
+            }
             let periods = t.value / dt.value;
             if dt.value > 0.0 && periods > limits::MAX_COUNT as f64 {
                 self.wrong(

@@ -188,8 +188,8 @@ pub(super) fn loop_and_plant_rules(r: &mut Rules, raw: &RawDescription, dt: &Opt
     r.positive(&raw.fk_residual_limit, "forward_kinematics.residual_limit");
     r.positive(&raw.plant_cable_stiffness, "plant.cable_stiffness");
     r.non_negative(&raw.plant_cable_damping, "plant.cable_damping");
-    r.positive(&raw.plant_integration_step, "plant.integration_step");
-    if let (Some(h), Some(dt)) = (&raw.plant_integration_step, dt) {
+    let step_accepted = r.positive(&raw.plant_integration_step, "plant.integration_step");
+    if let (true, Some(h), Some(dt)) = (step_accepted, &raw.plant_integration_step, dt) {
         if h.value > dt.value && dt.value > 0.0 {
             r.wrong(
                 h.mark,
