@@ -23,6 +23,7 @@ mod faults;
 mod generate;
 mod inspect;
 mod out;
+mod plants;
 mod plot;
 mod resources;
 mod simulate;

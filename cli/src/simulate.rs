@@ -12,6 +12,8 @@ use serde_json::json;
 use std::path::Path;
 use std::process::ExitCode;
 
+pub use crate::plants::{plant_params_or_report, realistic_choice, Fidelity, PlantChoice};
+
 /// What `cdpr simulate` was asked.
 pub struct Options<'a> {
     pub robot: &'a Path,
@@ -23,208 +25,6 @@ pub struct Options<'a> {
     pub json: bool,
     pub plot: Option<&'a Path>,
     pub fidelity: Option<Fidelity>,
-}
-
-/// Which plant a run is tried on.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum Fidelity {
-    /// The description itself (up to noise, quantisation and the winch lag).
-    Exact,
-    /// The hardware effects and a calibrated robot's model error (FIDELITY.md).
-    Realistic,
-    /// Both, side by side.
-    Both,
-}
-
-impl Fidelity {
-    /// The plants it names, in the order they are shown.
-    pub fn plants(self) -> &'static [Fidelity] {
-        match self {
-            Fidelity::Exact => &[Fidelity::Exact],
-            Fidelity::Realistic => &[Fidelity::Realistic],
-            Fidelity::Both => &[Fidelity::Exact, Fidelity::Realistic],
-        }
-    }
-
-    /// As the summaries name it.
-    pub fn label(self) -> &'static str {
-        match self {
-            Fidelity::Exact => "exact",
-            Fidelity::Realistic => "realistic",
-            Fidelity::Both => "both",
-        }
-    }
-}
-
-/// A plant to run on: its robot, its parameters and what it is, in words.
-pub struct PlantChoice {
-    pub fidelity: Fidelity,
-    pub robot: Robot,
-    pub params: PlantParams,
-    pub described: String,
-}
-
-/// The realistic plant's hardware: [`Hardware::typical`], never less delay
-/// or filtering than the description `declared` for its own drives, and
-/// whatever `plant.realistic` gives instead.
-pub fn realistic_hardware(
-    section: &cdpr_codegen::validate::PlantSection,
-    declared: &cdpr_simulator::plant::Hardware,
-    dt: f64,
-) -> cdpr_simulator::plant::Hardware {
-    use cdpr_simulator::plant::{Hardware, RelaxationBranch, MAX_BRANCHES};
-    let mut h = Hardware::typical();
-    let given = section.realistic.clone().unwrap_or_default();
-    match given.actuation_delay {
-        Some(d) => h.set_delay(d, dt),
-        None if declared.delay(dt) > h.delay(dt) => {
-            h.delay_periods = declared.delay_periods;
-            h.delay_extra = declared.delay_extra;
-        }
-        None => {}
-    }
-    h.load_pin_filter = given
-        .load_pin_filter
-        .unwrap_or(h.load_pin_filter.max(declared.load_pin_filter));
-    if given.rotor_inertia == Some(0.0) {
-        h.drive = None;
-    } else if let Some(drive) = h.drive.as_mut() {
-        drive.rotor_inertia = given.rotor_inertia.unwrap_or(drive.rotor_inertia);
-        drive.torque_limit = given.torque_limit.unwrap_or(drive.torque_limit);
-        drive.viscous_friction = given.viscous_friction.unwrap_or(drive.viscous_friction);
-        drive.coulomb_friction = given.coulomb_friction.unwrap_or(drive.coulomb_friction);
-    }
-    if let Some(creep) = &given.creep {
-        h.relaxation = [None; MAX_BRANCHES];
-        for (slot, b) in h.relaxation.iter_mut().zip(creep) {
-            *slot = Some(RelaxationBranch {
-                fraction: b.fraction,
-                time_constant: b.time_constant,
-            });
-        }
-    }
-    h.pulley_radius = given.pulley_radius.unwrap_or(h.pulley_radius);
-    h.load_pin_bias = given.load_pin_bias.unwrap_or(h.load_pin_bias);
-    h
-}
-
-/// `v` to three significant digits, without trailing zeros (`12`,
-/// `0.00164`, `10.6`).
-fn number(v: f64) -> String {
-    if v == 0.0 || !v.is_finite() {
-        return format!("{v}");
-    }
-    let decimals = (2.0 - v.abs().log10().floor()).clamp(0.0, 12.0) as usize;
-    let text = format!("{v:.decimals$}");
-    if text.contains('.') {
-        text.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        text
-    }
-}
-
-/// The realistic plant's model error: [`ModelError::typical`] with
-/// whatever `plant.model_error` gives instead.
-pub fn realistic_model_error(
-    section: &cdpr_codegen::validate::PlantSection,
-) -> cdpr_simulator::model_error::ModelError {
-    let mut e = cdpr_simulator::model_error::ModelError::typical();
-    if let Some(g) = &section.model_error {
-        let set = |v: &mut f64, given: Option<f64>| *v = given.unwrap_or(*v);
-        set(&mut e.mass, g.mass);
-        set(&mut e.inertia, g.inertia);
-        set(&mut e.center_of_mass, g.center_of_mass);
-        set(&mut e.frame_points, g.frame_points);
-        set(&mut e.platform_points, g.platform_points);
-        set(&mut e.drum_radius, g.drum_radius);
-        set(&mut e.cable_stiffness, g.cable_stiffness);
-        set(&mut e.home, g.homing);
-        e.seed = g.seed.unwrap_or(e.seed);
-    }
-    e
-}
-
-/// The realistic plant of `robot` with `params` (the description's plant):
-/// [`Hardware::typical`] (with the declared delay and filter where they are
-/// longer) and [`ModelError::typical`], each overridden where the plant
-/// description's `plant.realistic` and `plant.model_error` say otherwise;
-/// the integration step checked again (the cables are stiffer against fast
-/// changes).
-pub fn realistic_choice(
-    robot: &Robot,
-    params: &PlantParams,
-    section: &cdpr_codegen::validate::PlantSection,
-    given_step: Option<f64>,
-) -> Result<PlantChoice, String> {
-    use cdpr_simulator::model_error::realistic_plant;
-    let hardware = realistic_hardware(section, &params.hardware, robot.mpc.dt);
-    let error = realistic_model_error(section);
-    let setup = realistic_plant(robot, params, hardware.clone(), &error);
-    let min_step = robot.mpc.dt / cdpr_codegen::validate::MAX_SUBSTEPS_PER_PERIOD;
-    let params = cdpr_simulator::integration::with_integration_step(
-        &setup.robot,
-        setup.params,
-        given_step,
-        min_step,
-    )
-    .map_err(|e| format!("error: the realistic plant: {e}"))?;
-    let delay = hardware.delay(robot.mpc.dt);
-    Ok(PlantChoice {
-        fidelity: Fidelity::Realistic,
-        robot: setup.robot,
-        described: format!(
-            "realistic plant: {}, {}, {}, {}, {}; model error: {}",
-            if delay > 0.0 {
-                format!("{} ms measurement-to-actuation delay", number(1e3 * delay))
-            } else {
-                "no measurement-to-actuation delay".into()
-            },
-            match &hardware.drive {
-                Some(d) => format!(
-                    "drives with inertia ({} kg m²), friction and a {} N m torque limit",
-                    number(d.rotor_inertia),
-                    number(d.torque_limit)
-                ),
-                None => "ideal velocity-source winches".into(),
-            },
-            {
-                let branches: Vec<String> = hardware
-                    .relaxation
-                    .iter()
-                    .flatten()
-                    .map(|b| format!("{} EA in {} s", b.fraction, b.time_constant))
-                    .collect();
-                if branches.is_empty() {
-                    "linearly elastic cables".to_string()
-                } else {
-                    format!("cable creep and hysteresis ({})", branches.join(", "))
-                }
-            },
-            if hardware.pulley_radius > 0.0 {
-                format!("{} mm pulleys", number(1e3 * hardware.pulley_radius))
-            } else {
-                "fixed drawing points".into()
-            },
-            match (hardware.load_pin_bias > 0.0, hardware.load_pin_filter > 0.0) {
-                (false, false) => "ideal load pins".to_string(),
-                (bias, filter) => format!(
-                    "load pins with {} and {}",
-                    if bias {
-                        format!("a {} N bias", number(hardware.load_pin_bias))
-                    } else {
-                        "no bias".into()
-                    },
-                    if filter {
-                        format!("a {} ms filter", number(1e3 * hardware.load_pin_filter))
-                    } else {
-                        "no filter".into()
-                    }
-                ),
-            },
-            setup.drawn
-        ),
-        params,
-    })
 }
 
 fn load_trajectory(path: &Path, robot: &Robot) -> Option<Trajectory> {
@@ -261,69 +61,6 @@ fn load_trajectory(path: &Path, robot: &Robot) -> Option<Trajectory> {
         }),
         Err(d) => {
             errln!("{d}");
-            None
-        }
-    }
-}
-
-/// The plant's parameters: the description's `plant:` section (its cable
-/// stiffness and damping defaulting to the controller's, given or derived;
-/// the delay, load-pin filter and velocity lag its `drives:` declare),
-/// the simulator's defaults for the rest, and the RK4 step checked against
-/// the plant's stiffest mode or, when not given, chosen from it
-/// (`cdpr_simulator::integration`); an error names the step and its bound.
-pub fn plant_params(checked: &cdpr_codegen::Checked) -> Result<PlantParams, String> {
-    let d = PlantParams::default();
-    let p = &checked.plant;
-    let params = PlantParams {
-        cable_stiffness: p
-            .cable_stiffness
-            .or(checked.robot.drives.cable_stiffness)
-            .unwrap_or(d.cable_stiffness),
-        cable_damping: p
-            .cable_damping
-            .or(checked.robot.drives.cable_damping)
-            .unwrap_or(d.cable_damping),
-        winch_time_constant: p.winch_time_constant.unwrap_or(
-            if checked.robot.drives.timing.velocity_time_constant > 0.0 {
-                checked.robot.drives.timing.velocity_time_constant
-            } else {
-                d.winch_time_constant
-            },
-        ),
-        max_motor_acceleration: p.max_motor_acceleration.unwrap_or(d.max_motor_acceleration),
-        encoder_counts_per_revolution: p
-            .encoder_counts_per_revolution
-            .unwrap_or(d.encoder_counts_per_revolution),
-        load_pin_noise: p.load_pin_noise.unwrap_or(d.load_pin_noise),
-        integration_step: d.integration_step,
-        seed: p.seed.unwrap_or(d.seed),
-        pretension: d.pretension,
-        hardware: cdpr_simulator::plant::Hardware::declared(
-            &checked.robot.drives.timing,
-            checked.robot.mpc.dt,
-        ),
-    };
-    // Never more than MAX_SUBSTEPS_PER_PERIOD steps per control period.
-    let min_step = checked.robot.mpc.dt / cdpr_codegen::validate::MAX_SUBSTEPS_PER_PERIOD;
-    cdpr_simulator::integration::with_integration_step(
-        &checked.robot,
-        params,
-        p.integration_step,
-        min_step,
-    )
-    .map_err(|e| e.to_string())
-}
-
-/// [`plant_params`], or None with the error printed against `path`.
-pub fn plant_params_or_report(
-    path: &std::path::Path,
-    checked: &cdpr_codegen::Checked,
-) -> Option<PlantParams> {
-    match plant_params(checked) {
-        Ok(params) => Some(params),
-        Err(why) => {
-            errln!("error: {}: {why}", crate::shown(path));
             None
         }
     }
@@ -424,56 +161,9 @@ pub fn simulate(r: &Run) -> Result<Outcome, String> {
 }
 
 pub fn run_simulation(o: &Options) -> ExitCode {
-    let Some(checked) = crate::load(o.robot) else {
+    let Some((robot, plants)) = load_plants(o) else {
         return ExitCode::FAILURE;
     };
-    let robot = checked.robot.clone();
-    let plant_checked = match o.plant {
-        Some(p) => match crate::load_plant(p, o.robot) {
-            Some(c) => c,
-            None => return ExitCode::FAILURE,
-        },
-        None => checked,
-    };
-    let Some(plant_params) = plant_params_or_report(o.plant.unwrap_or(o.robot), &plant_checked)
-    else {
-        return ExitCode::FAILURE;
-    };
-    let given_step = plant_checked.plant.integration_step;
-    let plant_section = plant_checked.plant.clone();
-    let plant_robot = plant_checked.robot;
-    if plant_robot.cable_count() != robot.cable_count() || plant_robot.motion != robot.motion {
-        errln!("error: the plant has {} cables ({:?}), the controller {} ({:?}); expected the same robot with other parameters", plant_robot.cable_count(), plant_robot.motion, robot.cable_count(), robot.motion);
-        return ExitCode::FAILURE;
-    }
-    let experiments = o.scenario.is_none() && o.trajectory.is_none();
-    let fidelity = o.fidelity.unwrap_or(if experiments {
-        Fidelity::Both
-    } else {
-        Fidelity::Exact
-    });
-    let realistic_given = plant_section.realistic.is_some() || plant_section.model_error.is_some();
-    if realistic_given && !fidelity.plants().contains(&Fidelity::Realistic) {
-        errln!("warning: `plant.realistic` and `plant.model_error` set the realistic plant only, and this run is on the exact one; add `--fidelity realistic` (or `both`)");
-    }
-    let mut plants = Vec::new();
-    for &f in fidelity.plants() {
-        plants.push(match f {
-            Fidelity::Realistic => match realistic_choice(&plant_robot, &plant_params, &plant_section, given_step) {
-                Ok(c) => c,
-                Err(e) => {
-                    errln!("{e}");
-                    return ExitCode::FAILURE;
-                }
-            },
-            _ => PlantChoice {
-                fidelity: Fidelity::Exact,
-                robot: plant_robot.clone(),
-                params: plant_params.clone(),
-                described: "exact plant: the description itself (with the delay and load-pin filter its drives declare; noise, quantisation and the winch lag)".into(),
-            },
-        });
-    }
     let (name, trajectory, scenario_max) = match (o.scenario, o.trajectory) {
         (Some(_), Some(_)) => {
             errln!("error: give --scenario or --trajectory, not both");
@@ -509,55 +199,29 @@ pub fn run_simulation(o: &Options) -> ExitCode {
     };
     let mut runs = Vec::new();
     for plant in &plants {
-        let outcome = match simulate(&Run {
+        let shown = RunShown {
+            name: &name,
+            introduce: plants.len() > 1 || plant.fidelity == Fidelity::Realistic,
+            plot: o.plot.map(|dir| {
+                if plants.len() > 1 {
+                    dir.join(plant.fidelity.label())
+                } else {
+                    dir.to_path_buf()
+                }
+            }),
+        };
+        let run = Run {
             robot: &robot,
             plant_robot: &plant.robot,
             plant_params: &plant.params,
             trajectory: &trajectory,
             tension_max: o.tension_max.or(scenario_max),
             controller: o.controller,
-        }) {
-            Ok(o) => o,
-            Err(e) => {
-                errln!("{e}");
-                return ExitCode::FAILURE;
-            }
         };
-        if let Some(dir) = o.plot {
-            let dir = if plants.len() > 1 {
-                dir.join(plant.fidelity.label())
-            } else {
-                dir.to_path_buf()
-            };
-            if let Err(e) =
-                crate::plot::write_plots(&dir, &outcome.samples, &outcome.controller_robot, &name)
-            {
-                errln!("error: cannot write plots to {}: {e}", crate::shown(&dir));
-                return ExitCode::FAILURE;
-            }
+        match run_and_show(o, &run, plant, &shown) {
+            Some(v) => runs.push(v),
+            None => return ExitCode::FAILURE,
         }
-        let mut v = to_json(
-            &outcome.summary,
-            &name,
-            o.controller,
-            &outcome.controller_robot,
-        );
-        v["plant"] = json!(plant.fidelity.label());
-        v["plant_description"] = json!(plant.described);
-        if !o.json {
-            // The exact plant alone needs no introduction; any realistic one does.
-            if plants.len() > 1 || plant.fidelity == Fidelity::Realistic {
-                outln!("{}", plant.described);
-            }
-            print_summary(
-                &outcome.summary,
-                &name,
-                o.controller,
-                &outcome.controller_robot,
-                &outcome.samples,
-            );
-        }
-        runs.push(v);
     }
     if o.json {
         if runs.len() == 1 {
@@ -567,6 +231,110 @@ pub fn run_simulation(o: &Options) -> ExitCode {
         }
     }
     ExitCode::SUCCESS
+}
+
+/// The controller's robot and the plants `o` asks for (the plant file laid
+/// over the description; errors printed, None).
+fn load_plants(o: &Options) -> Option<(Robot, Vec<PlantChoice>)> {
+    let checked = crate::load(o.robot)?;
+    let robot = checked.robot.clone();
+    let plant_checked = match o.plant {
+        Some(p) => crate::load_plant(p, o.robot)?,
+        None => checked,
+    };
+    let plant_params = plant_params_or_report(o.plant.unwrap_or(o.robot), &plant_checked)?;
+    let given_step = plant_checked.plant.integration_step;
+    let plant_section = plant_checked.plant.clone();
+    let plant_robot = plant_checked.robot;
+    if plant_robot.cable_count() != robot.cable_count() || plant_robot.motion != robot.motion {
+        errln!("error: the plant has {} cables ({:?}), the controller {} ({:?}); expected the same robot with other parameters", plant_robot.cable_count(), plant_robot.motion, robot.cable_count(), robot.motion);
+        return None;
+    }
+    let experiments = o.scenario.is_none() && o.trajectory.is_none();
+    let fidelity = o.fidelity.unwrap_or(if experiments {
+        Fidelity::Both
+    } else {
+        Fidelity::Exact
+    });
+    let realistic_given = plant_section.realistic.is_some() || plant_section.model_error.is_some();
+    if realistic_given && !fidelity.plants().contains(&Fidelity::Realistic) {
+        errln!("warning: `plant.realistic` and `plant.model_error` set the realistic plant only, and this run is on the exact one; add `--fidelity realistic` (or `both`)");
+    }
+    let mut plants = Vec::new();
+    for &f in fidelity.plants() {
+        plants.push(match f {
+            Fidelity::Realistic => {
+                match realistic_choice(&plant_robot, &plant_params, &plant_section, given_step) {
+                    Ok(c) => c,
+                    Err(e) => {
+                        errln!("{e}");
+                        return None;
+                    }
+                }
+            }
+            _ => PlantChoice {
+                fidelity: Fidelity::Exact,
+                robot: plant_robot.clone(),
+                params: plant_params.clone(),
+                described: "exact plant: the description itself (with the delay and load-pin filter its drives declare; noise, quantisation and the winch lag)".into(),
+            },
+        });
+    }
+    Some((robot, plants))
+}
+
+/// How one run is shown: its name, whether its plant is introduced, where its plots go.
+struct RunShown<'a> {
+    name: &'a str,
+    introduce: bool,
+    plot: Option<std::path::PathBuf>,
+}
+
+/// One run on `plant`: simulated, plotted, printed unless JSON was asked;
+/// its JSON (None: an error, printed).
+fn run_and_show(
+    o: &Options,
+    run: &Run,
+    plant: &PlantChoice,
+    shown: &RunShown,
+) -> Option<serde_json::Value> {
+    let outcome = match simulate(run) {
+        Ok(o) => o,
+        Err(e) => {
+            errln!("{e}");
+            return None;
+        }
+    };
+    if let Some(dir) = &shown.plot {
+        if let Err(e) =
+            crate::plot::write_plots(dir, &outcome.samples, &outcome.controller_robot, shown.name)
+        {
+            errln!("error: cannot write plots to {}: {e}", crate::shown(dir));
+            return None;
+        }
+    }
+    let mut v = to_json(
+        &outcome.summary,
+        shown.name,
+        o.controller,
+        &outcome.controller_robot,
+    );
+    v["plant"] = json!(plant.fidelity.label());
+    v["plant_description"] = json!(plant.described);
+    if !o.json {
+        // The exact plant alone needs no introduction; any realistic one does.
+        if shown.introduce {
+            outln!("{}", plant.described);
+        }
+        print_summary(
+            &outcome.summary,
+            shown.name,
+            o.controller,
+            &outcome.controller_robot,
+            &outcome.samples,
+        );
+    }
+    Some(v)
 }
 
 pub fn to_json(s: &Summary, name: &str, controller: &str, robot: &Robot) -> serde_json::Value {
@@ -645,30 +413,5 @@ fn print_summary(s: &Summary, name: &str, controller: &str, robot: &Robot, sampl
             "  feasibility   the path stays {:.1} N inside the limits",
             s.path_margin_min_n
         );
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// A plant file's creep branches fill the simulator's fixed-size cable
-    /// state: the description takes no more than the simulator holds.
-    #[test]
-    fn the_creep_branches_a_plant_file_takes_fit_the_simulator() {
-        assert_eq!(
-            cdpr_codegen::plant_section::MAX_CREEP_BRANCHES,
-            cdpr_simulator::plant::MAX_BRANCHES
-        );
-    }
-
-    #[test]
-    fn numbers_in_the_plant_description() {
-        assert_eq!(number(12.0), "12");
-        assert_eq!(number(1.64e-3), "0.00164");
-        assert_eq!(number(10.610_33), "10.6");
-        assert_eq!(number(0.35), "0.35");
-        assert_eq!(number(37.1), "37.1");
-        assert_eq!(number(0.0), "0");
     }
 }

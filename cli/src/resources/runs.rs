@@ -84,7 +84,7 @@ fn record_one(
 
 fn record(checked: &cdpr_codegen::Checked, seconds: Option<f64>) -> Result<Vec<Run>, String> {
     let robot = &checked.robot;
-    let params = crate::simulate::plant_params(checked)?;
+    let params = crate::plants::plant_params(checked)?;
     let mut runs = Vec::new();
     for name in SCENARIOS {
         if let Some(s) = scenario(robot, name) {
