@@ -45,16 +45,18 @@ pub struct PlantChoice {
     pub described: String,
 }
 
-/// The realistic plant's hardware: [`Hardware::typical`], never less delay
+/// The realistic plant's hardware: [`Hardware::typical_for`] the robot's
+/// maximum tension, never less delay
 /// or filtering than the description `declared` for its own drives, and
 /// whatever `plant.realistic` gives instead.
 pub fn realistic_hardware(
     section: &cdpr_codegen::validate::PlantSection,
     declared: &cdpr_simulator::plant::Hardware,
     dt: f64,
+    tension_max: f64,
 ) -> cdpr_simulator::plant::Hardware {
     use cdpr_simulator::plant::{Hardware, RelaxationBranch, MAX_BRANCHES};
-    let mut h = Hardware::typical();
+    let mut h = Hardware::typical_for(tension_max);
     let given = section.realistic.clone().unwrap_or_default();
     match given.actuation_delay {
         Some(d) => h.set_delay(d, dt),
@@ -126,7 +128,7 @@ pub fn realistic_model_error(
 }
 
 /// The realistic plant of `robot` with `params` (the description's plant):
-/// [`Hardware::typical`] (with the declared delay and filter where they are
+/// [`Hardware::typical_for`] its tensions (with the declared delay and filter where they are
 /// longer) and [`ModelError::typical`], each overridden where the plant
 /// description's `plant.realistic` and `plant.model_error` say otherwise;
 /// the integration step checked again (the cables are stiffer against fast
@@ -138,7 +140,7 @@ pub fn realistic_choice(
     given_step: Option<f64>,
 ) -> Result<PlantChoice, String> {
     use cdpr_simulator::model_error::realistic_plant;
-    let hardware = realistic_hardware(section, &params.hardware, robot.mpc.dt);
+    let hardware = realistic_hardware(section, &params.hardware, robot.mpc.dt, robot.tension_max);
     let error = realistic_model_error(section);
     let setup = realistic_plant(robot, params, hardware.clone(), &error);
     let min_step = robot.mpc.dt / cdpr_codegen::validate::MAX_SUBSTEPS_PER_PERIOD;

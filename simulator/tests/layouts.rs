@@ -105,3 +105,43 @@ fn layouts_work_from_their_core_fields(names: &[&str]) {
         }
     }
 }
+
+/// The same published robots on the realistic plant (delay, drives, creep,
+/// pulleys, load-pin bias and filter, a calibrated robot's model error;
+/// FIDELITY.md) with the tuning derived for the exact one: stable, no fault
+/// step, no limit violation, and within 15 mm on pick-and-place (measured
+/// 2026-12-17: 4.4-12.8 mm over all seven layouts; three here, one per
+/// class, to keep CI short).
+#[test]
+fn published_layouts_stay_stable_on_the_realistic_plant() {
+    use cdpr_simulator::integration::with_integration_step;
+    use cdpr_simulator::model_error::{realistic_plant, ModelError};
+    use cdpr_simulator::plant::Hardware;
+    for name in ["kntu_planar", "ipanema", "cogiro"] {
+        let robot = load(name);
+        let nominal = plant_params(&robot);
+        let setup = realistic_plant(
+            &robot,
+            &nominal,
+            Hardware::typical_for(robot.tension_max),
+            &ModelError::typical(),
+        );
+        let params = with_integration_step(&setup.robot, setup.params, None, robot.mpc.dt / 1e4)
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let sc = scenario_sized(&robot, "pick-and-place", &sizing(&robot));
+        let mut plant = Plant::at_home(&setup.robot, params);
+        let mut controller = Controller::new(robot.clone());
+        let samples = run_for(
+            &mut controller,
+            &robot,
+            &mut plant,
+            &sc.trajectory,
+            f64::INFINITY,
+        );
+        assert!(plant.diverged().is_none(), "{name}: diverged");
+        let r = summarize(&samples, &robot);
+        assert_eq!(r.fault_steps, 0, "{name}: {r:?}");
+        assert_eq!(r.tension_limit_violations, 0, "{name}: {r:?}");
+        assert!(r.max_translation_error_m < 0.015, "{name}: {r:?}");
+    }
+}

@@ -115,6 +115,22 @@ impl Hardware {
         }
     }
 
+    /// [`Hardware::typical`] for a robot whose cables carry at most
+    /// `tension_max`: a small robot has small load cells, so the pins' bias
+    /// is at most 2.5 % of `tension_max` (HRPCable's 10 N for 400 N; 1.5 N
+    /// on a 60 N desk robot), and never more than HRPCable's 10 N.
+    pub fn typical_for(tension_max: f64) -> Hardware {
+        let typical = Hardware::typical();
+        Hardware {
+            load_pin_bias: (Self::LOAD_PIN_BIAS_PER_TENSION * tension_max.max(0.0))
+                .min(typical.load_pin_bias),
+            ..typical
+        }
+    }
+
+    /// The load pins' bias per newton of the robot's maximum tension.
+    pub const LOAD_PIN_BIAS_PER_TENSION: f64 = 0.025;
+
     /// The time scale a description's EA is identified at, s: the
     /// stiffness of a cable moved over seconds, with the branches slower
     /// than this acting as springs ([`Hardware::identified_stiffness_factor`]).
