@@ -30,11 +30,35 @@ fn paper(scenario: &str) -> &'static str {
     }
 }
 
+/// One run of the experiments: which experiment, MPC or baseline, the
+/// controller that ran, the plant, and what came of it.
+struct Row {
+    name: &'static str,
+    label: &'static str,
+    controller: String,
+    plant: &'static str,
+    outcome: crate::simulate::Outcome,
+}
+
 pub fn run(s: &Setup) -> ExitCode {
     if s.controller == "baseline" {
         errln!("error: the experiments run the MPC and the baseline side by side; give --controller reference or generated (or a --scenario)");
         return ExitCode::FAILURE;
     }
+    let Some((rows, notes)) = run_all(s) else {
+        return ExitCode::FAILURE;
+    };
+    if s.json {
+        print_json(s, &rows);
+    } else {
+        print_table(s, &rows, &notes);
+    }
+    ExitCode::SUCCESS
+}
+
+/// Every experiment on every plant, MPC and baseline, plotted when asked;
+/// the rows and the notes on them (None: an error, printed).
+fn run_all(s: &Setup) -> Option<(Vec<Row>, Vec<String>)> {
     let mut rows = Vec::new();
     let mut notes = Vec::new();
     // One sizing (a few hundred LPs) for all four experiments.
@@ -64,7 +88,7 @@ pub fn run(s: &Setup) -> ExitCode {
                     Ok(o) => o,
                     Err(e) => {
                         errln!("{e}");
-                        return ExitCode::FAILURE;
+                        return None;
                     }
                 };
                 if let Some(dir) = s.plot {
@@ -80,35 +104,49 @@ pub fn run(s: &Setup) -> ExitCode {
                         &title,
                     ) {
                         errln!("error: cannot write plots to {}: {e}", crate::shown(&dir));
-                        return ExitCode::FAILURE;
+                        return None;
                     }
                 }
-                rows.push((name, label, controller, plant.fidelity.label(), outcome));
+                rows.push(Row {
+                    name,
+                    label,
+                    controller: controller.to_string(),
+                    plant: plant.fidelity.label(),
+                    outcome,
+                });
             }
         }
     }
-    if s.json {
-        let runs: Vec<_> = rows
-            .iter()
-            .map(|(name, label, controller, plant, o)| {
-                let mut v = to_json(&o.summary, name, controller, &o.controller_robot);
-                v["role"] = json!(label);
-                v["plant"] = json!(plant);
-                v["paper"] = json!(paper(name));
-                v
-            })
-            .collect();
-        let plants: Vec<_> = s
-            .plants
-            .iter()
-            .map(|p| json!({ "plant": p.fidelity.label(), "description": p.described }))
-            .collect();
-        outln!(
-            "{}",
-            json!({ "robot": s.robot.name, "plants": plants, "experiments": runs })
-        );
-        return ExitCode::SUCCESS;
-    }
+    Some((rows, notes))
+}
+
+/// The experiments as one JSON object: the robot, the plants and every run.
+fn print_json(s: &Setup, rows: &[Row]) {
+    let runs: Vec<_> = rows
+        .iter()
+        .map(|r| {
+            let o = &r.outcome;
+            let mut v = to_json(&o.summary, r.name, &r.controller, &o.controller_robot);
+            v["role"] = json!(r.label);
+            v["plant"] = json!(r.plant);
+            v["paper"] = json!(paper(r.name));
+            v
+        })
+        .collect();
+    let plants: Vec<_> = s
+        .plants
+        .iter()
+        .map(|p| json!({ "plant": p.fidelity.label(), "description": p.described }))
+        .collect();
+    outln!(
+        "{}",
+        json!({ "robot": s.robot.name, "plants": plants, "experiments": runs })
+    );
+}
+
+/// The experiments as a table beside the paper's figures, then the plants,
+/// what went wrong in any run, and where the plots are.
+fn print_table(s: &Setup, rows: &[Row], notes: &[String]) {
     outln!(
         "{}: the paper's experiments in simulation (Santos, Chemori, Gouttefarde, ICRA 2020, section IV)",
         s.robot.name
@@ -131,15 +169,15 @@ pub fn run(s: &Setup) -> ExitCode {
         "clipped"
     );
     let mut last = "";
-    for (name, label, _, plant, o) in &rows {
-        let m = &o.summary;
-        let shown = if *name != last { *name } else { "" };
-        last = name;
+    for r in rows {
+        let m = &r.outcome.summary;
+        let shown = if r.name != last { r.name } else { "" };
+        last = r.name;
         outln!(
             "{:<24} {:<9} {:<10} {:>7.2} mm {:>7.2} mm {:>7.2} mm {:>8.3}°  [{:>5.1}, {:>5.1}]   {:>10} {:>7}  {}",
             shown,
-            label,
-            plant,
+            r.label,
+            r.plant,
             m.max_translation_error_m * 1e3,
             m.rms_translation_error_m * 1e3,
             m.max_estimated_translation_error_m * 1e3,
@@ -148,19 +186,20 @@ pub fn run(s: &Setup) -> ExitCode {
             m.commanded_tension_max_n,
             m.tension_limit_violations,
             m.clipped_steps,
-            if !shown.is_empty() { paper(name) } else { "" }
+            if !shown.is_empty() { paper(r.name) } else { "" }
         );
     }
     outln!();
     for plant in s.plants {
         outln!("{}", plant.described);
     }
-    for (name, label, _, plant, o) in &rows {
-        let m = &o.summary;
-        if *label == "MPC" && *plant == "exact" && m.path_margin_min_n < 0.0 {
+    for r in rows {
+        let (name, label, plant) = (r.name, r.label, r.plant);
+        let m = &r.outcome.summary;
+        if label == "MPC" && plant == "exact" && m.path_margin_min_n < 0.0 {
             outln!(
                 "{name}: with τ_max = {} N the desired path leaves the wrench-feasible region for {:.1} s, by up to {:.1} N",
-                o.controller_robot.tension_max, m.infeasible_time_s, -m.path_margin_min_n
+                r.outcome.controller_robot.tension_max, m.infeasible_time_s, -m.path_margin_min_n
             );
         }
         if m.fault_steps > 0 {
@@ -173,7 +212,7 @@ pub fn run(s: &Setup) -> ExitCode {
             outln!("{name} ({label}, {plant} plant): DIVERGED at {t:.3} s ({why}); the run stopped there");
         }
     }
-    for note in &notes {
+    for note in notes {
         outln!("{note}");
     }
     outln!("violations: control steps with a commanded tension outside the controller's limits; clipped: baseline steps whose demanded wrench no tension inside the limits could produce");
@@ -188,5 +227,4 @@ pub fn run(s: &Setup) -> ExitCode {
             crate::shown(dir)
         );
     }
-    ExitCode::SUCCESS
 }

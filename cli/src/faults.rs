@@ -4,9 +4,10 @@
 
 use cdpr_reference::controller::Controller;
 use cdpr_simulator::closed_loop::{run_with_failures, LoopController};
-use cdpr_simulator::faults::{drift_after, fault_case, first_failure, under_control, FAULT_CASES};
+use cdpr_simulator::faults::{
+    case_outcome, fault_case, first_failure, CaseOutcome, FaultCase, FAULT_CASES,
+};
 use cdpr_simulator::generated::generated_drive_loop;
-use cdpr_simulator::scenarios::summarize;
 use cdpr_simulator::Plant;
 use serde_json::json;
 use std::path::Path;
@@ -36,19 +37,8 @@ pub fn run(robot_path: &Path, only: Option<&str>, controller: &str, json_out: bo
         let Some(case) = fault_case(&robot, &params, name) else {
             continue;
         };
-        let mut loop_controller: Box<dyn LoopController> = match controller {
-            "generated" => match generated_drive_loop(&robot.name) {
-                Some(c) => c,
-                None => {
-                    errln!("error: no generated controller named `{}` in generated/; run `cdpr regen` (or give --controller reference)", robot.name);
-                    return ExitCode::FAILURE;
-                }
-            },
-            "reference" => Box::new(Controller::new(robot.clone())),
-            other => {
-                errln!("error: unknown controller `{other}`; expected generated or reference");
-                return ExitCode::FAILURE;
-            }
+        let Some(mut loop_controller) = loop_controller(&robot, controller) else {
+            return ExitCode::FAILURE;
         };
         let mut plant = Plant::at_home(&case.plant_robot, case.plant_params.clone());
         let samples = run_with_failures(
@@ -59,90 +49,108 @@ pub fn run(robot_path: &Path, only: Option<&str>, controller: &str, json_out: bo
             case.trajectory.duration(),
             &case.failures,
         );
-        // Stopped by the drive glue, or (the bare controller) holding from
-        // some step to the end for longer than the glue's hold time.
-        let hold_steps = (robot.drives.fault_hold_time / robot.mpc.dt).ceil() as usize;
-        let held_from = samples
-            .iter()
-            .rposition(|s| !s.step.status.is_fault())
-            .map_or(0, |k| k + 1);
-        let stop = samples
-            .iter()
-            .position(|s| s.step.stopped)
-            .or((samples.len() - held_from > hold_steps).then_some(held_from));
-        let translation_axes = if robot.motion == cdpr_reference::robot::Motion::Planar {
-            2
-        } else {
-            3
-        };
-        let (summary, drift) = match stop {
-            Some(k) => {
-                let mut s = summarize(&samples[..k], &robot);
-                let after = summarize(&samples[k..], &robot);
-                s.plant_tension_min_n = s.plant_tension_min_n.min(after.plant_tension_min_n);
-                s.plant_tension_max_n = s.plant_tension_max_n.max(after.plant_tension_max_n);
-                s.tension_limit_violations += after.tension_limit_violations;
-                s.fault_steps += after.fault_steps;
-                (s, Some(drift_after(&samples, k, translation_axes)))
-            }
-            None => (summarize(&samples, &robot), None),
-        };
-        let mut summary = summary;
-        summary.diverged_at_s = plant.diverged().map(|(t, _)| t);
-        summary.divergence = plant.diverged().map(|(_, why)| why.describe());
-        let stopped_at = stop.map(|k| samples[k].time);
-        rows.push((case, summary, stopped_at, drift));
+        let outcome = case_outcome(&robot, &samples, &plant);
+        rows.push((case, outcome));
     }
-    let cap = robot.mpc.qp_max_iterations;
-    let worst_iterations = rows
+    if json_out {
+        print_json(&robot, controller, &rows);
+    } else {
+        print_table(&robot, controller, &rows);
+    }
+    ExitCode::SUCCESS
+}
+
+/// The controller the campaign runs: the generated `DriveLoop` or the
+/// reference (None: an error, printed).
+fn loop_controller(
+    robot: &cdpr_reference::robot::Robot,
+    controller: &str,
+) -> Option<Box<dyn LoopController>> {
+    match controller {
+        "generated" => {
+            let c = generated_drive_loop(&robot.name);
+            if c.is_none() {
+                errln!("error: no generated controller named `{}` in generated/; run `cdpr regen` (or give --controller reference)", robot.name);
+            }
+            c
+        }
+        "reference" => Some(Box::new(Controller::new(robot.clone()))),
+        other => {
+            errln!("error: unknown controller `{other}`; expected generated or reference");
+            None
+        }
+    }
+}
+
+/// The worst QP iteration count and step time over the cases.
+fn worst(rows: &[(FaultCase, CaseOutcome)]) -> (usize, u64) {
+    let iterations = rows
         .iter()
-        .map(|r| r.1.qp_iterations_max)
+        .map(|r| r.1.summary.qp_iterations_max)
         .max()
         .unwrap_or(0);
-    let worst_time = rows.iter().map(|r| r.1.step_time_max_ns).max().unwrap_or(0);
-    let all_under_control = rows.iter().all(|r| under_control(&r.1, r.3));
-    if json_out {
-        let cases: Vec<_> = rows
-            .iter()
-            .map(|(case, s, stopped_at, drift)| {
-                json!({
-                    "case": case.name,
-                    "description": case.description,
-                    "max_translation_error_m": s.max_translation_error_m,
-                    "max_orientation_error_deg": s.max_orientation_error_deg,
-                    "commanded_tension_min_n": s.commanded_tension_min_n,
-                    "commanded_tension_max_n": s.commanded_tension_max_n,
-                    "plant_tension_min_n": s.plant_tension_min_n,
-                    "plant_tension_max_n": s.plant_tension_max_n,
-                    "tension_limit_violations": s.tension_limit_violations,
-                    "qp_iterations_max": s.qp_iterations_max,
-                    "qp_not_converged": s.qp_not_converged,
-                    "fault_steps": s.fault_steps,
-                    "sensor_fault_steps": s.sensor_fault_steps,
-                    "stopped_at_s": stopped_at,
-                    "diverged_at_s": s.diverged_at_s,
-                    "drift_after_stop_m": drift.map(|d| d.0),
-                    "drift_after_stop_deg": drift.map(|d| d.1),
-                    "failure_at_s": first_failure(case),
-                    "step_time_median_ns": s.step_time_median_ns,
-                    "step_time_max_ns": s.step_time_max_ns,
-                    "under_control": under_control(s, *drift),
-                })
-            })
-            .collect();
-        outln!(
-            "{}",
+    let time = rows
+        .iter()
+        .map(|r| r.1.summary.step_time_max_ns)
+        .max()
+        .unwrap_or(0);
+    (iterations, time)
+}
+
+fn print_json(
+    robot: &cdpr_reference::robot::Robot,
+    controller: &str,
+    rows: &[(FaultCase, CaseOutcome)],
+) {
+    let (worst_iterations, worst_time) = worst(rows);
+    let cases: Vec<_> = rows
+        .iter()
+        .map(|(case, o)| {
+            let (s, drift) = (&o.summary, o.drift);
             json!({
-                "robot": robot.name,
-                "controller": controller,
-                "qp_max_iterations": cap,
-                "worst_qp_iterations": worst_iterations,
-                "worst_step_time_ns": worst_time,
-                "cases": cases,
+                "case": case.name,
+                "description": case.description,
+                "max_translation_error_m": s.max_translation_error_m,
+                "max_orientation_error_deg": s.max_orientation_error_deg,
+                "commanded_tension_min_n": s.commanded_tension_min_n,
+                "commanded_tension_max_n": s.commanded_tension_max_n,
+                "plant_tension_min_n": s.plant_tension_min_n,
+                "plant_tension_max_n": s.plant_tension_max_n,
+                "tension_limit_violations": s.tension_limit_violations,
+                "qp_iterations_max": s.qp_iterations_max,
+                "qp_not_converged": s.qp_not_converged,
+                "fault_steps": s.fault_steps,
+                "sensor_fault_steps": s.sensor_fault_steps,
+                "stopped_at_s": o.stopped_at,
+                "diverged_at_s": s.diverged_at_s,
+                "drift_after_stop_m": drift.map(|d| d.0),
+                "drift_after_stop_deg": drift.map(|d| d.1),
+                "failure_at_s": first_failure(case),
+                "step_time_median_ns": s.step_time_median_ns,
+                "step_time_max_ns": s.step_time_max_ns,
+                "under_control": o.under_control(),
             })
-        );
-        return ExitCode::SUCCESS;
-    }
+        })
+        .collect();
+    outln!(
+        "{}",
+        json!({
+            "robot": robot.name,
+            "controller": controller,
+            "qp_max_iterations": robot.mpc.qp_max_iterations,
+            "worst_qp_iterations": worst_iterations,
+            "worst_step_time_ns": worst_time,
+            "cases": cases,
+        })
+    );
+}
+
+fn print_table(
+    robot: &cdpr_reference::robot::Robot,
+    controller: &str,
+    rows: &[(FaultCase, CaseOutcome)],
+) {
+    let (worst_iterations, worst_time) = worst(rows);
     outln!(
         "{}: fault campaign, {} controller{}, limits [{}, {}] N",
         robot.name,
@@ -158,11 +166,12 @@ pub fn run(robot_path: &Path, only: Option<&str>, controller: &str, json_out: bo
     outln!();
     outln!("| case | what is wrong | max TE | max OE | commanded τ, N | plant τ, N | violations | QP iter. max | held / stopped | step median / max | under control |");
     outln!("|---|---|---|---|---|---|---|---|---|---|---|");
-    for (case, s, stopped_at, drift) in &rows {
-        let drifted = drift.map_or(String::new(), |(t, r)| {
+    for (case, o) in rows {
+        let s = &o.summary;
+        let drifted = o.drift.map_or(String::new(), |(t, r)| {
             format!(", then moved {:.2} mm / {:.3}°", t * 1e3, r)
         });
-        let held = match (first_failure(case), stopped_at) {
+        let held = match (first_failure(case), o.stopped_at) {
             (Some(at), Some(stop)) => format!(
                 "{} cycles; stopped {:.2} s after the failure{drifted}",
                 s.fault_steps,
@@ -186,17 +195,17 @@ pub fn run(robot_path: &Path, only: Option<&str>, controller: &str, json_out: bo
             held,
             s.step_time_median_ns as f64 / 1e3,
             s.step_time_max_ns as f64 / 1e3,
-            if under_control(s, *drift) { "yes" } else { "**no**" }
+            if o.under_control() { "yes" } else { "**no**" }
         );
     }
     outln!();
     outln!(
-        "worst QP iterations over all cases: {worst_iterations} (cap {cap}); worst step time: {:.1} µs (dt = {} ms)",
+        "worst QP iterations over all cases: {worst_iterations} (cap {}); worst step time: {:.1} µs (dt = {} ms)",
+        robot.mpc.qp_max_iterations,
         worst_time as f64 / 1e3,
         robot.mpc.dt * 1e3
     );
-    if !all_under_control {
+    if !rows.iter().all(|(_, o)| o.under_control()) {
         outln!("some cases were not under control (see the last column)");
     }
-    ExitCode::SUCCESS
 }

@@ -13,7 +13,7 @@
 
 use crate::closed_loop::{FailureKind, Sample, SensorFailure};
 use crate::plant::PlantParams;
-use crate::scenarios::{scenario, Summary, PAYLOAD_PICKUP_TIME};
+use crate::scenarios::{scenario, summarize, Summary, PAYLOAD_PICKUP_TIME};
 use crate::trajectory::{PayloadEvent, Segment, Trajectory};
 use cdpr_reference::robot::{Motion, Robot};
 
@@ -196,4 +196,60 @@ pub fn drift_after(samples: &[Sample], stop: usize, translation_axes: usize) -> 
 /// The time of the first failure, if any (for reports).
 pub fn first_failure(case: &FaultCase) -> Option<f64> {
     case.failures.iter().map(|f| f.at).reduce(f64::min)
+}
+
+/// What a fault case's run came to: its summary (up to the stop, with the
+/// tensions, violations and faults after it folded in), when it stopped,
+/// and how far the platform moved after the stop.
+#[derive(Clone, Debug)]
+pub struct CaseOutcome {
+    pub summary: Summary,
+    /// s, when the drive glue (or a hold longer than its hold time) stopped the run.
+    pub stopped_at: Option<f64>,
+    /// After the stop: the largest translation (m) and rotation (degrees).
+    pub drift: Option<(f64, f64)>,
+}
+
+impl CaseOutcome {
+    /// Whether the run stayed under control ([`under_control`]).
+    pub fn under_control(&self) -> bool {
+        under_control(&self.summary, self.drift)
+    }
+}
+
+/// The outcome of `samples`, a run of `robot`'s controller on `plant`.
+///
+/// The run counts as stopped where the drive glue stopped it or, for the
+/// bare controller, where it started to hold to the end for longer than
+/// the glue's hold time (`drives.fault_hold_time`).
+pub fn case_outcome(robot: &Robot, samples: &[Sample], plant: &crate::Plant) -> CaseOutcome {
+    let hold_steps = (robot.drives.fault_hold_time / robot.mpc.dt).ceil() as usize;
+    let held_from = samples
+        .iter()
+        .rposition(|s| !s.step.status.is_fault())
+        .map_or(0, |k| k + 1);
+    let stop = samples
+        .iter()
+        .position(|s| s.step.stopped)
+        .or((samples.len() - held_from > hold_steps).then_some(held_from));
+    let translation_axes = if robot.motion == Motion::Planar { 2 } else { 3 };
+    let (mut summary, drift) = match stop {
+        Some(k) => {
+            let mut s = summarize(&samples[..k], robot);
+            let after = summarize(&samples[k..], robot);
+            s.plant_tension_min_n = s.plant_tension_min_n.min(after.plant_tension_min_n);
+            s.plant_tension_max_n = s.plant_tension_max_n.max(after.plant_tension_max_n);
+            s.tension_limit_violations += after.tension_limit_violations;
+            s.fault_steps += after.fault_steps;
+            (s, Some(drift_after(samples, k, translation_axes)))
+        }
+        None => (summarize(samples, robot), None),
+    };
+    summary.diverged_at_s = plant.diverged().map(|(t, _)| t);
+    summary.divergence = plant.diverged().map(|(_, why)| why.describe());
+    CaseOutcome {
+        summary,
+        stopped_at: stop.map(|k| samples[k].time),
+        drift,
+    }
 }

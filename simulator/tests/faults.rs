@@ -3,7 +3,7 @@
 
 use cdpr_reference::robot::Robot;
 use cdpr_simulator::closed_loop::run_with_failures;
-use cdpr_simulator::faults::{drift_after, fault_case, under_control};
+use cdpr_simulator::faults::{case_outcome, drift_after, fault_case, under_control};
 use cdpr_simulator::generated::generated_drive_loop;
 use cdpr_simulator::scenarios::summarize;
 use cdpr_simulator::{Plant, PlantParams};
@@ -63,6 +63,13 @@ fn failed_load_pins_stop_the_robot_safely() {
             under_control(&before, Some((moved, turned))),
             "{name}: {before:?}"
         );
+        // The campaign's own verdict agrees: stopped at the same step, with
+        // the same drift and the run up to the stop under control.
+        let outcome = case_outcome(&robot, &samples, &plant);
+        assert_eq!(outcome.stopped_at, Some(samples[stop].time), "{name}");
+        assert_eq!(outcome.drift, Some((moved, turned)), "{name}");
+        assert!(outcome.under_control(), "{name}: {outcome:?}");
+        assert!(outcome.summary.fault_steps >= before.fault_steps, "{name}");
         if name == "load-pin-sticks" {
             assert!(samples.iter().any(|s| s
                 .step
@@ -92,5 +99,8 @@ fn model_errors_stay_under_control() {
         let s = summarize(&samples, &robot);
         assert!(under_control(&s, None), "{name}: {s:?}");
         assert_eq!(s.fault_steps, 0, "{name}");
+        let outcome = case_outcome(&robot, &samples, &plant);
+        assert_eq!(outcome.stopped_at, None, "{name}");
+        assert!(outcome.under_control(), "{name}: {outcome:?}");
     }
 }
