@@ -37,7 +37,7 @@ fn derived(checked: &Checked) -> String {
     if checked.derived.is_empty() {
         return String::new();
     }
-    let fragment = cdpr_codegen::derive::fragment(&checked.derived);
+    let fragment = cdpr_description::derive::fragment(&checked.derived);
     let indented: Vec<String> = fragment.lines().map(|l| format!("    {l}")).collect();
     format!(
         "\n  derived   {} value{} the description leaves out (from the robot's own scales; paste to adjust):\n{}",

@@ -23,7 +23,7 @@ fn parse_pose(robot: &Robot, text: Option<&str>) -> Result<DVector<f64>, String>
         "x,y,angle"
     };
     match values {
-        // Within the 10 km that a description's points may lie in (`cdpr_codegen::limits`).
+        // Within the 10 km that a description's points may lie in (`cdpr_description::limits`).
         Ok(v) if v.len() == robot.dof() && v.iter().all(|x| x.is_finite() && x.abs() <= 1e4) => {
             Ok(DVector::from_vec(v))
         }

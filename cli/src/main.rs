@@ -204,7 +204,7 @@ enum Command {
 
 /// A path as messages show it (control characters escaped).
 pub fn shown(path: &std::path::Path) -> String {
-    cdpr_codegen::diagnostics::shown_file_name(&path.display().to_string())
+    cdpr_description::diagnostics::shown_file_name(&path.display().to_string())
 }
 
 fn main() -> ExitCode {
@@ -312,7 +312,7 @@ pub fn load_plant(path: &std::path::Path, base: &std::path::Path) -> Option<cdpr
     };
     let checked = read(path).and_then(|(shown, bytes)| {
         let (base_shown, base_bytes) = read(base)?;
-        cdpr_codegen::check_plant_source(&shown, &bytes, &base_shown, &base_bytes)
+        cdpr_description::check_plant_source(&shown, &bytes, &base_shown, &base_bytes)
     });
     if let Err(diagnostics) = &checked {
         // The problems may be in the plant file or in the description under it.

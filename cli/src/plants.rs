@@ -50,7 +50,7 @@ pub struct PlantChoice {
 /// or filtering than the description `declared` for its own drives, and
 /// whatever `plant.realistic` gives instead.
 pub fn realistic_hardware(
-    section: &cdpr_codegen::validate::PlantSection,
+    section: &cdpr_description::validate::PlantSection,
     declared: &cdpr_simulator::plant::Hardware,
     dt: f64,
     tension_max: f64,
@@ -109,7 +109,7 @@ fn number(v: f64) -> String {
 /// The realistic plant's model error: [`ModelError::typical`] with
 /// whatever `plant.model_error` gives instead.
 pub fn realistic_model_error(
-    section: &cdpr_codegen::validate::PlantSection,
+    section: &cdpr_description::validate::PlantSection,
 ) -> cdpr_simulator::model_error::ModelError {
     let mut e = cdpr_simulator::model_error::ModelError::typical();
     if let Some(g) = &section.model_error {
@@ -136,14 +136,14 @@ pub fn realistic_model_error(
 pub fn realistic_choice(
     robot: &Robot,
     params: &PlantParams,
-    section: &cdpr_codegen::validate::PlantSection,
+    section: &cdpr_description::validate::PlantSection,
     given_step: Option<f64>,
 ) -> Result<PlantChoice, String> {
     use cdpr_simulator::model_error::realistic_plant;
     let hardware = realistic_hardware(section, &params.hardware, robot.mpc.dt, robot.tension_max);
     let error = realistic_model_error(section);
     let setup = realistic_plant(robot, params, hardware.clone(), &error);
-    let min_step = robot.mpc.dt / cdpr_codegen::validate::MAX_SUBSTEPS_PER_PERIOD;
+    let min_step = robot.mpc.dt / cdpr_description::validate::MAX_SUBSTEPS_PER_PERIOD;
     let params = cdpr_simulator::integration::with_integration_step(
         &setup.robot,
         setup.params,
@@ -249,7 +249,7 @@ pub fn plant_params(checked: &cdpr_codegen::Checked) -> Result<PlantParams, Stri
         ),
     };
     // Never more than MAX_SUBSTEPS_PER_PERIOD steps per control period.
-    let min_step = checked.robot.mpc.dt / cdpr_codegen::validate::MAX_SUBSTEPS_PER_PERIOD;
+    let min_step = checked.robot.mpc.dt / cdpr_description::validate::MAX_SUBSTEPS_PER_PERIOD;
     cdpr_simulator::integration::with_integration_step(
         &checked.robot,
         params,
@@ -282,7 +282,7 @@ mod tests {
     #[test]
     fn the_creep_branches_a_plant_file_takes_fit_the_simulator() {
         assert_eq!(
-            cdpr_codegen::plant_section::MAX_CREEP_BRANCHES,
+            cdpr_description::plant_section::MAX_CREEP_BRANCHES,
             cdpr_simulator::plant::MAX_BRANCHES
         );
     }

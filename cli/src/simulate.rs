@@ -30,12 +30,12 @@ pub struct Options<'a> {
 fn load_trajectory(path: &Path, robot: &Robot) -> Option<Trajectory> {
     let shown = path.display().to_string();
     let parsed = cdpr_codegen::read_description(path, &shown).and_then(|bytes| {
-        let limits = cdpr_codegen::trajectory::TrajectoryLimits {
+        let limits = cdpr_description::trajectory::TrajectoryLimits {
             dof: robot.dof(),
             dt: robot.mpc.dt,
             max_steps: cdpr_simulator::closed_loop::MAX_STEPS,
         };
-        cdpr_codegen::trajectory::parse_trajectory(&shown, &bytes, limits)
+        cdpr_description::trajectory::parse_trajectory(&shown, &bytes, limits)
     });
     match parsed {
         Ok(t) => Some(Trajectory {
@@ -83,7 +83,7 @@ pub struct Outcome {
     pub controller_robot: Robot,
 }
 
-/// The largest `tension.max` a description may give (`cdpr_codegen::limits`).
+/// The largest `tension.max` a description may give (`cdpr_description::limits`).
 const TENSION_MAX_LIMIT: f64 = 1e7;
 
 /// Most RK4 steps of the plant one `cdpr simulate` run may take (about a

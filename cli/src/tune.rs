@@ -18,7 +18,8 @@
 //! in release), so the search is bounded by `--evaluations`.
 
 use crate::simulate::{simulate, Run};
-use cdpr_codegen::{Checked, Tuning};
+use cdpr_codegen::Checked;
+use cdpr_description::Tuning;
 use cdpr_reference::tuning::Knobs;
 use cdpr_simulator::scenarios::{scenario_sized, sizing};
 use cdpr_simulator::stability;
@@ -121,7 +122,7 @@ pub fn run(path: &Path, evaluations: usize) -> ExitCode {
         return ExitCode::FAILURE;
     };
     let check = |knobs: Knobs| {
-        cdpr_codegen::check_source_tuned(
+        cdpr_description::check_source_tuned(
             &shown,
             &bytes,
             &Tuning {
@@ -199,7 +200,7 @@ pub fn run(path: &Path, evaluations: usize) -> ExitCode {
         best_knobs.loop_gain,
         best_knobs.disturbance_time
     );
-    for l in cdpr_codegen::derive::fragment(&tuned).lines() {
+    for l in cdpr_description::derive::fragment(&tuned).lines() {
         outln!("    {l}");
     }
     if best.score < 1.0 {

@@ -30,7 +30,7 @@
 //! prints the messages, not a struct dump, and exits non-zero without a
 //! panic or backtrace.
 
-use crate::{generate_source, Diagnostics};
+use crate::{generate, Diagnostics};
 use std::fmt;
 use std::path::{Path, PathBuf};
 
@@ -42,6 +42,9 @@ pub enum BuildError {
     NoOutDir,
     /// A module name that is not a plain file stem.
     BadModuleName(String),
+    /// The emitter failed on a checked description: a bug of cdpr-codegen,
+    /// not of the description.
+    Emitter(crate::EmitError),
     /// Writing the module failed.
     Write {
         /// The file.
@@ -62,6 +65,10 @@ impl fmt::Display for BuildError {
             BuildError::BadModuleName(name) => write!(
                 f,
                 "error: module name `{name}` is not usable as a file name; expected ASCII letters, digits and _"
+            ),
+            BuildError::Emitter(e) => write!(
+                f,
+                "error: {e} (a bug in cdpr-codegen: the description passed every check)"
             ),
             BuildError::Write { path, source } => {
                 write!(f, "error: cannot write {}: {source}", path.display())
@@ -134,7 +141,7 @@ impl Builder {
                 .map(PathBuf::from)
                 .ok_or(BuildError::NoOutDir)?,
         };
-        let contents = generate_source(&shown, &bytes).map_err(BuildError::Invalid)?;
+        let contents = generate(&checked, &shown).map_err(BuildError::Emitter)?;
         let path = out_dir.join(format!("{name}.rs"));
         if crate::regen::same_file(&path, description) {
             return Err(BuildError::Write {

@@ -2,7 +2,7 @@
 //! `robots/`, and a `lib.rs` that lists them. `cdpr regen` writes these
 //! files; the golden-file test compares them with what is checked in.
 
-use crate::{generate_source, Diagnostics};
+use crate::{generate, Diagnostics};
 use std::path::{Path, PathBuf};
 
 /// One file of `generated/`, relative to the repository root, and its contents.
@@ -23,6 +23,9 @@ pub enum RegenError {
     /// A description has problems.
     #[error("{0}")]
     Invalid(Diagnostics),
+    /// The emitter failed on a checked description (a bug of cdpr-codegen).
+    #[error("{0}: {1} (a bug in cdpr-codegen: the description passed every check)")]
+    Emitter(String, crate::EmitError),
     /// Two descriptions have the same `name`.
     #[error("{first} and {second} both name their robot `{name}`; each description needs its own name (it is the generated module's name)")]
     DuplicateName {
@@ -57,8 +60,9 @@ pub fn generated_files(root: &Path) -> Result<Vec<GeneratedFile>, RegenError> {
             .file_name()
             .map(|f| f.to_string_lossy().into_owned())
             .unwrap_or_default();
-        let shown = crate::diagnostics::shown_file_name(&format!("robots/{file_name}"));
-        let bytes = crate::read_bounded(&path).map_err(|e| RegenError::Io(shown.clone(), e))?;
+        let shown = cdpr_description::diagnostics::shown_file_name(&format!("robots/{file_name}"));
+        let bytes =
+            cdpr_description::read_bounded(&path).map_err(|e| RegenError::Io(shown.clone(), e))?;
         let checked = crate::check_source(&shown, &bytes).map_err(RegenError::Invalid)?;
         let name = checked.robot.name.clone();
         if let Some((_, first)) = modules.iter().find(|(n, _)| *n == name) {
@@ -68,7 +72,8 @@ pub fn generated_files(root: &Path) -> Result<Vec<GeneratedFile>, RegenError> {
                 second: shown,
             });
         }
-        let contents = generate_source(&shown, &bytes).map_err(RegenError::Invalid)?;
+        let contents =
+            generate(&checked, &shown).map_err(|e| RegenError::Emitter(shown.clone(), e))?;
         files.push(GeneratedFile {
             path: format!("generated/src/{name}.rs"),
             contents,

@@ -17,7 +17,7 @@ fn main() {
     let path = std::env::args()
         .nth(1)
         .unwrap_or("robots/hrpcable.yaml".into());
-    let robot = cdpr_codegen::check_file(&path).unwrap().robot;
+    let robot = cdpr_description::check_file(&path).unwrap().robot;
     let typical = Hardware::typical();
     // Every case starts from the plant the description declares (its delay
     // and load-pin filter, which the controller compensates).

@@ -16,7 +16,7 @@
 //!
 //! #[test]
 //! fn tracks_pick_and_place() {
-//!     let robot = cdpr_codegen::check_file("robots/my_robot.yaml").unwrap().robot;
+//!     let robot = cdpr_description::check_file("robots/my_robot.yaml").unwrap().robot;
 //!     let mut controller = robot::DriveLoop::new();   // or robot::Controller::new()
 //!     let run = cdpr_simulator::run_scenario(&robot, &mut controller, "pick-and-place").unwrap();
 //!     assert!(run.summary.max_translation_error_m < 0.01);

@@ -235,7 +235,7 @@ mod tests {
 
     fn planar4() -> Robot {
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../robots/planar4.yaml");
-        cdpr_codegen::check_file(path)
+        cdpr_description::check_file(path)
             .expect("robots/planar4.yaml")
             .robot
     }

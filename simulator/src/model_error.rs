@@ -240,7 +240,7 @@ mod tests {
     use cdpr_reference::examples::planar_robot;
 
     fn hrpcable() -> Robot {
-        cdpr_codegen::check_file(concat!(
+        cdpr_description::check_file(concat!(
             env!("CARGO_MANIFEST_DIR"),
             "/../robots/hrpcable.yaml"
         ))

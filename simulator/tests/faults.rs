@@ -9,7 +9,7 @@ use cdpr_simulator::scenarios::summarize;
 use cdpr_simulator::{Plant, PlantParams};
 
 fn hrpcable() -> Robot {
-    cdpr_codegen::check_file(concat!(
+    cdpr_description::check_file(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../robots/hrpcable.yaml"
     ))

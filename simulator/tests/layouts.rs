@@ -29,7 +29,7 @@ fn load(name: &str) -> Robot {
         "{}/../tests/layouts/{name}.yaml",
         env!("CARGO_MANIFEST_DIR")
     );
-    let checked = cdpr_codegen::check_file(&path).unwrap_or_else(|d| panic!("{name}: {d}"));
+    let checked = cdpr_description::check_file(&path).unwrap_or_else(|d| panic!("{name}: {d}"));
     let keys: Vec<&str> = checked.derived.iter().map(|d| d.key).collect();
     for key in [
         "dt",

@@ -46,7 +46,7 @@ home: [0, 0, 0]
 ";
 
 fn robot(yaml: &str) -> Robot {
-    let checked = cdpr_codegen::check_source("core.yaml", yaml.as_bytes()).unwrap();
+    let checked = cdpr_description::check_source("core.yaml", yaml.as_bytes()).unwrap();
     // Every tuning field was derived, and says so.
     let keys: Vec<&str> = checked.derived.iter().map(|d| d.key).collect();
     for key in ["dt", "state", "tension_rate", "kp", "ki", "cable_stiffness"] {

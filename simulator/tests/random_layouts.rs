@@ -43,7 +43,7 @@ fn base(name: &str) -> Robot {
         "{}/../tests/layouts/{name}.yaml",
         env!("CARGO_MANIFEST_DIR")
     );
-    cdpr_codegen::check_file(&path).unwrap().robot
+    cdpr_description::check_file(&path).unwrap().robot
 }
 
 fn list(v: impl IntoIterator<Item = f64>) -> String {
@@ -118,7 +118,7 @@ fn accepted_means_stable_means_holds_home_odd_cases() {
 fn accepted_means_stable_means_holds_home(parity: usize) {
     let mut accepted = 0;
     for yaml in cases().into_iter().skip(parity).step_by(2) {
-        let Ok(checked) = cdpr_codegen::check_source("random.yaml", yaml.as_bytes()) else {
+        let Ok(checked) = cdpr_description::check_source("random.yaml", yaml.as_bytes()) else {
             continue;
         };
         accepted += 1;

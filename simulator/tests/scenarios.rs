@@ -18,7 +18,7 @@ use cdpr_simulator::scenarios::{scenario, summarize, Summary};
 use cdpr_simulator::{Plant, PlantParams};
 
 fn hrpcable() -> Robot {
-    cdpr_codegen::check_file(concat!(
+    cdpr_description::check_file(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../robots/hrpcable.yaml"
     ))

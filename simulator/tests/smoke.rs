@@ -7,7 +7,7 @@ use nalgebra::DVector;
 
 #[test]
 fn reference_controller_tracks_a_short_motion() {
-    let robot = cdpr_codegen::check_file(concat!(
+    let robot = cdpr_description::check_file(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../robots/hrpcable.yaml"
     ))

@@ -6,7 +6,7 @@
 //! do the light KNTU planar robot (the least damped of the layouts) and
 //! CAROCA. (`own_robot.rs` has a constructed case.)
 
-use cdpr_codegen::Tuning;
+use cdpr_description::Tuning;
 use cdpr_reference::robot::Robot;
 use cdpr_reference::tuning::Knobs;
 use cdpr_simulator::closed_loop::hold_error;
@@ -20,7 +20,7 @@ fn load_with(path: &str, knobs: Knobs) -> Robot {
         knobs,
         rederive: false,
     };
-    cdpr_codegen::check_source_tuned(&path, &bytes, &tuning)
+    cdpr_description::check_source_tuned(&path, &bytes, &tuning)
         .unwrap_or_else(|_| panic!("{path} does not check"))
         .robot
 }

@@ -1,6 +1,6 @@
 //! The whole accepted range, end to end: random descriptions built from the
 //! bundled layouts, scaled and perturbed, with every physical value drawn
-//! across the range [`cdpr_codegen::limits`] accepts and pushed to its ends
+//! across the range [`cdpr_description::limits`] accepts and pushed to its ends
 //! (tiny and huge masses, stiffness, sampling times, tension limits,
 //! weights). Each one is either
 //!
@@ -11,7 +11,7 @@
 //!   reported as diverged, within its step bound, every commanded tension
 //!   finite and inside the limits.
 
-use cdpr_codegen::limits;
+use cdpr_description::limits;
 use cdpr_reference::controller::Controller;
 use cdpr_reference::robot::{Motion, Robot};
 use cdpr_simulator::closed_loop::{run_for, steps_of};

@@ -3,8 +3,8 @@
 //! limits, the names and the emitter. The CLI's own (closed and full
 //! stdout, odd files, file names, simulated runs) are in `cli/tests/hostile.rs`.
 
-use cdpr_codegen::validate::RUST_KEYWORDS;
 use cdpr_codegen::{check_source, generate_source};
+use cdpr_description::validate::RUST_KEYWORDS;
 use std::time::{Duration, Instant};
 
 fn planar4() -> String {
@@ -179,13 +179,13 @@ fn the_limits_themselves_generate_finite_code() {
 
 #[test]
 fn the_emitter_refuses_a_non_finite_literal_instead_of_panicking() {
-    let mut robot = cdpr_reference::examples::planar_robot();
-    robot.mass = 1e-310; // 1/m is infinite
-    let err = cdpr_codegen::emit::emit(&robot, "r.yaml").unwrap_err();
+    let checked = check_source("r.yaml", planar4().as_bytes()).unwrap();
+    let mut broken = checked.clone();
+    broken.robot.mass = 1e-310; // 1/m is infinite
+    let err = cdpr_codegen::generate(&broken, "r.yaml").unwrap_err();
     assert!(err.to_string().contains("not a finite number"), "{err}");
     // And the next emission is not poisoned by it.
-    let robot = cdpr_reference::examples::planar_robot();
-    cdpr_codegen::emit::emit(&robot, "r.yaml").unwrap();
+    cdpr_codegen::generate(&checked, "r.yaml").unwrap();
 }
 
 #[test]

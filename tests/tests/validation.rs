@@ -564,7 +564,7 @@ fn plant_descriptions_are_laid_over_the_controller_description() {
         "/../robots/hrpcable.yaml"
     ))
     .unwrap();
-    let plant = cdpr_codegen::check_plant_source(
+    let plant = cdpr_description::check_plant_source(
         "plant.yaml",
         b"platform:\n  mass: 34.5\ndrives: { cable_stiffness: 1.5e5 }\nplant: { seed: 9 }\n",
         "robots/hrpcable.yaml",
@@ -584,7 +584,7 @@ fn plant_descriptions_are_laid_over_the_controller_description() {
     );
     assert_eq!(plant.robot.cable_count(), 8);
     assert_eq!(plant.plant.seed, Some(9));
-    let err = cdpr_codegen::check_plant_source(
+    let err = cdpr_description::check_plant_source(
         "plant.yaml",
         b"platform:\n  mass: 0\n  colour: red\n",
         "robots/hrpcable.yaml",

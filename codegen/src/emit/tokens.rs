@@ -60,29 +60,6 @@ pub fn u(i: usize) -> Literal {
     Literal::usize_unsuffixed(i)
 }
 
-/// `t0 + t1 + …`, or `0.0` for no terms.
-pub fn sum(terms: Vec<TokenStream>) -> TokenStream {
-    let mut it = terms.into_iter();
-    match it.next() {
-        None => quote!(0.0),
-        Some(first) => it.fold(first, |acc, t| quote!(#acc + #t)),
-    }
-}
-
-/// `coef · expr`, with the zero, one and minus-one cases written out; None when coef = 0.
-pub fn scaled(coef: f64, expr: TokenStream) -> Option<TokenStream> {
-    if coef == 0.0 {
-        None
-    } else if coef == 1.0 {
-        Some(expr)
-    } else if coef == -1.0 {
-        Some(quote!(-(#expr)))
-    } else {
-        let c = f(coef);
-        Some(quote!(#c * #expr))
-    }
-}
-
 /// A `[f64; N]` literal.
 pub fn array(values: &[f64]) -> TokenStream {
     let items = values.iter().map(|&v| f_alone(v));

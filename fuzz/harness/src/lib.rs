@@ -10,7 +10,7 @@
 //! input size (the readers refuse more than 1 MiB) and caught by libFuzzer's
 //! `-timeout` and `-rss_limit_mb`.
 
-use cdpr_codegen::diagnostics::Diagnostics;
+use cdpr_description::diagnostics::Diagnostics;
 
 /// The controller description a plant file is laid over.
 pub const BASE: &str = "robots/hrpcable.yaml";
@@ -80,14 +80,14 @@ pub fn description(bytes: &[u8]) {
 /// A plant file laid over [`BASE`]: problems located in whichever of the two files holds them.
 pub fn plant(bytes: &[u8]) {
     let file = "plant.yaml";
-    if let Err(d) = cdpr_codegen::check_plant_source(file, bytes, BASE, BASE_BYTES) {
+    if let Err(d) = cdpr_description::check_plant_source(file, bytes, BASE, BASE_BYTES) {
         assert_located(&d, &[(file, bytes), (BASE, BASE_BYTES)]);
     }
 }
 
 /// A trajectory file, for a planar and a spatial robot.
 pub fn trajectory(bytes: &[u8]) {
-    use cdpr_codegen::trajectory::{parse_trajectory, TrajectoryLimits};
+    use cdpr_description::trajectory::{parse_trajectory, TrajectoryLimits};
     let file = "path.yaml";
     for dof in [3, 6] {
         let limits = TrajectoryLimits {

@@ -71,7 +71,7 @@ const fn limit(min: f64, max: f64, unit: &'static str) -> Limit {
 /// The range of the field at `path` (indices ignored: `cables[2].frame` is
 /// `cables[].frame`), or None for a field without one.
 pub fn of(path: &str) -> Option<Limit> {
-    let generic = crate::description::generic_path(path);
+    let generic = crate::decode::generic_path(path);
     Some(match generic.as_str() {
         "platform.mass" => limit(1e-3, 1e5, "kg"),
         "platform.inertia" => limit(1e-9, 1e7, "kg m²"),

@@ -8,8 +8,8 @@
 //! and the QP Hessian is positive definite. Every problem of a stage is
 //! reported, each at the value it concerns.
 
+use crate::decode::{defaults, help, RawDescription, RawInertia};
 use crate::derive::Derived;
-use crate::description::{defaults, help, RawDescription, RawInertia};
 use crate::diagnostics::Reporter;
 use crate::limits;
 use crate::schema::Spanned;

@@ -11,7 +11,7 @@
 //! and listed ([`Derived`]), so that `cdpr check` can print a fragment a
 //! user may paste into the description and get the very same controller.
 
-use crate::description::RawDescription;
+use crate::decode::RawDescription;
 use cdpr_reference::robot::Robot;
 use cdpr_reference::tuning::{self, Knobs};
 
