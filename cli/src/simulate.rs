@@ -6,8 +6,7 @@ use cdpr_simulator::baseline::Baseline;
 use cdpr_simulator::closed_loop::{run, LoopController, Sample};
 use cdpr_simulator::generated::generated_controller;
 use cdpr_simulator::scenarios::{scenario, summarize, Summary, SCENARIOS};
-use cdpr_simulator::{PayloadEvent, Plant, PlantParams, Segment, Trajectory};
-use nalgebra::DVector;
+use cdpr_simulator::{Plant, PlantParams, Trajectory};
 use serde_json::json;
 use std::path::Path;
 use std::process::ExitCode;
@@ -29,7 +28,7 @@ pub struct Options<'a> {
 
 fn load_trajectory(path: &Path, robot: &Robot) -> Option<Trajectory> {
     let shown = path.display().to_string();
-    let parsed = cdpr_codegen::read_description(path, &shown).and_then(|bytes| {
+    let parsed = cdpr_description::read_description(path, &shown).and_then(|bytes| {
         let limits = cdpr_description::trajectory::TrajectoryLimits {
             dof: robot.dof(),
             dt: robot.mpc.dt,
@@ -38,27 +37,7 @@ fn load_trajectory(path: &Path, robot: &Robot) -> Option<Trajectory> {
         cdpr_description::trajectory::parse_trajectory(&shown, &bytes, limits)
     });
     match parsed {
-        Ok(t) => Some(Trajectory {
-            start: DVector::from_vec(t.start),
-            segments: t
-                .segments
-                .into_iter()
-                .map(|s| Segment {
-                    to: DVector::from_vec(s.to),
-                    duration: s.duration,
-                    dwell: s.dwell,
-                })
-                .collect(),
-            payload: t
-                .payload
-                .into_iter()
-                .map(|p| PayloadEvent {
-                    at: p.at,
-                    mass: p.mass,
-                    ramp: p.ramp,
-                })
-                .collect(),
-        }),
+        Ok(t) => Some(t),
         Err(d) => {
             errln!("{d}");
             None

@@ -35,6 +35,7 @@ pub mod diagnostics;
 pub mod limits;
 pub mod plant_section;
 pub mod schema;
+#[cfg(feature = "trajectory")]
 pub mod trajectory;
 pub mod validate;
 pub mod yaml;

@@ -14,7 +14,8 @@ pub mod model_error;
 pub mod plant;
 pub mod scenarios;
 pub mod stability;
-pub mod trajectory;
+/// Reference trajectories (the types and their files are the front end's, `cdpr_description::trajectory`).
+pub use cdpr_description::trajectory;
 pub mod workspace;
 
 /// The step statuses, as the loop records them (what `impl_loop_controller!` maps to).

@@ -6,8 +6,17 @@
 //! ẋ(t) = (x₁ − x₀) s'(τ) / T,   s'(τ) = 30τ² − 60τ³ + 30τ⁴
 //! ```
 //!
-//! and the desired state Y_d over the MPC's horizon.
+//! and the desired state Y_d over the MPC's horizon; [`parse_trajectory`]
+//! reads one from a trajectory file (`cdpr simulate --trajectory`). The
+//! simulator runs these very types (`cdpr_simulator::trajectory` is this
+//! module); a firmware's build does not compile them (the `trajectory`
+//! feature, off by default).
 
+mod file;
+
+pub use file::{
+    parse_trajectory, TrajectoryLimits, MAX_COORDINATE, MAX_PAYLOAD, MAX_SEGMENTS, MAX_TIME,
+};
 use nalgebra::DVector;
 
 /// One motion: to `to` in `duration` s, then a hold of `dwell` s.

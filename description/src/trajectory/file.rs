@@ -14,42 +14,11 @@
 //!     ramp: 0.2                  # s over which it comes on (optional, default 0)
 //! ```
 
+use super::{PayloadEvent, Segment, Trajectory};
 use crate::diagnostics::{Diagnostics, Reporter};
 use crate::schema::{Decoder, Field, Section, Spanned};
 use crate::yaml::{self, Mark};
-
-/// One segment as read.
-#[derive(Clone, Debug, PartialEq)]
-pub struct SegmentFile {
-    /// Target pose.
-    pub to: Vec<f64>,
-    /// s.
-    pub duration: f64,
-    /// s.
-    pub dwell: f64,
-}
-
-/// A payload event as read.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PayloadFile {
-    /// When it starts, s.
-    pub at: f64,
-    /// Mass added, kg (negative removes).
-    pub mass: f64,
-    /// Over how long the mass comes on (a sling taking up the load), s; 0: at once.
-    pub ramp: f64,
-}
-
-/// A trajectory file as read (poses not yet checked against a robot's n).
-#[derive(Clone, Debug, PartialEq)]
-pub struct TrajectoryFile {
-    /// Starting pose.
-    pub start: Vec<f64>,
-    /// Segments.
-    pub segments: Vec<SegmentFile>,
-    /// Payload events.
-    pub payload: Vec<PayloadFile>,
-}
+use nalgebra::DVector;
 
 const TOP: &[Field] = &[
     Field {
@@ -144,7 +113,7 @@ pub fn parse_trajectory(
     file: &str,
     bytes: &[u8],
     limits: TrajectoryLimits,
-) -> Result<TrajectoryFile, Diagnostics> {
+) -> Result<Trajectory, Diagnostics> {
     let mut report = Reporter::new(file);
     let Some(root) = crate::read_tree(&mut report, bytes, "a YAML trajectory file", help(""))
     else {
@@ -155,14 +124,14 @@ pub fn parse_trajectory(
         report: &mut report,
         help,
     };
-    let mut out = TrajectoryFile {
-        start: vec![],
+    let mut out = Trajectory {
+        start: DVector::zeros(0),
         segments: vec![],
         payload: vec![],
     };
     if let Some(top) = dec.section(&root, "", TOP) {
         if let Some(n) = top.get("start") {
-            out.start = pose(&mut dec, n, "start", limits.dof);
+            out.start = DVector::from_vec(pose(&mut dec, n, "start", limits.dof));
         }
         if let Some(n) = top.get("segments") {
             segments_mark = n.mark;
@@ -230,7 +199,7 @@ fn number_where(
 
 /// `segments`: at least one, at most [`MAX_SEGMENTS`], each a pose, a
 /// duration and a dwell.
-fn segments(dec: &mut Decoder, top: &Section, mark: Mark, dof: usize) -> Vec<SegmentFile> {
+fn segments(dec: &mut Decoder, top: &Section, mark: Mark, dof: usize) -> Vec<Segment> {
     let Some(items) = top.get("segments").and_then(|n| dec.list(n, "segments")) else {
         return vec![];
     };
@@ -255,8 +224,8 @@ fn segments(dec: &mut Decoder, top: &Section, mark: Mark, dof: usize) -> Vec<Seg
             .unwrap_or_default();
         let duration = number_where(dec, &s, &path, "duration", |d| d > 0.0 && d <= MAX_TIME);
         let dwell = number_where(dec, &s, &path, "dwell", |d| (0.0..=MAX_TIME).contains(&d));
-        out.push(SegmentFile {
-            to,
+        out.push(Segment {
+            to: DVector::from_vec(to),
             duration: duration.map_or(0.0, |d| d.value),
             dwell: dwell.map_or(0.0, |d| d.value),
         });
@@ -265,7 +234,7 @@ fn segments(dec: &mut Decoder, top: &Section, mark: Mark, dof: usize) -> Vec<Seg
 }
 
 /// `payload`: at most [`MAX_SEGMENTS`] events, each a time, a mass and a ramp.
-fn payload_events(dec: &mut Decoder, top: &Section) -> Vec<PayloadFile> {
+fn payload_events(dec: &mut Decoder, top: &Section) -> Vec<PayloadEvent> {
     let Some(items) = top.get("payload").and_then(|n| dec.list(n, "payload")) else {
         return vec![];
     };
@@ -298,7 +267,7 @@ fn payload_events(dec: &mut Decoder, top: &Section) -> Vec<PayloadFile> {
         });
         let ramp = number_where(dec, &s, &path, "ramp", |r| (0.0..=MAX_TIME).contains(&r));
         if let (Some(a), Some(m)) = (at, mass) {
-            out.push(PayloadFile {
+            out.push(PayloadEvent {
                 at: a.value,
                 mass: m.value,
                 ramp: ramp.map_or(0.0, |r| r.value.max(0.0)),
@@ -309,12 +278,7 @@ fn payload_events(dec: &mut Decoder, top: &Section) -> Vec<PayloadFile> {
 }
 
 /// The whole trajectory lasts at least one control period and at most what one run takes.
-fn check_duration(
-    report: &mut Reporter,
-    out: &TrajectoryFile,
-    limits: &TrajectoryLimits,
-    mark: Mark,
-) {
+fn check_duration(report: &mut Reporter, out: &Trajectory, limits: &TrajectoryLimits, mark: Mark) {
     let total: f64 = out.segments.iter().map(|s| s.duration + s.dwell).sum();
     let periods = total / limits.dt;
     if !(periods >= 0.5) {
@@ -408,15 +372,15 @@ mod tests {
         .unwrap();
         assert_eq!(
             ok.segments[0],
-            SegmentFile {
-                to: vec![1.0, 0.0, 0.0],
+            Segment {
+                to: DVector::from_vec(vec![1.0, 0.0, 0.0]),
                 duration: 2.0,
                 dwell: 1.0
             }
         );
         assert_eq!(
             ok.payload,
-            vec![PayloadFile {
+            vec![PayloadEvent {
                 at: 1.0,
                 mass: 2.0,
                 ramp: 0.0
