@@ -70,7 +70,7 @@ fn margin_text(m: &Margin) -> String {
 /// true (a warning) when it is only lightly damped.
 fn stability(path: &std::path::Path, checked: &Checked) -> bool {
     let robot = &checked.robot;
-    let Some(params) = crate::simulate::plant_params_or_report(path, checked) else {
+    let Some(params) = crate::plants::plant_params_or_report(path, checked) else {
         return false;
     };
     let margins = stability::analyse(robot, robot, &params);

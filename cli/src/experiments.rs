@@ -2,7 +2,9 @@
 //! (section IV) side by side, the MPC against the baseline, with the
 //! paper's hardware figures next to them, and the plots of every run.
 
-use crate::simulate::{simulate, to_json, PlantChoice, Run};
+use crate::controllers::ControllerKind;
+use crate::plants::PlantChoice;
+use crate::run::{simulate, to_json, Run};
 use cdpr_reference::robot::Robot;
 use cdpr_simulator::scenarios::{scenario_sized, sizing, SCENARIOS};
 use serde_json::json;
@@ -15,7 +17,7 @@ pub struct Setup<'a> {
     /// The plants, each experiment run on every one.
     pub plants: &'a [PlantChoice],
     /// The MPC: reference or generated.
-    pub controller: &'a str,
+    pub controller: ControllerKind,
     pub json: bool,
     pub plot: Option<&'a Path>,
 }
@@ -37,11 +39,11 @@ struct Row {
     label: &'static str,
     controller: String,
     plant: &'static str,
-    outcome: crate::simulate::Outcome,
+    outcome: crate::run::Outcome,
 }
 
 pub fn run(s: &Setup) -> ExitCode {
-    if s.controller == "baseline" {
+    if s.controller == ControllerKind::Baseline {
         errln!("error: the experiments run the MPC and the baseline side by side; give --controller reference or generated (or a --scenario)");
         return ExitCode::FAILURE;
     }
@@ -66,17 +68,17 @@ fn run_all(s: &Setup) -> Option<(Vec<Row>, Vec<String>)> {
     for &name in SCENARIOS {
         let sc = scenario_sized(s.robot, name, &sized);
         // The generated code has its limits baked in: a changed limit runs the reference.
-        let mpc = if s.controller == "generated" && sc.tension_max.is_some() {
+        let mpc = if s.controller == ControllerKind::Generated && sc.tension_max.is_some() {
             notes.push(format!(
                 "{name}: the reference MPC (the generated one has τ_max = {} baked in)",
                 s.robot.tension_max
             ));
-            "reference"
+            ControllerKind::Reference
         } else {
             s.controller
         };
         for plant in s.plants {
-            for (label, controller) in [("MPC", mpc), ("baseline", "baseline")] {
+            for (label, controller) in [("MPC", mpc), ("baseline", ControllerKind::Baseline)] {
                 let outcome = match simulate(&Run {
                     robot: s.robot,
                     plant_robot: &plant.robot,
@@ -110,7 +112,7 @@ fn run_all(s: &Setup) -> Option<(Vec<Row>, Vec<String>)> {
                 rows.push(Row {
                     name,
                     label,
-                    controller: controller.to_string(),
+                    controller: controller.name().to_string(),
                     plant: plant.fidelity.label(),
                     outcome,
                 });

@@ -2,22 +2,26 @@
 //! through the generated firmware loop (`DriveLoop`: sensor checks, the step,
 //! the fault hold), or the reference controller, summarised in a table.
 
-use cdpr_reference::controller::Controller;
-use cdpr_simulator::closed_loop::{run_with_failures, LoopController};
+use crate::controllers::FaultController;
+use cdpr_simulator::closed_loop::run_with_failures;
 use cdpr_simulator::faults::{
     case_outcome, fault_case, first_failure, CaseOutcome, FaultCase, FAULT_CASES,
 };
-use cdpr_simulator::generated::generated_drive_loop;
 use cdpr_simulator::Plant;
 use serde_json::json;
 use std::path::Path;
 use std::process::ExitCode;
 
-pub fn run(robot_path: &Path, only: Option<&str>, controller: &str, json_out: bool) -> ExitCode {
+pub fn run(
+    robot_path: &Path,
+    only: Option<&str>,
+    controller: FaultController,
+    json_out: bool,
+) -> ExitCode {
     let Some(checked) = crate::load(robot_path) else {
         return ExitCode::FAILURE;
     };
-    let Some(params) = crate::simulate::plant_params_or_report(robot_path, &checked) else {
+    let Some(params) = crate::plants::plant_params_or_report(robot_path, &checked) else {
         return ExitCode::FAILURE;
     };
     let robot = checked.robot;
@@ -37,8 +41,12 @@ pub fn run(robot_path: &Path, only: Option<&str>, controller: &str, json_out: bo
         let Some(case) = fault_case(&robot, &params, name) else {
             continue;
         };
-        let Some(mut loop_controller) = loop_controller(&robot, controller) else {
-            return ExitCode::FAILURE;
+        let mut loop_controller = match controller.build(&robot) {
+            Ok(c) => c,
+            Err(e) => {
+                errln!("{e}");
+                return ExitCode::FAILURE;
+            }
         };
         let mut plant = Plant::at_home(&case.plant_robot, case.plant_params.clone());
         let samples = run_with_failures(
@@ -60,28 +68,6 @@ pub fn run(robot_path: &Path, only: Option<&str>, controller: &str, json_out: bo
     ExitCode::SUCCESS
 }
 
-/// The controller the campaign runs: the generated `DriveLoop` or the
-/// reference (None: an error, printed).
-fn loop_controller(
-    robot: &cdpr_reference::robot::Robot,
-    controller: &str,
-) -> Option<Box<dyn LoopController>> {
-    match controller {
-        "generated" => {
-            let c = generated_drive_loop(&robot.name);
-            if c.is_none() {
-                errln!("error: no generated controller named `{}` in generated/; run `cdpr regen` (or give --controller reference)", robot.name);
-            }
-            c
-        }
-        "reference" => Some(Box::new(Controller::new(robot.clone()))),
-        other => {
-            errln!("error: unknown controller `{other}`; expected generated or reference");
-            None
-        }
-    }
-}
-
 /// The worst QP iteration count and step time over the cases.
 fn worst(rows: &[(FaultCase, CaseOutcome)]) -> (usize, u64) {
     let iterations = rows
@@ -99,44 +85,29 @@ fn worst(rows: &[(FaultCase, CaseOutcome)]) -> (usize, u64) {
 
 fn print_json(
     robot: &cdpr_reference::robot::Robot,
-    controller: &str,
+    controller: FaultController,
     rows: &[(FaultCase, CaseOutcome)],
 ) {
     let (worst_iterations, worst_time) = worst(rows);
     let cases: Vec<_> = rows
         .iter()
         .map(|(case, o)| {
-            let (s, drift) = (&o.summary, o.drift);
-            json!({
-                "case": case.name,
-                "description": case.description,
-                "max_translation_error_m": s.max_translation_error_m,
-                "max_orientation_error_deg": s.max_orientation_error_deg,
-                "commanded_tension_min_n": s.commanded_tension_min_n,
-                "commanded_tension_max_n": s.commanded_tension_max_n,
-                "plant_tension_min_n": s.plant_tension_min_n,
-                "plant_tension_max_n": s.plant_tension_max_n,
-                "tension_limit_violations": s.tension_limit_violations,
-                "qp_iterations_max": s.qp_iterations_max,
-                "qp_not_converged": s.qp_not_converged,
-                "fault_steps": s.fault_steps,
-                "sensor_fault_steps": s.sensor_fault_steps,
-                "stopped_at_s": o.stopped_at,
-                "diverged_at_s": s.diverged_at_s,
-                "drift_after_stop_m": drift.map(|d| d.0),
-                "drift_after_stop_deg": drift.map(|d| d.1),
-                "failure_at_s": first_failure(case),
-                "step_time_median_ns": s.step_time_median_ns,
-                "step_time_max_ns": s.step_time_max_ns,
-                "under_control": o.under_control(),
-            })
+            let mut v = crate::run::summary_json(&o.summary);
+            v["case"] = json!(case.name);
+            v["description"] = json!(case.description);
+            v["stopped_at_s"] = json!(o.stopped_at);
+            v["drift_after_stop_m"] = json!(o.drift.map(|d| d.0));
+            v["drift_after_stop_deg"] = json!(o.drift.map(|d| d.1));
+            v["failure_at_s"] = json!(first_failure(case));
+            v["under_control"] = json!(o.under_control());
+            v
         })
         .collect();
     outln!(
         "{}",
         json!({
             "robot": robot.name,
-            "controller": controller,
+            "controller": controller.name(),
             "qp_max_iterations": robot.mpc.qp_max_iterations,
             "worst_qp_iterations": worst_iterations,
             "worst_step_time_ns": worst_time,
@@ -147,15 +118,15 @@ fn print_json(
 
 fn print_table(
     robot: &cdpr_reference::robot::Robot,
-    controller: &str,
+    controller: FaultController,
     rows: &[(FaultCase, CaseOutcome)],
 ) {
     let (worst_iterations, worst_time) = worst(rows);
     outln!(
         "{}: fault campaign, {} controller{}, limits [{}, {}] N",
         robot.name,
-        controller,
-        if controller == "generated" {
+        controller.name(),
+        if controller == FaultController::Generated {
             " inside its DriveLoop"
         } else {
             ""

@@ -18,6 +18,7 @@ macro_rules! errln {
 
 mod bench;
 mod check;
+mod controllers;
 mod experiments;
 mod faults;
 mod generate;
@@ -26,6 +27,7 @@ mod out;
 mod plants;
 mod plot;
 mod resources;
+mod run;
 mod simulate;
 mod tune;
 mod workspace;
@@ -92,9 +94,9 @@ enum Command {
         /// The plant's own description (default: the controller's), e.g. with another mass.
         #[arg(long)]
         plant: Option<PathBuf>,
-        /// reference (default), baseline or generated.
-        #[arg(long, default_value = "reference")]
-        controller: String,
+        /// The controller: the reference MPC, the paper's baseline or the generated module.
+        #[arg(long, value_enum, default_value_t = controllers::ControllerKind::Reference)]
+        controller: controllers::ControllerKind,
         /// The controller's maximum tension, N (the plant is unchanged).
         #[arg(long)]
         tension_max: Option<f64>,
@@ -109,7 +111,7 @@ enum Command {
         /// FIDELITY.md) or both. Default: both for the experiments, exact
         /// for a --scenario or --trajectory.
         #[arg(long, value_enum)]
-        fidelity: Option<simulate::Fidelity>,
+        fidelity: Option<plants::Fidelity>,
     },
     /// Run the closed-loop fault campaign (sensor failures, model errors, leaving the workspace).
     Faults {
@@ -118,9 +120,9 @@ enum Command {
         /// Run this case only.
         #[arg(long)]
         only: Option<String>,
-        /// generated (default: the generated DriveLoop, as on the robot) or reference.
-        #[arg(long, default_value = "generated")]
-        controller: String,
+        /// The controller: the generated DriveLoop (as on the robot) or the reference MPC.
+        #[arg(long, value_enum, default_value_t = controllers::FaultController::Generated)]
+        controller: controllers::FaultController,
         /// Print one JSON object instead of the table.
         #[arg(long)]
         json: bool,
@@ -272,7 +274,7 @@ fn main() -> ExitCode {
             only,
             controller,
             json,
-        } => faults::run(&robot, only.as_deref(), &controller, json),
+        } => faults::run(&robot, only.as_deref(), controller, json),
         Command::Inspect { robot, pose, json } => inspect::run(&robot, pose.as_deref(), json),
         Command::Simulate {
             robot,
@@ -289,7 +291,7 @@ fn main() -> ExitCode {
             scenario: scenario.as_deref(),
             trajectory: trajectory.as_deref(),
             plant: plant.as_deref(),
-            controller: &controller,
+            controller,
             tension_max,
             json,
             plot: plot.as_deref(),

@@ -1,17 +1,16 @@
 //! `cdpr simulate`: a closed-loop run on the simulated plant, summarised.
 
-use cdpr_reference::controller::Controller;
+use crate::controllers::ControllerKind;
 use cdpr_reference::robot::Robot;
-use cdpr_simulator::baseline::Baseline;
-use cdpr_simulator::closed_loop::{run, LoopController, Sample};
-use cdpr_simulator::generated::generated_controller;
-use cdpr_simulator::scenarios::{scenario, summarize, Summary, SCENARIOS};
-use cdpr_simulator::{Plant, PlantParams, Trajectory};
+use cdpr_simulator::closed_loop::Sample;
+use cdpr_simulator::scenarios::{scenario, Summary, SCENARIOS};
+use cdpr_simulator::Trajectory;
 use serde_json::json;
 use std::path::Path;
 use std::process::ExitCode;
 
 pub use crate::plants::{plant_params_or_report, realistic_choice, Fidelity, PlantChoice};
+use crate::run::{simulate, to_json, Run};
 
 /// What `cdpr simulate` was asked.
 pub struct Options<'a> {
@@ -19,7 +18,7 @@ pub struct Options<'a> {
     pub scenario: Option<&'a str>,
     pub trajectory: Option<&'a Path>,
     pub plant: Option<&'a Path>,
-    pub controller: &'a str,
+    pub controller: ControllerKind,
     pub tension_max: Option<f64>,
     pub json: bool,
     pub plot: Option<&'a Path>,
@@ -43,100 +42,6 @@ fn load_trajectory(path: &Path, robot: &Robot) -> Option<Trajectory> {
             None
         }
     }
-}
-
-/// One closed-loop run, set up.
-pub struct Run<'a> {
-    pub robot: &'a Robot,
-    pub plant_robot: &'a Robot,
-    pub plant_params: &'a PlantParams,
-    pub trajectory: &'a Trajectory,
-    pub tension_max: Option<f64>,
-    pub controller: &'a str,
-}
-
-/// What a run gave: its samples, its summary and the controller's robot (its limits).
-pub struct Outcome {
-    pub samples: Vec<Sample>,
-    pub summary: Summary,
-    pub controller_robot: Robot,
-}
-
-/// The largest `tension.max` a description may give (`cdpr_description::limits`).
-const TENSION_MAX_LIMIT: f64 = 1e7;
-
-/// Most RK4 steps of the plant one `cdpr simulate` run may take (about a
-/// minute or two of computing on one core).
-const MAX_RUN_RK4_STEPS: f64 = 1e8;
-
-/// Run one simulation; Err is the message to print.
-pub fn simulate(r: &Run) -> Result<Outcome, String> {
-    let robot = r.robot;
-    let controller_robot = match r.tension_max {
-        Some(max) if max.is_nan() || max <= robot.tension_min => {
-            return Err(format!(
-                "error: --tension-max {max} is not above tension.min ({})",
-                robot.tension_min
-            ))
-        }
-        Some(max) if max > TENSION_MAX_LIMIT => {
-            return Err(format!(
-                "error: --tension-max {max} is above {TENSION_MAX_LIMIT} N, the largest tension this tool handles"
-            ))
-        }
-        Some(max) => robot.with_tension_limits(robot.tension_min, max),
-        None => robot.clone(),
-    };
-    let mut controller: Box<dyn LoopController> = match r.controller {
-        "reference" => Box::new(Controller::new(controller_robot.clone())),
-        "baseline" => Box::new(Baseline::new(controller_robot.clone())),
-        "generated" => {
-            let mut controller = generated_controller(&robot.name).ok_or_else(|| format!("error: no generated controller named `{}` in generated/; add the description to robots/ and run `cdpr regen`", robot.name))?;
-            // A changed limit is set at run time, as a firmware would.
-            if &controller_robot != robot {
-                controller
-                    .set_tension_limits(controller_robot.tension_min, controller_robot.tension_max)
-                    .map_err(|e| {
-                        format!(
-                            "error: the generated controller refused the tension limits [{}, {}] N: {e}",
-                            controller_robot.tension_min, controller_robot.tension_max
-                        )
-                    })?;
-            }
-            controller
-        }
-        other => {
-            return Err(format!(
-                "error: unknown controller `{other}`; expected reference, baseline or generated"
-            ))
-        }
-    };
-    // What the run will cost, bounded before it starts.
-    let periods = cdpr_simulator::closed_loop::steps_of(r.trajectory.duration(), robot.mpc.dt);
-    let per_period = (robot.mpc.dt / r.plant_params.integration_step)
-        .round()
-        .max(1.0);
-    let rk4_steps = periods as f64 * per_period;
-    if rk4_steps > MAX_RUN_RK4_STEPS {
-        return Err(format!(
-            "error: this run would take {rk4_steps:.3e} RK4 steps of the plant ({periods} control periods of {per_period} steps); at most {MAX_RUN_RK4_STEPS:e}: simulate fewer seconds or a longer plant.integration_step"
-        ));
-    }
-    let mut plant = Plant::at_home(r.plant_robot, r.plant_params.clone());
-    let samples = run(
-        controller.as_mut(),
-        &controller_robot,
-        &mut plant,
-        r.trajectory,
-    );
-    let mut summary = summarize(&samples, &controller_robot);
-    summary.diverged_at_s = plant.diverged().map(|(t, _)| t);
-    summary.divergence = plant.diverged().map(|(_, why)| why.describe());
-    Ok(Outcome {
-        samples,
-        summary,
-        controller_robot,
-    })
 }
 
 pub fn run_simulation(o: &Options) -> ExitCode {
@@ -295,7 +200,7 @@ fn run_and_show(
     let mut v = to_json(
         &outcome.summary,
         shown.name,
-        o.controller,
+        o.controller.name(),
         &outcome.controller_robot,
     );
     v["plant"] = json!(plant.fidelity.label());
@@ -308,40 +213,12 @@ fn run_and_show(
         print_summary(
             &outcome.summary,
             shown.name,
-            o.controller,
+            o.controller.name(),
             &outcome.controller_robot,
             &outcome.samples,
         );
     }
     Some(v)
-}
-
-pub fn to_json(s: &Summary, name: &str, controller: &str, robot: &Robot) -> serde_json::Value {
-    json!({
-        "robot": robot.name,
-        "scenario": name,
-        "controller": controller,
-        "tension_limits_n": [robot.tension_min, robot.tension_max],
-        "steps": s.steps,
-        "max_translation_error_m": s.max_translation_error_m,
-        "rms_translation_error_m": s.rms_translation_error_m,
-        "max_estimated_translation_error_m": s.max_estimated_translation_error_m,
-        "max_orientation_error_deg": s.max_orientation_error_deg,
-        "rms_orientation_error_deg": s.rms_orientation_error_deg,
-        "commanded_tension_min_n": s.commanded_tension_min_n,
-        "commanded_tension_max_n": s.commanded_tension_max_n,
-        "tension_limit_violations": s.tension_limit_violations,
-        "plant_tension_min_n": s.plant_tension_min_n,
-        "plant_tension_max_n": s.plant_tension_max_n,
-        "qp_iterations_max": s.qp_iterations_max,
-        "qp_not_converged": s.qp_not_converged,
-        "fault_steps": s.fault_steps,
-        "clipped_steps": s.clipped_steps,
-        "path_margin_min_n": s.path_margin_min_n,
-        "infeasible_time_s": s.infeasible_time_s,
-        "diverged_at_s": s.diverged_at_s,
-        "divergence": s.divergence,
-    })
 }
 
 fn print_summary(s: &Summary, name: &str, controller: &str, robot: &Robot, samples: &[Sample]) {

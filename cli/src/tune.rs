@@ -17,7 +17,7 @@
 //! sweep finds nothing. Each evaluation is two simulated runs (about 2-5 s
 //! in release), so the search is bounded by `--evaluations`.
 
-use crate::simulate::{simulate, Run};
+use crate::run::{simulate, Run};
 use cdpr_codegen::Checked;
 use cdpr_description::Tuning;
 use cdpr_reference::tuning::Knobs;
@@ -65,7 +65,7 @@ fn evaluate(checked: &Checked, params: &PlantParams) -> Figures {
             plant_params: params,
             trajectory: &sc.trajectory,
             tension_max: None,
-            controller: "reference",
+            controller: crate::controllers::ControllerKind::Reference,
         }) else {
             return figures;
         };
@@ -118,7 +118,7 @@ pub fn run(path: &Path, evaluations: usize) -> ExitCode {
     let Some(as_written) = crate::load(path) else {
         return ExitCode::FAILURE;
     };
-    let Some(params) = crate::simulate::plant_params_or_report(path, &as_written) else {
+    let Some(params) = crate::plants::plant_params_or_report(path, &as_written) else {
         return ExitCode::FAILURE;
     };
     let check = |knobs: Knobs| {

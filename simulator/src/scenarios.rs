@@ -307,8 +307,9 @@ pub fn scenario_sized(robot: &Robot, name: &str, s: &Sizing) -> Scenario {
     }
 }
 
-/// What a run is judged by.
-#[derive(Clone, Debug, PartialEq)]
+/// What a run is judged by (serialised with these field names: the CLI's
+/// JSON keys).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Summary {
     /// Control steps.
     pub steps: usize,
