@@ -55,7 +55,20 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
     if ctx.loops {
         return emit_loops();
     }
-    let nq = ctx.nq;
+    let factor = unrolled_factorisation(ctx.nq);
+    let solve = unrolled_substitutions(ctx.nq);
+    let free_factor = unrolled_free_factor();
+    quote! {
+        #factor
+        #solve
+        #free_factor
+    }
+}
+
+/// `factor_free_block`: the row-by-row Cholesky of the QP_SIZE × QP_SIZE
+/// Hessian with the fixed rows and columns replaced by the identity, every
+/// entry's terms written out.
+fn unrolled_factorisation(nq: usize) -> TokenStream {
     let mut factor = Vec::new();
     for j in 0..nq {
         let jl = u(j);
@@ -81,22 +94,6 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
             factor.push(quote!(l[#il][#jl] = (h[#il][#jl] #(#products)*) * inv[#jl];));
         }
     }
-    let forward = (0..nq).map(|i| {
-        let il = u(i);
-        let products = (0..i).map(|k| {
-            let kl = u(k);
-            quote!(- l[#il][#kl] * s[#kl])
-        });
-        quote!(s[#il] = (s[#il] #(#products)*) * inv[#il];)
-    });
-    let backward = (0..nq).rev().map(|i| {
-        let il = u(i);
-        let products = ((i + 1)..nq).map(|k| {
-            let kl = u(k);
-            quote!(- l[#kl][#il] * s[#kl])
-        });
-        quote!(s[#il] = (s[#il] #(#products)*) * inv[#il];)
-    });
     quote! {
         /// Cholesky factorisation H_F = L Lᵀ of the free block (appendix, eq. 12),
         /// fixed rows and columns replaced by the identity. Returns L and 1/L_kk;
@@ -130,6 +127,28 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
             Ok(())
         }
 
+    }
+}
+
+/// `solve_factored`: L s = r then Lᵀ U = s, unrolled.
+fn unrolled_substitutions(nq: usize) -> TokenStream {
+    let forward = (0..nq).map(|i| {
+        let il = u(i);
+        let products = (0..i).map(|k| {
+            let kl = u(k);
+            quote!(- l[#il][#kl] * s[#kl])
+        });
+        quote!(s[#il] = (s[#il] #(#products)*) * inv[#il];)
+    });
+    let backward = (0..nq).rev().map(|i| {
+        let il = u(i);
+        let products = ((i + 1)..nq).map(|k| {
+            let kl = u(k);
+            quote!(- l[#kl][#il] * s[#kl])
+        });
+        quote!(s[#il] = (s[#il] #(#products)*) * inv[#il];)
+    });
+    quote! {
         /// Solve L Lᵀ U = r: forward substitution L s = r, then back substitution Lᵀ U = s.
         fn solve_factored(l: &[[f64; QP_SIZE]; QP_SIZE], inv: &[f64; QP_SIZE], r: &[f64; QP_SIZE]) -> [f64; QP_SIZE] {
             let mut s = *r;
@@ -138,6 +157,13 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
             s
         }
 
+    }
+}
+
+/// `FreeFactor` over the unrolled factorisation: refactored whenever the
+/// free set changes, the same for every robot.
+fn unrolled_free_factor() -> TokenStream {
+    quote! {
         /// The factor of H_FF for the free set it was last brought to.
         struct FreeFactor {
             l: [[f64; QP_SIZE]; QP_SIZE],

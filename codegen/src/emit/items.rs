@@ -10,10 +10,49 @@ use quote::quote;
 
 /// Emit the constants and types.
 pub fn emit(ctx: &Ctx) -> TokenStream {
-    let r = ctx.robot;
+    let sizes = size_constants(ctx);
+    let model = model_constants(ctx.robot);
+    let estimation = estimation_constants(ctx.robot);
+    let timing = timing_constants(ctx.robot);
     let shared_types = crate::runtime::splice(&crate::runtime::TYPES);
+    quote! {
+        #sizes
+        #model
+        #estimation
+        #timing
+        /// Shorter cables are treated as degenerate (the unit vector is undefined), m.
+        const MIN_CABLE_LENGTH: f64 = 1e-9;
+        #shared_types
+    }
+}
+
+/// The robot's name and sizes: m, n, 2n, h_p, h_c, m·h_c.
+fn size_constants(ctx: &Ctx) -> TokenStream {
     let (n, m, hp, hc, nq) = (u(ctx.n), u(ctx.m), u(ctx.hp), u(ctx.hc), u(ctx.nq));
     let s = u(2 * ctx.n);
+    let name = &ctx.robot.name;
+    quote! {
+        /// The robot's name in its description.
+        pub const NAME: &str = #name;
+        /// m, the number of cables.
+        pub const CABLES: usize = #m;
+        /// n, the degrees of freedom.
+        pub const DOF: usize = #n;
+        /// 2n, the size of one state y = [pose; twist].
+        pub const STATE_DIM: usize = #s;
+        /// h_p.
+        pub const PREDICTION_HORIZON: usize = #hp;
+        /// h_c.
+        pub const CONTROL_HORIZON: usize = #hc;
+        /// m·h_c, the number of QP variables.
+        pub const QP_SIZE: usize = #nq;
+    }
+}
+
+/// Every number of the description the controller uses: Δt, the limits,
+/// the caps and tolerances, home and the length model's calibration, the
+/// drives and the tension loop.
+fn model_constants(r: &cdpr_reference::robot::Robot) -> TokenStream {
     let dt = f(r.mpc.dt);
     let tmin = f(r.tension_min);
     let tmax = f(r.tension_max);
@@ -36,48 +75,7 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
     let ki = f(r.tension_loop.ki);
     let ilim = f(r.tension_loop.integral_limit);
     let measured = r.mpc.previous_tension == PreviousTension::Measured;
-    let timing = timing_constants(r);
-    let estimation_constants = {
-        let stretch = match (r.drives.cable_stiffness, r.drives.cable_damping) {
-            (Some(ea), Some(c)) => {
-                let rate = f(r.mpc.dt * ea / c);
-                let c = f(c);
-                quote! {
-                    /// Cable damping c, N s/m (Kelvin-Voigt: τ = τ_e + c · stretch rate).
-                    pub const CABLE_DAMPING: f64 = #c;
-                    /// Δt EA / c, m: Δt over the elastic-tension lag L c / EA is this over L.
-                    const STRETCH_FILTER_RATE: f64 = #rate;
-                }
-            }
-            _ => quote!(),
-        };
-        let disturbance = if r.mpc.disturbance_gain > 0.0 {
-            let l = f(r.mpc.disturbance_gain);
-            quote! {
-                /// Gain L of the disturbance estimate.
-                pub const DISTURBANCE_GAIN: f64 = #l;
-            }
-        } else {
-            quote!()
-        };
-        quote!(#stretch #disturbance)
-    };
-    let name = &r.name;
     quote! {
-        /// The robot's name in its description.
-        pub const NAME: &str = #name;
-        /// m, the number of cables.
-        pub const CABLES: usize = #m;
-        /// n, the degrees of freedom.
-        pub const DOF: usize = #n;
-        /// 2n, the size of one state y = [pose; twist].
-        pub const STATE_DIM: usize = #s;
-        /// h_p.
-        pub const PREDICTION_HORIZON: usize = #hp;
-        /// h_c.
-        pub const CONTROL_HORIZON: usize = #hc;
-        /// m·h_c, the number of QP variables.
-        pub const QP_SIZE: usize = #nq;
         /// Δt, the MPC sampling time, s.
         pub const DT: f64 = #dt;
         /// τ_min, N.
@@ -112,12 +110,35 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
         const TENSION_INTEGRAL_LIMIT: f64 = #ilim;
         /// z of eq. (9) from the measured tensions (true) or the last set-point (false).
         pub const PREVIOUS_TENSION_MEASURED: bool = #measured;
-        #estimation_constants
-        #timing
-        /// Shorter cables are treated as degenerate (the unit vector is undefined), m.
-        const MIN_CABLE_LENGTH: f64 = 1e-9;
-        #shared_types
     }
+}
+
+/// The stretch filter's and the disturbance estimate's constants, where
+/// the description has them.
+fn estimation_constants(r: &cdpr_reference::robot::Robot) -> TokenStream {
+    let stretch = match (r.drives.cable_stiffness, r.drives.cable_damping) {
+        (Some(ea), Some(c)) => {
+            let rate = f(r.mpc.dt * ea / c);
+            let c = f(c);
+            quote! {
+                /// Cable damping c, N s/m (Kelvin-Voigt: τ = τ_e + c · stretch rate).
+                pub const CABLE_DAMPING: f64 = #c;
+                /// Δt EA / c, m: Δt over the elastic-tension lag L c / EA is this over L.
+                const STRETCH_FILTER_RATE: f64 = #rate;
+            }
+        }
+        _ => quote!(),
+    };
+    let disturbance = if r.mpc.disturbance_gain > 0.0 {
+        let l = f(r.mpc.disturbance_gain);
+        quote! {
+            /// Gain L of the disturbance estimate.
+            pub const DISTURBANCE_GAIN: f64 = #l;
+        }
+    } else {
+        quote!()
+    };
+    quote!(#stretch #disturbance)
 }
 
 /// The drives' timing the controller compensates

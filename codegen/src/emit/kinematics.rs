@@ -16,7 +16,43 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
 }
 
 fn spatial(ctx: &Ctx) -> TokenStream {
-    let m = ctx.m;
+    let rotation = spatial_rotation();
+    let vectors = spatial_cable_vectors(ctx);
+    let lengths = spatial_cable_lengths(ctx.m);
+    let geometry = spatial_geometry(ctx.m);
+    let rates = spatial_angle_rates();
+    let jacobian = spatial_length_jacobian(ctx.m);
+    quote! {
+        #rotation
+        #vectors
+        #lengths
+        #geometry
+        #rates
+        #jacobian
+    }
+}
+
+/// R(ψ) (roll-pitch-yaw), the same for every spatial robot.
+fn spatial_rotation() -> TokenStream {
+    quote! {
+        /// R(ψ) = Rz(ψ₃)·Ry(ψ₂)·Rx(ψ₁): roll-pitch-yaw about fixed axes.
+        #[inline(always)]
+        fn rotation(pose: &[f64; DOF]) -> [[f64; 3]; 3] {
+            let (s1, c1) = (libm::sin(pose[3]), libm::cos(pose[3]));
+            let (s2, c2) = (libm::sin(pose[4]), libm::cos(pose[4]));
+            let (s3, c3) = (libm::sin(pose[5]), libm::cos(pose[5]));
+            [
+                [c3 * c2, c3 * s2 * s1 - s3 * c1, c3 * s2 * c1 + s3 * s1],
+                [s3 * c2, s3 * s2 * s1 + c3 * c1, s3 * s2 * c1 - c3 * s1],
+                [-s2, c2 * s1, c2 * c1],
+            ]
+        }
+
+    }
+}
+
+/// L_i and R b_i with the robot's A_i and b_i as literals.
+fn spatial_cable_vectors(ctx: &Ctx) -> TokenStream {
     let mut vectors = Vec::new();
     let mut names_cable = Vec::new();
     let mut names_arm = Vec::new();
@@ -49,10 +85,37 @@ fn spatial(ctx: &Ctx) -> TokenStream {
         names_cable.push(cab);
         names_arm.push(arm);
     }
+    quote! {
+        /// Cable vectors L_i = A_i − p − R b_i and lever arms R b_i (section II),
+        /// with A_i and b_i as literals.
+        #[inline(always)]
+        fn cable_vectors(pose: &[f64; DOF], r: &[[f64; 3]; 3]) -> ([[f64; 3]; CABLES], [[f64; 3]; CABLES]) {
+            #(#vectors)*
+            ([#(#names_cable),*], [#(#names_arm),*])
+        }
+
+    }
+}
+
+/// l_i = ‖L_i‖ for each of the m cables.
+fn spatial_cable_lengths(m: usize) -> TokenStream {
     let lengths = (0..m).map(|i| {
         let i = u(i);
         quote!(libm::sqrt(cable[#i][0] * cable[#i][0] + cable[#i][1] * cable[#i][1] + cable[#i][2] * cable[#i][2]))
     });
+    quote! {
+        /// Cable lengths l_i = ‖L_i‖, m.
+        fn cable_lengths(pose: &[f64; DOF]) -> [f64; CABLES] {
+            let r = rotation(pose);
+            let (cable, _) = cable_vectors(pose, &r);
+            [#(#lengths),*]
+        }
+
+    }
+}
+
+/// W(x), one column per cable (a failed length returns None).
+fn spatial_geometry(m: usize) -> TokenStream {
     let columns = (0..m).map(|i| {
         let il = u(i);
         let l = format_ident!("length_{}", i);
@@ -71,48 +134,7 @@ fn spatial(ctx: &Ctx) -> TokenStream {
             wrench[5][#il] = arm[#il][0] * unit[1] - arm[#il][1] * unit[0];
         }
     });
-    let jacobian_rows = (0..m).map(|i| {
-        let il = u(i);
-        quote! {
-            [
-                -w[0][#il],
-                -w[1][#il],
-                -w[2][#il],
-                -(w[3][#il] * s[0][0] + w[4][#il] * s[1][0] + w[5][#il] * s[2][0]),
-                -(w[3][#il] * s[0][1] + w[4][#il] * s[1][1]),
-                -w[5][#il],
-            ]
-        }
-    });
     quote! {
-        /// R(ψ) = Rz(ψ₃)·Ry(ψ₂)·Rx(ψ₁): roll-pitch-yaw about fixed axes.
-        #[inline(always)]
-        fn rotation(pose: &[f64; DOF]) -> [[f64; 3]; 3] {
-            let (s1, c1) = (libm::sin(pose[3]), libm::cos(pose[3]));
-            let (s2, c2) = (libm::sin(pose[4]), libm::cos(pose[4]));
-            let (s3, c3) = (libm::sin(pose[5]), libm::cos(pose[5]));
-            [
-                [c3 * c2, c3 * s2 * s1 - s3 * c1, c3 * s2 * c1 + s3 * s1],
-                [s3 * c2, s3 * s2 * s1 + c3 * c1, s3 * s2 * c1 - c3 * s1],
-                [-s2, c2 * s1, c2 * c1],
-            ]
-        }
-
-        /// Cable vectors L_i = A_i − p − R b_i and lever arms R b_i (section II),
-        /// with A_i and b_i as literals.
-        #[inline(always)]
-        fn cable_vectors(pose: &[f64; DOF], r: &[[f64; 3]; 3]) -> ([[f64; 3]; CABLES], [[f64; 3]; CABLES]) {
-            #(#vectors)*
-            ([#(#names_cable),*], [#(#names_arm),*])
-        }
-
-        /// Cable lengths l_i = ‖L_i‖, m.
-        fn cable_lengths(pose: &[f64; DOF]) -> [f64; CABLES] {
-            let r = rotation(pose);
-            let (cable, _) = cable_vectors(pose, &r);
-            [#(#lengths),*]
-        }
-
         /// The geometry at one pose.
         #[derive(Clone, Copy)]
         struct Geometry {
@@ -129,6 +151,12 @@ fn spatial(ctx: &Ctx) -> TokenStream {
             Some(Geometry { wrench })
         }
 
+    }
+}
+
+/// S(ψ) and S(ψ)⁻¹, the same for every spatial robot.
+fn spatial_angle_rates() -> TokenStream {
+    quote! {
         /// S(ψ) (footnote 1): ω = S(ψ) dψ/dt.
         #[inline(always)]
         fn angle_rate_map(pose: &[f64; DOF]) -> [[f64; 3]; 3] {
@@ -153,6 +181,25 @@ fn spatial(ctx: &Ctx) -> TokenStream {
             ])
         }
 
+    }
+}
+
+/// ∂l/∂x, one row per cable.
+fn spatial_length_jacobian(m: usize) -> TokenStream {
+    let jacobian_rows = (0..m).map(|i| {
+        let il = u(i);
+        quote! {
+            [
+                -w[0][#il],
+                -w[1][#il],
+                -w[2][#il],
+                -(w[3][#il] * s[0][0] + w[4][#il] * s[1][0] + w[5][#il] * s[2][0]),
+                -(w[3][#il] * s[0][1] + w[4][#il] * s[1][1]),
+                -w[5][#il],
+            ]
+        }
+    });
+    quote! {
         /// ∂l/∂x = −Wᵀ S_x with S_x = diag(I₃, S(ψ)) (m × n), using S's zeros.
         fn length_jacobian(pose: &[f64; DOF], w: &[[f64; CABLES]; DOF]) -> [[f64; DOF]; CABLES] {
             let s = angle_rate_map(pose);
