@@ -21,6 +21,27 @@ fn range(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
     (lo - pad)..(hi + pad)
 }
 
+/// What the pictures of one run share: its samples, its robot, its title,
+/// its length and how a pose coordinate is shown (m, or degrees for an angle).
+struct Run<'a> {
+    samples: &'a [Sample],
+    robot: &'a Robot,
+    title: &'a str,
+    t_end: f64,
+    /// Translation coordinates in a pose: 3 spatial, 2 planar.
+    translation: usize,
+}
+
+impl Run<'_> {
+    fn scale(&self, axis: usize, v: f64) -> f64 {
+        if axis < self.translation {
+            v
+        } else {
+            v.to_degrees()
+        }
+    }
+}
+
 /// Write `pose.svg`, `errors.svg` and `tensions.svg` into `dir`.
 pub fn write_plots(
     dir: &Path,
@@ -29,7 +50,31 @@ pub fn write_plots(
     title: &str,
 ) -> Result<(), Failure> {
     std::fs::create_dir_all(dir)?;
-    let t_end = samples.last().map_or(1.0, |s| s.time).max(1e-3);
+    let run = Run {
+        samples,
+        robot,
+        title,
+        t_end: samples.last().map_or(1.0, |s| s.time).max(1e-3),
+        translation: if robot.motion == Motion::Spatial {
+            3
+        } else {
+            2
+        },
+    };
+    pose_plot(&dir.join("pose.svg"), &run)?;
+    error_plot(&dir.join("errors.svg"), &run)?;
+    tension_plot(&dir.join("tensions.svg"), &run)
+}
+
+/// Desired and actual pose, one panel per axis.
+fn pose_plot(path: &Path, run: &Run) -> Result<(), Failure> {
+    let Run {
+        samples,
+        robot,
+        title,
+        t_end,
+        ..
+    } = *run;
     let n = robot.dof();
     let axes: &[&str] = match robot.motion {
         Motion::Spatial => &[
@@ -42,22 +87,8 @@ pub fn write_plots(
         ],
         Motion::Planar => &["x (m)", "y (m)", "angle (deg)"],
     };
-    let translation = if robot.motion == Motion::Spatial {
-        3
-    } else {
-        2
-    };
-    let scale = |axis: usize, v: f64| {
-        if axis < translation {
-            v
-        } else {
-            v.to_degrees()
-        }
-    };
-
-    // Desired and actual pose, one panel per axis.
-    let path = dir.join("pose.svg");
-    let root = SVGBackend::new(&path, (1000, 200 * n as u32)).into_drawing_area();
+    let scale = |axis: usize, v: f64| run.scale(axis, v);
+    let root = SVGBackend::new(path, (1000, 200 * n as u32)).into_drawing_area();
     root.fill(&WHITE)?;
     let panels = root.split_evenly((n, 1));
     for (axis, panel) in panels.iter().enumerate() {
@@ -99,9 +130,20 @@ pub fn write_plots(
     }
     root.present()?;
 
-    // Errors.
-    let path = dir.join("errors.svg");
-    let root = SVGBackend::new(&path, (1000, 500)).into_drawing_area();
+    Ok(())
+}
+
+/// The translation error (mm) and the largest orientation error (degrees).
+fn error_plot(path: &Path, run: &Run) -> Result<(), Failure> {
+    let Run {
+        samples,
+        robot,
+        title,
+        t_end,
+        translation,
+    } = *run;
+    let n = robot.dof();
+    let root = SVGBackend::new(path, (1000, 500)).into_drawing_area();
     root.fill(&WHITE)?;
     let halves = root.split_evenly((2, 1));
     let translation_mm: Vec<(f64, f64)> = samples
@@ -145,11 +187,21 @@ pub fn write_plots(
     }
     root.present()?;
 
-    // Tensions: commanded (solid) and measured (light), limits dashed, one panel per cable.
+    Ok(())
+}
+
+/// Commanded (solid) and measured (light) tensions, limits dashed, one
+/// panel per cable.
+fn tension_plot(path: &Path, run: &Run) -> Result<(), Failure> {
+    let Run {
+        samples,
+        robot,
+        t_end,
+        ..
+    } = *run;
     let m = robot.cable_count();
-    let path = dir.join("tensions.svg");
     let rows = m.div_ceil(2);
-    let root = SVGBackend::new(&path, (1200, 180 * rows as u32)).into_drawing_area();
+    let root = SVGBackend::new(path, (1200, 180 * rows as u32)).into_drawing_area();
     root.fill(&WHITE)?;
     let panels = root.split_evenly((rows, 2));
     let y = range(

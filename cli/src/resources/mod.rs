@@ -238,21 +238,10 @@ pub fn run(o: &Options) -> ExitCode {
         }
     };
     let robot = &checked.robot;
-    let module: String = robot
-        .name
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() {
-                c.to_ascii_lowercase()
-            } else {
-                '_'
-            }
-        })
-        .collect();
     let scratch = o
         .scratch
         .map_or_else(|| PathBuf::from("target/cdpr-report"), Path::to_path_buf);
-    let dir = scratch.join(&module);
+    let dir = scratch.join(module_name(&robot.name));
     if let Err(e) = write_probe(&dir, &source) {
         errln!(
             "error: cannot write the probe crate in {}: {e}",
@@ -284,115 +273,15 @@ pub fn run(o: &Options) -> ExitCode {
     if let Err(why) = &counts {
         errln!("warning: instructions {why}");
     }
-    let per_us = 400.0; // instructions per µs at 400 MHz, one per clock
+    let figures = Figures {
+        robot,
+        embedded: &embedded,
+        counts: &counts,
+    };
     if o.json {
-        let stack = |s: &Result<thumb::StackBound, String>| match s {
-            Ok(s) => {
-                json!({"bytes": s.bytes, "path": s.path.iter().map(|(n, f)| json!([n, f])).collect::<Vec<_>>()})
-            }
-            Err(why) => json!({"bytes": null, "why": why}),
-        };
-        let machine = embedded.as_ref().ok().map(|e| {
-            json!({
-                "target": TARGET, "cpu": o.cpu, "opt_level": o.opt_level,
-                "text_step_bytes": e.step.text, "text_bytes": e.api.text,
-                "read_only_bytes": e.api.read_only, "text_by_crate": e.api.text_by_crate,
-                "stack_step": stack(&e.step_stack), "stack_cycle": stack(&e.cycle_stack),
-                "controller_bytes": e.sizes[0], "drive_loop_bytes": e.sizes[1],
-                "measurements_bytes": e.sizes[2], "reference_bytes": e.sizes[3],
-                "panicking": e.api.panicking,
-            })
-        });
-        let instructions = counts.as_ref().ok().map(|c| {
-            let part = |p: &runs::Counted| json!({
-                "periods": p.periods, "runs": p.runs, "typical": p.median, "worst": p.worst,
-                "worst_at": format!("{} period {}", p.worst_run, p.worst_period),
-                "typical_us_at_400mhz": p.median as f64 / per_us, "worst_us_at_400mhz": p.worst as f64 / per_us,
-            });
-            json!({"isa": "x86_64 (callgrind)", "step": part(&c.step), "cycle": part(&c.cycle)})
-        });
-        outln!(
-            "{}",
-            json!({"robot": robot.name, "cables": robot.cable_count(), "dof": robot.dof(),
-                   "prediction_horizon": robot.mpc.prediction_horizon, "control_horizon": robot.mpc.control_horizon,
-                   "machine_code": machine, "instructions": instructions})
-        );
+        print_json(o, &figures);
     } else {
-        outln!(
-            "{} ({}): m = {}, n = {}, h_p = {}, h_c = {}",
-            robot.name,
-            shown(o.robot),
-            robot.cable_count(),
-            robot.dof(),
-            robot.mpc.prediction_horizon,
-            robot.mpc.control_horizon
-        );
-        if let Ok(e) = &embedded {
-            let by_crate: Vec<String> = e
-                .api
-                .text_by_crate
-                .iter()
-                .map(|(c, b)| {
-                    format!(
-                        "{} {}",
-                        if c.starts_with("cdpr_report") {
-                            "module"
-                        } else {
-                            c
-                        },
-                        kib(*b)
-                    )
-                })
-                .collect();
-            outln!(
-                "  machine code ({TARGET}, {}, opt-level {}):",
-                o.cpu,
-                o.opt_level
-            );
-            outln!(
-                "    .text      step {}, the whole API {} ({}); read-only data {}",
-                kib(e.step.text),
-                kib(e.api.text),
-                by_crate.join(", "),
-                kib(e.api.read_only)
-            );
-            outln!("    stack      step {}", stack_line(&e.step_stack));
-            outln!("               cycle {}", stack_line(&e.cycle_stack));
-            outln!(
-                "    state      Controller {} B, DriveLoop {} B (Measurements {} B, Y_d {} B per call)",
-                e.sizes[0],
-                e.sizes[1],
-                e.sizes[2],
-                e.sizes[3]
-            );
-            if e.api.panicking.is_empty() {
-                outln!("    panics     none reachable");
-            } else {
-                outln!("    panics     reachable: {}", e.api.panicking.join(", "));
-            }
-        }
-        if let Ok(c) = &counts {
-            outln!("  instructions per control period (x86-64, callgrind):");
-            for (what, p) in [("step ", &c.step), ("cycle", &c.cycle)] {
-                outln!(
-                    "    {what}  typical {} (median), worst {} ({} period {}), over {} periods of {} runs",
-                    grouped(p.median),
-                    grouped(p.worst),
-                    p.worst_run,
-                    p.worst_period,
-                    grouped(p.periods as u64),
-                    p.runs
-                );
-            }
-            outln!(
-                "  at 400 MHz, one instruction per clock: step {:.0} µs typical, {:.0} µs worst; cycle {:.0} µs, {:.0} µs (the period is {} µs)",
-                c.step.median as f64 / per_us,
-                c.step.worst as f64 / per_us,
-                c.cycle.median as f64 / per_us,
-                c.cycle.worst as f64 / per_us,
-                robot.mpc.dt * 1e6
-            );
-        }
+        print_text(o, &figures);
     }
     let unbounded = embedded.as_ref().is_ok_and(|e| {
         e.step_stack.is_err() || e.cycle_stack.is_err() || !e.api.panicking.is_empty()
@@ -402,4 +291,151 @@ pub fn run(o: &Options) -> ExitCode {
         return ExitCode::FAILURE;
     }
     ExitCode::SUCCESS
+}
+
+/// Instructions per µs at 400 MHz, one per clock.
+const INSTRUCTIONS_PER_US: f64 = 400.0;
+
+/// What the report measured of one robot's module.
+struct Figures<'a> {
+    robot: &'a cdpr_reference::robot::Robot,
+    embedded: &'a Result<Embedded, String>,
+    counts: &'a Result<runs::Counts, String>,
+}
+
+/// The probe crate's module name for a robot named `name`.
+fn module_name(name: &str) -> String {
+    name.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() {
+                c.to_ascii_lowercase()
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+fn print_json(o: &Options, f: &Figures) {
+    let (robot, embedded, counts) = (f.robot, f.embedded, f.counts);
+    let per_us = INSTRUCTIONS_PER_US;
+    let stack = |s: &Result<thumb::StackBound, String>| match s {
+        Ok(s) => {
+            json!({"bytes": s.bytes, "path": s.path.iter().map(|(n, f)| json!([n, f])).collect::<Vec<_>>()})
+        }
+        Err(why) => json!({"bytes": null, "why": why}),
+    };
+    let machine = embedded.as_ref().ok().map(|e| {
+        json!({
+            "target": TARGET, "cpu": o.cpu, "opt_level": o.opt_level,
+            "text_step_bytes": e.step.text, "text_bytes": e.api.text,
+            "read_only_bytes": e.api.read_only, "text_by_crate": e.api.text_by_crate,
+            "stack_step": stack(&e.step_stack), "stack_cycle": stack(&e.cycle_stack),
+            "controller_bytes": e.sizes[0], "drive_loop_bytes": e.sizes[1],
+            "measurements_bytes": e.sizes[2], "reference_bytes": e.sizes[3],
+            "panicking": e.api.panicking,
+        })
+    });
+    let instructions = counts.as_ref().ok().map(|c| {
+        let part = |p: &runs::Counted| json!({
+            "periods": p.periods, "runs": p.runs, "typical": p.median, "worst": p.worst,
+            "worst_at": format!("{} period {}", p.worst_run, p.worst_period),
+            "typical_us_at_400mhz": p.median as f64 / per_us, "worst_us_at_400mhz": p.worst as f64 / per_us,
+        });
+        json!({"isa": "x86_64 (callgrind)", "step": part(&c.step), "cycle": part(&c.cycle)})
+    });
+    outln!(
+        "{}",
+        json!({"robot": robot.name, "cables": robot.cable_count(), "dof": robot.dof(),
+               "prediction_horizon": robot.mpc.prediction_horizon, "control_horizon": robot.mpc.control_horizon,
+               "machine_code": machine, "instructions": instructions})
+    );
+}
+
+fn print_text(o: &Options, f: &Figures) {
+    let robot = f.robot;
+    outln!(
+        "{} ({}): m = {}, n = {}, h_p = {}, h_c = {}",
+        robot.name,
+        shown(o.robot),
+        robot.cable_count(),
+        robot.dof(),
+        robot.mpc.prediction_horizon,
+        robot.mpc.control_horizon
+    );
+    if let Ok(e) = f.embedded {
+        print_machine_code(o, e);
+    }
+    if let Ok(c) = f.counts {
+        print_instructions(robot, c);
+    }
+}
+
+fn print_machine_code(o: &Options, e: &Embedded) {
+    let by_crate: Vec<String> = e
+        .api
+        .text_by_crate
+        .iter()
+        .map(|(c, b)| {
+            format!(
+                "{} {}",
+                if c.starts_with("cdpr_report") {
+                    "module"
+                } else {
+                    c
+                },
+                kib(*b)
+            )
+        })
+        .collect();
+    outln!(
+        "  machine code ({TARGET}, {}, opt-level {}):",
+        o.cpu,
+        o.opt_level
+    );
+    outln!(
+        "    .text      step {}, the whole API {} ({}); read-only data {}",
+        kib(e.step.text),
+        kib(e.api.text),
+        by_crate.join(", "),
+        kib(e.api.read_only)
+    );
+    outln!("    stack      step {}", stack_line(&e.step_stack));
+    outln!("               cycle {}", stack_line(&e.cycle_stack));
+    outln!(
+        "    state      Controller {} B, DriveLoop {} B (Measurements {} B, Y_d {} B per call)",
+        e.sizes[0],
+        e.sizes[1],
+        e.sizes[2],
+        e.sizes[3]
+    );
+    if e.api.panicking.is_empty() {
+        outln!("    panics     none reachable");
+    } else {
+        outln!("    panics     reachable: {}", e.api.panicking.join(", "));
+    }
+}
+
+fn print_instructions(robot: &cdpr_reference::robot::Robot, c: &runs::Counts) {
+    let per_us = INSTRUCTIONS_PER_US;
+    outln!("  instructions per control period (x86-64, callgrind):");
+    for (what, p) in [("step ", &c.step), ("cycle", &c.cycle)] {
+        outln!(
+            "    {what}  typical {} (median), worst {} ({} period {}), over {} periods of {} runs",
+            grouped(p.median),
+            grouped(p.worst),
+            p.worst_run,
+            p.worst_period,
+            grouped(p.periods as u64),
+            p.runs
+        );
+    }
+    outln!(
+        "  at 400 MHz, one instruction per clock: step {:.0} µs typical, {:.0} µs worst; cycle {:.0} µs, {:.0} µs (the period is {} µs)",
+        c.step.median as f64 / per_us,
+        c.step.worst as f64 / per_us,
+        c.cycle.median as f64 / per_us,
+        c.cycle.worst as f64 / per_us,
+        robot.mpc.dt * 1e6
+    );
 }
