@@ -121,19 +121,7 @@ const R_ARM_THM_JUMP19: u32 = 51;
 impl Library {
     /// Parse a `staticlib` built for a Thumb-2 target.
     pub fn read(archive_bytes: &[u8]) -> Result<Self, String> {
-        let archive = ArchiveFile::parse(archive_bytes).map_err(|e| e.to_string())?;
-        let mut members = Vec::new();
-        for member in archive.members() {
-            let member = member.map_err(|e| e.to_string())?;
-            let name = String::from_utf8_lossy(member.name()).into_owned();
-            if !name.ends_with(".o") {
-                continue;
-            }
-            let data = member.data(archive_bytes).map_err(|e| e.to_string())?;
-            let file = object::File::parse(data).map_err(|e| format!("{name}: {e}"))?;
-            let crate_name = name.split(['-', '.']).next().unwrap_or("").to_string();
-            members.push((crate_name, file));
-        }
+        let members = object_members(archive_bytes)?;
         let mut library = Library {
             functions: Vec::new(),
             sections: BTreeMap::new(),
@@ -141,183 +129,150 @@ impl Library {
             statics: HashMap::new(),
         };
         // Global definitions first: relocations of one member resolve into another.
-        let mut globals: HashMap<String, (usize, usize, u64)> = HashMap::new();
-        for (m, (_, file)) in members.iter().enumerate() {
-            for symbol in file.symbols() {
-                if let (true, SymbolSection::Section(s), Ok(name)) =
-                    (symbol.is_global(), symbol.section(), symbol.name())
-                {
-                    if symbol.is_definition() {
-                        globals.insert(name.to_string(), (m, s.0, symbol.address() & !1));
-                    }
-                }
-            }
-        }
+        let globals = global_definitions(&members);
         let mut located: HashMap<SectionKey, Vec<(u64, usize)>> = HashMap::new();
         for (m, (crate_name, file)) in members.iter().enumerate() {
-            let resolve =
-                |target: RelocationTarget| -> Option<(usize, usize, u64, Option<String>)> {
-                    match target {
-                        RelocationTarget::Symbol(i) => {
-                            let symbol = file.symbol_by_index(i).ok()?;
-                            match symbol.section() {
-                                SymbolSection::Section(s) => {
-                                    let at = if symbol.kind() == SymbolKind::Section {
-                                        0
-                                    } else {
-                                        symbol.address() & !1
-                                    };
-                                    Some((m, s.0, at, None))
-                                }
-                                _ => {
-                                    let name = symbol.name().ok()?.to_string();
-                                    match globals.get(&name) {
-                                        Some(&(gm, gs, at)) => Some((gm, gs, at, None)),
-                                        None => Some((usize::MAX, 0, 0, Some(name))),
-                                    }
-                                }
-                            }
-                        }
-                        RelocationTarget::Section(s) => Some((m, s.0, 0, None)),
-                        _ => None,
-                    }
-                };
-            for section in file.sections() {
-                let holds = match section.kind() {
-                    SectionKind::Text => Holds::Code,
-                    SectionKind::ReadOnlyData
-                    | SectionKind::ReadOnlyString
-                    | SectionKind::ReadOnlyDataWithRel => Holds::ReadOnlyData,
-                    SectionKind::Data | SectionKind::UninitializedData => Holds::Data,
-                    _ => Holds::Other,
-                };
-                let mut refers_to = Vec::new();
-                for (_, relocation) in section.relocations() {
-                    if let Some((tm, ts, _, None)) = resolve(relocation.target()) {
-                        refers_to.push((tm, ts));
-                    }
-                }
-                library.sections.insert(
-                    (m, section.index().0),
-                    Section {
-                        crate_name: crate_name.clone(),
-                        holds,
-                        size: section.size(),
-                        refers_to,
-                    },
-                );
+            let member = Member {
+                index: m,
+                file,
+                globals: &globals,
+            };
+            library.read_sections(&member, crate_name);
+            let (starts, mut mapping) = library.read_symbols(file);
+            for (s, list) in starts {
+                let regions = mapping.remove(&s).unwrap_or_default();
+                library.read_functions(&member, s, list, regions, &mut located);
             }
-            // Functions: defined text symbols, sized by their symbol or, for
-            // assembly without `.size`, up to the next function.
-            let mut starts: BTreeMap<usize, Vec<(u64, u64, String)>> = BTreeMap::new();
-            let mut mapping: BTreeMap<usize, Vec<(u64, bool)>> = BTreeMap::new();
-            for symbol in file.symbols() {
-                let (SymbolSection::Section(s), Ok(name)) = (symbol.section(), symbol.name())
-                else {
-                    continue;
-                };
-                if name.starts_with("$t") || name.starts_with("$d") {
-                    mapping
-                        .entry(s.0)
-                        .or_default()
-                        .push((symbol.address(), name.starts_with("$t")));
-                } else if symbol.kind() == SymbolKind::Text {
-                    starts.entry(s.0).or_default().push((
-                        symbol.address() & !1,
-                        symbol.size(),
-                        name.to_string(),
-                    ));
-                } else if symbol.kind() == SymbolKind::Data && symbol.is_global() {
-                    if let Ok(section) = file.section_by_index(SectionIndex(s.0)) {
-                        if let Ok(bytes) = section.data() {
-                            let at = symbol.address() as usize;
-                            let end = (at + symbol.size() as usize).min(bytes.len());
-                            if at <= end {
-                                library
-                                    .statics
-                                    .insert(name.to_string(), bytes[at..end].to_vec());
-                            }
-                        }
-                    }
+        }
+        library.resolve_located(located);
+        Ok(library)
+    }
+
+    /// Every section of a member: what it holds, its size, where its
+    /// relocations point.
+    fn read_sections(&mut self, member: &Member, crate_name: &str) {
+        for section in member.file.sections() {
+            let holds = match section.kind() {
+                SectionKind::Text => Holds::Code,
+                SectionKind::ReadOnlyData
+                | SectionKind::ReadOnlyString
+                | SectionKind::ReadOnlyDataWithRel => Holds::ReadOnlyData,
+                SectionKind::Data | SectionKind::UninitializedData => Holds::Data,
+                _ => Holds::Other,
+            };
+            let mut refers_to = Vec::new();
+            for (_, relocation) in section.relocations() {
+                if let Some((tm, ts, _, None)) = member.resolve(relocation.target()) {
+                    refers_to.push((tm, ts));
                 }
             }
-            for (s, mut list) in starts {
-                list.sort();
-                list.dedup_by(|b, a| a.0 == b.0);
-                let Ok(section) = file.section_by_index(SectionIndex(s)) else {
-                    continue;
-                };
-                let bytes = section.data().unwrap_or(&[]);
-                let mut regions = mapping.remove(&s).unwrap_or_default();
-                regions.sort();
-                let relocated: HashMap<u64, (usize, usize, u64, Option<String>)> = section
-                    .relocations()
-                    .filter(|(_, r)| {
-                        matches!(
-                            r.flags(),
-                            object::RelocationFlags::Elf { r_type }
-                                if r_type == R_ARM_THM_CALL
-                                    || r_type == R_ARM_THM_JUMP24
-                                    || r_type == R_ARM_THM_JUMP19
-                        )
-                    })
-                    .filter_map(|(at, r)| resolve(r.target()).map(|t| (at, t)))
-                    .collect();
-                for (k, (start, size, name)) in list.iter().enumerate() {
-                    let end = match (*size, list.get(k + 1)) {
-                        (0, Some(next)) => next.0,
-                        (0, None) => bytes.len() as u64,
-                        (size, _) => start + size,
-                    }
-                    .min(bytes.len() as u64);
-                    let decoded = decode(bytes, *start, end, &regions);
-                    let mut calls = Vec::new();
-                    let decoded_at: HashMap<u64, u64> =
-                        decoded.branches.iter().map(|b| (b.at, b.target)).collect();
-                    // Every call relocation inside the function is an edge, whether
-                    // or not the decoder's walk met its instruction.
-                    for (&at, (tm, ts, symbol_at, unresolved)) in
-                        relocated.iter().filter(|(&at, _)| at >= *start && at < end)
-                    {
-                        match unresolved {
-                            Some(name) => calls.push(Callee::Unresolved(name.clone())),
-                            None => {
-                                // REL: the instruction holds the addend A (−4 to call
-                                // the symbol itself) and the target is S + A + 4.
-                                let a_plus_4 =
-                                    decoded_at.get(&at).map_or(0, |t| t.wrapping_sub(at));
-                                calls.push(located_call(
-                                    *tm,
-                                    *ts,
-                                    symbol_at.wrapping_add(a_plus_4),
-                                ));
-                            }
+            self.sections.insert(
+                (member.index, section.index().0),
+                Section {
+                    crate_name: crate_name.to_string(),
+                    holds,
+                    size: section.size(),
+                    refers_to,
+                },
+            );
+        }
+    }
+
+    /// A member's functions (defined text symbols: start, size, name) and
+    /// code/data mapping symbols, by section; its global data symbols are
+    /// kept as statics on the way.
+    fn read_symbols(&mut self, file: &object::File) -> (FunctionStarts, Mappings) {
+        let mut starts: FunctionStarts = BTreeMap::new();
+        let mut mapping: Mappings = BTreeMap::new();
+        for symbol in file.symbols() {
+            let (SymbolSection::Section(s), Ok(name)) = (symbol.section(), symbol.name()) else {
+                continue;
+            };
+            if name.starts_with("$t") || name.starts_with("$d") {
+                mapping
+                    .entry(s.0)
+                    .or_default()
+                    .push((symbol.address(), name.starts_with("$t")));
+            } else if symbol.kind() == SymbolKind::Text {
+                starts.entry(s.0).or_default().push((
+                    symbol.address() & !1,
+                    symbol.size(),
+                    name.to_string(),
+                ));
+            } else if symbol.kind() == SymbolKind::Data && symbol.is_global() {
+                if let Ok(section) = file.section_by_index(SectionIndex(s.0)) {
+                    if let Ok(bytes) = section.data() {
+                        let at = symbol.address() as usize;
+                        let end = (at + symbol.size() as usize).min(bytes.len());
+                        if at <= end {
+                            self.statics
+                                .insert(name.to_string(), bytes[at..end].to_vec());
                         }
                     }
-                    // Branches resolved at assembly time: a call when they leave the function.
-                    for branch in &decoded.branches {
-                        let inside = (*start..end).contains(&branch.target);
-                        if !relocated.contains_key(&branch.at) && !inside {
-                            calls.push(located_call(m, s, branch.target));
-                        }
-                    }
-                    if decoded.indirect {
-                        calls.push(Callee::Indirect);
-                    }
-                    let index = library.functions.len();
-                    located.entry((m, s)).or_default().push((*start, index));
-                    library.by_symbol.insert(name.clone(), index);
-                    library.functions.push(Function {
-                        name: format!("{:#}", rustc_demangle::demangle(name)),
-                        frame: decoded.frame,
-                        calls,
-                        section: (m, s),
-                    });
                 }
             }
         }
-        // Resolve the located call targets (encoded as "\0member:section:offset"
-        // above, since a callee may come later) to functions.
+        (starts, mapping)
+    }
+
+    /// The functions of section `s`, sized by their symbol or, for assembly
+    /// without `.size`, up to the next function; each decoded for its frame
+    /// and calls.
+    fn read_functions(
+        &mut self,
+        member: &Member,
+        s: usize,
+        mut list: Vec<(u64, u64, String)>,
+        mut regions: Vec<(u64, bool)>,
+        located: &mut HashMap<SectionKey, Vec<(u64, usize)>>,
+    ) {
+        list.sort();
+        list.dedup_by(|b, a| a.0 == b.0);
+        let Ok(section) = member.file.section_by_index(SectionIndex(s)) else {
+            return;
+        };
+        let bytes = section.data().unwrap_or(&[]);
+        regions.sort();
+        let relocated: HashMap<u64, Target> = section
+            .relocations()
+            .filter(|(_, r)| {
+                matches!(
+                    r.flags(),
+                    object::RelocationFlags::Elf { r_type }
+                        if r_type == R_ARM_THM_CALL
+                            || r_type == R_ARM_THM_JUMP24
+                            || r_type == R_ARM_THM_JUMP19
+                )
+            })
+            .filter_map(|(at, r)| member.resolve(r.target()).map(|t| (at, t)))
+            .collect();
+        for (k, (start, size, name)) in list.iter().enumerate() {
+            let end = match (*size, list.get(k + 1)) {
+                (0, Some(next)) => next.0,
+                (0, None) => bytes.len() as u64,
+                (size, _) => start + size,
+            }
+            .min(bytes.len() as u64);
+            let decoded = decode(bytes, *start, end, &regions);
+            let calls = calls_of(&decoded, &relocated, (member.index, s), *start..end);
+            let index = self.functions.len();
+            located
+                .entry((member.index, s))
+                .or_default()
+                .push((*start, index));
+            self.by_symbol.insert(name.clone(), index);
+            self.functions.push(Function {
+                name: format!("{:#}", rustc_demangle::demangle(name)),
+                frame: decoded.frame,
+                calls,
+                section: (member.index, s),
+            });
+        }
+    }
+
+    /// The located call targets (a callee may come later in the archive)
+    /// resolved to functions.
+    fn resolve_located(&mut self, mut located: HashMap<SectionKey, Vec<(u64, usize)>>) {
         for list in located.values_mut() {
             list.sort();
         }
@@ -326,7 +281,7 @@ impl Library {
             let k = list.partition_point(|&(start, _)| start <= at);
             list.get(k.checked_sub(1)?).map(|&(_, f)| f)
         };
-        for function in &mut library.functions {
+        for function in &mut self.functions {
             for call in &mut function.calls {
                 if let Callee::Located(m, s, at) = *call {
                     *call = match find(m, s, at) {
@@ -340,7 +295,6 @@ impl Library {
             function.calls.sort_by_key(|c| format!("{c:?}"));
             function.calls.dedup();
         }
-        Ok(library)
     }
 
     /// The function whose (mangled) symbol is `symbol`.
@@ -473,6 +427,124 @@ impl Library {
         footprint.panicking.dedup();
         footprint
     }
+}
+
+/// Where a relocation points: member, section, offset, or the name of a
+/// symbol no member defines (member `usize::MAX`).
+type Target = (usize, usize, u64, Option<String>);
+/// Defined text symbols by section: start, size, name.
+type FunctionStarts = BTreeMap<usize, Vec<(u64, u64, String)>>;
+/// `$t`/`$d` mapping symbols by section: address, whether code starts there.
+type Mappings = BTreeMap<usize, Vec<(u64, bool)>>;
+
+/// The object files of a `staticlib`, each with its crate's name.
+fn object_members(archive_bytes: &[u8]) -> Result<Vec<(String, object::File<'_>)>, String> {
+    let archive = ArchiveFile::parse(archive_bytes).map_err(|e| e.to_string())?;
+    let mut members = Vec::new();
+    for member in archive.members() {
+        let member = member.map_err(|e| e.to_string())?;
+        let name = String::from_utf8_lossy(member.name()).into_owned();
+        if !name.ends_with(".o") {
+            continue;
+        }
+        let data = member.data(archive_bytes).map_err(|e| e.to_string())?;
+        let file = object::File::parse(data).map_err(|e| format!("{name}: {e}"))?;
+        let crate_name = name.split(['-', '.']).next().unwrap_or("").to_string();
+        members.push((crate_name, file));
+    }
+    Ok(members)
+}
+
+/// Every global symbol a member defines: its member, section and address.
+fn global_definitions(members: &[(String, object::File)]) -> HashMap<String, (usize, usize, u64)> {
+    let mut globals = HashMap::new();
+    for (m, (_, file)) in members.iter().enumerate() {
+        for symbol in file.symbols() {
+            if let (true, SymbolSection::Section(s), Ok(name)) =
+                (symbol.is_global(), symbol.section(), symbol.name())
+            {
+                if symbol.is_definition() {
+                    globals.insert(name.to_string(), (m, s.0, symbol.address() & !1));
+                }
+            }
+        }
+    }
+    globals
+}
+
+/// One member of the archive as its relocations are resolved.
+struct Member<'a, 'data> {
+    index: usize,
+    file: &'a object::File<'data>,
+    globals: &'a HashMap<String, (usize, usize, u64)>,
+}
+
+impl Member<'_, '_> {
+    /// Where `target` points: into a section of this member, into the
+    /// member that defines the symbol, or to a symbol none defines.
+    fn resolve(&self, target: RelocationTarget) -> Option<Target> {
+        let m = self.index;
+        match target {
+            RelocationTarget::Symbol(i) => {
+                let symbol = self.file.symbol_by_index(i).ok()?;
+                match symbol.section() {
+                    SymbolSection::Section(s) => {
+                        let at = if symbol.kind() == SymbolKind::Section {
+                            0
+                        } else {
+                            symbol.address() & !1
+                        };
+                        Some((m, s.0, at, None))
+                    }
+                    _ => {
+                        let name = symbol.name().ok()?.to_string();
+                        match self.globals.get(&name) {
+                            Some(&(gm, gs, at)) => Some((gm, gs, at, None)),
+                            None => Some((usize::MAX, 0, 0, Some(name))),
+                        }
+                    }
+                }
+            }
+            RelocationTarget::Section(s) => Some((m, s.0, 0, None)),
+            _ => None,
+        }
+    }
+}
+
+/// The calls out of one function at `range` of section `section`: every
+/// call relocation inside it (whether or not the decoder's walk met its
+/// instruction), every branch resolved at assembly time that leaves it, and
+/// an indirect call if it has one.
+fn calls_of(
+    decoded: &Decoded,
+    relocated: &HashMap<u64, Target>,
+    (m, s): SectionKey,
+    range: std::ops::Range<u64>,
+) -> Vec<Callee> {
+    let mut calls = Vec::new();
+    let decoded_at: HashMap<u64, u64> = decoded.branches.iter().map(|b| (b.at, b.target)).collect();
+    for (&at, (tm, ts, symbol_at, unresolved)) in
+        relocated.iter().filter(|(&at, _)| range.contains(&at))
+    {
+        match unresolved {
+            Some(name) => calls.push(Callee::Unresolved(name.clone())),
+            None => {
+                // REL: the instruction holds the addend A (−4 to call
+                // the symbol itself) and the target is S + A + 4.
+                let a_plus_4 = decoded_at.get(&at).map_or(0, |t| t.wrapping_sub(at));
+                calls.push(located_call(*tm, *ts, symbol_at.wrapping_add(a_plus_4)));
+            }
+        }
+    }
+    for branch in &decoded.branches {
+        if !relocated.contains_key(&branch.at) && !range.contains(&branch.target) {
+            calls.push(located_call(m, s, branch.target));
+        }
+    }
+    if decoded.indirect {
+        calls.push(Callee::Indirect);
+    }
+    calls
 }
 
 /// A call to `offset` of section `section` of member `member`, resolved to
