@@ -45,73 +45,115 @@ pub fn run(o: &Options) -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
-    let step = contenders
-        .iter()
-        .find(|c| c.key == "generated_step")
-        .map(|c| c.timings.median());
-    let qp = contenders
-        .iter()
-        .find(|c| c.key == "generated_qp")
-        .map(|c| c.timings.median());
-    let qps = recording.steps.iter().filter(|s| s.qp.is_some()).count();
+    let timed = Timed {
+        robot: &robot,
+        steps: recording.steps.len(),
+        qps: recording.steps.iter().filter(|s| s.qp.is_some()).count(),
+        step: median_of(&contenders, "generated_step"),
+        qp: median_of(&contenders, "generated_qp"),
+        contenders: &contenders,
+    };
     if o.json {
-        let mut map = Map::new();
-        map.insert("robot".into(), json!(robot.name));
-        map.insert("steps".into(), json!(recording.steps.len()));
-        map.insert("qps".into(), json!(qps));
-        map.insert("qp_size".into(), json!(robot.qp_size()));
-        map.insert("osqp".into(), json!(cdpr_bench::WITH_OSQP));
-        map.insert("daqp".into(), json!(cdpr_bench::WITH_DAQP));
-        let mut iterations_max = 0;
-        for c in &contenders {
-            let k = c.key;
-            map.insert(format!("{k}_ns_median"), json!(c.timings.median()));
-            map.insert(format!("{k}_ns_p99"), json!(c.timings.p99()));
-            map.insert(format!("{k}_ns_max"), json!(c.timings.max()));
-            let base = if k.ends_with("_step") { step } else { qp };
-            if let Some(b) = base {
-                map.insert(
-                    format!("{k}_ratio_to_generated"),
-                    json!(c.timings.median() / b),
-                );
-            }
-            if let Some(a) = c.accuracy_n {
-                map.insert(format!("{k}_max_error_n"), json!(a));
-            }
-            if let Some(r) = c.paired_ratio {
-                map.insert(format!("{k}_paired_ratio_to_generated"), json!(r));
-            }
-            if let Some(i) = c.iterations_max {
-                map.insert(format!("{k}_iterations_max"), json!(i));
-                if k == "generated_qp" {
-                    iterations_max = i;
-                }
-            }
-        }
-        map.insert("qp_iterations_max".into(), json!(iterations_max));
-        if !cdpr_bench::WITH_OSQP {
-            for s in ["median", "p99", "max"] {
-                map.insert(format!("osqp_qp_ns_{s}"), Value::Null);
-            }
-            map.insert("osqp_note".into(), json!("built without the `osqp` feature: cargo run --release --features osqp --bin cdpr -- bench"));
-        }
-        if !cdpr_bench::WITH_DAQP {
-            for k in cdpr_bench::DAQP_KEYS {
-                for s in ["median", "p99", "max"] {
-                    map.insert(format!("{k}_ns_{s}"), Value::Null);
-                }
-                map.insert(format!("{k}_paired_ratio_to_generated"), Value::Null);
-            }
-            map.insert("daqp_note".into(), json!("built without the `daqp` feature: DAQP_SRC=<a DAQP checkout> cargo run --release --features daqp --bin cdpr -- bench"));
-        }
-        outln!("{}", Value::Object(map));
-        return ExitCode::SUCCESS;
+        print_json(&timed);
+    } else {
+        print_table(o, &timed);
     }
+    ExitCode::SUCCESS
+}
+
+/// What one `cdpr bench` measured.
+struct Timed<'a> {
+    robot: &'a cdpr_reference::robot::Robot,
+    /// Recorded control periods.
+    steps: usize,
+    /// Of them, periods that solved a QP.
+    qps: usize,
+    /// The generated step's and QP's medians, ns: the baselines of the ratios.
+    step: Option<f64>,
+    qp: Option<f64>,
+    contenders: &'a [cdpr_bench::Contender],
+}
+
+impl Timed<'_> {
+    /// The generated contender a key's ratio is taken against.
+    fn base(&self, key: &str) -> Option<f64> {
+        if key.ends_with("_step") {
+            self.step
+        } else {
+            self.qp
+        }
+    }
+}
+
+/// The median time of the contender `key`, ns.
+fn median_of(contenders: &[cdpr_bench::Contender], key: &str) -> Option<f64> {
+    contenders
+        .iter()
+        .find(|c| c.key == key)
+        .map(|c| c.timings.median())
+}
+
+fn print_json(t: &Timed) {
+    let (robot, contenders) = (t.robot, t.contenders);
+    let mut map = Map::new();
+    map.insert("robot".into(), json!(robot.name));
+    map.insert("steps".into(), json!(t.steps));
+    map.insert("qps".into(), json!(t.qps));
+    map.insert("qp_size".into(), json!(robot.qp_size()));
+    map.insert("osqp".into(), json!(cdpr_bench::WITH_OSQP));
+    map.insert("daqp".into(), json!(cdpr_bench::WITH_DAQP));
+    let mut iterations_max = 0;
+    for c in contenders {
+        let k = c.key;
+        map.insert(format!("{k}_ns_median"), json!(c.timings.median()));
+        map.insert(format!("{k}_ns_p99"), json!(c.timings.p99()));
+        map.insert(format!("{k}_ns_max"), json!(c.timings.max()));
+        let base = t.base(k);
+        if let Some(b) = base {
+            map.insert(
+                format!("{k}_ratio_to_generated"),
+                json!(c.timings.median() / b),
+            );
+        }
+        if let Some(a) = c.accuracy_n {
+            map.insert(format!("{k}_max_error_n"), json!(a));
+        }
+        if let Some(r) = c.paired_ratio {
+            map.insert(format!("{k}_paired_ratio_to_generated"), json!(r));
+        }
+        if let Some(i) = c.iterations_max {
+            map.insert(format!("{k}_iterations_max"), json!(i));
+            if k == "generated_qp" {
+                iterations_max = i;
+            }
+        }
+    }
+    map.insert("qp_iterations_max".into(), json!(iterations_max));
+    if !cdpr_bench::WITH_OSQP {
+        for s in ["median", "p99", "max"] {
+            map.insert(format!("osqp_qp_ns_{s}"), Value::Null);
+        }
+        map.insert("osqp_note".into(), json!("built without the `osqp` feature: cargo run --release --features osqp --bin cdpr -- bench"));
+    }
+    if !cdpr_bench::WITH_DAQP {
+        for k in cdpr_bench::DAQP_KEYS {
+            for s in ["median", "p99", "max"] {
+                map.insert(format!("{k}_ns_{s}"), Value::Null);
+            }
+            map.insert(format!("{k}_paired_ratio_to_generated"), Value::Null);
+        }
+        map.insert("daqp_note".into(), json!("built without the `daqp` feature: DAQP_SRC=<a DAQP checkout> cargo run --release --features daqp --bin cdpr -- bench"));
+    }
+    outln!("{}", Value::Object(map));
+}
+
+fn print_table(o: &Options, t: &Timed) {
+    let (robot, contenders) = (t.robot, t.contenders);
     outln!(
         "{}: {} recorded control periods of pick-and-place ({} QPs of {} variables), {} pass(es)",
         robot.name,
-        recording.steps.len(),
-        qps,
+        t.steps,
+        t.qps,
         robot.qp_size(),
         o.passes
     );
@@ -126,8 +168,8 @@ pub fn run(o: &Options) -> ExitCode {
         "|U − U*|",
         "iter."
     );
-    for c in &contenders {
-        let base = if c.key.ends_with("_step") { step } else { qp };
+    for c in contenders {
+        let base = t.base(c.key);
         outln!(
             "{:<22} {:>7.2} µs {:>7.2} µs {:>7.2} µs {:>8.1}x {:>12} {:>6}  {}",
             c.label,
@@ -154,7 +196,6 @@ pub fn run(o: &Options) -> ExitCode {
     if !cdpr_bench::WITH_DAQP {
         outln!("(DAQP: build with `--features daqp` and DAQP_SRC set to a checkout of https://github.com/darnstrom/daqp)");
     }
-    ExitCode::SUCCESS
 }
 
 /// Run `cdpr bench-replay` under callgrind, counting the generated replay.
