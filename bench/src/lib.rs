@@ -369,7 +369,6 @@ pub fn run(recording: &Recording, passes: usize) -> Result<Vec<Contender>, Strin
             s.x
         })
         .collect();
-    let deviation = |x: &DVector<f64>, k: usize| (x - &exact[k]).amax();
     let mut out = Vec::new();
 
     out.push(Contender {
@@ -381,28 +380,7 @@ pub fn run(recording: &Recording, passes: usize) -> Result<Vec<Contender>, Strin
         paired_ratio: None,
         note: "Controller::step, everything from the measurements to the motor commands".into(),
     });
-    let mut reference_steps = Timings::default();
-    for _ in 0..passes.div_ceil(5).max(1) {
-        let mut c = Controller::new(robot.clone());
-        for s in &recording.steps {
-            let start = Instant::now();
-            let o = c.step(
-                std::hint::black_box(&s.measurements),
-                std::hint::black_box(&s.reference),
-            );
-            reference_steps.ns.push(start.elapsed().as_nanos() as u64);
-            std::hint::black_box(o);
-        }
-    }
-    out.push(Contender {
-        key: "reference_step",
-        label: "reference step",
-        timings: reference_steps,
-        accuracy_n: None,
-        iterations_max: None,
-        paired_ratio: None,
-        note: "cdpr_reference::controller::Controller::step (nalgebra, heap)".into(),
-    });
+    out.push(reference_steps(robot, recording, passes));
     let (t, acc, it) = generated.time_qps(recording, &exact, passes);
     out.push(Contender {
         key: "generated_qp",
@@ -413,48 +391,8 @@ pub fn run(recording: &Recording, passes: usize) -> Result<Vec<Contender>, Strin
         paired_ratio: None,
         note: format!("solve_box_qp, warm-started as in the run, cap {cap}"),
     });
-    let mut t = Timings::default();
-    let (mut acc, mut it) = (0.0f64, 0usize);
-    for pass in 0..passes.div_ceil(5).max(1) {
-        for (k, (qp, warm)) in qps.iter().enumerate() {
-            let start = Instant::now();
-            let s = reference_solve(std::hint::black_box(qp), Some(warm), cap);
-            t.ns.push(start.elapsed().as_nanos() as u64);
-            if pass == 0 {
-                acc = acc.max(deviation(&s.x, k));
-                it = it.max(s.iterations);
-            }
-        }
-    }
-    out.push(Contender {
-        key: "reference_qp",
-        label: "reference active set",
-        timings: t,
-        accuracy_n: Some(acc),
-        iterations_max: Some(it),
-        paired_ratio: None,
-        note: format!("cdpr_reference::qp::active_set, same warm start, cap {cap}"),
-    });
-    let mut t = Timings::default();
-    let (mut acc, mut it) = (0.0f64, 0usize);
-    let mut clarabel = ClarabelSolver;
-    for (k, (qp, _)) in qps.iter().enumerate() {
-        let start = Instant::now();
-        let s = clarabel.solve_box_qp(std::hint::black_box(qp), None);
-        t.ns.push(start.elapsed().as_nanos() as u64);
-        acc = acc.max(deviation(&s.x, k));
-        it = it.max(s.iterations);
-    }
-    out.push(Contender {
-        key: "clarabel_qp",
-        label: "Clarabel",
-        timings: t,
-        accuracy_n: Some(acc),
-        iterations_max: Some(it),
-        paired_ratio: None,
-        note: "interior point, default settings (tol 1e-8), box scaled to [-1, 1], no warm start"
-            .into(),
-    });
+    out.push(reference_qps(&qps, &exact, passes, cap));
+    out.push(clarabel_qps(&qps, &exact));
     #[cfg(feature = "osqp")]
     out.push(osqp_solver::time(&qps, &exact)?);
     #[cfg(feature = "daqp")]
@@ -477,6 +415,87 @@ pub fn run(recording: &Recording, passes: usize) -> Result<Vec<Contender>, Strin
         }
     }
     Ok(out)
+}
+
+/// The reference controller's step on every recorded period.
+fn reference_steps(robot: &Robot, recording: &Recording, passes: usize) -> Contender {
+    let mut reference_steps = Timings::default();
+    for _ in 0..passes.div_ceil(5).max(1) {
+        let mut c = Controller::new(robot.clone());
+        for s in &recording.steps {
+            let start = Instant::now();
+            let o = c.step(
+                std::hint::black_box(&s.measurements),
+                std::hint::black_box(&s.reference),
+            );
+            reference_steps.ns.push(start.elapsed().as_nanos() as u64);
+            std::hint::black_box(o);
+        }
+    }
+    Contender {
+        key: "reference_step",
+        label: "reference step",
+        timings: reference_steps,
+        accuracy_n: None,
+        iterations_max: None,
+        paired_ratio: None,
+        note: "cdpr_reference::controller::Controller::step (nalgebra, heap)".into(),
+    }
+}
+
+/// The reference active-set solver on every recorded QP, warm-started as in the run.
+fn reference_qps(
+    qps: &[(BoxQp, Vec<Bound>)],
+    exact: &[DVector<f64>],
+    passes: usize,
+    cap: usize,
+) -> Contender {
+    let mut t = Timings::default();
+    let (mut acc, mut it) = (0.0f64, 0usize);
+    for pass in 0..passes.div_ceil(5).max(1) {
+        for (k, (qp, warm)) in qps.iter().enumerate() {
+            let start = Instant::now();
+            let s = reference_solve(std::hint::black_box(qp), Some(warm), cap);
+            t.ns.push(start.elapsed().as_nanos() as u64);
+            if pass == 0 {
+                acc = acc.max((&s.x - &exact[k]).amax());
+                it = it.max(s.iterations);
+            }
+        }
+    }
+    Contender {
+        key: "reference_qp",
+        label: "reference active set",
+        timings: t,
+        accuracy_n: Some(acc),
+        iterations_max: Some(it),
+        paired_ratio: None,
+        note: format!("cdpr_reference::qp::active_set, same warm start, cap {cap}"),
+    }
+}
+
+/// Clarabel on every recorded QP, cold (an interior point has no warm start).
+fn clarabel_qps(qps: &[(BoxQp, Vec<Bound>)], exact: &[DVector<f64>]) -> Contender {
+    let mut t = Timings::default();
+    let (mut acc, mut it) = (0.0f64, 0usize);
+    let mut clarabel = ClarabelSolver;
+    for (k, (qp, _)) in qps.iter().enumerate() {
+        let start = Instant::now();
+        let s = clarabel.solve_box_qp(std::hint::black_box(qp), None);
+        t.ns.push(start.elapsed().as_nanos() as u64);
+        acc = acc.max((&s.x - &exact[k]).amax());
+        it = it.max(s.iterations);
+    }
+    Contender {
+        key: "clarabel_qp",
+        label: "Clarabel",
+        timings: t,
+        accuracy_n: Some(acc),
+        iterations_max: Some(it),
+        paired_ratio: None,
+        note: "interior point, default settings (tol 1e-8), box scaled to [-1, 1], no warm start"
+            .into(),
+    }
 }
 
 /// Whether OSQP is compiled in.
