@@ -135,13 +135,52 @@ pub fn run(path: &Path, evaluations: usize) -> ExitCode {
     outln!("{shown}: tuning against the loop's margin at home and the robot's own pick-and-place and payload runs");
     let before = evaluate(&as_written, &params);
     outln!("{}", line("before", &before));
-    let mut best_knobs = Knobs::default();
-    let Some(mut best_checked) = check(best_knobs) else {
+    let Some(best_checked) = check(Knobs::default()) else {
         return ExitCode::FAILURE;
     };
-    let mut best = evaluate(&best_checked, &params);
+    let best = evaluate(&best_checked, &params);
     outln!("{}", line("derived", &best));
-    let mut used = 1;
+    let found = search(
+        &check,
+        &params,
+        evaluations,
+        Found {
+            knobs: Knobs::default(),
+            checked: best_checked,
+            figures: best,
+            used: 1,
+        },
+    );
+    outln!("{}", line("after", &found.figures));
+    print_tuned(&found);
+    if found.figures.score < 1.0 {
+        ExitCode::SUCCESS
+    } else {
+        errln!(
+            "{shown}: warning: no tuning tried meets every figure (score {:.3} ≥ 1)",
+            found.figures.score
+        );
+        ExitCode::FAILURE
+    }
+}
+
+/// The best tuning a search has found, and how many it evaluated.
+struct Found {
+    knobs: Knobs,
+    checked: Checked,
+    figures: Figures,
+    used: usize,
+}
+
+/// A coordinate search over the derivation's constants from `found`: each
+/// constant scaled up and down by a factor that shrinks (4, 2, √2, …) when
+/// no move improves the score, until `evaluations` tunings were tried.
+fn search(
+    check: &dyn Fn(Knobs) -> Option<Checked>,
+    params: &PlantParams,
+    evaluations: usize,
+    mut found: Found,
+) -> Found {
     let mut factor: f64 = 4.0;
     type Axis = fn(&mut Knobs) -> &mut f64;
     let axes: [(&str, Axis); 4] = [
@@ -150,25 +189,25 @@ pub fn run(path: &Path, evaluations: usize) -> ExitCode {
         ("tension loop α", |k| &mut k.loop_gain),
         ("disturbance T_d", |k| &mut k.disturbance_time),
     ];
-    'search: while used < evaluations && factor > 1.2 {
+    'search: while found.used < evaluations && factor > 1.2 {
         let mut improved = false;
         for (name, axis) in axes {
             for step in [factor, 1.0 / factor] {
-                if used >= evaluations {
+                if found.used >= evaluations {
                     break 'search;
                 }
-                let mut k = best_knobs;
+                let mut k = found.knobs;
                 *axis(&mut k) *= step;
                 let Some(c) = check(k) else {
                     continue;
                 };
-                used += 1;
-                let f = evaluate(&c, &params);
-                if f.score < best.score {
+                found.used += 1;
+                let f = evaluate(&c, params);
+                if f.score < found.figures.score {
                     outln!("  {name} ×{step:.3}: score {:.3}", f.score);
-                    best = f;
-                    best_knobs = k;
-                    best_checked = c;
+                    found.figures = f;
+                    found.knobs = k;
+                    found.checked = c;
                     improved = true;
                     break;
                 }
@@ -178,8 +217,13 @@ pub fn run(path: &Path, evaluations: usize) -> ExitCode {
             factor = factor.sqrt();
         }
     }
-    outln!("{}", line("after", &best));
-    let tuned: Vec<_> = best_checked
+    found
+}
+
+/// The tuning found, as a fragment to paste into the description.
+fn print_tuned(found: &Found) {
+    let tuned: Vec<_> = found
+        .checked
         .derived
         .iter()
         .filter(|d| {
@@ -194,22 +238,14 @@ pub fn run(path: &Path, evaluations: usize) -> ExitCode {
         .cloned()
         .collect();
     outln!(
-        "  {used} tunings tried (β_p {:.3e}, β_v {:.3e}, α {:.3}, T_d {:.3} s); paste into the description:",
-        best_knobs.pose,
-        best_knobs.velocity,
-        best_knobs.loop_gain,
-        best_knobs.disturbance_time
+        "  {} tunings tried (β_p {:.3e}, β_v {:.3e}, α {:.3}, T_d {:.3} s); paste into the description:",
+        found.used,
+        found.knobs.pose,
+        found.knobs.velocity,
+        found.knobs.loop_gain,
+        found.knobs.disturbance_time
     );
     for l in cdpr_description::derive::fragment(&tuned).lines() {
         outln!("    {l}");
-    }
-    if best.score < 1.0 {
-        ExitCode::SUCCESS
-    } else {
-        errln!(
-            "{shown}: warning: no tuning tried meets every figure (score {:.3} ≥ 1)",
-            best.score
-        );
-        ExitCode::FAILURE
     }
 }
