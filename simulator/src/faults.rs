@@ -96,12 +96,7 @@ pub fn fault_case(robot: &Robot, params: &PlantParams, name: &str) -> Option<Fau
         }
         "anchors-1cm" => {
             case.description = "every drawing point 1 cm off in each axis (alternating signs)";
-            let dim = if robot.motion == Motion::Planar { 2 } else { 3 };
-            for (i, cable) in case.plant_robot.cables.iter_mut().enumerate() {
-                for a in 0..dim {
-                    cable.frame[a] += if (i + a) % 2 == 0 { 0.01 } else { -0.01 };
-                }
-            }
+            shift_anchors(&mut case.plant_robot, 0.01);
         }
         "stiffness+50%" | "stiffness-50%" => {
             let k = if name == "stiffness+50%" { 1.5 } else { 0.5 };
@@ -124,41 +119,58 @@ pub fn fault_case(robot: &Robot, params: &PlantParams, name: &str) -> Option<Fau
         }
         "leaves-workspace" => {
             case.description = "out to 3/4 of the frame's half-width along x each way (beyond the wrench-feasible region) and back";
-            let reach = 0.75
-                * robot
-                    .cables
-                    .iter()
-                    .map(|c| (c.frame[0] - robot.home[0]).abs())
-                    .fold(f64::INFINITY, f64::min);
-            let mut far = robot.home.clone();
-            far[0] += reach;
-            let mut far_side = robot.home.clone();
-            far_side[0] -= reach;
-            case.trajectory = Trajectory {
-                start: robot.home.clone(),
-                segments: vec![
-                    Segment {
-                        to: far,
-                        duration: 6.0,
-                        dwell: 1.0,
-                    },
-                    Segment {
-                        to: far_side,
-                        duration: 8.0,
-                        dwell: 1.0,
-                    },
-                    Segment {
-                        to: robot.home.clone(),
-                        duration: 5.0,
-                        dwell: 2.0,
-                    },
-                ],
-                payload: vec![],
-            };
+            case.trajectory = out_and_back(robot);
         }
         _ => return None,
     }
     Some(case)
+}
+
+/// Every drawing point of `robot` moved by `by` m in each axis of its
+/// motion, the signs alternating over cables and axes.
+fn shift_anchors(robot: &mut Robot, by: f64) {
+    let dim = if robot.motion == Motion::Planar { 2 } else { 3 };
+    for (i, cable) in robot.cables.iter_mut().enumerate() {
+        for a in 0..dim {
+            cable.frame[a] += if (i + a) % 2 == 0 { by } else { -by };
+        }
+    }
+}
+
+/// From home out along x to 3/4 of the distance to the nearest drawing
+/// point, to the same distance on the other side, and home.
+fn out_and_back(robot: &Robot) -> Trajectory {
+    let reach = 0.75
+        * robot
+            .cables
+            .iter()
+            .map(|c| (c.frame[0] - robot.home[0]).abs())
+            .fold(f64::INFINITY, f64::min);
+    let mut far = robot.home.clone();
+    far[0] += reach;
+    let mut far_side = robot.home.clone();
+    far_side[0] -= reach;
+    Trajectory {
+        start: robot.home.clone(),
+        segments: vec![
+            Segment {
+                to: far,
+                duration: 6.0,
+                dwell: 1.0,
+            },
+            Segment {
+                to: far_side,
+                duration: 8.0,
+                dwell: 1.0,
+            },
+            Segment {
+                to: robot.home.clone(),
+                duration: 5.0,
+                dwell: 2.0,
+            },
+        ],
+        payload: vec![],
+    }
 }
 
 /// Whether a run stayed under control (see the module docs): `s` summarises

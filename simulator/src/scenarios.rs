@@ -1,7 +1,7 @@
 //! The paper's three experiments (section IV) as simulation scenarios, and
 //! the metrics a run is judged by.
 
-use crate::closed_loop::{LoopController, Sample};
+use crate::closed_loop::{LoopController, Sample, StepRecord};
 use crate::plant::{Plant, PlantParams};
 use crate::trajectory::{PayloadEvent, Segment, Trajectory};
 use crate::workspace::{
@@ -419,71 +419,15 @@ pub fn summarize(samples: &[Sample], controller_robot: &Robot) -> Summary {
     };
     let n = controller_robot.dof();
     let dt = controller_robot.mpc.dt;
-    let (lo, hi) = (controller_robot.tension_min, controller_robot.tension_max);
-    let mut s = Summary {
-        steps: samples.len(),
-        max_translation_error_m: 0.0,
-        rms_translation_error_m: 0.0,
-        max_estimated_translation_error_m: 0.0,
-        max_orientation_error_deg: 0.0,
-        rms_orientation_error_deg: 0.0,
-        commanded_tension_min_n: f64::INFINITY,
-        commanded_tension_max_n: f64::NEG_INFINITY,
-        tension_limit_violations: 0,
-        plant_tension_min_n: f64::INFINITY,
-        plant_tension_max_n: f64::NEG_INFINITY,
-        qp_iterations_max: 0,
-        qp_not_converged: 0,
-        fault_steps: 0,
-        clipped_steps: 0,
-        path_margin_min_n: f64::INFINITY,
-        infeasible_time_s: 0.0,
-        sensor_fault_steps: 0,
-        stopped_steps: 0,
-        step_time_max_ns: 0,
-        step_time_median_ns: 0,
-        diverged_at_s: None,
-        divergence: None,
-    };
+    let limits = (controller_robot.tension_min, controller_robot.tension_max);
+    let mut s = Summary::of_steps(samples.len());
     let (mut sum_t, mut sum_o) = (0.0, 0.0);
     for (k, sample) in samples.iter().enumerate() {
-        let e = &sample.actual - &sample.desired;
-        let et = e.rows(0, translation).norm();
-        let eo = e.rows(translation, n - translation).amax().to_degrees();
-        s.max_translation_error_m = s.max_translation_error_m.max(et);
-        if sample.step.estimated_pose.len() == sample.desired.len() {
-            let estimated = (sample.step.estimated_pose.rows(0, translation)
-                - sample.desired.rows(0, translation))
-            .norm();
-            s.max_estimated_translation_error_m =
-                s.max_estimated_translation_error_m.max(estimated);
-        }
-        s.max_orientation_error_deg = s.max_orientation_error_deg.max(eo);
+        let (et, eo) = s.add_tracking(sample, translation, n);
         sum_t += et * et;
         sum_o += eo * eo;
-        let step = &sample.step;
-        for &t in step.tension_setpoints.iter() {
-            s.commanded_tension_min_n = s.commanded_tension_min_n.min(t);
-            s.commanded_tension_max_n = s.commanded_tension_max_n.max(t);
-        }
-        if step
-            .tension_setpoints
-            .iter()
-            .any(|&t| t < lo - 1e-6 || t > hi + 1e-6)
-        {
-            s.tension_limit_violations += 1;
-        }
-        for &t in sample.plant_tensions.iter() {
-            s.plant_tension_min_n = s.plant_tension_min_n.min(t);
-            s.plant_tension_max_n = s.plant_tension_max_n.max(t);
-        }
-        s.qp_iterations_max = s.qp_iterations_max.max(step.qp_iterations);
-        s.qp_not_converged += usize::from(step.status == StepStatus::QpIterationLimit);
-        s.fault_steps += usize::from(step.status.is_fault());
-        s.clipped_steps += usize::from(step.clipped);
-        s.sensor_fault_steps += usize::from(step.sensor_fault.is_some());
-        s.stopped_steps += usize::from(step.stopped);
-        s.step_time_max_ns = s.step_time_max_ns.max(step.step_time_ns);
+        s.add_tensions(sample, limits);
+        s.add_status(&sample.step);
         // The static margin along the path, every 10th step (an LP each).
         if k % 10 == 0 {
             if let Some(margin) = holding_margin(controller_robot, &sample.desired) {
@@ -514,4 +458,85 @@ pub fn summarize(samples: &[Sample], controller_robot: &Robot) -> Summary {
         }
     }
     s
+}
+
+impl Summary {
+    /// Nothing yet seen of a run of `steps` control periods: extremes at ±∞.
+    fn of_steps(steps: usize) -> Summary {
+        Summary {
+            steps,
+            max_translation_error_m: 0.0,
+            rms_translation_error_m: 0.0,
+            max_estimated_translation_error_m: 0.0,
+            max_orientation_error_deg: 0.0,
+            rms_orientation_error_deg: 0.0,
+            commanded_tension_min_n: f64::INFINITY,
+            commanded_tension_max_n: f64::NEG_INFINITY,
+            tension_limit_violations: 0,
+            plant_tension_min_n: f64::INFINITY,
+            plant_tension_max_n: f64::NEG_INFINITY,
+            qp_iterations_max: 0,
+            qp_not_converged: 0,
+            fault_steps: 0,
+            clipped_steps: 0,
+            path_margin_min_n: f64::INFINITY,
+            infeasible_time_s: 0.0,
+            sensor_fault_steps: 0,
+            stopped_steps: 0,
+            step_time_max_ns: 0,
+            step_time_median_ns: 0,
+            diverged_at_s: None,
+            divergence: None,
+        }
+    }
+
+    /// The sample's translation error (m) and largest angle error
+    /// (degrees), and its estimated translation error, into the maxima.
+    fn add_tracking(&mut self, sample: &Sample, translation: usize, n: usize) -> (f64, f64) {
+        let e = &sample.actual - &sample.desired;
+        let et = e.rows(0, translation).norm();
+        let eo = e.rows(translation, n - translation).amax().to_degrees();
+        self.max_translation_error_m = self.max_translation_error_m.max(et);
+        if sample.step.estimated_pose.len() == sample.desired.len() {
+            let estimated = (sample.step.estimated_pose.rows(0, translation)
+                - sample.desired.rows(0, translation))
+            .norm();
+            self.max_estimated_translation_error_m =
+                self.max_estimated_translation_error_m.max(estimated);
+        }
+        self.max_orientation_error_deg = self.max_orientation_error_deg.max(eo);
+        (et, eo)
+    }
+
+    /// The commanded and the plant's tensions into their extremes; a
+    /// command outside `limits` (by more than 1e-6 N) counts as a violation.
+    fn add_tensions(&mut self, sample: &Sample, (lo, hi): (f64, f64)) {
+        let step = &sample.step;
+        for &t in step.tension_setpoints.iter() {
+            self.commanded_tension_min_n = self.commanded_tension_min_n.min(t);
+            self.commanded_tension_max_n = self.commanded_tension_max_n.max(t);
+        }
+        if step
+            .tension_setpoints
+            .iter()
+            .any(|&t| t < lo - 1e-6 || t > hi + 1e-6)
+        {
+            self.tension_limit_violations += 1;
+        }
+        for &t in sample.plant_tensions.iter() {
+            self.plant_tension_min_n = self.plant_tension_min_n.min(t);
+            self.plant_tension_max_n = self.plant_tension_max_n.max(t);
+        }
+    }
+
+    /// The step's QP iterations, statuses, glue reactions and time.
+    fn add_status(&mut self, step: &StepRecord) {
+        self.qp_iterations_max = self.qp_iterations_max.max(step.qp_iterations);
+        self.qp_not_converged += usize::from(step.status == StepStatus::QpIterationLimit);
+        self.fault_steps += usize::from(step.status.is_fault());
+        self.clipped_steps += usize::from(step.clipped);
+        self.sensor_fault_steps += usize::from(step.sensor_fault.is_some());
+        self.stopped_steps += usize::from(step.stopped);
+        self.step_time_max_ns = self.step_time_max_ns.max(step.step_time_ns);
+    }
 }

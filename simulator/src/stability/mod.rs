@@ -40,8 +40,11 @@ use cdpr_reference::controller::{Controller, Measurements};
 use cdpr_reference::length_model::LengthModel;
 use cdpr_reference::prediction::hold_reference;
 use cdpr_reference::robot::Robot;
-use cdpr_reference::tuning::{state_weights, Knobs};
 use nalgebra::{Complex, DMatrix, DVector, Schur};
+
+mod remedies;
+
+pub use remedies::{remedies, Remedy};
 
 /// Damping ratio below which an oscillatory mode counts as near-unstable.
 pub const LIGHT_DAMPING: f64 = 0.05;
@@ -475,131 +478,4 @@ pub fn worst(margins: &[Margin]) -> Option<&Margin> {
             }
         })
     })
-}
-
-/// A change of one field that would make an unstable or lightly damped loop sound.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Remedy {
-    /// The description's field.
-    pub field: &'static str,
-    /// Its new value, as YAML.
-    pub value: String,
-    /// The margin with it, at the pose that failed.
-    pub margin: Margin,
-}
-
-fn yaml_list(v: &[f64]) -> String {
-    let items: Vec<String> = v.iter().map(|x| format!("{x:.4e}")).collect();
-    format!("[{}]", items.join(", "))
-}
-
-/// The one-field changes that make the loop holding `pose` stable and well
-/// damped, each the smallest of a few factors tried: more velocity weight
-/// (damping), less pose weight (a slower MPC), a slower tension loop, a
-/// slower disturbance estimate, a heavier tension rate term.
-pub fn remedies(
-    robot: &Robot,
-    plant_robot: &Robot,
-    params: &PlantParams,
-    pose: &DVector<f64>,
-) -> Vec<Remedy> {
-    /// How a remedy changes the robot by a factor k (returning the new value as YAML).
-    enum Change {
-        /// A change of the state weights.
-        Weights(fn(&mut Robot, f64) -> String),
-        /// A scalar field, multiplied (`true`) or divided by k.
-        Scalar(fn(&mut Robot) -> &mut f64, bool),
-    }
-    let changes: [(&'static str, Change, [f64; 3]); 8] = [
-        (
-            // Velocity weights near zero (the paper's) are not helped by a factor.
-            "mpc.weights.state",
-            Change::Weights(|r, k| {
-                let n = r.dof();
-                if let Some(derived) = state_weights(r, &Knobs::default()) {
-                    for (w, d) in r.mpc.state_weights[n..].iter_mut().zip(&derived[n..]) {
-                        *w = d * k;
-                    }
-                }
-                yaml_list(&r.mpc.state_weights)
-            }),
-            [0.01, 0.1, 1.0],
-        ),
-        (
-            "mpc.weights.tension",
-            Change::Scalar(|r| &mut r.mpc.tension_weight, false),
-            [3.0, 10.0, 100.0],
-        ),
-        (
-            "mpc.weights.state",
-            Change::Weights(|r, k| {
-                let n = r.dof();
-                for w in &mut r.mpc.state_weights[n..] {
-                    *w = (*w).max(1e-300) * k;
-                }
-                yaml_list(&r.mpc.state_weights)
-            }),
-            [10.0, 100.0, 1000.0],
-        ),
-        (
-            "mpc.weights.state",
-            Change::Weights(|r, k| {
-                let n = r.dof();
-                for w in &mut r.mpc.state_weights[..n] {
-                    *w /= k;
-                }
-                yaml_list(&r.mpc.state_weights)
-            }),
-            [3.0, 10.0, 100.0],
-        ),
-        (
-            "tension_loop.kp",
-            Change::Scalar(|r| &mut r.tension_loop.kp, false),
-            [2.0, 4.0, 10.0],
-        ),
-        (
-            "tension_loop.ki",
-            Change::Scalar(|r| &mut r.tension_loop.ki, false),
-            [2.0, 4.0, 10.0],
-        ),
-        (
-            "mpc.disturbance_gain",
-            Change::Scalar(|r| &mut r.mpc.disturbance_gain, false),
-            [2.0, 4.0, 10.0],
-        ),
-        (
-            "mpc.weights.tension_rate",
-            Change::Scalar(|r| &mut r.mpc.tension_rate_weight, true),
-            [3.0, 10.0, 100.0],
-        ),
-    ];
-    let mut found = Vec::new();
-    for (field, change, factors) in changes {
-        for k in factors {
-            let mut r = robot.clone();
-            let value = match &change {
-                Change::Weights(apply) => apply(&mut r, k),
-                Change::Scalar(field, raise) => {
-                    let v = field(&mut r);
-                    if *raise {
-                        *v *= k;
-                    } else {
-                        *v /= k;
-                    }
-                    format!("{:.4e}", *v)
-                }
-            };
-            if let Some(m) = margin_at(&r, plant_robot, params, pose) {
-                if m.well_damped() {
-                    found.push(Remedy {
-                        field,
-                        value,
-                        margin: m,
-                    });
-                    break;
-                }
-            }
-        }
-    }
-    found
 }
