@@ -76,6 +76,38 @@ fn description(rng: &mut StdRng, case: usize, base: &Robot) -> String {
     let hp = rng.random_range(1..=8);
     let hc = rng.random_range(1..=hp).min(128 / base.cable_count());
     let mut y = String::new();
+    write_platform(&mut y, rng, case, base, scale, mass);
+    writeln!(
+        y,
+        "tension: {{ min: {tension_min:e}, max: {tension_max:e} }}"
+    )
+    .unwrap();
+    let home: Vec<f64> = (0..n)
+        .map(|i| {
+            if i < base.motion.point_dim() {
+                base.home[i] * scale
+            } else {
+                base.home[i]
+            }
+        })
+        .collect();
+    writeln!(y, "home: {}", list(home)).unwrap();
+    write_mpc(&mut y, rng, n, dt, (hp, hc));
+    write_drives(&mut y, rng);
+    write_loop_and_plant(&mut y, rng, dt);
+    y
+}
+
+/// Name, motion, gravity (sometimes far off), the platform scaled by
+/// `scale` with its principal moments spread, and the jittered cables.
+fn write_platform(
+    y: &mut String,
+    rng: &mut StdRng,
+    case: usize,
+    base: &Robot,
+    scale: f64,
+    mass: f64,
+) {
     writeln!(y, "name: extreme_{case}").unwrap();
     writeln!(y, "motion: {}", base.motion.name()).unwrap();
     let gravity = if rng.random_range(0..6) == 0 {
@@ -119,21 +151,10 @@ fn description(rng: &mut StdRng, case: usize, base: &Robot) -> String {
         )
         .unwrap();
     }
-    writeln!(
-        y,
-        "tension: {{ min: {tension_min:e}, max: {tension_max:e} }}"
-    )
-    .unwrap();
-    let home: Vec<f64> = (0..n)
-        .map(|i| {
-            if i < base.motion.point_dim() {
-                base.home[i] * scale
-            } else {
-                base.home[i]
-            }
-        })
-        .collect();
-    writeln!(y, "home: {}", list(home)).unwrap();
+}
+
+/// The MPC section: Δt, the horizons and weights drawn across their ranges.
+fn write_mpc(y: &mut String, rng: &mut StdRng, n: usize, dt: f64, (hp, hc): (usize, usize)) {
     writeln!(y, "mpc:").unwrap();
     writeln!(y, "  dt: {dt:e}").unwrap();
     writeln!(y, "  prediction_horizon: {hp}").unwrap();
@@ -146,9 +167,9 @@ fn description(rng: &mut StdRng, case: usize, base: &Robot) -> String {
         .collect();
     writeln!(y, "  weights:").unwrap();
     writeln!(y, "    state: {}", list(state)).unwrap();
-    field(&mut y, rng, "    tension", "mpc.weights.tension", 1e-9, 1e3);
+    field(y, rng, "    tension", "mpc.weights.tension", 1e-9, 1e3);
     field(
-        &mut y,
+        y,
         rng,
         "    tension_rate",
         "mpc.weights.tension_rate",
@@ -158,18 +179,15 @@ fn description(rng: &mut StdRng, case: usize, base: &Robot) -> String {
     if rng.random_range(0..2) == 0 {
         writeln!(y, "  disturbance_gain: {}", rng.random_range(0.0..=1.0)).unwrap();
     }
+}
+
+/// The drives section, the cable model half of the time.
+fn write_drives(y: &mut String, rng: &mut StdRng) {
     writeln!(y, "drives:").unwrap();
+    field(y, rng, "  drum_radius", "drives.drum_radius", 1e-4, 10.0);
+    field(y, rng, "  gear_ratio", "drives.gear_ratio", 1e-3, 1e4);
     field(
-        &mut y,
-        rng,
-        "  drum_radius",
-        "drives.drum_radius",
-        1e-4,
-        10.0,
-    );
-    field(&mut y, rng, "  gear_ratio", "drives.gear_ratio", 1e-3, 1e4);
-    field(
-        &mut y,
+        y,
         rng,
         "  max_motor_velocity",
         "drives.max_motor_velocity",
@@ -177,7 +195,7 @@ fn description(rng: &mut StdRng, case: usize, base: &Robot) -> String {
         1e5,
     );
     field(
-        &mut y,
+        y,
         rng,
         "  fault_hold_time",
         "drives.fault_hold_time",
@@ -186,7 +204,7 @@ fn description(rng: &mut StdRng, case: usize, base: &Robot) -> String {
     );
     if rng.random_range(0..2) == 0 {
         field(
-            &mut y,
+            y,
             rng,
             "  cable_stiffness",
             "drives.cable_stiffness",
@@ -194,22 +212,20 @@ fn description(rng: &mut StdRng, case: usize, base: &Robot) -> String {
             1e10,
         );
         if rng.random_range(0..2) == 0 {
-            field(
-                &mut y,
-                rng,
-                "  cable_damping",
-                "drives.cable_damping",
-                1e-6,
-                1e8,
-            );
+            field(y, rng, "  cable_damping", "drives.cable_damping", 1e-6, 1e8);
         }
     }
+}
+
+/// The tension loop, the plant's stiffness and integration step, and
+/// sometimes the loop kernels.
+fn write_loop_and_plant(y: &mut String, rng: &mut StdRng, dt: f64) {
     writeln!(y, "tension_loop:").unwrap();
-    field(&mut y, rng, "  kp", "tension_loop.kp", 1e-9, 1e3);
-    field(&mut y, rng, "  ki", "tension_loop.ki", 1e-9, 1e4);
+    field(y, rng, "  kp", "tension_loop.kp", 1e-9, 1e3);
+    field(y, rng, "  ki", "tension_loop.ki", 1e-9, 1e4);
     writeln!(y, "plant:").unwrap();
     field(
-        &mut y,
+        y,
         rng,
         "  cable_stiffness",
         "plant.cable_stiffness",
@@ -222,7 +238,6 @@ fn description(rng: &mut StdRng, case: usize, base: &Robot) -> String {
     if rng.random_range(0..3) == 0 {
         writeln!(y, "generator:\n  kernels: loops").unwrap();
     }
-    y
 }
 
 #[test]
