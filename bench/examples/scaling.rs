@@ -205,9 +205,7 @@ fn main() {
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
     for (label, base, m, hp, hc, kernels) in configs {
         let form = match kernels {
-            "auto" if m * hc > cdpr_reference::robot::KernelForm::AUTO_UNROLL_LIMIT => {
-                "auto: loops"
-            }
+            "auto" if m * hc > cdpr_codegen::KernelForm::AUTO_UNROLL_LIMIT => "auto: loops",
             "auto" => "auto: unrolled",
             k => k,
         };

@@ -93,6 +93,7 @@ pub struct Builder {
     out_dir: Option<PathBuf>,
     module_name: Option<String>,
     skip_rerun: bool,
+    kernels: Option<crate::KernelForm>,
 }
 
 impl Builder {
@@ -110,6 +111,14 @@ impl Builder {
     /// Name the file `<name>.rs` instead of after the robot's `name`.
     pub fn module_name(mut self, name: impl Into<String>) -> Self {
         self.module_name = Some(name.into());
+        self
+    }
+
+    /// Write the QP's kernels this way whatever the description's
+    /// `generator.kernels` says (a firmware that trades code size for speed
+    /// for every robot it builds).
+    pub fn kernels(mut self, kernels: crate::KernelForm) -> Self {
+        self.kernels = Some(kernels);
         self
     }
 
@@ -141,6 +150,10 @@ impl Builder {
                 .map(PathBuf::from)
                 .ok_or(BuildError::NoOutDir)?,
         };
+        let mut checked = checked;
+        if let Some(kernels) = self.kernels {
+            checked.generator.kernels = kernels;
+        }
         let contents = generate(&checked, &shown).map_err(BuildError::Emitter)?;
         let path = out_dir.join(format!("{name}.rs"));
         if crate::regen::same_file(&path, description) {
@@ -334,6 +347,33 @@ mod tests {
             .compile(dir.join("none.yaml"));
         assert!(format!("{:?}", missing.unwrap_err())
             .contains("none.yaml:1:1: error: cannot read the file"));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// `Builder::kernels` overrides the description's `generator.kernels`
+    /// (gantry8 asks for the unrolled factor) and only that: the robot is
+    /// the same.
+    #[test]
+    fn the_kernels_option_overrides_the_description() {
+        let dir = std::env::temp_dir().join(format!("cdpr-builder-kernels-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let builder = Builder::new().out_dir(&dir).skip_rerun_if_changed();
+        let read = |path: PathBuf| std::fs::read_to_string(path).unwrap();
+        let described = read(builder.compile(robot("gantry8.yaml")).unwrap());
+        let loops = read(
+            builder
+                .clone()
+                .module_name("gantry8_loops")
+                .kernels(crate::KernelForm::Loops)
+                .compile(robot("gantry8.yaml"))
+                .unwrap(),
+        );
+        // The unrolled form's factorisation is a function of its own.
+        assert!(described.contains("fn factor_free_block("));
+        assert!(!loops.contains("fn factor_free_block("));
+        for module in [&described, &loops] {
+            assert!(module.contains("pub const QP_SIZE: usize = 16;"));
+        }
         let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -31,6 +31,7 @@ pub mod regen;
 mod runtime;
 
 pub use builder::{compile, BuildError, Builder};
+pub use cdpr_description::generator::{GeneratorOptions, KernelForm};
 pub use cdpr_description::{
     check_file, check_source, read_description, Checked, Diagnostic, Diagnostics,
 };
@@ -44,7 +45,7 @@ use std::path::Path;
 /// in the `@generated` line). An error here is a bug of the emitter, never a
 /// problem of the description: every value was checked before.
 pub fn generate(checked: &Checked, file: &str) -> Result<String, EmitError> {
-    emit::emit(&checked.robot, file)
+    emit::emit(&checked.robot, &checked.generator, file)
 }
 
 /// The emitter's failure as a diagnostic of `file`.

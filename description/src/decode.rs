@@ -64,9 +64,10 @@
 //! so it only needs the values that differ.
 
 use crate::diagnostics::Reporter;
+use crate::generator::KernelForm;
 use crate::schema::{Decoder, Field, Section, Spanned};
 use crate::yaml::{Mark, Node, NodeKind};
-use cdpr_reference::robot::{KernelForm, Motion, PreviousTension};
+use cdpr_reference::robot::{Motion, PreviousTension};
 
 /// Defaults of the optional fields that do not depend on the robot (those
 /// that do, the MPC weights, horizons, tension-loop gains and cable model,

@@ -32,6 +32,7 @@
 pub mod decode;
 pub mod derive;
 pub mod diagnostics;
+pub mod generator;
 pub mod limits;
 pub mod plant_section;
 pub mod schema;
@@ -59,6 +60,8 @@ pub struct Checked {
     pub home_margin: f64,
     /// The simulated plant's parameters (`plant:`), for the simulator.
     pub plant: validate::PlantSection,
+    /// How the controller's code is to be written (`generator:`).
+    pub generator: generator::GeneratorOptions,
 }
 
 /// The YAML tree of `bytes` ([`yaml::read_document`]), or None with the
@@ -134,6 +137,12 @@ fn check_tree_with(
             derived,
             home_margin,
             plant: validate::plant_section(&raw),
+            generator: generator::GeneratorOptions {
+                kernels: raw
+                    .kernels
+                    .as_ref()
+                    .map_or_else(Default::default, |k| k.value),
+            },
         }),
         _ => Err(report.finish()),
     }

@@ -2488,18 +2488,8 @@ fn solve_qp(
     upper: f64,
 ) -> QpSolution {
     let mut working = *warm;
-    let mut x = [0.0; QP_SIZE];
-    for (xi, wi) in x.iter_mut().zip(working.iter()) {
-        *xi = match wi {
-            Bound::Lower => lower,
-            Bound::Upper => upper,
-            Bound::Free => lower.max(0.0).min(upper),
-        };
-    }
-    // ‖H‖∞ of the multipliers' tolerance, computed the first time a multiplier is near it.
-    let mut h_norm: Option<f64> = None;
-    let mut diag_max: Option<f64> = None;
-    let d_norm = d.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)));
+    let mut x = warm_start_point(&working, lower, upper);
+    let mut tolerance = MultiplierTolerance::new(d);
     let mut first = true;
     let mut iterations = 0u32;
     let mut factor = FreeFactor::new();
@@ -2525,151 +2515,28 @@ fn solve_qp(
             .take()
             .is_some_and(|i| factor.solve_after_join(h, d, &x, i, &mut target));
         if !reused {
-            // Right-hand side −d_F − H_{F,A} U_A, column by fixed column (H is symmetric, so column j is row j, contiguous); fixed rows keep their bound.
-            target = d.map(|di| -di);
-            for ((h_j, &fj), &xj) in h.iter().zip(free.iter()).zip(x.iter()) {
-                if fj {
-                    continue;
-                }
-                for (r, &h_ij) in target.iter_mut().zip(h_j.iter()) {
-                    *r -= h_ij * xj;
-                }
-            }
-            for ((r, &fi), &xi) in target.iter_mut().zip(free.iter()).zip(x.iter()) {
-                if !fi {
-                    *r = xi;
-                }
-            }
+            target = subproblem_right_hand_side(h, d, &free, &x);
             factor.solve(&mut target);
         }
+        let limits = (lower, upper);
         if first {
             // Warm start: project the subproblem's optimum onto the box (eq. 13).
             first = false;
-            let mut clamped = false;
-            for (((xi, wi), &ti), &fi) in x
-                .iter_mut()
-                .zip(working.iter_mut())
-                .zip(target.iter())
-                .zip(free.iter())
-            {
-                if !fi {
-                    continue;
-                }
-                if ti < lower {
-                    *xi = lower;
-                    *wi = Bound::Lower;
-                    clamped = true;
-                } else if ti > upper {
-                    *xi = upper;
-                    *wi = Bound::Upper;
-                    clamped = true;
-                } else {
-                    *xi = ti;
-                }
-            }
-            if clamped {
+            if project_onto_box(&mut x, &mut working, &target, &free, limits) {
                 continue;
             }
-        } else {
-            // Add: step towards the subproblem's optimum until a bound blocks.
-            let mut alpha = 1.0;
-            let mut blocking: Option<(usize, Bound)> = None;
-            for (i, ((&xi, &ti), &fi)) in x
-                .iter()
-                .zip(target.iter())
-                .zip(free.iter())
-                .enumerate()
-            {
-                if !fi {
-                    continue;
-                }
-                let p = ti - xi;
-                if p < 0.0 && ti < lower {
-                    let a = (lower - xi) / p;
-                    if a < alpha {
-                        alpha = a;
-                        blocking = Some((i, Bound::Lower));
-                    }
-                } else if p > 0.0 && ti > upper {
-                    let a = (upper - xi) / p;
-                    if a < alpha {
-                        alpha = a;
-                        blocking = Some((i, Bound::Upper));
-                    }
-                }
-            }
-            for ((xi, &ti), &fi) in x.iter_mut().zip(target.iter()).zip(free.iter()) {
-                if fi {
-                    *xi = clamp(*xi + alpha * (ti - *xi), lower, upper);
-                }
-            }
-            if let Some((i, bound)) = blocking {
-                if let (Some(xi), Some(wi)) = (x.get_mut(i), working.get_mut(i)) {
-                    *xi = if bound == Bound::Lower { lower } else { upper };
-                    *wi = bound;
-                }
-                continue;
-            }
+        } else if step_until_blocked(&mut x, &mut working, &target, &free, limits) {
+            continue;
         }
-        // Drop: the multipliers of the working set, λ = ±(H U + d).
-        let mut worst: Option<(usize, f64)> = None;
-        for (i, ((h_i, &di), &wi)) in h
-            .iter()
-            .zip(d.iter())
-            .zip(working.iter())
-            .enumerate()
-        {
-            if wi == Bound::Free {
-                continue;
-            }
-            let mut hx = 0.0;
-            for (a, b) in h_i.iter().zip(x.iter()) {
-                hx += a * b;
-            }
-            let g = hx + di;
-            let lambda = if wi == Bound::Lower { g } else { -g };
-            if lambda < 0.0 && worst.is_none_or(|(_, w)| lambda < w) {
-                worst = Some((i, lambda));
-            }
-        }
-        // The most negative multiplier leaves if it is below −tol, tol = 1e-10 · max(‖d‖∞, ‖H‖∞ ‖U‖∞, 1).
-        if let Some((_, lambda)) = worst {
-            let x_norm = x.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)));
-            // H is positive definite, so |H_ij| ≤ √(H_ii H_jj) and ‖H‖∞ ≤ QP_SIZE · max H_ii: a multiplier below the tolerance of that bound is below tol, and the n² sum for ‖H‖∞ is only needed for one between the two.
-            let diag_max = *diag_max
-                .get_or_insert_with(|| {
-                    h.iter()
-                        .enumerate()
-                        .fold(
-                            0.0f64,
-                            |acc, (i, row)| acc.max(row.get(i).copied().unwrap_or(0.0)),
-                        )
-                });
-            let tol_bound = 1e-10
-                * d_norm.max(QP_SIZE as f64 * diag_max * x_norm).max(1.0);
-            if !(lambda < -tol_bound) {
-                let h_norm = *h_norm
-                    .get_or_insert_with(|| {
-                        h.iter()
-                            .map(|row| {
-                                row.iter().fold(0.0, |acc, v| acc + libm::fabs(*v))
-                            })
-                            .fold(0.0f64, f64::max)
-                    });
-                let tol = 1e-10 * d_norm.max(h_norm * x_norm).max(1.0);
-                if !(lambda < -tol) {
-                    worst = None;
-                }
-            }
-        }
-        match worst {
-            None => break QpStatus::Optimal,
-            Some((i, _)) => {
+        // Drop the most negative multiplier, if it is below the tolerance.
+        match most_negative_multiplier(h, d, &x, &working) {
+            Some((i, lambda)) if tolerance.exceeded_by(h, &x, lambda) => {
                 if let Some(wi) = working.get_mut(i) {
                     *wi = Bound::Free;
                     joined = Some(i);
                 }
             }
+            _ => break QpStatus::Optimal,
         }
     };
     // Optimal means the KKT conditions hold to the tolerance: the gap is zero there by definition, and the n² work is only spent on a solve the cap (or a failure) stopped.
@@ -2684,6 +2551,225 @@ fn solve_qp(
         iterations,
         status,
         gap,
+    }
+}
+/// The first iterate: each variable at the bound the warm start fixes it
+/// at, a free one at max(τ_min, 0) inside the box.
+#[inline(always)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
+fn warm_start_point(
+    working: &[Bound; QP_SIZE],
+    lower: f64,
+    upper: f64,
+) -> [f64; QP_SIZE] {
+    let mut x = [0.0; QP_SIZE];
+    for (xi, wi) in x.iter_mut().zip(working.iter()) {
+        *xi = match wi {
+            Bound::Lower => lower,
+            Bound::Upper => upper,
+            Bound::Free => lower.max(0.0).min(upper),
+        };
+    }
+    x
+}
+/// The right-hand side −d_F − H_{F,A} U_A of the subproblem (eq. 12), column
+/// by fixed column (H is symmetric, so column j is row j, contiguous); the
+/// fixed rows hold their bound.
+#[inline(always)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
+fn subproblem_right_hand_side(
+    h: &[[f64; QP_SIZE]; QP_SIZE],
+    d: &[f64; QP_SIZE],
+    free: &[bool; QP_SIZE],
+    x: &[f64; QP_SIZE],
+) -> [f64; QP_SIZE] {
+    let mut target = d.map(|di| -di);
+    for ((h_j, &fj), &xj) in h.iter().zip(free.iter()).zip(x.iter()) {
+        if fj {
+            continue;
+        }
+        for (r, &h_ij) in target.iter_mut().zip(h_j.iter()) {
+            *r -= h_ij * xj;
+        }
+    }
+    for ((r, &fi), &xi) in target.iter_mut().zip(free.iter()).zip(x.iter()) {
+        if !fi {
+            *r = xi;
+        }
+    }
+    target
+}
+/// The warm start's projection (eq. 13): each free variable at its entry of
+/// `target` clamped into the box, a clamped one fixed at that bound.
+/// Whether any was clamped.
+#[inline(always)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
+fn project_onto_box(
+    x: &mut [f64; QP_SIZE],
+    working: &mut [Bound; QP_SIZE],
+    target: &[f64; QP_SIZE],
+    free: &[bool; QP_SIZE],
+    (lower, upper): (f64, f64),
+) -> bool {
+    let mut clamped = false;
+    for (((xi, wi), &ti), &fi) in x
+        .iter_mut()
+        .zip(working.iter_mut())
+        .zip(target.iter())
+        .zip(free.iter())
+    {
+        if !fi {
+            continue;
+        }
+        if ti < lower {
+            *xi = lower;
+            *wi = Bound::Lower;
+            clamped = true;
+        } else if ti > upper {
+            *xi = upper;
+            *wi = Bound::Upper;
+            clamped = true;
+        } else {
+            *xi = ti;
+        }
+    }
+    clamped
+}
+/// Add: a step from U towards `target` until the first bound blocks it (a
+/// full step when none does); the blocking variable is fixed at its bound.
+/// Whether one blocked.
+#[inline(always)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
+fn step_until_blocked(
+    x: &mut [f64; QP_SIZE],
+    working: &mut [Bound; QP_SIZE],
+    target: &[f64; QP_SIZE],
+    free: &[bool; QP_SIZE],
+    (lower, upper): (f64, f64),
+) -> bool {
+    let mut alpha = 1.0;
+    let mut blocking: Option<(usize, Bound)> = None;
+    for (i, ((&xi, &ti), &fi)) in x
+        .iter()
+        .zip(target.iter())
+        .zip(free.iter())
+        .enumerate()
+    {
+        if !fi {
+            continue;
+        }
+        let p = ti - xi;
+        if p < 0.0 && ti < lower {
+            let a = (lower - xi) / p;
+            if a < alpha {
+                alpha = a;
+                blocking = Some((i, Bound::Lower));
+            }
+        } else if p > 0.0 && ti > upper {
+            let a = (upper - xi) / p;
+            if a < alpha {
+                alpha = a;
+                blocking = Some((i, Bound::Upper));
+            }
+        }
+    }
+    for ((xi, &ti), &fi) in x.iter_mut().zip(target.iter()).zip(free.iter()) {
+        if fi {
+            *xi = clamp(*xi + alpha * (ti - *xi), lower, upper);
+        }
+    }
+    match blocking {
+        Some((i, bound)) => {
+            if let (Some(xi), Some(wi)) = (x.get_mut(i), working.get_mut(i)) {
+                *xi = if bound == Bound::Lower { lower } else { upper };
+                *wi = bound;
+            }
+            true
+        }
+        None => false,
+    }
+}
+/// The most negative multiplier of the working set, λ = ±(H U + d), and its
+/// variable; None when none is negative.
+#[inline(always)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
+fn most_negative_multiplier(
+    h: &[[f64; QP_SIZE]; QP_SIZE],
+    d: &[f64; QP_SIZE],
+    x: &[f64; QP_SIZE],
+    working: &[Bound; QP_SIZE],
+) -> Option<(usize, f64)> {
+    let mut worst: Option<(usize, f64)> = None;
+    for (i, ((h_i, &di), &wi)) in h.iter().zip(d.iter()).zip(working.iter()).enumerate()
+    {
+        if wi == Bound::Free {
+            continue;
+        }
+        let mut hx = 0.0;
+        for (a, b) in h_i.iter().zip(x.iter()) {
+            hx += a * b;
+        }
+        let g = hx + di;
+        let lambda = if wi == Bound::Lower { g } else { -g };
+        if lambda < 0.0 && worst.is_none_or(|(_, w)| lambda < w) {
+            worst = Some((i, lambda));
+        }
+    }
+    worst
+}
+/// tol = 1e-10 · max(‖d‖∞, ‖H‖∞ ‖U‖∞, 1), below which a multiplier makes
+/// its variable leave; max H_ii and ‖H‖∞ are computed once, when first needed.
+struct MultiplierTolerance {
+    d_norm: f64,
+    diag_max: Option<f64>,
+    h_norm: Option<f64>,
+}
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
+impl MultiplierTolerance {
+    #[inline(always)]
+    fn new(d: &[f64; QP_SIZE]) -> Self {
+        MultiplierTolerance {
+            d_norm: d.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v))),
+            diag_max: None,
+            h_norm: None,
+        }
+    }
+    /// Whether λ < −tol at U. H is positive definite, so |H_ij| ≤ √(H_ii H_jj)
+    /// and ‖H‖∞ ≤ QP_SIZE · max H_ii: a multiplier below the tolerance of that
+    /// bound is below tol, and the n² sum for ‖H‖∞ is only needed for one
+    /// between the two.
+    #[inline(always)]
+    fn exceeded_by(
+        &mut self,
+        h: &[[f64; QP_SIZE]; QP_SIZE],
+        x: &[f64; QP_SIZE],
+        lambda: f64,
+    ) -> bool {
+        let x_norm = x.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)));
+        let diag_max = *self
+            .diag_max
+            .get_or_insert_with(|| {
+                h.iter()
+                    .enumerate()
+                    .fold(
+                        0.0f64,
+                        |acc, (i, row)| acc.max(row.get(i).copied().unwrap_or(0.0)),
+                    )
+            });
+        let tol_bound = 1e-10
+            * self.d_norm.max(QP_SIZE as f64 * diag_max * x_norm).max(1.0);
+        if lambda < -tol_bound {
+            return true;
+        }
+        let h_norm = *self
+            .h_norm
+            .get_or_insert_with(|| {
+                h.iter()
+                    .map(|row| row.iter().fold(0.0, |acc, v| acc + libm::fabs(*v)))
+                    .fold(0.0f64, f64::max)
+            });
+        let tol = 1e-10 * self.d_norm.max(h_norm * x_norm).max(1.0);
+        lambda < -tol
     }
 }
 /// The worst case of a capped solve, stated: for U in the box,

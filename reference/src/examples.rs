@@ -56,7 +56,6 @@ pub fn planar_robot() -> Robot {
             ki: 1e-2,
             integral_limit: 50.0,
         },
-        kernels: KernelForm::Auto,
         forward_kinematics: ForwardKinematicsParams {
             max_iterations: 30,
             tolerance: 1e-10,

@@ -186,42 +186,6 @@ pub struct TensionLoopParams {
     pub integral_limit: f64,
 }
 
-/// How the generated code factors the QP's free block and solves with it:
-/// fully unrolled (every index a literal; the embedded free block is
-/// refactored whenever the working set changes), or as fixed-size loops
-/// over the gathered free block, whose factor is updated (O(p²)) instead of
-/// refactored when a bound is added or dropped; `Auto` unrolls up to
-/// [`KernelForm::AUTO_UNROLL_LIMIT`] QP variables. Both take the reference
-/// active set's iterates up to rounding.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum KernelForm {
-    /// Unrolled up to `AUTO_UNROLL_LIMIT` variables, loops above.
-    Auto,
-    /// Always unrolled.
-    Unrolled,
-    /// Always loops.
-    Loops,
-}
-
-impl KernelForm {
-    /// Largest m·h_c that `Auto` unrolls. The unrolled form refactors its
-    /// free block at every change of the working set and its code grows as
-    /// (m·h_c)³; the loops update the factor in O((m·h_c)²). Replaying a
-    /// closed-loop run, the loops are as fast at 4 variables and 3-15 %
-    /// faster from 8 up (planar4 at 8 and 12, gantry8 at 16), ~20 % at 24
-    /// (BENCHMARKS.md): only the smallest QPs keep the literal-index form.
-    pub const AUTO_UNROLL_LIMIT: usize = 4;
-
-    /// Whether a QP of `qp_size` variables gets loops.
-    pub fn loops(self, qp_size: usize) -> bool {
-        match self {
-            KernelForm::Auto => qp_size > Self::AUTO_UNROLL_LIMIT,
-            KernelForm::Unrolled => false,
-            KernelForm::Loops => true,
-        }
-    }
-}
-
 /// Forward kinematics (Gauss-Newton on the cable lengths) settings.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ForwardKinematicsParams {
@@ -266,8 +230,6 @@ pub struct Robot {
     pub tension_loop: TensionLoopParams,
     /// Forward-kinematics settings.
     pub forward_kinematics: ForwardKinematicsParams,
-    /// How the generator emits the QP's kernels (`generator.kernels`).
-    pub kernels: KernelForm,
 }
 
 impl Robot {

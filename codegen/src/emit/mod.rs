@@ -43,6 +43,7 @@ pub mod tension_limits;
 pub mod tension_loop;
 pub mod tokens;
 
+use cdpr_description::generator::GeneratorOptions;
 use cdpr_reference::robot::{Motion, Robot};
 use proc_macro2::TokenStream;
 use quote::quote;
@@ -66,8 +67,8 @@ pub struct Ctx<'r> {
 }
 
 impl<'r> Ctx<'r> {
-    /// Sizes of `robot`.
-    pub fn new(robot: &'r Robot) -> Self {
+    /// Sizes of `robot`, its kernels written as `options` say.
+    pub fn new(robot: &'r Robot, options: &GeneratorOptions) -> Self {
         Ctx {
             robot,
             n: robot.dof(),
@@ -75,7 +76,7 @@ impl<'r> Ctx<'r> {
             hp: robot.mpc.prediction_horizon,
             hc: robot.mpc.control_horizon,
             nq: robot.qp_size(),
-            loops: robot.kernels.loops(robot.qp_size()),
+            loops: options.kernels.loops(robot.qp_size()),
         }
     }
 
@@ -105,8 +106,8 @@ pub enum EmitError {
 
 /// The generated module of `robot`, formatted, with an `@generated` first
 /// line naming `source` (the description's path as the user gave it).
-pub fn emit(robot: &Robot, source: &str) -> Result<String, EmitError> {
-    let ctx = Ctx::new(robot);
+pub fn emit(robot: &Robot, options: &GeneratorOptions, source: &str) -> Result<String, EmitError> {
+    let ctx = Ctx::new(robot, options);
     tokens::take_non_finite();
     crate::runtime::take_splice_error();
     let tokens: TokenStream = [

@@ -215,7 +215,6 @@ fn assemble_given(raw: &RawDescription, inertia: Matrix3<f64>) -> Option<Robot> 
             ki: or(&raw.ki, 0.0),
             integral_limit: or(&raw.integral_limit, 0.0),
         },
-        kernels: or(&raw.kernels, KernelForm::Auto),
         forward_kinematics: ForwardKinematicsParams {
             max_iterations: or(&raw.fk_max_iterations, defaults::FK_MAX_ITERATIONS),
             tolerance: or(&raw.fk_tolerance, defaults::FK_TOLERANCE),
