@@ -14,6 +14,21 @@ pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
+/// A random active set of `size` variables (free, lower, upper).
+pub fn random_bounds(size: usize, rng: &mut StdRng) -> Vec<cdpr_reference::qp::Bound> {
+    use cdpr_reference::qp::Bound;
+    (0..size)
+        .map(|_| [Bound::Free, Bound::Lower, Bound::Upper][rng.random_range(0..3)])
+        .collect()
+}
+
+/// The robot of the description at `file` (relative to the repository root).
+pub fn load(file: &str) -> Robot {
+    cdpr_codegen::check_file(root().join(file))
+        .unwrap_or_else(|e| panic!("{e}"))
+        .robot
+}
+
 /// Every description in `robots/`, sorted, with its file name.
 pub fn bundled_robots() -> Vec<(String, Robot)> {
     let mut paths: Vec<PathBuf> = std::fs::read_dir(root().join("robots"))
