@@ -3,87 +3,117 @@
 
 /// The robot's name in its description.
 pub const NAME: &str = "gantry8";
+
 /// m, the number of cables.
 pub const CABLES: usize = 8;
+
 /// n, the degrees of freedom.
 pub const DOF: usize = 6;
+
 /// 2n, the size of one state y = [pose; twist].
 pub const STATE_DIM: usize = 12;
+
 /// h_p.
 pub const PREDICTION_HORIZON: usize = 8;
+
 /// h_c.
 pub const CONTROL_HORIZON: usize = 2;
+
 /// m·h_c, the number of QP variables.
 pub const QP_SIZE: usize = 16;
+
 /// Δt, the MPC sampling time, s.
 pub const DT: f64 = 0.02;
+
 /// τ_min, N.
 pub const TENSION_MIN: f64 = 20.0;
+
 /// τ_max, N.
 pub const TENSION_MAX: f64 = 300.0;
+
 /// Cap on active-set iterations (EQP solves) per control period.
-pub const QP_MAX_ITERATIONS: u32 = 24u32;
+pub const QP_MAX_ITERATIONS: u32 = 24;
+
 /// Cap on Gauss-Newton iterations per control period.
-pub const FK_MAX_ITERATIONS: u32 = 25u32;
+pub const FK_MAX_ITERATIONS: u32 = 25;
+
 /// Gauss-Newton converges when the largest step component is below this.
 pub const FK_TOLERANCE: f64 = 1e-11;
+
 /// Length residual above which the measured lengths are inconsistent, m.
 pub const FK_RESIDUAL_LIMIT: f64 = 0.005;
+
 /// The home pose.
 pub const HOME: [f64; DOF] = [0.1, -0.05, 1.0, 0.02, -0.03, 0.05];
+
 /// Cable lengths at home (motor angle zero), m.
 pub const HOME_LENGTHS: [f64; CABLES] = [
-    2.564109769993457e0,
-    2.091574016735463e0,
-    2.15580395022431e0,
-    2.663892819927123e0,
-    2.504280879704678e0,
-    2.0453245482749196e0,
-    1.9687823458655878e0,
-    2.4577509868636214e0,
+    2.564109769993457,
+    2.091574016735463,
+    2.15580395022431,
+    2.663892819927123,
+    2.504280879704678,
+    2.0453245482749196,
+    1.9687823458655878,
+    2.4577509868636214,
 ];
+
 /// Tensions held on a fault before the first good step: the tension distribution at home, N.
 pub const HOLD_TENSIONS: [f64; CABLES] = [
-    7.381343864224522e1,
+    73.81343864224522,
     20.0,
-    2.4475944959456896e1,
-    6.298870759860683e1,
-    7.731375490170538e1,
+    24.475944959456896,
+    62.98870759860683,
+    77.31375490170538,
     20.0,
-    3.3762524249487655e1,
-    6.595020327253388e1,
+    33.762524249487655,
+    65.95020327253388,
 ];
+
 /// Cable paid out at motor angle zero (unstretched under HOLD_TENSIONS), m.
 pub const UNSTRETCHED_HOME_LENGTHS: [f64; CABLES] = [
-    2.56316379032762e0,
-    2.091364880247438e0,
-    2.155540155813252e0,
-    2.6630541082444057e0,
-    2.5033131769976347e0,
-    2.0451200362712925e0,
-    1.9684500466534178e0,
-    2.4569408081349957e0,
+    2.56316379032762,
+    2.091364880247438,
+    2.155540155813252,
+    2.6630541082444057,
+    2.5033131769976347,
+    2.0451200362712925,
+    1.9684500466534178,
+    2.4569408081349957,
 ];
+
 /// 1/EA of the cables, 1/N (0: inextensible): a cable under τ is (1 + τ/EA) times its paid-out length.
-pub const CABLE_COMPLIANCE: f64 = 0.000005;
+pub const CABLE_COMPLIANCE: f64 = 5e-6;
+
 /// Cable length per motor radian, drum_radius / gear_ratio, m/rad.
-pub const LENGTH_PER_MOTOR_RADIAN: f64 = 3.3333333333333335e-3;
+pub const LENGTH_PER_MOTOR_RADIAN: f64 = 0.0033333333333333335;
+
 const MOTOR_RADIANS_PER_LENGTH: f64 = 300.0;
+
 /// Largest motor velocity command, rad/s.
 pub const MAX_MOTOR_VELOCITY: f64 = 500.0;
+
 const TENSION_KP: f64 = 0.0004922;
+
 const TENSION_KI: f64 = 0.001231;
+
 const TENSION_INTEGRAL_LIMIT: f64 = 70.0;
+
 /// z of eq. (9) from the measured tensions (true) or the last set-point (false).
 pub const PREVIOUS_TENSION_MEASURED: bool = true;
+
 /// Cable damping c, N s/m (Kelvin-Voigt: τ = τ_e + c · stretch rate).
 pub const CABLE_DAMPING: f64 = 400.0;
+
 /// Δt EA / c, m: Δt over the elastic-tension lag L c / EA is this over L.
 const STRETCH_FILTER_RATE: f64 = 10.0;
+
 /// Gain L of the disturbance estimate.
 pub const DISTURBANCE_GAIN: f64 = 0.09065;
+
 /// Shorter cables are treated as degenerate (the unit vector is undefined), m.
 const MIN_CABLE_LENGTH: f64 = 1e-9;
+
 /// Where a QP variable stands with respect to its bounds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
 pub enum Bound {
@@ -95,6 +125,7 @@ pub enum Bound {
     /// Held at τ_max.
     Upper,
 }
+
 /// How the QP solve ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum QpStatus {
@@ -108,6 +139,7 @@ pub enum QpStatus {
         pivot: u32,
     },
 }
+
 /// How a control period went.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum StepStatus {
@@ -126,6 +158,7 @@ pub enum StepStatus {
     /// Finite inputs so large that the estimated or predicted twist overflowed: hold.
     InputOutOfRange,
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl StepStatus {
     /// True where the step held instead of applying the MPC.
@@ -133,6 +166,7 @@ impl StepStatus {
         !matches!(self, StepStatus::Ok | StepStatus::QpIterationLimit)
     }
 }
+
 /// What the drives and load pins report.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Measurements {
@@ -143,6 +177,7 @@ pub struct Measurements {
     /// Measured cable tensions τ, N.
     pub tensions: [f64; CABLES],
 }
+
 /// Solver diagnostics of one control period.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Diagnostics {
@@ -163,6 +198,7 @@ pub struct Diagnostics {
     /// Gauss-Newton iterations.
     pub fk_iterations: u32,
 }
+
 /// What one control period returns.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepOutput {
@@ -179,6 +215,7 @@ pub struct StepOutput {
     /// Solver diagnostics.
     pub diagnostics: Diagnostics,
 }
+
 /// R(ψ) = Rz(ψ₃)·Ry(ψ₂)·Rx(ψ₁): roll-pitch-yaw about fixed axes.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -192,6 +229,7 @@ fn rotation(pose: &[f64; DOF]) -> [[f64; 3]; 3] {
         [-s2, c2 * s1, c2 * c1],
     ]
 }
+
 /// Cable vectors L_i = A_i − p − R b_i and lever arms R b_i (section II),
 /// with A_i and b_i as literals.
 #[inline(always)]
@@ -285,6 +323,7 @@ fn cable_vectors(
         [arm_0, arm_1, arm_2, arm_3, arm_4, arm_5, arm_6, arm_7],
     )
 }
+
 /// Cable lengths l_i = ‖L_i‖, m.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn cable_lengths(pose: &[f64; DOF]) -> [f64; CABLES] {
@@ -325,11 +364,13 @@ fn cable_lengths(pose: &[f64; DOF]) -> [f64; CABLES] {
         ),
     ]
 }
+
 /// The geometry at one pose.
 #[derive(Clone, Copy)]
 struct Geometry {
     wrench: [[f64; CABLES]; DOF],
 }
+
 /// Inverse kinematics and the wrench matrix W(x) (section II): column i is
 /// [u_i; (R b_i) × u_i], u_i = L_i / l_i. None when a cable has no length.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -451,6 +492,7 @@ fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
     wrench[5][7] = arm[7][0] * unit[1] - arm[7][1] * unit[0];
     Some(Geometry { wrench })
 }
+
 /// S(ψ) (footnote 1): ω = S(ψ) dψ/dt.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -459,6 +501,7 @@ fn angle_rate_map(pose: &[f64; DOF]) -> [[f64; 3]; 3] {
     let (s3, c3) = (libm::sin(pose[5]), libm::cos(pose[5]));
     [[c3 * c2, -s3, 0.0], [s3 * c2, c3, 0.0], [-s2, 0.0, 1.0]]
 }
+
 /// S(ψ)⁻¹: angle rates from the angular velocity. None at pitch ±90°.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -471,6 +514,7 @@ fn angle_rate_inverse(pose: &[f64; DOF]) -> Option<[[f64; 3]; 3]> {
     let k = 1.0 / c2;
     Some([[c3 * k, s3 * k, 0.0], [-s3, c3, 0.0], [c3 * s2 * k, s3 * s2 * k, 1.0]])
 }
+
 /// ∂l/∂x = −Wᵀ S_x with S_x = diag(I₃, S(ψ)) (m × n), using S's zeros.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn length_jacobian(pose: &[f64; DOF], w: &[[f64; CABLES]; DOF]) -> [[f64; DOF]; CABLES] {
@@ -542,6 +586,7 @@ fn length_jacobian(pose: &[f64; DOF], w: &[[f64; CABLES]; DOF]) -> [[f64; DOF]; 
         ],
     ]
 }
+
 /// The twist derivative (eq. 1) split as a = M⁻¹W τ + M⁻¹(g − Cẋ): returns
 /// (M⁻¹W, M⁻¹(g − Cẋ)). None when M cannot be factorised.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -601,6 +646,7 @@ fn accelerations(
                 - 0.03 * r[2][2] * r[2][1] + r[2][2] * r[2][2],
         ],
     ];
+
     // H = I_c + m_p ĉ ĉᵀ = I_c + m_p (|c|² I − c cᵀ).
     let cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
     let h = [
@@ -620,6 +666,7 @@ fn accelerations(
             ic[2][2] + m * (cc - c[2] * c[2]),
         ],
     ];
+
     // M = [[m_p I, −m_p ĉ], [m_p ĉ, H]] (eq. 2).
     let mass = [
         [m, 0.0, 0.0, 0.0, m * c[2], -m * c[1]],
@@ -650,6 +697,7 @@ fn accelerations(
         omega[2] * hw[0] - omega[0] * hw[2],
         omega[0] * hw[1] - omega[1] * hw[0],
     ];
+
     // g = [m_p g⃗; c × m_p g⃗], C ẋ = [m_p ω×(ω×c); ω×Hω].
     let weight = [m * 0.0, m * 0.0, m * (-9.81)];
     let moment = [
@@ -842,6 +890,7 @@ fn accelerations(
     per_tension[5][7] = rhs[7][5];
     Some((per_tension, rhs[8]))
 }
+
 /// The MPC's QP at one state, and what ẋ_MPC needs.
 #[derive(Clone, Copy)]
 struct Prediction {
@@ -854,6 +903,7 @@ struct Prediction {
     /// ν + v_v: the velocity rows of A y + v.
     free_velocity: [f64; DOF],
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Prediction {
     /// All zeros: what [`mpc_qp`] writes into.
@@ -864,6 +914,7 @@ impl Prediction {
         free_velocity: [0.0; DOF],
     };
 }
+
 /// Eqs. 3-11: the discrete model at y = [pose; twist], the condensed
 /// prediction and H_c, d of the QP, in the block structure of A (see the
 /// generator's `emit::prediction`), written into `out`, which must be
@@ -887,6 +938,7 @@ fn mpc_qp(
     let mut t_nu = [0.0; DOF];
     let mut g_p = [[0.0; CABLES]; CABLES];
     let mut g_v = [[0.0; CABLES]; CABLES];
+
     // eq. (3): velocity rows of B and v, B_v = Δt M⁻¹W and v_v = Δt M⁻¹(g − Cẋ)
     let t_inv = angle_rate_inverse(pose)?;
     b_v[0][0] = 0.02 * per_tension[0][0];
@@ -943,36 +995,37 @@ fn mpc_qp(
     b_v[5][6] = 0.02 * per_tension[5][6];
     b_v[5][7] = 0.02 * per_tension[5][7];
     v_v[5] = 0.02 * free_accel[5];
+
     // eq. (3): pose rows of B and v, P = Δt T B_v and v_p = Δt T v_v, and Tν (T: twist to pose rate)
-    p[0][0] = 0.02 * (b_v[0][0]);
-    p[0][1] = 0.02 * (b_v[0][1]);
-    p[0][2] = 0.02 * (b_v[0][2]);
-    p[0][3] = 0.02 * (b_v[0][3]);
-    p[0][4] = 0.02 * (b_v[0][4]);
-    p[0][5] = 0.02 * (b_v[0][5]);
-    p[0][6] = 0.02 * (b_v[0][6]);
-    p[0][7] = 0.02 * (b_v[0][7]);
-    v_p[0] = 0.02 * (v_v[0]);
+    p[0][0] = 0.02 * b_v[0][0];
+    p[0][1] = 0.02 * b_v[0][1];
+    p[0][2] = 0.02 * b_v[0][2];
+    p[0][3] = 0.02 * b_v[0][3];
+    p[0][4] = 0.02 * b_v[0][4];
+    p[0][5] = 0.02 * b_v[0][5];
+    p[0][6] = 0.02 * b_v[0][6];
+    p[0][7] = 0.02 * b_v[0][7];
+    v_p[0] = 0.02 * v_v[0];
     t_nu[0] = twist[0];
-    p[1][0] = 0.02 * (b_v[1][0]);
-    p[1][1] = 0.02 * (b_v[1][1]);
-    p[1][2] = 0.02 * (b_v[1][2]);
-    p[1][3] = 0.02 * (b_v[1][3]);
-    p[1][4] = 0.02 * (b_v[1][4]);
-    p[1][5] = 0.02 * (b_v[1][5]);
-    p[1][6] = 0.02 * (b_v[1][6]);
-    p[1][7] = 0.02 * (b_v[1][7]);
-    v_p[1] = 0.02 * (v_v[1]);
+    p[1][0] = 0.02 * b_v[1][0];
+    p[1][1] = 0.02 * b_v[1][1];
+    p[1][2] = 0.02 * b_v[1][2];
+    p[1][3] = 0.02 * b_v[1][3];
+    p[1][4] = 0.02 * b_v[1][4];
+    p[1][5] = 0.02 * b_v[1][5];
+    p[1][6] = 0.02 * b_v[1][6];
+    p[1][7] = 0.02 * b_v[1][7];
+    v_p[1] = 0.02 * v_v[1];
     t_nu[1] = twist[1];
-    p[2][0] = 0.02 * (b_v[2][0]);
-    p[2][1] = 0.02 * (b_v[2][1]);
-    p[2][2] = 0.02 * (b_v[2][2]);
-    p[2][3] = 0.02 * (b_v[2][3]);
-    p[2][4] = 0.02 * (b_v[2][4]);
-    p[2][5] = 0.02 * (b_v[2][5]);
-    p[2][6] = 0.02 * (b_v[2][6]);
-    p[2][7] = 0.02 * (b_v[2][7]);
-    v_p[2] = 0.02 * (v_v[2]);
+    p[2][0] = 0.02 * b_v[2][0];
+    p[2][1] = 0.02 * b_v[2][1];
+    p[2][2] = 0.02 * b_v[2][2];
+    p[2][3] = 0.02 * b_v[2][3];
+    p[2][4] = 0.02 * b_v[2][4];
+    p[2][5] = 0.02 * b_v[2][5];
+    p[2][6] = 0.02 * b_v[2][6];
+    p[2][7] = 0.02 * b_v[2][7];
+    v_p[2] = 0.02 * v_v[2];
     t_nu[2] = twist[2];
     p[3][0] = 0.02 * (t_inv[0][0] * b_v[3][0] + t_inv[0][1] * b_v[4][0]);
     p[3][1] = 0.02 * (t_inv[0][0] * b_v[3][1] + t_inv[0][1] * b_v[4][1]);
@@ -1012,6 +1065,7 @@ fn mpc_qp(
         * (t_inv[2][0] * b_v[3][7] + t_inv[2][1] * b_v[4][7] + t_inv[2][2] * b_v[5][7]);
     v_p[5] = 0.02 * (t_inv[2][0] * v_v[3] + t_inv[2][1] * v_v[4] + t_inv[2][2] * v_v[5]);
     t_nu[5] = t_inv[2][0] * twist[3] + t_inv[2][1] * twist[4] + t_inv[2][2] * twist[5];
+
     // eq. (4) with U = 0, minus Y_d: the free response's error e_k = D_k y + F_k − y_d,k
     let e_pose_1: [f64; DOF] = [
         pose[0] + 0.02 * t_nu[0] + v_p[0] - reference[0][0],
@@ -1141,6 +1195,7 @@ fn mpc_qp(
         twist[4] + 8.0 * v_v[4] - reference[7][10],
         twist[5] + 8.0 * v_v[5] - reference[7][11],
     ];
+
     // eqs. (5), (11): K_Y-weighted error sums of each input block j, Σ_k α_kj e_k^p and Σ_k β_kj e_k^v
     let s_pose_0: [f64; DOF] = [
         6343000.0
@@ -1228,6 +1283,7 @@ fn mpc_qp(
             * (e_vel_2[5] + 2.0 * e_vel_3[5] + 3.0 * e_vel_4[5] + 4.0 * e_vel_5[5]
                 + 5.0 * e_vel_6[5] + 6.0 * e_vel_7[5] + 7.0 * e_vel_8[5]),
     ];
+
     // eq. (11): d = Eᵀ K_Y (D y + F − Y_d) − k_Δu Qᵀ z
     gradient[0] = p[0][0] * s_pose_0[0] + b_v[0][0] * s_vel_0[0] + p[1][0] * s_pose_0[1]
         + b_v[1][0] * s_vel_0[1] + p[2][0] * s_pose_0[2] + b_v[2][0] * s_vel_0[2]
@@ -1519,7 +1575,7 @@ fn mpc_qp(
         + 29970.0 * b_v[2][7] * b_v[2][7] + 20100.0 * b_v[3][7] * b_v[3][7]
         + 20100.0 * b_v[4][7] * b_v[4][7] + 20100.0 * b_v[5][7] * b_v[5][7];
     // eq. (11): H_c = Eᵀ K_Y E + K_U + k_Δu QᵀQ, block [j, l] = C₁ G_P + C₂ G_V + constant
-    hessian[0][0] = 7.655147999999999e-1 + 204.0 * g_p[0][0] + 8.0 * g_v[0][0];
+    hessian[0][0] = 0.7655147999999999 + 204.0 * g_p[0][0] + 8.0 * g_v[0][0];
     hessian[0][1] = 204.0 * g_p[0][1] + 8.0 * g_v[0][1];
     hessian[1][0] = hessian[0][1];
     hessian[0][2] = 204.0 * g_p[0][2] + 8.0 * g_v[0][2];
@@ -1534,7 +1590,7 @@ fn mpc_qp(
     hessian[6][0] = hessian[0][6];
     hessian[0][7] = 204.0 * g_p[0][7] + 8.0 * g_v[0][7];
     hessian[7][0] = hessian[0][7];
-    hessian[1][1] = 7.655147999999999e-1 + 204.0 * g_p[1][1] + 8.0 * g_v[1][1];
+    hessian[1][1] = 0.7655147999999999 + 204.0 * g_p[1][1] + 8.0 * g_v[1][1];
     hessian[1][2] = 204.0 * g_p[1][2] + 8.0 * g_v[1][2];
     hessian[2][1] = hessian[1][2];
     hessian[1][3] = 204.0 * g_p[1][3] + 8.0 * g_v[1][3];
@@ -1547,7 +1603,7 @@ fn mpc_qp(
     hessian[6][1] = hessian[1][6];
     hessian[1][7] = 204.0 * g_p[1][7] + 8.0 * g_v[1][7];
     hessian[7][1] = hessian[1][7];
-    hessian[2][2] = 7.655147999999999e-1 + 204.0 * g_p[2][2] + 8.0 * g_v[2][2];
+    hessian[2][2] = 0.7655147999999999 + 204.0 * g_p[2][2] + 8.0 * g_v[2][2];
     hessian[2][3] = 204.0 * g_p[2][3] + 8.0 * g_v[2][3];
     hessian[3][2] = hessian[2][3];
     hessian[2][4] = 204.0 * g_p[2][4] + 8.0 * g_v[2][4];
@@ -1558,7 +1614,7 @@ fn mpc_qp(
     hessian[6][2] = hessian[2][6];
     hessian[2][7] = 204.0 * g_p[2][7] + 8.0 * g_v[2][7];
     hessian[7][2] = hessian[2][7];
-    hessian[3][3] = 7.655147999999999e-1 + 204.0 * g_p[3][3] + 8.0 * g_v[3][3];
+    hessian[3][3] = 0.7655147999999999 + 204.0 * g_p[3][3] + 8.0 * g_v[3][3];
     hessian[3][4] = 204.0 * g_p[3][4] + 8.0 * g_v[3][4];
     hessian[4][3] = hessian[3][4];
     hessian[3][5] = 204.0 * g_p[3][5] + 8.0 * g_v[3][5];
@@ -1567,22 +1623,22 @@ fn mpc_qp(
     hessian[6][3] = hessian[3][6];
     hessian[3][7] = 204.0 * g_p[3][7] + 8.0 * g_v[3][7];
     hessian[7][3] = hessian[3][7];
-    hessian[4][4] = 7.655147999999999e-1 + 204.0 * g_p[4][4] + 8.0 * g_v[4][4];
+    hessian[4][4] = 0.7655147999999999 + 204.0 * g_p[4][4] + 8.0 * g_v[4][4];
     hessian[4][5] = 204.0 * g_p[4][5] + 8.0 * g_v[4][5];
     hessian[5][4] = hessian[4][5];
     hessian[4][6] = 204.0 * g_p[4][6] + 8.0 * g_v[4][6];
     hessian[6][4] = hessian[4][6];
     hessian[4][7] = 204.0 * g_p[4][7] + 8.0 * g_v[4][7];
     hessian[7][4] = hessian[4][7];
-    hessian[5][5] = 7.655147999999999e-1 + 204.0 * g_p[5][5] + 8.0 * g_v[5][5];
+    hessian[5][5] = 0.7655147999999999 + 204.0 * g_p[5][5] + 8.0 * g_v[5][5];
     hessian[5][6] = 204.0 * g_p[5][6] + 8.0 * g_v[5][6];
     hessian[6][5] = hessian[5][6];
     hessian[5][7] = 204.0 * g_p[5][7] + 8.0 * g_v[5][7];
     hessian[7][5] = hessian[5][7];
-    hessian[6][6] = 7.655147999999999e-1 + 204.0 * g_p[6][6] + 8.0 * g_v[6][6];
+    hessian[6][6] = 0.7655147999999999 + 204.0 * g_p[6][6] + 8.0 * g_v[6][6];
     hessian[6][7] = 204.0 * g_p[6][7] + 8.0 * g_v[6][7];
     hessian[7][6] = hessian[6][7];
-    hessian[7][7] = 7.655147999999999e-1 + 204.0 * g_p[7][7] + 8.0 * g_v[7][7];
+    hessian[7][7] = 0.7655147999999999 + 204.0 * g_p[7][7] + 8.0 * g_v[7][7];
     hessian[0][8] = (-0.3827) + 546.0 * g_p[0][0] + 28.0 * g_v[0][0];
     hessian[8][0] = hessian[0][8];
     hessian[0][9] = 546.0 * g_p[0][1] + 28.0 * g_v[0][1];
@@ -1775,6 +1831,7 @@ fn mpc_qp(
     hessian[14][15] = 1596.0 * g_p[6][7] + 140.0 * g_v[6][7];
     hessian[15][14] = hessian[14][15];
     hessian[15][15] = 0.3828148 + 1596.0 * g_p[7][7] + 140.0 * g_v[7][7];
+
     // eq. (3): velocity rows of A y + v, for ẋ_MPC
     free_velocity[0] = twist[0] + v_v[0];
     free_velocity[1] = twist[1] + v_v[1];
@@ -1784,6 +1841,7 @@ fn mpc_qp(
     free_velocity[5] = twist[5] + v_v[5];
     Some(())
 }
+
 /// Cholesky factorisation H_F = L Lᵀ of the free block (appendix, eq. 12),
 /// fixed rows and columns replaced by the identity. Returns L and 1/L_kk;
 /// Err(k) when free pivot k is not above 1e-14 · max_F H_kk.
@@ -1809,7 +1867,7 @@ fn factor_free_block(
     let floor = 1e-14 * diag_max;
     let pivot = h[0][0];
     if free[0] && !(pivot > floor) {
-        return Err(0u32);
+        return Err(0);
     }
     l[0][0] = libm::sqrt(pivot);
     inv[0] = 1.0 / l[0][0];
@@ -1830,7 +1888,7 @@ fn factor_free_block(
     l[15][0] = (h[15][0]) * inv[0];
     let pivot = h[1][1] - l[1][0] * l[1][0];
     if free[1] && !(pivot > floor) {
-        return Err(1u32);
+        return Err(1);
     }
     l[1][1] = libm::sqrt(pivot);
     inv[1] = 1.0 / l[1][1];
@@ -1850,7 +1908,7 @@ fn factor_free_block(
     l[15][1] = (h[15][1] - l[15][0] * l[1][0]) * inv[1];
     let pivot = h[2][2] - l[2][0] * l[2][0] - l[2][1] * l[2][1];
     if free[2] && !(pivot > floor) {
-        return Err(2u32);
+        return Err(2);
     }
     l[2][2] = libm::sqrt(pivot);
     inv[2] = 1.0 / l[2][2];
@@ -1869,7 +1927,7 @@ fn factor_free_block(
     l[15][2] = (h[15][2] - l[15][0] * l[2][0] - l[15][1] * l[2][1]) * inv[2];
     let pivot = h[3][3] - l[3][0] * l[3][0] - l[3][1] * l[3][1] - l[3][2] * l[3][2];
     if free[3] && !(pivot > floor) {
-        return Err(3u32);
+        return Err(3);
     }
     l[3][3] = libm::sqrt(pivot);
     inv[3] = 1.0 / l[3][3];
@@ -1900,7 +1958,7 @@ fn factor_free_block(
     let pivot = h[4][4] - l[4][0] * l[4][0] - l[4][1] * l[4][1] - l[4][2] * l[4][2]
         - l[4][3] * l[4][3];
     if free[4] && !(pivot > floor) {
-        return Err(4u32);
+        return Err(4);
     }
     l[4][4] = libm::sqrt(pivot);
     inv[4] = 1.0 / l[4][4];
@@ -1929,7 +1987,7 @@ fn factor_free_block(
     let pivot = h[5][5] - l[5][0] * l[5][0] - l[5][1] * l[5][1] - l[5][2] * l[5][2]
         - l[5][3] * l[5][3] - l[5][4] * l[5][4];
     if free[5] && !(pivot > floor) {
-        return Err(5u32);
+        return Err(5);
     }
     l[5][5] = libm::sqrt(pivot);
     inv[5] = 1.0 / l[5][5];
@@ -1956,7 +2014,7 @@ fn factor_free_block(
     let pivot = h[6][6] - l[6][0] * l[6][0] - l[6][1] * l[6][1] - l[6][2] * l[6][2]
         - l[6][3] * l[6][3] - l[6][4] * l[6][4] - l[6][5] * l[6][5];
     if free[6] && !(pivot > floor) {
-        return Err(6u32);
+        return Err(6);
     }
     l[6][6] = libm::sqrt(pivot);
     inv[6] = 1.0 / l[6][6];
@@ -1981,7 +2039,7 @@ fn factor_free_block(
     let pivot = h[7][7] - l[7][0] * l[7][0] - l[7][1] * l[7][1] - l[7][2] * l[7][2]
         - l[7][3] * l[7][3] - l[7][4] * l[7][4] - l[7][5] * l[7][5] - l[7][6] * l[7][6];
     if free[7] && !(pivot > floor) {
-        return Err(7u32);
+        return Err(7);
     }
     l[7][7] = libm::sqrt(pivot);
     inv[7] = 1.0 / l[7][7];
@@ -2013,7 +2071,7 @@ fn factor_free_block(
         - l[8][3] * l[8][3] - l[8][4] * l[8][4] - l[8][5] * l[8][5] - l[8][6] * l[8][6]
         - l[8][7] * l[8][7];
     if free[8] && !(pivot > floor) {
-        return Err(8u32);
+        return Err(8);
     }
     l[8][8] = libm::sqrt(pivot);
     inv[8] = 1.0 / l[8][8];
@@ -2042,7 +2100,7 @@ fn factor_free_block(
         - l[9][3] * l[9][3] - l[9][4] * l[9][4] - l[9][5] * l[9][5] - l[9][6] * l[9][6]
         - l[9][7] * l[9][7] - l[9][8] * l[9][8];
     if free[9] && !(pivot > floor) {
-        return Err(9u32);
+        return Err(9);
     }
     l[9][9] = libm::sqrt(pivot);
     inv[9] = 1.0 / l[9][9];
@@ -2069,7 +2127,7 @@ fn factor_free_block(
         - l[10][5] * l[10][5] - l[10][6] * l[10][6] - l[10][7] * l[10][7]
         - l[10][8] * l[10][8] - l[10][9] * l[10][9];
     if free[10] && !(pivot > floor) {
-        return Err(10u32);
+        return Err(10);
     }
     l[10][10] = libm::sqrt(pivot);
     inv[10] = 1.0 / l[10][10];
@@ -2098,7 +2156,7 @@ fn factor_free_block(
         - l[11][5] * l[11][5] - l[11][6] * l[11][6] - l[11][7] * l[11][7]
         - l[11][8] * l[11][8] - l[11][9] * l[11][9] - l[11][10] * l[11][10];
     if free[11] && !(pivot > floor) {
-        return Err(11u32);
+        return Err(11);
     }
     l[11][11] = libm::sqrt(pivot);
     inv[11] = 1.0 / l[11][11];
@@ -2124,7 +2182,7 @@ fn factor_free_block(
         - l[12][8] * l[12][8] - l[12][9] * l[12][9] - l[12][10] * l[12][10]
         - l[12][11] * l[12][11];
     if free[12] && !(pivot > floor) {
-        return Err(12u32);
+        return Err(12);
     }
     l[12][12] = libm::sqrt(pivot);
     inv[12] = 1.0 / l[12][12];
@@ -2149,7 +2207,7 @@ fn factor_free_block(
         - l[13][8] * l[13][8] - l[13][9] * l[13][9] - l[13][10] * l[13][10]
         - l[13][11] * l[13][11] - l[13][12] * l[13][12];
     if free[13] && !(pivot > floor) {
-        return Err(13u32);
+        return Err(13);
     }
     l[13][13] = libm::sqrt(pivot);
     inv[13] = 1.0 / l[13][13];
@@ -2169,7 +2227,7 @@ fn factor_free_block(
         - l[14][8] * l[14][8] - l[14][9] * l[14][9] - l[14][10] * l[14][10]
         - l[14][11] * l[14][11] - l[14][12] * l[14][12] - l[14][13] * l[14][13];
     if free[14] && !(pivot > floor) {
-        return Err(14u32);
+        return Err(14);
     }
     l[14][14] = libm::sqrt(pivot);
     inv[14] = 1.0 / l[14][14];
@@ -2186,12 +2244,13 @@ fn factor_free_block(
         - l[15][11] * l[15][11] - l[15][12] * l[15][12] - l[15][13] * l[15][13]
         - l[15][14] * l[15][14];
     if free[15] && !(pivot > floor) {
-        return Err(15u32);
+        return Err(15);
     }
     l[15][15] = libm::sqrt(pivot);
     inv[15] = 1.0 / l[15][15];
     Ok(())
 }
+
 /// Solve L Lᵀ U = r: forward substitution L s = r, then back substitution Lᵀ U = s.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn solve_factored(
@@ -2285,6 +2344,7 @@ fn solve_factored(
         - l[13][0] * s[13] - l[14][0] * s[14] - l[15][0] * s[15]) * inv[0];
     s
 }
+
 /// The factor of H_FF for the free set it was last brought to.
 struct FreeFactor {
     l: [[f64; QP_SIZE]; QP_SIZE],
@@ -2292,6 +2352,7 @@ struct FreeFactor {
     free: [bool; QP_SIZE],
     valid: bool,
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl FreeFactor {
     /// No factor yet.
@@ -2303,6 +2364,7 @@ impl FreeFactor {
             valid: false,
         }
     }
+
     /// Factor H_FF for `free` unless that is the set already factored.
     fn sync(
         &mut self,
@@ -2318,10 +2380,12 @@ impl FreeFactor {
         self.valid = true;
         Ok(())
     }
+
     /// r_F ← H_FF⁻¹ r_F in place; the fixed entries of r are left as they are.
     fn solve(&self, r: &mut [f64; QP_SIZE]) {
         *r = solve_factored(&self.l, &self.inv, r);
     }
+
     /// The unrolled factor is redone for every free set, so no forward substitution carries over: the caller solves afresh.
     fn solve_after_join(
         &mut self,
@@ -2334,6 +2398,7 @@ impl FreeFactor {
         false
     }
 }
+
 /// What [`solve_box_qp`] returns.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BoxQpSolution {
@@ -2351,6 +2416,7 @@ pub struct BoxQpSolution {
     /// rounding, and it is not computed.
     pub gap: f64,
 }
+
 /// The QP of eq. 11 alone, as the step solves it: min ½ Uᵀ H U + dᵀ U (H symmetric positive definite)
 /// s.t. TENSION_MIN ≤ U ≤ TENSION_MAX, warm-started from `warm`, at most
 /// QP_MAX_ITERATIONS iterations (for benchmarks and tests; `step` builds H and d itself).
@@ -2369,6 +2435,7 @@ pub fn solve_box_qp(
         gap: s.gap,
     }
 }
+
 /// A QP solution.
 #[derive(Clone, Copy)]
 struct QpSolution {
@@ -2378,6 +2445,7 @@ struct QpSolution {
     status: QpStatus,
     gap: f64,
 }
+
 /// min ½ Uᵀ H U + dᵀ U s.t. τ_min ≤ U ≤ τ_max by the primal active-set method,
 /// starting from `warm` (the last active set); τ_min, τ_max are `lower`, `upper`
 /// (the limits in force, see `Controller::set_tension_limits`).
@@ -2395,6 +2463,7 @@ fn solve_qp(
     let mut first = true;
     let mut iterations = 0u32;
     let mut factor = FreeFactor::new();
+
     // The variable the last iteration dropped (still at the bound it was fixed at).
     let mut joined: Option<usize> = None;
     let status = loop {
@@ -2441,6 +2510,7 @@ fn solve_qp(
             _ => break QpStatus::Optimal,
         }
     };
+
     // Optimal means the KKT conditions hold to the tolerance: the gap is zero there by definition, and the n² work is only spent on a solve the cap (or a failure) stopped.
     let gap = if status == QpStatus::Optimal {
         0.0
@@ -2455,6 +2525,7 @@ fn solve_qp(
         gap,
     }
 }
+
 /// The first iterate: each variable at the bound the warm start fixes it
 /// at, a free one at max(τ_min, 0) inside the box.
 #[inline(always)]
@@ -2474,6 +2545,7 @@ fn warm_start_point(
     }
     x
 }
+
 /// The right-hand side −d_F − H_{F,A} U_A of the subproblem (eq. 12), column
 /// by fixed column (H is symmetric, so column j is row j, contiguous); the
 /// fixed rows hold their bound.
@@ -2501,6 +2573,7 @@ fn subproblem_right_hand_side(
     }
     target
 }
+
 /// The warm start's projection (eq. 13): each free variable at its entry of
 /// `target` clamped into the box, a clamped one fixed at that bound.
 /// Whether any was clamped.
@@ -2537,6 +2610,7 @@ fn project_onto_box(
     }
     clamped
 }
+
 /// Add: a step from U towards `target` until the first bound blocks it (a
 /// full step when none does); the blocking variable is fixed at its bound.
 /// Whether one blocked.
@@ -2591,6 +2665,7 @@ fn step_until_blocked(
         None => false,
     }
 }
+
 /// The most negative multiplier of the working set, λ = ±(H U + d), and its
 /// variable; None when none is negative.
 #[inline(always)]
@@ -2619,6 +2694,7 @@ fn most_negative_multiplier(
     }
     worst
 }
+
 /// tol = 1e-10 · max(‖d‖∞, ‖H‖∞ ‖U‖∞, 1), below which a multiplier makes
 /// its variable leave; max H_ii and ‖H‖∞ are computed once, when first needed.
 struct MultiplierTolerance {
@@ -2626,6 +2702,7 @@ struct MultiplierTolerance {
     diag_max: Option<f64>,
     h_norm: Option<f64>,
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl MultiplierTolerance {
     #[inline(always)]
@@ -2636,6 +2713,7 @@ impl MultiplierTolerance {
             h_norm: None,
         }
     }
+
     /// Whether λ < −tol at U. H is positive definite, so |H_ij| ≤ √(H_ii H_jj)
     /// and ‖H‖∞ ≤ QP_SIZE · max H_ii: a multiplier below the tolerance of that
     /// bound is below tol, and the n² sum for ‖H‖∞ is only needed for one
@@ -2674,6 +2752,7 @@ impl MultiplierTolerance {
         lambda < -tol
     }
 }
+
 /// The worst case of a capped solve, stated: for U in the box,
 /// f(U) − f(U*) ≤ max_{V in the box} ∇f(U)ᵀ(U − V) = Σ_i g_i (U_i − V_i),
 /// g = H U + d, V_i the lower bound where g_i > 0 and the upper one where
@@ -2698,9 +2777,11 @@ fn optimality_gap(
         }
         gap += if g > 0.0 { g * (x_i - lower) } else { g * (x_i - upper) };
     }
+
     // Each term is ≥ 0 for U in the box; rounding can leave a sum a little below.
     if gap.is_nan() { f64::INFINITY } else { gap.max(0.0) }
 }
+
 /// argmin ‖a x − b‖ for the m × n matrix `a` (Householder QR); None when `a` is rank deficient.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn least_squares(
@@ -2990,6 +3071,7 @@ fn least_squares(
         - a[0][5] * x[5]) / r_diag[0];
     Some(x)
 }
+
 /// x − y.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -3000,6 +3082,7 @@ fn difference<const K: usize>(x: &[f64; K], y: &[f64; K]) -> [f64; K] {
     }
     out
 }
+
 /// x + a·y.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -3010,39 +3093,46 @@ fn add_scaled<const K: usize>(x: &[f64; K], a: f64, y: &[f64; K]) -> [f64; K] {
     }
     out
 }
+
 /// Σ x_i².
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn squared_norm<const K: usize>(x: &[f64; K]) -> f64 {
     x.iter().fold(0.0, |acc, v| acc + v * v)
 }
+
 /// max |x_i|.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn max_abs<const K: usize>(x: &[f64; K]) -> f64 {
     x.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)))
 }
+
 /// Every entry finite.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn all_finite<const K: usize>(x: &[f64; K]) -> bool {
     x.iter().all(|v| v.is_finite())
 }
+
 /// 1 + τ/EA: a cable under tension τ is this many times its paid-out length.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn stretch(tension: f64) -> f64 {
     1.0 + tension.max(0.0) * CABLE_COMPLIANCE
 }
+
 /// v clamped to [lo, hi]; NaN becomes lo.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn clamp(v: f64, lo: f64, hi: f64) -> f64 {
     v.max(lo).min(hi)
 }
+
 /// A step at most this long (max |Δ|) is taken whole: below it, ‖r‖ is
 /// rounding and cannot decide (`cdpr_reference::forward_kinematics::LINE_SEARCH_THRESHOLD`).
 const LINE_SEARCH_THRESHOLD: f64 = 1e-6;
+
 /// Why forward kinematics gave no pose.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum FkError {
@@ -3051,6 +3141,7 @@ enum FkError {
     Singular,
     Inconsistent,
 }
+
 /// Gauss-Newton on l(x) = `lengths` from `initial`: Δ = argmin ‖∂l/∂x Δ + r‖,
 /// a step longer than 1e-6 halved (at most 8 times) while ‖r‖ grows
 /// (shorter ones are below the rounding of ‖r‖ and taken whole); converged
@@ -3104,6 +3195,7 @@ fn forward_kinematics(
     }
     Err(FkError::NotConverged)
 }
+
 /// Section III-B: l̇_cmd = −Wᵀ ẋ_MPC − k_p e − k_i ∫e (e = τ_d − τ, anti-windup
 /// on ∫e), turned into motor velocities q̇_d = l̇_cmd · G / r within ±MAX_MOTOR_VELOCITY.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -3229,6 +3321,7 @@ fn tension_loop(
     );
     commands
 }
+
 /// The MPC of Fig. 2 for this robot: forward kinematics, the QP of eq. 11 solved
 /// by the active-set method, and the tension loop, once per control period.
 ///
@@ -3248,12 +3341,14 @@ pub struct Controller {
     disturbance: [f64; DOF],
     last_motion: Option<([f64; DOF], [f64; DOF])>,
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Default for Controller {
     fn default() -> Self {
         Self::new()
     }
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Controller {
     /// A controller at rest at home.
@@ -3269,18 +3364,22 @@ impl Controller {
             last_motion: None,
         }
     }
+
     /// d, the estimated unmodelled acceleration (zero when `mpc.disturbance_gain` is 0).
     pub fn disturbance(&self) -> [f64; DOF] {
         self.disturbance
     }
+
     /// Set the QP's warm start (for tests and replays).
     pub fn set_active_set(&mut self, active_set: [Bound; QP_SIZE]) {
         self.active_set = active_set;
     }
+
     /// Set the previous set-point z (for tests and replays).
     pub fn set_previous_setpoints(&mut self, setpoints: [f64; CABLES]) {
         self.last_setpoints = Some(setpoints);
     }
+
     /// The tension set-point in force (HOLD_TENSIONS before the first
     /// step), inside the limits in force, as a hold would apply it.
     pub fn last_setpoints(&self) -> [f64; CABLES] {
@@ -3289,22 +3388,27 @@ impl Controller {
             .unwrap_or(HOLD_TENSIONS)
             .map(|t| clamp(t, tension_min, tension_max))
     }
+
     /// The last pose from forward kinematics (HOME before the first step).
     pub fn last_pose(&self) -> [f64; DOF] {
         self.last_pose
     }
+
     /// Set the forward-kinematics warm start.
     pub fn set_last_pose(&mut self, pose: [f64; DOF]) {
         self.last_pose = pose;
     }
+
     /// The drives did not act on the last commands (they were stopped, or
     /// the controller was not stepped): the tension loop forgets its
     /// corrections in flight (nothing without a declared drive timing).
     pub fn forget_commands_in_flight(&mut self) {}
+
     /// Motor angles at which the cables have the lengths of `pose` under HOLD_TENSIONS.
     pub fn motor_positions_at(pose: &[f64; DOF]) -> [f64; CABLES] {
         Self::motor_positions_under(pose, &HOLD_TENSIONS)
     }
+
     /// Motor angles at which the cables have the lengths of `pose` under
     /// `tensions` (what a calibration at a known pose records from the
     /// measured tensions, whatever the pretension).
@@ -3322,6 +3426,7 @@ impl Controller {
         }
         q
     }
+
     /// One control period. `reference` is Y_d: the desired [pose; twist] at
     /// t+Δt … t+h_pΔt.
     pub fn step(
@@ -3336,6 +3441,7 @@ impl Controller {
             }
         }
     }
+
     fn optimise(
         &mut self,
         measurements: &Measurements,
@@ -3565,6 +3671,7 @@ impl Controller {
             },
         })
     }
+
     /// The safe reaction to a fault.
     fn hold(
         &mut self,
@@ -3610,19 +3717,26 @@ impl Controller {
         }
     }
 }
+
 /// Motor radians per drive unit (the drives report encoder counts).
-pub const RADIANS_PER_UNIT: f64 = 1.5339807878856412e-3;
+pub const RADIANS_PER_UNIT: f64 = 0.0015339807878856412;
+
 /// Per cable, +1 where a positive drive reading pays the cable out, −1 where it reels it in.
 pub const DIRECTION: [f64; CABLES] = [1.0, -1.0, 1.0, -1.0, 1.0, 1.0, -1.0, 1.0];
+
 /// Load-pin readings below this are sensor faults, N.
 pub const TENSION_SENSOR_MIN: f64 = -10.0;
+
 /// Load-pin readings above this are sensor faults, N.
 pub const TENSION_SENSOR_MAX: f64 = 500.0;
+
 /// Consecutive faulty cycles held before the motors stop (fault_hold_time / DT, rounded up).
-pub const FAULT_HOLD_CYCLES: u32 = 10u32;
+pub const FAULT_HOLD_CYCLES: u32 = 10;
+
 /// A load pin that repeats its reading bit for bit this many consecutive
 /// cycles is stuck (stuck_tension_time / DT, rounded up; 0: never).
-pub const STUCK_TENSION_CYCLES: u32 = 13u32;
+pub const STUCK_TENSION_CYCLES: u32 = 13;
+
 /// A read of the drives or load pins that failed (a bus timeout, a bad
 /// checksum, a drive in fault): `code` is the firmware's own, passed
 /// through to the `SensorFault` so that a log can say which.
@@ -3631,6 +3745,7 @@ pub struct ReadError {
     /// The firmware's error code.
     pub code: u32,
 }
+
 /// Which of the three reads of a cycle.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Reading {
@@ -3641,6 +3756,7 @@ pub enum Reading {
     /// `DriveInterface::tensions`.
     Tensions,
 }
+
 /// What the firmware implements over its drives and load pins, in the
 /// drives' own units (see RADIANS_PER_UNIT and DIRECTION). A read that
 /// fails returns `Err`: the cycle then reacts as to any sensor fault
@@ -3649,13 +3765,17 @@ pub enum Reading {
 pub trait DriveInterface {
     /// Motor positions as the encoders report them.
     fn motor_positions(&mut self) -> Result<[f64; CABLES], ReadError>;
+
     /// Motor velocities, drive units per second.
     fn motor_velocities(&mut self) -> Result<[f64; CABLES], ReadError>;
+
     /// Load-pin tensions, N.
     fn tensions(&mut self) -> Result<[f64; CABLES], ReadError>;
+
     /// Write the motor velocity set-points, drive units per second.
     fn command_motor_velocities(&mut self, commands: &[f64; CABLES]);
 }
+
 /// Where the drive loop stands.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum DriveState {
@@ -3671,6 +3791,7 @@ pub enum DriveState {
     /// A fault outlasted FAULT_HOLD_CYCLES: zero velocity until `reset`.
     Stopped,
 }
+
 /// A drive or load-pin reading the controller was not given.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SensorFault {
@@ -3703,6 +3824,7 @@ pub enum SensorFault {
         error: ReadError,
     },
 }
+
 /// Why calibration was refused.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum CalibrationError {
@@ -3726,6 +3848,7 @@ pub enum CalibrationError {
         error: ReadError,
     },
 }
+
 /// What one cycle did.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CycleReport {
@@ -3738,6 +3861,7 @@ pub struct CycleReport {
     /// The velocity commands written, drive units per second.
     pub commands: [f64; CABLES],
 }
+
 /// Reads the drives, steps the controller and writes the commands, once per DT.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DriveLoop {
@@ -3748,12 +3872,14 @@ pub struct DriveLoop {
     last_tensions: [f64; CABLES],
     unchanged_cycles: [u32; CABLES],
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Default for DriveLoop {
     fn default() -> Self {
         Self::new()
     }
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl DriveLoop {
     /// An uncalibrated loop around a fresh controller.
@@ -3767,14 +3893,17 @@ impl DriveLoop {
             unchanged_cycles: [0; CABLES],
         }
     }
+
     /// The state.
     pub fn state(&self) -> DriveState {
         self.state
     }
+
     /// The controller inside.
     pub fn controller(&self) -> &Controller {
         &self.controller
     }
+
     /// Record the encoder offsets with the platform resting at HOME (the
     /// cables' stretch from the load pins).
     pub fn calibrate_at_home<D: DriveInterface>(
@@ -3783,6 +3912,7 @@ impl DriveLoop {
     ) -> Result<(), CalibrationError> {
         self.calibrate_at(drives, &HOME)
     }
+
     /// Record the encoder offsets with the platform resting at a known `pose`
     /// (also the forward kinematics' first guess).
     pub fn calibrate_at<D: DriveInterface>(
@@ -3839,6 +3969,7 @@ impl DriveLoop {
         self.state = DriveState::Running;
         Ok(())
     }
+
     /// Leave `Stopped` (after the cause is cleared) and resume control.
     pub fn reset(&mut self) {
         if self.state == DriveState::Stopped {
@@ -3847,6 +3978,7 @@ impl DriveLoop {
             self.controller.forget_commands_in_flight();
         }
     }
+
     /// One control period: read, check, step, write. `reference` is Y_d.
     pub fn cycle<D: DriveInterface>(
         &mut self,
@@ -3918,6 +4050,7 @@ impl DriveLoop {
         };
         self.write(drives, None, Some(output), commands)
     }
+
     /// Count the cycles each load pin repeats its reading; the first stuck one.
     fn stuck_tension(&mut self, tensions: &[f64; CABLES]) -> Option<SensorFault> {
         let mut stuck = None;
@@ -3944,6 +4077,7 @@ impl DriveLoop {
         }
         stuck
     }
+
     /// A read returned `Err`: the sensor-fault reaction, naming the read.
     fn read_failed<D: DriveInterface>(
         &mut self,
@@ -3962,6 +4096,7 @@ impl DriveLoop {
             [0.0; CABLES],
         )
     }
+
     fn fault_cycle(&mut self) {
         let cycles = match self.state {
             DriveState::Holding { cycles } => cycles.saturating_add(1),
@@ -3973,6 +4108,7 @@ impl DriveLoop {
             DriveState::Holding { cycles }
         };
     }
+
     /// Convert q̇_d (rad/s, clamped to ±MAX_MOTOR_VELOCITY) to drive units and write it.
     fn write<D: DriveInterface>(
         &mut self,
@@ -3999,6 +4135,7 @@ impl DriveLoop {
         }
     }
 }
+
 /// The first reading that is out of range, in controller units.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn sensor_fault(
@@ -4028,6 +4165,7 @@ fn sensor_fault(
     }
     None
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl DriveLoop {
     /// `Controller::set_tension_limits` of the controller inside.
@@ -4039,6 +4177,7 @@ impl DriveLoop {
         self.controller.set_tension_limits(lower, upper)
     }
 }
+
 /// Why `set_tension_limits` refused a set of limits (the limits in force stay).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TensionLimitsError {
@@ -4051,10 +4190,13 @@ pub enum TensionLimitsError {
     /// No tensions inside the limits hold the platform at its last pose.
     CannotHold,
 }
+
 /// The hold test's allowed residual, as a fraction of ‖f‖∞ + ‖A‖∞ τ_max'.
 const HOLD_TOLERANCE: f64 = 1e-3;
+
 /// The hold test's ε, relative to the largest diagonal entry of AᵀA.
 const HOLD_REGULARISATION: f64 = 1e-10;
+
 /// Whether some τ in [lower, upper] holds the platform at rest at `pose`:
 /// min ½‖A τ + f‖² + ½ε‖τ‖² over the box, A = M⁻¹W, f = M⁻¹g, and its residual.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -4077,6 +4219,7 @@ fn holds(pose: &[f64; DOF], lower: f64, upper: f64) -> bool {
         d[i] = (0..DOF).fold(0.0, |s, r| s + a[r][i] * f[r]);
         warm[i] = Bound::Free;
     }
+
     // The decoupled blocks scaled like the first, so that ‖H‖∞ in the solver's tolerances is the reference's.
     for (i, row) in h.iter_mut().enumerate() {
         row[i] += if i < CABLES { HOLD_REGULARISATION * largest } else { largest };
@@ -4094,12 +4237,14 @@ fn holds(pose: &[f64; DOF], lower: f64, upper: f64) -> bool {
     }
     residual <= HOLD_TOLERANCE * (f_norm + a_norm * upper)
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Controller {
     /// The tension limits in force, (τ_min', τ_max') in N.
     pub fn tension_limits(&self) -> (f64, f64) {
         self.tension_limits
     }
+
     /// Bound the QP's tensions by [`lower`, `upper`] from the next step
     /// on: inside [TENSION_MIN, TENSION_MAX], and only if some tensions
     /// inside them hold the platform at rest at the last pose (a
@@ -4129,6 +4274,7 @@ impl Controller {
         Ok(())
     }
 }
+
 /// The twist [ṗ; ω] of a pose moving at pose rate `rate` (ẋ of the
 /// position and of the angles): ω = S(ψ) ψ̇ (for a planar robot ω = θ̇).
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -4140,6 +4286,7 @@ pub fn twist_of_pose_rate(pose: &[f64; DOF], rate: &[f64; DOF]) -> [f64; DOF] {
     }
     twist
 }
+
 /// The pose rate of a twist, ψ̇ = S(ψ)⁻¹ ω; None where S(ψ) is singular
 /// (pitch ±90°) or the pose is not finite.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -4154,6 +4301,7 @@ pub fn pose_rate_of_twist(pose: &[f64; DOF], twist: &[f64; DOF]) -> Option<[f64;
     }
     Some(rate)
 }
+
 /// Y_d from the desired poses and pose rates at t+Δt … t+h_pΔt.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 pub fn reference_from_samples(
@@ -4168,6 +4316,7 @@ pub fn reference_from_samples(
     }
     reference
 }
+
 /// Y_d of a trajectory given as `trajectory(t) = (pose, pose rate)`,
 /// sampled at `now` + Δt … `now` + h_pΔt.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -4181,11 +4330,13 @@ pub fn sample_reference<F: FnMut(f64) -> ([f64; DOF], [f64; DOF])>(
     }
     reference_from_samples(&samples)
 }
+
 /// Y_d that holds `pose` at rest.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 pub fn hold_reference(pose: &[f64; DOF]) -> [[f64; STATE_DIM]; PREDICTION_HORIZON] {
     sample_reference(0.0, |_| (*pose, [0.0; DOF]))
 }
+
 /// Y_d along a minimum-jerk move from `from` to `to` (at rest at both
 /// ends) lasting `duration` seconds, `elapsed` seconds after it began;
 /// before the start it holds `from`, after the end `to`.

@@ -3,114 +3,148 @@
 
 /// The robot's name in its description.
 pub const NAME: &str = "hrpcable";
+
 /// m, the number of cables.
 pub const CABLES: usize = 8;
+
 /// n, the degrees of freedom.
 pub const DOF: usize = 6;
+
 /// 2n, the size of one state y = [pose; twist].
 pub const STATE_DIM: usize = 12;
+
 /// h_p.
 pub const PREDICTION_HORIZON: usize = 6;
+
 /// h_c.
 pub const CONTROL_HORIZON: usize = 3;
+
 /// m·h_c, the number of QP variables.
 pub const QP_SIZE: usize = 24;
+
 /// Δt, the MPC sampling time, s.
 pub const DT: f64 = 0.01;
+
 /// τ_min, N.
 pub const TENSION_MIN: f64 = 100.0;
+
 /// τ_max, N.
 pub const TENSION_MAX: f64 = 400.0;
+
 /// Cap on active-set iterations (EQP solves) per control period.
-pub const QP_MAX_ITERATIONS: u32 = 82u32;
+pub const QP_MAX_ITERATIONS: u32 = 82;
+
 /// Cap on Gauss-Newton iterations per control period.
-pub const FK_MAX_ITERATIONS: u32 = 30u32;
+pub const FK_MAX_ITERATIONS: u32 = 30;
+
 /// Gauss-Newton converges when the largest step component is below this.
-pub const FK_TOLERANCE: f64 = 0.0000000001;
+pub const FK_TOLERANCE: f64 = 1e-10;
+
 /// Length residual above which the measured lengths are inconsistent, m.
 pub const FK_RESIDUAL_LIMIT: f64 = 0.01;
+
 /// The home pose.
 pub const HOME: [f64; DOF] = [0.0, 0.0, 1.2, 0.0, 0.0, 0.0];
+
 /// Cable lengths at home (motor angle zero), m.
 pub const HOME_LENGTHS: [f64; CABLES] = [
-    4.724044548900867e0,
-    3.9868942336109194e0,
-    3.9230327732508172e0,
-    4.704224295247836e0,
-    4.623411360672983e0,
-    3.9946170717604463e0,
-    3.915622052752283e0,
-    4.639363183670793e0,
+    4.724044548900867,
+    3.9868942336109194,
+    3.9230327732508172,
+    4.704224295247836,
+    4.623411360672983,
+    3.9946170717604463,
+    3.915622052752283,
+    4.639363183670793,
 ];
+
 /// Tensions held on a fault before the first good step: the tension distribution at home, N.
 pub const HOLD_TENSIONS: [f64; CABLES] = [
-    2.289964692028453e2,
+    228.9964692028453,
     100.0,
-    1.3017054556672946e2,
-    1.861693780021228e2,
-    2.1858941044842018e2,
-    1.0529268565857252e2,
+    130.17054556672946,
+    186.1693780021228,
+    218.58941044842018,
+    105.29268565857252,
     100.0,
-    2.2573342459311118e2,
+    225.73342459311118,
 ];
+
 /// Cable paid out at motor angle zero (unstretched under HOLD_TENSIONS), m.
 pub const UNSTRETCHED_HOME_LENGTHS: [f64; CABLES] = [
-    4.713251369679646e0,
-    3.9829113222886314e0,
-    3.917932778777745e0,
-    4.695482744228708e0,
-    4.613327116127783e0,
-    3.9904154561577228e0,
-    3.9117103424098736e0,
-    4.628914177177174e0,
+    4.713251369679646,
+    3.9829113222886314,
+    3.917932778777745,
+    4.695482744228708,
+    4.613327116127783,
+    3.9904154561577228,
+    3.9117103424098736,
+    4.628914177177174,
 ];
+
 /// 1/EA of the cables, 1/N (0: inextensible): a cable under τ is (1 + τ/EA) times its paid-out length.
-pub const CABLE_COMPLIANCE: f64 = 0.00001;
+pub const CABLE_COMPLIANCE: f64 = 1e-5;
+
 /// Cable length per motor radian, drum_radius / gear_ratio, m/rad.
 pub const LENGTH_PER_MOTOR_RADIAN: f64 = 0.003;
-const MOTOR_RADIANS_PER_LENGTH: f64 = 3.333333333333333e2;
+
+const MOTOR_RADIANS_PER_LENGTH: f64 = 333.3333333333333;
+
 /// Largest motor velocity command, rad/s.
 pub const MAX_MOTOR_VELOCITY: f64 = 600.0;
+
 const TENSION_KP: f64 = 0.003;
+
 const TENSION_KI: f64 = 0.015;
+
 const TENSION_INTEGRAL_LIMIT: f64 = 75.0;
+
 /// z of eq. (9) from the measured tensions (true) or the last set-point (false).
 pub const PREVIOUS_TENSION_MEASURED: bool = false;
+
 /// Cable damping c, N s/m (Kelvin-Voigt: τ = τ_e + c · stretch rate).
 pub const CABLE_DAMPING: f64 = 200.0;
+
 /// Δt EA / c, m: Δt over the elastic-tension lag L c / EA is this over L.
 const STRETCH_FILTER_RATE: f64 = 5.0;
+
 /// Gain L of the disturbance estimate.
 pub const DISTURBANCE_GAIN: f64 = 0.05;
+
 /// How many past tension-loop corrections are still in flight.
-pub const UNSEEN_PERIODS: usize = 18usize;
+pub const UNSEEN_PERIODS: usize = 18;
+
 /// w_a: the part of a correction a periods old the load pins do not show yet.
 pub const UNSEEN_WEIGHTS: [f64; UNSEEN_PERIODS] = [
     1.0,
-    9.44592547967196e-1,
-    6.428745508327189e-1,
-    3.5169086067252076e-1,
-    1.742239052182003e-1,
-    8.155134212859427e-2,
-    3.6797501601963156e-2,
-    1.6182921475261236e-2,
-    6.983413145393413e-3,
-    2.9700557433063324e-3,
-    1.24873375039658e-3,
-    5.201581393365906e-4,
-    2.150152708829678e-4,
-    8.831053313951287e-5,
-    3.6073439365291726e-5,
-    1.4666644742256096e-5,
+    0.944592547967196,
+    0.6428745508327189,
+    0.35169086067252076,
+    0.1742239052182003,
+    0.08155134212859427,
+    0.036797501601963156,
+    0.016182921475261236,
+    0.006983413145393413,
+    0.0029700557433063324,
+    0.00124873375039658,
+    0.0005201581393365906,
+    0.0002150152708829678,
+    0.00008831053313951287,
+    0.000036073439365291726,
+    0.000014666644742256096,
     5.9390122116864674e-6,
     2.396409439442415e-6,
 ];
+
 /// EA of the cables, N: a correction in flight of δl m will add EA δl / l N.
-pub const CABLE_STIFFNESS: f64 = 100000.0;
+pub const CABLE_STIFFNESS: f64 = 1e5;
+
 /// round(actuation delay / Δt): the MPC's state is predicted this many periods ahead.
-pub const PREDICTION_PERIODS: usize = 1usize;
+pub const PREDICTION_PERIODS: usize = 1;
+
 /// Shorter cables are treated as degenerate (the unit vector is undefined), m.
 const MIN_CABLE_LENGTH: f64 = 1e-9;
+
 /// Where a QP variable stands with respect to its bounds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
 pub enum Bound {
@@ -122,6 +156,7 @@ pub enum Bound {
     /// Held at τ_max.
     Upper,
 }
+
 /// How the QP solve ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum QpStatus {
@@ -135,6 +170,7 @@ pub enum QpStatus {
         pivot: u32,
     },
 }
+
 /// How a control period went.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum StepStatus {
@@ -153,6 +189,7 @@ pub enum StepStatus {
     /// Finite inputs so large that the estimated or predicted twist overflowed: hold.
     InputOutOfRange,
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl StepStatus {
     /// True where the step held instead of applying the MPC.
@@ -160,6 +197,7 @@ impl StepStatus {
         !matches!(self, StepStatus::Ok | StepStatus::QpIterationLimit)
     }
 }
+
 /// What the drives and load pins report.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Measurements {
@@ -170,6 +208,7 @@ pub struct Measurements {
     /// Measured cable tensions τ, N.
     pub tensions: [f64; CABLES],
 }
+
 /// Solver diagnostics of one control period.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Diagnostics {
@@ -190,6 +229,7 @@ pub struct Diagnostics {
     /// Gauss-Newton iterations.
     pub fk_iterations: u32,
 }
+
 /// What one control period returns.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepOutput {
@@ -206,6 +246,7 @@ pub struct StepOutput {
     /// Solver diagnostics.
     pub diagnostics: Diagnostics,
 }
+
 /// R(ψ) = Rz(ψ₃)·Ry(ψ₂)·Rx(ψ₁): roll-pitch-yaw about fixed axes.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -219,6 +260,7 @@ fn rotation(pose: &[f64; DOF]) -> [[f64; 3]; 3] {
         [-s2, c2 * s1, c2 * c1],
     ]
 }
+
 /// Cable vectors L_i = A_i − p − R b_i and lever arms R b_i (section II),
 /// with A_i and b_i as literals.
 #[inline(always)]
@@ -312,6 +354,7 @@ fn cable_vectors(
         [arm_0, arm_1, arm_2, arm_3, arm_4, arm_5, arm_6, arm_7],
     )
 }
+
 /// Cable lengths l_i = ‖L_i‖, m.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn cable_lengths(pose: &[f64; DOF]) -> [f64; CABLES] {
@@ -352,11 +395,13 @@ fn cable_lengths(pose: &[f64; DOF]) -> [f64; CABLES] {
         ),
     ]
 }
+
 /// The geometry at one pose.
 #[derive(Clone, Copy)]
 struct Geometry {
     wrench: [[f64; CABLES]; DOF],
 }
+
 /// Inverse kinematics and the wrench matrix W(x) (section II): column i is
 /// [u_i; (R b_i) × u_i], u_i = L_i / l_i. None when a cable has no length.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -478,6 +523,7 @@ fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
     wrench[5][7] = arm[7][0] * unit[1] - arm[7][1] * unit[0];
     Some(Geometry { wrench })
 }
+
 /// S(ψ) (footnote 1): ω = S(ψ) dψ/dt.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -486,6 +532,7 @@ fn angle_rate_map(pose: &[f64; DOF]) -> [[f64; 3]; 3] {
     let (s3, c3) = (libm::sin(pose[5]), libm::cos(pose[5]));
     [[c3 * c2, -s3, 0.0], [s3 * c2, c3, 0.0], [-s2, 0.0, 1.0]]
 }
+
 /// S(ψ)⁻¹: angle rates from the angular velocity. None at pitch ±90°.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -498,6 +545,7 @@ fn angle_rate_inverse(pose: &[f64; DOF]) -> Option<[[f64; 3]; 3]> {
     let k = 1.0 / c2;
     Some([[c3 * k, s3 * k, 0.0], [-s3, c3, 0.0], [c3 * s2 * k, s3 * s2 * k, 1.0]])
 }
+
 /// ∂l/∂x = −Wᵀ S_x with S_x = diag(I₃, S(ψ)) (m × n), using S's zeros.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn length_jacobian(pose: &[f64; DOF], w: &[[f64; CABLES]; DOF]) -> [[f64; DOF]; CABLES] {
@@ -569,6 +617,7 @@ fn length_jacobian(pose: &[f64; DOF], w: &[[f64; CABLES]; DOF]) -> [[f64; DOF]; 
         ],
     ]
 }
+
 /// The twist derivative (eq. 1) split as a = M⁻¹W τ + M⁻¹(g − Cẋ): returns
 /// (M⁻¹W, M⁻¹(g − Cẋ)). None when M cannot be factorised.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -578,6 +627,7 @@ fn accelerations(
     w: &[[f64; CABLES]; DOF],
 ) -> Option<([[f64; CABLES]; DOF], [f64; DOF])> {
     let r = rotation(pose);
+
     // I_c = R I Rᵀ and I_c⁻¹ = R I⁻¹ Rᵀ (I, I⁻¹ literals).
     let inertia: [[f64; 3]; 3] = [
         [
@@ -598,37 +648,37 @@ fn accelerations(
     ];
     let inverse: [[f64; 3]; 3] = [
         [
-            4.545454545454545e-1 * r[0][0] * r[0][0]
-                + 4.545454545454545e-1 * r[0][1] * r[0][1]
-                + 4.545454545454545e-1 * r[0][2] * r[0][2],
-            4.545454545454545e-1 * r[0][0] * r[1][0]
-                + 4.545454545454545e-1 * r[0][1] * r[1][1]
-                + 4.545454545454545e-1 * r[0][2] * r[1][2],
-            4.545454545454545e-1 * r[0][0] * r[2][0]
-                + 4.545454545454545e-1 * r[0][1] * r[2][1]
-                + 4.545454545454545e-1 * r[0][2] * r[2][2],
+            0.4545454545454545 * r[0][0] * r[0][0]
+                + 0.4545454545454545 * r[0][1] * r[0][1]
+                + 0.4545454545454545 * r[0][2] * r[0][2],
+            0.4545454545454545 * r[0][0] * r[1][0]
+                + 0.4545454545454545 * r[0][1] * r[1][1]
+                + 0.4545454545454545 * r[0][2] * r[1][2],
+            0.4545454545454545 * r[0][0] * r[2][0]
+                + 0.4545454545454545 * r[0][1] * r[2][1]
+                + 0.4545454545454545 * r[0][2] * r[2][2],
         ],
         [
-            4.545454545454545e-1 * r[1][0] * r[0][0]
-                + 4.545454545454545e-1 * r[1][1] * r[0][1]
-                + 4.545454545454545e-1 * r[1][2] * r[0][2],
-            4.545454545454545e-1 * r[1][0] * r[1][0]
-                + 4.545454545454545e-1 * r[1][1] * r[1][1]
-                + 4.545454545454545e-1 * r[1][2] * r[1][2],
-            4.545454545454545e-1 * r[1][0] * r[2][0]
-                + 4.545454545454545e-1 * r[1][1] * r[2][1]
-                + 4.545454545454545e-1 * r[1][2] * r[2][2],
+            0.4545454545454545 * r[1][0] * r[0][0]
+                + 0.4545454545454545 * r[1][1] * r[0][1]
+                + 0.4545454545454545 * r[1][2] * r[0][2],
+            0.4545454545454545 * r[1][0] * r[1][0]
+                + 0.4545454545454545 * r[1][1] * r[1][1]
+                + 0.4545454545454545 * r[1][2] * r[1][2],
+            0.4545454545454545 * r[1][0] * r[2][0]
+                + 0.4545454545454545 * r[1][1] * r[2][1]
+                + 0.4545454545454545 * r[1][2] * r[2][2],
         ],
         [
-            4.545454545454545e-1 * r[2][0] * r[0][0]
-                + 4.545454545454545e-1 * r[2][1] * r[0][1]
-                + 4.545454545454545e-1 * r[2][2] * r[0][2],
-            4.545454545454545e-1 * r[2][0] * r[1][0]
-                + 4.545454545454545e-1 * r[2][1] * r[1][1]
-                + 4.545454545454545e-1 * r[2][2] * r[1][2],
-            4.545454545454545e-1 * r[2][0] * r[2][0]
-                + 4.545454545454545e-1 * r[2][1] * r[2][1]
-                + 4.545454545454545e-1 * r[2][2] * r[2][2],
+            0.4545454545454545 * r[2][0] * r[0][0]
+                + 0.4545454545454545 * r[2][1] * r[0][1]
+                + 0.4545454545454545 * r[2][2] * r[0][2],
+            0.4545454545454545 * r[2][0] * r[1][0]
+                + 0.4545454545454545 * r[2][1] * r[1][1]
+                + 0.4545454545454545 * r[2][2] * r[1][2],
+            0.4545454545454545 * r[2][0] * r[2][0]
+                + 0.4545454545454545 * r[2][1] * r[2][1]
+                + 0.4545454545454545 * r[2][2] * r[2][2],
         ],
     ];
     let omega = [twist[3], twist[4], twist[5]];
@@ -637,6 +687,7 @@ fn accelerations(
         inertia[1][0] * omega[0] + inertia[1][1] * omega[1] + inertia[1][2] * omega[2],
         inertia[2][0] * omega[0] + inertia[2][1] * omega[1] + inertia[2][2] * omega[2],
     ];
+
     // C ẋ = [0; ω × I_c ω] and g = [m_p g⃗; 0] for c = 0.
     let gyro = [
         omega[1] * h_omega[2] - omega[2] * h_omega[1],
@@ -652,72 +703,72 @@ fn accelerations(
         -(inverse[2][0] * gyro[0] + inverse[2][1] * gyro[1] + inverse[2][2] * gyro[2]),
     ];
     let mut per_tension = [[0.0; CABLES]; 6];
-    per_tension[0][0] = w[0][0] * 4.3420681270489134e-2;
-    per_tension[1][0] = w[1][0] * 4.3420681270489134e-2;
-    per_tension[2][0] = w[2][0] * 4.3420681270489134e-2;
+    per_tension[0][0] = w[0][0] * 0.043420681270489134;
+    per_tension[1][0] = w[1][0] * 0.043420681270489134;
+    per_tension[2][0] = w[2][0] * 0.043420681270489134;
     per_tension[3][0] = inverse[0][0] * w[3][0] + inverse[0][1] * w[4][0]
         + inverse[0][2] * w[5][0];
     per_tension[4][0] = inverse[1][0] * w[3][0] + inverse[1][1] * w[4][0]
         + inverse[1][2] * w[5][0];
     per_tension[5][0] = inverse[2][0] * w[3][0] + inverse[2][1] * w[4][0]
         + inverse[2][2] * w[5][0];
-    per_tension[0][1] = w[0][1] * 4.3420681270489134e-2;
-    per_tension[1][1] = w[1][1] * 4.3420681270489134e-2;
-    per_tension[2][1] = w[2][1] * 4.3420681270489134e-2;
+    per_tension[0][1] = w[0][1] * 0.043420681270489134;
+    per_tension[1][1] = w[1][1] * 0.043420681270489134;
+    per_tension[2][1] = w[2][1] * 0.043420681270489134;
     per_tension[3][1] = inverse[0][0] * w[3][1] + inverse[0][1] * w[4][1]
         + inverse[0][2] * w[5][1];
     per_tension[4][1] = inverse[1][0] * w[3][1] + inverse[1][1] * w[4][1]
         + inverse[1][2] * w[5][1];
     per_tension[5][1] = inverse[2][0] * w[3][1] + inverse[2][1] * w[4][1]
         + inverse[2][2] * w[5][1];
-    per_tension[0][2] = w[0][2] * 4.3420681270489134e-2;
-    per_tension[1][2] = w[1][2] * 4.3420681270489134e-2;
-    per_tension[2][2] = w[2][2] * 4.3420681270489134e-2;
+    per_tension[0][2] = w[0][2] * 0.043420681270489134;
+    per_tension[1][2] = w[1][2] * 0.043420681270489134;
+    per_tension[2][2] = w[2][2] * 0.043420681270489134;
     per_tension[3][2] = inverse[0][0] * w[3][2] + inverse[0][1] * w[4][2]
         + inverse[0][2] * w[5][2];
     per_tension[4][2] = inverse[1][0] * w[3][2] + inverse[1][1] * w[4][2]
         + inverse[1][2] * w[5][2];
     per_tension[5][2] = inverse[2][0] * w[3][2] + inverse[2][1] * w[4][2]
         + inverse[2][2] * w[5][2];
-    per_tension[0][3] = w[0][3] * 4.3420681270489134e-2;
-    per_tension[1][3] = w[1][3] * 4.3420681270489134e-2;
-    per_tension[2][3] = w[2][3] * 4.3420681270489134e-2;
+    per_tension[0][3] = w[0][3] * 0.043420681270489134;
+    per_tension[1][3] = w[1][3] * 0.043420681270489134;
+    per_tension[2][3] = w[2][3] * 0.043420681270489134;
     per_tension[3][3] = inverse[0][0] * w[3][3] + inverse[0][1] * w[4][3]
         + inverse[0][2] * w[5][3];
     per_tension[4][3] = inverse[1][0] * w[3][3] + inverse[1][1] * w[4][3]
         + inverse[1][2] * w[5][3];
     per_tension[5][3] = inverse[2][0] * w[3][3] + inverse[2][1] * w[4][3]
         + inverse[2][2] * w[5][3];
-    per_tension[0][4] = w[0][4] * 4.3420681270489134e-2;
-    per_tension[1][4] = w[1][4] * 4.3420681270489134e-2;
-    per_tension[2][4] = w[2][4] * 4.3420681270489134e-2;
+    per_tension[0][4] = w[0][4] * 0.043420681270489134;
+    per_tension[1][4] = w[1][4] * 0.043420681270489134;
+    per_tension[2][4] = w[2][4] * 0.043420681270489134;
     per_tension[3][4] = inverse[0][0] * w[3][4] + inverse[0][1] * w[4][4]
         + inverse[0][2] * w[5][4];
     per_tension[4][4] = inverse[1][0] * w[3][4] + inverse[1][1] * w[4][4]
         + inverse[1][2] * w[5][4];
     per_tension[5][4] = inverse[2][0] * w[3][4] + inverse[2][1] * w[4][4]
         + inverse[2][2] * w[5][4];
-    per_tension[0][5] = w[0][5] * 4.3420681270489134e-2;
-    per_tension[1][5] = w[1][5] * 4.3420681270489134e-2;
-    per_tension[2][5] = w[2][5] * 4.3420681270489134e-2;
+    per_tension[0][5] = w[0][5] * 0.043420681270489134;
+    per_tension[1][5] = w[1][5] * 0.043420681270489134;
+    per_tension[2][5] = w[2][5] * 0.043420681270489134;
     per_tension[3][5] = inverse[0][0] * w[3][5] + inverse[0][1] * w[4][5]
         + inverse[0][2] * w[5][5];
     per_tension[4][5] = inverse[1][0] * w[3][5] + inverse[1][1] * w[4][5]
         + inverse[1][2] * w[5][5];
     per_tension[5][5] = inverse[2][0] * w[3][5] + inverse[2][1] * w[4][5]
         + inverse[2][2] * w[5][5];
-    per_tension[0][6] = w[0][6] * 4.3420681270489134e-2;
-    per_tension[1][6] = w[1][6] * 4.3420681270489134e-2;
-    per_tension[2][6] = w[2][6] * 4.3420681270489134e-2;
+    per_tension[0][6] = w[0][6] * 0.043420681270489134;
+    per_tension[1][6] = w[1][6] * 0.043420681270489134;
+    per_tension[2][6] = w[2][6] * 0.043420681270489134;
     per_tension[3][6] = inverse[0][0] * w[3][6] + inverse[0][1] * w[4][6]
         + inverse[0][2] * w[5][6];
     per_tension[4][6] = inverse[1][0] * w[3][6] + inverse[1][1] * w[4][6]
         + inverse[1][2] * w[5][6];
     per_tension[5][6] = inverse[2][0] * w[3][6] + inverse[2][1] * w[4][6]
         + inverse[2][2] * w[5][6];
-    per_tension[0][7] = w[0][7] * 4.3420681270489134e-2;
-    per_tension[1][7] = w[1][7] * 4.3420681270489134e-2;
-    per_tension[2][7] = w[2][7] * 4.3420681270489134e-2;
+    per_tension[0][7] = w[0][7] * 0.043420681270489134;
+    per_tension[1][7] = w[1][7] * 0.043420681270489134;
+    per_tension[2][7] = w[2][7] * 0.043420681270489134;
     per_tension[3][7] = inverse[0][0] * w[3][7] + inverse[0][1] * w[4][7]
         + inverse[0][2] * w[5][7];
     per_tension[4][7] = inverse[1][0] * w[3][7] + inverse[1][1] * w[4][7]
@@ -726,6 +777,7 @@ fn accelerations(
         + inverse[2][2] * w[5][7];
     Some((per_tension, free))
 }
+
 /// The MPC's QP at one state, and what ẋ_MPC needs.
 #[derive(Clone, Copy)]
 struct Prediction {
@@ -738,6 +790,7 @@ struct Prediction {
     /// ν + v_v: the velocity rows of A y + v.
     free_velocity: [f64; DOF],
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Prediction {
     /// All zeros: what [`mpc_qp`] writes into.
@@ -748,6 +801,7 @@ impl Prediction {
         free_velocity: [0.0; DOF],
     };
 }
+
 /// Eqs. 3-11: the discrete model at y = [pose; twist], the condensed
 /// prediction and H_c, d of the QP, in the block structure of A (see the
 /// generator's `emit::prediction`), written into `out`, which must be
@@ -772,6 +826,7 @@ fn mpc_qp(
     let mut t_nu = [0.0; DOF];
     let mut g_p = [[0.0; CABLES]; CABLES];
     let mut g_v = [[0.0; CABLES]; CABLES];
+
     // eq. (3): velocity rows of B and v, B_v = Δt M⁻¹W and v_v = Δt M⁻¹(g − Cẋ)
     let t_inv = angle_rate_inverse(pose)?;
     b_v[0][0] = 0.01 * per_tension[0][0];
@@ -828,6 +883,7 @@ fn mpc_qp(
     b_v[5][6] = 0.01 * per_tension[5][6];
     b_v[5][7] = 0.01 * per_tension[5][7];
     v_v[5] = 0.01 * free_accel[5];
+
     // The state the first set-point acts on (delay_compensation): y ← A y + B τ_acting + v, PREDICTION_PERIODS times, the model held at the measured pose
     let (mut pose, mut twist) = (*pose, *twist);
     for _ in 0..PREDICTION_PERIODS {
@@ -858,9 +914,9 @@ fn mpc_qp(
                 + v_v[5],
         ];
         pose = [
-            pose[0] + 0.01 * (twist[0]),
-            pose[1] + 0.01 * (twist[1]),
-            pose[2] + 0.01 * (twist[2]),
+            pose[0] + 0.01 * twist[0],
+            pose[1] + 0.01 * twist[1],
+            pose[2] + 0.01 * twist[2],
             pose[3] + 0.01 * (t_inv[0][0] * twist[3] + t_inv[0][1] * twist[4]),
             pose[4] + 0.01 * (t_inv[1][0] * twist[3] + t_inv[1][1] * twist[4]),
             pose[5]
@@ -869,36 +925,37 @@ fn mpc_qp(
                         + t_inv[2][2] * twist[5]),
         ];
     }
+
     // eq. (3): pose rows of B and v, P = Δt T B_v and v_p = Δt T v_v, and Tν (T: twist to pose rate)
-    p[0][0] = 0.01 * (b_v[0][0]);
-    p[0][1] = 0.01 * (b_v[0][1]);
-    p[0][2] = 0.01 * (b_v[0][2]);
-    p[0][3] = 0.01 * (b_v[0][3]);
-    p[0][4] = 0.01 * (b_v[0][4]);
-    p[0][5] = 0.01 * (b_v[0][5]);
-    p[0][6] = 0.01 * (b_v[0][6]);
-    p[0][7] = 0.01 * (b_v[0][7]);
-    v_p[0] = 0.01 * (v_v[0]);
+    p[0][0] = 0.01 * b_v[0][0];
+    p[0][1] = 0.01 * b_v[0][1];
+    p[0][2] = 0.01 * b_v[0][2];
+    p[0][3] = 0.01 * b_v[0][3];
+    p[0][4] = 0.01 * b_v[0][4];
+    p[0][5] = 0.01 * b_v[0][5];
+    p[0][6] = 0.01 * b_v[0][6];
+    p[0][7] = 0.01 * b_v[0][7];
+    v_p[0] = 0.01 * v_v[0];
     t_nu[0] = twist[0];
-    p[1][0] = 0.01 * (b_v[1][0]);
-    p[1][1] = 0.01 * (b_v[1][1]);
-    p[1][2] = 0.01 * (b_v[1][2]);
-    p[1][3] = 0.01 * (b_v[1][3]);
-    p[1][4] = 0.01 * (b_v[1][4]);
-    p[1][5] = 0.01 * (b_v[1][5]);
-    p[1][6] = 0.01 * (b_v[1][6]);
-    p[1][7] = 0.01 * (b_v[1][7]);
-    v_p[1] = 0.01 * (v_v[1]);
+    p[1][0] = 0.01 * b_v[1][0];
+    p[1][1] = 0.01 * b_v[1][1];
+    p[1][2] = 0.01 * b_v[1][2];
+    p[1][3] = 0.01 * b_v[1][3];
+    p[1][4] = 0.01 * b_v[1][4];
+    p[1][5] = 0.01 * b_v[1][5];
+    p[1][6] = 0.01 * b_v[1][6];
+    p[1][7] = 0.01 * b_v[1][7];
+    v_p[1] = 0.01 * v_v[1];
     t_nu[1] = twist[1];
-    p[2][0] = 0.01 * (b_v[2][0]);
-    p[2][1] = 0.01 * (b_v[2][1]);
-    p[2][2] = 0.01 * (b_v[2][2]);
-    p[2][3] = 0.01 * (b_v[2][3]);
-    p[2][4] = 0.01 * (b_v[2][4]);
-    p[2][5] = 0.01 * (b_v[2][5]);
-    p[2][6] = 0.01 * (b_v[2][6]);
-    p[2][7] = 0.01 * (b_v[2][7]);
-    v_p[2] = 0.01 * (v_v[2]);
+    p[2][0] = 0.01 * b_v[2][0];
+    p[2][1] = 0.01 * b_v[2][1];
+    p[2][2] = 0.01 * b_v[2][2];
+    p[2][3] = 0.01 * b_v[2][3];
+    p[2][4] = 0.01 * b_v[2][4];
+    p[2][5] = 0.01 * b_v[2][5];
+    p[2][6] = 0.01 * b_v[2][6];
+    p[2][7] = 0.01 * b_v[2][7];
+    v_p[2] = 0.01 * v_v[2];
     t_nu[2] = twist[2];
     p[3][0] = 0.01 * (t_inv[0][0] * b_v[3][0] + t_inv[0][1] * b_v[4][0]);
     p[3][1] = 0.01 * (t_inv[0][0] * b_v[3][1] + t_inv[0][1] * b_v[4][1]);
@@ -938,6 +995,7 @@ fn mpc_qp(
         * (t_inv[2][0] * b_v[3][7] + t_inv[2][1] * b_v[4][7] + t_inv[2][2] * b_v[5][7]);
     v_p[5] = 0.01 * (t_inv[2][0] * v_v[3] + t_inv[2][1] * v_v[4] + t_inv[2][2] * v_v[5]);
     t_nu[5] = t_inv[2][0] * twist[3] + t_inv[2][1] * twist[4] + t_inv[2][2] * twist[5];
+
     // eq. (4) with U = 0, minus Y_d: the free response's error e_k = D_k y + F_k − y_d,k
     let e_pose_1: [f64; DOF] = [
         pose[0] + 0.01 * t_nu[0] + v_p[0] - reference[0][0],
@@ -1035,24 +1093,25 @@ fn mpc_qp(
         twist[4] + 6.0 * v_v[4] - reference[5][10],
         twist[5] + 6.0 * v_v[5] - reference[5][11],
     ];
+
     // eqs. (5), (11): K_Y-weighted error sums of each input block j, Σ_k α_kj e_k^p and Σ_k β_kj e_k^v
     let s_pose_0: [f64; DOF] = [
-        20000000.0
+        2e7
             * (e_pose_1[0] + 2.0 * e_pose_2[0] + 3.0 * e_pose_3[0] + 4.0 * e_pose_4[0]
                 + 5.0 * e_pose_5[0] + 6.0 * e_pose_6[0]),
-        20000000.0
+        2e7
             * (e_pose_1[1] + 2.0 * e_pose_2[1] + 3.0 * e_pose_3[1] + 4.0 * e_pose_4[1]
                 + 5.0 * e_pose_5[1] + 6.0 * e_pose_6[1]),
-        33000000.0
+        3.3e7
             * (e_pose_1[2] + 2.0 * e_pose_2[2] + 3.0 * e_pose_3[2] + 4.0 * e_pose_4[2]
                 + 5.0 * e_pose_5[2] + 6.0 * e_pose_6[2]),
-        20000000.0
+        2e7
             * (e_pose_1[3] + 2.0 * e_pose_2[3] + 3.0 * e_pose_3[3] + 4.0 * e_pose_4[3]
                 + 5.0 * e_pose_5[3] + 6.0 * e_pose_6[3]),
-        20000000.0
+        2e7
             * (e_pose_1[4] + 2.0 * e_pose_2[4] + 3.0 * e_pose_3[4] + 4.0 * e_pose_4[4]
                 + 5.0 * e_pose_5[4] + 6.0 * e_pose_6[4]),
-        20000000.0
+        2e7
             * (e_pose_1[5] + 2.0 * e_pose_2[5] + 3.0 * e_pose_3[5] + 4.0 * e_pose_4[5]
                 + 5.0 * e_pose_5[5] + 6.0 * e_pose_6[5]),
     ];
@@ -1077,22 +1136,22 @@ fn mpc_qp(
                 + e_vel_6[5]),
     ];
     let s_pose_1: [f64; DOF] = [
-        20000000.0
+        2e7
             * (e_pose_2[0] + 2.0 * e_pose_3[0] + 3.0 * e_pose_4[0] + 4.0 * e_pose_5[0]
                 + 5.0 * e_pose_6[0]),
-        20000000.0
+        2e7
             * (e_pose_2[1] + 2.0 * e_pose_3[1] + 3.0 * e_pose_4[1] + 4.0 * e_pose_5[1]
                 + 5.0 * e_pose_6[1]),
-        33000000.0
+        3.3e7
             * (e_pose_2[2] + 2.0 * e_pose_3[2] + 3.0 * e_pose_4[2] + 4.0 * e_pose_5[2]
                 + 5.0 * e_pose_6[2]),
-        20000000.0
+        2e7
             * (e_pose_2[3] + 2.0 * e_pose_3[3] + 3.0 * e_pose_4[3] + 4.0 * e_pose_5[3]
                 + 5.0 * e_pose_6[3]),
-        20000000.0
+        2e7
             * (e_pose_2[4] + 2.0 * e_pose_3[4] + 3.0 * e_pose_4[4] + 4.0 * e_pose_5[4]
                 + 5.0 * e_pose_6[4]),
-        20000000.0
+        2e7
             * (e_pose_2[5] + 2.0 * e_pose_3[5] + 3.0 * e_pose_4[5] + 4.0 * e_pose_5[5]
                 + 5.0 * e_pose_6[5]),
     ];
@@ -1105,18 +1164,13 @@ fn mpc_qp(
         2500.0 * (e_vel_2[5] + e_vel_3[5] + e_vel_4[5] + e_vel_5[5] + e_vel_6[5]),
     ];
     let s_pose_2: [f64; DOF] = [
-        20000000.0
-            * (e_pose_3[0] + 3.0 * e_pose_4[0] + 6.0 * e_pose_5[0] + 10.0 * e_pose_6[0]),
-        20000000.0
-            * (e_pose_3[1] + 3.0 * e_pose_4[1] + 6.0 * e_pose_5[1] + 10.0 * e_pose_6[1]),
-        33000000.0
+        2e7 * (e_pose_3[0] + 3.0 * e_pose_4[0] + 6.0 * e_pose_5[0] + 10.0 * e_pose_6[0]),
+        2e7 * (e_pose_3[1] + 3.0 * e_pose_4[1] + 6.0 * e_pose_5[1] + 10.0 * e_pose_6[1]),
+        3.3e7
             * (e_pose_3[2] + 3.0 * e_pose_4[2] + 6.0 * e_pose_5[2] + 10.0 * e_pose_6[2]),
-        20000000.0
-            * (e_pose_3[3] + 3.0 * e_pose_4[3] + 6.0 * e_pose_5[3] + 10.0 * e_pose_6[3]),
-        20000000.0
-            * (e_pose_3[4] + 3.0 * e_pose_4[4] + 6.0 * e_pose_5[4] + 10.0 * e_pose_6[4]),
-        20000000.0
-            * (e_pose_3[5] + 3.0 * e_pose_4[5] + 6.0 * e_pose_5[5] + 10.0 * e_pose_6[5]),
+        2e7 * (e_pose_3[3] + 3.0 * e_pose_4[3] + 6.0 * e_pose_5[3] + 10.0 * e_pose_6[3]),
+        2e7 * (e_pose_3[4] + 3.0 * e_pose_4[4] + 6.0 * e_pose_5[4] + 10.0 * e_pose_6[4]),
+        2e7 * (e_pose_3[5] + 3.0 * e_pose_4[5] + 6.0 * e_pose_5[5] + 10.0 * e_pose_6[5]),
     ];
     let s_vel_2: [f64; DOF] = [
         700.0 * (e_vel_3[0] + 2.0 * e_vel_4[0] + 3.0 * e_vel_5[0] + 4.0 * e_vel_6[0]),
@@ -1126,6 +1180,7 @@ fn mpc_qp(
         2500.0 * (e_vel_3[4] + 2.0 * e_vel_4[4] + 3.0 * e_vel_5[4] + 4.0 * e_vel_6[4]),
         2500.0 * (e_vel_3[5] + 2.0 * e_vel_4[5] + 3.0 * e_vel_5[5] + 4.0 * e_vel_6[5]),
     ];
+
     // eq. (11): d = Eᵀ K_Y (D y + F − Y_d) − k_Δu Qᵀ z
     gradient[0] = p[0][0] * s_pose_0[0] + b_v[0][0] * s_vel_0[0] + p[1][0] * s_pose_0[1]
         + b_v[1][0] * s_vel_0[1] + p[2][0] * s_pose_0[2] + b_v[2][0] * s_vel_0[2]
@@ -1232,219 +1287,219 @@ fn mpc_qp(
         + p[3][7] * s_pose_2[3] + b_v[3][7] * s_vel_2[3] + p[4][7] * s_pose_2[4]
         + b_v[4][7] * s_vel_2[4] + p[5][7] * s_pose_2[5] + b_v[5][7] * s_vel_2[5];
     // eq. (11): Gram matrices G_P = Pᵀ diag(w_p) P and G_V = B_vᵀ diag(w_v) B_v
-    g_p[0][0] = 20000000.0 * p[0][0] * p[0][0] + 20000000.0 * p[1][0] * p[1][0]
-        + 33000000.0 * p[2][0] * p[2][0] + 20000000.0 * p[3][0] * p[3][0]
-        + 20000000.0 * p[4][0] * p[4][0] + 20000000.0 * p[5][0] * p[5][0];
+    g_p[0][0] = 2e7 * p[0][0] * p[0][0] + 2e7 * p[1][0] * p[1][0]
+        + 3.3e7 * p[2][0] * p[2][0] + 2e7 * p[3][0] * p[3][0] + 2e7 * p[4][0] * p[4][0]
+        + 2e7 * p[5][0] * p[5][0];
     g_v[0][0] = 700.0 * b_v[0][0] * b_v[0][0] + 3100.0 * b_v[1][0] * b_v[1][0]
         + 6800.0 * b_v[2][0] * b_v[2][0] + 2500.0 * b_v[3][0] * b_v[3][0]
         + 2500.0 * b_v[4][0] * b_v[4][0] + 2500.0 * b_v[5][0] * b_v[5][0];
-    g_p[0][1] = 20000000.0 * p[0][0] * p[0][1] + 20000000.0 * p[1][0] * p[1][1]
-        + 33000000.0 * p[2][0] * p[2][1] + 20000000.0 * p[3][0] * p[3][1]
-        + 20000000.0 * p[4][0] * p[4][1] + 20000000.0 * p[5][0] * p[5][1];
+    g_p[0][1] = 2e7 * p[0][0] * p[0][1] + 2e7 * p[1][0] * p[1][1]
+        + 3.3e7 * p[2][0] * p[2][1] + 2e7 * p[3][0] * p[3][1] + 2e7 * p[4][0] * p[4][1]
+        + 2e7 * p[5][0] * p[5][1];
     g_v[0][1] = 700.0 * b_v[0][0] * b_v[0][1] + 3100.0 * b_v[1][0] * b_v[1][1]
         + 6800.0 * b_v[2][0] * b_v[2][1] + 2500.0 * b_v[3][0] * b_v[3][1]
         + 2500.0 * b_v[4][0] * b_v[4][1] + 2500.0 * b_v[5][0] * b_v[5][1];
-    g_p[0][2] = 20000000.0 * p[0][0] * p[0][2] + 20000000.0 * p[1][0] * p[1][2]
-        + 33000000.0 * p[2][0] * p[2][2] + 20000000.0 * p[3][0] * p[3][2]
-        + 20000000.0 * p[4][0] * p[4][2] + 20000000.0 * p[5][0] * p[5][2];
+    g_p[0][2] = 2e7 * p[0][0] * p[0][2] + 2e7 * p[1][0] * p[1][2]
+        + 3.3e7 * p[2][0] * p[2][2] + 2e7 * p[3][0] * p[3][2] + 2e7 * p[4][0] * p[4][2]
+        + 2e7 * p[5][0] * p[5][2];
     g_v[0][2] = 700.0 * b_v[0][0] * b_v[0][2] + 3100.0 * b_v[1][0] * b_v[1][2]
         + 6800.0 * b_v[2][0] * b_v[2][2] + 2500.0 * b_v[3][0] * b_v[3][2]
         + 2500.0 * b_v[4][0] * b_v[4][2] + 2500.0 * b_v[5][0] * b_v[5][2];
-    g_p[0][3] = 20000000.0 * p[0][0] * p[0][3] + 20000000.0 * p[1][0] * p[1][3]
-        + 33000000.0 * p[2][0] * p[2][3] + 20000000.0 * p[3][0] * p[3][3]
-        + 20000000.0 * p[4][0] * p[4][3] + 20000000.0 * p[5][0] * p[5][3];
+    g_p[0][3] = 2e7 * p[0][0] * p[0][3] + 2e7 * p[1][0] * p[1][3]
+        + 3.3e7 * p[2][0] * p[2][3] + 2e7 * p[3][0] * p[3][3] + 2e7 * p[4][0] * p[4][3]
+        + 2e7 * p[5][0] * p[5][3];
     g_v[0][3] = 700.0 * b_v[0][0] * b_v[0][3] + 3100.0 * b_v[1][0] * b_v[1][3]
         + 6800.0 * b_v[2][0] * b_v[2][3] + 2500.0 * b_v[3][0] * b_v[3][3]
         + 2500.0 * b_v[4][0] * b_v[4][3] + 2500.0 * b_v[5][0] * b_v[5][3];
-    g_p[0][4] = 20000000.0 * p[0][0] * p[0][4] + 20000000.0 * p[1][0] * p[1][4]
-        + 33000000.0 * p[2][0] * p[2][4] + 20000000.0 * p[3][0] * p[3][4]
-        + 20000000.0 * p[4][0] * p[4][4] + 20000000.0 * p[5][0] * p[5][4];
+    g_p[0][4] = 2e7 * p[0][0] * p[0][4] + 2e7 * p[1][0] * p[1][4]
+        + 3.3e7 * p[2][0] * p[2][4] + 2e7 * p[3][0] * p[3][4] + 2e7 * p[4][0] * p[4][4]
+        + 2e7 * p[5][0] * p[5][4];
     g_v[0][4] = 700.0 * b_v[0][0] * b_v[0][4] + 3100.0 * b_v[1][0] * b_v[1][4]
         + 6800.0 * b_v[2][0] * b_v[2][4] + 2500.0 * b_v[3][0] * b_v[3][4]
         + 2500.0 * b_v[4][0] * b_v[4][4] + 2500.0 * b_v[5][0] * b_v[5][4];
-    g_p[0][5] = 20000000.0 * p[0][0] * p[0][5] + 20000000.0 * p[1][0] * p[1][5]
-        + 33000000.0 * p[2][0] * p[2][5] + 20000000.0 * p[3][0] * p[3][5]
-        + 20000000.0 * p[4][0] * p[4][5] + 20000000.0 * p[5][0] * p[5][5];
+    g_p[0][5] = 2e7 * p[0][0] * p[0][5] + 2e7 * p[1][0] * p[1][5]
+        + 3.3e7 * p[2][0] * p[2][5] + 2e7 * p[3][0] * p[3][5] + 2e7 * p[4][0] * p[4][5]
+        + 2e7 * p[5][0] * p[5][5];
     g_v[0][5] = 700.0 * b_v[0][0] * b_v[0][5] + 3100.0 * b_v[1][0] * b_v[1][5]
         + 6800.0 * b_v[2][0] * b_v[2][5] + 2500.0 * b_v[3][0] * b_v[3][5]
         + 2500.0 * b_v[4][0] * b_v[4][5] + 2500.0 * b_v[5][0] * b_v[5][5];
-    g_p[0][6] = 20000000.0 * p[0][0] * p[0][6] + 20000000.0 * p[1][0] * p[1][6]
-        + 33000000.0 * p[2][0] * p[2][6] + 20000000.0 * p[3][0] * p[3][6]
-        + 20000000.0 * p[4][0] * p[4][6] + 20000000.0 * p[5][0] * p[5][6];
+    g_p[0][6] = 2e7 * p[0][0] * p[0][6] + 2e7 * p[1][0] * p[1][6]
+        + 3.3e7 * p[2][0] * p[2][6] + 2e7 * p[3][0] * p[3][6] + 2e7 * p[4][0] * p[4][6]
+        + 2e7 * p[5][0] * p[5][6];
     g_v[0][6] = 700.0 * b_v[0][0] * b_v[0][6] + 3100.0 * b_v[1][0] * b_v[1][6]
         + 6800.0 * b_v[2][0] * b_v[2][6] + 2500.0 * b_v[3][0] * b_v[3][6]
         + 2500.0 * b_v[4][0] * b_v[4][6] + 2500.0 * b_v[5][0] * b_v[5][6];
-    g_p[0][7] = 20000000.0 * p[0][0] * p[0][7] + 20000000.0 * p[1][0] * p[1][7]
-        + 33000000.0 * p[2][0] * p[2][7] + 20000000.0 * p[3][0] * p[3][7]
-        + 20000000.0 * p[4][0] * p[4][7] + 20000000.0 * p[5][0] * p[5][7];
+    g_p[0][7] = 2e7 * p[0][0] * p[0][7] + 2e7 * p[1][0] * p[1][7]
+        + 3.3e7 * p[2][0] * p[2][7] + 2e7 * p[3][0] * p[3][7] + 2e7 * p[4][0] * p[4][7]
+        + 2e7 * p[5][0] * p[5][7];
     g_v[0][7] = 700.0 * b_v[0][0] * b_v[0][7] + 3100.0 * b_v[1][0] * b_v[1][7]
         + 6800.0 * b_v[2][0] * b_v[2][7] + 2500.0 * b_v[3][0] * b_v[3][7]
         + 2500.0 * b_v[4][0] * b_v[4][7] + 2500.0 * b_v[5][0] * b_v[5][7];
-    g_p[1][1] = 20000000.0 * p[0][1] * p[0][1] + 20000000.0 * p[1][1] * p[1][1]
-        + 33000000.0 * p[2][1] * p[2][1] + 20000000.0 * p[3][1] * p[3][1]
-        + 20000000.0 * p[4][1] * p[4][1] + 20000000.0 * p[5][1] * p[5][1];
+    g_p[1][1] = 2e7 * p[0][1] * p[0][1] + 2e7 * p[1][1] * p[1][1]
+        + 3.3e7 * p[2][1] * p[2][1] + 2e7 * p[3][1] * p[3][1] + 2e7 * p[4][1] * p[4][1]
+        + 2e7 * p[5][1] * p[5][1];
     g_v[1][1] = 700.0 * b_v[0][1] * b_v[0][1] + 3100.0 * b_v[1][1] * b_v[1][1]
         + 6800.0 * b_v[2][1] * b_v[2][1] + 2500.0 * b_v[3][1] * b_v[3][1]
         + 2500.0 * b_v[4][1] * b_v[4][1] + 2500.0 * b_v[5][1] * b_v[5][1];
-    g_p[1][2] = 20000000.0 * p[0][1] * p[0][2] + 20000000.0 * p[1][1] * p[1][2]
-        + 33000000.0 * p[2][1] * p[2][2] + 20000000.0 * p[3][1] * p[3][2]
-        + 20000000.0 * p[4][1] * p[4][2] + 20000000.0 * p[5][1] * p[5][2];
+    g_p[1][2] = 2e7 * p[0][1] * p[0][2] + 2e7 * p[1][1] * p[1][2]
+        + 3.3e7 * p[2][1] * p[2][2] + 2e7 * p[3][1] * p[3][2] + 2e7 * p[4][1] * p[4][2]
+        + 2e7 * p[5][1] * p[5][2];
     g_v[1][2] = 700.0 * b_v[0][1] * b_v[0][2] + 3100.0 * b_v[1][1] * b_v[1][2]
         + 6800.0 * b_v[2][1] * b_v[2][2] + 2500.0 * b_v[3][1] * b_v[3][2]
         + 2500.0 * b_v[4][1] * b_v[4][2] + 2500.0 * b_v[5][1] * b_v[5][2];
-    g_p[1][3] = 20000000.0 * p[0][1] * p[0][3] + 20000000.0 * p[1][1] * p[1][3]
-        + 33000000.0 * p[2][1] * p[2][3] + 20000000.0 * p[3][1] * p[3][3]
-        + 20000000.0 * p[4][1] * p[4][3] + 20000000.0 * p[5][1] * p[5][3];
+    g_p[1][3] = 2e7 * p[0][1] * p[0][3] + 2e7 * p[1][1] * p[1][3]
+        + 3.3e7 * p[2][1] * p[2][3] + 2e7 * p[3][1] * p[3][3] + 2e7 * p[4][1] * p[4][3]
+        + 2e7 * p[5][1] * p[5][3];
     g_v[1][3] = 700.0 * b_v[0][1] * b_v[0][3] + 3100.0 * b_v[1][1] * b_v[1][3]
         + 6800.0 * b_v[2][1] * b_v[2][3] + 2500.0 * b_v[3][1] * b_v[3][3]
         + 2500.0 * b_v[4][1] * b_v[4][3] + 2500.0 * b_v[5][1] * b_v[5][3];
-    g_p[1][4] = 20000000.0 * p[0][1] * p[0][4] + 20000000.0 * p[1][1] * p[1][4]
-        + 33000000.0 * p[2][1] * p[2][4] + 20000000.0 * p[3][1] * p[3][4]
-        + 20000000.0 * p[4][1] * p[4][4] + 20000000.0 * p[5][1] * p[5][4];
+    g_p[1][4] = 2e7 * p[0][1] * p[0][4] + 2e7 * p[1][1] * p[1][4]
+        + 3.3e7 * p[2][1] * p[2][4] + 2e7 * p[3][1] * p[3][4] + 2e7 * p[4][1] * p[4][4]
+        + 2e7 * p[5][1] * p[5][4];
     g_v[1][4] = 700.0 * b_v[0][1] * b_v[0][4] + 3100.0 * b_v[1][1] * b_v[1][4]
         + 6800.0 * b_v[2][1] * b_v[2][4] + 2500.0 * b_v[3][1] * b_v[3][4]
         + 2500.0 * b_v[4][1] * b_v[4][4] + 2500.0 * b_v[5][1] * b_v[5][4];
-    g_p[1][5] = 20000000.0 * p[0][1] * p[0][5] + 20000000.0 * p[1][1] * p[1][5]
-        + 33000000.0 * p[2][1] * p[2][5] + 20000000.0 * p[3][1] * p[3][5]
-        + 20000000.0 * p[4][1] * p[4][5] + 20000000.0 * p[5][1] * p[5][5];
+    g_p[1][5] = 2e7 * p[0][1] * p[0][5] + 2e7 * p[1][1] * p[1][5]
+        + 3.3e7 * p[2][1] * p[2][5] + 2e7 * p[3][1] * p[3][5] + 2e7 * p[4][1] * p[4][5]
+        + 2e7 * p[5][1] * p[5][5];
     g_v[1][5] = 700.0 * b_v[0][1] * b_v[0][5] + 3100.0 * b_v[1][1] * b_v[1][5]
         + 6800.0 * b_v[2][1] * b_v[2][5] + 2500.0 * b_v[3][1] * b_v[3][5]
         + 2500.0 * b_v[4][1] * b_v[4][5] + 2500.0 * b_v[5][1] * b_v[5][5];
-    g_p[1][6] = 20000000.0 * p[0][1] * p[0][6] + 20000000.0 * p[1][1] * p[1][6]
-        + 33000000.0 * p[2][1] * p[2][6] + 20000000.0 * p[3][1] * p[3][6]
-        + 20000000.0 * p[4][1] * p[4][6] + 20000000.0 * p[5][1] * p[5][6];
+    g_p[1][6] = 2e7 * p[0][1] * p[0][6] + 2e7 * p[1][1] * p[1][6]
+        + 3.3e7 * p[2][1] * p[2][6] + 2e7 * p[3][1] * p[3][6] + 2e7 * p[4][1] * p[4][6]
+        + 2e7 * p[5][1] * p[5][6];
     g_v[1][6] = 700.0 * b_v[0][1] * b_v[0][6] + 3100.0 * b_v[1][1] * b_v[1][6]
         + 6800.0 * b_v[2][1] * b_v[2][6] + 2500.0 * b_v[3][1] * b_v[3][6]
         + 2500.0 * b_v[4][1] * b_v[4][6] + 2500.0 * b_v[5][1] * b_v[5][6];
-    g_p[1][7] = 20000000.0 * p[0][1] * p[0][7] + 20000000.0 * p[1][1] * p[1][7]
-        + 33000000.0 * p[2][1] * p[2][7] + 20000000.0 * p[3][1] * p[3][7]
-        + 20000000.0 * p[4][1] * p[4][7] + 20000000.0 * p[5][1] * p[5][7];
+    g_p[1][7] = 2e7 * p[0][1] * p[0][7] + 2e7 * p[1][1] * p[1][7]
+        + 3.3e7 * p[2][1] * p[2][7] + 2e7 * p[3][1] * p[3][7] + 2e7 * p[4][1] * p[4][7]
+        + 2e7 * p[5][1] * p[5][7];
     g_v[1][7] = 700.0 * b_v[0][1] * b_v[0][7] + 3100.0 * b_v[1][1] * b_v[1][7]
         + 6800.0 * b_v[2][1] * b_v[2][7] + 2500.0 * b_v[3][1] * b_v[3][7]
         + 2500.0 * b_v[4][1] * b_v[4][7] + 2500.0 * b_v[5][1] * b_v[5][7];
-    g_p[2][2] = 20000000.0 * p[0][2] * p[0][2] + 20000000.0 * p[1][2] * p[1][2]
-        + 33000000.0 * p[2][2] * p[2][2] + 20000000.0 * p[3][2] * p[3][2]
-        + 20000000.0 * p[4][2] * p[4][2] + 20000000.0 * p[5][2] * p[5][2];
+    g_p[2][2] = 2e7 * p[0][2] * p[0][2] + 2e7 * p[1][2] * p[1][2]
+        + 3.3e7 * p[2][2] * p[2][2] + 2e7 * p[3][2] * p[3][2] + 2e7 * p[4][2] * p[4][2]
+        + 2e7 * p[5][2] * p[5][2];
     g_v[2][2] = 700.0 * b_v[0][2] * b_v[0][2] + 3100.0 * b_v[1][2] * b_v[1][2]
         + 6800.0 * b_v[2][2] * b_v[2][2] + 2500.0 * b_v[3][2] * b_v[3][2]
         + 2500.0 * b_v[4][2] * b_v[4][2] + 2500.0 * b_v[5][2] * b_v[5][2];
-    g_p[2][3] = 20000000.0 * p[0][2] * p[0][3] + 20000000.0 * p[1][2] * p[1][3]
-        + 33000000.0 * p[2][2] * p[2][3] + 20000000.0 * p[3][2] * p[3][3]
-        + 20000000.0 * p[4][2] * p[4][3] + 20000000.0 * p[5][2] * p[5][3];
+    g_p[2][3] = 2e7 * p[0][2] * p[0][3] + 2e7 * p[1][2] * p[1][3]
+        + 3.3e7 * p[2][2] * p[2][3] + 2e7 * p[3][2] * p[3][3] + 2e7 * p[4][2] * p[4][3]
+        + 2e7 * p[5][2] * p[5][3];
     g_v[2][3] = 700.0 * b_v[0][2] * b_v[0][3] + 3100.0 * b_v[1][2] * b_v[1][3]
         + 6800.0 * b_v[2][2] * b_v[2][3] + 2500.0 * b_v[3][2] * b_v[3][3]
         + 2500.0 * b_v[4][2] * b_v[4][3] + 2500.0 * b_v[5][2] * b_v[5][3];
-    g_p[2][4] = 20000000.0 * p[0][2] * p[0][4] + 20000000.0 * p[1][2] * p[1][4]
-        + 33000000.0 * p[2][2] * p[2][4] + 20000000.0 * p[3][2] * p[3][4]
-        + 20000000.0 * p[4][2] * p[4][4] + 20000000.0 * p[5][2] * p[5][4];
+    g_p[2][4] = 2e7 * p[0][2] * p[0][4] + 2e7 * p[1][2] * p[1][4]
+        + 3.3e7 * p[2][2] * p[2][4] + 2e7 * p[3][2] * p[3][4] + 2e7 * p[4][2] * p[4][4]
+        + 2e7 * p[5][2] * p[5][4];
     g_v[2][4] = 700.0 * b_v[0][2] * b_v[0][4] + 3100.0 * b_v[1][2] * b_v[1][4]
         + 6800.0 * b_v[2][2] * b_v[2][4] + 2500.0 * b_v[3][2] * b_v[3][4]
         + 2500.0 * b_v[4][2] * b_v[4][4] + 2500.0 * b_v[5][2] * b_v[5][4];
-    g_p[2][5] = 20000000.0 * p[0][2] * p[0][5] + 20000000.0 * p[1][2] * p[1][5]
-        + 33000000.0 * p[2][2] * p[2][5] + 20000000.0 * p[3][2] * p[3][5]
-        + 20000000.0 * p[4][2] * p[4][5] + 20000000.0 * p[5][2] * p[5][5];
+    g_p[2][5] = 2e7 * p[0][2] * p[0][5] + 2e7 * p[1][2] * p[1][5]
+        + 3.3e7 * p[2][2] * p[2][5] + 2e7 * p[3][2] * p[3][5] + 2e7 * p[4][2] * p[4][5]
+        + 2e7 * p[5][2] * p[5][5];
     g_v[2][5] = 700.0 * b_v[0][2] * b_v[0][5] + 3100.0 * b_v[1][2] * b_v[1][5]
         + 6800.0 * b_v[2][2] * b_v[2][5] + 2500.0 * b_v[3][2] * b_v[3][5]
         + 2500.0 * b_v[4][2] * b_v[4][5] + 2500.0 * b_v[5][2] * b_v[5][5];
-    g_p[2][6] = 20000000.0 * p[0][2] * p[0][6] + 20000000.0 * p[1][2] * p[1][6]
-        + 33000000.0 * p[2][2] * p[2][6] + 20000000.0 * p[3][2] * p[3][6]
-        + 20000000.0 * p[4][2] * p[4][6] + 20000000.0 * p[5][2] * p[5][6];
+    g_p[2][6] = 2e7 * p[0][2] * p[0][6] + 2e7 * p[1][2] * p[1][6]
+        + 3.3e7 * p[2][2] * p[2][6] + 2e7 * p[3][2] * p[3][6] + 2e7 * p[4][2] * p[4][6]
+        + 2e7 * p[5][2] * p[5][6];
     g_v[2][6] = 700.0 * b_v[0][2] * b_v[0][6] + 3100.0 * b_v[1][2] * b_v[1][6]
         + 6800.0 * b_v[2][2] * b_v[2][6] + 2500.0 * b_v[3][2] * b_v[3][6]
         + 2500.0 * b_v[4][2] * b_v[4][6] + 2500.0 * b_v[5][2] * b_v[5][6];
-    g_p[2][7] = 20000000.0 * p[0][2] * p[0][7] + 20000000.0 * p[1][2] * p[1][7]
-        + 33000000.0 * p[2][2] * p[2][7] + 20000000.0 * p[3][2] * p[3][7]
-        + 20000000.0 * p[4][2] * p[4][7] + 20000000.0 * p[5][2] * p[5][7];
+    g_p[2][7] = 2e7 * p[0][2] * p[0][7] + 2e7 * p[1][2] * p[1][7]
+        + 3.3e7 * p[2][2] * p[2][7] + 2e7 * p[3][2] * p[3][7] + 2e7 * p[4][2] * p[4][7]
+        + 2e7 * p[5][2] * p[5][7];
     g_v[2][7] = 700.0 * b_v[0][2] * b_v[0][7] + 3100.0 * b_v[1][2] * b_v[1][7]
         + 6800.0 * b_v[2][2] * b_v[2][7] + 2500.0 * b_v[3][2] * b_v[3][7]
         + 2500.0 * b_v[4][2] * b_v[4][7] + 2500.0 * b_v[5][2] * b_v[5][7];
-    g_p[3][3] = 20000000.0 * p[0][3] * p[0][3] + 20000000.0 * p[1][3] * p[1][3]
-        + 33000000.0 * p[2][3] * p[2][3] + 20000000.0 * p[3][3] * p[3][3]
-        + 20000000.0 * p[4][3] * p[4][3] + 20000000.0 * p[5][3] * p[5][3];
+    g_p[3][3] = 2e7 * p[0][3] * p[0][3] + 2e7 * p[1][3] * p[1][3]
+        + 3.3e7 * p[2][3] * p[2][3] + 2e7 * p[3][3] * p[3][3] + 2e7 * p[4][3] * p[4][3]
+        + 2e7 * p[5][3] * p[5][3];
     g_v[3][3] = 700.0 * b_v[0][3] * b_v[0][3] + 3100.0 * b_v[1][3] * b_v[1][3]
         + 6800.0 * b_v[2][3] * b_v[2][3] + 2500.0 * b_v[3][3] * b_v[3][3]
         + 2500.0 * b_v[4][3] * b_v[4][3] + 2500.0 * b_v[5][3] * b_v[5][3];
-    g_p[3][4] = 20000000.0 * p[0][3] * p[0][4] + 20000000.0 * p[1][3] * p[1][4]
-        + 33000000.0 * p[2][3] * p[2][4] + 20000000.0 * p[3][3] * p[3][4]
-        + 20000000.0 * p[4][3] * p[4][4] + 20000000.0 * p[5][3] * p[5][4];
+    g_p[3][4] = 2e7 * p[0][3] * p[0][4] + 2e7 * p[1][3] * p[1][4]
+        + 3.3e7 * p[2][3] * p[2][4] + 2e7 * p[3][3] * p[3][4] + 2e7 * p[4][3] * p[4][4]
+        + 2e7 * p[5][3] * p[5][4];
     g_v[3][4] = 700.0 * b_v[0][3] * b_v[0][4] + 3100.0 * b_v[1][3] * b_v[1][4]
         + 6800.0 * b_v[2][3] * b_v[2][4] + 2500.0 * b_v[3][3] * b_v[3][4]
         + 2500.0 * b_v[4][3] * b_v[4][4] + 2500.0 * b_v[5][3] * b_v[5][4];
-    g_p[3][5] = 20000000.0 * p[0][3] * p[0][5] + 20000000.0 * p[1][3] * p[1][5]
-        + 33000000.0 * p[2][3] * p[2][5] + 20000000.0 * p[3][3] * p[3][5]
-        + 20000000.0 * p[4][3] * p[4][5] + 20000000.0 * p[5][3] * p[5][5];
+    g_p[3][5] = 2e7 * p[0][3] * p[0][5] + 2e7 * p[1][3] * p[1][5]
+        + 3.3e7 * p[2][3] * p[2][5] + 2e7 * p[3][3] * p[3][5] + 2e7 * p[4][3] * p[4][5]
+        + 2e7 * p[5][3] * p[5][5];
     g_v[3][5] = 700.0 * b_v[0][3] * b_v[0][5] + 3100.0 * b_v[1][3] * b_v[1][5]
         + 6800.0 * b_v[2][3] * b_v[2][5] + 2500.0 * b_v[3][3] * b_v[3][5]
         + 2500.0 * b_v[4][3] * b_v[4][5] + 2500.0 * b_v[5][3] * b_v[5][5];
-    g_p[3][6] = 20000000.0 * p[0][3] * p[0][6] + 20000000.0 * p[1][3] * p[1][6]
-        + 33000000.0 * p[2][3] * p[2][6] + 20000000.0 * p[3][3] * p[3][6]
-        + 20000000.0 * p[4][3] * p[4][6] + 20000000.0 * p[5][3] * p[5][6];
+    g_p[3][6] = 2e7 * p[0][3] * p[0][6] + 2e7 * p[1][3] * p[1][6]
+        + 3.3e7 * p[2][3] * p[2][6] + 2e7 * p[3][3] * p[3][6] + 2e7 * p[4][3] * p[4][6]
+        + 2e7 * p[5][3] * p[5][6];
     g_v[3][6] = 700.0 * b_v[0][3] * b_v[0][6] + 3100.0 * b_v[1][3] * b_v[1][6]
         + 6800.0 * b_v[2][3] * b_v[2][6] + 2500.0 * b_v[3][3] * b_v[3][6]
         + 2500.0 * b_v[4][3] * b_v[4][6] + 2500.0 * b_v[5][3] * b_v[5][6];
-    g_p[3][7] = 20000000.0 * p[0][3] * p[0][7] + 20000000.0 * p[1][3] * p[1][7]
-        + 33000000.0 * p[2][3] * p[2][7] + 20000000.0 * p[3][3] * p[3][7]
-        + 20000000.0 * p[4][3] * p[4][7] + 20000000.0 * p[5][3] * p[5][7];
+    g_p[3][7] = 2e7 * p[0][3] * p[0][7] + 2e7 * p[1][3] * p[1][7]
+        + 3.3e7 * p[2][3] * p[2][7] + 2e7 * p[3][3] * p[3][7] + 2e7 * p[4][3] * p[4][7]
+        + 2e7 * p[5][3] * p[5][7];
     g_v[3][7] = 700.0 * b_v[0][3] * b_v[0][7] + 3100.0 * b_v[1][3] * b_v[1][7]
         + 6800.0 * b_v[2][3] * b_v[2][7] + 2500.0 * b_v[3][3] * b_v[3][7]
         + 2500.0 * b_v[4][3] * b_v[4][7] + 2500.0 * b_v[5][3] * b_v[5][7];
-    g_p[4][4] = 20000000.0 * p[0][4] * p[0][4] + 20000000.0 * p[1][4] * p[1][4]
-        + 33000000.0 * p[2][4] * p[2][4] + 20000000.0 * p[3][4] * p[3][4]
-        + 20000000.0 * p[4][4] * p[4][4] + 20000000.0 * p[5][4] * p[5][4];
+    g_p[4][4] = 2e7 * p[0][4] * p[0][4] + 2e7 * p[1][4] * p[1][4]
+        + 3.3e7 * p[2][4] * p[2][4] + 2e7 * p[3][4] * p[3][4] + 2e7 * p[4][4] * p[4][4]
+        + 2e7 * p[5][4] * p[5][4];
     g_v[4][4] = 700.0 * b_v[0][4] * b_v[0][4] + 3100.0 * b_v[1][4] * b_v[1][4]
         + 6800.0 * b_v[2][4] * b_v[2][4] + 2500.0 * b_v[3][4] * b_v[3][4]
         + 2500.0 * b_v[4][4] * b_v[4][4] + 2500.0 * b_v[5][4] * b_v[5][4];
-    g_p[4][5] = 20000000.0 * p[0][4] * p[0][5] + 20000000.0 * p[1][4] * p[1][5]
-        + 33000000.0 * p[2][4] * p[2][5] + 20000000.0 * p[3][4] * p[3][5]
-        + 20000000.0 * p[4][4] * p[4][5] + 20000000.0 * p[5][4] * p[5][5];
+    g_p[4][5] = 2e7 * p[0][4] * p[0][5] + 2e7 * p[1][4] * p[1][5]
+        + 3.3e7 * p[2][4] * p[2][5] + 2e7 * p[3][4] * p[3][5] + 2e7 * p[4][4] * p[4][5]
+        + 2e7 * p[5][4] * p[5][5];
     g_v[4][5] = 700.0 * b_v[0][4] * b_v[0][5] + 3100.0 * b_v[1][4] * b_v[1][5]
         + 6800.0 * b_v[2][4] * b_v[2][5] + 2500.0 * b_v[3][4] * b_v[3][5]
         + 2500.0 * b_v[4][4] * b_v[4][5] + 2500.0 * b_v[5][4] * b_v[5][5];
-    g_p[4][6] = 20000000.0 * p[0][4] * p[0][6] + 20000000.0 * p[1][4] * p[1][6]
-        + 33000000.0 * p[2][4] * p[2][6] + 20000000.0 * p[3][4] * p[3][6]
-        + 20000000.0 * p[4][4] * p[4][6] + 20000000.0 * p[5][4] * p[5][6];
+    g_p[4][6] = 2e7 * p[0][4] * p[0][6] + 2e7 * p[1][4] * p[1][6]
+        + 3.3e7 * p[2][4] * p[2][6] + 2e7 * p[3][4] * p[3][6] + 2e7 * p[4][4] * p[4][6]
+        + 2e7 * p[5][4] * p[5][6];
     g_v[4][6] = 700.0 * b_v[0][4] * b_v[0][6] + 3100.0 * b_v[1][4] * b_v[1][6]
         + 6800.0 * b_v[2][4] * b_v[2][6] + 2500.0 * b_v[3][4] * b_v[3][6]
         + 2500.0 * b_v[4][4] * b_v[4][6] + 2500.0 * b_v[5][4] * b_v[5][6];
-    g_p[4][7] = 20000000.0 * p[0][4] * p[0][7] + 20000000.0 * p[1][4] * p[1][7]
-        + 33000000.0 * p[2][4] * p[2][7] + 20000000.0 * p[3][4] * p[3][7]
-        + 20000000.0 * p[4][4] * p[4][7] + 20000000.0 * p[5][4] * p[5][7];
+    g_p[4][7] = 2e7 * p[0][4] * p[0][7] + 2e7 * p[1][4] * p[1][7]
+        + 3.3e7 * p[2][4] * p[2][7] + 2e7 * p[3][4] * p[3][7] + 2e7 * p[4][4] * p[4][7]
+        + 2e7 * p[5][4] * p[5][7];
     g_v[4][7] = 700.0 * b_v[0][4] * b_v[0][7] + 3100.0 * b_v[1][4] * b_v[1][7]
         + 6800.0 * b_v[2][4] * b_v[2][7] + 2500.0 * b_v[3][4] * b_v[3][7]
         + 2500.0 * b_v[4][4] * b_v[4][7] + 2500.0 * b_v[5][4] * b_v[5][7];
-    g_p[5][5] = 20000000.0 * p[0][5] * p[0][5] + 20000000.0 * p[1][5] * p[1][5]
-        + 33000000.0 * p[2][5] * p[2][5] + 20000000.0 * p[3][5] * p[3][5]
-        + 20000000.0 * p[4][5] * p[4][5] + 20000000.0 * p[5][5] * p[5][5];
+    g_p[5][5] = 2e7 * p[0][5] * p[0][5] + 2e7 * p[1][5] * p[1][5]
+        + 3.3e7 * p[2][5] * p[2][5] + 2e7 * p[3][5] * p[3][5] + 2e7 * p[4][5] * p[4][5]
+        + 2e7 * p[5][5] * p[5][5];
     g_v[5][5] = 700.0 * b_v[0][5] * b_v[0][5] + 3100.0 * b_v[1][5] * b_v[1][5]
         + 6800.0 * b_v[2][5] * b_v[2][5] + 2500.0 * b_v[3][5] * b_v[3][5]
         + 2500.0 * b_v[4][5] * b_v[4][5] + 2500.0 * b_v[5][5] * b_v[5][5];
-    g_p[5][6] = 20000000.0 * p[0][5] * p[0][6] + 20000000.0 * p[1][5] * p[1][6]
-        + 33000000.0 * p[2][5] * p[2][6] + 20000000.0 * p[3][5] * p[3][6]
-        + 20000000.0 * p[4][5] * p[4][6] + 20000000.0 * p[5][5] * p[5][6];
+    g_p[5][6] = 2e7 * p[0][5] * p[0][6] + 2e7 * p[1][5] * p[1][6]
+        + 3.3e7 * p[2][5] * p[2][6] + 2e7 * p[3][5] * p[3][6] + 2e7 * p[4][5] * p[4][6]
+        + 2e7 * p[5][5] * p[5][6];
     g_v[5][6] = 700.0 * b_v[0][5] * b_v[0][6] + 3100.0 * b_v[1][5] * b_v[1][6]
         + 6800.0 * b_v[2][5] * b_v[2][6] + 2500.0 * b_v[3][5] * b_v[3][6]
         + 2500.0 * b_v[4][5] * b_v[4][6] + 2500.0 * b_v[5][5] * b_v[5][6];
-    g_p[5][7] = 20000000.0 * p[0][5] * p[0][7] + 20000000.0 * p[1][5] * p[1][7]
-        + 33000000.0 * p[2][5] * p[2][7] + 20000000.0 * p[3][5] * p[3][7]
-        + 20000000.0 * p[4][5] * p[4][7] + 20000000.0 * p[5][5] * p[5][7];
+    g_p[5][7] = 2e7 * p[0][5] * p[0][7] + 2e7 * p[1][5] * p[1][7]
+        + 3.3e7 * p[2][5] * p[2][7] + 2e7 * p[3][5] * p[3][7] + 2e7 * p[4][5] * p[4][7]
+        + 2e7 * p[5][5] * p[5][7];
     g_v[5][7] = 700.0 * b_v[0][5] * b_v[0][7] + 3100.0 * b_v[1][5] * b_v[1][7]
         + 6800.0 * b_v[2][5] * b_v[2][7] + 2500.0 * b_v[3][5] * b_v[3][7]
         + 2500.0 * b_v[4][5] * b_v[4][7] + 2500.0 * b_v[5][5] * b_v[5][7];
-    g_p[6][6] = 20000000.0 * p[0][6] * p[0][6] + 20000000.0 * p[1][6] * p[1][6]
-        + 33000000.0 * p[2][6] * p[2][6] + 20000000.0 * p[3][6] * p[3][6]
-        + 20000000.0 * p[4][6] * p[4][6] + 20000000.0 * p[5][6] * p[5][6];
+    g_p[6][6] = 2e7 * p[0][6] * p[0][6] + 2e7 * p[1][6] * p[1][6]
+        + 3.3e7 * p[2][6] * p[2][6] + 2e7 * p[3][6] * p[3][6] + 2e7 * p[4][6] * p[4][6]
+        + 2e7 * p[5][6] * p[5][6];
     g_v[6][6] = 700.0 * b_v[0][6] * b_v[0][6] + 3100.0 * b_v[1][6] * b_v[1][6]
         + 6800.0 * b_v[2][6] * b_v[2][6] + 2500.0 * b_v[3][6] * b_v[3][6]
         + 2500.0 * b_v[4][6] * b_v[4][6] + 2500.0 * b_v[5][6] * b_v[5][6];
-    g_p[6][7] = 20000000.0 * p[0][6] * p[0][7] + 20000000.0 * p[1][6] * p[1][7]
-        + 33000000.0 * p[2][6] * p[2][7] + 20000000.0 * p[3][6] * p[3][7]
-        + 20000000.0 * p[4][6] * p[4][7] + 20000000.0 * p[5][6] * p[5][7];
+    g_p[6][7] = 2e7 * p[0][6] * p[0][7] + 2e7 * p[1][6] * p[1][7]
+        + 3.3e7 * p[2][6] * p[2][7] + 2e7 * p[3][6] * p[3][7] + 2e7 * p[4][6] * p[4][7]
+        + 2e7 * p[5][6] * p[5][7];
     g_v[6][7] = 700.0 * b_v[0][6] * b_v[0][7] + 3100.0 * b_v[1][6] * b_v[1][7]
         + 6800.0 * b_v[2][6] * b_v[2][7] + 2500.0 * b_v[3][6] * b_v[3][7]
         + 2500.0 * b_v[4][6] * b_v[4][7] + 2500.0 * b_v[5][6] * b_v[5][7];
-    g_p[7][7] = 20000000.0 * p[0][7] * p[0][7] + 20000000.0 * p[1][7] * p[1][7]
-        + 33000000.0 * p[2][7] * p[2][7] + 20000000.0 * p[3][7] * p[3][7]
-        + 20000000.0 * p[4][7] * p[4][7] + 20000000.0 * p[5][7] * p[5][7];
+    g_p[7][7] = 2e7 * p[0][7] * p[0][7] + 2e7 * p[1][7] * p[1][7]
+        + 3.3e7 * p[2][7] * p[2][7] + 2e7 * p[3][7] * p[3][7] + 2e7 * p[4][7] * p[4][7]
+        + 2e7 * p[5][7] * p[5][7];
     g_v[7][7] = 700.0 * b_v[0][7] * b_v[0][7] + 3100.0 * b_v[1][7] * b_v[1][7]
         + 6800.0 * b_v[2][7] * b_v[2][7] + 2500.0 * b_v[3][7] * b_v[3][7]
         + 2500.0 * b_v[4][7] * b_v[4][7] + 2500.0 * b_v[5][7] * b_v[5][7];
@@ -2025,6 +2080,7 @@ fn mpc_qp(
     hessian[22][23] = 146.0 * g_p[6][7] + 30.0 * g_v[6][7];
     hessian[23][22] = hessian[22][23];
     hessian[23][23] = 0.3001 + 146.0 * g_p[7][7] + 30.0 * g_v[7][7];
+
     // eq. (3): velocity rows of A y + v, for ẋ_MPC
     free_velocity[0] = twist[0] + v_v[0];
     free_velocity[1] = twist[1] + v_v[1];
@@ -2034,6 +2090,7 @@ fn mpc_qp(
     free_velocity[5] = twist[5] + v_v[5];
     Some(())
 }
+
 /// The Cholesky factor of the gathered free block H_FF: row and column
 /// k < count belong to free variable order[k]; lower triangle only.
 struct FreeFactor {
@@ -2050,6 +2107,7 @@ struct FreeFactor {
     forward_rows: usize,
     forward_valid: bool,
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl FreeFactor {
     /// No factor yet.
@@ -2066,6 +2124,7 @@ impl FreeFactor {
             forward_valid: false,
         }
     }
+
     /// Bring the factor to the free set `free`: factor it the first
     /// time, then remove the variables that left and append those that
     /// joined. Err(i) when variable i's pivot is not above the floor in
@@ -2125,6 +2184,7 @@ impl FreeFactor {
         self.valid = true;
         Ok(())
     }
+
     /// Gather H_FF in index order and factor it, right-looking.
     fn factor(
         &mut self,
@@ -2191,6 +2251,7 @@ impl FreeFactor {
         }
         Ok(())
     }
+
     /// Column j of the factor from its updated entries: the pivot's
     /// square root and the entries below divided by it, copied to `column`.
     fn factor_column(
@@ -2221,6 +2282,7 @@ impl FreeFactor {
         }
         Ok(())
     }
+
     /// Variable i joins the free set as the last row of the factor.
     fn append(
         &mut self,
@@ -2271,6 +2333,7 @@ impl FreeFactor {
         }
         Ok(())
     }
+
     /// Variable i leaves the free set: close its row and column, then
     /// the rank-one update of the block below it.
     fn remove(&mut self, i: usize) {
@@ -2332,6 +2395,7 @@ impl FreeFactor {
             *f = false;
         }
     }
+
     /// r_F ← H_FF⁻¹ r_F in place; the fixed entries of r are left as they are.
     fn solve(&mut self, r: &mut [f64; QP_SIZE]) {
         let count = self.count;
@@ -2357,6 +2421,7 @@ impl FreeFactor {
         self.forward_valid = true;
         self.backward(&mut s, r);
     }
+
     /// The solve that follows a drop, from the last one's forward
     /// substitution: when the only change since that `solve` is that
     /// variable i (`joined`) joined as the last row k, fixed until then at
@@ -2406,6 +2471,7 @@ impl FreeFactor {
         self.backward(&mut s, r);
         true
     }
+
     /// Lᵀ U = s, scattered into the free entries of r (s is overwritten).
     // Inlined in both solves (out of line it costs a call and a copy of s per solve: measured, 3 % more instructions per step on planar4).
     #[inline(always)]
@@ -2432,6 +2498,7 @@ impl FreeFactor {
         }
     }
 }
+
 /// What [`solve_box_qp`] returns.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BoxQpSolution {
@@ -2449,6 +2516,7 @@ pub struct BoxQpSolution {
     /// rounding, and it is not computed.
     pub gap: f64,
 }
+
 /// The QP of eq. 11 alone, as the step solves it: min ½ Uᵀ H U + dᵀ U (H symmetric positive definite)
 /// s.t. TENSION_MIN ≤ U ≤ TENSION_MAX, warm-started from `warm`, at most
 /// QP_MAX_ITERATIONS iterations (for benchmarks and tests; `step` builds H and d itself).
@@ -2467,6 +2535,7 @@ pub fn solve_box_qp(
         gap: s.gap,
     }
 }
+
 /// A QP solution.
 #[derive(Clone, Copy)]
 struct QpSolution {
@@ -2476,6 +2545,7 @@ struct QpSolution {
     status: QpStatus,
     gap: f64,
 }
+
 /// min ½ Uᵀ H U + dᵀ U s.t. τ_min ≤ U ≤ τ_max by the primal active-set method,
 /// starting from `warm` (the last active set); τ_min, τ_max are `lower`, `upper`
 /// (the limits in force, see `Controller::set_tension_limits`).
@@ -2493,6 +2563,7 @@ fn solve_qp(
     let mut first = true;
     let mut iterations = 0u32;
     let mut factor = FreeFactor::new();
+
     // The variable the last iteration dropped (still at the bound it was fixed at).
     let mut joined: Option<usize> = None;
     let status = loop {
@@ -2539,6 +2610,7 @@ fn solve_qp(
             _ => break QpStatus::Optimal,
         }
     };
+
     // Optimal means the KKT conditions hold to the tolerance: the gap is zero there by definition, and the n² work is only spent on a solve the cap (or a failure) stopped.
     let gap = if status == QpStatus::Optimal {
         0.0
@@ -2553,6 +2625,7 @@ fn solve_qp(
         gap,
     }
 }
+
 /// The first iterate: each variable at the bound the warm start fixes it
 /// at, a free one at max(τ_min, 0) inside the box.
 #[inline(always)]
@@ -2572,6 +2645,7 @@ fn warm_start_point(
     }
     x
 }
+
 /// The right-hand side −d_F − H_{F,A} U_A of the subproblem (eq. 12), column
 /// by fixed column (H is symmetric, so column j is row j, contiguous); the
 /// fixed rows hold their bound.
@@ -2599,6 +2673,7 @@ fn subproblem_right_hand_side(
     }
     target
 }
+
 /// The warm start's projection (eq. 13): each free variable at its entry of
 /// `target` clamped into the box, a clamped one fixed at that bound.
 /// Whether any was clamped.
@@ -2635,6 +2710,7 @@ fn project_onto_box(
     }
     clamped
 }
+
 /// Add: a step from U towards `target` until the first bound blocks it (a
 /// full step when none does); the blocking variable is fixed at its bound.
 /// Whether one blocked.
@@ -2689,6 +2765,7 @@ fn step_until_blocked(
         None => false,
     }
 }
+
 /// The most negative multiplier of the working set, λ = ±(H U + d), and its
 /// variable; None when none is negative.
 #[inline(always)]
@@ -2717,6 +2794,7 @@ fn most_negative_multiplier(
     }
     worst
 }
+
 /// tol = 1e-10 · max(‖d‖∞, ‖H‖∞ ‖U‖∞, 1), below which a multiplier makes
 /// its variable leave; max H_ii and ‖H‖∞ are computed once, when first needed.
 struct MultiplierTolerance {
@@ -2724,6 +2802,7 @@ struct MultiplierTolerance {
     diag_max: Option<f64>,
     h_norm: Option<f64>,
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl MultiplierTolerance {
     #[inline(always)]
@@ -2734,6 +2813,7 @@ impl MultiplierTolerance {
             h_norm: None,
         }
     }
+
     /// Whether λ < −tol at U. H is positive definite, so |H_ij| ≤ √(H_ii H_jj)
     /// and ‖H‖∞ ≤ QP_SIZE · max H_ii: a multiplier below the tolerance of that
     /// bound is below tol, and the n² sum for ‖H‖∞ is only needed for one
@@ -2772,6 +2852,7 @@ impl MultiplierTolerance {
         lambda < -tol
     }
 }
+
 /// The worst case of a capped solve, stated: for U in the box,
 /// f(U) − f(U*) ≤ max_{V in the box} ∇f(U)ᵀ(U − V) = Σ_i g_i (U_i − V_i),
 /// g = H U + d, V_i the lower bound where g_i > 0 and the upper one where
@@ -2796,9 +2877,11 @@ fn optimality_gap(
         }
         gap += if g > 0.0 { g * (x_i - lower) } else { g * (x_i - upper) };
     }
+
     // Each term is ≥ 0 for U in the box; rounding can leave a sum a little below.
     if gap.is_nan() { f64::INFINITY } else { gap.max(0.0) }
 }
+
 /// argmin ‖a x − b‖ for the m × n matrix `a` (Householder QR); None when `a` is rank deficient.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn least_squares(
@@ -3088,6 +3171,7 @@ fn least_squares(
         - a[0][5] * x[5]) / r_diag[0];
     Some(x)
 }
+
 /// x − y.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -3098,6 +3182,7 @@ fn difference<const K: usize>(x: &[f64; K], y: &[f64; K]) -> [f64; K] {
     }
     out
 }
+
 /// x + a·y.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -3108,39 +3193,46 @@ fn add_scaled<const K: usize>(x: &[f64; K], a: f64, y: &[f64; K]) -> [f64; K] {
     }
     out
 }
+
 /// Σ x_i².
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn squared_norm<const K: usize>(x: &[f64; K]) -> f64 {
     x.iter().fold(0.0, |acc, v| acc + v * v)
 }
+
 /// max |x_i|.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn max_abs<const K: usize>(x: &[f64; K]) -> f64 {
     x.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)))
 }
+
 /// Every entry finite.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn all_finite<const K: usize>(x: &[f64; K]) -> bool {
     x.iter().all(|v| v.is_finite())
 }
+
 /// 1 + τ/EA: a cable under tension τ is this many times its paid-out length.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn stretch(tension: f64) -> f64 {
     1.0 + tension.max(0.0) * CABLE_COMPLIANCE
 }
+
 /// v clamped to [lo, hi]; NaN becomes lo.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn clamp(v: f64, lo: f64, hi: f64) -> f64 {
     v.max(lo).min(hi)
 }
+
 /// A step at most this long (max |Δ|) is taken whole: below it, ‖r‖ is
 /// rounding and cannot decide (`cdpr_reference::forward_kinematics::LINE_SEARCH_THRESHOLD`).
 const LINE_SEARCH_THRESHOLD: f64 = 1e-6;
+
 /// Why forward kinematics gave no pose.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum FkError {
@@ -3149,6 +3241,7 @@ enum FkError {
     Singular,
     Inconsistent,
 }
+
 /// Gauss-Newton on l(x) = `lengths` from `initial`: Δ = argmin ‖∂l/∂x Δ + r‖,
 /// a step longer than 1e-6 halved (at most 8 times) while ‖r‖ grows
 /// (shorter ones are below the rounding of ‖r‖ and taken whole); converged
@@ -3202,6 +3295,7 @@ fn forward_kinematics(
     }
     Err(FkError::NotConverged)
 }
+
 /// Section III-B with the corrections in flight: e = τ_d − τ̂, τ̂ = τ − (EA/l) Δt Σ_a w_a c_a
 /// (`stiffness` EA/l per cable; None: τ̂ = τ), l̇_cmd = −Wᵀ ẋ_MPC − k_p e − k_i ∫e, q̇_d = l̇_cmd · G / r
 /// within ±MAX_MOTOR_VELOCITY; the correction c = l̇_cmd − l̇_ff joins `history` (newest first).
@@ -3351,6 +3445,7 @@ fn tension_loop(
     }
     commands
 }
+
 /// The MPC of Fig. 2 for this robot: forward kinematics, the QP of eq. 11 solved
 /// by the active-set method, and the tension loop, once per control period.
 ///
@@ -3371,12 +3466,14 @@ pub struct Controller {
     disturbance: [f64; DOF],
     last_motion: Option<([f64; DOF], [f64; DOF])>,
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Default for Controller {
     fn default() -> Self {
         Self::new()
     }
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Controller {
     /// A controller at rest at home.
@@ -3393,18 +3490,22 @@ impl Controller {
             last_motion: None,
         }
     }
+
     /// d, the estimated unmodelled acceleration (zero when `mpc.disturbance_gain` is 0).
     pub fn disturbance(&self) -> [f64; DOF] {
         self.disturbance
     }
+
     /// Set the QP's warm start (for tests and replays).
     pub fn set_active_set(&mut self, active_set: [Bound; QP_SIZE]) {
         self.active_set = active_set;
     }
+
     /// Set the previous set-point z (for tests and replays).
     pub fn set_previous_setpoints(&mut self, setpoints: [f64; CABLES]) {
         self.last_setpoints = Some(setpoints);
     }
+
     /// The tension set-point in force (HOLD_TENSIONS before the first
     /// step), inside the limits in force, as a hold would apply it.
     pub fn last_setpoints(&self) -> [f64; CABLES] {
@@ -3413,24 +3514,29 @@ impl Controller {
             .unwrap_or(HOLD_TENSIONS)
             .map(|t| clamp(t, tension_min, tension_max))
     }
+
     /// The last pose from forward kinematics (HOME before the first step).
     pub fn last_pose(&self) -> [f64; DOF] {
         self.last_pose
     }
+
     /// Set the forward-kinematics warm start.
     pub fn set_last_pose(&mut self, pose: [f64; DOF]) {
         self.last_pose = pose;
     }
+
     /// The drives did not act on the last commands (they were stopped, or
     /// the controller was not stepped): the tension loop forgets its
     /// corrections in flight (nothing without a declared drive timing).
     pub fn forget_commands_in_flight(&mut self) {
         self.history = [[0.0; CABLES]; UNSEEN_PERIODS];
     }
+
     /// Motor angles at which the cables have the lengths of `pose` under HOLD_TENSIONS.
     pub fn motor_positions_at(pose: &[f64; DOF]) -> [f64; CABLES] {
         Self::motor_positions_under(pose, &HOLD_TENSIONS)
     }
+
     /// Motor angles at which the cables have the lengths of `pose` under
     /// `tensions` (what a calibration at a known pose records from the
     /// measured tensions, whatever the pretension).
@@ -3448,6 +3554,7 @@ impl Controller {
         }
         q
     }
+
     /// One control period. `reference` is Y_d: the desired [pose; twist] at
     /// t+Δt … t+h_pΔt.
     pub fn step(
@@ -3462,6 +3569,7 @@ impl Controller {
             }
         }
     }
+
     fn optimise(
         &mut self,
         measurements: &Measurements,
@@ -3709,6 +3817,7 @@ impl Controller {
             },
         })
     }
+
     /// The safe reaction to a fault.
     fn hold(
         &mut self,
@@ -3763,19 +3872,26 @@ impl Controller {
         }
     }
 }
+
 /// Motor radians per drive unit (the drives report radians).
 pub const RADIANS_PER_UNIT: f64 = 1.0;
+
 /// Per cable, +1 where a positive drive reading pays the cable out, −1 where it reels it in.
 pub const DIRECTION: [f64; CABLES] = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0];
+
 /// Load-pin readings below this are sensor faults, N.
 pub const TENSION_SENSOR_MIN: f64 = -40.0;
+
 /// Load-pin readings above this are sensor faults, N.
 pub const TENSION_SENSOR_MAX: f64 = 800.0;
+
 /// Consecutive faulty cycles held before the motors stop (fault_hold_time / DT, rounded up).
-pub const FAULT_HOLD_CYCLES: u32 = 50u32;
+pub const FAULT_HOLD_CYCLES: u32 = 50;
+
 /// A load pin that repeats its reading bit for bit this many consecutive
 /// cycles is stuck (stuck_tension_time / DT, rounded up; 0: never).
-pub const STUCK_TENSION_CYCLES: u32 = 25u32;
+pub const STUCK_TENSION_CYCLES: u32 = 25;
+
 /// A read of the drives or load pins that failed (a bus timeout, a bad
 /// checksum, a drive in fault): `code` is the firmware's own, passed
 /// through to the `SensorFault` so that a log can say which.
@@ -3784,6 +3900,7 @@ pub struct ReadError {
     /// The firmware's error code.
     pub code: u32,
 }
+
 /// Which of the three reads of a cycle.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Reading {
@@ -3794,6 +3911,7 @@ pub enum Reading {
     /// `DriveInterface::tensions`.
     Tensions,
 }
+
 /// What the firmware implements over its drives and load pins, in the
 /// drives' own units (see RADIANS_PER_UNIT and DIRECTION). A read that
 /// fails returns `Err`: the cycle then reacts as to any sensor fault
@@ -3802,13 +3920,17 @@ pub enum Reading {
 pub trait DriveInterface {
     /// Motor positions as the encoders report them.
     fn motor_positions(&mut self) -> Result<[f64; CABLES], ReadError>;
+
     /// Motor velocities, drive units per second.
     fn motor_velocities(&mut self) -> Result<[f64; CABLES], ReadError>;
+
     /// Load-pin tensions, N.
     fn tensions(&mut self) -> Result<[f64; CABLES], ReadError>;
+
     /// Write the motor velocity set-points, drive units per second.
     fn command_motor_velocities(&mut self, commands: &[f64; CABLES]);
 }
+
 /// Where the drive loop stands.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum DriveState {
@@ -3824,6 +3946,7 @@ pub enum DriveState {
     /// A fault outlasted FAULT_HOLD_CYCLES: zero velocity until `reset`.
     Stopped,
 }
+
 /// A drive or load-pin reading the controller was not given.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SensorFault {
@@ -3856,6 +3979,7 @@ pub enum SensorFault {
         error: ReadError,
     },
 }
+
 /// Why calibration was refused.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum CalibrationError {
@@ -3879,6 +4003,7 @@ pub enum CalibrationError {
         error: ReadError,
     },
 }
+
 /// What one cycle did.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CycleReport {
@@ -3891,6 +4016,7 @@ pub struct CycleReport {
     /// The velocity commands written, drive units per second.
     pub commands: [f64; CABLES],
 }
+
 /// Reads the drives, steps the controller and writes the commands, once per DT.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DriveLoop {
@@ -3901,12 +4027,14 @@ pub struct DriveLoop {
     last_tensions: [f64; CABLES],
     unchanged_cycles: [u32; CABLES],
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Default for DriveLoop {
     fn default() -> Self {
         Self::new()
     }
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl DriveLoop {
     /// An uncalibrated loop around a fresh controller.
@@ -3920,14 +4048,17 @@ impl DriveLoop {
             unchanged_cycles: [0; CABLES],
         }
     }
+
     /// The state.
     pub fn state(&self) -> DriveState {
         self.state
     }
+
     /// The controller inside.
     pub fn controller(&self) -> &Controller {
         &self.controller
     }
+
     /// Record the encoder offsets with the platform resting at HOME (the
     /// cables' stretch from the load pins).
     pub fn calibrate_at_home<D: DriveInterface>(
@@ -3936,6 +4067,7 @@ impl DriveLoop {
     ) -> Result<(), CalibrationError> {
         self.calibrate_at(drives, &HOME)
     }
+
     /// Record the encoder offsets with the platform resting at a known `pose`
     /// (also the forward kinematics' first guess).
     pub fn calibrate_at<D: DriveInterface>(
@@ -3992,6 +4124,7 @@ impl DriveLoop {
         self.state = DriveState::Running;
         Ok(())
     }
+
     /// Leave `Stopped` (after the cause is cleared) and resume control.
     pub fn reset(&mut self) {
         if self.state == DriveState::Stopped {
@@ -4000,6 +4133,7 @@ impl DriveLoop {
             self.controller.forget_commands_in_flight();
         }
     }
+
     /// One control period: read, check, step, write. `reference` is Y_d.
     pub fn cycle<D: DriveInterface>(
         &mut self,
@@ -4071,6 +4205,7 @@ impl DriveLoop {
         };
         self.write(drives, None, Some(output), commands)
     }
+
     /// Count the cycles each load pin repeats its reading; the first stuck one.
     fn stuck_tension(&mut self, tensions: &[f64; CABLES]) -> Option<SensorFault> {
         let mut stuck = None;
@@ -4097,6 +4232,7 @@ impl DriveLoop {
         }
         stuck
     }
+
     /// A read returned `Err`: the sensor-fault reaction, naming the read.
     fn read_failed<D: DriveInterface>(
         &mut self,
@@ -4115,6 +4251,7 @@ impl DriveLoop {
             [0.0; CABLES],
         )
     }
+
     fn fault_cycle(&mut self) {
         let cycles = match self.state {
             DriveState::Holding { cycles } => cycles.saturating_add(1),
@@ -4126,6 +4263,7 @@ impl DriveLoop {
             DriveState::Holding { cycles }
         };
     }
+
     /// Convert q̇_d (rad/s, clamped to ±MAX_MOTOR_VELOCITY) to drive units and write it.
     fn write<D: DriveInterface>(
         &mut self,
@@ -4152,6 +4290,7 @@ impl DriveLoop {
         }
     }
 }
+
 /// The first reading that is out of range, in controller units.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn sensor_fault(
@@ -4181,6 +4320,7 @@ fn sensor_fault(
     }
     None
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl DriveLoop {
     /// `Controller::set_tension_limits` of the controller inside.
@@ -4192,6 +4332,7 @@ impl DriveLoop {
         self.controller.set_tension_limits(lower, upper)
     }
 }
+
 /// Why `set_tension_limits` refused a set of limits (the limits in force stay).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TensionLimitsError {
@@ -4204,10 +4345,13 @@ pub enum TensionLimitsError {
     /// No tensions inside the limits hold the platform at its last pose.
     CannotHold,
 }
+
 /// The hold test's allowed residual, as a fraction of ‖f‖∞ + ‖A‖∞ τ_max'.
 const HOLD_TOLERANCE: f64 = 1e-3;
+
 /// The hold test's ε, relative to the largest diagonal entry of AᵀA.
 const HOLD_REGULARISATION: f64 = 1e-10;
+
 /// Whether some τ in [lower, upper] holds the platform at rest at `pose`:
 /// min ½‖A τ + f‖² + ½ε‖τ‖² over the box, A = M⁻¹W, f = M⁻¹g, and its residual.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -4230,6 +4374,7 @@ fn holds(pose: &[f64; DOF], lower: f64, upper: f64) -> bool {
         d[i] = (0..DOF).fold(0.0, |s, r| s + a[r][i] * f[r]);
         warm[i] = Bound::Free;
     }
+
     // The decoupled blocks scaled like the first, so that ‖H‖∞ in the solver's tolerances is the reference's.
     for (i, row) in h.iter_mut().enumerate() {
         row[i] += if i < CABLES { HOLD_REGULARISATION * largest } else { largest };
@@ -4247,12 +4392,14 @@ fn holds(pose: &[f64; DOF], lower: f64, upper: f64) -> bool {
     }
     residual <= HOLD_TOLERANCE * (f_norm + a_norm * upper)
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Controller {
     /// The tension limits in force, (τ_min', τ_max') in N.
     pub fn tension_limits(&self) -> (f64, f64) {
         self.tension_limits
     }
+
     /// Bound the QP's tensions by [`lower`, `upper`] from the next step
     /// on: inside [TENSION_MIN, TENSION_MAX], and only if some tensions
     /// inside them hold the platform at rest at the last pose (a
@@ -4282,6 +4429,7 @@ impl Controller {
         Ok(())
     }
 }
+
 /// The twist [ṗ; ω] of a pose moving at pose rate `rate` (ẋ of the
 /// position and of the angles): ω = S(ψ) ψ̇ (for a planar robot ω = θ̇).
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -4293,6 +4441,7 @@ pub fn twist_of_pose_rate(pose: &[f64; DOF], rate: &[f64; DOF]) -> [f64; DOF] {
     }
     twist
 }
+
 /// The pose rate of a twist, ψ̇ = S(ψ)⁻¹ ω; None where S(ψ) is singular
 /// (pitch ±90°) or the pose is not finite.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -4307,6 +4456,7 @@ pub fn pose_rate_of_twist(pose: &[f64; DOF], twist: &[f64; DOF]) -> Option<[f64;
     }
     Some(rate)
 }
+
 /// Y_d from the desired poses and pose rates at t+Δt … t+h_pΔt.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 pub fn reference_from_samples(
@@ -4321,6 +4471,7 @@ pub fn reference_from_samples(
     }
     reference
 }
+
 /// Y_d of a trajectory given as `trajectory(t) = (pose, pose rate)`,
 /// sampled at `now` + Δt … `now` + h_pΔt.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -4334,11 +4485,13 @@ pub fn sample_reference<F: FnMut(f64) -> ([f64; DOF], [f64; DOF])>(
     }
     reference_from_samples(&samples)
 }
+
 /// Y_d that holds `pose` at rest.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 pub fn hold_reference(pose: &[f64; DOF]) -> [[f64; STATE_DIM]; PREDICTION_HORIZON] {
     sample_reference(0.0, |_| (*pose, [0.0; DOF]))
 }
+
 /// Y_d along a minimum-jerk move from `from` to `to` (at rest at both
 /// ends) lasting `duration` seconds, `elapsed` seconds after it began;
 /// before the start it holds `from`, after the end `to`.

@@ -3,75 +3,105 @@
 
 /// The robot's name in its description.
 pub const NAME: &str = "planar4";
+
 /// m, the number of cables.
 pub const CABLES: usize = 4;
+
 /// n, the degrees of freedom.
 pub const DOF: usize = 3;
+
 /// 2n, the size of one state y = [pose; twist].
 pub const STATE_DIM: usize = 6;
+
 /// h_p.
 pub const PREDICTION_HORIZON: usize = 6;
+
 /// h_c.
 pub const CONTROL_HORIZON: usize = 3;
+
 /// m·h_c, the number of QP variables.
 pub const QP_SIZE: usize = 12;
+
 /// Δt, the MPC sampling time, s.
 pub const DT: f64 = 0.01;
+
 /// τ_min, N.
 pub const TENSION_MIN: f64 = 10.0;
+
 /// τ_max, N.
 pub const TENSION_MAX: f64 = 200.0;
+
 /// Cap on active-set iterations (EQP solves) per control period.
-pub const QP_MAX_ITERATIONS: u32 = 46u32;
+pub const QP_MAX_ITERATIONS: u32 = 46;
+
 /// Cap on Gauss-Newton iterations per control period.
-pub const FK_MAX_ITERATIONS: u32 = 30u32;
+pub const FK_MAX_ITERATIONS: u32 = 30;
+
 /// Gauss-Newton converges when the largest step component is below this.
-pub const FK_TOLERANCE: f64 = 0.0000000001;
+pub const FK_TOLERANCE: f64 = 1e-10;
+
 /// Length residual above which the measured lengths are inconsistent, m.
 pub const FK_RESIDUAL_LIMIT: f64 = 0.01;
+
 /// The home pose.
 pub const HOME: [f64; DOF] = [0.0, 0.0, 0.0];
+
 /// Cable lengths at home (motor angle zero), m.
 pub const HOME_LENGTHS: [f64; CABLES] = [
-    2.478911051248108e0,
-    2.478911051248108e0,
-    2.478911051248108e0,
-    2.478911051248108e0,
+    2.478911051248108,
+    2.478911051248108,
+    2.478911051248108,
+    2.478911051248108,
 ];
+
 /// Tensions held on a fault before the first good step: the tension distribution at home, N.
 pub const HOLD_TENSIONS: [f64; CABLES] = [
     10.0,
     10.0,
-    4.684563244355144e1,
-    4.684563244355142e1,
+    46.84563244355144,
+    46.84563244355142,
 ];
+
 /// Cable paid out at motor angle zero (unstretched under HOLD_TENSIONS), m.
 pub const UNSTRETCHED_HOME_LENGTHS: [f64; CABLES] = [
-    2.478415368174473e0,
-    2.478415368174473e0,
-    2.4765907020932407e0,
-    2.4765907020932407e0,
+    2.478415368174473,
+    2.478415368174473,
+    2.4765907020932407,
+    2.4765907020932407,
 ];
+
 /// 1/EA of the cables, 1/N (0: inextensible): a cable under τ is (1 + τ/EA) times its paid-out length.
-pub const CABLE_COMPLIANCE: f64 = 0.00002;
+pub const CABLE_COMPLIANCE: f64 = 2e-5;
+
 /// Cable length per motor radian, drum_radius / gear_ratio, m/rad.
 pub const LENGTH_PER_MOTOR_RADIAN: f64 = 0.003;
-const MOTOR_RADIANS_PER_LENGTH: f64 = 3.333333333333333e2;
+
+const MOTOR_RADIANS_PER_LENGTH: f64 = 333.3333333333333;
+
 /// Largest motor velocity command, rad/s.
 pub const MAX_MOTOR_VELOCITY: f64 = 400.0;
+
 const TENSION_KP: f64 = 0.0006197;
+
 const TENSION_KI: f64 = 0.0006197;
+
 const TENSION_INTEGRAL_LIMIT: f64 = 47.5;
+
 /// z of eq. (9) from the measured tensions (true) or the last set-point (false).
 pub const PREVIOUS_TENSION_MEASURED: bool = false;
+
 /// Cable damping c, N s/m (Kelvin-Voigt: τ = τ_e + c · stretch rate).
 pub const CABLE_DAMPING: f64 = 100.0;
+
 /// Δt EA / c, m: Δt over the elastic-tension lag L c / EA is this over L.
 const STRETCH_FILTER_RATE: f64 = 5.0;
+
 /// Gain L of the disturbance estimate.
 pub const DISTURBANCE_GAIN: f64 = 0.09516;
+
 /// Shorter cables are treated as degenerate (the unit vector is undefined), m.
 const MIN_CABLE_LENGTH: f64 = 1e-9;
+
 /// Where a QP variable stands with respect to its bounds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
 pub enum Bound {
@@ -83,6 +113,7 @@ pub enum Bound {
     /// Held at τ_max.
     Upper,
 }
+
 /// How the QP solve ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum QpStatus {
@@ -96,6 +127,7 @@ pub enum QpStatus {
         pivot: u32,
     },
 }
+
 /// How a control period went.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum StepStatus {
@@ -114,6 +146,7 @@ pub enum StepStatus {
     /// Finite inputs so large that the estimated or predicted twist overflowed: hold.
     InputOutOfRange,
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl StepStatus {
     /// True where the step held instead of applying the MPC.
@@ -121,6 +154,7 @@ impl StepStatus {
         !matches!(self, StepStatus::Ok | StepStatus::QpIterationLimit)
     }
 }
+
 /// What the drives and load pins report.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Measurements {
@@ -131,6 +165,7 @@ pub struct Measurements {
     /// Measured cable tensions τ, N.
     pub tensions: [f64; CABLES],
 }
+
 /// Solver diagnostics of one control period.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Diagnostics {
@@ -151,6 +186,7 @@ pub struct Diagnostics {
     /// Gauss-Newton iterations.
     pub fk_iterations: u32,
 }
+
 /// What one control period returns.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepOutput {
@@ -167,6 +203,7 @@ pub struct StepOutput {
     /// Solver diagnostics.
     pub diagnostics: Diagnostics,
 }
+
 /// Cable vectors L_i = A_i − p − R b_i and lever arms R b_i (section II),
 /// R the rotation by the pose angle, A_i and b_i as literals.
 #[inline(always)]
@@ -183,6 +220,7 @@ fn cable_vectors(pose: &[f64; DOF]) -> ([[f64; 2]; CABLES], [[f64; 2]; CABLES]) 
     let cable_3 = [(-2.0) - pose[0] - arm_3[0], 1.5 - pose[1] - arm_3[1]];
     ([cable_0, cable_1, cable_2, cable_3], [arm_0, arm_1, arm_2, arm_3])
 }
+
 /// Cable lengths l_i = ‖L_i‖, m.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn cable_lengths(pose: &[f64; DOF]) -> [f64; CABLES] {
@@ -194,11 +232,13 @@ fn cable_lengths(pose: &[f64; DOF]) -> [f64; CABLES] {
         libm::sqrt(cable[3][0] * cable[3][0] + cable[3][1] * cable[3][1]),
     ]
 }
+
 /// The geometry at one pose.
 #[derive(Clone, Copy)]
 struct Geometry {
     wrench: [[f64; CABLES]; DOF],
 }
+
 /// Inverse kinematics and the wrench matrix W(x) (section II): column i is
 /// [u_i; (R b_i) × u_i] restricted to fx, fy, mz. None when a cable has no length.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -243,6 +283,7 @@ fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
     wrench[2][3] = arm[3][0] * unit[1] - arm[3][1] * unit[0];
     Some(Geometry { wrench })
 }
+
 /// ∂l/∂x = −Wᵀ (S_x is the identity for planar motion), m × n.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn length_jacobian(
@@ -256,6 +297,7 @@ fn length_jacobian(
         [-w[0][3], -w[1][3], -w[2][3]],
     ]
 }
+
 /// The twist derivative (eq. 1) split as a = M⁻¹W τ + M⁻¹(g − Cẋ): returns
 /// (M⁻¹W, M⁻¹(g − Cẋ)). None when M cannot be factorised.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -265,22 +307,24 @@ fn accelerations(
     w: &[[f64; CABLES]; DOF],
 ) -> Option<([[f64; CABLES]; DOF], [f64; DOF])> {
     let _ = (pose, twist);
+
     // M = diag(m_p, m_p, izz), C ẋ = 0 and g = [m_p g⃗; 0] for c = 0.
     let mut per_tension = [[0.0; CABLES]; 3];
     per_tension[0][0] = w[0][0] * 0.2;
     per_tension[1][0] = w[1][0] * 0.2;
-    per_tension[2][0] = w[2][0] * 1.3333333333333334e1;
+    per_tension[2][0] = w[2][0] * 13.333333333333334;
     per_tension[0][1] = w[0][1] * 0.2;
     per_tension[1][1] = w[1][1] * 0.2;
-    per_tension[2][1] = w[2][1] * 1.3333333333333334e1;
+    per_tension[2][1] = w[2][1] * 13.333333333333334;
     per_tension[0][2] = w[0][2] * 0.2;
     per_tension[1][2] = w[1][2] * 0.2;
-    per_tension[2][2] = w[2][2] * 1.3333333333333334e1;
+    per_tension[2][2] = w[2][2] * 13.333333333333334;
     per_tension[0][3] = w[0][3] * 0.2;
     per_tension[1][3] = w[1][3] * 0.2;
-    per_tension[2][3] = w[2][3] * 1.3333333333333334e1;
+    per_tension[2][3] = w[2][3] * 13.333333333333334;
     Some((per_tension, [0.0, (-9.81), 0.0]))
 }
+
 /// The MPC's QP at one state, and what ẋ_MPC needs.
 #[derive(Clone, Copy)]
 struct Prediction {
@@ -293,6 +337,7 @@ struct Prediction {
     /// ν + v_v: the velocity rows of A y + v.
     free_velocity: [f64; DOF],
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Prediction {
     /// All zeros: what [`mpc_qp`] writes into.
@@ -303,6 +348,7 @@ impl Prediction {
         free_velocity: [0.0; DOF],
     };
 }
+
 /// Eqs. 3-11: the discrete model at y = [pose; twist], the condensed
 /// prediction and H_c, d of the QP, in the block structure of A (see the
 /// generator's `emit::prediction`), written into `out`, which must be
@@ -326,6 +372,7 @@ fn mpc_qp(
     let mut t_nu = [0.0; DOF];
     let mut g_p = [[0.0; CABLES]; CABLES];
     let mut g_v = [[0.0; CABLES]; CABLES];
+
     // eq. (3): velocity rows of B and v, B_v = Δt M⁻¹W and v_v = Δt M⁻¹(g − Cẋ)
     b_v[0][0] = 0.01 * per_tension[0][0];
     b_v[0][1] = 0.01 * per_tension[0][1];
@@ -342,25 +389,27 @@ fn mpc_qp(
     b_v[2][2] = 0.01 * per_tension[2][2];
     b_v[2][3] = 0.01 * per_tension[2][3];
     v_v[2] = 0.01 * free_accel[2];
+
     // eq. (3): pose rows of B and v, P = Δt T B_v and v_p = Δt T v_v, and Tν (T: twist to pose rate)
-    p[0][0] = 0.01 * (b_v[0][0]);
-    p[0][1] = 0.01 * (b_v[0][1]);
-    p[0][2] = 0.01 * (b_v[0][2]);
-    p[0][3] = 0.01 * (b_v[0][3]);
-    v_p[0] = 0.01 * (v_v[0]);
+    p[0][0] = 0.01 * b_v[0][0];
+    p[0][1] = 0.01 * b_v[0][1];
+    p[0][2] = 0.01 * b_v[0][2];
+    p[0][3] = 0.01 * b_v[0][3];
+    v_p[0] = 0.01 * v_v[0];
     t_nu[0] = twist[0];
-    p[1][0] = 0.01 * (b_v[1][0]);
-    p[1][1] = 0.01 * (b_v[1][1]);
-    p[1][2] = 0.01 * (b_v[1][2]);
-    p[1][3] = 0.01 * (b_v[1][3]);
-    v_p[1] = 0.01 * (v_v[1]);
+    p[1][0] = 0.01 * b_v[1][0];
+    p[1][1] = 0.01 * b_v[1][1];
+    p[1][2] = 0.01 * b_v[1][2];
+    p[1][3] = 0.01 * b_v[1][3];
+    v_p[1] = 0.01 * v_v[1];
     t_nu[1] = twist[1];
-    p[2][0] = 0.01 * (b_v[2][0]);
-    p[2][1] = 0.01 * (b_v[2][1]);
-    p[2][2] = 0.01 * (b_v[2][2]);
-    p[2][3] = 0.01 * (b_v[2][3]);
-    v_p[2] = 0.01 * (v_v[2]);
+    p[2][0] = 0.01 * b_v[2][0];
+    p[2][1] = 0.01 * b_v[2][1];
+    p[2][2] = 0.01 * b_v[2][2];
+    p[2][3] = 0.01 * b_v[2][3];
+    v_p[2] = 0.01 * v_v[2];
     t_nu[2] = twist[2];
+
     // eq. (4) with U = 0, minus Y_d: the free response's error e_k = D_k y + F_k − y_d,k
     let e_pose_1: [f64; DOF] = [
         pose[0] + 0.01 * t_nu[0] + v_p[0] - reference[0][0],
@@ -422,15 +471,16 @@ fn mpc_qp(
         twist[1] + 6.0 * v_v[1] - reference[5][4],
         twist[2] + 6.0 * v_v[2] - reference[5][5],
     ];
+
     // eqs. (5), (11): K_Y-weighted error sums of each input block j, Σ_k α_kj e_k^p and Σ_k β_kj e_k^v
     let s_pose_0: [f64; DOF] = [
-        20000000.0
+        2e7
             * (e_pose_1[0] + 2.0 * e_pose_2[0] + 3.0 * e_pose_3[0] + 4.0 * e_pose_4[0]
                 + 5.0 * e_pose_5[0] + 6.0 * e_pose_6[0]),
-        20000000.0
+        2e7
             * (e_pose_1[1] + 2.0 * e_pose_2[1] + 3.0 * e_pose_3[1] + 4.0 * e_pose_4[1]
                 + 5.0 * e_pose_5[1] + 6.0 * e_pose_6[1]),
-        20000000.0
+        2e7
             * (e_pose_1[2] + 2.0 * e_pose_2[2] + 3.0 * e_pose_3[2] + 4.0 * e_pose_4[2]
                 + 5.0 * e_pose_5[2] + 6.0 * e_pose_6[2]),
     ];
@@ -446,13 +496,13 @@ fn mpc_qp(
                 + e_vel_6[2]),
     ];
     let s_pose_1: [f64; DOF] = [
-        20000000.0
+        2e7
             * (e_pose_2[0] + 2.0 * e_pose_3[0] + 3.0 * e_pose_4[0] + 4.0 * e_pose_5[0]
                 + 5.0 * e_pose_6[0]),
-        20000000.0
+        2e7
             * (e_pose_2[1] + 2.0 * e_pose_3[1] + 3.0 * e_pose_4[1] + 4.0 * e_pose_5[1]
                 + 5.0 * e_pose_6[1]),
-        20000000.0
+        2e7
             * (e_pose_2[2] + 2.0 * e_pose_3[2] + 3.0 * e_pose_4[2] + 4.0 * e_pose_5[2]
                 + 5.0 * e_pose_6[2]),
     ];
@@ -462,18 +512,16 @@ fn mpc_qp(
         0.001 * (e_vel_2[2] + e_vel_3[2] + e_vel_4[2] + e_vel_5[2] + e_vel_6[2]),
     ];
     let s_pose_2: [f64; DOF] = [
-        20000000.0
-            * (e_pose_3[0] + 3.0 * e_pose_4[0] + 6.0 * e_pose_5[0] + 10.0 * e_pose_6[0]),
-        20000000.0
-            * (e_pose_3[1] + 3.0 * e_pose_4[1] + 6.0 * e_pose_5[1] + 10.0 * e_pose_6[1]),
-        20000000.0
-            * (e_pose_3[2] + 3.0 * e_pose_4[2] + 6.0 * e_pose_5[2] + 10.0 * e_pose_6[2]),
+        2e7 * (e_pose_3[0] + 3.0 * e_pose_4[0] + 6.0 * e_pose_5[0] + 10.0 * e_pose_6[0]),
+        2e7 * (e_pose_3[1] + 3.0 * e_pose_4[1] + 6.0 * e_pose_5[1] + 10.0 * e_pose_6[1]),
+        2e7 * (e_pose_3[2] + 3.0 * e_pose_4[2] + 6.0 * e_pose_5[2] + 10.0 * e_pose_6[2]),
     ];
     let s_vel_2: [f64; DOF] = [
         0.001 * (e_vel_3[0] + 2.0 * e_vel_4[0] + 3.0 * e_vel_5[0] + 4.0 * e_vel_6[0]),
         0.001 * (e_vel_3[1] + 2.0 * e_vel_4[1] + 3.0 * e_vel_5[1] + 4.0 * e_vel_6[1]),
         0.001 * (e_vel_3[2] + 2.0 * e_vel_4[2] + 3.0 * e_vel_5[2] + 4.0 * e_vel_6[2]),
     ];
+
     // eq. (11): d = Eᵀ K_Y (D y + F − Y_d) − k_Δu Qᵀ z
     gradient[0] = p[0][0] * s_pose_0[0] + b_v[0][0] * s_vel_0[0] + p[1][0] * s_pose_0[1]
         + b_v[1][0] * s_vel_0[1] + p[2][0] * s_pose_0[2] + b_v[2][0] * s_vel_0[2]
@@ -504,44 +552,44 @@ fn mpc_qp(
     gradient[11] = p[0][3] * s_pose_2[0] + b_v[0][3] * s_vel_2[0] + p[1][3] * s_pose_2[1]
         + b_v[1][3] * s_vel_2[1] + p[2][3] * s_pose_2[2] + b_v[2][3] * s_vel_2[2];
     // eq. (11): Gram matrices G_P = Pᵀ diag(w_p) P and G_V = B_vᵀ diag(w_v) B_v
-    g_p[0][0] = 20000000.0 * p[0][0] * p[0][0] + 20000000.0 * p[1][0] * p[1][0]
-        + 20000000.0 * p[2][0] * p[2][0];
+    g_p[0][0] = 2e7 * p[0][0] * p[0][0] + 2e7 * p[1][0] * p[1][0]
+        + 2e7 * p[2][0] * p[2][0];
     g_v[0][0] = 0.001 * b_v[0][0] * b_v[0][0] + 0.001 * b_v[1][0] * b_v[1][0]
         + 0.001 * b_v[2][0] * b_v[2][0];
-    g_p[0][1] = 20000000.0 * p[0][0] * p[0][1] + 20000000.0 * p[1][0] * p[1][1]
-        + 20000000.0 * p[2][0] * p[2][1];
+    g_p[0][1] = 2e7 * p[0][0] * p[0][1] + 2e7 * p[1][0] * p[1][1]
+        + 2e7 * p[2][0] * p[2][1];
     g_v[0][1] = 0.001 * b_v[0][0] * b_v[0][1] + 0.001 * b_v[1][0] * b_v[1][1]
         + 0.001 * b_v[2][0] * b_v[2][1];
-    g_p[0][2] = 20000000.0 * p[0][0] * p[0][2] + 20000000.0 * p[1][0] * p[1][2]
-        + 20000000.0 * p[2][0] * p[2][2];
+    g_p[0][2] = 2e7 * p[0][0] * p[0][2] + 2e7 * p[1][0] * p[1][2]
+        + 2e7 * p[2][0] * p[2][2];
     g_v[0][2] = 0.001 * b_v[0][0] * b_v[0][2] + 0.001 * b_v[1][0] * b_v[1][2]
         + 0.001 * b_v[2][0] * b_v[2][2];
-    g_p[0][3] = 20000000.0 * p[0][0] * p[0][3] + 20000000.0 * p[1][0] * p[1][3]
-        + 20000000.0 * p[2][0] * p[2][3];
+    g_p[0][3] = 2e7 * p[0][0] * p[0][3] + 2e7 * p[1][0] * p[1][3]
+        + 2e7 * p[2][0] * p[2][3];
     g_v[0][3] = 0.001 * b_v[0][0] * b_v[0][3] + 0.001 * b_v[1][0] * b_v[1][3]
         + 0.001 * b_v[2][0] * b_v[2][3];
-    g_p[1][1] = 20000000.0 * p[0][1] * p[0][1] + 20000000.0 * p[1][1] * p[1][1]
-        + 20000000.0 * p[2][1] * p[2][1];
+    g_p[1][1] = 2e7 * p[0][1] * p[0][1] + 2e7 * p[1][1] * p[1][1]
+        + 2e7 * p[2][1] * p[2][1];
     g_v[1][1] = 0.001 * b_v[0][1] * b_v[0][1] + 0.001 * b_v[1][1] * b_v[1][1]
         + 0.001 * b_v[2][1] * b_v[2][1];
-    g_p[1][2] = 20000000.0 * p[0][1] * p[0][2] + 20000000.0 * p[1][1] * p[1][2]
-        + 20000000.0 * p[2][1] * p[2][2];
+    g_p[1][2] = 2e7 * p[0][1] * p[0][2] + 2e7 * p[1][1] * p[1][2]
+        + 2e7 * p[2][1] * p[2][2];
     g_v[1][2] = 0.001 * b_v[0][1] * b_v[0][2] + 0.001 * b_v[1][1] * b_v[1][2]
         + 0.001 * b_v[2][1] * b_v[2][2];
-    g_p[1][3] = 20000000.0 * p[0][1] * p[0][3] + 20000000.0 * p[1][1] * p[1][3]
-        + 20000000.0 * p[2][1] * p[2][3];
+    g_p[1][3] = 2e7 * p[0][1] * p[0][3] + 2e7 * p[1][1] * p[1][3]
+        + 2e7 * p[2][1] * p[2][3];
     g_v[1][3] = 0.001 * b_v[0][1] * b_v[0][3] + 0.001 * b_v[1][1] * b_v[1][3]
         + 0.001 * b_v[2][1] * b_v[2][3];
-    g_p[2][2] = 20000000.0 * p[0][2] * p[0][2] + 20000000.0 * p[1][2] * p[1][2]
-        + 20000000.0 * p[2][2] * p[2][2];
+    g_p[2][2] = 2e7 * p[0][2] * p[0][2] + 2e7 * p[1][2] * p[1][2]
+        + 2e7 * p[2][2] * p[2][2];
     g_v[2][2] = 0.001 * b_v[0][2] * b_v[0][2] + 0.001 * b_v[1][2] * b_v[1][2]
         + 0.001 * b_v[2][2] * b_v[2][2];
-    g_p[2][3] = 20000000.0 * p[0][2] * p[0][3] + 20000000.0 * p[1][2] * p[1][3]
-        + 20000000.0 * p[2][2] * p[2][3];
+    g_p[2][3] = 2e7 * p[0][2] * p[0][3] + 2e7 * p[1][2] * p[1][3]
+        + 2e7 * p[2][2] * p[2][3];
     g_v[2][3] = 0.001 * b_v[0][2] * b_v[0][3] + 0.001 * b_v[1][2] * b_v[1][3]
         + 0.001 * b_v[2][2] * b_v[2][3];
-    g_p[3][3] = 20000000.0 * p[0][3] * p[0][3] + 20000000.0 * p[1][3] * p[1][3]
-        + 20000000.0 * p[2][3] * p[2][3];
+    g_p[3][3] = 2e7 * p[0][3] * p[0][3] + 2e7 * p[1][3] * p[1][3]
+        + 2e7 * p[2][3] * p[2][3];
     g_v[3][3] = 0.001 * b_v[0][3] * b_v[0][3] + 0.001 * b_v[1][3] * b_v[1][3]
         + 0.001 * b_v[2][3] * b_v[2][3];
     // eq. (11): H_c = Eᵀ K_Y E + K_U + k_Δu QᵀQ, block [j, l] = C₁ G_P + C₂ G_V + constant
@@ -673,28 +721,30 @@ fn mpc_qp(
     hessian[10][7] = hessian[7][10];
     hessian[7][11] = (-0.3) + 85.0 * g_p[3][3] + 10.0 * g_v[3][3];
     hessian[11][7] = hessian[7][11];
-    hessian[8][8] = 3.0008999999999997e-1 + 146.0 * g_p[0][0] + 30.0 * g_v[0][0];
+    hessian[8][8] = 0.30008999999999997 + 146.0 * g_p[0][0] + 30.0 * g_v[0][0];
     hessian[8][9] = 146.0 * g_p[0][1] + 30.0 * g_v[0][1];
     hessian[9][8] = hessian[8][9];
     hessian[8][10] = 146.0 * g_p[0][2] + 30.0 * g_v[0][2];
     hessian[10][8] = hessian[8][10];
     hessian[8][11] = 146.0 * g_p[0][3] + 30.0 * g_v[0][3];
     hessian[11][8] = hessian[8][11];
-    hessian[9][9] = 3.0008999999999997e-1 + 146.0 * g_p[1][1] + 30.0 * g_v[1][1];
+    hessian[9][9] = 0.30008999999999997 + 146.0 * g_p[1][1] + 30.0 * g_v[1][1];
     hessian[9][10] = 146.0 * g_p[1][2] + 30.0 * g_v[1][2];
     hessian[10][9] = hessian[9][10];
     hessian[9][11] = 146.0 * g_p[1][3] + 30.0 * g_v[1][3];
     hessian[11][9] = hessian[9][11];
-    hessian[10][10] = 3.0008999999999997e-1 + 146.0 * g_p[2][2] + 30.0 * g_v[2][2];
+    hessian[10][10] = 0.30008999999999997 + 146.0 * g_p[2][2] + 30.0 * g_v[2][2];
     hessian[10][11] = 146.0 * g_p[2][3] + 30.0 * g_v[2][3];
     hessian[11][10] = hessian[10][11];
-    hessian[11][11] = 3.0008999999999997e-1 + 146.0 * g_p[3][3] + 30.0 * g_v[3][3];
+    hessian[11][11] = 0.30008999999999997 + 146.0 * g_p[3][3] + 30.0 * g_v[3][3];
+
     // eq. (3): velocity rows of A y + v, for ẋ_MPC
     free_velocity[0] = twist[0] + v_v[0];
     free_velocity[1] = twist[1] + v_v[1];
     free_velocity[2] = twist[2] + v_v[2];
     Some(())
 }
+
 /// The Cholesky factor of the gathered free block H_FF: row and column
 /// k < count belong to free variable order[k]; lower triangle only.
 struct FreeFactor {
@@ -711,6 +761,7 @@ struct FreeFactor {
     forward_rows: usize,
     forward_valid: bool,
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl FreeFactor {
     /// No factor yet.
@@ -727,6 +778,7 @@ impl FreeFactor {
             forward_valid: false,
         }
     }
+
     /// Bring the factor to the free set `free`: factor it the first
     /// time, then remove the variables that left and append those that
     /// joined. Err(i) when variable i's pivot is not above the floor in
@@ -786,6 +838,7 @@ impl FreeFactor {
         self.valid = true;
         Ok(())
     }
+
     /// Gather H_FF in index order and factor it, right-looking.
     fn factor(
         &mut self,
@@ -852,6 +905,7 @@ impl FreeFactor {
         }
         Ok(())
     }
+
     /// Column j of the factor from its updated entries: the pivot's
     /// square root and the entries below divided by it, copied to `column`.
     fn factor_column(
@@ -882,6 +936,7 @@ impl FreeFactor {
         }
         Ok(())
     }
+
     /// Variable i joins the free set as the last row of the factor.
     fn append(
         &mut self,
@@ -932,6 +987,7 @@ impl FreeFactor {
         }
         Ok(())
     }
+
     /// Variable i leaves the free set: close its row and column, then
     /// the rank-one update of the block below it.
     fn remove(&mut self, i: usize) {
@@ -993,6 +1049,7 @@ impl FreeFactor {
             *f = false;
         }
     }
+
     /// r_F ← H_FF⁻¹ r_F in place; the fixed entries of r are left as they are.
     fn solve(&mut self, r: &mut [f64; QP_SIZE]) {
         let count = self.count;
@@ -1018,6 +1075,7 @@ impl FreeFactor {
         self.forward_valid = true;
         self.backward(&mut s, r);
     }
+
     /// The solve that follows a drop, from the last one's forward
     /// substitution: when the only change since that `solve` is that
     /// variable i (`joined`) joined as the last row k, fixed until then at
@@ -1067,6 +1125,7 @@ impl FreeFactor {
         self.backward(&mut s, r);
         true
     }
+
     /// Lᵀ U = s, scattered into the free entries of r (s is overwritten).
     // Inlined in both solves (out of line it costs a call and a copy of s per solve: measured, 3 % more instructions per step on planar4).
     #[inline(always)]
@@ -1093,6 +1152,7 @@ impl FreeFactor {
         }
     }
 }
+
 /// What [`solve_box_qp`] returns.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BoxQpSolution {
@@ -1110,6 +1170,7 @@ pub struct BoxQpSolution {
     /// rounding, and it is not computed.
     pub gap: f64,
 }
+
 /// The QP of eq. 11 alone, as the step solves it: min ½ Uᵀ H U + dᵀ U (H symmetric positive definite)
 /// s.t. TENSION_MIN ≤ U ≤ TENSION_MAX, warm-started from `warm`, at most
 /// QP_MAX_ITERATIONS iterations (for benchmarks and tests; `step` builds H and d itself).
@@ -1128,6 +1189,7 @@ pub fn solve_box_qp(
         gap: s.gap,
     }
 }
+
 /// A QP solution.
 #[derive(Clone, Copy)]
 struct QpSolution {
@@ -1137,6 +1199,7 @@ struct QpSolution {
     status: QpStatus,
     gap: f64,
 }
+
 /// min ½ Uᵀ H U + dᵀ U s.t. τ_min ≤ U ≤ τ_max by the primal active-set method,
 /// starting from `warm` (the last active set); τ_min, τ_max are `lower`, `upper`
 /// (the limits in force, see `Controller::set_tension_limits`).
@@ -1154,6 +1217,7 @@ fn solve_qp(
     let mut first = true;
     let mut iterations = 0u32;
     let mut factor = FreeFactor::new();
+
     // The variable the last iteration dropped (still at the bound it was fixed at).
     let mut joined: Option<usize> = None;
     let status = loop {
@@ -1200,6 +1264,7 @@ fn solve_qp(
             _ => break QpStatus::Optimal,
         }
     };
+
     // Optimal means the KKT conditions hold to the tolerance: the gap is zero there by definition, and the n² work is only spent on a solve the cap (or a failure) stopped.
     let gap = if status == QpStatus::Optimal {
         0.0
@@ -1214,6 +1279,7 @@ fn solve_qp(
         gap,
     }
 }
+
 /// The first iterate: each variable at the bound the warm start fixes it
 /// at, a free one at max(τ_min, 0) inside the box.
 #[inline(always)]
@@ -1233,6 +1299,7 @@ fn warm_start_point(
     }
     x
 }
+
 /// The right-hand side −d_F − H_{F,A} U_A of the subproblem (eq. 12), column
 /// by fixed column (H is symmetric, so column j is row j, contiguous); the
 /// fixed rows hold their bound.
@@ -1260,6 +1327,7 @@ fn subproblem_right_hand_side(
     }
     target
 }
+
 /// The warm start's projection (eq. 13): each free variable at its entry of
 /// `target` clamped into the box, a clamped one fixed at that bound.
 /// Whether any was clamped.
@@ -1296,6 +1364,7 @@ fn project_onto_box(
     }
     clamped
 }
+
 /// Add: a step from U towards `target` until the first bound blocks it (a
 /// full step when none does); the blocking variable is fixed at its bound.
 /// Whether one blocked.
@@ -1350,6 +1419,7 @@ fn step_until_blocked(
         None => false,
     }
 }
+
 /// The most negative multiplier of the working set, λ = ±(H U + d), and its
 /// variable; None when none is negative.
 #[inline(always)]
@@ -1378,6 +1448,7 @@ fn most_negative_multiplier(
     }
     worst
 }
+
 /// tol = 1e-10 · max(‖d‖∞, ‖H‖∞ ‖U‖∞, 1), below which a multiplier makes
 /// its variable leave; max H_ii and ‖H‖∞ are computed once, when first needed.
 struct MultiplierTolerance {
@@ -1385,6 +1456,7 @@ struct MultiplierTolerance {
     diag_max: Option<f64>,
     h_norm: Option<f64>,
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl MultiplierTolerance {
     #[inline(always)]
@@ -1395,6 +1467,7 @@ impl MultiplierTolerance {
             h_norm: None,
         }
     }
+
     /// Whether λ < −tol at U. H is positive definite, so |H_ij| ≤ √(H_ii H_jj)
     /// and ‖H‖∞ ≤ QP_SIZE · max H_ii: a multiplier below the tolerance of that
     /// bound is below tol, and the n² sum for ‖H‖∞ is only needed for one
@@ -1433,6 +1506,7 @@ impl MultiplierTolerance {
         lambda < -tol
     }
 }
+
 /// The worst case of a capped solve, stated: for U in the box,
 /// f(U) − f(U*) ≤ max_{V in the box} ∇f(U)ᵀ(U − V) = Σ_i g_i (U_i − V_i),
 /// g = H U + d, V_i the lower bound where g_i > 0 and the upper one where
@@ -1457,9 +1531,11 @@ fn optimality_gap(
         }
         gap += if g > 0.0 { g * (x_i - lower) } else { g * (x_i - upper) };
     }
+
     // Each term is ≥ 0 for U in the box; rounding can leave a sum a little below.
     if gap.is_nan() { f64::INFINITY } else { gap.max(0.0) }
 }
+
 /// argmin ‖a x − b‖ for the m × n matrix `a` (Householder QR); None when `a` is rank deficient.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn least_squares(
@@ -1540,6 +1616,7 @@ fn least_squares(
     x[0] = (b[0] - a[0][1] * x[1] - a[0][2] * x[2]) / r_diag[0];
     Some(x)
 }
+
 /// x − y.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -1550,6 +1627,7 @@ fn difference<const K: usize>(x: &[f64; K], y: &[f64; K]) -> [f64; K] {
     }
     out
 }
+
 /// x + a·y.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -1560,39 +1638,46 @@ fn add_scaled<const K: usize>(x: &[f64; K], a: f64, y: &[f64; K]) -> [f64; K] {
     }
     out
 }
+
 /// Σ x_i².
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn squared_norm<const K: usize>(x: &[f64; K]) -> f64 {
     x.iter().fold(0.0, |acc, v| acc + v * v)
 }
+
 /// max |x_i|.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn max_abs<const K: usize>(x: &[f64; K]) -> f64 {
     x.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)))
 }
+
 /// Every entry finite.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn all_finite<const K: usize>(x: &[f64; K]) -> bool {
     x.iter().all(|v| v.is_finite())
 }
+
 /// 1 + τ/EA: a cable under tension τ is this many times its paid-out length.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn stretch(tension: f64) -> f64 {
     1.0 + tension.max(0.0) * CABLE_COMPLIANCE
 }
+
 /// v clamped to [lo, hi]; NaN becomes lo.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn clamp(v: f64, lo: f64, hi: f64) -> f64 {
     v.max(lo).min(hi)
 }
+
 /// A step at most this long (max |Δ|) is taken whole: below it, ‖r‖ is
 /// rounding and cannot decide (`cdpr_reference::forward_kinematics::LINE_SEARCH_THRESHOLD`).
 const LINE_SEARCH_THRESHOLD: f64 = 1e-6;
+
 /// Why forward kinematics gave no pose.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum FkError {
@@ -1601,6 +1686,7 @@ enum FkError {
     Singular,
     Inconsistent,
 }
+
 /// Gauss-Newton on l(x) = `lengths` from `initial`: Δ = argmin ‖∂l/∂x Δ + r‖,
 /// a step longer than 1e-6 halved (at most 8 times) while ‖r‖ grows
 /// (shorter ones are below the rounding of ‖r‖ and taken whole); converged
@@ -1654,6 +1740,7 @@ fn forward_kinematics(
     }
     Err(FkError::NotConverged)
 }
+
 /// Section III-B: l̇_cmd = −Wᵀ ẋ_MPC − k_p e − k_i ∫e (e = τ_d − τ, anti-windup
 /// on ∫e), turned into motor velocities q̇_d = l̇_cmd · G / r within ±MAX_MOTOR_VELOCITY.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -1719,6 +1806,7 @@ fn tension_loop(
     );
     commands
 }
+
 /// The MPC of Fig. 2 for this robot: forward kinematics, the QP of eq. 11 solved
 /// by the active-set method, and the tension loop, once per control period.
 ///
@@ -1738,12 +1826,14 @@ pub struct Controller {
     disturbance: [f64; DOF],
     last_motion: Option<([f64; DOF], [f64; DOF])>,
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Default for Controller {
     fn default() -> Self {
         Self::new()
     }
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Controller {
     /// A controller at rest at home.
@@ -1759,18 +1849,22 @@ impl Controller {
             last_motion: None,
         }
     }
+
     /// d, the estimated unmodelled acceleration (zero when `mpc.disturbance_gain` is 0).
     pub fn disturbance(&self) -> [f64; DOF] {
         self.disturbance
     }
+
     /// Set the QP's warm start (for tests and replays).
     pub fn set_active_set(&mut self, active_set: [Bound; QP_SIZE]) {
         self.active_set = active_set;
     }
+
     /// Set the previous set-point z (for tests and replays).
     pub fn set_previous_setpoints(&mut self, setpoints: [f64; CABLES]) {
         self.last_setpoints = Some(setpoints);
     }
+
     /// The tension set-point in force (HOLD_TENSIONS before the first
     /// step), inside the limits in force, as a hold would apply it.
     pub fn last_setpoints(&self) -> [f64; CABLES] {
@@ -1779,22 +1873,27 @@ impl Controller {
             .unwrap_or(HOLD_TENSIONS)
             .map(|t| clamp(t, tension_min, tension_max))
     }
+
     /// The last pose from forward kinematics (HOME before the first step).
     pub fn last_pose(&self) -> [f64; DOF] {
         self.last_pose
     }
+
     /// Set the forward-kinematics warm start.
     pub fn set_last_pose(&mut self, pose: [f64; DOF]) {
         self.last_pose = pose;
     }
+
     /// The drives did not act on the last commands (they were stopped, or
     /// the controller was not stepped): the tension loop forgets its
     /// corrections in flight (nothing without a declared drive timing).
     pub fn forget_commands_in_flight(&mut self) {}
+
     /// Motor angles at which the cables have the lengths of `pose` under HOLD_TENSIONS.
     pub fn motor_positions_at(pose: &[f64; DOF]) -> [f64; CABLES] {
         Self::motor_positions_under(pose, &HOLD_TENSIONS)
     }
+
     /// Motor angles at which the cables have the lengths of `pose` under
     /// `tensions` (what a calibration at a known pose records from the
     /// measured tensions, whatever the pretension).
@@ -1812,6 +1911,7 @@ impl Controller {
         }
         q
     }
+
     /// One control period. `reference` is Y_d: the desired [pose; twist] at
     /// t+Δt … t+h_pΔt.
     pub fn step(
@@ -1826,6 +1926,7 @@ impl Controller {
             }
         }
     }
+
     fn optimise(
         &mut self,
         measurements: &Measurements,
@@ -2015,6 +2116,7 @@ impl Controller {
             },
         })
     }
+
     /// The safe reaction to a fault.
     fn hold(
         &mut self,
@@ -2060,19 +2162,26 @@ impl Controller {
         }
     }
 }
+
 /// Motor radians per drive unit (the drives report radians).
 pub const RADIANS_PER_UNIT: f64 = 1.0;
+
 /// Per cable, +1 where a positive drive reading pays the cable out, −1 where it reels it in.
 pub const DIRECTION: [f64; CABLES] = [1.0, 1.0, 1.0, 1.0];
+
 /// Load-pin readings below this are sensor faults, N.
 pub const TENSION_SENSOR_MIN: f64 = -20.0;
+
 /// Load-pin readings above this are sensor faults, N.
 pub const TENSION_SENSOR_MAX: f64 = 400.0;
+
 /// Consecutive faulty cycles held before the motors stop (fault_hold_time / DT, rounded up).
-pub const FAULT_HOLD_CYCLES: u32 = 50u32;
+pub const FAULT_HOLD_CYCLES: u32 = 50;
+
 /// A load pin that repeats its reading bit for bit this many consecutive
 /// cycles is stuck (stuck_tension_time / DT, rounded up; 0: never).
-pub const STUCK_TENSION_CYCLES: u32 = 25u32;
+pub const STUCK_TENSION_CYCLES: u32 = 25;
+
 /// A read of the drives or load pins that failed (a bus timeout, a bad
 /// checksum, a drive in fault): `code` is the firmware's own, passed
 /// through to the `SensorFault` so that a log can say which.
@@ -2081,6 +2190,7 @@ pub struct ReadError {
     /// The firmware's error code.
     pub code: u32,
 }
+
 /// Which of the three reads of a cycle.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Reading {
@@ -2091,6 +2201,7 @@ pub enum Reading {
     /// `DriveInterface::tensions`.
     Tensions,
 }
+
 /// What the firmware implements over its drives and load pins, in the
 /// drives' own units (see RADIANS_PER_UNIT and DIRECTION). A read that
 /// fails returns `Err`: the cycle then reacts as to any sensor fault
@@ -2099,13 +2210,17 @@ pub enum Reading {
 pub trait DriveInterface {
     /// Motor positions as the encoders report them.
     fn motor_positions(&mut self) -> Result<[f64; CABLES], ReadError>;
+
     /// Motor velocities, drive units per second.
     fn motor_velocities(&mut self) -> Result<[f64; CABLES], ReadError>;
+
     /// Load-pin tensions, N.
     fn tensions(&mut self) -> Result<[f64; CABLES], ReadError>;
+
     /// Write the motor velocity set-points, drive units per second.
     fn command_motor_velocities(&mut self, commands: &[f64; CABLES]);
 }
+
 /// Where the drive loop stands.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum DriveState {
@@ -2121,6 +2236,7 @@ pub enum DriveState {
     /// A fault outlasted FAULT_HOLD_CYCLES: zero velocity until `reset`.
     Stopped,
 }
+
 /// A drive or load-pin reading the controller was not given.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SensorFault {
@@ -2153,6 +2269,7 @@ pub enum SensorFault {
         error: ReadError,
     },
 }
+
 /// Why calibration was refused.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum CalibrationError {
@@ -2176,6 +2293,7 @@ pub enum CalibrationError {
         error: ReadError,
     },
 }
+
 /// What one cycle did.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CycleReport {
@@ -2188,6 +2306,7 @@ pub struct CycleReport {
     /// The velocity commands written, drive units per second.
     pub commands: [f64; CABLES],
 }
+
 /// Reads the drives, steps the controller and writes the commands, once per DT.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DriveLoop {
@@ -2198,12 +2317,14 @@ pub struct DriveLoop {
     last_tensions: [f64; CABLES],
     unchanged_cycles: [u32; CABLES],
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Default for DriveLoop {
     fn default() -> Self {
         Self::new()
     }
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl DriveLoop {
     /// An uncalibrated loop around a fresh controller.
@@ -2217,14 +2338,17 @@ impl DriveLoop {
             unchanged_cycles: [0; CABLES],
         }
     }
+
     /// The state.
     pub fn state(&self) -> DriveState {
         self.state
     }
+
     /// The controller inside.
     pub fn controller(&self) -> &Controller {
         &self.controller
     }
+
     /// Record the encoder offsets with the platform resting at HOME (the
     /// cables' stretch from the load pins).
     pub fn calibrate_at_home<D: DriveInterface>(
@@ -2233,6 +2357,7 @@ impl DriveLoop {
     ) -> Result<(), CalibrationError> {
         self.calibrate_at(drives, &HOME)
     }
+
     /// Record the encoder offsets with the platform resting at a known `pose`
     /// (also the forward kinematics' first guess).
     pub fn calibrate_at<D: DriveInterface>(
@@ -2289,6 +2414,7 @@ impl DriveLoop {
         self.state = DriveState::Running;
         Ok(())
     }
+
     /// Leave `Stopped` (after the cause is cleared) and resume control.
     pub fn reset(&mut self) {
         if self.state == DriveState::Stopped {
@@ -2297,6 +2423,7 @@ impl DriveLoop {
             self.controller.forget_commands_in_flight();
         }
     }
+
     /// One control period: read, check, step, write. `reference` is Y_d.
     pub fn cycle<D: DriveInterface>(
         &mut self,
@@ -2368,6 +2495,7 @@ impl DriveLoop {
         };
         self.write(drives, None, Some(output), commands)
     }
+
     /// Count the cycles each load pin repeats its reading; the first stuck one.
     fn stuck_tension(&mut self, tensions: &[f64; CABLES]) -> Option<SensorFault> {
         let mut stuck = None;
@@ -2394,6 +2522,7 @@ impl DriveLoop {
         }
         stuck
     }
+
     /// A read returned `Err`: the sensor-fault reaction, naming the read.
     fn read_failed<D: DriveInterface>(
         &mut self,
@@ -2412,6 +2541,7 @@ impl DriveLoop {
             [0.0; CABLES],
         )
     }
+
     fn fault_cycle(&mut self) {
         let cycles = match self.state {
             DriveState::Holding { cycles } => cycles.saturating_add(1),
@@ -2423,6 +2553,7 @@ impl DriveLoop {
             DriveState::Holding { cycles }
         };
     }
+
     /// Convert q̇_d (rad/s, clamped to ±MAX_MOTOR_VELOCITY) to drive units and write it.
     fn write<D: DriveInterface>(
         &mut self,
@@ -2449,6 +2580,7 @@ impl DriveLoop {
         }
     }
 }
+
 /// The first reading that is out of range, in controller units.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn sensor_fault(
@@ -2478,6 +2610,7 @@ fn sensor_fault(
     }
     None
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl DriveLoop {
     /// `Controller::set_tension_limits` of the controller inside.
@@ -2489,6 +2622,7 @@ impl DriveLoop {
         self.controller.set_tension_limits(lower, upper)
     }
 }
+
 /// Why `set_tension_limits` refused a set of limits (the limits in force stay).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TensionLimitsError {
@@ -2501,10 +2635,13 @@ pub enum TensionLimitsError {
     /// No tensions inside the limits hold the platform at its last pose.
     CannotHold,
 }
+
 /// The hold test's allowed residual, as a fraction of ‖f‖∞ + ‖A‖∞ τ_max'.
 const HOLD_TOLERANCE: f64 = 1e-3;
+
 /// The hold test's ε, relative to the largest diagonal entry of AᵀA.
 const HOLD_REGULARISATION: f64 = 1e-10;
+
 /// Whether some τ in [lower, upper] holds the platform at rest at `pose`:
 /// min ½‖A τ + f‖² + ½ε‖τ‖² over the box, A = M⁻¹W, f = M⁻¹g, and its residual.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -2527,6 +2664,7 @@ fn holds(pose: &[f64; DOF], lower: f64, upper: f64) -> bool {
         d[i] = (0..DOF).fold(0.0, |s, r| s + a[r][i] * f[r]);
         warm[i] = Bound::Free;
     }
+
     // The decoupled blocks scaled like the first, so that ‖H‖∞ in the solver's tolerances is the reference's.
     for (i, row) in h.iter_mut().enumerate() {
         row[i] += if i < CABLES { HOLD_REGULARISATION * largest } else { largest };
@@ -2544,12 +2682,14 @@ fn holds(pose: &[f64; DOF], lower: f64, upper: f64) -> bool {
     }
     residual <= HOLD_TOLERANCE * (f_norm + a_norm * upper)
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Controller {
     /// The tension limits in force, (τ_min', τ_max') in N.
     pub fn tension_limits(&self) -> (f64, f64) {
         self.tension_limits
     }
+
     /// Bound the QP's tensions by [`lower`, `upper`] from the next step
     /// on: inside [TENSION_MIN, TENSION_MAX], and only if some tensions
     /// inside them hold the platform at rest at the last pose (a
@@ -2579,6 +2719,7 @@ impl Controller {
         Ok(())
     }
 }
+
 /// The twist [ṗ; ω] of a pose moving at pose rate `rate` (ẋ of the
 /// position and of the angles): ω = S(ψ) ψ̇ (for a planar robot ω = θ̇).
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -2586,6 +2727,7 @@ pub fn twist_of_pose_rate(pose: &[f64; DOF], rate: &[f64; DOF]) -> [f64; DOF] {
     let _ = pose;
     *rate
 }
+
 /// The pose rate of a twist, ψ̇ = S(ψ)⁻¹ ω; None where S(ψ) is singular
 /// (pitch ±90°) or the pose is not finite.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -2595,6 +2737,7 @@ pub fn pose_rate_of_twist(pose: &[f64; DOF], twist: &[f64; DOF]) -> Option<[f64;
     }
     Some(*twist)
 }
+
 /// Y_d from the desired poses and pose rates at t+Δt … t+h_pΔt.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 pub fn reference_from_samples(
@@ -2609,6 +2752,7 @@ pub fn reference_from_samples(
     }
     reference
 }
+
 /// Y_d of a trajectory given as `trajectory(t) = (pose, pose rate)`,
 /// sampled at `now` + Δt … `now` + h_pΔt.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -2622,11 +2766,13 @@ pub fn sample_reference<F: FnMut(f64) -> ([f64; DOF], [f64; DOF])>(
     }
     reference_from_samples(&samples)
 }
+
 /// Y_d that holds `pose` at rest.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 pub fn hold_reference(pose: &[f64; DOF]) -> [[f64; STATE_DIM]; PREDICTION_HORIZON] {
     sample_reference(0.0, |_| (*pose, [0.0; DOF]))
 }
+
 /// Y_d along a minimum-jerk move from `from` to `to` (at rest at both
 /// ends) lasting `duration` seconds, `elapsed` seconds after it began;
 /// before the start it holds `from`, after the end `to`.

@@ -3,84 +3,114 @@
 
 /// The robot's name in its description.
 pub const NAME: &str = "spatial7";
+
 /// m, the number of cables.
 pub const CABLES: usize = 7;
+
 /// n, the degrees of freedom.
 pub const DOF: usize = 6;
+
 /// 2n, the size of one state y = [pose; twist].
 pub const STATE_DIM: usize = 12;
+
 /// h_p.
 pub const PREDICTION_HORIZON: usize = 6;
+
 /// h_c.
 pub const CONTROL_HORIZON: usize = 3;
+
 /// m·h_c, the number of QP variables.
 pub const QP_SIZE: usize = 21;
+
 /// Δt, the MPC sampling time, s.
 pub const DT: f64 = 0.01;
+
 /// τ_min, N.
 pub const TENSION_MIN: f64 = 50.0;
+
 /// τ_max, N.
 pub const TENSION_MAX: f64 = 350.0;
+
 /// Cap on active-set iterations (EQP solves) per control period.
-pub const QP_MAX_ITERATIONS: u32 = 73u32;
+pub const QP_MAX_ITERATIONS: u32 = 73;
+
 /// Cap on Gauss-Newton iterations per control period.
-pub const FK_MAX_ITERATIONS: u32 = 30u32;
+pub const FK_MAX_ITERATIONS: u32 = 30;
+
 /// Gauss-Newton converges when the largest step component is below this.
-pub const FK_TOLERANCE: f64 = 0.0000000001;
+pub const FK_TOLERANCE: f64 = 1e-10;
+
 /// Length residual above which the measured lengths are inconsistent, m.
 pub const FK_RESIDUAL_LIMIT: f64 = 0.01;
+
 /// The home pose.
 pub const HOME: [f64; DOF] = [0.0, 0.0, 1.2, 0.0, 0.0, 0.0];
+
 /// Cable lengths at home (motor angle zero), m.
 pub const HOME_LENGTHS: [f64; CABLES] = [
-    3.135392748923172e0,
-    3.100678037139619e0,
-    3.135392748923172e0,
-    3.100678037139619e0,
-    2.5317972371420265e0,
-    2.8783925305628486e0,
-    2.9107771488040783e0,
+    3.135392748923172,
+    3.100678037139619,
+    3.135392748923172,
+    3.100678037139619,
+    2.5317972371420265,
+    2.8783925305628486,
+    2.9107771488040783,
 ];
+
 /// Tensions held on a fault before the first good step: the tension distribution at home, N.
 pub const HOLD_TENSIONS: [f64; CABLES] = [
-    1.170043127314952e2,
-    1.666337281220359e2,
-    1.1700431273149508e2,
-    1.666337281220356e2,
-    1.5224789795967092e2,
-    1.730901692489795e2,
-    1.7503759615233594e2,
+    117.0043127314952,
+    166.6337281220359,
+    117.00431273149508,
+    166.6337281220356,
+    152.24789795967092,
+    173.0901692489795,
+    175.03759615233594,
 ];
+
 /// Cable paid out at motor angle zero (unstretched under HOLD_TENSIONS), m.
 pub const UNSTRETCHED_HOME_LENGTHS: [f64; CABLES] = [
-    3.1312057252214527e0,
-    3.09478437476133e0,
-    3.1312057252214527e0,
-    3.09478437476133e0,
-    2.527399622515375e0,
-    2.872709812532512e0,
-    2.9049659686890648e0,
+    3.1312057252214527,
+    3.09478437476133,
+    3.1312057252214527,
+    3.09478437476133,
+    2.527399622515375,
+    2.872709812532512,
+    2.9049659686890648,
 ];
+
 /// 1/EA of the cables, 1/N (0: inextensible): a cable under τ is (1 + τ/EA) times its paid-out length.
-pub const CABLE_COMPLIANCE: f64 = 1.1428571428571429e-5;
+pub const CABLE_COMPLIANCE: f64 = 0.000011428571428571429;
+
 /// Cable length per motor radian, drum_radius / gear_ratio, m/rad.
 pub const LENGTH_PER_MOTOR_RADIAN: f64 = 0.003;
-const MOTOR_RADIANS_PER_LENGTH: f64 = 3.333333333333333e2;
+
+const MOTOR_RADIANS_PER_LENGTH: f64 = 333.3333333333333;
+
 /// Largest motor velocity command, rad/s.
 pub const MAX_MOTOR_VELOCITY: f64 = 600.0;
+
 const TENSION_KP: f64 = 0.0007234;
+
 const TENSION_KI: f64 = 0.003617;
+
 const TENSION_INTEGRAL_LIMIT: f64 = 75.0;
+
 /// z of eq. (9) from the measured tensions (true) or the last set-point (false).
 pub const PREVIOUS_TENSION_MEASURED: bool = false;
+
 /// Cable damping c, N s/m (Kelvin-Voigt: τ = τ_e + c · stretch rate).
 pub const CABLE_DAMPING: f64 = 175.0;
+
 /// Δt EA / c, m: Δt over the elastic-tension lag L c / EA is this over L.
 const STRETCH_FILTER_RATE: f64 = 5.0;
+
 /// Gain L of the disturbance estimate.
 pub const DISTURBANCE_GAIN: f64 = 0.09516;
+
 /// Shorter cables are treated as degenerate (the unit vector is undefined), m.
 const MIN_CABLE_LENGTH: f64 = 1e-9;
+
 /// Where a QP variable stands with respect to its bounds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
 pub enum Bound {
@@ -92,6 +122,7 @@ pub enum Bound {
     /// Held at τ_max.
     Upper,
 }
+
 /// How the QP solve ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum QpStatus {
@@ -105,6 +136,7 @@ pub enum QpStatus {
         pivot: u32,
     },
 }
+
 /// How a control period went.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum StepStatus {
@@ -123,6 +155,7 @@ pub enum StepStatus {
     /// Finite inputs so large that the estimated or predicted twist overflowed: hold.
     InputOutOfRange,
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl StepStatus {
     /// True where the step held instead of applying the MPC.
@@ -130,6 +163,7 @@ impl StepStatus {
         !matches!(self, StepStatus::Ok | StepStatus::QpIterationLimit)
     }
 }
+
 /// What the drives and load pins report.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Measurements {
@@ -140,6 +174,7 @@ pub struct Measurements {
     /// Measured cable tensions τ, N.
     pub tensions: [f64; CABLES],
 }
+
 /// Solver diagnostics of one control period.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Diagnostics {
@@ -160,6 +195,7 @@ pub struct Diagnostics {
     /// Gauss-Newton iterations.
     pub fk_iterations: u32,
 }
+
 /// What one control period returns.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepOutput {
@@ -176,6 +212,7 @@ pub struct StepOutput {
     /// Solver diagnostics.
     pub diagnostics: Diagnostics,
 }
+
 /// R(ψ) = Rz(ψ₃)·Ry(ψ₂)·Rx(ψ₁): roll-pitch-yaw about fixed axes.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -189,6 +226,7 @@ fn rotation(pose: &[f64; DOF]) -> [[f64; 3]; 3] {
         [-s2, c2 * s1, c2 * c1],
     ]
 }
+
 /// Cable vectors L_i = A_i − p − R b_i and lever arms R b_i (section II),
 /// with A_i and b_i as literals.
 #[inline(always)]
@@ -272,6 +310,7 @@ fn cable_vectors(
         [arm_0, arm_1, arm_2, arm_3, arm_4, arm_5, arm_6],
     )
 }
+
 /// Cable lengths l_i = ‖L_i‖, m.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn cable_lengths(pose: &[f64; DOF]) -> [f64; CABLES] {
@@ -308,11 +347,13 @@ fn cable_lengths(pose: &[f64; DOF]) -> [f64; CABLES] {
         ),
     ]
 }
+
 /// The geometry at one pose.
 #[derive(Clone, Copy)]
 struct Geometry {
     wrench: [[f64; CABLES]; DOF],
 }
+
 /// Inverse kinematics and the wrench matrix W(x) (section II): column i is
 /// [u_i; (R b_i) × u_i], u_i = L_i / l_i. None when a cable has no length.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -420,6 +461,7 @@ fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
     wrench[5][6] = arm[6][0] * unit[1] - arm[6][1] * unit[0];
     Some(Geometry { wrench })
 }
+
 /// S(ψ) (footnote 1): ω = S(ψ) dψ/dt.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -428,6 +470,7 @@ fn angle_rate_map(pose: &[f64; DOF]) -> [[f64; 3]; 3] {
     let (s3, c3) = (libm::sin(pose[5]), libm::cos(pose[5]));
     [[c3 * c2, -s3, 0.0], [s3 * c2, c3, 0.0], [-s2, 0.0, 1.0]]
 }
+
 /// S(ψ)⁻¹: angle rates from the angular velocity. None at pitch ±90°.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -440,6 +483,7 @@ fn angle_rate_inverse(pose: &[f64; DOF]) -> Option<[[f64; 3]; 3]> {
     let k = 1.0 / c2;
     Some([[c3 * k, s3 * k, 0.0], [-s3, c3, 0.0], [c3 * s2 * k, s3 * s2 * k, 1.0]])
 }
+
 /// ∂l/∂x = −Wᵀ S_x with S_x = diag(I₃, S(ψ)) (m × n), using S's zeros.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn length_jacobian(pose: &[f64; DOF], w: &[[f64; CABLES]; DOF]) -> [[f64; DOF]; CABLES] {
@@ -503,6 +547,7 @@ fn length_jacobian(pose: &[f64; DOF], w: &[[f64; CABLES]; DOF]) -> [[f64; DOF]; 
         ],
     ]
 }
+
 /// The twist derivative (eq. 1) split as a = M⁻¹W τ + M⁻¹(g − Cẋ): returns
 /// (M⁻¹W, M⁻¹(g − Cẋ)). None when M cannot be factorised.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -512,6 +557,7 @@ fn accelerations(
     w: &[[f64; CABLES]; DOF],
 ) -> Option<([[f64; CABLES]; DOF], [f64; DOF])> {
     let r = rotation(pose);
+
     // I_c = R I Rᵀ and I_c⁻¹ = R I⁻¹ Rᵀ (I, I⁻¹ literals).
     let inertia: [[f64; 3]; 3] = [
         [
@@ -533,27 +579,27 @@ fn accelerations(
     let inverse: [[f64; 3]; 3] = [
         [
             2.0 * r[0][0] * r[0][0] + 2.0 * r[0][1] * r[0][1]
-                + 1.6666666666666667e0 * r[0][2] * r[0][2],
+                + 1.6666666666666667 * r[0][2] * r[0][2],
             2.0 * r[0][0] * r[1][0] + 2.0 * r[0][1] * r[1][1]
-                + 1.6666666666666667e0 * r[0][2] * r[1][2],
+                + 1.6666666666666667 * r[0][2] * r[1][2],
             2.0 * r[0][0] * r[2][0] + 2.0 * r[0][1] * r[2][1]
-                + 1.6666666666666667e0 * r[0][2] * r[2][2],
+                + 1.6666666666666667 * r[0][2] * r[2][2],
         ],
         [
             2.0 * r[1][0] * r[0][0] + 2.0 * r[1][1] * r[0][1]
-                + 1.6666666666666667e0 * r[1][2] * r[0][2],
+                + 1.6666666666666667 * r[1][2] * r[0][2],
             2.0 * r[1][0] * r[1][0] + 2.0 * r[1][1] * r[1][1]
-                + 1.6666666666666667e0 * r[1][2] * r[1][2],
+                + 1.6666666666666667 * r[1][2] * r[1][2],
             2.0 * r[1][0] * r[2][0] + 2.0 * r[1][1] * r[2][1]
-                + 1.6666666666666667e0 * r[1][2] * r[2][2],
+                + 1.6666666666666667 * r[1][2] * r[2][2],
         ],
         [
             2.0 * r[2][0] * r[0][0] + 2.0 * r[2][1] * r[0][1]
-                + 1.6666666666666667e0 * r[2][2] * r[0][2],
+                + 1.6666666666666667 * r[2][2] * r[0][2],
             2.0 * r[2][0] * r[1][0] + 2.0 * r[2][1] * r[1][1]
-                + 1.6666666666666667e0 * r[2][2] * r[1][2],
+                + 1.6666666666666667 * r[2][2] * r[1][2],
             2.0 * r[2][0] * r[2][0] + 2.0 * r[2][1] * r[2][1]
-                + 1.6666666666666667e0 * r[2][2] * r[2][2],
+                + 1.6666666666666667 * r[2][2] * r[2][2],
         ],
     ];
     let omega = [twist[3], twist[4], twist[5]];
@@ -562,6 +608,7 @@ fn accelerations(
         inertia[1][0] * omega[0] + inertia[1][1] * omega[1] + inertia[1][2] * omega[2],
         inertia[2][0] * omega[0] + inertia[2][1] * omega[1] + inertia[2][2] * omega[2],
     ];
+
     // C ẋ = [0; ω × I_c ω] and g = [m_p g⃗; 0] for c = 0.
     let gyro = [
         omega[1] * h_omega[2] - omega[2] * h_omega[1],
@@ -577,63 +624,63 @@ fn accelerations(
         -(inverse[2][0] * gyro[0] + inverse[2][1] * gyro[1] + inverse[2][2] * gyro[2]),
     ];
     let mut per_tension = [[0.0; CABLES]; 6];
-    per_tension[0][0] = w[0][0] * 6.666666666666667e-2;
-    per_tension[1][0] = w[1][0] * 6.666666666666667e-2;
-    per_tension[2][0] = w[2][0] * 6.666666666666667e-2;
+    per_tension[0][0] = w[0][0] * 0.06666666666666667;
+    per_tension[1][0] = w[1][0] * 0.06666666666666667;
+    per_tension[2][0] = w[2][0] * 0.06666666666666667;
     per_tension[3][0] = inverse[0][0] * w[3][0] + inverse[0][1] * w[4][0]
         + inverse[0][2] * w[5][0];
     per_tension[4][0] = inverse[1][0] * w[3][0] + inverse[1][1] * w[4][0]
         + inverse[1][2] * w[5][0];
     per_tension[5][0] = inverse[2][0] * w[3][0] + inverse[2][1] * w[4][0]
         + inverse[2][2] * w[5][0];
-    per_tension[0][1] = w[0][1] * 6.666666666666667e-2;
-    per_tension[1][1] = w[1][1] * 6.666666666666667e-2;
-    per_tension[2][1] = w[2][1] * 6.666666666666667e-2;
+    per_tension[0][1] = w[0][1] * 0.06666666666666667;
+    per_tension[1][1] = w[1][1] * 0.06666666666666667;
+    per_tension[2][1] = w[2][1] * 0.06666666666666667;
     per_tension[3][1] = inverse[0][0] * w[3][1] + inverse[0][1] * w[4][1]
         + inverse[0][2] * w[5][1];
     per_tension[4][1] = inverse[1][0] * w[3][1] + inverse[1][1] * w[4][1]
         + inverse[1][2] * w[5][1];
     per_tension[5][1] = inverse[2][0] * w[3][1] + inverse[2][1] * w[4][1]
         + inverse[2][2] * w[5][1];
-    per_tension[0][2] = w[0][2] * 6.666666666666667e-2;
-    per_tension[1][2] = w[1][2] * 6.666666666666667e-2;
-    per_tension[2][2] = w[2][2] * 6.666666666666667e-2;
+    per_tension[0][2] = w[0][2] * 0.06666666666666667;
+    per_tension[1][2] = w[1][2] * 0.06666666666666667;
+    per_tension[2][2] = w[2][2] * 0.06666666666666667;
     per_tension[3][2] = inverse[0][0] * w[3][2] + inverse[0][1] * w[4][2]
         + inverse[0][2] * w[5][2];
     per_tension[4][2] = inverse[1][0] * w[3][2] + inverse[1][1] * w[4][2]
         + inverse[1][2] * w[5][2];
     per_tension[5][2] = inverse[2][0] * w[3][2] + inverse[2][1] * w[4][2]
         + inverse[2][2] * w[5][2];
-    per_tension[0][3] = w[0][3] * 6.666666666666667e-2;
-    per_tension[1][3] = w[1][3] * 6.666666666666667e-2;
-    per_tension[2][3] = w[2][3] * 6.666666666666667e-2;
+    per_tension[0][3] = w[0][3] * 0.06666666666666667;
+    per_tension[1][3] = w[1][3] * 0.06666666666666667;
+    per_tension[2][3] = w[2][3] * 0.06666666666666667;
     per_tension[3][3] = inverse[0][0] * w[3][3] + inverse[0][1] * w[4][3]
         + inverse[0][2] * w[5][3];
     per_tension[4][3] = inverse[1][0] * w[3][3] + inverse[1][1] * w[4][3]
         + inverse[1][2] * w[5][3];
     per_tension[5][3] = inverse[2][0] * w[3][3] + inverse[2][1] * w[4][3]
         + inverse[2][2] * w[5][3];
-    per_tension[0][4] = w[0][4] * 6.666666666666667e-2;
-    per_tension[1][4] = w[1][4] * 6.666666666666667e-2;
-    per_tension[2][4] = w[2][4] * 6.666666666666667e-2;
+    per_tension[0][4] = w[0][4] * 0.06666666666666667;
+    per_tension[1][4] = w[1][4] * 0.06666666666666667;
+    per_tension[2][4] = w[2][4] * 0.06666666666666667;
     per_tension[3][4] = inverse[0][0] * w[3][4] + inverse[0][1] * w[4][4]
         + inverse[0][2] * w[5][4];
     per_tension[4][4] = inverse[1][0] * w[3][4] + inverse[1][1] * w[4][4]
         + inverse[1][2] * w[5][4];
     per_tension[5][4] = inverse[2][0] * w[3][4] + inverse[2][1] * w[4][4]
         + inverse[2][2] * w[5][4];
-    per_tension[0][5] = w[0][5] * 6.666666666666667e-2;
-    per_tension[1][5] = w[1][5] * 6.666666666666667e-2;
-    per_tension[2][5] = w[2][5] * 6.666666666666667e-2;
+    per_tension[0][5] = w[0][5] * 0.06666666666666667;
+    per_tension[1][5] = w[1][5] * 0.06666666666666667;
+    per_tension[2][5] = w[2][5] * 0.06666666666666667;
     per_tension[3][5] = inverse[0][0] * w[3][5] + inverse[0][1] * w[4][5]
         + inverse[0][2] * w[5][5];
     per_tension[4][5] = inverse[1][0] * w[3][5] + inverse[1][1] * w[4][5]
         + inverse[1][2] * w[5][5];
     per_tension[5][5] = inverse[2][0] * w[3][5] + inverse[2][1] * w[4][5]
         + inverse[2][2] * w[5][5];
-    per_tension[0][6] = w[0][6] * 6.666666666666667e-2;
-    per_tension[1][6] = w[1][6] * 6.666666666666667e-2;
-    per_tension[2][6] = w[2][6] * 6.666666666666667e-2;
+    per_tension[0][6] = w[0][6] * 0.06666666666666667;
+    per_tension[1][6] = w[1][6] * 0.06666666666666667;
+    per_tension[2][6] = w[2][6] * 0.06666666666666667;
     per_tension[3][6] = inverse[0][0] * w[3][6] + inverse[0][1] * w[4][6]
         + inverse[0][2] * w[5][6];
     per_tension[4][6] = inverse[1][0] * w[3][6] + inverse[1][1] * w[4][6]
@@ -642,6 +689,7 @@ fn accelerations(
         + inverse[2][2] * w[5][6];
     Some((per_tension, free))
 }
+
 /// The MPC's QP at one state, and what ẋ_MPC needs.
 #[derive(Clone, Copy)]
 struct Prediction {
@@ -654,6 +702,7 @@ struct Prediction {
     /// ν + v_v: the velocity rows of A y + v.
     free_velocity: [f64; DOF],
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Prediction {
     /// All zeros: what [`mpc_qp`] writes into.
@@ -664,6 +713,7 @@ impl Prediction {
         free_velocity: [0.0; DOF],
     };
 }
+
 /// Eqs. 3-11: the discrete model at y = [pose; twist], the condensed
 /// prediction and H_c, d of the QP, in the block structure of A (see the
 /// generator's `emit::prediction`), written into `out`, which must be
@@ -687,6 +737,7 @@ fn mpc_qp(
     let mut t_nu = [0.0; DOF];
     let mut g_p = [[0.0; CABLES]; CABLES];
     let mut g_v = [[0.0; CABLES]; CABLES];
+
     // eq. (3): velocity rows of B and v, B_v = Δt M⁻¹W and v_v = Δt M⁻¹(g − Cẋ)
     let t_inv = angle_rate_inverse(pose)?;
     b_v[0][0] = 0.01 * per_tension[0][0];
@@ -737,33 +788,34 @@ fn mpc_qp(
     b_v[5][5] = 0.01 * per_tension[5][5];
     b_v[5][6] = 0.01 * per_tension[5][6];
     v_v[5] = 0.01 * free_accel[5];
+
     // eq. (3): pose rows of B and v, P = Δt T B_v and v_p = Δt T v_v, and Tν (T: twist to pose rate)
-    p[0][0] = 0.01 * (b_v[0][0]);
-    p[0][1] = 0.01 * (b_v[0][1]);
-    p[0][2] = 0.01 * (b_v[0][2]);
-    p[0][3] = 0.01 * (b_v[0][3]);
-    p[0][4] = 0.01 * (b_v[0][4]);
-    p[0][5] = 0.01 * (b_v[0][5]);
-    p[0][6] = 0.01 * (b_v[0][6]);
-    v_p[0] = 0.01 * (v_v[0]);
+    p[0][0] = 0.01 * b_v[0][0];
+    p[0][1] = 0.01 * b_v[0][1];
+    p[0][2] = 0.01 * b_v[0][2];
+    p[0][3] = 0.01 * b_v[0][3];
+    p[0][4] = 0.01 * b_v[0][4];
+    p[0][5] = 0.01 * b_v[0][5];
+    p[0][6] = 0.01 * b_v[0][6];
+    v_p[0] = 0.01 * v_v[0];
     t_nu[0] = twist[0];
-    p[1][0] = 0.01 * (b_v[1][0]);
-    p[1][1] = 0.01 * (b_v[1][1]);
-    p[1][2] = 0.01 * (b_v[1][2]);
-    p[1][3] = 0.01 * (b_v[1][3]);
-    p[1][4] = 0.01 * (b_v[1][4]);
-    p[1][5] = 0.01 * (b_v[1][5]);
-    p[1][6] = 0.01 * (b_v[1][6]);
-    v_p[1] = 0.01 * (v_v[1]);
+    p[1][0] = 0.01 * b_v[1][0];
+    p[1][1] = 0.01 * b_v[1][1];
+    p[1][2] = 0.01 * b_v[1][2];
+    p[1][3] = 0.01 * b_v[1][3];
+    p[1][4] = 0.01 * b_v[1][4];
+    p[1][5] = 0.01 * b_v[1][5];
+    p[1][6] = 0.01 * b_v[1][6];
+    v_p[1] = 0.01 * v_v[1];
     t_nu[1] = twist[1];
-    p[2][0] = 0.01 * (b_v[2][0]);
-    p[2][1] = 0.01 * (b_v[2][1]);
-    p[2][2] = 0.01 * (b_v[2][2]);
-    p[2][3] = 0.01 * (b_v[2][3]);
-    p[2][4] = 0.01 * (b_v[2][4]);
-    p[2][5] = 0.01 * (b_v[2][5]);
-    p[2][6] = 0.01 * (b_v[2][6]);
-    v_p[2] = 0.01 * (v_v[2]);
+    p[2][0] = 0.01 * b_v[2][0];
+    p[2][1] = 0.01 * b_v[2][1];
+    p[2][2] = 0.01 * b_v[2][2];
+    p[2][3] = 0.01 * b_v[2][3];
+    p[2][4] = 0.01 * b_v[2][4];
+    p[2][5] = 0.01 * b_v[2][5];
+    p[2][6] = 0.01 * b_v[2][6];
+    v_p[2] = 0.01 * v_v[2];
     t_nu[2] = twist[2];
     p[3][0] = 0.01 * (t_inv[0][0] * b_v[3][0] + t_inv[0][1] * b_v[4][0]);
     p[3][1] = 0.01 * (t_inv[0][0] * b_v[3][1] + t_inv[0][1] * b_v[4][1]);
@@ -799,6 +851,7 @@ fn mpc_qp(
         * (t_inv[2][0] * b_v[3][6] + t_inv[2][1] * b_v[4][6] + t_inv[2][2] * b_v[5][6]);
     v_p[5] = 0.01 * (t_inv[2][0] * v_v[3] + t_inv[2][1] * v_v[4] + t_inv[2][2] * v_v[5]);
     t_nu[5] = t_inv[2][0] * twist[3] + t_inv[2][1] * twist[4] + t_inv[2][2] * twist[5];
+
     // eq. (4) with U = 0, minus Y_d: the free response's error e_k = D_k y + F_k − y_d,k
     let e_pose_1: [f64; DOF] = [
         pose[0] + 0.01 * t_nu[0] + v_p[0] - reference[0][0],
@@ -896,6 +949,7 @@ fn mpc_qp(
         twist[4] + 6.0 * v_v[4] - reference[5][10],
         twist[5] + 6.0 * v_v[5] - reference[5][11],
     ];
+
     // eqs. (5), (11): K_Y-weighted error sums of each input block j, Σ_k α_kj e_k^p and Σ_k β_kj e_k^v
     let s_pose_0: [f64; DOF] = [
         9386000.0
@@ -987,6 +1041,7 @@ fn mpc_qp(
         543300.0 * (e_vel_3[4] + 2.0 * e_vel_4[4] + 3.0 * e_vel_5[4] + 4.0 * e_vel_6[4]),
         543300.0 * (e_vel_3[5] + 2.0 * e_vel_4[5] + 3.0 * e_vel_5[5] + 4.0 * e_vel_6[5]),
     ];
+
     // eq. (11): d = Eᵀ K_Y (D y + F − Y_d) − k_Δu Qᵀ z
     gradient[0] = p[0][0] * s_pose_0[0] + b_v[0][0] * s_vel_0[0] + p[1][0] * s_pose_0[1]
         + b_v[1][0] * s_vel_0[1] + p[2][0] * s_pose_0[2] + b_v[2][0] * s_vel_0[2]
@@ -1690,6 +1745,7 @@ fn mpc_qp(
     hessian[19][20] = 146.0 * g_p[5][6] + 30.0 * g_v[5][6];
     hessian[20][19] = hessian[19][20];
     hessian[20][20] = 0.33339999 + 146.0 * g_p[6][6] + 30.0 * g_v[6][6];
+
     // eq. (3): velocity rows of A y + v, for ẋ_MPC
     free_velocity[0] = twist[0] + v_v[0];
     free_velocity[1] = twist[1] + v_v[1];
@@ -1699,6 +1755,7 @@ fn mpc_qp(
     free_velocity[5] = twist[5] + v_v[5];
     Some(())
 }
+
 /// The Cholesky factor of the gathered free block H_FF: row and column
 /// k < count belong to free variable order[k]; lower triangle only.
 struct FreeFactor {
@@ -1715,6 +1772,7 @@ struct FreeFactor {
     forward_rows: usize,
     forward_valid: bool,
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl FreeFactor {
     /// No factor yet.
@@ -1731,6 +1789,7 @@ impl FreeFactor {
             forward_valid: false,
         }
     }
+
     /// Bring the factor to the free set `free`: factor it the first
     /// time, then remove the variables that left and append those that
     /// joined. Err(i) when variable i's pivot is not above the floor in
@@ -1790,6 +1849,7 @@ impl FreeFactor {
         self.valid = true;
         Ok(())
     }
+
     /// Gather H_FF in index order and factor it, right-looking.
     fn factor(
         &mut self,
@@ -1856,6 +1916,7 @@ impl FreeFactor {
         }
         Ok(())
     }
+
     /// Column j of the factor from its updated entries: the pivot's
     /// square root and the entries below divided by it, copied to `column`.
     fn factor_column(
@@ -1886,6 +1947,7 @@ impl FreeFactor {
         }
         Ok(())
     }
+
     /// Variable i joins the free set as the last row of the factor.
     fn append(
         &mut self,
@@ -1936,6 +1998,7 @@ impl FreeFactor {
         }
         Ok(())
     }
+
     /// Variable i leaves the free set: close its row and column, then
     /// the rank-one update of the block below it.
     fn remove(&mut self, i: usize) {
@@ -1997,6 +2060,7 @@ impl FreeFactor {
             *f = false;
         }
     }
+
     /// r_F ← H_FF⁻¹ r_F in place; the fixed entries of r are left as they are.
     fn solve(&mut self, r: &mut [f64; QP_SIZE]) {
         let count = self.count;
@@ -2022,6 +2086,7 @@ impl FreeFactor {
         self.forward_valid = true;
         self.backward(&mut s, r);
     }
+
     /// The solve that follows a drop, from the last one's forward
     /// substitution: when the only change since that `solve` is that
     /// variable i (`joined`) joined as the last row k, fixed until then at
@@ -2071,6 +2136,7 @@ impl FreeFactor {
         self.backward(&mut s, r);
         true
     }
+
     /// Lᵀ U = s, scattered into the free entries of r (s is overwritten).
     // Inlined in both solves (out of line it costs a call and a copy of s per solve: measured, 3 % more instructions per step on planar4).
     #[inline(always)]
@@ -2097,6 +2163,7 @@ impl FreeFactor {
         }
     }
 }
+
 /// What [`solve_box_qp`] returns.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BoxQpSolution {
@@ -2114,6 +2181,7 @@ pub struct BoxQpSolution {
     /// rounding, and it is not computed.
     pub gap: f64,
 }
+
 /// The QP of eq. 11 alone, as the step solves it: min ½ Uᵀ H U + dᵀ U (H symmetric positive definite)
 /// s.t. TENSION_MIN ≤ U ≤ TENSION_MAX, warm-started from `warm`, at most
 /// QP_MAX_ITERATIONS iterations (for benchmarks and tests; `step` builds H and d itself).
@@ -2132,6 +2200,7 @@ pub fn solve_box_qp(
         gap: s.gap,
     }
 }
+
 /// A QP solution.
 #[derive(Clone, Copy)]
 struct QpSolution {
@@ -2141,6 +2210,7 @@ struct QpSolution {
     status: QpStatus,
     gap: f64,
 }
+
 /// min ½ Uᵀ H U + dᵀ U s.t. τ_min ≤ U ≤ τ_max by the primal active-set method,
 /// starting from `warm` (the last active set); τ_min, τ_max are `lower`, `upper`
 /// (the limits in force, see `Controller::set_tension_limits`).
@@ -2158,6 +2228,7 @@ fn solve_qp(
     let mut first = true;
     let mut iterations = 0u32;
     let mut factor = FreeFactor::new();
+
     // The variable the last iteration dropped (still at the bound it was fixed at).
     let mut joined: Option<usize> = None;
     let status = loop {
@@ -2204,6 +2275,7 @@ fn solve_qp(
             _ => break QpStatus::Optimal,
         }
     };
+
     // Optimal means the KKT conditions hold to the tolerance: the gap is zero there by definition, and the n² work is only spent on a solve the cap (or a failure) stopped.
     let gap = if status == QpStatus::Optimal {
         0.0
@@ -2218,6 +2290,7 @@ fn solve_qp(
         gap,
     }
 }
+
 /// The first iterate: each variable at the bound the warm start fixes it
 /// at, a free one at max(τ_min, 0) inside the box.
 #[inline(always)]
@@ -2237,6 +2310,7 @@ fn warm_start_point(
     }
     x
 }
+
 /// The right-hand side −d_F − H_{F,A} U_A of the subproblem (eq. 12), column
 /// by fixed column (H is symmetric, so column j is row j, contiguous); the
 /// fixed rows hold their bound.
@@ -2264,6 +2338,7 @@ fn subproblem_right_hand_side(
     }
     target
 }
+
 /// The warm start's projection (eq. 13): each free variable at its entry of
 /// `target` clamped into the box, a clamped one fixed at that bound.
 /// Whether any was clamped.
@@ -2300,6 +2375,7 @@ fn project_onto_box(
     }
     clamped
 }
+
 /// Add: a step from U towards `target` until the first bound blocks it (a
 /// full step when none does); the blocking variable is fixed at its bound.
 /// Whether one blocked.
@@ -2354,6 +2430,7 @@ fn step_until_blocked(
         None => false,
     }
 }
+
 /// The most negative multiplier of the working set, λ = ±(H U + d), and its
 /// variable; None when none is negative.
 #[inline(always)]
@@ -2382,6 +2459,7 @@ fn most_negative_multiplier(
     }
     worst
 }
+
 /// tol = 1e-10 · max(‖d‖∞, ‖H‖∞ ‖U‖∞, 1), below which a multiplier makes
 /// its variable leave; max H_ii and ‖H‖∞ are computed once, when first needed.
 struct MultiplierTolerance {
@@ -2389,6 +2467,7 @@ struct MultiplierTolerance {
     diag_max: Option<f64>,
     h_norm: Option<f64>,
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl MultiplierTolerance {
     #[inline(always)]
@@ -2399,6 +2478,7 @@ impl MultiplierTolerance {
             h_norm: None,
         }
     }
+
     /// Whether λ < −tol at U. H is positive definite, so |H_ij| ≤ √(H_ii H_jj)
     /// and ‖H‖∞ ≤ QP_SIZE · max H_ii: a multiplier below the tolerance of that
     /// bound is below tol, and the n² sum for ‖H‖∞ is only needed for one
@@ -2437,6 +2517,7 @@ impl MultiplierTolerance {
         lambda < -tol
     }
 }
+
 /// The worst case of a capped solve, stated: for U in the box,
 /// f(U) − f(U*) ≤ max_{V in the box} ∇f(U)ᵀ(U − V) = Σ_i g_i (U_i − V_i),
 /// g = H U + d, V_i the lower bound where g_i > 0 and the upper one where
@@ -2461,9 +2542,11 @@ fn optimality_gap(
         }
         gap += if g > 0.0 { g * (x_i - lower) } else { g * (x_i - upper) };
     }
+
     // Each term is ≥ 0 for U in the box; rounding can leave a sum a little below.
     if gap.is_nan() { f64::INFINITY } else { gap.max(0.0) }
 }
+
 /// argmin ‖a x − b‖ for the m × n matrix `a` (Householder QR); None when `a` is rank deficient.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn least_squares(
@@ -2721,6 +2804,7 @@ fn least_squares(
         - a[0][5] * x[5]) / r_diag[0];
     Some(x)
 }
+
 /// x − y.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -2731,6 +2815,7 @@ fn difference<const K: usize>(x: &[f64; K], y: &[f64; K]) -> [f64; K] {
     }
     out
 }
+
 /// x + a·y.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -2741,39 +2826,46 @@ fn add_scaled<const K: usize>(x: &[f64; K], a: f64, y: &[f64; K]) -> [f64; K] {
     }
     out
 }
+
 /// Σ x_i².
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn squared_norm<const K: usize>(x: &[f64; K]) -> f64 {
     x.iter().fold(0.0, |acc, v| acc + v * v)
 }
+
 /// max |x_i|.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn max_abs<const K: usize>(x: &[f64; K]) -> f64 {
     x.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)))
 }
+
 /// Every entry finite.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn all_finite<const K: usize>(x: &[f64; K]) -> bool {
     x.iter().all(|v| v.is_finite())
 }
+
 /// 1 + τ/EA: a cable under tension τ is this many times its paid-out length.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn stretch(tension: f64) -> f64 {
     1.0 + tension.max(0.0) * CABLE_COMPLIANCE
 }
+
 /// v clamped to [lo, hi]; NaN becomes lo.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn clamp(v: f64, lo: f64, hi: f64) -> f64 {
     v.max(lo).min(hi)
 }
+
 /// A step at most this long (max |Δ|) is taken whole: below it, ‖r‖ is
 /// rounding and cannot decide (`cdpr_reference::forward_kinematics::LINE_SEARCH_THRESHOLD`).
 const LINE_SEARCH_THRESHOLD: f64 = 1e-6;
+
 /// Why forward kinematics gave no pose.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum FkError {
@@ -2782,6 +2874,7 @@ enum FkError {
     Singular,
     Inconsistent,
 }
+
 /// Gauss-Newton on l(x) = `lengths` from `initial`: Δ = argmin ‖∂l/∂x Δ + r‖,
 /// a step longer than 1e-6 halved (at most 8 times) while ‖r‖ grows
 /// (shorter ones are below the rounding of ‖r‖ and taken whole); converged
@@ -2835,6 +2928,7 @@ fn forward_kinematics(
     }
     Err(FkError::NotConverged)
 }
+
 /// Section III-B: l̇_cmd = −Wᵀ ẋ_MPC − k_p e − k_i ∫e (e = τ_d − τ, anti-windup
 /// on ∫e), turned into motor velocities q̇_d = l̇_cmd · G / r within ±MAX_MOTOR_VELOCITY.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -2946,6 +3040,7 @@ fn tension_loop(
     );
     commands
 }
+
 /// The MPC of Fig. 2 for this robot: forward kinematics, the QP of eq. 11 solved
 /// by the active-set method, and the tension loop, once per control period.
 ///
@@ -2965,12 +3060,14 @@ pub struct Controller {
     disturbance: [f64; DOF],
     last_motion: Option<([f64; DOF], [f64; DOF])>,
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Default for Controller {
     fn default() -> Self {
         Self::new()
     }
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Controller {
     /// A controller at rest at home.
@@ -2986,18 +3083,22 @@ impl Controller {
             last_motion: None,
         }
     }
+
     /// d, the estimated unmodelled acceleration (zero when `mpc.disturbance_gain` is 0).
     pub fn disturbance(&self) -> [f64; DOF] {
         self.disturbance
     }
+
     /// Set the QP's warm start (for tests and replays).
     pub fn set_active_set(&mut self, active_set: [Bound; QP_SIZE]) {
         self.active_set = active_set;
     }
+
     /// Set the previous set-point z (for tests and replays).
     pub fn set_previous_setpoints(&mut self, setpoints: [f64; CABLES]) {
         self.last_setpoints = Some(setpoints);
     }
+
     /// The tension set-point in force (HOLD_TENSIONS before the first
     /// step), inside the limits in force, as a hold would apply it.
     pub fn last_setpoints(&self) -> [f64; CABLES] {
@@ -3006,22 +3107,27 @@ impl Controller {
             .unwrap_or(HOLD_TENSIONS)
             .map(|t| clamp(t, tension_min, tension_max))
     }
+
     /// The last pose from forward kinematics (HOME before the first step).
     pub fn last_pose(&self) -> [f64; DOF] {
         self.last_pose
     }
+
     /// Set the forward-kinematics warm start.
     pub fn set_last_pose(&mut self, pose: [f64; DOF]) {
         self.last_pose = pose;
     }
+
     /// The drives did not act on the last commands (they were stopped, or
     /// the controller was not stepped): the tension loop forgets its
     /// corrections in flight (nothing without a declared drive timing).
     pub fn forget_commands_in_flight(&mut self) {}
+
     /// Motor angles at which the cables have the lengths of `pose` under HOLD_TENSIONS.
     pub fn motor_positions_at(pose: &[f64; DOF]) -> [f64; CABLES] {
         Self::motor_positions_under(pose, &HOLD_TENSIONS)
     }
+
     /// Motor angles at which the cables have the lengths of `pose` under
     /// `tensions` (what a calibration at a known pose records from the
     /// measured tensions, whatever the pretension).
@@ -3039,6 +3145,7 @@ impl Controller {
         }
         q
     }
+
     /// One control period. `reference` is Y_d: the desired [pose; twist] at
     /// t+Δt … t+h_pΔt.
     pub fn step(
@@ -3053,6 +3160,7 @@ impl Controller {
             }
         }
     }
+
     fn optimise(
         &mut self,
         measurements: &Measurements,
@@ -3275,6 +3383,7 @@ impl Controller {
             },
         })
     }
+
     /// The safe reaction to a fault.
     fn hold(
         &mut self,
@@ -3320,19 +3429,26 @@ impl Controller {
         }
     }
 }
+
 /// Motor radians per drive unit (the drives report radians).
 pub const RADIANS_PER_UNIT: f64 = 1.0;
+
 /// Per cable, +1 where a positive drive reading pays the cable out, −1 where it reels it in.
 pub const DIRECTION: [f64; CABLES] = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0];
+
 /// Load-pin readings below this are sensor faults, N.
 pub const TENSION_SENSOR_MIN: f64 = -35.0;
+
 /// Load-pin readings above this are sensor faults, N.
 pub const TENSION_SENSOR_MAX: f64 = 700.0;
+
 /// Consecutive faulty cycles held before the motors stop (fault_hold_time / DT, rounded up).
-pub const FAULT_HOLD_CYCLES: u32 = 50u32;
+pub const FAULT_HOLD_CYCLES: u32 = 50;
+
 /// A load pin that repeats its reading bit for bit this many consecutive
 /// cycles is stuck (stuck_tension_time / DT, rounded up; 0: never).
-pub const STUCK_TENSION_CYCLES: u32 = 25u32;
+pub const STUCK_TENSION_CYCLES: u32 = 25;
+
 /// A read of the drives or load pins that failed (a bus timeout, a bad
 /// checksum, a drive in fault): `code` is the firmware's own, passed
 /// through to the `SensorFault` so that a log can say which.
@@ -3341,6 +3457,7 @@ pub struct ReadError {
     /// The firmware's error code.
     pub code: u32,
 }
+
 /// Which of the three reads of a cycle.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Reading {
@@ -3351,6 +3468,7 @@ pub enum Reading {
     /// `DriveInterface::tensions`.
     Tensions,
 }
+
 /// What the firmware implements over its drives and load pins, in the
 /// drives' own units (see RADIANS_PER_UNIT and DIRECTION). A read that
 /// fails returns `Err`: the cycle then reacts as to any sensor fault
@@ -3359,13 +3477,17 @@ pub enum Reading {
 pub trait DriveInterface {
     /// Motor positions as the encoders report them.
     fn motor_positions(&mut self) -> Result<[f64; CABLES], ReadError>;
+
     /// Motor velocities, drive units per second.
     fn motor_velocities(&mut self) -> Result<[f64; CABLES], ReadError>;
+
     /// Load-pin tensions, N.
     fn tensions(&mut self) -> Result<[f64; CABLES], ReadError>;
+
     /// Write the motor velocity set-points, drive units per second.
     fn command_motor_velocities(&mut self, commands: &[f64; CABLES]);
 }
+
 /// Where the drive loop stands.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum DriveState {
@@ -3381,6 +3503,7 @@ pub enum DriveState {
     /// A fault outlasted FAULT_HOLD_CYCLES: zero velocity until `reset`.
     Stopped,
 }
+
 /// A drive or load-pin reading the controller was not given.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SensorFault {
@@ -3413,6 +3536,7 @@ pub enum SensorFault {
         error: ReadError,
     },
 }
+
 /// Why calibration was refused.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum CalibrationError {
@@ -3436,6 +3560,7 @@ pub enum CalibrationError {
         error: ReadError,
     },
 }
+
 /// What one cycle did.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CycleReport {
@@ -3448,6 +3573,7 @@ pub struct CycleReport {
     /// The velocity commands written, drive units per second.
     pub commands: [f64; CABLES],
 }
+
 /// Reads the drives, steps the controller and writes the commands, once per DT.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DriveLoop {
@@ -3458,12 +3584,14 @@ pub struct DriveLoop {
     last_tensions: [f64; CABLES],
     unchanged_cycles: [u32; CABLES],
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Default for DriveLoop {
     fn default() -> Self {
         Self::new()
     }
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl DriveLoop {
     /// An uncalibrated loop around a fresh controller.
@@ -3477,14 +3605,17 @@ impl DriveLoop {
             unchanged_cycles: [0; CABLES],
         }
     }
+
     /// The state.
     pub fn state(&self) -> DriveState {
         self.state
     }
+
     /// The controller inside.
     pub fn controller(&self) -> &Controller {
         &self.controller
     }
+
     /// Record the encoder offsets with the platform resting at HOME (the
     /// cables' stretch from the load pins).
     pub fn calibrate_at_home<D: DriveInterface>(
@@ -3493,6 +3624,7 @@ impl DriveLoop {
     ) -> Result<(), CalibrationError> {
         self.calibrate_at(drives, &HOME)
     }
+
     /// Record the encoder offsets with the platform resting at a known `pose`
     /// (also the forward kinematics' first guess).
     pub fn calibrate_at<D: DriveInterface>(
@@ -3549,6 +3681,7 @@ impl DriveLoop {
         self.state = DriveState::Running;
         Ok(())
     }
+
     /// Leave `Stopped` (after the cause is cleared) and resume control.
     pub fn reset(&mut self) {
         if self.state == DriveState::Stopped {
@@ -3557,6 +3690,7 @@ impl DriveLoop {
             self.controller.forget_commands_in_flight();
         }
     }
+
     /// One control period: read, check, step, write. `reference` is Y_d.
     pub fn cycle<D: DriveInterface>(
         &mut self,
@@ -3628,6 +3762,7 @@ impl DriveLoop {
         };
         self.write(drives, None, Some(output), commands)
     }
+
     /// Count the cycles each load pin repeats its reading; the first stuck one.
     fn stuck_tension(&mut self, tensions: &[f64; CABLES]) -> Option<SensorFault> {
         let mut stuck = None;
@@ -3654,6 +3789,7 @@ impl DriveLoop {
         }
         stuck
     }
+
     /// A read returned `Err`: the sensor-fault reaction, naming the read.
     fn read_failed<D: DriveInterface>(
         &mut self,
@@ -3672,6 +3808,7 @@ impl DriveLoop {
             [0.0; CABLES],
         )
     }
+
     fn fault_cycle(&mut self) {
         let cycles = match self.state {
             DriveState::Holding { cycles } => cycles.saturating_add(1),
@@ -3683,6 +3820,7 @@ impl DriveLoop {
             DriveState::Holding { cycles }
         };
     }
+
     /// Convert q̇_d (rad/s, clamped to ±MAX_MOTOR_VELOCITY) to drive units and write it.
     fn write<D: DriveInterface>(
         &mut self,
@@ -3709,6 +3847,7 @@ impl DriveLoop {
         }
     }
 }
+
 /// The first reading that is out of range, in controller units.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn sensor_fault(
@@ -3738,6 +3877,7 @@ fn sensor_fault(
     }
     None
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl DriveLoop {
     /// `Controller::set_tension_limits` of the controller inside.
@@ -3749,6 +3889,7 @@ impl DriveLoop {
         self.controller.set_tension_limits(lower, upper)
     }
 }
+
 /// Why `set_tension_limits` refused a set of limits (the limits in force stay).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TensionLimitsError {
@@ -3761,10 +3902,13 @@ pub enum TensionLimitsError {
     /// No tensions inside the limits hold the platform at its last pose.
     CannotHold,
 }
+
 /// The hold test's allowed residual, as a fraction of ‖f‖∞ + ‖A‖∞ τ_max'.
 const HOLD_TOLERANCE: f64 = 1e-3;
+
 /// The hold test's ε, relative to the largest diagonal entry of AᵀA.
 const HOLD_REGULARISATION: f64 = 1e-10;
+
 /// Whether some τ in [lower, upper] holds the platform at rest at `pose`:
 /// min ½‖A τ + f‖² + ½ε‖τ‖² over the box, A = M⁻¹W, f = M⁻¹g, and its residual.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -3787,6 +3931,7 @@ fn holds(pose: &[f64; DOF], lower: f64, upper: f64) -> bool {
         d[i] = (0..DOF).fold(0.0, |s, r| s + a[r][i] * f[r]);
         warm[i] = Bound::Free;
     }
+
     // The decoupled blocks scaled like the first, so that ‖H‖∞ in the solver's tolerances is the reference's.
     for (i, row) in h.iter_mut().enumerate() {
         row[i] += if i < CABLES { HOLD_REGULARISATION * largest } else { largest };
@@ -3804,12 +3949,14 @@ fn holds(pose: &[f64; DOF], lower: f64, upper: f64) -> bool {
     }
     residual <= HOLD_TOLERANCE * (f_norm + a_norm * upper)
 }
+
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Controller {
     /// The tension limits in force, (τ_min', τ_max') in N.
     pub fn tension_limits(&self) -> (f64, f64) {
         self.tension_limits
     }
+
     /// Bound the QP's tensions by [`lower`, `upper`] from the next step
     /// on: inside [TENSION_MIN, TENSION_MAX], and only if some tensions
     /// inside them hold the platform at rest at the last pose (a
@@ -3839,6 +3986,7 @@ impl Controller {
         Ok(())
     }
 }
+
 /// The twist [ṗ; ω] of a pose moving at pose rate `rate` (ẋ of the
 /// position and of the angles): ω = S(ψ) ψ̇ (for a planar robot ω = θ̇).
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -3850,6 +3998,7 @@ pub fn twist_of_pose_rate(pose: &[f64; DOF], rate: &[f64; DOF]) -> [f64; DOF] {
     }
     twist
 }
+
 /// The pose rate of a twist, ψ̇ = S(ψ)⁻¹ ω; None where S(ψ) is singular
 /// (pitch ±90°) or the pose is not finite.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -3864,6 +4013,7 @@ pub fn pose_rate_of_twist(pose: &[f64; DOF], twist: &[f64; DOF]) -> Option<[f64;
     }
     Some(rate)
 }
+
 /// Y_d from the desired poses and pose rates at t+Δt … t+h_pΔt.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 pub fn reference_from_samples(
@@ -3878,6 +4028,7 @@ pub fn reference_from_samples(
     }
     reference
 }
+
 /// Y_d of a trajectory given as `trajectory(t) = (pose, pose rate)`,
 /// sampled at `now` + Δt … `now` + h_pΔt.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
@@ -3891,11 +4042,13 @@ pub fn sample_reference<F: FnMut(f64) -> ([f64; DOF], [f64; DOF])>(
     }
     reference_from_samples(&samples)
 }
+
 /// Y_d that holds `pose` at rest.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 pub fn hold_reference(pose: &[f64; DOF]) -> [[f64; STATE_DIM]; PREDICTION_HORIZON] {
     sample_reference(0.0, |_| (*pose, [0.0; DOF]))
 }
+
 /// Y_d along a minimum-jerk move from `from` to `to` (at rest at both
 /// ends) lasting `duration` seconds, `elapsed` seconds after it began;
 /// before the start it holds `from`, after the end `to`.

@@ -171,7 +171,7 @@ fn the_limits_themselves_generate_finite_code() {
     let cycles: u64 = code
         .split("pub const FAULT_HOLD_CYCLES: u32 = ")
         .nth(1)
-        .and_then(|rest| rest.split("u32;").next())
+        .and_then(|rest| rest.split(";").next())
         .and_then(|n| n.parse().ok())
         .expect("FAULT_HOLD_CYCLES");
     assert!(cycles.abs_diff(360_000_000) <= 1, "{cycles}");

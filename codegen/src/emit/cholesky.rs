@@ -76,7 +76,7 @@ fn unrolled_factorisation(nq: usize) -> TokenStream {
             let kl = u(k);
             quote!(- l[#jl][#kl] * l[#jl][#kl])
         });
-        let pivot_index = j as u32;
+        let pivot_index = proc_macro2::Literal::u32_unsuffixed(j as u32);
         factor.push(quote! {
             let pivot = h[#jl][#jl] #(#squares)*;
             if free[#jl] && !(pivot > floor) {

@@ -34,7 +34,7 @@
 
 use super::tokens::{array, f, f_alone};
 use super::Ctx;
-use proc_macro2::TokenStream;
+use proc_macro2::{Literal, TokenStream};
 use quote::quote;
 
 /// Emit the constants, `DriveInterface`, `DriveLoop` and their types.
@@ -54,10 +54,11 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
     let hold_cycles = (d.fault_hold_time / ctx.robot.mpc.dt - 1e-9)
         .ceil()
         .clamp(0.0, f64::from(u32::MAX));
-    let hold_cycles = hold_cycles as u32;
+    let hold_cycles = Literal::u32_unsuffixed(hold_cycles as u32);
     let stuck_cycles = (d.stuck_tension_time / ctx.robot.mpc.dt - 1e-9)
         .ceil()
         .clamp(0.0, f64::from(u32::MAX)) as u32;
+    let stuck_cycles = Literal::u32_unsuffixed(stuck_cycles);
     let constants = quote! {
         #[doc = #units_doc]
         pub const RADIANS_PER_UNIT: f64 = #radians_per_unit;

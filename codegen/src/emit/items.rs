@@ -5,7 +5,7 @@ use super::Ctx;
 use cdpr_reference::kinematics::cable_lengths;
 use cdpr_reference::length_model::LengthModel;
 use cdpr_reference::robot::PreviousTension;
-use proc_macro2::TokenStream;
+use proc_macro2::{Literal, TokenStream};
 use quote::quote;
 
 /// Emit the constants and types.
@@ -56,8 +56,8 @@ fn model_constants(r: &cdpr_reference::robot::Robot) -> TokenStream {
     let dt = f(r.mpc.dt);
     let tmin = f(r.tension_min);
     let tmax = f(r.tension_max);
-    let qp_iter = r.mpc.qp_max_iterations as u32;
-    let fk_iter = r.forward_kinematics.max_iterations as u32;
+    let qp_iter = Literal::u32_unsuffixed(r.mpc.qp_max_iterations as u32);
+    let fk_iter = Literal::u32_unsuffixed(r.forward_kinematics.max_iterations as u32);
     let fk_tol = f(r.forward_kinematics.tolerance);
     let fk_res = f(r.forward_kinematics.residual_limit);
     let home = array(r.home.as_slice());
@@ -149,7 +149,7 @@ fn timing_constants(r: &cdpr_reference::robot::Robot) -> TokenStream {
     let ahead = prediction_periods(r.mpc.dt, &r.drives.timing);
     let mut out = TokenStream::new();
     if let (false, Some(ea)) = (weights.is_empty(), r.drives.cable_stiffness) {
-        let count = weights.len();
+        let count = u(weights.len());
         let weights = array(&weights);
         let ea = f(ea);
         out.extend(quote! {
@@ -162,9 +162,10 @@ fn timing_constants(r: &cdpr_reference::robot::Robot) -> TokenStream {
         });
     }
     if ahead > 0 {
+        let ahead_literal = u(ahead);
         out.extend(quote! {
             /// round(actuation delay / Δt): the MPC's state is predicted this many periods ahead.
-            pub const PREDICTION_PERIODS: usize = #ahead;
+            pub const PREDICTION_PERIODS: usize = #ahead_literal;
         });
     }
     out

@@ -147,7 +147,7 @@ pub fn emit(robot: &Robot, options: &GeneratorOptions, source: &str) -> Result<S
             _ => {}
         }
     }
-    let body = tokens::restore_comments(&prettyplease::unparse(&file));
+    let body = tokens::space_items(&tokens::restore_comments(&prettyplease::unparse(&file)));
     if let Some(line) = body.lines().find(|l| l.contains(tokens::COMMENT_MARKER)) {
         return Err(EmitError::Comment(line.trim().to_string()));
     }

@@ -20,7 +20,7 @@
 //! with e_k the free response's error against Y_d. This equals the reference's
 //! explicit Eᵀ K_Y E (tested to rounding), at a fraction of the work.
 
-use super::tokens::{combo, comment, f, u};
+use super::tokens::{combo, comment, f, operand, u};
 use super::Ctx;
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
@@ -172,7 +172,10 @@ fn state_over_delay(b: &Blocks, body: &mut Vec<TokenStream>) {
                 let kl = u(k);
                 quote!(twist[#kl])
             });
-            quote!(pose[#rl] + #dtl * (#rate))
+            {
+                let rate = operand(rate);
+                quote!(pose[#rl] + #dtl * #rate)
+            }
         })
         .collect();
     body.push(quote! {
@@ -197,13 +200,15 @@ fn pose_rows(b: &Blocks, body: &mut Vec<TokenStream>) {
                 let kl = u(k);
                 quote!(b_v[#kl][#il])
             });
-            body.push(quote!(p[#rl][#il] = #dtl * (#tb);));
+            let tb = operand(tb);
+            body.push(quote!(p[#rl][#il] = #dtl * #tb;));
         }
         let tv = b.t_times(row, &|k| {
             let kl = u(k);
             quote!(v_v[#kl])
         });
-        body.push(quote!(v_p[#rl] = #dtl * (#tv);));
+        let tv = operand(tv);
+        body.push(quote!(v_p[#rl] = #dtl * #tv;));
         let tn = b.t_times(row, &|k| {
             let kl = u(k);
             quote!(twist[#kl])
@@ -279,7 +284,10 @@ fn weighted_error_sums(b: &Blocks, body: &mut Vec<TokenStream>) {
             if b.wp[row] == 0.0 {
                 quote!(0.0)
             } else {
-                quote!(#w * (#sum))
+                {
+                    let sum = operand(sum);
+                    quote!(#w * #sum)
+                }
             }
         });
         let vel_rows = (0..n).map(|row| {
@@ -295,7 +303,10 @@ fn weighted_error_sums(b: &Blocks, body: &mut Vec<TokenStream>) {
             if b.wv[row] == 0.0 {
                 quote!(0.0)
             } else {
-                quote!(#w * (#sum))
+                {
+                    let sum = operand(sum);
+                    quote!(#w * #sum)
+                }
             }
         });
         body.push(quote! {

@@ -28,9 +28,12 @@ pub fn f(v: f64) -> TokenStream {
         return quote!(0.0);
     }
     let magnitude = v.abs();
+    // The shorter of the two exact forms, the plain one unless the exponent
+    // saves three characters or more: 0.01 and 16384, but 1e-10 and 2.5e6.
     let mut text = format!("{magnitude}");
-    if text.len() > 12 {
-        text = format!("{magnitude:e}");
+    let exponent = format!("{magnitude:e}");
+    if exponent.len() + 3 <= text.len() {
+        text = exponent;
     }
     if !text.contains('.') && !text.contains('e') {
         text.push_str(".0");
@@ -89,6 +92,71 @@ pub fn combo(constant: f64, terms: Vec<(f64, TokenStream)>) -> TokenStream {
         });
     }
     out.unwrap_or_else(|| quote!(0.0))
+}
+
+/// `(expr)`, or `expr` alone when it is one operand (a name, a literal or
+/// an indexed name, no operator at its top level): `c * (a + b)` keeps its
+/// parentheses, `c * b[0][1]` needs none. Only the text changes: an operand
+/// in parentheses evaluates as it does without them.
+pub fn operand(expr: TokenStream) -> TokenStream {
+    let single = expr
+        .clone()
+        .into_iter()
+        .all(|t| !matches!(t, proc_macro2::TokenTree::Punct(_)));
+    if single {
+        expr
+    } else {
+        quote!((#expr))
+    }
+}
+
+/// `formatted` with a blank line between items, as rustfmt leaves them
+/// (prettyplease writes none): before an item, its doc comment, attribute
+/// or leading comment at the top level (indent 0) or in an impl block
+/// (indent 4), where the line before, at the same indent, closes the item
+/// before (a line ending in `}` or `;`). Only whitespace changes.
+pub fn space_items(formatted: &str) -> String {
+    const STARTS: &[&str] = &[
+        "///",
+        "//",
+        "#[",
+        "pub ",
+        "pub(",
+        "fn ",
+        "const ",
+        "static ",
+        "struct ",
+        "enum ",
+        "impl",
+        "type ",
+        "mod ",
+        "use ",
+        "trait ",
+        "macro_rules!",
+    ];
+    let mut out = String::with_capacity(formatted.len() + formatted.len() / 16);
+    let mut previous: Option<&str> = None;
+    for line in formatted.lines() {
+        let indent = line.len() - line.trim_start().len();
+        let text = line.trim_start();
+        let starts_item =
+            (indent == 0 || indent == 4) && STARTS.iter().any(|s| text.starts_with(s));
+        let closes = previous.is_some_and(|p| {
+            let p_indent = p.len() - p.trim_start().len();
+            let p_text = p.trim_start();
+            p_indent == indent
+                && !p_text.starts_with("//")
+                && !p_text.starts_with("#[")
+                && (p_text.ends_with('}') || p_text.ends_with(';'))
+        });
+        if starts_item && closes {
+            out.push('\n');
+        }
+        out.push_str(line);
+        out.push('\n');
+        previous = Some(line);
+    }
+    out
 }
 
 /// The macro name that carries a comment through formatting.
@@ -155,6 +223,17 @@ pub fn restore_comments(formatted: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn items_get_a_blank_line_between_them_and_nothing_else_changes() {
+        let formatted = "pub const A: f64 = 1.0;\n/// B.\npub const B: f64 = 2.0;\nfn f() {\n    let x = 1;\n    g(x);\n}\nimpl S {\n    fn a() {}\n    /// b\n    fn b() {\n        c();\n        d();\n    }\n    fn e() {}\n}\nstruct T {\n    pub a: f64,\n    pub b: f64,\n}\n";
+        let spaced = space_items(formatted);
+        assert_eq!(
+            spaced,
+            "pub const A: f64 = 1.0;\n\n/// B.\npub const B: f64 = 2.0;\n\nfn f() {\n    let x = 1;\n    g(x);\n}\n\nimpl S {\n    fn a() {}\n\n    /// b\n    fn b() {\n        c();\n        d();\n    }\n\n    fn e() {}\n}\n\nstruct T {\n    pub a: f64,\n    pub b: f64,\n}\n"
+        );
+        assert_eq!(spaced.replace("\n\n", "\n"), formatted);
+    }
 
     #[test]
     fn literals_round_trip() {
