@@ -18,13 +18,17 @@ pub fn generate(robot: &Path, output: Option<&Path>) -> ExitCode {
     }
     let code = match cdpr_codegen::generate_file(robot) {
         Ok(code) => code,
-        Err(diagnostics) => {
+        Err(cdpr_codegen::BuildError::Invalid(diagnostics)) => {
             errln!("{diagnostics}");
             errln!(
                 "error: {} has {} problem(s); nothing generated",
                 shown(robot),
                 diagnostics.len()
             );
+            return ExitCode::FAILURE;
+        }
+        Err(other) => {
+            errln!("{other}");
             return ExitCode::FAILURE;
         }
     };

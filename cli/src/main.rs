@@ -1,5 +1,6 @@
 //! `cdpr`: the command line of cdpr-mpc. Every subcommand is a thin front end
-//! over `cdpr-codegen` (parse → validate → model) and `cdpr-reference`.
+//! over `cdpr-description` (parse → validate → model), `cdpr-codegen` (emit)
+//! and `cdpr-reference`.
 
 /// `println!` that cannot panic (see [`out`]).
 macro_rules! outln {

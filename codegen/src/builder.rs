@@ -35,6 +35,7 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 
 /// Why a build-time generation failed.
+#[non_exhaustive]
 pub enum BuildError {
     /// The description has problems (each one a `PATH:LINE:COL: error: …` line).
     Invalid(Diagnostics),

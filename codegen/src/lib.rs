@@ -37,8 +37,6 @@ pub use cdpr_description::{
 };
 pub use emit::EmitError;
 
-use cdpr_description::diagnostics::Reporter;
-use cdpr_description::yaml::Mark;
 use std::path::Path;
 
 /// The controller module of a checked robot (`file` names its description
@@ -48,27 +46,19 @@ pub fn generate(checked: &Checked, file: &str) -> Result<String, EmitError> {
     emit::emit(&checked.robot, &checked.generator, file)
 }
 
-/// The emitter's failure as a diagnostic of `file`.
-fn emitter_bug(file: &str, e: EmitError) -> Diagnostics {
-    let mut report = Reporter::new(file);
-    report.error(
-        Mark::at(1, 1),
-        e.to_string(),
-        "expected code that parses: this is a bug in cdpr-codegen",
-    );
-    report.finish()
-}
-
 /// The generated controller module of the description in `bytes` (`file` names it
-/// in messages and in the `@generated` line).
-pub fn generate_source(file: &str, bytes: &[u8]) -> Result<String, Diagnostics> {
-    let checked = check_source(file, bytes)?;
-    generate(&checked, file).map_err(|e| emitter_bug(file, e))
+/// in messages and in the `@generated` line): [`BuildError::Invalid`] with
+/// every problem of the description, or [`BuildError::Emitter`] for a bug of
+/// the emitter on a description that passed every check.
+pub fn generate_source(file: &str, bytes: &[u8]) -> Result<String, BuildError> {
+    let checked = check_source(file, bytes).map_err(BuildError::Invalid)?;
+    generate(&checked, file).map_err(BuildError::Emitter)
 }
 
 /// [`generate_source`] on the file at `path`.
-pub fn generate_file(path: impl AsRef<Path>) -> Result<String, Diagnostics> {
+pub fn generate_file(path: impl AsRef<Path>) -> Result<String, BuildError> {
     let path = path.as_ref();
     let shown = path.display().to_string();
-    generate_source(&shown, &read_description(path, &shown)?)
+    let bytes = read_description(path, &shown).map_err(BuildError::Invalid)?;
+    generate_source(&shown, &bytes)
 }

@@ -53,6 +53,7 @@ fn expand(literal: &LitStr) -> TokenStream2 {
         .to_str()
         .map(|p| quote_spanned!(span=> const _: &[u8] = include_bytes!(#p);));
     let generated = cdpr_codegen::read_description(&path, &shown)
+        .map_err(cdpr_codegen::BuildError::Invalid)
         .and_then(|bytes| cdpr_codegen::generate_source(&shown, &bytes));
     match generated {
         Ok(source) => match source.parse::<TokenStream2>() {
@@ -62,13 +63,20 @@ fn expand(literal: &LitStr) -> TokenStream2 {
                 quote_spanned!(span=> compile_error!(#message);)
             }
         },
-        Err(diagnostics) => {
+        Err(cdpr_codegen::BuildError::Invalid(diagnostics)) => {
             let errors = diagnostics.iter().map(|d| {
                 // rustc prints `error: ` before it: not twice.
                 let message = d.without_severity();
                 quote_spanned!(span=> compile_error!(#message);)
             });
             quote_spanned!(span=> #tracked #(#errors)*)
+        }
+        Err(other) => {
+            let message = format!(
+                "controller!: {}",
+                other.to_string().trim_start_matches("error: ")
+            );
+            quote_spanned!(span=> #tracked compile_error!(#message);)
         }
     }
 }

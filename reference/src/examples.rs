@@ -1,5 +1,5 @@
 //! A small robot built in code, for examples and doc tests (descriptions are
-//! normally read from YAML by `cdpr-codegen`).
+//! normally read from YAML by `cdpr-description`).
 
 use crate::robot::*;
 use nalgebra::{DVector, Matrix3, Vector3};

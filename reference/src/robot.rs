@@ -1,7 +1,7 @@
 //! The validated robot model every computation starts from.
 //!
 //! A [`Robot`] is what a robot description becomes once it has been parsed
-//! and validated (see the `cdpr-codegen` crate): plain numbers in SI units,
+//! and validated (see the `cdpr-description` crate): plain numbers in SI units,
 //! no optional fields. Planar robots are stored in the same spatial form with
 //! every point in the plane z = 0; [`Motion`] says which degrees of freedom
 //! exist.

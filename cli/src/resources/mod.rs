@@ -232,8 +232,8 @@ pub fn run(o: &Options) -> ExitCode {
     };
     let source = match cdpr_codegen::generate_file(o.robot) {
         Ok(source) => source,
-        Err(diagnostics) => {
-            errln!("{diagnostics}");
+        Err(e) => {
+            errln!("{e}");
             return ExitCode::FAILURE;
         }
     };

@@ -111,10 +111,12 @@ pub fn operand(expr: TokenStream) -> TokenStream {
 }
 
 /// `formatted` with a blank line between items, as rustfmt leaves them
-/// (prettyplease writes none): before an item, its doc comment, attribute
-/// or leading comment at the top level (indent 0) or in an impl block
-/// (indent 4), where the line before, at the same indent, closes the item
-/// before (a line ending in `}` or `;`). Only whitespace changes.
+/// (prettyplease writes none): before a line at indent 0 or 4 that starts
+/// an item, its doc comment, attribute or a comment, where the line before,
+/// at the same indent, ends one (in `}` or `;`). Indent 4 is an impl
+/// block's items and also a free function's statements, where a comment or
+/// a nested item after a statement gets its blank line too. Only whitespace
+/// changes: the generated text holds no multi-line string.
 pub fn space_items(formatted: &str) -> String {
     const STARTS: &[&str] = &[
         "///",
@@ -127,7 +129,8 @@ pub fn space_items(formatted: &str) -> String {
         "static ",
         "struct ",
         "enum ",
-        "impl",
+        "impl ",
+        "impl<",
         "type ",
         "mod ",
         "use ",
