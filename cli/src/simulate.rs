@@ -9,7 +9,7 @@ use serde_json::json;
 use std::path::Path;
 use std::process::ExitCode;
 
-pub use crate::plants::{plant_params_or_report, realistic_choice, Fidelity, PlantChoice};
+use crate::plants::{plant_params_or_report, realistic_choice, Fidelity, PlantChoice};
 use crate::run::{simulate, to_json, Run};
 
 /// What `cdpr simulate` was asked.

@@ -14,19 +14,13 @@
 use cdpr_reference::controller::{Controller, Measurements, StepStatus};
 use cdpr_reference::robot::Robot;
 use cdpr_tests::adapter::{GeneratedController, GeneratedOutput};
-use cdpr_tests::{random_pose, random_tensions, random_twist, rng, sym};
+use cdpr_tests::{load, random_pose, random_tensions, random_twist, rng, sym};
 use nalgebra::DVector;
 use rand::rngs::StdRng;
 use rand::Rng;
 use std::collections::BTreeMap;
 
 const INPUTS: usize = 100_000;
-
-fn load(file: &str) -> Robot {
-    cdpr_codegen::check_file(cdpr_tests::root().join(file))
-        .unwrap()
-        .robot
-}
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 enum Kind {
