@@ -15,7 +15,9 @@
 //! timed back to back in alternating order, so the ratio of the two
 //! (`Contender::paired_ratio`, the median over QPs) sees the same machine
 //! load: on a shared machine it moves much less than the ratio of medians
-//! taken minutes apart.
+//! taken minutes apart. With several passes, `Contender::paired_min_ratio`
+//! also pairs each QP's fastest solve of either contender (on a virtual
+//! machine whose time is stolen in bursts, the steadiest figure).
 
 use crate::{Contender, Replay, Timings, DAQP_KEYS};
 use cdpr_reference::qp::{Bound, BoxQp};
@@ -88,6 +90,7 @@ pub fn time(
     }
     let mut t = Timings::default();
     let mut ratios: Vec<f64> = Vec::with_capacity(qps.len() * passes.max(1));
+    let mut fastest = vec![(u64::MAX, u64::MAX); qps.len()];
     let (mut worst, mut iterations, mut failures) = (0.0f64, 0usize, 0usize);
     for pass in 0..passes.max(1) {
         for (k, (qp, warm)) in qps.iter().enumerate() {
@@ -115,6 +118,10 @@ pub fn time(
             }
             t.ns.push(daqp_ns);
             ratios.push(daqp_ns as f64 / generated_ns.max(1) as f64);
+            if let Some((d, g)) = fastest.get_mut(k) {
+                *d = (*d).min(daqp_ns);
+                *g = (*g).min(generated_ns);
+            }
             if pass > 0 {
                 continue;
             }
@@ -148,6 +155,12 @@ pub fn time(
         accuracy_n: Some(worst),
         iterations_max: Some(iterations),
         paired_ratio: Some(median(&mut ratios)),
+        paired_min_ratio: Some(median(
+            &mut fastest
+                .iter()
+                .map(|&(d, g)| d as f64 / g.max(1) as f64)
+                .collect::<Vec<_>>(),
+        )),
         note: format!(
             "dual active set (C, -O3), {how}, {tol}, H's factor and inverse per QP{}",
             if failures > 0 {

@@ -154,6 +154,11 @@ pub struct Contender {
     /// contenders paired that way: steadier on a busy machine than the ratio
     /// of separate medians.
     pub paired_ratio: Option<f64>,
+    /// The same pairing, robust to a machine that steals time: per QP the
+    /// fastest of its paired solves over the passes for each contender, the
+    /// ratio of the two minima, its median over QPs (interference only ever
+    /// adds time, so a minimum over passes is the QP's own cost).
+    pub paired_min_ratio: Option<f64>,
 }
 
 /// A generated controller, replayable on a recording.
@@ -378,6 +383,7 @@ pub fn run(recording: &Recording, passes: usize) -> Result<Vec<Contender>, Strin
         accuracy_n: None,
         iterations_max: None,
         paired_ratio: None,
+        paired_min_ratio: None,
         note: "Controller::step, everything from the measurements to the motor commands".into(),
     });
     out.push(reference_steps(robot, recording, passes));
@@ -389,6 +395,7 @@ pub fn run(recording: &Recording, passes: usize) -> Result<Vec<Contender>, Strin
         accuracy_n: Some(acc),
         iterations_max: Some(it),
         paired_ratio: None,
+        paired_min_ratio: None,
         note: format!("solve_box_qp, warm-started as in the run, cap {cap}"),
     });
     out.push(reference_qps(&qps, &exact, passes, cap));
@@ -439,6 +446,7 @@ fn reference_steps(robot: &Robot, recording: &Recording, passes: usize) -> Conte
         accuracy_n: None,
         iterations_max: None,
         paired_ratio: None,
+        paired_min_ratio: None,
         note: "cdpr_reference::controller::Controller::step (nalgebra, heap)".into(),
     }
 }
@@ -470,6 +478,7 @@ fn reference_qps(
         accuracy_n: Some(acc),
         iterations_max: Some(it),
         paired_ratio: None,
+        paired_min_ratio: None,
         note: format!("cdpr_reference::qp::active_set, same warm start, cap {cap}"),
     }
 }
@@ -493,6 +502,7 @@ fn clarabel_qps(qps: &[(BoxQp, Vec<Bound>)], exact: &[DVector<f64>]) -> Contende
         accuracy_n: Some(acc),
         iterations_max: Some(it),
         paired_ratio: None,
+        paired_min_ratio: None,
         note: "interior point, default settings (tol 1e-8), box scaled to [-1, 1], no warm start"
             .into(),
     }

@@ -75,6 +75,7 @@ pub fn time(qps: &[(BoxQp, Vec<Bound>)], exact: &[DVector<f64>]) -> Result<Conte
         accuracy_n: Some(worst),
         iterations_max: Some(iterations),
         paired_ratio: None,
+        paired_min_ratio: None,
         note: format!(
             "ADMM, eps_abs = eps_rel = 1e-7, polish on, warm-started from the last solution, P and q updated in place{}",
             if failures > 0 { format!("; {failures} solves returned no solution") } else { String::new() }

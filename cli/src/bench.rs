@@ -3,7 +3,8 @@
 //! inputs recorded from a closed-loop pick-and-place run (`cdpr-bench`).
 //! `--instructions` counts the generated step's instructions under
 //! valgrind's callgrind instead: deterministic, so that a change shows on a
-//! noisy machine.
+//! noisy machine; `--instructions --qp` counts only the generated QP
+//! solver's, per recorded QP.
 
 use serde_json::{json, Map, Value};
 use std::path::Path;
@@ -15,6 +16,7 @@ pub struct Options<'a> {
     pub passes: usize,
     pub json: bool,
     pub instructions: bool,
+    pub qp: bool,
 }
 
 pub fn run(o: &Options) -> ExitCode {
@@ -121,6 +123,9 @@ fn print_json(t: &Timed) {
         if let Some(r) = c.paired_ratio {
             map.insert(format!("{k}_paired_ratio_to_generated"), json!(r));
         }
+        if let Some(r) = c.paired_min_ratio {
+            map.insert(format!("{k}_paired_min_ratio_to_generated"), json!(r));
+        }
         if let Some(i) = c.iterations_max {
             map.insert(format!("{k}_iterations_max"), json!(i));
             if k == "generated_qp" {
@@ -141,6 +146,7 @@ fn print_json(t: &Timed) {
                 map.insert(format!("{k}_ns_{s}"), Value::Null);
             }
             map.insert(format!("{k}_paired_ratio_to_generated"), Value::Null);
+            map.insert(format!("{k}_paired_min_ratio_to_generated"), Value::Null);
         }
         map.insert("daqp_note".into(), json!("built without the `daqp` feature: DAQP_SRC=<a DAQP checkout> cargo run --release --features daqp --bin cdpr -- bench"));
     }
@@ -193,12 +199,20 @@ fn print_table(o: &Options, t: &Timed) {
         outln!();
         outln!("paired per QP with the generated solver (median of time / generated time, back to back): {}", paired.join(", "));
     }
+    let fastest: Vec<String> = contenders
+        .iter()
+        .filter_map(|c| c.paired_min_ratio.map(|r| format!("{} {r:.2}x", c.label)))
+        .collect();
+    if !fastest.is_empty() && o.passes > 1 {
+        outln!("the same from each QP's fastest paired solve over the {} passes (median of min time / min generated time): {}", o.passes, fastest.join(", "));
+    }
     if !cdpr_bench::WITH_DAQP {
         outln!("(DAQP: build with `--features daqp` and DAQP_SRC set to a checkout of https://github.com/darnstrom/daqp)");
     }
 }
 
-/// Run `cdpr bench-replay` under callgrind, counting the generated replay.
+/// Run `cdpr bench-replay` under callgrind, counting the generated replay
+/// (or, with `qp`, the generated solver on the recorded QPs).
 fn instructions(o: &Options, name: &str) -> ExitCode {
     let exe = match std::env::current_exe() {
         Ok(e) => e,
@@ -208,16 +222,21 @@ fn instructions(o: &Options, name: &str) -> ExitCode {
         }
     };
     let out = std::env::temp_dir().join(format!("cdpr-callgrind-{}.out", std::process::id()));
-    let status = Command::new("valgrind")
+    let counted = if o.qp { "solve_all" } else { "replay" };
+    let mut command = Command::new("valgrind");
+    command
         .arg("--tool=callgrind")
         .arg(format!("--callgrind-out-file={}", out.display()))
-        .arg("--toggle-collect=*Replay>::replay")
+        .arg(format!("--toggle-collect=*Replay>::{counted}"))
         .arg(&exe)
         .arg("bench-replay")
         .arg(o.robot)
         .arg("--seconds")
-        .arg(o.seconds.to_string())
-        .output();
+        .arg(o.seconds.to_string());
+    if o.qp {
+        command.arg("--qp");
+    }
+    let status = command.output();
     let output = match status {
         Ok(s) if s.status.success() => s,
         Ok(s) => {
@@ -246,17 +265,25 @@ fn instructions(o: &Options, name: &str) -> ExitCode {
         .and_then(|v| v.parse().ok());
     let steps: Option<u64> = String::from_utf8_lossy(&output.stdout)
         .lines()
-        .find_map(|l| l.strip_prefix("steps: "))
+        .find_map(|l| l.strip_prefix(if o.qp { "qps: " } else { "steps: " }))
         .and_then(|v| v.trim().parse().ok());
     match (total, steps) {
         (Some(total), Some(steps)) if steps > 0 => {
-            if o.json {
+            let per = total as f64 / steps as f64;
+            if o.qp && o.json {
                 outln!(
                     "{}",
-                    json!({"robot": name, "steps": steps, "instructions_total": total, "instructions_per_step": total as f64 / steps as f64})
+                    json!({"robot": name, "qps": steps, "instructions_total": total, "instructions_per_qp": per})
+                );
+            } else if o.qp {
+                outln!("{name}: {total} instructions in {steps} recorded QPs: {per:.0} per QP (callgrind, deterministic)");
+            } else if o.json {
+                outln!(
+                    "{}",
+                    json!({"robot": name, "steps": steps, "instructions_total": total, "instructions_per_step": per})
                 );
             } else {
-                outln!("{name}: {total} instructions in {steps} generated steps: {:.0} per step (callgrind, deterministic)", total as f64 / steps as f64);
+                outln!("{name}: {total} instructions in {steps} generated steps: {per:.0} per step (callgrind, deterministic)");
             }
             ExitCode::SUCCESS
         }
@@ -303,7 +330,7 @@ fn check_recording_memory(
 }
 
 /// The replay callgrind counts: record (not counted), then replay every step once.
-pub fn replay(robot_path: &Path, seconds: f64) -> ExitCode {
+pub fn replay(robot_path: &Path, seconds: f64, qp: bool, repeat: usize) -> ExitCode {
     let Some(checked) = crate::load(robot_path) else {
         return ExitCode::FAILURE;
     };
@@ -322,7 +349,17 @@ pub fn replay(robot_path: &Path, seconds: f64) -> ExitCode {
         return ExitCode::FAILURE;
     };
     let prepared = generated.prepare(&recording);
-    prepared.replay();
-    outln!("steps: {}", prepared.steps());
+    for _ in 0..repeat {
+        if qp {
+            prepared.solve_all();
+        } else {
+            prepared.replay();
+        }
+    }
+    if qp {
+        outln!("qps: {}", prepared.qps());
+    } else {
+        outln!("steps: {}", prepared.steps());
+    }
     ExitCode::SUCCESS
 }

@@ -145,6 +145,9 @@ enum Command {
         /// Count the generated step's instructions with valgrind's callgrind instead.
         #[arg(long)]
         instructions: bool,
+        /// With --instructions: count only the generated QP solver's, per recorded QP (each from its recorded warm start).
+        #[arg(long, requires = "instructions")]
+        qp: bool,
     },
     /// What the generated controller costs on a microcontroller: .text, stack, state, instructions per period.
     Report {
@@ -175,6 +178,12 @@ enum Command {
         robot: PathBuf,
         #[arg(long, default_value_t = 33.0)]
         seconds: f64,
+        /// Solve the recorded QPs instead of replaying the steps.
+        #[arg(long)]
+        qp: bool,
+        /// Replay (or solve) the recording this many times (for `perf stat`/`perf record`, which count cycles).
+        #[arg(long, default_value_t = 1)]
+        repeat: usize,
     },
     /// Search the derived tuning's constants against the loop's margin and the robot's own experiments; print the YAML found.
     Tune {
@@ -245,14 +254,21 @@ fn main() -> ExitCode {
             passes,
             json,
             instructions,
+            qp,
         } => bench::run(&bench::Options {
             robot: &robot,
             seconds,
             passes,
             json,
             instructions,
+            qp,
         }),
-        Command::BenchReplay { robot, seconds } => bench::replay(&robot, seconds),
+        Command::BenchReplay {
+            robot,
+            seconds,
+            qp,
+            repeat,
+        } => bench::replay(&robot, seconds, qp, repeat),
         Command::Report {
             robot,
             seconds,

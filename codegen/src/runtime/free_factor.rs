@@ -129,39 +129,68 @@ impl FreeFactor {
         }
         self.count = count;
         self.free = *free;
-        // Right-looking, two columns per pass over the trailing block: each entry still takes its terms in column order, as the row-by-row factorisation sums them, at half the passes.
-        let mut first = [0.0; QP_SIZE];
-        let mut second = [0.0; QP_SIZE];
-        for j in (0..QP_SIZE).step_by(2) {
-            if j >= count {
-                break;
-            }
-            self.factor_column(j, count, floor, &mut first)?;
-            let j1 = j + 1;
-            if j1 >= count || j1 >= QP_SIZE {
-                break;
-            }
-            for i in j1..QP_SIZE {
-                if i >= count {
-                    break;
+        // Right-looking, four columns per pass over the trailing block (a quarter of the passes over it, each entry loaded and stored once per pass); every entry still takes its terms in column order, as the row-by-row factorisation sums them.
+        let mut cols = [[0.0; QP_SIZE]; 4];
+        let mut j = 0;
+        while j < count && j < QP_SIZE {
+            let width = (count - j).min(4);
+            // The pass's own columns, each from the ones before it in the pass (the terms in column order).
+            let [c0, c1, c2, c3] = &mut cols;
+            self.factor_column(j, count, floor, c0)?;
+            if width > 1 {
+                let j1 = j + 1;
+                let y0 = c0.get(j1).copied().unwrap_or(0.0);
+                if let (Some(rows), Some(x0)) = (self.l.get_mut(j1..count), c0.get(j1..count)) {
+                    for (row, &x0) in rows.iter_mut().zip(x0.iter()) {
+                        if let Some(a) = row.get_mut(j1) {
+                            *a -= x0 * y0;
+                        }
+                    }
                 }
-                self.l[i][j1] -= first[i] * first[j1];
+                self.factor_column(j1, count, floor, c1)?;
             }
-            self.factor_column(j1, count, floor, &mut second)?;
-            let start = j1 + 1;
-            for i in start..QP_SIZE {
-                if i >= count {
-                    break;
+            if width > 2 {
+                let j2 = j + 2;
+                let (y0, y1) = (c0.get(j2).copied().unwrap_or(0.0), c1.get(j2).copied().unwrap_or(0.0));
+                if let (Some(rows), Some(x0), Some(x1)) = (self.l.get_mut(j2..count), c0.get(j2..count), c1.get(j2..count)) {
+                    for ((row, &x0), &x1) in rows.iter_mut().zip(x0.iter()).zip(x1.iter()) {
+                        if let Some(a) = row.get_mut(j2) {
+                            *a = (*a - x0 * y0) - x1 * y1;
+                        }
+                    }
                 }
-                let (x0, x1) = (first[i], second[i]);
-                for ((a, &y0), &y1) in self.l[i][start..=i]
-                    .iter_mut()
-                    .zip(first[start..=i].iter())
-                    .zip(second[start..=i].iter())
-                {
-                    *a = (*a - x0 * y0) - x1 * y1;
+                self.factor_column(j2, count, floor, c2)?;
+            }
+            if width > 3 {
+                let j3 = j + 3;
+                let at = |c: &[f64; QP_SIZE]| c.get(j3).copied().unwrap_or(0.0);
+                let (y0, y1, y2) = (at(c0), at(c1), at(c2));
+                if let (Some(rows), Some(x0), Some(x1), Some(x2)) = (self.l.get_mut(j3..count), c0.get(j3..count), c1.get(j3..count), c2.get(j3..count)) {
+                    for (((row, &x0), &x1), &x2) in rows.iter_mut().zip(x0.iter()).zip(x1.iter()).zip(x2.iter()) {
+                        if let Some(a) = row.get_mut(j3) {
+                            *a = ((*a - x0 * y0) - x1 * y1) - x2 * y2;
+                        }
+                    }
+                }
+                self.factor_column(j3, count, floor, c3)?;
+            }
+            let start = j + width;
+            if width == 4 {
+                let [c0, c1, c2, c3] = &cols;
+                for i in start..count {
+                    let (x0, x1, x2, x3) = (c0[i], c1[i], c2[i], c3[i]);
+                    for ((((a, &y0), &y1), &y2), &y3) in self.l[i][start..=i]
+                        .iter_mut()
+                        .zip(c0[start..=i].iter())
+                        .zip(c1[start..=i].iter())
+                        .zip(c2[start..=i].iter())
+                        .zip(c3[start..=i].iter())
+                    {
+                        *a = (((*a - x0 * y0) - x1 * y1) - x2 * y2) - x3 * y3;
+                    }
                 }
             }
+            j += width;
         }
         Ok(())
     }

@@ -257,6 +257,64 @@ mod tests {
         }
     }
 
+    /// A fresh factorisation (four columns per pass, any width of the last
+    /// pass) sums every entry's terms in the order of the textbook
+    /// row-by-row factorisation, so its solve is bit for bit that of
+    /// l_ij = (h_ij − Σ_{k<j} l_ik l_jk) / l_jj (times 1/l_jj, as the
+    /// factor stores it), on every free block of 1 to QP_SIZE variables.
+    #[test]
+    // Index loops: the textbook's formulas, written as they read.
+    #[allow(clippy::needless_range_loop)]
+    fn the_factorisation_sums_in_the_row_by_row_order() {
+        use super::seven::{FreeFactor, QP_SIZE};
+        let mut rng = Rng(7);
+        for case in 0..200 {
+            let (h, _) = random_qp::<QP_SIZE>(&mut rng);
+            let mut free: [bool; QP_SIZE] = std::array::from_fn(|_| rng.next() < 0.7);
+            if case < QP_SIZE {
+                free = std::array::from_fn(|i| i <= case);
+            }
+            let index: Vec<usize> = (0..QP_SIZE).filter(|&i| free[i]).collect();
+            let p = index.len();
+            let mut l = vec![vec![0.0f64; p]; p];
+            let mut inv = vec![0.0f64; p];
+            for j in 0..p {
+                for i in j..p {
+                    let mut v = h[index[i]][index[j]];
+                    for k in 0..j {
+                        v -= l[i][k] * l[j][k];
+                    }
+                    l[i][j] = if i == j { v.sqrt() } else { v * inv[j] };
+                    if i == j {
+                        inv[j] = 1.0 / l[j][j];
+                    }
+                }
+            }
+            let r: [f64; QP_SIZE] = std::array::from_fn(|_| rng.next() - 0.5);
+            let mut s: Vec<f64> = index.iter().map(|&i| r[i]).collect();
+            for a in 0..p {
+                for c in 0..a {
+                    s[a] -= l[a][c] * s[c];
+                }
+                s[a] *= inv[a];
+            }
+            for a in (0..p).rev() {
+                s[a] *= inv[a];
+                let u = s[a];
+                for c in 0..a {
+                    s[c] -= l[a][c] * u;
+                }
+            }
+            let mut factor = FreeFactor::new();
+            factor.sync(&h, &free).expect("positive definite");
+            let mut x = r;
+            factor.solve(&mut x);
+            for (k, &i) in index.iter().enumerate() {
+                assert_eq!(x[i].to_bits(), s[k].to_bits(), "case {case}, variable {i}");
+            }
+        }
+    }
+
     /// After one variable joins, the solve from the last forward
     /// substitution equals a fresh dense solve of the new subproblem; it is
     /// refused (false, nothing written) after a leave, for another variable
