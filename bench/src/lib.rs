@@ -208,6 +208,8 @@ macro_rules! generated_bench {
                     [f64; g::QP_SIZE],
                     [g::Bound; g::QP_SIZE],
                 )>,
+                /// One workspace for every solve, as DAQP's is set up once.
+                pub(super) workspace: std::cell::RefCell<g::QpWorkspace>,
             }
             /// The recording in this controller's types.
             fn convert(recording: &Recording) -> Prepared {
@@ -247,6 +249,7 @@ macro_rules! generated_bench {
                             )
                         })
                         .collect(),
+                    workspace: std::cell::RefCell::new(g::QpWorkspace::new()),
                 }
             }
             impl Replay for Prepared {
@@ -259,8 +262,9 @@ macro_rules! generated_bench {
                     }
                 }
                 fn solve_all(&self) {
+                    let mut workspace = self.workspace.borrow_mut();
                     for (h, d, w) in &self.qps {
-                        std::hint::black_box(g::solve_box_qp(
+                        std::hint::black_box(workspace.solve_box_qp(
                             std::hint::black_box(h),
                             std::hint::black_box(d),
                             std::hint::black_box(w),
@@ -269,7 +273,7 @@ macro_rules! generated_bench {
                 }
                 fn solve_one(&self, k: usize) {
                     if let Some((h, d, w)) = self.qps.get(k) {
-                        std::hint::black_box(g::solve_box_qp(
+                        std::hint::black_box(self.workspace.borrow_mut().solve_box_qp(
                             std::hint::black_box(h),
                             std::hint::black_box(d),
                             std::hint::black_box(w),
@@ -314,10 +318,11 @@ macro_rules! generated_bench {
                     let mut t = Timings {
                         ns: Vec::with_capacity(prepared.qps.len() * passes),
                     };
+                    let mut workspace = g::QpWorkspace::new();
                     for pass in 0..passes {
                         for (k, (h, d, w)) in prepared.qps.iter().enumerate() {
                             let start = Instant::now();
-                            let s = g::solve_box_qp(
+                            let s = workspace.solve_box_qp(
                                 std::hint::black_box(h),
                                 std::hint::black_box(d),
                                 std::hint::black_box(w),
@@ -396,7 +401,9 @@ pub fn run(recording: &Recording, passes: usize) -> Result<Vec<Contender>, Strin
         iterations_max: Some(it),
         paired_ratio: None,
         paired_min_ratio: None,
-        note: format!("solve_box_qp, warm-started as in the run, cap {cap}"),
+        note: format!(
+            "QpWorkspace::solve_box_qp (one workspace), warm-started as in the run, cap {cap}"
+        ),
     });
     out.push(reference_qps(&qps, &exact, passes, cap));
     out.push(clarabel_qps(&qps, &exact));

@@ -747,6 +747,12 @@ fn mpc_qp(
 
 /// The Cholesky factor of the gathered free block H_FF: row and column
 /// k < count belong to free variable order[k]; lower triangle only.
+///
+/// Scratch of the QP solver that the controller keeps, so that no solve
+/// zeroes its 8·QP_SIZE² bytes again: each solve starts with `reset`, and
+/// every entry it reads it has written, so nothing of one solve reaches
+/// the next. Two copies therefore always compare equal.
+#[derive(Clone, Copy)]
 struct FreeFactor {
     l: [[f64; QP_SIZE]; QP_SIZE],
     inv: [f64; QP_SIZE],
@@ -765,7 +771,7 @@ struct FreeFactor {
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl FreeFactor {
     /// No factor yet.
-    fn new() -> Self {
+    const fn new() -> Self {
         FreeFactor {
             l: [[0.0; QP_SIZE]; QP_SIZE],
             inv: [0.0; QP_SIZE],
@@ -777,6 +783,13 @@ impl FreeFactor {
             forward_rows: 0,
             forward_valid: false,
         }
+    }
+
+    /// Forget the last solve's factor (the next `sync` factors afresh).
+    fn reset(&mut self) {
+        self.valid = false;
+        self.forward_valid = false;
+        self.count = 0;
     }
 
     /// Bring the factor to the free set `free`: factor it the first
@@ -940,15 +953,27 @@ impl FreeFactor {
             let start = j + width;
             if width == 4 {
                 let [c0, c1, c2, c3] = &cols;
-                for i in start..count {
+                for i in start..QP_SIZE {
+                    if i >= count {
+                        break;
+                    }
                     let (x0, x1, x2, x3) = (c0[i], c1[i], c2[i], c3[i]);
-                    for ((((a, &y0), &y1), &y2), &y3) in self
-                        .l[i][start..=i]
+                    // Checked slices: on thumbv7em the compiler does not carry start ≤ i through the loop.
+                    let (Some(row), Some(y0), Some(y1), Some(y2), Some(y3)) = (
+                        self.l[i].get_mut(start..=i),
+                        c0.get(start..=i),
+                        c1.get(start..=i),
+                        c2.get(start..=i),
+                        c3.get(start..=i),
+                    ) else {
+                        continue;
+                    };
+                    for ((((a, &y0), &y1), &y2), &y3) in row
                         .iter_mut()
-                        .zip(c0[start..=i].iter())
-                        .zip(c1[start..=i].iter())
-                        .zip(c2[start..=i].iter())
-                        .zip(c3[start..=i].iter())
+                        .zip(y0)
+                        .zip(y1)
+                        .zip(y2)
+                        .zip(y3)
                     {
                         *a = (((*a - x0 * y0) - x1 * y1) - x2 * y2) - x3 * y3;
                     }
@@ -1206,6 +1231,53 @@ impl FreeFactor {
     }
 }
 
+/// The QP solver's scratch between solves, kept by the controller (and by
+/// a `QpWorkspace`): in the loops form, the factor itself, reset at the
+/// start of each solve, so that no solve zeroes its 8·QP_SIZE² bytes again.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct QpScratch {
+    factor: FreeFactor,
+}
+
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
+impl QpScratch {
+    const fn new() -> Self {
+        QpScratch {
+            factor: FreeFactor::new(),
+        }
+    }
+}
+
+/// The box QP by the active-set method (`solve_qp_in`), in the scratch's
+/// factor.
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
+fn solve_qp(
+    scratch: &mut QpScratch,
+    h: &[[f64; QP_SIZE]; QP_SIZE],
+    d: &[f64; QP_SIZE],
+    warm: &[Bound; QP_SIZE],
+    lower: f64,
+    upper: f64,
+) -> QpSolution {
+    scratch.factor.reset();
+    solve_qp_in(&mut scratch.factor, h, d, warm, lower, upper)
+}
+
+/// Scratch, see [`FreeFactor`]: no state, so every two are equal.
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
+impl PartialEq for FreeFactor {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
+impl core::fmt::Debug for FreeFactor {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str("FreeFactor { .. }")
+    }
+}
+
 /// What [`solve_box_qp`] returns.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BoxQpSolution {
@@ -1227,19 +1299,63 @@ pub struct BoxQpSolution {
 /// The QP of eq. 11 alone, as the step solves it: min ½ Uᵀ H U + dᵀ U (H symmetric positive definite)
 /// s.t. TENSION_MIN ≤ U ≤ TENSION_MAX, warm-started from `warm`, at most
 /// QP_MAX_ITERATIONS iterations (for benchmarks and tests; `step` builds H and d itself).
+/// A fresh [`QpWorkspace`] each call: to solve many, keep one.
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 pub fn solve_box_qp(
     hessian: &[[f64; QP_SIZE]; QP_SIZE],
     gradient: &[f64; QP_SIZE],
     warm: &[Bound; QP_SIZE],
 ) -> BoxQpSolution {
-    let s = solve_qp(hessian, gradient, warm, TENSION_MIN, TENSION_MAX);
-    BoxQpSolution {
-        x: s.x,
-        active_set: s.active_set,
-        iterations: s.iterations,
-        status: s.status,
-        gap: s.gap,
+    QpWorkspace::new().solve_box_qp(hessian, gradient, warm)
+}
+
+/// The QP solver's scratch (the factor of the free block, 8·QP_SIZE² bytes),
+/// kept between solves as the [`Controller`] keeps its own, so that no solve
+/// zeroes it again. Nothing of one solve reaches the next: every solve gives
+/// what [`solve_box_qp`] gives.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct QpWorkspace {
+    scratch: QpScratch,
+}
+
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
+impl QpWorkspace {
+    /// A workspace for this module's QP size.
+    pub const fn new() -> Self {
+        QpWorkspace {
+            scratch: QpScratch::new(),
+        }
+    }
+
+    /// [`solve_box_qp`] in this workspace.
+    pub fn solve_box_qp(
+        &mut self,
+        hessian: &[[f64; QP_SIZE]; QP_SIZE],
+        gradient: &[f64; QP_SIZE],
+        warm: &[Bound; QP_SIZE],
+    ) -> BoxQpSolution {
+        let s = solve_qp(
+            &mut self.scratch,
+            hessian,
+            gradient,
+            warm,
+            TENSION_MIN,
+            TENSION_MAX,
+        );
+        BoxQpSolution {
+            x: s.x,
+            active_set: s.active_set,
+            iterations: s.iterations,
+            status: s.status,
+            gap: s.gap,
+        }
+    }
+}
+
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
+impl Default for QpWorkspace {
+    fn default() -> Self {
+        Self::new()
     }
 }
 
@@ -1255,9 +1371,14 @@ struct QpSolution {
 
 /// min ½ Uᵀ H U + dᵀ U s.t. τ_min ≤ U ≤ τ_max by the primal active-set method,
 /// starting from `warm` (the last active set); τ_min, τ_max are `lower`, `upper`
-/// (the limits in force, see `Controller::set_tension_limits`).
+/// (the limits in force, see `Controller::set_tension_limits`), with the
+/// factor of the free block in `factor` (reset). Inlined into the one
+/// `solve_qp` of its kernel form (`FreeFactor`'s module), which says where
+/// the factor lives.
+#[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
-fn solve_qp(
+fn solve_qp_in(
+    factor: &mut FreeFactor,
     h: &[[f64; QP_SIZE]; QP_SIZE],
     d: &[f64; QP_SIZE],
     warm: &[Bound; QP_SIZE],
@@ -1269,7 +1390,6 @@ fn solve_qp(
     let mut tolerance = MultiplierTolerance::new(d);
     let mut first = true;
     let mut iterations = 0u32;
-    let mut factor = FreeFactor::new();
 
     // The variable the last iteration dropped (still at the bound it was fixed at).
     let mut joined: Option<usize> = None;
@@ -1873,6 +1993,7 @@ pub struct Controller {
     last_pose: [f64; DOF],
     last_setpoints: Option<[f64; CABLES]>,
     active_set: [Bound; QP_SIZE],
+    qp_scratch: QpScratch,
     integral: [f64; CABLES],
     tension_limits: (f64, f64),
     elastic_tensions: Option<[f64; CABLES]>,
@@ -1895,6 +2016,7 @@ impl Controller {
             last_pose: HOME,
             last_setpoints: None,
             active_set: [Bound::Free; QP_SIZE],
+            qp_scratch: QpScratch::new(),
             integral: [0.0; CABLES],
             tension_limits: (TENSION_MIN, TENSION_MAX),
             elastic_tensions: None,
@@ -2095,6 +2217,7 @@ impl Controller {
             .ok_or((StepStatus::ModelSingular, fk_iterations))?;
         // U* of eq. (11) by the active-set method, warm-started from the last active set.
         let solution = solve_qp(
+            &mut self.qp_scratch,
             &prediction.hessian,
             &prediction.gradient,
             &self.active_set,
@@ -2722,7 +2845,7 @@ fn holds(pose: &[f64; DOF], lower: f64, upper: f64) -> bool {
     for (i, row) in h.iter_mut().enumerate() {
         row[i] += if i < CABLES { HOLD_REGULARISATION * largest } else { largest };
     }
-    let solution = solve_qp(&h, &d, &warm, lower, upper);
+    let solution = solve_qp(&mut QpScratch::new(), &h, &d, &warm, lower, upper);
     if solution.status != QpStatus::Optimal || !all_finite(&solution.x) {
         return false;
     }

@@ -20,7 +20,7 @@
 use super::Ctx;
 use proc_macro2::TokenStream;
 
-/// Emit `solve_qp`, `solve_box_qp` and their solutions.
+/// Emit `solve_qp`, `solve_box_qp`, `QpWorkspace` and their solutions.
 pub fn emit(_ctx: &Ctx) -> TokenStream {
     crate::runtime::splice(&crate::runtime::ACTIVE_SET)
 }

@@ -212,6 +212,29 @@ fn unrolled_free_factor() -> TokenStream {
                 false
             }
         }
+
+        /// The QP solver's scratch between solves: none in the unrolled form, whose factor is a local of each solve (its entries, at constant indices, can then stay in registers: kept in the controller, gantry8 took 7 % more instructions per QP).
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        struct QpScratch;
+
+        impl QpScratch {
+            const fn new() -> Self {
+                QpScratch
+            }
+        }
+
+        /// The box QP by the active-set method (`solve_qp_in`), with a factor local to this solve.
+        fn solve_qp(
+            _scratch: &mut QpScratch,
+            h: &[[f64; QP_SIZE]; QP_SIZE],
+            d: &[f64; QP_SIZE],
+            warm: &[Bound; QP_SIZE],
+            lower: f64,
+            upper: f64,
+        ) -> QpSolution {
+            let mut factor = FreeFactor::new();
+            solve_qp_in(&mut factor, h, d, warm, lower, upper)
+        }
     }
 }
 

@@ -247,6 +247,7 @@ fn state(
             last_pose: [f64; DOF],
             last_setpoints: Option<[f64; CABLES]>,
             active_set: [Bound; QP_SIZE],
+            qp_scratch: QpScratch,
             integral: [f64; CABLES],
             #history_field
             tension_limits: (f64, f64),
@@ -280,6 +281,7 @@ fn accessors(
                 last_pose: HOME,
                 last_setpoints: None,
                 active_set: [Bound::Free; QP_SIZE],
+                qp_scratch: QpScratch::new(),
                 integral: [0.0; CABLES],
                 #history_init
                 tension_limits: (TENSION_MIN, TENSION_MAX),
@@ -398,7 +400,7 @@ fn optimise(
             mpc_qp(&pose, &twist, &per_tension, &free_accel, #acting_arg reference, &previous, &mut prediction)
                 .ok_or((StepStatus::ModelSingular, fk_iterations))?;
             __cdpr_comment!("U* of eq. (11) by the active-set method, warm-started from the last active set.");
-            let solution = solve_qp(&prediction.hessian, &prediction.gradient, &self.active_set, tension_min, tension_max);
+            let solution = solve_qp(&mut self.qp_scratch, &prediction.hessian, &prediction.gradient, &self.active_set, tension_min, tension_max);
             let status = match solution.status {
                 _ if !all_finite(&solution.x) => {
                     self.last_pose = pose;

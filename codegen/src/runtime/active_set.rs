@@ -36,18 +36,53 @@ pub struct BoxQpSolution {
 /// The QP of eq. 11 alone, as the step solves it: min ½ Uᵀ H U + dᵀ U (H symmetric positive definite)
 /// s.t. TENSION_MIN ≤ U ≤ TENSION_MAX, warm-started from `warm`, at most
 /// QP_MAX_ITERATIONS iterations (for benchmarks and tests; `step` builds H and d itself).
+/// A fresh [`QpWorkspace`] each call: to solve many, keep one.
 pub fn solve_box_qp(
     hessian: &[[f64; QP_SIZE]; QP_SIZE],
     gradient: &[f64; QP_SIZE],
     warm: &[Bound; QP_SIZE],
 ) -> BoxQpSolution {
-    let s = solve_qp(hessian, gradient, warm, TENSION_MIN, TENSION_MAX);
-    BoxQpSolution {
-        x: s.x,
-        active_set: s.active_set,
-        iterations: s.iterations,
-        status: s.status,
-        gap: s.gap,
+    QpWorkspace::new().solve_box_qp(hessian, gradient, warm)
+}
+
+/// The QP solver's scratch (the factor of the free block, 8·QP_SIZE² bytes),
+/// kept between solves as the [`Controller`] keeps its own, so that no solve
+/// zeroes it again. Nothing of one solve reaches the next: every solve gives
+/// what [`solve_box_qp`] gives.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct QpWorkspace {
+    scratch: QpScratch,
+}
+
+impl QpWorkspace {
+    /// A workspace for this module's QP size.
+    pub const fn new() -> Self {
+        QpWorkspace {
+            scratch: QpScratch::new(),
+        }
+    }
+
+    /// [`solve_box_qp`] in this workspace.
+    pub fn solve_box_qp(
+        &mut self,
+        hessian: &[[f64; QP_SIZE]; QP_SIZE],
+        gradient: &[f64; QP_SIZE],
+        warm: &[Bound; QP_SIZE],
+    ) -> BoxQpSolution {
+        let s = solve_qp(&mut self.scratch, hessian, gradient, warm, TENSION_MIN, TENSION_MAX);
+        BoxQpSolution {
+            x: s.x,
+            active_set: s.active_set,
+            iterations: s.iterations,
+            status: s.status,
+            gap: s.gap,
+        }
+    }
+}
+
+impl Default for QpWorkspace {
+    fn default() -> Self {
+        Self::new()
     }
 }
 
@@ -63,8 +98,13 @@ pub(crate) struct QpSolution {
 
 /// min ½ Uᵀ H U + dᵀ U s.t. τ_min ≤ U ≤ τ_max by the primal active-set method,
 /// starting from `warm` (the last active set); τ_min, τ_max are `lower`, `upper`
-/// (the limits in force, see `Controller::set_tension_limits`).
-pub(crate) fn solve_qp(
+/// (the limits in force, see `Controller::set_tension_limits`), with the
+/// factor of the free block in `factor` (reset). Inlined into the one
+/// `solve_qp` of its kernel form (`FreeFactor`'s module), which says where
+/// the factor lives.
+#[inline(always)]
+pub(crate) fn solve_qp_in(
+    factor: &mut FreeFactor,
     h: &[[f64; QP_SIZE]; QP_SIZE],
     d: &[f64; QP_SIZE],
     warm: &[Bound; QP_SIZE],
@@ -76,7 +116,6 @@ pub(crate) fn solve_qp(
     let mut tolerance = MultiplierTolerance::new(d);
     let mut first = true;
     let mut iterations = 0u32;
-    let mut factor = FreeFactor::new();
     // The variable the last iteration dropped (still at the bound it was fixed at).
     let mut joined: Option<usize> = None;
     let status = loop {

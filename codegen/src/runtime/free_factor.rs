@@ -9,6 +9,12 @@ use super::*;
 
 /// The Cholesky factor of the gathered free block H_FF: row and column
 /// k < count belong to free variable order[k]; lower triangle only.
+///
+/// Scratch of the QP solver that the controller keeps, so that no solve
+/// zeroes its 8·QP_SIZE² bytes again: each solve starts with `reset`, and
+/// every entry it reads it has written, so nothing of one solve reaches
+/// the next. Two copies therefore always compare equal.
+#[derive(Clone, Copy)]
 pub(crate) struct FreeFactor {
     l: [[f64; QP_SIZE]; QP_SIZE],
     inv: [f64; QP_SIZE],
@@ -26,7 +32,7 @@ pub(crate) struct FreeFactor {
 
 impl FreeFactor {
     /// No factor yet.
-    pub(crate) fn new() -> Self {
+    pub(crate) const fn new() -> Self {
         FreeFactor {
             l: [[0.0; QP_SIZE]; QP_SIZE],
             inv: [0.0; QP_SIZE],
@@ -38,6 +44,13 @@ impl FreeFactor {
             forward_rows: 0,
             forward_valid: false,
         }
+    }
+
+    /// Forget the last solve's factor (the next `sync` factors afresh).
+    pub(crate) fn reset(&mut self) {
+        self.valid = false;
+        self.forward_valid = false;
+        self.count = 0;
     }
 
     /// Bring the factor to the free set `free`: factor it the first
@@ -177,14 +190,23 @@ impl FreeFactor {
             let start = j + width;
             if width == 4 {
                 let [c0, c1, c2, c3] = &cols;
-                for i in start..count {
+                for i in start..QP_SIZE {
+                    if i >= count {
+                        break;
+                    }
                     let (x0, x1, x2, x3) = (c0[i], c1[i], c2[i], c3[i]);
-                    for ((((a, &y0), &y1), &y2), &y3) in self.l[i][start..=i]
-                        .iter_mut()
-                        .zip(c0[start..=i].iter())
-                        .zip(c1[start..=i].iter())
-                        .zip(c2[start..=i].iter())
-                        .zip(c3[start..=i].iter())
+                    // Checked slices: on thumbv7em the compiler does not carry start ≤ i through the loop.
+                    let (Some(row), Some(y0), Some(y1), Some(y2), Some(y3)) = (
+                        self.l[i].get_mut(start..=i),
+                        c0.get(start..=i),
+                        c1.get(start..=i),
+                        c2.get(start..=i),
+                        c3.get(start..=i),
+                    ) else {
+                        continue;
+                    };
+                    for ((((a, &y0), &y1), &y2), &y3) in
+                        row.iter_mut().zip(y0).zip(y1).zip(y2).zip(y3)
                     {
                         *a = (((*a - x0 * y0) - x1 * y1) - x2 * y2) - x3 * y3;
                     }
@@ -435,5 +457,48 @@ impl FreeFactor {
                 *o = s[a];
             }
         }
+    }
+}
+
+/// The QP solver's scratch between solves, kept by the controller (and by
+/// a `QpWorkspace`): in the loops form, the factor itself, reset at the
+/// start of each solve, so that no solve zeroes its 8·QP_SIZE² bytes again.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct QpScratch {
+    factor: FreeFactor,
+}
+
+impl QpScratch {
+    pub(crate) const fn new() -> Self {
+        QpScratch {
+            factor: FreeFactor::new(),
+        }
+    }
+}
+
+/// The box QP by the active-set method (`solve_qp_in`), in the scratch's
+/// factor.
+pub(crate) fn solve_qp(
+    scratch: &mut QpScratch,
+    h: &[[f64; QP_SIZE]; QP_SIZE],
+    d: &[f64; QP_SIZE],
+    warm: &[Bound; QP_SIZE],
+    lower: f64,
+    upper: f64,
+) -> QpSolution {
+    scratch.factor.reset();
+    solve_qp_in(&mut scratch.factor, h, d, warm, lower, upper)
+}
+
+/// Scratch, see [`FreeFactor`]: no state, so every two are equal.
+impl PartialEq for FreeFactor {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl core::fmt::Debug for FreeFactor {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str("FreeFactor { .. }")
     }
 }

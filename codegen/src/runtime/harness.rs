@@ -92,7 +92,7 @@ mod tests {
         ($module:ident, $test:ident) => {
             #[test]
             fn $test() {
-                use super::$module::{solve_qp, Bound, QpStatus, QP_SIZE};
+                use super::$module::{solve_qp, Bound, QpScratch, QpStatus, QP_SIZE};
                 let mut rng = Rng(0x9e37_79b9_7f4a_7c15 ^ QP_SIZE as u64);
                 let mut active_seen = 0;
                 for case in 0..400 {
@@ -103,7 +103,7 @@ mod tests {
                             1 => Bound::Lower,
                             _ => Bound::Upper,
                         });
-                    let ours = solve_qp(&h, &d, &warm, 10.0, 200.0);
+                    let ours = solve_qp(&mut QpScratch::new(), &h, &d, &warm, 10.0, 200.0);
                     let qp = reference_qp(&h, &d);
                     let warm_ref: Vec<RefBound> = warm
                         .iter()
@@ -152,7 +152,7 @@ mod tests {
     /// is not finite has no bound.
     #[test]
     fn the_stated_gap_bounds_cost_and_distance_to_the_optimum() {
-        use super::seven::{optimality_gap, solve_qp, Bound, QpStatus, QP_SIZE};
+        use super::seven::{optimality_gap, solve_qp, Bound, QpScratch, QpStatus, QP_SIZE};
         let mut rng = Rng(0x6a09_e667_f3bc_c908);
         let f = |h: &[[f64; QP_SIZE]; QP_SIZE], d: &[f64; QP_SIZE], u: &[f64; QP_SIZE]| {
             (0..QP_SIZE)
@@ -162,7 +162,14 @@ mod tests {
         let (mut tight, mut points) = (0usize, 0usize);
         for case in 0..200 {
             let (h, d) = random_qp::<QP_SIZE>(&mut rng);
-            let best = solve_qp(&h, &d, &[Bound::Free; QP_SIZE], 10.0, 200.0);
+            let best = solve_qp(
+                &mut QpScratch::new(),
+                &h,
+                &d,
+                &[Bound::Free; QP_SIZE],
+                10.0,
+                200.0,
+            );
             assert_eq!(best.status, QpStatus::Optimal, "case {case}");
             let scale = 1.0 + f(&h, &d, &best.x).abs();
             let at_optimum = optimality_gap(&h, &d, &best.x, 10.0, 200.0);

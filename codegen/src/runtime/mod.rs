@@ -57,7 +57,7 @@ runtime_file! {
     FREE_FACTOR = "free_factor.rs"
 }
 runtime_file! {
-    /// `solve_qp`, `solve_box_qp` and their solutions.
+    /// `solve_qp`, `solve_box_qp`, `QpWorkspace` and their solutions.
     ACTIVE_SET = "active_set.rs"
 }
 runtime_file! {

@@ -54,7 +54,7 @@ pub(crate) fn holds(pose: &[f64; DOF], lower: f64, upper: f64) -> bool {
             largest
         };
     }
-    let solution = solve_qp(&h, &d, &warm, lower, upper);
+    let solution = solve_qp(&mut QpScratch::new(), &h, &d, &warm, lower, upper);
     if solution.status != QpStatus::Optimal || !all_finite(&solution.x) {
         return false;
     }
