@@ -154,7 +154,7 @@ impl FreeFactor {
                 let j1 = j + 1;
                 let y0 = c0.get(j1).copied().unwrap_or(0.0);
                 if let (Some(rows), Some(x0)) = (self.l.get_mut(j1..count), c0.get(j1..count)) {
-                    for (row, &x0) in rows.iter_mut().zip(x0.iter()) {
+                    for (row, &x0) in rows.iter_mut().zip(x0) {
                         if let Some(a) = row.get_mut(j1) {
                             *a -= x0 * y0;
                         }
@@ -164,9 +164,14 @@ impl FreeFactor {
             }
             if width > 2 {
                 let j2 = j + 2;
-                let (y0, y1) = (c0.get(j2).copied().unwrap_or(0.0), c1.get(j2).copied().unwrap_or(0.0));
-                if let (Some(rows), Some(x0), Some(x1)) = (self.l.get_mut(j2..count), c0.get(j2..count), c1.get(j2..count)) {
-                    for ((row, &x0), &x1) in rows.iter_mut().zip(x0.iter()).zip(x1.iter()) {
+                let at = |c: &[f64; QP_SIZE]| c.get(j2).copied().unwrap_or(0.0);
+                let (y0, y1) = (at(c0), at(c1));
+                if let (Some(rows), Some(x0), Some(x1)) = (
+                    self.l.get_mut(j2..count),
+                    c0.get(j2..count),
+                    c1.get(j2..count),
+                ) {
+                    for ((row, &x0), &x1) in rows.iter_mut().zip(x0).zip(x1) {
                         if let Some(a) = row.get_mut(j2) {
                             *a = (*a - x0 * y0) - x1 * y1;
                         }
@@ -178,8 +183,13 @@ impl FreeFactor {
                 let j3 = j + 3;
                 let at = |c: &[f64; QP_SIZE]| c.get(j3).copied().unwrap_or(0.0);
                 let (y0, y1, y2) = (at(c0), at(c1), at(c2));
-                if let (Some(rows), Some(x0), Some(x1), Some(x2)) = (self.l.get_mut(j3..count), c0.get(j3..count), c1.get(j3..count), c2.get(j3..count)) {
-                    for (((row, &x0), &x1), &x2) in rows.iter_mut().zip(x0.iter()).zip(x1.iter()).zip(x2.iter()) {
+                if let (Some(rows), Some(x0), Some(x1), Some(x2)) = (
+                    self.l.get_mut(j3..count),
+                    c0.get(j3..count),
+                    c1.get(j3..count),
+                    c2.get(j3..count),
+                ) {
+                    for (((row, &x0), &x1), &x2) in rows.iter_mut().zip(x0).zip(x1).zip(x2) {
                         if let Some(a) = row.get_mut(j3) {
                             *a = ((*a - x0 * y0) - x1 * y1) - x2 * y2;
                         }
