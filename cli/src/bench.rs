@@ -222,12 +222,12 @@ fn instructions(o: &Options, name: &str) -> ExitCode {
         }
     };
     let out = std::env::temp_dir().join(format!("cdpr-callgrind-{}.out", std::process::id()));
-    let counted = if o.qp { "solve_all" } else { "replay" };
+    let counted = if o.qp { &QPS } else { &STEPS };
     let mut command = Command::new("valgrind");
     command
         .arg("--tool=callgrind")
         .arg(format!("--callgrind-out-file={}", out.display()))
-        .arg(format!("--toggle-collect=*Replay>::{counted}"))
+        .arg(format!("--toggle-collect=*Replay>::{}", counted.symbol))
         .arg(&exe)
         .arg("bench-replay")
         .arg(o.robot)
@@ -265,25 +265,26 @@ fn instructions(o: &Options, name: &str) -> ExitCode {
         .and_then(|v| v.parse().ok());
     let steps: Option<u64> = String::from_utf8_lossy(&output.stdout)
         .lines()
-        .find_map(|l| l.strip_prefix(if o.qp { "qps: " } else { "steps: " }))
+        .find_map(|l| l.strip_prefix(counted.count_line))
         .and_then(|v| v.trim().parse().ok());
     match (total, steps) {
         (Some(total), Some(steps)) if steps > 0 => {
             let per = total as f64 / steps as f64;
-            if o.qp && o.json {
-                outln!(
-                    "{}",
-                    json!({"robot": name, "qps": steps, "instructions_total": total, "instructions_per_qp": per})
+            let Counted {
+                key, what, unit, ..
+            } = counted;
+            if o.json {
+                let mut map = Map::new();
+                map.insert("robot".into(), json!(name));
+                map.insert((*key).into(), json!(steps));
+                map.insert("instructions_total".into(), json!(total));
+                map.insert(
+                    format!("instructions_per_{}", unit.to_lowercase()),
+                    json!(per),
                 );
-            } else if o.qp {
-                outln!("{name}: {total} instructions in {steps} recorded QPs: {per:.0} per QP (callgrind, deterministic)");
-            } else if o.json {
-                outln!(
-                    "{}",
-                    json!({"robot": name, "steps": steps, "instructions_total": total, "instructions_per_step": per})
-                );
+                outln!("{}", Value::Object(map));
             } else {
-                outln!("{name}: {total} instructions in {steps} generated steps: {per:.0} per step (callgrind, deterministic)");
+                outln!("{name}: {total} instructions in {steps} {what}: {per:.0} per {unit} (callgrind, deterministic)");
             }
             ExitCode::SUCCESS
         }
@@ -293,6 +294,35 @@ fn instructions(o: &Options, name: &str) -> ExitCode {
         }
     }
 }
+
+/// What an instruction count is of: the replay's function callgrind counts
+/// inside, the line `cdpr bench-replay` prints the number of calls on, and
+/// their names in the JSON and the text.
+struct Counted {
+    symbol: &'static str,
+    count_line: &'static str,
+    key: &'static str,
+    what: &'static str,
+    unit: &'static str,
+}
+
+/// The generated step over the replay.
+const STEPS: Counted = Counted {
+    symbol: "replay",
+    count_line: "steps: ",
+    key: "steps",
+    what: "generated steps",
+    unit: "step",
+};
+
+/// The generated QP solver on the recorded QPs.
+const QPS: Counted = Counted {
+    symbol: "solve_all",
+    count_line: "qps: ",
+    key: "qps",
+    what: "recorded QPs",
+    unit: "QP",
+};
 
 /// Most replays of a recording per contender.
 const MAX_PASSES: usize = 1000;
