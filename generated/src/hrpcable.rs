@@ -778,7 +778,9 @@ fn accelerations(
     Some((per_tension, free))
 }
 
-/// The MPC's QP at one state, and what ẋ_MPC needs.
+/// The MPC's QP at one state, and what ẋ_MPC needs. The controller
+/// keeps one as scratch that each step overwrites whole, so two
+/// compare equal and it prints as `Prediction { .. }`.
 #[derive(Clone, Copy)]
 struct Prediction {
     /// H_c (eq. 11).
@@ -792,8 +794,22 @@ struct Prediction {
 }
 
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
+impl PartialEq for Prediction {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
+impl core::fmt::Debug for Prediction {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str("Prediction { .. }")
+    }
+}
+
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 impl Prediction {
-    /// All zeros: what [`mpc_qp`] writes into.
+    /// All zeros: the controller's before its first step.
     const ZERO: Prediction = Prediction {
         hessian: [[0.0; QP_SIZE]; QP_SIZE],
         gradient: [0.0; QP_SIZE],
@@ -804,9 +820,9 @@ impl Prediction {
 
 /// Eqs. 3-11: the discrete model at y = [pose; twist], the condensed
 /// prediction and H_c, d of the QP, in the block structure of A (see the
-/// generator's `emit::prediction`), written into `out`, which must be
-/// [`Prediction::ZERO`] (built in place: the QP is kilobytes). None at a
-/// singular orientation.
+/// generator's `emit::prediction`), written into `out` in place (the QP
+/// is kilobytes): every entry of it, whatever it held (None, at a
+/// singular orientation, before any is written).
 #[allow(clippy::too_many_arguments)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn mpc_qp(
@@ -2106,6 +2122,9 @@ struct FreeFactor {
     count: usize,
     free: [bool; QP_SIZE],
     valid: bool,
+    /// Every pivot L_jj² of the factor is above this floor (the floor it
+    /// was last checked against).
+    checked_floor: f64,
     /// L⁻¹ r_F of the last `solve`, in factor order, over its first
     /// `forward_rows` rows; `forward_valid` until a variable leaves or the
     /// block is refactored (a join keeps it: see `solve_after_join`).
@@ -2125,6 +2144,7 @@ impl FreeFactor {
             count: 0,
             free: [false; QP_SIZE],
             valid: false,
+            checked_floor: 0.0,
             forward: [0.0; QP_SIZE],
             forward_rows: 0,
             forward_valid: false,
@@ -2157,13 +2177,17 @@ impl FreeFactor {
         let mut diag_max = 0.0f64;
         for (i, (row, &f_i)) in hessian.iter().zip(free.iter()).enumerate() {
             if f_i {
-                diag_max = diag_max.max(libm::fabs(row.get(i).copied().unwrap_or(0.0)));
+                diag_max = larger(
+                    diag_max,
+                    libm::fabs(row.get(i).copied().unwrap_or(0.0)),
+                );
             }
         }
         let floor = 1e-14 * diag_max;
         if !self.valid {
             self.factor(hessian, free, floor)?;
             self.valid = true;
+            self.checked_floor = floor;
             return Ok(());
         }
         self.valid = false;
@@ -2183,8 +2207,8 @@ impl FreeFactor {
                 }
             }
         }
-        // Removals only raise the pivots below them and lower the floor: only a join can leave a pivot under it.
-        if joined && !refactor {
+        // Removals only raise the pivots below them and lower the floor, and each appended pivot was checked against this floor: only a floor that a join raised can leave a pivot under it.
+        if joined && !refactor && floor > self.checked_floor {
             for (j, row) in self.l.iter().enumerate().take(self.count) {
                 if !(row[j] * row[j] > floor) {
                     refactor = true;
@@ -2194,6 +2218,7 @@ impl FreeFactor {
         if refactor {
             self.factor(hessian, free, floor)?;
         }
+        self.checked_floor = floor;
         self.valid = true;
         Ok(())
     }
@@ -2344,10 +2369,7 @@ impl FreeFactor {
         self.l[j][j] = diag;
         let inv_j = 1.0 / diag;
         self.inv[j] = inv_j;
-        for i in (j + 1)..QP_SIZE {
-            if i >= count {
-                break;
-            }
+        for i in (j + 1)..count.min(QP_SIZE) {
             let v = self.l[i][j] * inv_j;
             self.l[i][j] = v;
             column[i] = v;
@@ -2434,6 +2456,8 @@ impl FreeFactor {
                 *a = b;
             }
             self.order[r] = self.order[r + 1];
+            // Row r is row r + 1 now, its diagonal too: the division is kept with it.
+            self.inv[r] = self.inv[r + 1];
         }
         for j in 0..QP_SIZE {
             if j < pos {
@@ -2444,10 +2468,10 @@ impl FreeFactor {
             }
             let l_jj = self.l[j][j];
             let w_j = w[j];
-            // Two divisions per column, not one per entry (a division costs several multiplications). No overflow to guard against, as hypot would: l_jj² is a pivot of H_FF.
+            // One division per column, not one per entry (a division costs several multiplications): 1/l_jj is kept beside l_jj (`inv`, the same bits as dividing again). No overflow to guard against, as hypot would: l_jj² is a pivot of H_FF.
             let r = libm::sqrt(l_jj * l_jj + w_j * w_j);
             let inv_r = 1.0 / r;
-            let inv_l = 1.0 / l_jj;
+            let inv_l = self.inv[j];
             let c = r * inv_l;
             let inv_c = l_jj * inv_r;
             let s = w_j * inv_l;
@@ -2949,11 +2973,7 @@ fn most_negative_multiplier(
         if wi == Bound::Free {
             continue;
         }
-        let mut hx = 0.0;
-        for (a, b) in h_i.iter().zip(x.iter()) {
-            hx += a * b;
-        }
-        let g = hx + di;
+        let g = dot(h_i, x) + di;
         let lambda = if wi == Bound::Lower { g } else { -g };
         if lambda < 0.0 && worst.is_none_or(|(_, w)| lambda < w) {
             worst = Some((i, lambda));
@@ -2975,7 +2995,7 @@ impl MultiplierTolerance {
     #[inline(always)]
     fn new(d: &[f64; QP_SIZE]) -> Self {
         MultiplierTolerance {
-            d_norm: d.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v))),
+            d_norm: max_abs(d),
             diag_max: None,
             h_norm: None,
         }
@@ -2992,15 +3012,15 @@ impl MultiplierTolerance {
         x: &[f64; QP_SIZE],
         lambda: f64,
     ) -> bool {
-        let x_norm = x.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)));
+        let x_norm = max_abs(x);
         let diag_max = *self
             .diag_max
             .get_or_insert_with(|| {
                 h.iter()
                     .enumerate()
                     .fold(
-                        0.0f64,
-                        |acc, (i, row)| acc.max(row.get(i).copied().unwrap_or(0.0)),
+                        0.0,
+                        |acc, (i, row)| larger(acc, row.get(i).copied().unwrap_or(0.0)),
                     )
             });
         let tol_bound = 1e-10
@@ -3013,7 +3033,7 @@ impl MultiplierTolerance {
             .get_or_insert_with(|| {
                 h.iter()
                     .map(|row| row.iter().fold(0.0, |acc, v| acc + libm::fabs(*v)))
-                    .fold(0.0f64, f64::max)
+                    .fold(0.0, larger)
             });
         let tol = 1e-10 * self.d_norm.max(h_norm * x_norm).max(1.0);
         lambda < -tol
@@ -3038,10 +3058,7 @@ fn optimality_gap(
 ) -> f64 {
     let mut gap = 0.0;
     for ((h_i, &d_i), &x_i) in h.iter().zip(d.iter()).zip(x.iter()) {
-        let mut g = d_i;
-        for (a, b) in h_i.iter().zip(x.iter()) {
-            g += a * b;
-        }
+        let g = d_i + dot(h_i, x);
         gap += if g > 0.0 { g * (x_i - lower) } else { g * (x_i - upper) };
     }
 
@@ -3368,11 +3385,41 @@ fn squared_norm<const K: usize>(x: &[f64; K]) -> f64 {
     x.iter().fold(0.0, |acc, v| acc + v * v)
 }
 
-/// max |x_i|.
+/// Σ a_i b_i in two partial sums, of the even and of the odd entries, so
+/// that the additions form two chains of K/2 rather than one of K (they
+/// vectorise, and a chain's latency is what a dot product waits on).
+#[inline(always)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
+fn dot<const K: usize>(a: &[f64; K], b: &[f64; K]) -> f64 {
+    let (mut even, mut odd) = (0.0, 0.0);
+    let (pairs_a, pairs_b) = (a.chunks_exact(2), b.chunks_exact(2));
+    let tail = match (pairs_a.remainder(), pairs_b.remainder()) {
+        ([x], [y]) => x * y,
+        _ => 0.0,
+    };
+    for (p, q) in pairs_a.zip(pairs_b) {
+        if let ([p0, p1], [q0, q1]) = (p, q) {
+            even += p0 * q0;
+            odd += p1 * q1;
+        }
+    }
+    (even + odd) + tail
+}
+
+/// max |x_i|, NaN entries skipped.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn max_abs<const K: usize>(x: &[f64; K]) -> f64 {
-    x.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)))
+    x.iter().fold(0.0, |acc, v| larger(acc, libm::fabs(*v)))
+}
+
+/// max(acc, v) for an `acc` that is not NaN, and acc when v is NaN: what
+/// `acc.max(v)` gives, in one comparison (f64::max also orders NaN first
+/// operands, which costs three more instructions per call on x86).
+#[inline(always)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
+fn larger(acc: f64, v: f64) -> f64 {
+    if v > acc { v } else { acc }
 }
 
 /// Every entry finite.
@@ -3389,11 +3436,13 @@ fn stretch(tension: f64) -> f64 {
     1.0 + tension.max(0.0) * CABLE_COMPLIANCE
 }
 
-/// v clamped to [lo, hi]; NaN becomes lo.
+/// v clamped to [lo, hi] (lo ≤ hi, neither NaN); NaN becomes lo. By
+/// comparisons: f64::max/min also order NaN operands, which these never are.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn clamp(v: f64, lo: f64, hi: f64) -> f64 {
-    v.max(lo).min(hi)
+    let v = if v > lo { v } else { lo };
+    if v < hi { v } else { hi }
 }
 
 /// A step at most this long (max |Δ|) is taken whole: below it, ‖r‖ is
@@ -3627,6 +3676,7 @@ pub struct Controller {
     last_setpoints: Option<[f64; CABLES]>,
     active_set: [Bound; QP_SIZE],
     qp_scratch: QpScratch,
+    prediction: Prediction,
     integral: [f64; CABLES],
     history: [[f64; CABLES]; UNSEEN_PERIODS],
     tension_limits: (f64, f64),
@@ -3651,6 +3701,7 @@ impl Controller {
             last_setpoints: None,
             active_set: [Bound::Free; QP_SIZE],
             qp_scratch: QpScratch::new(),
+            prediction: Prediction::ZERO,
             integral: [0.0; CABLES],
             history: [[0.0; CABLES]; UNSEEN_PERIODS],
             tension_limits: (TENSION_MIN, TENSION_MAX),
@@ -3852,7 +3903,8 @@ impl Controller {
         }
         let reference = &reference_ahead;
         let acting = self.last_setpoints.unwrap_or(measurements.tensions);
-        let mut prediction = Prediction::ZERO;
+        // Into the controller's own prediction: mpc_qp writes every entry of it (the emitter's test), so nothing of the last step is read and the kilobytes are not zeroed again.
+        let prediction = &mut self.prediction;
         mpc_qp(
                 &pose,
                 &twist,
@@ -3861,7 +3913,7 @@ impl Controller {
                 &acting,
                 reference,
                 &previous,
-                &mut prediction,
+                prediction,
             )
             .ok_or((StepStatus::ModelSingular, fk_iterations))?;
         // U* of eq. (11) by the active-set method, warm-started from the last active set.

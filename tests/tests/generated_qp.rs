@@ -87,8 +87,9 @@ fn box_qp_equivalence<G: GeneratedController>(file: &str) {
                 (gap - ours).abs() <= 1e-9 * (1.0 + ours.abs()),
                 "{file}: QP {k}: stated gap {gap:e}, Frank-Wolfe gap {ours:e}"
             );
+            // A capped iterate can be the optimum itself (the cap met a cycle at it): then its gap is rounding, and may round to zero.
             assert!(
-                above <= gap + tol && gap.is_finite() && gap > 0.0,
+                above <= gap + tol && gap.is_finite() && gap >= 0.0,
                 "{file}: QP {k}: capped with f(U) − f* = {above:e} but a stated gap of {gap:e}"
             );
             loosest = loosest.max(gap / above.max(tol));

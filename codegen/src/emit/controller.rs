@@ -248,6 +248,7 @@ fn state(
             last_setpoints: Option<[f64; CABLES]>,
             active_set: [Bound; QP_SIZE],
             qp_scratch: QpScratch,
+            prediction: Prediction,
             integral: [f64; CABLES],
             #history_field
             tension_limits: (f64, f64),
@@ -282,6 +283,7 @@ fn accessors(
                 last_setpoints: None,
                 active_set: [Bound::Free; QP_SIZE],
                 qp_scratch: QpScratch::new(),
+                prediction: Prediction::ZERO,
                 integral: [0.0; CABLES],
                 #history_init
                 tension_limits: (TENSION_MIN, TENSION_MAX),
@@ -396,8 +398,9 @@ fn optimise(
                 _ => measurements.tensions.map(|t| clamp(t, tension_min, tension_max)),
             };
             #ahead_block
-            let mut prediction = Prediction::ZERO;
-            mpc_qp(&pose, &twist, &per_tension, &free_accel, #acting_arg reference, &previous, &mut prediction)
+            __cdpr_comment!("Into the controller's own prediction: mpc_qp writes every entry of it (the emitter's test), so nothing of the last step is read and the kilobytes are not zeroed again.");
+            let prediction = &mut self.prediction;
+            mpc_qp(&pose, &twist, &per_tension, &free_accel, #acting_arg reference, &previous, prediction)
                 .ok_or((StepStatus::ModelSingular, fk_iterations))?;
             __cdpr_comment!("U* of eq. (11) by the active-set method, warm-started from the last active set.");
             let solution = solve_qp(&mut self.qp_scratch, &prediction.hessian, &prediction.gradient, &self.active_set, tension_min, tension_max);

@@ -316,11 +316,7 @@ fn most_negative_multiplier(
         if wi == Bound::Free {
             continue;
         }
-        let mut hx = 0.0;
-        for (a, b) in h_i.iter().zip(x.iter()) {
-            hx += a * b;
-        }
-        let g = hx + di;
+        let g = dot(h_i, x) + di;
         let lambda = if wi == Bound::Lower { g } else { -g };
         if lambda < 0.0 && worst.is_none_or(|(_, w)| lambda < w) {
             worst = Some((i, lambda));
@@ -341,7 +337,7 @@ impl MultiplierTolerance {
     #[inline(always)]
     fn new(d: &[f64; QP_SIZE]) -> Self {
         MultiplierTolerance {
-            d_norm: d.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v))),
+            d_norm: max_abs(d),
             diag_max: None,
             h_norm: None,
         }
@@ -353,11 +349,11 @@ impl MultiplierTolerance {
     /// between the two.
     #[inline(always)]
     fn exceeded_by(&mut self, h: &[[f64; QP_SIZE]; QP_SIZE], x: &[f64; QP_SIZE], lambda: f64) -> bool {
-        let x_norm = x.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)));
+        let x_norm = max_abs(x);
         let diag_max = *self.diag_max.get_or_insert_with(|| {
             h.iter()
                 .enumerate()
-                .fold(0.0f64, |acc, (i, row)| acc.max(row.get(i).copied().unwrap_or(0.0)))
+                .fold(0.0, |acc, (i, row)| larger(acc, row.get(i).copied().unwrap_or(0.0)))
         });
         let tol_bound = 1e-10 * self.d_norm.max(QP_SIZE as f64 * diag_max * x_norm).max(1.0);
         if lambda < -tol_bound {
@@ -366,7 +362,7 @@ impl MultiplierTolerance {
         let h_norm = *self.h_norm.get_or_insert_with(|| {
             h.iter()
                 .map(|row| row.iter().fold(0.0, |acc, v| acc + libm::fabs(*v)))
-                .fold(0.0f64, f64::max)
+                .fold(0.0, larger)
         });
         let tol = 1e-10 * self.d_norm.max(h_norm * x_norm).max(1.0);
         lambda < -tol
@@ -390,10 +386,7 @@ pub(crate) fn optimality_gap(
 ) -> f64 {
     let mut gap = 0.0;
     for ((h_i, &d_i), &x_i) in h.iter().zip(d.iter()).zip(x.iter()) {
-        let mut g = d_i;
-        for (a, b) in h_i.iter().zip(x.iter()) {
-            g += a * b;
-        }
+        let g = d_i + dot(h_i, x);
         gap += if g > 0.0 { g * (x_i - lower) } else { g * (x_i - upper) };
     }
     // Each term is ≥ 0 for U in the box; rounding can leave a sum a little below.

@@ -30,10 +30,42 @@ pub(crate) fn squared_norm<const K: usize>(x: &[f64; K]) -> f64 {
     x.iter().fold(0.0, |acc, v| acc + v * v)
 }
 
-/// max |x_i|.
+/// Σ a_i b_i in two partial sums, of the even and of the odd entries, so
+/// that the additions form two chains of K/2 rather than one of K (they
+/// vectorise, and a chain's latency is what a dot product waits on).
+#[inline(always)]
+pub(crate) fn dot<const K: usize>(a: &[f64; K], b: &[f64; K]) -> f64 {
+    let (mut even, mut odd) = (0.0, 0.0);
+    let (pairs_a, pairs_b) = (a.chunks_exact(2), b.chunks_exact(2));
+    let tail = match (pairs_a.remainder(), pairs_b.remainder()) {
+        ([x], [y]) => x * y,
+        _ => 0.0,
+    };
+    for (p, q) in pairs_a.zip(pairs_b) {
+        if let ([p0, p1], [q0, q1]) = (p, q) {
+            even += p0 * q0;
+            odd += p1 * q1;
+        }
+    }
+    (even + odd) + tail
+}
+
+/// max |x_i|, NaN entries skipped.
 #[inline(always)]
 pub(crate) fn max_abs<const K: usize>(x: &[f64; K]) -> f64 {
-    x.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)))
+    x.iter().fold(0.0, |acc, v| larger(acc, libm::fabs(*v)))
+}
+
+/// max(acc, v) for an `acc` that is not NaN, and acc when v is NaN: what
+/// `acc.max(v)` gives, in one comparison (f64::max also orders NaN first
+/// operands, which costs three more instructions per call on x86).
+#[inline(always)]
+pub(crate) fn larger(acc: f64, v: f64) -> f64 {
+    if v > acc {
+        v
+    } else {
+        acc
+    }
 }
 
 /// Every entry finite.
@@ -48,8 +80,14 @@ pub(crate) fn stretch(tension: f64) -> f64 {
     1.0 + tension.max(0.0) * CABLE_COMPLIANCE
 }
 
-/// v clamped to [lo, hi]; NaN becomes lo.
+/// v clamped to [lo, hi] (lo ≤ hi, neither NaN); NaN becomes lo. By
+/// comparisons: f64::max/min also order NaN operands, which these never are.
 #[inline(always)]
 pub(crate) fn clamp(v: f64, lo: f64, hi: f64) -> f64 {
-    v.max(lo).min(hi)
+    let v = if v > lo { v } else { lo };
+    if v < hi {
+        v
+    } else {
+        hi
+    }
 }

@@ -22,6 +22,9 @@ pub(crate) struct FreeFactor {
     count: usize,
     free: [bool; QP_SIZE],
     valid: bool,
+    /// Every pivot L_jj² of the factor is above this floor (the floor it
+    /// was last checked against).
+    checked_floor: f64,
     /// L⁻¹ r_F of the last `solve`, in factor order, over its first
     /// `forward_rows` rows; `forward_valid` until a variable leaves or the
     /// block is refactored (a join keeps it: see `solve_after_join`).
@@ -40,6 +43,7 @@ impl FreeFactor {
             count: 0,
             free: [false; QP_SIZE],
             valid: false,
+            checked_floor: 0.0,
             forward: [0.0; QP_SIZE],
             forward_rows: 0,
             forward_valid: false,
@@ -72,13 +76,14 @@ impl FreeFactor {
         let mut diag_max = 0.0f64;
         for (i, (row, &f_i)) in hessian.iter().zip(free.iter()).enumerate() {
             if f_i {
-                diag_max = diag_max.max(libm::fabs(row.get(i).copied().unwrap_or(0.0)));
+                diag_max = larger(diag_max, libm::fabs(row.get(i).copied().unwrap_or(0.0)));
             }
         }
         let floor = 1e-14 * diag_max;
         if !self.valid {
             self.factor(hessian, free, floor)?;
             self.valid = true;
+            self.checked_floor = floor;
             return Ok(());
         }
         self.valid = false;
@@ -98,8 +103,8 @@ impl FreeFactor {
                 }
             }
         }
-        // Removals only raise the pivots below them and lower the floor: only a join can leave a pivot under it.
-        if joined && !refactor {
+        // Removals only raise the pivots below them and lower the floor, and each appended pivot was checked against this floor: only a floor that a join raised can leave a pivot under it.
+        if joined && !refactor && floor > self.checked_floor {
             for (j, row) in self.l.iter().enumerate().take(self.count) {
                 if !(row[j] * row[j] > floor) {
                     refactor = true;
@@ -109,6 +114,7 @@ impl FreeFactor {
         if refactor {
             self.factor(hessian, free, floor)?;
         }
+        self.checked_floor = floor;
         self.valid = true;
         Ok(())
     }
@@ -247,10 +253,7 @@ impl FreeFactor {
         self.l[j][j] = diag;
         let inv_j = 1.0 / diag;
         self.inv[j] = inv_j;
-        for i in (j + 1)..QP_SIZE {
-            if i >= count {
-                break;
-            }
+        for i in (j + 1)..count.min(QP_SIZE) {
             let v = self.l[i][j] * inv_j;
             self.l[i][j] = v;
             column[i] = v;
@@ -335,6 +338,8 @@ impl FreeFactor {
                 *a = b;
             }
             self.order[r] = self.order[r + 1];
+            // Row r is row r + 1 now, its diagonal too: the division is kept with it.
+            self.inv[r] = self.inv[r + 1];
         }
         for j in 0..QP_SIZE {
             if j < pos {
@@ -345,10 +350,10 @@ impl FreeFactor {
             }
             let l_jj = self.l[j][j];
             let w_j = w[j];
-            // Two divisions per column, not one per entry (a division costs several multiplications). No overflow to guard against, as hypot would: l_jj² is a pivot of H_FF.
+            // One division per column, not one per entry (a division costs several multiplications): 1/l_jj is kept beside l_jj (`inv`, the same bits as dividing again). No overflow to guard against, as hypot would: l_jj² is a pivot of H_FF.
             let r = libm::sqrt(l_jj * l_jj + w_j * w_j);
             let inv_r = 1.0 / r;
-            let inv_l = 1.0 / l_jj;
+            let inv_l = self.inv[j];
             let c = r * inv_l;
             let inv_c = l_jj * inv_r;
             let s = w_j * inv_l;
