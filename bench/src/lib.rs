@@ -80,7 +80,12 @@ impl LoopController for Recorder {
 }
 
 /// Record `seconds` of the robot's pick-and-place (the whole run if longer)
-/// on the simulated plant, with the reference controller.
+/// with the reference controller, on the robot's nominal plant
+/// ([`PlantParams::nominal`]: the cable stiffness and drive timing its
+/// description declares, as the scenarios run on). The generic defaults
+/// would give a robot with other cables a plant its length model does not
+/// fit: gantry8 (EA 2e5 N against the default 1e5) lost forward kinematics
+/// on 27 % of the recorded periods, and the QPs of those periods with it.
 pub fn record(robot: &Robot, seconds: f64) -> Recording {
     let trajectory = scenario(robot, "pick-and-place")
         .map(|s| s.trajectory)
@@ -95,7 +100,7 @@ pub fn record(robot: &Robot, seconds: f64) -> Recording {
         controller,
         steps: Vec::new(),
     };
-    let mut plant = Plant::at_home(robot, PlantParams::default());
+    let mut plant = Plant::at_home(robot, PlantParams::nominal(robot));
     run_for(&mut recorder, robot, &mut plant, &trajectory, seconds);
     Recording {
         robot: robot.clone(),
