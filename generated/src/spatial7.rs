@@ -3047,8 +3047,8 @@ fn max_abs<const K: usize>(x: &[f64; K]) -> f64 {
 }
 
 /// max(acc, v) for an `acc` that is not NaN, and acc when v is NaN: what
-/// `acc.max(v)` gives, in one comparison (f64::max also orders NaN first
-/// operands, which costs three more instructions per call on x86).
+/// `acc.max(v)` gives, in one comparison (f64::max must also return v when
+/// acc is NaN, three more instructions per call on x86).
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn larger(acc: f64, v: f64) -> f64 {
@@ -3070,7 +3070,7 @@ fn stretch(tension: f64) -> f64 {
 }
 
 /// v clamped to [lo, hi] (lo ≤ hi, neither NaN); NaN becomes lo. By
-/// comparisons: f64::max/min also order NaN operands, which these never are.
+/// comparisons: f64::max/min also handle NaN limits, which these never are.
 #[inline(always)]
 #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
 fn clamp(v: f64, lo: f64, hi: f64) -> f64 {

@@ -29,7 +29,7 @@
 //!     cannot fail), done by the rotations
 //!     r = √(T_jj² + w_j²), c = r/T_jj, s = w_j/T_jj,
 //!     T_ij ← (T_ij + s w_i)·(T_jj/r), w_i ← c w_i − s T_ij
-//!     (two divisions per column, none per entry);
+//!     (one division per column, 1/r: 1/T_jj is kept beside T_jj; none per entry);
 //!   - the solve after a join starts from the last forward substitution
 //!     y = L_F⁻¹ r_F: the right-hand side only changed by H_{F,i} x_i (i
 //!     left the fixed set at x_i), and the joined row l solves
