@@ -1876,7 +1876,7 @@ fn factor_free_block(
             let free_j = free.get(j).copied().unwrap_or(false);
             *target = if free_i && free_j { value } else if i == j { 1.0 } else { 0.0 };
             if i == j && free_i {
-                diag_max = diag_max.max(libm::fabs(value));
+                diag_max = larger(diag_max, libm::fabs(value));
             }
         }
     }
@@ -3138,7 +3138,7 @@ fn least_squares(
         b[7] -= s * a[7][5];
     }
     r_diag[5] = alpha;
-    let largest = r_diag.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)));
+    let largest = max_abs(&r_diag);
     if r_diag.iter().any(|v| !(libm::fabs(*v) > 1e-12 * largest)) {
         return None;
     }

@@ -1790,7 +1790,7 @@ fn least_squares(
         b[3] -= s * a[3][2];
     }
     r_diag[2] = alpha;
-    let largest = r_diag.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)));
+    let largest = max_abs(&r_diag);
     if r_diag.iter().any(|v| !(libm::fabs(*v) > 1e-12 * largest)) {
         return None;
     }

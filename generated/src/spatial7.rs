@@ -2973,7 +2973,7 @@ fn least_squares(
         b[6] -= s * a[6][5];
     }
     r_diag[5] = alpha;
-    let largest = r_diag.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)));
+    let largest = max_abs(&r_diag);
     if r_diag.iter().any(|v| !(libm::fabs(*v) > 1e-12 * largest)) {
         return None;
     }

@@ -118,7 +118,7 @@ fn unrolled_factorisation(nq: usize) -> TokenStream {
                         0.0
                     };
                     if i == j && free_i {
-                        diag_max = diag_max.max(libm::fabs(value));
+                        diag_max = larger(diag_max, libm::fabs(value));
                     }
                 }
             }

@@ -81,7 +81,7 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
         fn least_squares(mut a: [[f64; DOF]; CABLES], mut b: [f64; CABLES]) -> Option<[f64; DOF]> {
             let mut r_diag = [0.0; DOF];
             #(#body)*
-            let largest = r_diag.iter().fold(0.0f64, |acc, v| acc.max(libm::fabs(*v)));
+            let largest = max_abs(&r_diag);
             if r_diag.iter().any(|v| !(libm::fabs(*v) > 1e-12 * largest)) {
                 return None;
             }
