@@ -53,7 +53,7 @@ fn benches(c: &mut Criterion) {
     qp.bench_function("clarabel", |b| {
         b.iter(|| {
             for (q, _) in &qps {
-                std::hint::black_box(ClarabelSolver.solve_box_qp(q, None));
+                let _ = std::hint::black_box(ClarabelSolver.solve_box_qp(q, None));
             }
         })
     });

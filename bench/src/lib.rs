@@ -211,7 +211,7 @@ macro_rules! generated_bench {
                 pub(super) qps: Vec<(
                     [[f64; g::QP_SIZE]; g::QP_SIZE],
                     [f64; g::QP_SIZE],
-                    [g::Bound; g::QP_SIZE],
+                    [Bound; g::QP_SIZE],
                 )>,
                 /// One workspace for every solve, as DAQP's is set up once.
                 pub(super) workspace: std::cell::RefCell<g::QpWorkspace>,
@@ -246,11 +246,7 @@ macro_rules! generated_bench {
                                     std::array::from_fn(|j| qp.hessian[(i, j)])
                                 }),
                                 std::array::from_fn(|i| qp.gradient[i]),
-                                std::array::from_fn(|i| match warm[i] {
-                                    Bound::Free => g::Bound::Free,
-                                    Bound::Lower => g::Bound::Lower,
-                                    Bound::Upper => g::Bound::Upper,
-                                }),
+                                std::array::from_fn(|i| warm[i]),
                             )
                         })
                         .collect(),
@@ -504,8 +500,14 @@ fn clarabel_qps(qps: &[(BoxQp, Vec<Bound>)], exact: &[DVector<f64>]) -> Contende
         let start = Instant::now();
         let s = clarabel.solve_box_qp(std::hint::black_box(qp), None);
         t.ns.push(start.elapsed().as_nanos() as u64);
-        acc = acc.max((&s.x - &exact[k]).amax());
-        it = it.max(s.iterations);
+        match s {
+            Ok(s) => {
+                acc = acc.max((&s.x - &exact[k]).amax());
+                it = it.max(s.iterations);
+            }
+            // No answer at all: the accuracy says so.
+            Err(_) => acc = f64::INFINITY,
+        }
     }
     Contender {
         key: "clarabel_qp",

@@ -30,7 +30,7 @@
 //! prints the messages, not a struct dump, and exits non-zero without a
 //! panic or backtrace.
 
-use crate::{generate, Diagnostics};
+use crate::Diagnostics;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
@@ -95,6 +95,7 @@ pub struct Builder {
     module_name: Option<String>,
     skip_rerun: bool,
     kernels: Option<crate::KernelForm>,
+    shared_types: crate::SharedTypes,
 }
 
 impl Builder {
@@ -120,6 +121,16 @@ impl Builder {
     /// for every robot it builds).
     pub fn kernels(mut self, kernels: crate::KernelForm) -> Self {
         self.kernels = Some(kernels);
+        self
+    }
+
+    /// Where the module's size-free types (`Bound`, `QpStatus`, `StepStatus`,
+    /// `TensionLimitsError`) are defined: in the module (the default, which
+    /// keeps it self-contained), or `cdpr-types`' re-exported
+    /// ([`SharedTypes::Crate`](crate::SharedTypes::Crate): the firmware then
+    /// depends on `cdpr-types`, and its robots share one `StepStatus`).
+    pub fn shared_types(mut self, shared_types: crate::SharedTypes) -> Self {
+        self.shared_types = shared_types;
         self
     }
 
@@ -155,7 +166,8 @@ impl Builder {
         if let Some(kernels) = self.kernels {
             checked.generator.kernels = kernels;
         }
-        let contents = generate(&checked, &shown).map_err(BuildError::Emitter)?;
+        let contents = crate::generate_with(&checked, &shown, self.shared_types)
+            .map_err(BuildError::Emitter)?;
         let path = out_dir.join(format!("{name}.rs"));
         if crate::regen::same_file(&path, description) {
             return Err(BuildError::Write {
@@ -375,6 +387,29 @@ mod tests {
         for module in [&described, &loops] {
             assert!(module.contains("pub const QP_SIZE: usize = 16;"));
         }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// `Builder::shared_types` writes the module that re-exports cdpr-types'
+    /// types; the default keeps them in the module.
+    #[test]
+    fn the_shared_types_option_reexports_cdpr_types() {
+        let dir = std::env::temp_dir().join(format!("cdpr-builder-types-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let builder = Builder::new().out_dir(&dir).skip_rerun_if_changed();
+        let read = |path: PathBuf| std::fs::read_to_string(path).unwrap();
+        let own = read(builder.compile(robot("planar4.yaml")).unwrap());
+        let shared = read(
+            builder
+                .clone()
+                .module_name("planar4_shared")
+                .shared_types(crate::SharedTypes::Crate)
+                .compile(robot("planar4.yaml"))
+                .unwrap(),
+        );
+        let reexport = "pub use ::cdpr_types::{Bound, QpStatus, StepStatus, TensionLimitsError};";
+        assert!(own.contains("pub enum StepStatus") && !own.contains(reexport));
+        assert!(shared.contains(reexport) && !shared.contains("pub enum StepStatus"));
         let _ = std::fs::remove_dir_all(&dir);
     }
 }

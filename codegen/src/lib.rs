@@ -35,15 +35,25 @@ pub use cdpr_description::generator::{GeneratorOptions, KernelForm};
 pub use cdpr_description::{
     check_file, check_source, read_description, Checked, Diagnostic, Diagnostics,
 };
-pub use emit::EmitError;
+pub use emit::{EmitError, SharedTypes};
 
 use std::path::Path;
 
 /// The controller module of a checked robot (`file` names its description
 /// in the `@generated` line). An error here is a bug of the emitter, never a
 /// problem of the description: every value was checked before.
+/// Its size-free types are defined in the module ([`SharedTypes::InModule`]).
 pub fn generate(checked: &Checked, file: &str) -> Result<String, EmitError> {
-    emit::emit(&checked.robot, &checked.generator, file)
+    generate_with(checked, file, SharedTypes::InModule)
+}
+
+/// [`generate`], with the size-free types where `shared_types` says.
+pub(crate) fn generate_with(
+    checked: &Checked,
+    file: &str,
+    shared_types: SharedTypes,
+) -> Result<String, EmitError> {
+    emit::emit(&checked.robot, &checked.generator, shared_types, file)
 }
 
 /// The generated controller module of the description in `bytes` (`file` names it

@@ -111,58 +111,8 @@ pub const DISTURBANCE_GAIN: f64 = 0.09516;
 /// Shorter cables are treated as degenerate (the unit vector is undefined), m.
 const MIN_CABLE_LENGTH: f64 = 1e-9;
 
-/// Where a QP variable stands with respect to its bounds.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
-pub enum Bound {
-    /// Strictly between its bounds.
-    #[default]
-    Free,
-    /// Held at τ_min.
-    Lower,
-    /// Held at τ_max.
-    Upper,
-}
-
-/// How the QP solve ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum QpStatus {
-    /// The exact optimum.
-    Optimal,
-    /// The iteration cap was reached; the iterate is feasible.
-    IterationLimit,
-    /// The free block of H was not numerically positive definite at this pivot (0-based, of all QP variables).
-    NumericalFailure {
-        /// Index of the failing pivot.
-        pivot: u32,
-    },
-}
-
-/// How a control period went.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum StepStatus {
-    /// The MPC optimum was applied.
-    Ok,
-    /// The QP hit its iteration cap; its feasible iterate was applied.
-    QpIterationLimit,
-    /// The QP could not be solved (factorisation failed, or non-finite data): hold.
-    QpNumericalFailure,
-    /// Forward kinematics failed (not converged, singular or inconsistent lengths): hold.
-    ForwardKinematicsFailed,
-    /// A measurement or the reference was NaN or infinite: hold.
-    NonFiniteInput,
-    /// The model could not be built (degenerate cable, pitch at ±90°): hold.
-    ModelSingular,
-    /// Finite inputs so large that the estimated or predicted twist overflowed: hold.
-    InputOutOfRange,
-}
-
-#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
-impl StepStatus {
-    /// True where the step held instead of applying the MPC.
-    pub fn is_fault(self) -> bool {
-        !matches!(self, StepStatus::Ok | StepStatus::QpIterationLimit)
-    }
-}
+/// The size-free types: `cdpr-types`', which this module's build shares.
+pub use ::cdpr_types::{Bound, QpStatus, StepStatus, TensionLimitsError};
 
 /// What the drives and load pins report.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -4110,19 +4060,6 @@ impl DriveLoop {
     ) -> Result<(), TensionLimitsError> {
         self.controller.set_tension_limits(lower, upper)
     }
-}
-
-/// Why `set_tension_limits` refused a set of limits (the limits in force stay).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum TensionLimitsError {
-    /// A limit is NaN or infinite.
-    NotFinite,
-    /// The lower limit is not below the upper one.
-    Empty,
-    /// Outside the described [TENSION_MIN, TENSION_MAX].
-    OutsideDescription,
-    /// No tensions inside the limits hold the platform at its last pose.
-    CannotHold,
 }
 
 /// The hold test's allowed residual, as a fraction of ‖f‖∞ + ‖A‖∞ τ_max'.

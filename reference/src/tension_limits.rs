@@ -29,22 +29,8 @@ pub const HOLD_TOLERANCE: f64 = 1e-3;
 /// The regularisation ε, relative to the largest diagonal entry of AᵀA.
 pub const REGULARISATION: f64 = 1e-10;
 
-/// Why a set of tension limits was refused (the limits in force stay).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, thiserror::Error)]
-pub enum TensionLimitsError {
-    /// A limit is NaN or infinite.
-    #[error("a tension limit is not a finite number")]
-    NotFinite,
-    /// τ_min' ≥ τ_max'.
-    #[error("the lower tension limit is not below the upper one")]
-    Empty,
-    /// Outside the description's [τ_min, τ_max].
-    #[error("the tension limits leave the described ones")]
-    OutsideDescription,
-    /// No tensions inside the limits hold the platform at its last pose.
-    #[error("no tensions inside these limits hold the platform at its last pose")]
-    CannotHold,
-}
+// One definition for the reference and the generated modules.
+pub use cdpr_types::TensionLimitsError;
 
 /// Checks `[lower, upper]` for `robot` at `pose`, with `in_force` the limits
 /// used now; Ok when the controller may use it. A range that contains the

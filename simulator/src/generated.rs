@@ -45,16 +45,13 @@ macro_rules! impl_loop_controller {
             use $crate::SensorReadings;
             use $crate::StepStatus;
 
+            /// A module built with `SharedTypes::Crate` returns this crate's
+            /// `StepStatus` itself; a self-contained one its own copy of the same
+            /// definition (cdpr-types' text, spliced), which comes over by its code
+            /// (a code this version does not know, from a module of another one,
+            /// counts as a fault).
             fn status(s: g::StepStatus) -> StepStatus {
-                match s {
-                    g::StepStatus::Ok => StepStatus::Ok,
-                    g::StepStatus::QpIterationLimit => StepStatus::QpIterationLimit,
-                    g::StepStatus::QpNumericalFailure => StepStatus::QpNumericalFailure,
-                    g::StepStatus::ForwardKinematicsFailed => StepStatus::ForwardKinematicsFailed,
-                    g::StepStatus::NonFiniteInput => StepStatus::NonFiniteInput,
-                    g::StepStatus::ModelSingular => StepStatus::ModelSingular,
-                    g::StepStatus::InputOutOfRange => StepStatus::InputOutOfRange,
-                }
+                StepStatus::from_code(s.code()).unwrap_or(StepStatus::ModelSingular)
             }
 
             fn stacked(reference: &DVector<f64>) -> [[f64; g::STATE_DIM]; g::PREDICTION_HORIZON] {

@@ -7,7 +7,8 @@ use cdpr_reference::controller::{Measurements, StepStatus};
 use cdpr_reference::qp::{Bound, QpStatus};
 use nalgebra::DVector;
 
-/// What a generated step returned, in the reference's vocabulary.
+/// What a generated step returned, runtime-sized (its statuses and bounds are
+/// the types the reference and the generated modules share, `cdpr-types`').
 #[derive(Clone, Debug, PartialEq)]
 pub struct GeneratedOutput {
     /// τ_d, N.
@@ -65,39 +66,6 @@ macro_rules! generated_adapter {
         /// Adapter over the generated controller of this robot.
         pub struct $adapter(pub cdpr_generated::$module::Controller);
 
-        impl $adapter {
-            fn to_generated(b: cdpr_reference::qp::Bound) -> cdpr_generated::$module::Bound {
-                use cdpr_generated::$module as g;
-                match b {
-                    cdpr_reference::qp::Bound::Free => g::Bound::Free,
-                    cdpr_reference::qp::Bound::Lower => g::Bound::Lower,
-                    cdpr_reference::qp::Bound::Upper => g::Bound::Upper,
-                }
-            }
-
-            fn to_reference(b: cdpr_generated::$module::Bound) -> cdpr_reference::qp::Bound {
-                use cdpr_generated::$module as g;
-                match b {
-                    g::Bound::Free => cdpr_reference::qp::Bound::Free,
-                    g::Bound::Lower => cdpr_reference::qp::Bound::Lower,
-                    g::Bound::Upper => cdpr_reference::qp::Bound::Upper,
-                }
-            }
-
-            fn qp_status(s: cdpr_generated::$module::QpStatus) -> cdpr_reference::qp::QpStatus {
-                use cdpr_generated::$module as g;
-                match s {
-                    g::QpStatus::Optimal => cdpr_reference::qp::QpStatus::Optimal,
-                    g::QpStatus::IterationLimit => cdpr_reference::qp::QpStatus::IterationLimit,
-                    g::QpStatus::NumericalFailure { pivot } => {
-                        cdpr_reference::qp::QpStatus::NumericalFailure {
-                            pivot: pivot as usize,
-                        }
-                    }
-                }
-            }
-        }
-
         impl $crate::adapter::GeneratedController for $adapter {
             const NAME: &'static str = cdpr_generated::$module::NAME;
 
@@ -107,9 +75,9 @@ macro_rules! generated_adapter {
 
             fn set_active_set(&mut self, active_set: &[cdpr_reference::qp::Bound]) {
                 use cdpr_generated::$module as g;
-                let mut set = [g::Bound::Free; g::QP_SIZE];
+                let mut set = [cdpr_reference::qp::Bound::Free; g::QP_SIZE];
                 for (slot, b) in set.iter_mut().zip(active_set) {
-                    *slot = Self::to_generated(*b);
+                    *slot = *b;
                 }
                 self.0.set_active_set(set);
             }
@@ -151,17 +119,13 @@ macro_rules! generated_adapter {
                 let h: [[f64; g::QP_SIZE]; g::QP_SIZE] =
                     std::array::from_fn(|i| std::array::from_fn(|j| hessian[(i, j)]));
                 let d: [f64; g::QP_SIZE] = std::array::from_fn(|i| gradient[i]);
-                let w: [g::Bound; g::QP_SIZE] =
-                    std::array::from_fn(|i| Self::to_generated(warm[i]));
+                let w: [cdpr_reference::qp::Bound; g::QP_SIZE] = std::array::from_fn(|i| warm[i]);
                 let s = g::solve_box_qp(&h, &d, &w);
                 (
                     nalgebra::DVector::from_column_slice(&s.x),
-                    s.active_set
-                        .iter()
-                        .map(|&b| Self::to_reference(b))
-                        .collect(),
+                    s.active_set.to_vec(),
                     s.iterations as usize,
-                    Self::qp_status(s.status),
+                    s.status,
                     s.gap,
                 )
             }
@@ -172,7 +136,6 @@ macro_rules! generated_adapter {
                 reference: &nalgebra::DVector<f64>,
             ) -> $crate::adapter::GeneratedOutput {
                 use cdpr_generated::$module as g;
-                use cdpr_reference::controller::StepStatus as S;
                 let copy = |v: &nalgebra::DVector<f64>| {
                     let mut a = [0.0; g::CABLES];
                     for (slot, x) in a.iter_mut().zip(v.iter()) {
@@ -201,22 +164,10 @@ macro_rules! generated_adapter {
                     mpc_twist: nalgebra::DVector::from_column_slice(&out.mpc_twist),
                     pose: nalgebra::DVector::from_column_slice(&out.pose),
                     twist: nalgebra::DVector::from_column_slice(&out.twist),
-                    status: match d.status {
-                        g::StepStatus::Ok => S::Ok,
-                        g::StepStatus::QpIterationLimit => S::QpIterationLimit,
-                        g::StepStatus::QpNumericalFailure => S::QpNumericalFailure,
-                        g::StepStatus::ForwardKinematicsFailed => S::ForwardKinematicsFailed,
-                        g::StepStatus::NonFiniteInput => S::NonFiniteInput,
-                        g::StepStatus::ModelSingular => S::ModelSingular,
-                        g::StepStatus::InputOutOfRange => S::InputOutOfRange,
-                    },
-                    qp_status: d.qp_status.map(Self::qp_status),
+                    status: d.status,
+                    qp_status: d.qp_status,
                     qp_iterations: d.qp_iterations as usize,
-                    active_set: d
-                        .active_set
-                        .iter()
-                        .map(|&b| Self::to_reference(b))
-                        .collect(),
+                    active_set: d.active_set.to_vec(),
                     fk_iterations: d.fk_iterations as usize,
                 }
             }

@@ -160,12 +160,10 @@ fn active_set_matches_clarabel_and_satisfies_kkt() {
             assert_eq!(ours.status, QpStatus::Optimal, "{name}: QP {k} not solved");
             let kkt = qp.kkt_residual(&ours.x);
             assert!(kkt < 1e-9, "{name}: QP {k} KKT residual {kkt:e}");
-            let theirs = ClarabelSolver.solve_box_qp(&qp, None);
-            assert_eq!(
-                theirs.status,
-                QpStatus::Optimal,
-                "{name}: Clarabel failed on QP {k}"
-            );
+            let theirs = ClarabelSolver
+                .solve_box_qp(&qp, None)
+                .unwrap_or_else(|e| panic!("{name}: Clarabel failed on QP {k}: {e}"));
+            assert_eq!(theirs.status, QpStatus::Optimal, "{name}: QP {k}");
             let gap = (&ours.x - &theirs.x).amax() / scale;
             // An interior-point solution is accurate to its own tolerance:
             // where the two differ beyond 1e-6, ours must be the better one

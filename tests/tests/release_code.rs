@@ -11,7 +11,7 @@
 //! `target/generated-release/` with its own target directory, so that this
 //! does not contend with the workspace's own build.
 
-use cdpr_codegen::regen::generated_files;
+use cdpr_codegen::regen::descriptions;
 use cdpr_tests::{cargo, root};
 use std::path::Path;
 use std::process::Command;
@@ -130,15 +130,14 @@ fn build_release(name: &str, source: &str, scratch: &Path) -> Report {
 fn optimised_controllers_cannot_panic_or_allocate() {
     let root = root();
     let scratch = root.join("target/generated-release");
-    let files = generated_files(&root).unwrap_or_else(|e| panic!("{e}"));
+    // The self-contained form a firmware builds by default (`generated/` holds
+    // the shared-types form, which differs in its size-free types only).
+    let paths = descriptions(&root).unwrap_or_else(|e| panic!("{e}"));
     let mut table = String::from("robot        lines  release compile  step (own)  whole module\n");
-    for file in files.iter().filter(|f| !f.path.ends_with("/lib.rs")) {
-        let name = Path::new(&file.path)
-            .file_stem()
-            .unwrap()
-            .to_string_lossy()
-            .into_owned();
-        let r = build_release(&name, &file.contents, &scratch);
+    for path in &paths {
+        let contents = cdpr_codegen::generate_file(path).unwrap_or_else(|e| panic!("{e}"));
+        let name = path.file_stem().unwrap().to_string_lossy().into_owned();
+        let r = build_release(&name, &contents, &scratch);
         table.push_str(&format!(
             "{name:<12} {:>5}  {:>13.1} s  {:>8.1} KiB  {:>11.1} KiB\n",
             r.lines,

@@ -14,7 +14,14 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
     let model = model_constants(ctx.robot);
     let estimation = estimation_constants(ctx.robot);
     let timing = timing_constants(ctx.robot);
-    let shared_types = crate::runtime::splice(&crate::runtime::TYPES);
+    let shared_types = match ctx.shared_types {
+        super::SharedTypes::InModule => crate::runtime::splice(&crate::runtime::SHARED_TYPES),
+        super::SharedTypes::Crate => quote! {
+            /// The size-free types: `cdpr-types`', which this module's build shares.
+            pub use ::cdpr_types::{Bound, QpStatus, StepStatus, TensionLimitsError};
+        },
+    };
+    let sized_types = crate::runtime::splice(&crate::runtime::TYPES);
     quote! {
         #sizes
         #model
@@ -23,6 +30,7 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
         /// Shorter cables are treated as degenerate (the unit vector is undefined), m.
         const MIN_CABLE_LENGTH: f64 = 1e-9;
         #shared_types
+        #sized_types
     }
 }
 
@@ -169,4 +177,52 @@ fn timing_constants(r: &cdpr_reference::robot::Robot) -> TokenStream {
         });
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{emit, SharedTypes};
+
+    /// The two forms of a module differ in the size-free types only: where
+    /// the self-contained one defines them (cdpr-types' text, spliced), the
+    /// other re-exports cdpr-types', and every other byte is the same.
+    #[test]
+    fn the_two_forms_differ_only_in_where_the_size_free_types_are() {
+        let robots = concat!(env!("CARGO_MANIFEST_DIR"), "/../robots");
+        for name in [
+            "planar4.yaml",
+            "hrpcable.yaml",
+            "gantry8.yaml",
+            "spatial7.yaml",
+        ] {
+            let text = std::fs::read(format!("{robots}/{name}")).unwrap();
+            let checked = cdpr_description::check_source(name, &text).unwrap();
+            let module = |types| emit(&checked.robot, &checked.generator, types, name).unwrap();
+            let (own, shared) = (module(SharedTypes::InModule), module(SharedTypes::Crate));
+            let first = "/// Where a QP variable stands";
+            let last = "impl core::error::Error for TensionLimitsError {}\n";
+            let start = own
+                .find(first)
+                .unwrap_or_else(|| panic!("{name}: no Bound"));
+            let end = own
+                .find(last)
+                .unwrap_or_else(|| panic!("{name}: no Error impl"))
+                + last.len();
+            let reexport = "/// The size-free types: `cdpr-types`', which this module's build shares.\n\
+                            pub use ::cdpr_types::{Bound, QpStatus, StepStatus, TensionLimitsError};\n";
+            let replaced = format!("{}{reexport}{}", &own[..start], &own[end..]);
+            assert_eq!(replaced, shared, "{name}");
+            assert!(!shared.contains("enum StepStatus"), "{name}");
+            // Every definition of cdpr-types is in the self-contained form.
+            for item in [
+                "enum Bound",
+                "enum QpStatus",
+                "enum StepStatus",
+                "enum TensionLimitsError",
+                "fn from_code",
+            ] {
+                assert_eq!(own.matches(item).count(), 1, "{name}: {item}");
+            }
+        }
+    }
 }

@@ -39,6 +39,8 @@ pub mod items;
 pub mod kinematics;
 pub mod least_squares;
 pub mod prediction;
+#[cfg(test)]
+mod snapshots;
 pub mod tension_limits;
 pub mod tension_loop;
 pub mod tokens;
@@ -64,11 +66,28 @@ pub struct Ctx<'r> {
     pub nq: usize,
     /// Emit the QP's O(n²)/O(n³) kernels as fixed-size loops rather than unrolled.
     pub loops: bool,
+    /// Where `Bound`, `QpStatus`, `StepStatus` and `TensionLimitsError` are defined.
+    pub shared_types: SharedTypes,
+}
+
+/// Where a generated module's size-free types (`Bound`, `QpStatus`,
+/// `StepStatus`, `TensionLimitsError`) are defined.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum SharedTypes {
+    /// In the module itself, spliced from `cdpr-types`' source: the module
+    /// is self-contained (it depends on `core` and `libm` only), and two
+    /// modules have two unrelated `StepStatus` types.
+    #[default]
+    InModule,
+    /// `pub use ::cdpr_types::{...}`: the crate that includes the module
+    /// depends on `cdpr-types`, and every module built so, the reference and
+    /// the simulator speak the same types.
+    Crate,
 }
 
 impl<'r> Ctx<'r> {
     /// Sizes of `robot`, its kernels written as `options` say.
-    pub fn new(robot: &'r Robot, options: &GeneratorOptions) -> Self {
+    pub fn new(robot: &'r Robot, options: &GeneratorOptions, shared_types: SharedTypes) -> Self {
         Ctx {
             robot,
             n: robot.dof(),
@@ -77,6 +96,7 @@ impl<'r> Ctx<'r> {
             hc: robot.mpc.control_horizon,
             nq: robot.qp_size(),
             loops: options.kernels.loops(robot.qp_size()),
+            shared_types,
         }
     }
 
@@ -106,8 +126,13 @@ pub enum EmitError {
 
 /// The generated module of `robot`, formatted, with an `@generated` first
 /// line naming `source` (the description's path as the user gave it).
-pub fn emit(robot: &Robot, options: &GeneratorOptions, source: &str) -> Result<String, EmitError> {
-    let ctx = Ctx::new(robot, options);
+pub fn emit(
+    robot: &Robot,
+    options: &GeneratorOptions,
+    shared_types: SharedTypes,
+    source: &str,
+) -> Result<String, EmitError> {
+    let ctx = Ctx::new(robot, options, shared_types);
     tokens::take_non_finite();
     crate::runtime::take_splice_error();
     let tokens: TokenStream = [

@@ -595,7 +595,7 @@ mod tests {
                 }
                 let checked = cdpr_description::check_source(name, text.as_bytes())
                     .unwrap_or_else(|e| panic!("{name} h_p {hp:?} h_c {hc:?}: {e:?}"));
-                let ctx = Ctx::new(&checked.robot, &checked.generator);
+                let ctx = Ctx::new(&checked.robot, &checked.generator, Default::default());
                 let emitted = emit(&ctx).to_string().replace(' ', "");
                 let (n, m, q) = (ctx.n, ctx.m, ctx.nq);
                 let what = format!("{name} (h_p {}, h_c {})", ctx.hp, ctx.hc);

@@ -23,6 +23,8 @@ use stand_ins;
 /// every item (`emit::emit`); the same files load once per harness on purpose.
 macro_rules! runtime {
     ($($name:ident = $file:literal),* $(,)?) => {
+        // The size-free types, as a module that shares them re-exports them.
+        pub(crate) use cdpr_types::*;
         $(
             #[allow(clippy::all, clippy::pedantic, clippy::nursery, clippy::duplicate_mod)]
             #[path = $file]
@@ -44,7 +46,7 @@ mod seven;
 
 #[cfg(test)]
 mod tests {
-    use cdpr_reference::qp::{active_set, Bound as RefBound, BoxQp, QpStatus as RefStatus};
+    use cdpr_reference::qp::{active_set, BoxQp};
     use nalgebra::{DMatrix, DVector};
 
     /// A deterministic generator (xorshift), so failures reproduce.
@@ -105,17 +107,9 @@ mod tests {
                         });
                     let ours = solve_qp(&mut QpScratch::new(), &h, &d, &warm, 10.0, 200.0);
                     let qp = reference_qp(&h, &d);
-                    let warm_ref: Vec<RefBound> = warm
-                        .iter()
-                        .map(|b| match b {
-                            Bound::Free => RefBound::Free,
-                            Bound::Lower => RefBound::Lower,
-                            Bound::Upper => RefBound::Upper,
-                        })
-                        .collect();
-                    let theirs = active_set::solve(&qp, Some(&warm_ref), 200);
+                    let theirs = active_set::solve(&qp, Some(&warm), 200);
                     assert_eq!(ours.status, QpStatus::Optimal, "case {case}");
-                    assert_eq!(theirs.status, RefStatus::Optimal, "case {case}");
+                    assert_eq!(theirs.status, QpStatus::Optimal, "case {case}");
                     let x = DVector::from_column_slice(&ours.x);
                     assert!(
                         qp.kkt_residual(&x) < 1e-9,

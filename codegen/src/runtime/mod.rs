@@ -13,10 +13,12 @@
 //! Why spliced rather than a runtime crate the module depends on (the
 //! prost / optimization-engine way): a generated module depends on `core`
 //! and `libm` only and is one self-contained file, so that `include!` of it
-//! is the whole integration, the golden files show every line that runs,
-//! and two robots in one firmware share nothing they could disagree on. What
-//! stays generated is what generation-time knowledge pays for: the robot's
-//! numbers, the model and prediction in their block structure, the sizes.
+//! is the whole integration and the golden files show every line that runs.
+//! What stays generated is what generation-time knowledge pays for: the
+//! robot's numbers, the model and prediction in their block structure, the
+//! sizes. The size-free types are the `cdpr-types` crate's: [`SHARED_TYPES`]
+//! is its source text, spliced, or re-exported instead when the build shares
+//! that crate (`SharedTypes::Crate`).
 //!
 //! A runtime file refers to the module's constants (`QP_SIZE`, `CABLES`,
 //! `TENSION_MIN`, ...) and items by name; `comment` lines may stand where a
@@ -31,7 +33,7 @@ mod harness;
 
 /// A robot-independent source file.
 pub struct RuntimeFile {
-    /// Its name under `codegen/src/runtime/`.
+    /// Where it is, for messages.
     pub name: &'static str,
     /// Its text.
     pub source: &'static str,
@@ -42,14 +44,21 @@ macro_rules! runtime_file {
     ($(#[doc = $doc:literal])* $name:ident = $file:literal) => {
         $(#[doc = $doc])*
         pub const $name: RuntimeFile = RuntimeFile {
-            name: $file,
+            name: concat!("codegen/src/runtime/", $file),
             source: include_str!($file),
         };
     };
 }
 
+/// `Bound`, `QpStatus`, `StepStatus`, `TensionLimitsError`: the text that
+/// defines them in the `cdpr-types` crate, which a module re-exports instead
+/// when its build shares that crate's types (`SharedTypes::Crate`).
+pub const SHARED_TYPES: RuntimeFile = RuntimeFile {
+    name: "types/src/shared.rs (cdpr-types)",
+    source: cdpr_types::SOURCE,
+};
 runtime_file! {
-    /// `Bound`, `QpStatus`, `StepStatus`, `Measurements`, `Diagnostics`, `StepOutput`.
+    /// `Measurements`, `Diagnostics`, `StepOutput`.
     TYPES = "types.rs"
 }
 runtime_file! {
@@ -73,7 +82,7 @@ runtime_file! {
     DRIVE_LOOP = "drive_loop.rs"
 }
 runtime_file! {
-    /// `TensionLimitsError` and `Controller::set_tension_limits`.
+    /// `Controller::set_tension_limits`.
     TENSION_LIMITS = "tension_limits.rs"
 }
 runtime_file! {
@@ -83,7 +92,8 @@ runtime_file! {
 
 /// Every runtime file, for the tests.
 #[cfg(test)]
-pub const ALL: [&RuntimeFile; 8] = [
+pub const ALL: [&RuntimeFile; 9] = [
+    &SHARED_TYPES,
     &TYPES,
     &FREE_FACTOR,
     &ACTIVE_SET,
@@ -148,7 +158,7 @@ fn is_use_super(item: &syn::Item) -> bool {
 
 fn spliced_items(file: &RuntimeFile) -> Result<Vec<syn::Item>, String> {
     let parsed = syn::parse_file(&comments_to_markers(file.source))
-        .map_err(|e| format!("codegen/src/runtime/{}: {e}", file.name))?;
+        .map_err(|e| format!("{}: {e}", file.name))?;
     let mut items = parsed.items;
     items.retain(|item| !is_use_super(item));
     for item in &mut items {

@@ -6,19 +6,6 @@
 
 use super::*;
 
-/// Why `set_tension_limits` refused a set of limits (the limits in force stay).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum TensionLimitsError {
-    /// A limit is NaN or infinite.
-    NotFinite,
-    /// The lower limit is not below the upper one.
-    Empty,
-    /// Outside the described [TENSION_MIN, TENSION_MAX].
-    OutsideDescription,
-    /// No tensions inside the limits hold the platform at its last pose.
-    CannotHold,
-}
-
 /// The hold test's allowed residual, as a fraction of ‖f‖∞ + ‖A‖∞ τ_max'.
 pub(crate) const HOLD_TOLERANCE: f64 = 1e-3;
 

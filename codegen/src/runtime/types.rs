@@ -1,61 +1,9 @@
-//! The types every generated module shares: a QP variable's bound, how a
-//! QP solve and a control period ended, what a step takes and returns.
-//! Spliced into each module as it is (`super::splice`), sized by the
-//! module's CABLES, DOF and QP_SIZE.
+//! The types of a generated module that its sizes shape: what a step takes
+//! and returns. Spliced into each module as it is (`super::splice`), sized by
+//! the module's CABLES, DOF and QP_SIZE; the size-free ones (`Bound`,
+//! `QpStatus`, `StepStatus`, `TensionLimitsError`) are `cdpr-types`'.
 
 use super::*;
-
-/// Where a QP variable stands with respect to its bounds.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
-pub enum Bound {
-    /// Strictly between its bounds.
-    #[default]
-    Free,
-    /// Held at τ_min.
-    Lower,
-    /// Held at τ_max.
-    Upper,
-}
-
-/// How the QP solve ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum QpStatus {
-    /// The exact optimum.
-    Optimal,
-    /// The iteration cap was reached; the iterate is feasible.
-    IterationLimit,
-    /// The free block of H was not numerically positive definite at this pivot (0-based, of all QP variables).
-    NumericalFailure {
-        /// Index of the failing pivot.
-        pivot: u32,
-    },
-}
-
-/// How a control period went.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum StepStatus {
-    /// The MPC optimum was applied.
-    Ok,
-    /// The QP hit its iteration cap; its feasible iterate was applied.
-    QpIterationLimit,
-    /// The QP could not be solved (factorisation failed, or non-finite data): hold.
-    QpNumericalFailure,
-    /// Forward kinematics failed (not converged, singular or inconsistent lengths): hold.
-    ForwardKinematicsFailed,
-    /// A measurement or the reference was NaN or infinite: hold.
-    NonFiniteInput,
-    /// The model could not be built (degenerate cable, pitch at ±90°): hold.
-    ModelSingular,
-    /// Finite inputs so large that the estimated or predicted twist overflowed: hold.
-    InputOutOfRange,
-}
-
-impl StepStatus {
-    /// True where the step held instead of applying the MPC.
-    pub fn is_fault(self) -> bool {
-        !matches!(self, StepStatus::Ok | StepStatus::QpIterationLimit)
-    }
-}
 
 /// What the drives and load pins report.
 #[derive(Clone, Copy, Debug, PartialEq)]

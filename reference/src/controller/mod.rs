@@ -57,31 +57,8 @@ pub struct Measurements {
     pub tensions: DVector<f64>,
 }
 
-/// How a step went.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum StepStatus {
-    /// The exact MPC optimum was applied.
-    Ok,
-    /// The QP hit its iteration cap; its feasible iterate was applied.
-    QpIterationLimit,
-    /// The QP's factorisation failed: hold.
-    QpNumericalFailure,
-    /// Forward kinematics failed (not converged, singular or inconsistent lengths): hold.
-    ForwardKinematicsFailed,
-    /// A measurement or the reference was NaN or infinite: hold.
-    NonFiniteInput,
-    /// The model could not be built (singular mass matrix or angle-rate map): hold.
-    ModelSingular,
-    /// Finite inputs so large that the estimated or predicted twist overflowed: hold.
-    InputOutOfRange,
-}
-
-impl StepStatus {
-    /// True for the statuses that make the step hold instead of applying the MPC.
-    pub fn is_fault(self) -> bool {
-        !matches!(self, StepStatus::Ok | StepStatus::QpIterationLimit)
-    }
-}
+// One definition for the reference, the simulator and the generated modules.
+pub use cdpr_types::StepStatus;
 
 /// Solver diagnostics of one step.
 #[derive(Clone, Debug, PartialEq)]

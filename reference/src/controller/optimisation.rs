@@ -188,9 +188,7 @@ impl Controller {
             _ if !finite => return Err(StepStatus::QpNumericalFailure),
             QpStatus::Optimal => StepStatus::Ok,
             QpStatus::IterationLimit => StepStatus::QpIterationLimit,
-            QpStatus::NumericalFailure { .. } | QpStatus::SolverFailure => {
-                return Err(StepStatus::QpNumericalFailure)
-            }
+            QpStatus::NumericalFailure { .. } => return Err(StepStatus::QpNumericalFailure),
         };
         Ok((solution, status))
     }

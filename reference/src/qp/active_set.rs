@@ -41,8 +41,15 @@ pub struct ActiveSetSolver {
 }
 
 impl BoxQpSolver for ActiveSetSolver {
-    fn solve_box_qp(&mut self, qp: &BoxQp, warm_start: Option<&[Bound]>) -> QpSolution {
-        solve(qp, warm_start, self.max_iterations)
+    /// Always an answer: a failed factorisation is a [`QpStatus`].
+    type Error = core::convert::Infallible;
+
+    fn solve_box_qp(
+        &mut self,
+        qp: &BoxQp,
+        warm_start: Option<&[Bound]>,
+    ) -> Result<QpSolution, Self::Error> {
+        Ok(solve(qp, warm_start, self.max_iterations))
     }
 }
 
@@ -73,7 +80,11 @@ pub fn solve(qp: &BoxQp, warm_start: Option<&[Bound]>, max_iterations: usize) ->
         let free: Vec<usize> = (0..n).filter(|&i| working[i] == Bound::Free).collect();
         let target = match equality_subproblem(qp, &free, &x) {
             Ok(t) => t,
-            Err(pivot) => break QpStatus::NumericalFailure { pivot },
+            Err(pivot) => {
+                break QpStatus::NumericalFailure {
+                    pivot: u32::try_from(pivot).unwrap_or(u32::MAX),
+                }
+            }
         };
         if first {
             first = false;

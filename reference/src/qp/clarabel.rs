@@ -104,10 +104,16 @@ pub fn solve_conic(
 pub struct ClarabelSolver;
 
 impl BoxQpSolver for ClarabelSolver {
+    type Error = ClarabelError;
+
     /// The box is mapped to [-1, 1] first (U = c + r ∘ Ũ, c the centre, r the
     /// half-widths): a centred, unit-scaled problem lets the interior-point
     /// method reach a far smaller relative error on tensions of hundreds of newtons.
-    fn solve_box_qp(&mut self, qp: &BoxQp, _warm_start: Option<&[Bound]>) -> QpSolution {
+    fn solve_box_qp(
+        &mut self,
+        qp: &BoxQp,
+        _warm_start: Option<&[Bound]>,
+    ) -> Result<QpSolution, ClarabelError> {
         let n = qp.size();
         let centre = (&qp.lower + &qp.upper) * 0.5;
         let half = (&qp.upper - &qp.lower) * 0.5;
@@ -122,26 +128,17 @@ impl BoxQpSolver for ClarabelSolver {
             h[n + i] = 1.0;
         }
         let none = DMatrix::zeros(0, n);
-        match solve_conic(&scaled_h, &scaled_d, &none, &DVector::zeros(0), &g, &h) {
-            Ok(sol) => {
-                let x = (&centre + sol.x.component_mul(&half)).zip_zip_map(
-                    &qp.lower,
-                    &qp.upper,
-                    |x, lo, hi| x.clamp(lo, hi),
-                );
-                QpSolution {
-                    active_set: active_set_of(qp, &x),
-                    x,
-                    iterations: sol.iterations,
-                    status: QpStatus::Optimal,
-                }
-            }
-            Err(_) => QpSolution {
-                x: centre,
-                active_set: vec![Bound::Free; n],
-                iterations: 0,
-                status: QpStatus::SolverFailure,
-            },
-        }
+        let sol = solve_conic(&scaled_h, &scaled_d, &none, &DVector::zeros(0), &g, &h)?;
+        let x = (&centre + sol.x.component_mul(&half)).zip_zip_map(
+            &qp.lower,
+            &qp.upper,
+            |x, lo, hi| x.clamp(lo, hi),
+        );
+        Ok(QpSolution {
+            active_set: active_set_of(qp, &x),
+            x,
+            iterations: sol.iterations,
+            status: QpStatus::Optimal,
+        })
     }
 }

@@ -78,34 +78,8 @@ impl BoxQp {
     }
 }
 
-/// Where a variable stands with respect to its bounds.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
-pub enum Bound {
-    /// Strictly between its bounds (or not held on one).
-    #[default]
-    Free,
-    /// Held at its lower bound.
-    Lower,
-    /// Held at its upper bound.
-    Upper,
-}
-
-/// How a QP solve ended.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum QpStatus {
-    /// The exact optimum: KKT conditions hold.
-    Optimal,
-    /// The iteration cap was reached; the returned point is feasible but not optimal.
-    IterationLimit,
-    /// A factorisation failed (the free block of H is not numerically positive definite).
-    NumericalFailure {
-        /// The QP variable (0-based, of all m·h_c) whose pivot failed in the
-        /// Cholesky factorisation of the free block.
-        pivot: usize,
-    },
-    /// An external solver failed.
-    SolverFailure,
-}
+// One definition for the reference, the simulator and the generated modules.
+pub use cdpr_types::{Bound, QpStatus};
 
 /// A solver's answer.
 #[derive(Clone, Debug, PartialEq)]
@@ -122,8 +96,16 @@ pub struct QpSolution {
 
 /// A solver of [`BoxQp`].
 pub trait BoxQpSolver {
+    /// Why the solver gave no answer at all (an external solver's failure;
+    /// a status of [`QpSolution`] is an answer).
+    type Error;
+
     /// Solve `qp`, optionally starting from the active set of a previous solve.
-    fn solve_box_qp(&mut self, qp: &BoxQp, warm_start: Option<&[Bound]>) -> QpSolution;
+    fn solve_box_qp(
+        &mut self,
+        qp: &BoxQp,
+        warm_start: Option<&[Bound]>,
+    ) -> Result<QpSolution, Self::Error>;
 }
 
 /// The active set of `x` (bounds within a relative 1e-12 count as active).

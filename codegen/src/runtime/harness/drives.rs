@@ -18,10 +18,6 @@ pub const TENSION_SENSOR_MAX: f64 = 500.0;
 pub const FAULT_HOLD_CYCLES: u32 = 3;
 pub const STUCK_TENSION_CYCLES: u32 = 4;
 
-/// What the real `set_tension_limits` refuses with (tension_limits.rs).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct TensionLimitsError;
-
 thread_local! {
     /// The status the stand-in's step returns (per test thread).
     static STATUS: core::cell::Cell<StepStatus> = const { core::cell::Cell::new(StepStatus::Ok) };

@@ -3,7 +3,6 @@
 super::stand_ins!(1);
 
 super::runtime! {
-    types = "../types.rs",
     arrays = "../arrays.rs",
     free_factor = "../free_factor.rs",
     active_set = "../active_set.rs",

@@ -84,7 +84,6 @@ pub struct Controller {
 }
 
 super::runtime! {
-    types = "../types.rs",
     free_factor = "../free_factor.rs",
     active_set = "../active_set.rs",
     tension_limits = "../tension_limits.rs",

@@ -1,0 +1,531 @@
+// Snapshot of what `cholesky_loops` emits for snapshots/planar.yaml; `CDPR_BLESS=1 cargo test -p cdpr-codegen --lib snapshots` rewrites it.
+
+/// The Cholesky factor of the gathered free block H_FF: row and column
+/// k < count belong to free variable order[k]; lower triangle only.
+///
+/// Scratch of the QP solver that the controller keeps, so that no solve
+/// zeroes its 8·QP_SIZE² bytes again: each solve starts with `reset`, and
+/// every entry it reads it has written, so nothing of one solve reaches
+/// the next. Two copies therefore always compare equal.
+#[derive(Clone, Copy)]
+struct FreeFactor {
+    l: [[f64; QP_SIZE]; QP_SIZE],
+    inv: [f64; QP_SIZE],
+    order: [usize; QP_SIZE],
+    count: usize,
+    free: [bool; QP_SIZE],
+    valid: bool,
+    /// Every pivot L_jj² of the factor is above this floor (the floor it
+    /// was last checked against).
+    checked_floor: f64,
+    /// L⁻¹ r_F of the last `solve`, in factor order, over its first
+    /// `forward_rows` rows; `forward_valid` until a variable leaves or the
+    /// block is refactored (a join keeps it: see `solve_after_join`).
+    forward: [f64; QP_SIZE],
+    forward_rows: usize,
+    forward_valid: bool,
+}
+
+impl FreeFactor {
+    /// No factor yet.
+    const fn new() -> Self {
+        FreeFactor {
+            l: [[0.0; QP_SIZE]; QP_SIZE],
+            inv: [0.0; QP_SIZE],
+            order: [0; QP_SIZE],
+            count: 0,
+            free: [false; QP_SIZE],
+            valid: false,
+            checked_floor: 0.0,
+            forward: [0.0; QP_SIZE],
+            forward_rows: 0,
+            forward_valid: false,
+        }
+    }
+
+    /// Forget the last solve's factor (the next `sync` factors afresh).
+    fn reset(&mut self) {
+        self.valid = false;
+        self.forward_valid = false;
+        self.count = 0;
+    }
+
+    /// Bring the factor to the free set `free`: factor it the first
+    /// time, then remove the variables that left and append those that
+    /// joined. Err(i) when variable i's pivot is not above the floor in
+    /// the factorisation in index order (the reference's). Pivots
+    /// depend on the order the variables joined in, so when one is not
+    /// above the floor (an appended one, or one the floor rose past
+    /// because a variable with a larger H_ii joined) the case is
+    /// decided, and named, by refactoring in index order.
+    fn sync(
+        &mut self,
+        hessian: &[[f64; QP_SIZE]; QP_SIZE],
+        free: &[bool; QP_SIZE],
+    ) -> Result<(), u32> {
+        if self.valid && self.free == *free {
+            return Ok(());
+        }
+        let mut diag_max = 0.0f64;
+        for (i, (row, &f_i)) in hessian.iter().zip(free.iter()).enumerate() {
+            if f_i {
+                diag_max = larger(
+                    diag_max,
+                    libm::fabs(row.get(i).copied().unwrap_or(0.0)),
+                );
+            }
+        }
+        let floor = 1e-14 * diag_max;
+        if !self.valid {
+            self.factor(hessian, free, floor)?;
+            self.valid = true;
+            self.checked_floor = floor;
+            return Ok(());
+        }
+        self.valid = false;
+        for i in 0..QP_SIZE {
+            if self.free[i] && !free[i] {
+                self.forward_valid = false;
+                self.remove(i);
+            }
+        }
+        let (mut joined, mut refactor) = (false, false);
+        for i in 0..QP_SIZE {
+            if !self.free[i] && free[i] {
+                joined = true;
+                if self.append(hessian, i, floor).is_err() {
+                    refactor = true;
+                    break;
+                }
+            }
+        }
+        // Removals only raise the pivots below them and lower the floor, and each appended pivot was checked against this floor: only a floor that a join raised can leave a pivot under it.
+        if joined && !refactor && floor > self.checked_floor {
+            for (j, row) in self.l.iter().enumerate().take(self.count) {
+                if !(row[j] * row[j] > floor) {
+                    refactor = true;
+                }
+            }
+        }
+        if refactor {
+            self.factor(hessian, free, floor)?;
+        }
+        self.checked_floor = floor;
+        self.valid = true;
+        Ok(())
+    }
+
+    /// Gather H_FF in index order and factor it, right-looking.
+    fn factor(
+        &mut self,
+        hessian: &[[f64; QP_SIZE]; QP_SIZE],
+        free: &[bool; QP_SIZE],
+        floor: f64,
+    ) -> Result<(), u32> {
+        self.forward_valid = false;
+        let mut count = 0;
+        for (i, &f_i) in free.iter().enumerate() {
+            if f_i {
+                if let Some(slot) = self.order.get_mut(count) {
+                    *slot = i;
+                }
+                count += 1;
+            }
+        }
+        // Gather the lower triangle of H_FF (entry by entry: a row copy would be a memcpy call per row).
+        let order = self.order;
+        for (k, row) in self.l.iter_mut().enumerate().take(count) {
+            let Some(h_i) = hessian.get(order[k]) else {
+                continue;
+            };
+            for (slot, &o) in row.iter_mut().zip(order.iter()).take(k + 1) {
+                *slot = h_i.get(o).copied().unwrap_or(0.0);
+            }
+        }
+        self.count = count;
+        self.free = *free;
+        // Right-looking, four columns per pass over the trailing block (a quarter of the passes over it, each entry loaded and stored once per pass); every entry still takes its terms in column order, as the row-by-row factorisation sums them.
+        let mut cols = [[0.0; QP_SIZE]; 4];
+        let mut j = 0;
+        while j < count && j < QP_SIZE {
+            let width = (count - j).min(4);
+            // The pass's own columns, each from the ones before it in the pass (the terms in column order).
+            let [c0, c1, c2, c3] = &mut cols;
+            self.factor_column(j, count, floor, c0)?;
+            if width > 1 {
+                let j1 = j + 1;
+                let y0 = c0.get(j1).copied().unwrap_or(0.0);
+                if let (Some(rows), Some(x0)) = (
+                    self.l.get_mut(j1..count),
+                    c0.get(j1..count),
+                ) {
+                    for (row, &x0) in rows.iter_mut().zip(x0) {
+                        if let Some(a) = row.get_mut(j1) {
+                            *a -= x0 * y0;
+                        }
+                    }
+                }
+                self.factor_column(j1, count, floor, c1)?;
+            }
+            if width > 2 {
+                let j2 = j + 2;
+                let at = |c: &[f64; QP_SIZE]| c.get(j2).copied().unwrap_or(0.0);
+                let (y0, y1) = (at(c0), at(c1));
+                if let (Some(rows), Some(x0), Some(x1)) = (
+                    self.l.get_mut(j2..count),
+                    c0.get(j2..count),
+                    c1.get(j2..count),
+                ) {
+                    for ((row, &x0), &x1) in rows.iter_mut().zip(x0).zip(x1) {
+                        if let Some(a) = row.get_mut(j2) {
+                            *a = (*a - x0 * y0) - x1 * y1;
+                        }
+                    }
+                }
+                self.factor_column(j2, count, floor, c2)?;
+            }
+            if width > 3 {
+                let j3 = j + 3;
+                let at = |c: &[f64; QP_SIZE]| c.get(j3).copied().unwrap_or(0.0);
+                let (y0, y1, y2) = (at(c0), at(c1), at(c2));
+                if let (Some(rows), Some(x0), Some(x1), Some(x2)) = (
+                    self.l.get_mut(j3..count),
+                    c0.get(j3..count),
+                    c1.get(j3..count),
+                    c2.get(j3..count),
+                ) {
+                    for (((row, &x0), &x1), &x2) in rows
+                        .iter_mut()
+                        .zip(x0)
+                        .zip(x1)
+                        .zip(x2)
+                    {
+                        if let Some(a) = row.get_mut(j3) {
+                            *a = ((*a - x0 * y0) - x1 * y1) - x2 * y2;
+                        }
+                    }
+                }
+                self.factor_column(j3, count, floor, c3)?;
+            }
+            let start = j + width;
+            if width == 4 {
+                let [c0, c1, c2, c3] = &cols;
+                for i in start..QP_SIZE {
+                    if i >= count {
+                        break;
+                    }
+                    let (x0, x1, x2, x3) = (c0[i], c1[i], c2[i], c3[i]);
+                    // Checked slices: on thumbv7em the compiler does not carry start ≤ i through the loop.
+                    let (Some(row), Some(y0), Some(y1), Some(y2), Some(y3)) = (
+                        self.l[i].get_mut(start..=i),
+                        c0.get(start..=i),
+                        c1.get(start..=i),
+                        c2.get(start..=i),
+                        c3.get(start..=i),
+                    ) else {
+                        continue;
+                    };
+                    for ((((a, &y0), &y1), &y2), &y3) in row
+                        .iter_mut()
+                        .zip(y0)
+                        .zip(y1)
+                        .zip(y2)
+                        .zip(y3)
+                    {
+                        *a = (((*a - x0 * y0) - x1 * y1) - x2 * y2) - x3 * y3;
+                    }
+                }
+            }
+            j += width;
+        }
+        Ok(())
+    }
+
+    /// Column j of the factor from its updated entries: the pivot's
+    /// square root and the entries below divided by it, copied to `column`.
+    fn factor_column(
+        &mut self,
+        j: usize,
+        count: usize,
+        floor: f64,
+        column: &mut [f64; QP_SIZE],
+    ) -> Result<(), u32> {
+        if j >= QP_SIZE {
+            return Ok(());
+        }
+        let pivot = self.l[j][j];
+        if !(pivot > floor) {
+            return Err(self.order[j] as u32);
+        }
+        let diag = libm::sqrt(pivot);
+        self.l[j][j] = diag;
+        let inv_j = 1.0 / diag;
+        self.inv[j] = inv_j;
+        for i in (j + 1)..count.min(QP_SIZE) {
+            let v = self.l[i][j] * inv_j;
+            self.l[i][j] = v;
+            column[i] = v;
+        }
+        Ok(())
+    }
+
+    /// Variable i joins the free set as the last row of the factor.
+    fn append(
+        &mut self,
+        hessian: &[[f64; QP_SIZE]; QP_SIZE],
+        i: usize,
+        floor: f64,
+    ) -> Result<(), u32> {
+        let k = self.count;
+        let (Some(h_i), true) = (hessian.get(i), k < QP_SIZE) else {
+            return Ok(());
+        };
+        // L_F l = H_{F,i} by forward substitution, into row k in place.
+        let (done, rest) = self.l.split_at_mut(k);
+        let Some(row) = rest.first_mut() else {
+            return Ok(());
+        };
+        for (slot, &o) in row.iter_mut().zip(self.order.iter()).take(k) {
+            *slot = h_i.get(o).copied().unwrap_or(0.0);
+        }
+        let mut pivot = h_i.get(i).copied().unwrap_or(0.0);
+        for (a, (l_a, &inv_a)) in done.iter().zip(self.inv.iter()).enumerate() {
+            let (head, tail) = row.split_at_mut(a);
+            let Some(slot) = tail.first_mut() else { break };
+            let mut v = *slot;
+            for (x, y) in l_a.iter().zip(head.iter()) {
+                v -= x * y;
+            }
+            let v = v * inv_a;
+            *slot = v;
+            pivot -= v * v;
+        }
+        if !(pivot > floor) {
+            return Err(i as u32);
+        }
+        let diag = libm::sqrt(pivot);
+        if let (Some(d), Some(inv), Some(slot)) = (
+            row.get_mut(k),
+            self.inv.get_mut(k),
+            self.order.get_mut(k),
+        ) {
+            *d = diag;
+            *inv = 1.0 / diag;
+            *slot = i;
+        }
+        self.count = k + 1;
+        if let Some(f) = self.free.get_mut(i) {
+            *f = true;
+        }
+        Ok(())
+    }
+
+    /// Variable i leaves the free set: close its row and column, then
+    /// the rank-one update of the block below it.
+    fn remove(&mut self, i: usize) {
+        let count = self.count.min(QP_SIZE);
+        let Some(pos) = self.order[..count].iter().position(|&o| o == i) else {
+            return;
+        };
+        let last = count - 1;
+        let mut w = [0.0; QP_SIZE];
+        for r in 0..(QP_SIZE - 1) {
+            if r < pos {
+                continue;
+            }
+            if r >= last {
+                break;
+            }
+            let (upper, lower) = self.l.split_at_mut(r + 1);
+            let (Some(row), Some(below)) = (upper.last_mut(), lower.first()) else {
+                break;
+            };
+            w[r] = below.get(pos).copied().unwrap_or(0.0);
+            for (a, &b) in row.iter_mut().zip(below.iter()).take(pos) {
+                *a = b;
+            }
+            for (a, &b) in row.iter_mut().skip(pos).zip(below.iter().skip(pos + 1)) {
+                *a = b;
+            }
+            self.order[r] = self.order[r + 1];
+            // Row r is row r + 1 now, its diagonal too: the division is kept with it.
+            self.inv[r] = self.inv[r + 1];
+        }
+        for j in 0..QP_SIZE {
+            if j < pos {
+                continue;
+            }
+            if j >= last {
+                break;
+            }
+            let l_jj = self.l[j][j];
+            let w_j = w[j];
+            // One division per column, not one per entry (a division costs several multiplications): 1/l_jj is kept beside l_jj (`inv`, the same bits as dividing again). No overflow to guard against, as hypot would: l_jj² is a pivot of H_FF.
+            let r = libm::sqrt(l_jj * l_jj + w_j * w_j);
+            let inv_r = 1.0 / r;
+            let inv_l = self.inv[j];
+            let c = r * inv_l;
+            let inv_c = l_jj * inv_r;
+            let s = w_j * inv_l;
+            self.l[j][j] = r;
+            self.inv[j] = inv_r;
+            for k in (j + 1)..QP_SIZE {
+                if k >= last {
+                    break;
+                }
+                let l_kj = (self.l[k][j] + s * w[k]) * inv_c;
+                self.l[k][j] = l_kj;
+                w[k] = c * w[k] - s * l_kj;
+            }
+        }
+        self.count = last;
+        if let Some(f) = self.free.get_mut(i) {
+            *f = false;
+        }
+    }
+
+    /// r_F ← H_FF⁻¹ r_F in place; the fixed entries of r are left as they are.
+    fn solve(&mut self, r: &mut [f64; QP_SIZE]) {
+        let count = self.count;
+        let mut s = [0.0; QP_SIZE];
+        for a in 0..QP_SIZE {
+            if a >= count {
+                break;
+            }
+            s[a] = r.get(self.order[a]).copied().unwrap_or(0.0);
+        }
+        for a in 0..QP_SIZE {
+            if a >= count {
+                break;
+            }
+            let mut v = s[a];
+            for (x, y) in self.l[a][..a].iter().zip(s[..a].iter()) {
+                v -= x * y;
+            }
+            s[a] = v * self.inv[a];
+        }
+        self.forward = s;
+        self.forward_rows = count;
+        self.forward_valid = true;
+        self.backward(&mut s, r);
+    }
+
+    /// The solve that follows a drop, from the last one's forward
+    /// substitution: when the only change since that `solve` is that
+    /// variable i (`joined`) joined as the last row k, fixed until then at
+    /// x_i, the right-hand side −d_F − H_{F,A} x_A changed by
+    /// r_F ← r_F + H_{F,i} x_i, and the joined row l solves L_F l = H_{F,i},
+    /// so L⁻¹ r_F ← s + x_i l without a forward substitution; row k's entry
+    /// is (r_i − l·s)/L_kk, r_i = −d_i − H_{i,A} x_A. The subproblem's
+    /// optimum goes into the free entries of r. Returns false, doing
+    /// nothing, when the last forward substitution does not fit (anything
+    /// else changed, or the last row is not variable `joined`).
+    fn solve_after_join(
+        &mut self,
+        hessian: &[[f64; QP_SIZE]; QP_SIZE],
+        gradient: &[f64; QP_SIZE],
+        x: &[f64; QP_SIZE],
+        joined: usize,
+        r: &mut [f64; QP_SIZE],
+    ) -> bool {
+        let k = self.forward_rows;
+        if !(self.forward_valid && self.valid && self.count == k + 1 && k < QP_SIZE)
+            || self.order[k] != joined
+        {
+            return false;
+        }
+        let (Some(h_i), Some(&d_i), Some(&x_joined)) = (
+            hessian.get(joined),
+            gradient.get(joined),
+            x.get(joined),
+        ) else {
+            return false;
+        };
+        let mut v = -d_i;
+        for ((&h_ij, &f_j), &x_j) in h_i.iter().zip(self.free.iter()).zip(x.iter()) {
+            if !f_j {
+                v -= h_ij * x_j;
+            }
+        }
+        let mut s = self.forward;
+        let row = &self.l[k];
+        for (s_a, &l_a) in s.iter_mut().zip(row.iter()).take(k) {
+            *s_a += x_joined * l_a;
+            v -= l_a * *s_a;
+        }
+        s[k] = v * self.inv[k];
+        self.forward = s;
+        self.forward_rows = k + 1;
+        self.backward(&mut s, r);
+        true
+    }
+
+    /// Lᵀ U = s, scattered into the free entries of r (s is overwritten).
+    // Inlined in both solves (out of line it costs a call and a copy of s per solve: measured, 3 % more instructions per step on planar4).
+    #[inline(always)]
+    fn backward(&self, s: &mut [f64; QP_SIZE], r: &mut [f64; QP_SIZE]) {
+        let count = self.count;
+        // Lᵀ U = s by columns of Lᵀ (rows of L), so that the inner loop is contiguous.
+        for a in (0..QP_SIZE).rev() {
+            if a >= count {
+                continue;
+            }
+            let u_a = s[a] * self.inv[a];
+            s[a] = u_a;
+            for (v, &l_ac) in s[..a].iter_mut().zip(self.l[a].iter()) {
+                *v -= l_ac * u_a;
+            }
+        }
+        for a in 0..QP_SIZE {
+            if a >= count {
+                break;
+            }
+            if let Some(o) = r.get_mut(self.order[a]) {
+                *o = s[a];
+            }
+        }
+    }
+}
+
+/// The QP solver's scratch between solves, kept by the controller (and by
+/// a `QpWorkspace`): in the loops form, the factor itself, reset at the
+/// start of each solve, so that no solve zeroes its 8·QP_SIZE² bytes again.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct QpScratch {
+    factor: FreeFactor,
+}
+
+impl QpScratch {
+    const fn new() -> Self {
+        QpScratch {
+            factor: FreeFactor::new(),
+        }
+    }
+}
+
+/// The box QP by the active-set method (`solve_qp_in`), in the scratch's
+/// factor.
+fn solve_qp(
+    scratch: &mut QpScratch,
+    h: &[[f64; QP_SIZE]; QP_SIZE],
+    d: &[f64; QP_SIZE],
+    warm: &[Bound; QP_SIZE],
+    lower: f64,
+    upper: f64,
+) -> QpSolution {
+    scratch.factor.reset();
+    solve_qp_in(&mut scratch.factor, h, d, warm, lower, upper)
+}
+
+/// Scratch, see [`FreeFactor`]: no state, so every two are equal.
+impl PartialEq for FreeFactor {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl core::fmt::Debug for FreeFactor {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str("FreeFactor { .. }")
+    }
+}

@@ -1,0 +1,329 @@
+// Snapshot of what `kinematics` emits for snapshots/spatial.yaml; `CDPR_BLESS=1 cargo test -p cdpr-codegen --lib snapshots` rewrites it.
+
+/// R(ψ) = Rz(ψ₃)·Ry(ψ₂)·Rx(ψ₁): roll-pitch-yaw about fixed axes.
+#[inline(always)]
+fn rotation(pose: &[f64; DOF]) -> [[f64; 3]; 3] {
+    let (s1, c1) = (libm::sin(pose[3]), libm::cos(pose[3]));
+    let (s2, c2) = (libm::sin(pose[4]), libm::cos(pose[4]));
+    let (s3, c3) = (libm::sin(pose[5]), libm::cos(pose[5]));
+    [
+        [c3 * c2, c3 * s2 * s1 - s3 * c1, c3 * s2 * c1 + s3 * s1],
+        [s3 * c2, s3 * s2 * s1 + c3 * c1, s3 * s2 * c1 - c3 * s1],
+        [-s2, c2 * s1, c2 * c1],
+    ]
+}
+
+/// Cable vectors L_i = A_i − p − R b_i and lever arms R b_i (section II),
+/// with A_i and b_i as literals.
+#[inline(always)]
+fn cable_vectors(
+    pose: &[f64; DOF],
+    r: &[[f64; 3]; 3],
+) -> ([[f64; 3]; CABLES], [[f64; 3]; CABLES]) {
+    let arm_0 = [
+        -0.0647 * r[0][0] + 0.2415 * r[0][1] + 0.15 * r[0][2],
+        -0.0647 * r[1][0] + 0.2415 * r[1][1] + 0.15 * r[1][2],
+        -0.0647 * r[2][0] + 0.2415 * r[2][1] + 0.15 * r[2][2],
+    ];
+    let cable_0 = [
+        2.1213 - pose[0] - arm_0[0],
+        1.7678 - pose[1] - arm_0[1],
+        3.0 - pose[2] - arm_0[2],
+    ];
+    let arm_1 = [
+        -0.2415 * r[0][0] - 0.0647 * r[0][1] + 0.15 * r[0][2],
+        -0.2415 * r[1][0] - 0.0647 * r[1][1] + 0.15 * r[1][2],
+        -0.2415 * r[2][0] - 0.0647 * r[2][1] + 0.15 * r[2][2],
+    ];
+    let cable_1 = [
+        (-2.1213) - pose[0] - arm_1[0],
+        1.7678 - pose[1] - arm_1[1],
+        3.0 - pose[2] - arm_1[2],
+    ];
+    let arm_2 = [
+        0.0647 * r[0][0] - 0.2415 * r[0][1] + 0.15 * r[0][2],
+        0.0647 * r[1][0] - 0.2415 * r[1][1] + 0.15 * r[1][2],
+        0.0647 * r[2][0] - 0.2415 * r[2][1] + 0.15 * r[2][2],
+    ];
+    let cable_2 = [
+        (-2.1213) - pose[0] - arm_2[0],
+        (-1.7678) - pose[1] - arm_2[1],
+        3.0 - pose[2] - arm_2[2],
+    ];
+    let arm_3 = [
+        0.2415 * r[0][0] + 0.0647 * r[0][1] + 0.15 * r[0][2],
+        0.2415 * r[1][0] + 0.0647 * r[1][1] + 0.15 * r[1][2],
+        0.2415 * r[2][0] + 0.0647 * r[2][1] + 0.15 * r[2][2],
+    ];
+    let cable_3 = [
+        2.1213 - pose[0] - arm_3[0],
+        (-1.7678) - pose[1] - arm_3[1],
+        3.0 - pose[2] - arm_3[2],
+    ];
+    let arm_4 = [
+        0.2165 * r[0][0] + 0.125 * r[0][1] - 0.15 * r[0][2],
+        0.2165 * r[1][0] + 0.125 * r[1][1] - 0.15 * r[1][2],
+        0.2165 * r[2][0] + 0.125 * r[2][1] - 0.15 * r[2][2],
+    ];
+    let cable_4 = [
+        -pose[0] - arm_4[0],
+        2.5 - pose[1] - arm_4[1],
+        0.2 - pose[2] - arm_4[2],
+    ];
+    let arm_5 = [
+        -0.2165 * r[0][0] + 0.125 * r[0][1] - 0.15 * r[0][2],
+        -0.2165 * r[1][0] + 0.125 * r[1][1] - 0.15 * r[1][2],
+        -0.2165 * r[2][0] + 0.125 * r[2][1] - 0.15 * r[2][2],
+    ];
+    let cable_5 = [
+        (-2.5981) - pose[0] - arm_5[0],
+        (-1.25) - pose[1] - arm_5[1],
+        0.2 - pose[2] - arm_5[2],
+    ];
+    let arm_6 = [
+        -0.25 * r[0][1] - 0.15 * r[0][2],
+        -0.25 * r[1][1] - 0.15 * r[1][2],
+        -0.25 * r[2][1] - 0.15 * r[2][2],
+    ];
+    let cable_6 = [
+        2.5981 - pose[0] - arm_6[0],
+        (-1.25) - pose[1] - arm_6[1],
+        0.2 - pose[2] - arm_6[2],
+    ];
+    (
+        [cable_0, cable_1, cable_2, cable_3, cable_4, cable_5, cable_6],
+        [arm_0, arm_1, arm_2, arm_3, arm_4, arm_5, arm_6],
+    )
+}
+
+/// Cable lengths l_i = ‖L_i‖, m.
+fn cable_lengths(pose: &[f64; DOF]) -> [f64; CABLES] {
+    let r = rotation(pose);
+    let (cable, _) = cable_vectors(pose, &r);
+    [
+        libm::sqrt(
+            cable[0][0] * cable[0][0] + cable[0][1] * cable[0][1]
+                + cable[0][2] * cable[0][2],
+        ),
+        libm::sqrt(
+            cable[1][0] * cable[1][0] + cable[1][1] * cable[1][1]
+                + cable[1][2] * cable[1][2],
+        ),
+        libm::sqrt(
+            cable[2][0] * cable[2][0] + cable[2][1] * cable[2][1]
+                + cable[2][2] * cable[2][2],
+        ),
+        libm::sqrt(
+            cable[3][0] * cable[3][0] + cable[3][1] * cable[3][1]
+                + cable[3][2] * cable[3][2],
+        ),
+        libm::sqrt(
+            cable[4][0] * cable[4][0] + cable[4][1] * cable[4][1]
+                + cable[4][2] * cable[4][2],
+        ),
+        libm::sqrt(
+            cable[5][0] * cable[5][0] + cable[5][1] * cable[5][1]
+                + cable[5][2] * cable[5][2],
+        ),
+        libm::sqrt(
+            cable[6][0] * cable[6][0] + cable[6][1] * cable[6][1]
+                + cable[6][2] * cable[6][2],
+        ),
+    ]
+}
+
+/// The geometry at one pose.
+#[derive(Clone, Copy)]
+struct Geometry {
+    wrench: [[f64; CABLES]; DOF],
+}
+
+/// Inverse kinematics and the wrench matrix W(x) (section II): column i is
+/// [u_i; (R b_i) × u_i], u_i = L_i / l_i. None when a cable has no length.
+fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
+    let r = rotation(pose);
+    let (cable, arm) = cable_vectors(pose, &r);
+    let mut wrench = [[0.0; CABLES]; DOF];
+    let length_0 = libm::sqrt(
+        cable[0][0] * cable[0][0] + cable[0][1] * cable[0][1] + cable[0][2] * cable[0][2],
+    );
+    if !(length_0 > MIN_CABLE_LENGTH) {
+        return None;
+    }
+    let inv = 1.0 / length_0;
+    let unit = [cable[0][0] * inv, cable[0][1] * inv, cable[0][2] * inv];
+    wrench[0][0] = unit[0];
+    wrench[1][0] = unit[1];
+    wrench[2][0] = unit[2];
+    wrench[3][0] = arm[0][1] * unit[2] - arm[0][2] * unit[1];
+    wrench[4][0] = arm[0][2] * unit[0] - arm[0][0] * unit[2];
+    wrench[5][0] = arm[0][0] * unit[1] - arm[0][1] * unit[0];
+    let length_1 = libm::sqrt(
+        cable[1][0] * cable[1][0] + cable[1][1] * cable[1][1] + cable[1][2] * cable[1][2],
+    );
+    if !(length_1 > MIN_CABLE_LENGTH) {
+        return None;
+    }
+    let inv = 1.0 / length_1;
+    let unit = [cable[1][0] * inv, cable[1][1] * inv, cable[1][2] * inv];
+    wrench[0][1] = unit[0];
+    wrench[1][1] = unit[1];
+    wrench[2][1] = unit[2];
+    wrench[3][1] = arm[1][1] * unit[2] - arm[1][2] * unit[1];
+    wrench[4][1] = arm[1][2] * unit[0] - arm[1][0] * unit[2];
+    wrench[5][1] = arm[1][0] * unit[1] - arm[1][1] * unit[0];
+    let length_2 = libm::sqrt(
+        cable[2][0] * cable[2][0] + cable[2][1] * cable[2][1] + cable[2][2] * cable[2][2],
+    );
+    if !(length_2 > MIN_CABLE_LENGTH) {
+        return None;
+    }
+    let inv = 1.0 / length_2;
+    let unit = [cable[2][0] * inv, cable[2][1] * inv, cable[2][2] * inv];
+    wrench[0][2] = unit[0];
+    wrench[1][2] = unit[1];
+    wrench[2][2] = unit[2];
+    wrench[3][2] = arm[2][1] * unit[2] - arm[2][2] * unit[1];
+    wrench[4][2] = arm[2][2] * unit[0] - arm[2][0] * unit[2];
+    wrench[5][2] = arm[2][0] * unit[1] - arm[2][1] * unit[0];
+    let length_3 = libm::sqrt(
+        cable[3][0] * cable[3][0] + cable[3][1] * cable[3][1] + cable[3][2] * cable[3][2],
+    );
+    if !(length_3 > MIN_CABLE_LENGTH) {
+        return None;
+    }
+    let inv = 1.0 / length_3;
+    let unit = [cable[3][0] * inv, cable[3][1] * inv, cable[3][2] * inv];
+    wrench[0][3] = unit[0];
+    wrench[1][3] = unit[1];
+    wrench[2][3] = unit[2];
+    wrench[3][3] = arm[3][1] * unit[2] - arm[3][2] * unit[1];
+    wrench[4][3] = arm[3][2] * unit[0] - arm[3][0] * unit[2];
+    wrench[5][3] = arm[3][0] * unit[1] - arm[3][1] * unit[0];
+    let length_4 = libm::sqrt(
+        cable[4][0] * cable[4][0] + cable[4][1] * cable[4][1] + cable[4][2] * cable[4][2],
+    );
+    if !(length_4 > MIN_CABLE_LENGTH) {
+        return None;
+    }
+    let inv = 1.0 / length_4;
+    let unit = [cable[4][0] * inv, cable[4][1] * inv, cable[4][2] * inv];
+    wrench[0][4] = unit[0];
+    wrench[1][4] = unit[1];
+    wrench[2][4] = unit[2];
+    wrench[3][4] = arm[4][1] * unit[2] - arm[4][2] * unit[1];
+    wrench[4][4] = arm[4][2] * unit[0] - arm[4][0] * unit[2];
+    wrench[5][4] = arm[4][0] * unit[1] - arm[4][1] * unit[0];
+    let length_5 = libm::sqrt(
+        cable[5][0] * cable[5][0] + cable[5][1] * cable[5][1] + cable[5][2] * cable[5][2],
+    );
+    if !(length_5 > MIN_CABLE_LENGTH) {
+        return None;
+    }
+    let inv = 1.0 / length_5;
+    let unit = [cable[5][0] * inv, cable[5][1] * inv, cable[5][2] * inv];
+    wrench[0][5] = unit[0];
+    wrench[1][5] = unit[1];
+    wrench[2][5] = unit[2];
+    wrench[3][5] = arm[5][1] * unit[2] - arm[5][2] * unit[1];
+    wrench[4][5] = arm[5][2] * unit[0] - arm[5][0] * unit[2];
+    wrench[5][5] = arm[5][0] * unit[1] - arm[5][1] * unit[0];
+    let length_6 = libm::sqrt(
+        cable[6][0] * cable[6][0] + cable[6][1] * cable[6][1] + cable[6][2] * cable[6][2],
+    );
+    if !(length_6 > MIN_CABLE_LENGTH) {
+        return None;
+    }
+    let inv = 1.0 / length_6;
+    let unit = [cable[6][0] * inv, cable[6][1] * inv, cable[6][2] * inv];
+    wrench[0][6] = unit[0];
+    wrench[1][6] = unit[1];
+    wrench[2][6] = unit[2];
+    wrench[3][6] = arm[6][1] * unit[2] - arm[6][2] * unit[1];
+    wrench[4][6] = arm[6][2] * unit[0] - arm[6][0] * unit[2];
+    wrench[5][6] = arm[6][0] * unit[1] - arm[6][1] * unit[0];
+    Some(Geometry { wrench })
+}
+
+/// S(ψ) (footnote 1): ω = S(ψ) dψ/dt.
+#[inline(always)]
+fn angle_rate_map(pose: &[f64; DOF]) -> [[f64; 3]; 3] {
+    let (s2, c2) = (libm::sin(pose[4]), libm::cos(pose[4]));
+    let (s3, c3) = (libm::sin(pose[5]), libm::cos(pose[5]));
+    [[c3 * c2, -s3, 0.0], [s3 * c2, c3, 0.0], [-s2, 0.0, 1.0]]
+}
+
+/// S(ψ)⁻¹: angle rates from the angular velocity. None at pitch ±90°.
+#[inline(always)]
+fn angle_rate_inverse(pose: &[f64; DOF]) -> Option<[[f64; 3]; 3]> {
+    let (s2, c2) = (libm::sin(pose[4]), libm::cos(pose[4]));
+    let (s3, c3) = (libm::sin(pose[5]), libm::cos(pose[5]));
+    if !(libm::fabs(c2) > 1e-9) {
+        return None;
+    }
+    let k = 1.0 / c2;
+    Some([[c3 * k, s3 * k, 0.0], [-s3, c3, 0.0], [c3 * s2 * k, s3 * s2 * k, 1.0]])
+}
+
+/// ∂l/∂x = −Wᵀ S_x with S_x = diag(I₃, S(ψ)) (m × n), using S's zeros.
+fn length_jacobian(pose: &[f64; DOF], w: &[[f64; CABLES]; DOF]) -> [[f64; DOF]; CABLES] {
+    let s = angle_rate_map(pose);
+    [
+        [
+            -w[0][0],
+            -w[1][0],
+            -w[2][0],
+            -(w[3][0] * s[0][0] + w[4][0] * s[1][0] + w[5][0] * s[2][0]),
+            -(w[3][0] * s[0][1] + w[4][0] * s[1][1]),
+            -w[5][0],
+        ],
+        [
+            -w[0][1],
+            -w[1][1],
+            -w[2][1],
+            -(w[3][1] * s[0][0] + w[4][1] * s[1][0] + w[5][1] * s[2][0]),
+            -(w[3][1] * s[0][1] + w[4][1] * s[1][1]),
+            -w[5][1],
+        ],
+        [
+            -w[0][2],
+            -w[1][2],
+            -w[2][2],
+            -(w[3][2] * s[0][0] + w[4][2] * s[1][0] + w[5][2] * s[2][0]),
+            -(w[3][2] * s[0][1] + w[4][2] * s[1][1]),
+            -w[5][2],
+        ],
+        [
+            -w[0][3],
+            -w[1][3],
+            -w[2][3],
+            -(w[3][3] * s[0][0] + w[4][3] * s[1][0] + w[5][3] * s[2][0]),
+            -(w[3][3] * s[0][1] + w[4][3] * s[1][1]),
+            -w[5][3],
+        ],
+        [
+            -w[0][4],
+            -w[1][4],
+            -w[2][4],
+            -(w[3][4] * s[0][0] + w[4][4] * s[1][0] + w[5][4] * s[2][0]),
+            -(w[3][4] * s[0][1] + w[4][4] * s[1][1]),
+            -w[5][4],
+        ],
+        [
+            -w[0][5],
+            -w[1][5],
+            -w[2][5],
+            -(w[3][5] * s[0][0] + w[4][5] * s[1][0] + w[5][5] * s[2][0]),
+            -(w[3][5] * s[0][1] + w[4][5] * s[1][1]),
+            -w[5][5],
+        ],
+        [
+            -w[0][6],
+            -w[1][6],
+            -w[2][6],
+            -(w[3][6] * s[0][0] + w[4][6] * s[1][0] + w[5][6] * s[2][0]),
+            -(w[3][6] * s[0][1] + w[4][6] * s[1][1]),
+            -w[5][6],
+        ],
+    ]
+}
