@@ -194,8 +194,8 @@ fn cable_vectors(
         -0.12 * r[2][0] + 0.1 * r[2][1] + 0.08 * r[2][2],
     ];
     let cable_0 = [
-        (-1.6) - pose[0] - arm_0[0],
-        (-1.4) - pose[1] - arm_0[1],
+        -1.6 - pose[0] - arm_0[0],
+        -1.4 - pose[1] - arm_0[1],
         2.5 - pose[2] - arm_0[2],
     ];
     let arm_1 = [
@@ -204,8 +204,8 @@ fn cable_vectors(
         -0.12 * r[2][0] + 0.1 * r[2][1] - 0.1 * r[2][2],
     ];
     let cable_1 = [
-        (-1.5) - pose[0] - arm_1[0],
-        (-1.2) - pose[1] - arm_1[1],
+        -1.5 - pose[0] - arm_1[0],
+        -1.2 - pose[1] - arm_1[1],
         0.1 - pose[2] - arm_1[2],
     ];
     let arm_2 = [
@@ -214,7 +214,7 @@ fn cable_vectors(
         -0.12 * r[2][0] - 0.1 * r[2][1] - 0.12 * r[2][2],
     ];
     let cable_2 = [
-        (-1.5) - pose[0] - arm_2[0],
+        -1.5 - pose[0] - arm_2[0],
         1.2 - pose[1] - arm_2[1],
         0.1 - pose[2] - arm_2[2],
     ];
@@ -224,7 +224,7 @@ fn cable_vectors(
         -0.09 * r[2][0] - 0.13 * r[2][1] + 0.1 * r[2][2],
     ];
     let cable_3 = [
-        (-1.6) - pose[0] - arm_3[0],
+        -1.6 - pose[0] - arm_3[0],
         1.4 - pose[1] - arm_3[1],
         2.5 - pose[2] - arm_3[2],
     ];
@@ -255,7 +255,7 @@ fn cable_vectors(
     ];
     let cable_6 = [
         1.5 - pose[0] - arm_6[0],
-        (-1.2) - pose[1] - arm_6[1],
+        -1.2 - pose[1] - arm_6[1],
         0.1 - pose[2] - arm_6[2],
     ];
     let arm_7 = [
@@ -265,7 +265,7 @@ fn cable_vectors(
     ];
     let cable_7 = [
         1.6 - pose[0] - arm_7[0],
-        (-1.4) - pose[1] - arm_7[1],
+        -1.4 - pose[1] - arm_7[1],
         2.5 - pose[2] - arm_7[2],
     ];
     (
@@ -1605,7 +1605,7 @@ fn mpc_qp(
     hessian[6][7] = 204.0 * g_p[6][7] + 8.0 * g_v[6][7];
     hessian[7][6] = hessian[6][7];
     hessian[7][7] = 0.7655147999999999 + 204.0 * g_p[7][7] + 8.0 * g_v[7][7];
-    hessian[0][8] = (-0.3827) + 546.0 * g_p[0][0] + 28.0 * g_v[0][0];
+    hessian[0][8] = -0.3827 + 546.0 * g_p[0][0] + 28.0 * g_v[0][0];
     hessian[8][0] = hessian[0][8];
     hessian[0][9] = 546.0 * g_p[0][1] + 28.0 * g_v[0][1];
     hessian[9][0] = hessian[0][9];
@@ -1623,7 +1623,7 @@ fn mpc_qp(
     hessian[15][0] = hessian[0][15];
     hessian[1][8] = 546.0 * g_p[0][1] + 28.0 * g_v[0][1];
     hessian[8][1] = hessian[1][8];
-    hessian[1][9] = (-0.3827) + 546.0 * g_p[1][1] + 28.0 * g_v[1][1];
+    hessian[1][9] = -0.3827 + 546.0 * g_p[1][1] + 28.0 * g_v[1][1];
     hessian[9][1] = hessian[1][9];
     hessian[1][10] = 546.0 * g_p[1][2] + 28.0 * g_v[1][2];
     hessian[10][1] = hessian[1][10];
@@ -1641,7 +1641,7 @@ fn mpc_qp(
     hessian[8][2] = hessian[2][8];
     hessian[2][9] = 546.0 * g_p[1][2] + 28.0 * g_v[1][2];
     hessian[9][2] = hessian[2][9];
-    hessian[2][10] = (-0.3827) + 546.0 * g_p[2][2] + 28.0 * g_v[2][2];
+    hessian[2][10] = -0.3827 + 546.0 * g_p[2][2] + 28.0 * g_v[2][2];
     hessian[10][2] = hessian[2][10];
     hessian[2][11] = 546.0 * g_p[2][3] + 28.0 * g_v[2][3];
     hessian[11][2] = hessian[2][11];
@@ -1659,7 +1659,7 @@ fn mpc_qp(
     hessian[9][3] = hessian[3][9];
     hessian[3][10] = 546.0 * g_p[2][3] + 28.0 * g_v[2][3];
     hessian[10][3] = hessian[3][10];
-    hessian[3][11] = (-0.3827) + 546.0 * g_p[3][3] + 28.0 * g_v[3][3];
+    hessian[3][11] = -0.3827 + 546.0 * g_p[3][3] + 28.0 * g_v[3][3];
     hessian[11][3] = hessian[3][11];
     hessian[3][12] = 546.0 * g_p[3][4] + 28.0 * g_v[3][4];
     hessian[12][3] = hessian[3][12];
@@ -1677,7 +1677,7 @@ fn mpc_qp(
     hessian[10][4] = hessian[4][10];
     hessian[4][11] = 546.0 * g_p[3][4] + 28.0 * g_v[3][4];
     hessian[11][4] = hessian[4][11];
-    hessian[4][12] = (-0.3827) + 546.0 * g_p[4][4] + 28.0 * g_v[4][4];
+    hessian[4][12] = -0.3827 + 546.0 * g_p[4][4] + 28.0 * g_v[4][4];
     hessian[12][4] = hessian[4][12];
     hessian[4][13] = 546.0 * g_p[4][5] + 28.0 * g_v[4][5];
     hessian[13][4] = hessian[4][13];
@@ -1695,7 +1695,7 @@ fn mpc_qp(
     hessian[11][5] = hessian[5][11];
     hessian[5][12] = 546.0 * g_p[4][5] + 28.0 * g_v[4][5];
     hessian[12][5] = hessian[5][12];
-    hessian[5][13] = (-0.3827) + 546.0 * g_p[5][5] + 28.0 * g_v[5][5];
+    hessian[5][13] = -0.3827 + 546.0 * g_p[5][5] + 28.0 * g_v[5][5];
     hessian[13][5] = hessian[5][13];
     hessian[5][14] = 546.0 * g_p[5][6] + 28.0 * g_v[5][6];
     hessian[14][5] = hessian[5][14];
@@ -1713,7 +1713,7 @@ fn mpc_qp(
     hessian[12][6] = hessian[6][12];
     hessian[6][13] = 546.0 * g_p[5][6] + 28.0 * g_v[5][6];
     hessian[13][6] = hessian[6][13];
-    hessian[6][14] = (-0.3827) + 546.0 * g_p[6][6] + 28.0 * g_v[6][6];
+    hessian[6][14] = -0.3827 + 546.0 * g_p[6][6] + 28.0 * g_v[6][6];
     hessian[14][6] = hessian[6][14];
     hessian[6][15] = 546.0 * g_p[6][7] + 28.0 * g_v[6][7];
     hessian[15][6] = hessian[6][15];
@@ -1731,7 +1731,7 @@ fn mpc_qp(
     hessian[13][7] = hessian[7][13];
     hessian[7][14] = 546.0 * g_p[6][7] + 28.0 * g_v[6][7];
     hessian[14][7] = hessian[7][14];
-    hessian[7][15] = (-0.3827) + 546.0 * g_p[7][7] + 28.0 * g_v[7][7];
+    hessian[7][15] = -0.3827 + 546.0 * g_p[7][7] + 28.0 * g_v[7][7];
     hessian[15][7] = hessian[7][15];
     hessian[8][8] = 0.3828148 + 1596.0 * g_p[0][0] + 140.0 * g_v[0][0];
     hessian[8][9] = 1596.0 * g_p[0][1] + 140.0 * g_v[0][1];

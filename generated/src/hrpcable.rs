@@ -225,8 +225,8 @@ fn cable_vectors(
         -0.2492 * r[2][0] + 0.2021 * r[2][1] + 0.1291 * r[2][2],
     ];
     let cable_0 = [
-        (-4.1948) - pose[0] - arm_0[0],
-        (-1.7756) - pose[1] - arm_0[1],
+        -4.1948 - pose[0] - arm_0[0],
+        -1.7756 - pose[1] - arm_0[1],
         3.0136 - pose[2] - arm_0[2],
     ];
     let arm_1 = [
@@ -235,8 +235,8 @@ fn cable_vectors(
         -0.2483 * r[2][0] + 0.2021 * r[2][1] - 0.2112 * r[2][2],
     ];
     let cable_1 = [
-        (-3.8532) - pose[0] - arm_1[0],
-        (-1.3288) - pose[1] - arm_1[1],
+        -3.8532 - pose[0] - arm_1[0],
+        -1.3288 - pose[1] - arm_1[1],
         0.2429 - pose[2] - arm_1[2],
     ];
     let arm_2 = [
@@ -245,7 +245,7 @@ fn cable_vectors(
         -0.2488 * r[2][0] - 0.2021 * r[2][1] - 0.2876 * r[2][2],
     ];
     let cable_2 = [
-        (-3.7834) - pose[0] - arm_2[0],
+        -3.7834 - pose[0] - arm_2[0],
         1.3632 - pose[1] - arm_2[1],
         0.2441 - pose[2] - arm_2[2],
     ];
@@ -255,7 +255,7 @@ fn cable_vectors(
         -0.1909 * r[2][0] - 0.2743 * r[2][1] + 0.223 * r[2][2],
     ];
     let cable_3 = [
-        (-4.0968) - pose[0] - arm_3[0],
+        -4.0968 - pose[0] - arm_3[0],
         1.8087 - pose[1] - arm_3[1],
         3.0151 - pose[2] - arm_3[2],
     ];
@@ -286,7 +286,7 @@ fn cable_vectors(
     ];
     let cable_6 = [
         3.7722 - pose[0] - arm_6[0],
-        (-1.34) - pose[1] - arm_6[1],
+        -1.34 - pose[1] - arm_6[1],
         0.2488 - pose[2] - arm_6[2],
     ];
     let arm_7 = [
@@ -296,7 +296,7 @@ fn cable_vectors(
     ];
     let cable_7 = [
         4.0825 - pose[0] - arm_7[0],
-        (-1.7894) - pose[1] - arm_7[1],
+        -1.7894 - pose[1] - arm_7[1],
         3.019 - pose[2] - arm_7[2],
     ];
     (
@@ -647,7 +647,7 @@ fn accelerations(
     let free = [
         0.0,
         0.0,
-        (-9.81),
+        -9.81,
         -(inverse[0][0] * gyro[0] + inverse[0][1] * gyro[1] + inverse[0][2] * gyro[2]),
         -(inverse[1][0] * gyro[0] + inverse[1][1] * gyro[1] + inverse[1][2] * gyro[2]),
         -(inverse[2][0] * gyro[0] + inverse[2][1] * gyro[1] + inverse[2][2] * gyro[2]),
@@ -1534,7 +1534,7 @@ fn mpc_qp(
     hessian[6][7] = 91.0 * g_p[6][7] + 6.0 * g_v[6][7];
     hessian[7][6] = hessian[6][7];
     hessian[7][7] = 0.6001 + 91.0 * g_p[7][7] + 6.0 * g_v[7][7];
-    hessian[0][8] = (-0.3) + 70.0 * g_p[0][0] + 5.0 * g_v[0][0];
+    hessian[0][8] = -0.3 + 70.0 * g_p[0][0] + 5.0 * g_v[0][0];
     hessian[8][0] = hessian[0][8];
     hessian[0][9] = 70.0 * g_p[0][1] + 5.0 * g_v[0][1];
     hessian[9][0] = hessian[0][9];
@@ -1552,7 +1552,7 @@ fn mpc_qp(
     hessian[15][0] = hessian[0][15];
     hessian[1][8] = 70.0 * g_p[0][1] + 5.0 * g_v[0][1];
     hessian[8][1] = hessian[1][8];
-    hessian[1][9] = (-0.3) + 70.0 * g_p[1][1] + 5.0 * g_v[1][1];
+    hessian[1][9] = -0.3 + 70.0 * g_p[1][1] + 5.0 * g_v[1][1];
     hessian[9][1] = hessian[1][9];
     hessian[1][10] = 70.0 * g_p[1][2] + 5.0 * g_v[1][2];
     hessian[10][1] = hessian[1][10];
@@ -1570,7 +1570,7 @@ fn mpc_qp(
     hessian[8][2] = hessian[2][8];
     hessian[2][9] = 70.0 * g_p[1][2] + 5.0 * g_v[1][2];
     hessian[9][2] = hessian[2][9];
-    hessian[2][10] = (-0.3) + 70.0 * g_p[2][2] + 5.0 * g_v[2][2];
+    hessian[2][10] = -0.3 + 70.0 * g_p[2][2] + 5.0 * g_v[2][2];
     hessian[10][2] = hessian[2][10];
     hessian[2][11] = 70.0 * g_p[2][3] + 5.0 * g_v[2][3];
     hessian[11][2] = hessian[2][11];
@@ -1588,7 +1588,7 @@ fn mpc_qp(
     hessian[9][3] = hessian[3][9];
     hessian[3][10] = 70.0 * g_p[2][3] + 5.0 * g_v[2][3];
     hessian[10][3] = hessian[3][10];
-    hessian[3][11] = (-0.3) + 70.0 * g_p[3][3] + 5.0 * g_v[3][3];
+    hessian[3][11] = -0.3 + 70.0 * g_p[3][3] + 5.0 * g_v[3][3];
     hessian[11][3] = hessian[3][11];
     hessian[3][12] = 70.0 * g_p[3][4] + 5.0 * g_v[3][4];
     hessian[12][3] = hessian[3][12];
@@ -1606,7 +1606,7 @@ fn mpc_qp(
     hessian[10][4] = hessian[4][10];
     hessian[4][11] = 70.0 * g_p[3][4] + 5.0 * g_v[3][4];
     hessian[11][4] = hessian[4][11];
-    hessian[4][12] = (-0.3) + 70.0 * g_p[4][4] + 5.0 * g_v[4][4];
+    hessian[4][12] = -0.3 + 70.0 * g_p[4][4] + 5.0 * g_v[4][4];
     hessian[12][4] = hessian[4][12];
     hessian[4][13] = 70.0 * g_p[4][5] + 5.0 * g_v[4][5];
     hessian[13][4] = hessian[4][13];
@@ -1624,7 +1624,7 @@ fn mpc_qp(
     hessian[11][5] = hessian[5][11];
     hessian[5][12] = 70.0 * g_p[4][5] + 5.0 * g_v[4][5];
     hessian[12][5] = hessian[5][12];
-    hessian[5][13] = (-0.3) + 70.0 * g_p[5][5] + 5.0 * g_v[5][5];
+    hessian[5][13] = -0.3 + 70.0 * g_p[5][5] + 5.0 * g_v[5][5];
     hessian[13][5] = hessian[5][13];
     hessian[5][14] = 70.0 * g_p[5][6] + 5.0 * g_v[5][6];
     hessian[14][5] = hessian[5][14];
@@ -1642,7 +1642,7 @@ fn mpc_qp(
     hessian[12][6] = hessian[6][12];
     hessian[6][13] = 70.0 * g_p[5][6] + 5.0 * g_v[5][6];
     hessian[13][6] = hessian[6][13];
-    hessian[6][14] = (-0.3) + 70.0 * g_p[6][6] + 5.0 * g_v[6][6];
+    hessian[6][14] = -0.3 + 70.0 * g_p[6][6] + 5.0 * g_v[6][6];
     hessian[14][6] = hessian[6][14];
     hessian[6][15] = 70.0 * g_p[6][7] + 5.0 * g_v[6][7];
     hessian[15][6] = hessian[6][15];
@@ -1660,7 +1660,7 @@ fn mpc_qp(
     hessian[13][7] = hessian[7][13];
     hessian[7][14] = 70.0 * g_p[6][7] + 5.0 * g_v[6][7];
     hessian[14][7] = hessian[7][14];
-    hessian[7][15] = (-0.3) + 70.0 * g_p[7][7] + 5.0 * g_v[7][7];
+    hessian[7][15] = -0.3 + 70.0 * g_p[7][7] + 5.0 * g_v[7][7];
     hessian[15][7] = hessian[7][15];
     hessian[0][16] = 105.0 * g_p[0][0] + 10.0 * g_v[0][0];
     hessian[16][0] = hessian[0][16];
@@ -1854,7 +1854,7 @@ fn mpc_qp(
     hessian[14][15] = 55.0 * g_p[6][7] + 5.0 * g_v[6][7];
     hessian[15][14] = hessian[14][15];
     hessian[15][15] = 0.6001 + 55.0 * g_p[7][7] + 5.0 * g_v[7][7];
-    hessian[8][16] = (-0.3) + 85.0 * g_p[0][0] + 10.0 * g_v[0][0];
+    hessian[8][16] = -0.3 + 85.0 * g_p[0][0] + 10.0 * g_v[0][0];
     hessian[16][8] = hessian[8][16];
     hessian[8][17] = 85.0 * g_p[0][1] + 10.0 * g_v[0][1];
     hessian[17][8] = hessian[8][17];
@@ -1872,7 +1872,7 @@ fn mpc_qp(
     hessian[23][8] = hessian[8][23];
     hessian[9][16] = 85.0 * g_p[0][1] + 10.0 * g_v[0][1];
     hessian[16][9] = hessian[9][16];
-    hessian[9][17] = (-0.3) + 85.0 * g_p[1][1] + 10.0 * g_v[1][1];
+    hessian[9][17] = -0.3 + 85.0 * g_p[1][1] + 10.0 * g_v[1][1];
     hessian[17][9] = hessian[9][17];
     hessian[9][18] = 85.0 * g_p[1][2] + 10.0 * g_v[1][2];
     hessian[18][9] = hessian[9][18];
@@ -1890,7 +1890,7 @@ fn mpc_qp(
     hessian[16][10] = hessian[10][16];
     hessian[10][17] = 85.0 * g_p[1][2] + 10.0 * g_v[1][2];
     hessian[17][10] = hessian[10][17];
-    hessian[10][18] = (-0.3) + 85.0 * g_p[2][2] + 10.0 * g_v[2][2];
+    hessian[10][18] = -0.3 + 85.0 * g_p[2][2] + 10.0 * g_v[2][2];
     hessian[18][10] = hessian[10][18];
     hessian[10][19] = 85.0 * g_p[2][3] + 10.0 * g_v[2][3];
     hessian[19][10] = hessian[10][19];
@@ -1908,7 +1908,7 @@ fn mpc_qp(
     hessian[17][11] = hessian[11][17];
     hessian[11][18] = 85.0 * g_p[2][3] + 10.0 * g_v[2][3];
     hessian[18][11] = hessian[11][18];
-    hessian[11][19] = (-0.3) + 85.0 * g_p[3][3] + 10.0 * g_v[3][3];
+    hessian[11][19] = -0.3 + 85.0 * g_p[3][3] + 10.0 * g_v[3][3];
     hessian[19][11] = hessian[11][19];
     hessian[11][20] = 85.0 * g_p[3][4] + 10.0 * g_v[3][4];
     hessian[20][11] = hessian[11][20];
@@ -1926,7 +1926,7 @@ fn mpc_qp(
     hessian[18][12] = hessian[12][18];
     hessian[12][19] = 85.0 * g_p[3][4] + 10.0 * g_v[3][4];
     hessian[19][12] = hessian[12][19];
-    hessian[12][20] = (-0.3) + 85.0 * g_p[4][4] + 10.0 * g_v[4][4];
+    hessian[12][20] = -0.3 + 85.0 * g_p[4][4] + 10.0 * g_v[4][4];
     hessian[20][12] = hessian[12][20];
     hessian[12][21] = 85.0 * g_p[4][5] + 10.0 * g_v[4][5];
     hessian[21][12] = hessian[12][21];
@@ -1944,7 +1944,7 @@ fn mpc_qp(
     hessian[19][13] = hessian[13][19];
     hessian[13][20] = 85.0 * g_p[4][5] + 10.0 * g_v[4][5];
     hessian[20][13] = hessian[13][20];
-    hessian[13][21] = (-0.3) + 85.0 * g_p[5][5] + 10.0 * g_v[5][5];
+    hessian[13][21] = -0.3 + 85.0 * g_p[5][5] + 10.0 * g_v[5][5];
     hessian[21][13] = hessian[13][21];
     hessian[13][22] = 85.0 * g_p[5][6] + 10.0 * g_v[5][6];
     hessian[22][13] = hessian[13][22];
@@ -1962,7 +1962,7 @@ fn mpc_qp(
     hessian[20][14] = hessian[14][20];
     hessian[14][21] = 85.0 * g_p[5][6] + 10.0 * g_v[5][6];
     hessian[21][14] = hessian[14][21];
-    hessian[14][22] = (-0.3) + 85.0 * g_p[6][6] + 10.0 * g_v[6][6];
+    hessian[14][22] = -0.3 + 85.0 * g_p[6][6] + 10.0 * g_v[6][6];
     hessian[22][14] = hessian[14][22];
     hessian[14][23] = 85.0 * g_p[6][7] + 10.0 * g_v[6][7];
     hessian[23][14] = hessian[14][23];
@@ -1980,7 +1980,7 @@ fn mpc_qp(
     hessian[21][15] = hessian[15][21];
     hessian[15][22] = 85.0 * g_p[6][7] + 10.0 * g_v[6][7];
     hessian[22][15] = hessian[15][22];
-    hessian[15][23] = (-0.3) + 85.0 * g_p[7][7] + 10.0 * g_v[7][7];
+    hessian[15][23] = -0.3 + 85.0 * g_p[7][7] + 10.0 * g_v[7][7];
     hessian[23][15] = hessian[15][23];
     hessian[16][16] = 0.3001 + 146.0 * g_p[0][0] + 30.0 * g_v[0][0];
     hessian[16][17] = 146.0 * g_p[0][1] + 30.0 * g_v[0][1];

@@ -161,13 +161,13 @@ pub struct StepOutput {
 fn cable_vectors(pose: &[f64; DOF]) -> ([[f64; 2]; CABLES], [[f64; 2]; CABLES]) {
     let (s, c) = (libm::sin(pose[2]), libm::cos(pose[2]));
     let arm_0 = [-0.15 * c - 0.15 * s, -0.15 * s + 0.15 * c];
-    let cable_0 = [(-2.0) - pose[0] - arm_0[0], (-1.5) - pose[1] - arm_0[1]];
+    let cable_0 = [-2.0 - pose[0] - arm_0[0], -1.5 - pose[1] - arm_0[1]];
     let arm_1 = [0.15 * c - 0.15 * s, 0.15 * s + 0.15 * c];
-    let cable_1 = [2.0 - pose[0] - arm_1[0], (-1.5) - pose[1] - arm_1[1]];
+    let cable_1 = [2.0 - pose[0] - arm_1[0], -1.5 - pose[1] - arm_1[1]];
     let arm_2 = [0.15 * c + 0.15 * s, 0.15 * s - 0.15 * c];
     let cable_2 = [2.0 - pose[0] - arm_2[0], 1.5 - pose[1] - arm_2[1]];
     let arm_3 = [-0.15 * c + 0.15 * s, -0.15 * s - 0.15 * c];
-    let cable_3 = [(-2.0) - pose[0] - arm_3[0], 1.5 - pose[1] - arm_3[1]];
+    let cable_3 = [-2.0 - pose[0] - arm_3[0], 1.5 - pose[1] - arm_3[1]];
     ([cable_0, cable_1, cable_2, cable_3], [arm_0, arm_1, arm_2, arm_3])
 }
 
@@ -272,7 +272,7 @@ fn accelerations(
     per_tension[0][3] = w[0][3] * 0.2;
     per_tension[1][3] = w[1][3] * 0.2;
     per_tension[2][3] = w[2][3] * 13.333333333333334;
-    Some((per_tension, [0.0, (-9.81), 0.0]))
+    Some((per_tension, [0.0, -9.81, 0.0]))
 }
 
 /// The MPC's QP at one state, and what ẋ_MPC needs. The controller
@@ -575,7 +575,7 @@ fn mpc_qp(
     hessian[2][3] = 91.0 * g_p[2][3] + 6.0 * g_v[2][3];
     hessian[3][2] = hessian[2][3];
     hessian[3][3] = 0.60009 + 91.0 * g_p[3][3] + 6.0 * g_v[3][3];
-    hessian[0][4] = (-0.3) + 70.0 * g_p[0][0] + 5.0 * g_v[0][0];
+    hessian[0][4] = -0.3 + 70.0 * g_p[0][0] + 5.0 * g_v[0][0];
     hessian[4][0] = hessian[0][4];
     hessian[0][5] = 70.0 * g_p[0][1] + 5.0 * g_v[0][1];
     hessian[5][0] = hessian[0][5];
@@ -585,7 +585,7 @@ fn mpc_qp(
     hessian[7][0] = hessian[0][7];
     hessian[1][4] = 70.0 * g_p[0][1] + 5.0 * g_v[0][1];
     hessian[4][1] = hessian[1][4];
-    hessian[1][5] = (-0.3) + 70.0 * g_p[1][1] + 5.0 * g_v[1][1];
+    hessian[1][5] = -0.3 + 70.0 * g_p[1][1] + 5.0 * g_v[1][1];
     hessian[5][1] = hessian[1][5];
     hessian[1][6] = 70.0 * g_p[1][2] + 5.0 * g_v[1][2];
     hessian[6][1] = hessian[1][6];
@@ -595,7 +595,7 @@ fn mpc_qp(
     hessian[4][2] = hessian[2][4];
     hessian[2][5] = 70.0 * g_p[1][2] + 5.0 * g_v[1][2];
     hessian[5][2] = hessian[2][5];
-    hessian[2][6] = (-0.3) + 70.0 * g_p[2][2] + 5.0 * g_v[2][2];
+    hessian[2][6] = -0.3 + 70.0 * g_p[2][2] + 5.0 * g_v[2][2];
     hessian[6][2] = hessian[2][6];
     hessian[2][7] = 70.0 * g_p[2][3] + 5.0 * g_v[2][3];
     hessian[7][2] = hessian[2][7];
@@ -605,7 +605,7 @@ fn mpc_qp(
     hessian[5][3] = hessian[3][5];
     hessian[3][6] = 70.0 * g_p[2][3] + 5.0 * g_v[2][3];
     hessian[6][3] = hessian[3][6];
-    hessian[3][7] = (-0.3) + 70.0 * g_p[3][3] + 5.0 * g_v[3][3];
+    hessian[3][7] = -0.3 + 70.0 * g_p[3][3] + 5.0 * g_v[3][3];
     hessian[7][3] = hessian[3][7];
     hessian[0][8] = 105.0 * g_p[0][0] + 10.0 * g_v[0][0];
     hessian[8][0] = hessian[0][8];
@@ -655,7 +655,7 @@ fn mpc_qp(
     hessian[6][7] = 55.0 * g_p[2][3] + 5.0 * g_v[2][3];
     hessian[7][6] = hessian[6][7];
     hessian[7][7] = 0.60009 + 55.0 * g_p[3][3] + 5.0 * g_v[3][3];
-    hessian[4][8] = (-0.3) + 85.0 * g_p[0][0] + 10.0 * g_v[0][0];
+    hessian[4][8] = -0.3 + 85.0 * g_p[0][0] + 10.0 * g_v[0][0];
     hessian[8][4] = hessian[4][8];
     hessian[4][9] = 85.0 * g_p[0][1] + 10.0 * g_v[0][1];
     hessian[9][4] = hessian[4][9];
@@ -665,7 +665,7 @@ fn mpc_qp(
     hessian[11][4] = hessian[4][11];
     hessian[5][8] = 85.0 * g_p[0][1] + 10.0 * g_v[0][1];
     hessian[8][5] = hessian[5][8];
-    hessian[5][9] = (-0.3) + 85.0 * g_p[1][1] + 10.0 * g_v[1][1];
+    hessian[5][9] = -0.3 + 85.0 * g_p[1][1] + 10.0 * g_v[1][1];
     hessian[9][5] = hessian[5][9];
     hessian[5][10] = 85.0 * g_p[1][2] + 10.0 * g_v[1][2];
     hessian[10][5] = hessian[5][10];
@@ -675,7 +675,7 @@ fn mpc_qp(
     hessian[8][6] = hessian[6][8];
     hessian[6][9] = 85.0 * g_p[1][2] + 10.0 * g_v[1][2];
     hessian[9][6] = hessian[6][9];
-    hessian[6][10] = (-0.3) + 85.0 * g_p[2][2] + 10.0 * g_v[2][2];
+    hessian[6][10] = -0.3 + 85.0 * g_p[2][2] + 10.0 * g_v[2][2];
     hessian[10][6] = hessian[6][10];
     hessian[6][11] = 85.0 * g_p[2][3] + 10.0 * g_v[2][3];
     hessian[11][6] = hessian[6][11];
@@ -685,7 +685,7 @@ fn mpc_qp(
     hessian[9][7] = hessian[7][9];
     hessian[7][10] = 85.0 * g_p[2][3] + 10.0 * g_v[2][3];
     hessian[10][7] = hessian[7][10];
-    hessian[7][11] = (-0.3) + 85.0 * g_p[3][3] + 10.0 * g_v[3][3];
+    hessian[7][11] = -0.3 + 85.0 * g_p[3][3] + 10.0 * g_v[3][3];
     hessian[11][7] = hessian[7][11];
     hessian[8][8] = 0.30008999999999997 + 146.0 * g_p[0][0] + 30.0 * g_v[0][0];
     hessian[8][9] = 146.0 * g_p[0][1] + 30.0 * g_v[0][1];

@@ -201,7 +201,7 @@ fn cable_vectors(
         -0.2415 * r[2][0] - 0.0647 * r[2][1] + 0.15 * r[2][2],
     ];
     let cable_1 = [
-        (-2.1213) - pose[0] - arm_1[0],
+        -2.1213 - pose[0] - arm_1[0],
         1.7678 - pose[1] - arm_1[1],
         3.0 - pose[2] - arm_1[2],
     ];
@@ -211,8 +211,8 @@ fn cable_vectors(
         0.0647 * r[2][0] - 0.2415 * r[2][1] + 0.15 * r[2][2],
     ];
     let cable_2 = [
-        (-2.1213) - pose[0] - arm_2[0],
-        (-1.7678) - pose[1] - arm_2[1],
+        -2.1213 - pose[0] - arm_2[0],
+        -1.7678 - pose[1] - arm_2[1],
         3.0 - pose[2] - arm_2[2],
     ];
     let arm_3 = [
@@ -222,7 +222,7 @@ fn cable_vectors(
     ];
     let cable_3 = [
         2.1213 - pose[0] - arm_3[0],
-        (-1.7678) - pose[1] - arm_3[1],
+        -1.7678 - pose[1] - arm_3[1],
         3.0 - pose[2] - arm_3[2],
     ];
     let arm_4 = [
@@ -241,8 +241,8 @@ fn cable_vectors(
         -0.2165 * r[2][0] + 0.125 * r[2][1] - 0.15 * r[2][2],
     ];
     let cable_5 = [
-        (-2.5981) - pose[0] - arm_5[0],
-        (-1.25) - pose[1] - arm_5[1],
+        -2.5981 - pose[0] - arm_5[0],
+        -1.25 - pose[1] - arm_5[1],
         0.2 - pose[2] - arm_5[2],
     ];
     let arm_6 = [
@@ -252,7 +252,7 @@ fn cable_vectors(
     ];
     let cable_6 = [
         2.5981 - pose[0] - arm_6[0],
-        (-1.25) - pose[1] - arm_6[1],
+        -1.25 - pose[1] - arm_6[1],
         0.2 - pose[2] - arm_6[2],
     ];
     (
@@ -568,7 +568,7 @@ fn accelerations(
     let free = [
         0.0,
         0.0,
-        (-9.81),
+        -9.81,
         -(inverse[0][0] * gyro[0] + inverse[0][1] * gyro[1] + inverse[0][2] * gyro[2]),
         -(inverse[1][0] * gyro[0] + inverse[1][1] * gyro[1] + inverse[1][2] * gyro[2]),
         -(inverse[2][0] * gyro[0] + inverse[2][1] * gyro[1] + inverse[2][2] * gyro[2]),
@@ -1319,7 +1319,7 @@ fn mpc_qp(
     hessian[5][6] = 91.0 * g_p[5][6] + 6.0 * g_v[5][6];
     hessian[6][5] = hessian[5][6];
     hessian[6][6] = 0.66669999 + 91.0 * g_p[6][6] + 6.0 * g_v[6][6];
-    hessian[0][7] = (-0.3333) + 70.0 * g_p[0][0] + 5.0 * g_v[0][0];
+    hessian[0][7] = -0.3333 + 70.0 * g_p[0][0] + 5.0 * g_v[0][0];
     hessian[7][0] = hessian[0][7];
     hessian[0][8] = 70.0 * g_p[0][1] + 5.0 * g_v[0][1];
     hessian[8][0] = hessian[0][8];
@@ -1335,7 +1335,7 @@ fn mpc_qp(
     hessian[13][0] = hessian[0][13];
     hessian[1][7] = 70.0 * g_p[0][1] + 5.0 * g_v[0][1];
     hessian[7][1] = hessian[1][7];
-    hessian[1][8] = (-0.3333) + 70.0 * g_p[1][1] + 5.0 * g_v[1][1];
+    hessian[1][8] = -0.3333 + 70.0 * g_p[1][1] + 5.0 * g_v[1][1];
     hessian[8][1] = hessian[1][8];
     hessian[1][9] = 70.0 * g_p[1][2] + 5.0 * g_v[1][2];
     hessian[9][1] = hessian[1][9];
@@ -1351,7 +1351,7 @@ fn mpc_qp(
     hessian[7][2] = hessian[2][7];
     hessian[2][8] = 70.0 * g_p[1][2] + 5.0 * g_v[1][2];
     hessian[8][2] = hessian[2][8];
-    hessian[2][9] = (-0.3333) + 70.0 * g_p[2][2] + 5.0 * g_v[2][2];
+    hessian[2][9] = -0.3333 + 70.0 * g_p[2][2] + 5.0 * g_v[2][2];
     hessian[9][2] = hessian[2][9];
     hessian[2][10] = 70.0 * g_p[2][3] + 5.0 * g_v[2][3];
     hessian[10][2] = hessian[2][10];
@@ -1367,7 +1367,7 @@ fn mpc_qp(
     hessian[8][3] = hessian[3][8];
     hessian[3][9] = 70.0 * g_p[2][3] + 5.0 * g_v[2][3];
     hessian[9][3] = hessian[3][9];
-    hessian[3][10] = (-0.3333) + 70.0 * g_p[3][3] + 5.0 * g_v[3][3];
+    hessian[3][10] = -0.3333 + 70.0 * g_p[3][3] + 5.0 * g_v[3][3];
     hessian[10][3] = hessian[3][10];
     hessian[3][11] = 70.0 * g_p[3][4] + 5.0 * g_v[3][4];
     hessian[11][3] = hessian[3][11];
@@ -1383,7 +1383,7 @@ fn mpc_qp(
     hessian[9][4] = hessian[4][9];
     hessian[4][10] = 70.0 * g_p[3][4] + 5.0 * g_v[3][4];
     hessian[10][4] = hessian[4][10];
-    hessian[4][11] = (-0.3333) + 70.0 * g_p[4][4] + 5.0 * g_v[4][4];
+    hessian[4][11] = -0.3333 + 70.0 * g_p[4][4] + 5.0 * g_v[4][4];
     hessian[11][4] = hessian[4][11];
     hessian[4][12] = 70.0 * g_p[4][5] + 5.0 * g_v[4][5];
     hessian[12][4] = hessian[4][12];
@@ -1399,7 +1399,7 @@ fn mpc_qp(
     hessian[10][5] = hessian[5][10];
     hessian[5][11] = 70.0 * g_p[4][5] + 5.0 * g_v[4][5];
     hessian[11][5] = hessian[5][11];
-    hessian[5][12] = (-0.3333) + 70.0 * g_p[5][5] + 5.0 * g_v[5][5];
+    hessian[5][12] = -0.3333 + 70.0 * g_p[5][5] + 5.0 * g_v[5][5];
     hessian[12][5] = hessian[5][12];
     hessian[5][13] = 70.0 * g_p[5][6] + 5.0 * g_v[5][6];
     hessian[13][5] = hessian[5][13];
@@ -1415,7 +1415,7 @@ fn mpc_qp(
     hessian[11][6] = hessian[6][11];
     hessian[6][12] = 70.0 * g_p[5][6] + 5.0 * g_v[5][6];
     hessian[12][6] = hessian[6][12];
-    hessian[6][13] = (-0.3333) + 70.0 * g_p[6][6] + 5.0 * g_v[6][6];
+    hessian[6][13] = -0.3333 + 70.0 * g_p[6][6] + 5.0 * g_v[6][6];
     hessian[13][6] = hessian[6][13];
     hessian[0][14] = 105.0 * g_p[0][0] + 10.0 * g_v[0][0];
     hessian[14][0] = hessian[0][14];
@@ -1564,7 +1564,7 @@ fn mpc_qp(
     hessian[12][13] = 55.0 * g_p[5][6] + 5.0 * g_v[5][6];
     hessian[13][12] = hessian[12][13];
     hessian[13][13] = 0.66669999 + 55.0 * g_p[6][6] + 5.0 * g_v[6][6];
-    hessian[7][14] = (-0.3333) + 85.0 * g_p[0][0] + 10.0 * g_v[0][0];
+    hessian[7][14] = -0.3333 + 85.0 * g_p[0][0] + 10.0 * g_v[0][0];
     hessian[14][7] = hessian[7][14];
     hessian[7][15] = 85.0 * g_p[0][1] + 10.0 * g_v[0][1];
     hessian[15][7] = hessian[7][15];
@@ -1580,7 +1580,7 @@ fn mpc_qp(
     hessian[20][7] = hessian[7][20];
     hessian[8][14] = 85.0 * g_p[0][1] + 10.0 * g_v[0][1];
     hessian[14][8] = hessian[8][14];
-    hessian[8][15] = (-0.3333) + 85.0 * g_p[1][1] + 10.0 * g_v[1][1];
+    hessian[8][15] = -0.3333 + 85.0 * g_p[1][1] + 10.0 * g_v[1][1];
     hessian[15][8] = hessian[8][15];
     hessian[8][16] = 85.0 * g_p[1][2] + 10.0 * g_v[1][2];
     hessian[16][8] = hessian[8][16];
@@ -1596,7 +1596,7 @@ fn mpc_qp(
     hessian[14][9] = hessian[9][14];
     hessian[9][15] = 85.0 * g_p[1][2] + 10.0 * g_v[1][2];
     hessian[15][9] = hessian[9][15];
-    hessian[9][16] = (-0.3333) + 85.0 * g_p[2][2] + 10.0 * g_v[2][2];
+    hessian[9][16] = -0.3333 + 85.0 * g_p[2][2] + 10.0 * g_v[2][2];
     hessian[16][9] = hessian[9][16];
     hessian[9][17] = 85.0 * g_p[2][3] + 10.0 * g_v[2][3];
     hessian[17][9] = hessian[9][17];
@@ -1612,7 +1612,7 @@ fn mpc_qp(
     hessian[15][10] = hessian[10][15];
     hessian[10][16] = 85.0 * g_p[2][3] + 10.0 * g_v[2][3];
     hessian[16][10] = hessian[10][16];
-    hessian[10][17] = (-0.3333) + 85.0 * g_p[3][3] + 10.0 * g_v[3][3];
+    hessian[10][17] = -0.3333 + 85.0 * g_p[3][3] + 10.0 * g_v[3][3];
     hessian[17][10] = hessian[10][17];
     hessian[10][18] = 85.0 * g_p[3][4] + 10.0 * g_v[3][4];
     hessian[18][10] = hessian[10][18];
@@ -1628,7 +1628,7 @@ fn mpc_qp(
     hessian[16][11] = hessian[11][16];
     hessian[11][17] = 85.0 * g_p[3][4] + 10.0 * g_v[3][4];
     hessian[17][11] = hessian[11][17];
-    hessian[11][18] = (-0.3333) + 85.0 * g_p[4][4] + 10.0 * g_v[4][4];
+    hessian[11][18] = -0.3333 + 85.0 * g_p[4][4] + 10.0 * g_v[4][4];
     hessian[18][11] = hessian[11][18];
     hessian[11][19] = 85.0 * g_p[4][5] + 10.0 * g_v[4][5];
     hessian[19][11] = hessian[11][19];
@@ -1644,7 +1644,7 @@ fn mpc_qp(
     hessian[17][12] = hessian[12][17];
     hessian[12][18] = 85.0 * g_p[4][5] + 10.0 * g_v[4][5];
     hessian[18][12] = hessian[12][18];
-    hessian[12][19] = (-0.3333) + 85.0 * g_p[5][5] + 10.0 * g_v[5][5];
+    hessian[12][19] = -0.3333 + 85.0 * g_p[5][5] + 10.0 * g_v[5][5];
     hessian[19][12] = hessian[12][19];
     hessian[12][20] = 85.0 * g_p[5][6] + 10.0 * g_v[5][6];
     hessian[20][12] = hessian[12][20];
@@ -1660,7 +1660,7 @@ fn mpc_qp(
     hessian[18][13] = hessian[13][18];
     hessian[13][19] = 85.0 * g_p[5][6] + 10.0 * g_v[5][6];
     hessian[19][13] = hessian[13][19];
-    hessian[13][20] = (-0.3333) + 85.0 * g_p[6][6] + 10.0 * g_v[6][6];
+    hessian[13][20] = -0.3333 + 85.0 * g_p[6][6] + 10.0 * g_v[6][6];
     hessian[20][13] = hessian[13][20];
     hessian[14][14] = 0.33339999 + 146.0 * g_p[0][0] + 30.0 * g_v[0][0];
     hessian[14][15] = 146.0 * g_p[0][1] + 30.0 * g_v[0][1];

@@ -6,7 +6,7 @@
 //! written with I⁻¹ as a literal. Otherwise M is formed and factorised (an
 //! unrolled Cholesky of the n × n matrix).
 
-use super::tokens::{combo, f, u};
+use super::tokens::{combo, f, f_alone, u};
 use super::Ctx;
 use nalgebra::Matrix3;
 use proc_macro2::TokenStream;
@@ -62,7 +62,7 @@ fn spatial_centred(ctx: &Ctx) -> TokenStream {
     let inverse = rotate_literal(&r.inertia.try_inverse().unwrap_or_else(Matrix3::zeros));
     let inv_mass = f(1.0 / r.mass);
     let g = r.gravity;
-    let (g0, g1, g2) = (f(g[0]), f(g[1]), f(g[2]));
+    let (g0, g1, g2) = (f_alone(g[0]), f_alone(g[1]), f_alone(g[2]));
     let columns = (0..ctx.m).map(|i| {
         let i = u(i);
         quote! {
@@ -262,7 +262,7 @@ fn planar_centred(ctx: &Ctx) -> TokenStream {
     let r = ctx.robot;
     let inv_mass = f(1.0 / r.mass);
     let inv_izz = f(1.0 / r.inertia[(2, 2)]);
-    let (g0, g1) = (f(r.gravity[0]), f(r.gravity[1]));
+    let (g0, g1) = (f_alone(r.gravity[0]), f_alone(r.gravity[1]));
     let columns = (0..ctx.m).map(|i| {
         let i = u(i);
         quote! {

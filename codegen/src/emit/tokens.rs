@@ -72,7 +72,15 @@ pub fn array(values: &[f64]) -> TokenStream {
 /// `constant + Σ coef_k · expr_k`, written as a reader would: terms with a zero
 /// coefficient left out, unit coefficients dropped, negative ones subtracted.
 pub fn combo(constant: f64, terms: Vec<(f64, TokenStream)>) -> TokenStream {
-    let mut out: Option<TokenStream> = (constant != 0.0).then(|| f(constant));
+    if terms.iter().all(|(coef, _)| *coef == 0.0) {
+        return if constant == 0.0 {
+            quote!(0.0)
+        } else {
+            f(constant)
+        };
+    }
+    // Leading a sum, a negative constant needs no parentheses: `-0.3 + x` is (-0.3) + x.
+    let mut out: Option<TokenStream> = (constant != 0.0).then(|| f_alone(constant));
     for (coef, expr) in terms {
         if coef == 0.0 {
             continue;

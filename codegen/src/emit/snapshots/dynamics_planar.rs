@@ -23,5 +23,5 @@ fn accelerations(
     per_tension[0][3] = w[0][3] * 0.2;
     per_tension[1][3] = w[1][3] * 0.2;
     per_tension[2][3] = w[2][3] * 13.333333333333334;
-    Some((per_tension, [0.0, (-9.81), 0.0]))
+    Some((per_tension, [0.0, -9.81, 0.0]))
 }

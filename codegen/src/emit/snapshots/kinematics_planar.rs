@@ -6,13 +6,13 @@
 fn cable_vectors(pose: &[f64; DOF]) -> ([[f64; 2]; CABLES], [[f64; 2]; CABLES]) {
     let (s, c) = (libm::sin(pose[2]), libm::cos(pose[2]));
     let arm_0 = [-0.15 * c - 0.15 * s, -0.15 * s + 0.15 * c];
-    let cable_0 = [(-2.0) - pose[0] - arm_0[0], (-1.5) - pose[1] - arm_0[1]];
+    let cable_0 = [-2.0 - pose[0] - arm_0[0], -1.5 - pose[1] - arm_0[1]];
     let arm_1 = [0.15 * c - 0.15 * s, 0.15 * s + 0.15 * c];
-    let cable_1 = [2.0 - pose[0] - arm_1[0], (-1.5) - pose[1] - arm_1[1]];
+    let cable_1 = [2.0 - pose[0] - arm_1[0], -1.5 - pose[1] - arm_1[1]];
     let arm_2 = [0.15 * c + 0.15 * s, 0.15 * s - 0.15 * c];
     let cable_2 = [2.0 - pose[0] - arm_2[0], 1.5 - pose[1] - arm_2[1]];
     let arm_3 = [-0.15 * c + 0.15 * s, -0.15 * s - 0.15 * c];
-    let cable_3 = [(-2.0) - pose[0] - arm_3[0], 1.5 - pose[1] - arm_3[1]];
+    let cable_3 = [-2.0 - pose[0] - arm_3[0], 1.5 - pose[1] - arm_3[1]];
     ([cable_0, cable_1, cable_2, cable_3], [arm_0, arm_1, arm_2, arm_3])
 }
 

@@ -36,7 +36,7 @@ fn cable_vectors(
         -0.2415 * r[2][0] - 0.0647 * r[2][1] + 0.15 * r[2][2],
     ];
     let cable_1 = [
-        (-2.1213) - pose[0] - arm_1[0],
+        -2.1213 - pose[0] - arm_1[0],
         1.7678 - pose[1] - arm_1[1],
         3.0 - pose[2] - arm_1[2],
     ];
@@ -46,8 +46,8 @@ fn cable_vectors(
         0.0647 * r[2][0] - 0.2415 * r[2][1] + 0.15 * r[2][2],
     ];
     let cable_2 = [
-        (-2.1213) - pose[0] - arm_2[0],
-        (-1.7678) - pose[1] - arm_2[1],
+        -2.1213 - pose[0] - arm_2[0],
+        -1.7678 - pose[1] - arm_2[1],
         3.0 - pose[2] - arm_2[2],
     ];
     let arm_3 = [
@@ -57,7 +57,7 @@ fn cable_vectors(
     ];
     let cable_3 = [
         2.1213 - pose[0] - arm_3[0],
-        (-1.7678) - pose[1] - arm_3[1],
+        -1.7678 - pose[1] - arm_3[1],
         3.0 - pose[2] - arm_3[2],
     ];
     let arm_4 = [
@@ -76,8 +76,8 @@ fn cable_vectors(
         -0.2165 * r[2][0] + 0.125 * r[2][1] - 0.15 * r[2][2],
     ];
     let cable_5 = [
-        (-2.5981) - pose[0] - arm_5[0],
-        (-1.25) - pose[1] - arm_5[1],
+        -2.5981 - pose[0] - arm_5[0],
+        -1.25 - pose[1] - arm_5[1],
         0.2 - pose[2] - arm_5[2],
     ];
     let arm_6 = [
@@ -87,7 +87,7 @@ fn cable_vectors(
     ];
     let cable_6 = [
         2.5981 - pose[0] - arm_6[0],
-        (-1.25) - pose[1] - arm_6[1],
+        -1.25 - pose[1] - arm_6[1],
         0.2 - pose[2] - arm_6[2],
     ];
     (
