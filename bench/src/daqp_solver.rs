@@ -133,6 +133,30 @@ pub fn time(
             iterations = iterations.max(it.max(0) as usize);
         }
     }
+    let (key, label, note) = describe(start, primal_tol, failures);
+    Ok(Contender {
+        key,
+        label,
+        timings: t,
+        accuracy_n: Some(worst),
+        iterations_max: Some(iterations),
+        paired_ratio: Some(median(&mut ratios)),
+        paired_min_ratio: Some(median(
+            &mut fastest
+                .iter()
+                .map(|&(d, g)| d as f64 / g.max(1) as f64)
+                .collect::<Vec<_>>(),
+        )),
+        note,
+    })
+}
+
+/// The contender's key, label and note for a start and tolerance.
+fn describe(
+    start: Start,
+    primal_tol: f64,
+    failures: usize,
+) -> (&'static str, &'static str, String) {
     let (key, label, how) = match (start, primal_tol > 0.0) {
         (Start::Warm, false) => (DAQP_KEYS[0], "DAQP warm", "from the recorded warm start"),
         (Start::Cold, false) => (DAQP_KEYS[1], "DAQP cold", "from nothing active"),
@@ -148,28 +172,15 @@ pub fn time(
     } else {
         "default settings (primal_tol 1e-6)".into()
     };
-    Ok(Contender {
-        key,
-        label,
-        timings: t,
-        accuracy_n: Some(worst),
-        iterations_max: Some(iterations),
-        paired_ratio: Some(median(&mut ratios)),
-        paired_min_ratio: Some(median(
-            &mut fastest
-                .iter()
-                .map(|&(d, g)| d as f64 / g.max(1) as f64)
-                .collect::<Vec<_>>(),
-        )),
-        note: format!(
-            "dual active set (C, -O3), {how}, {tol}, H's factor and inverse per QP{}",
-            if failures > 0 {
-                format!("; {failures} solves not optimal")
-            } else {
-                String::new()
-            }
-        ),
-    })
+    let note = format!(
+        "dual active set (C, -O3), {how}, {tol}, H's factor and inverse per QP{}",
+        if failures > 0 {
+            format!("; {failures} solves not optimal")
+        } else {
+            String::new()
+        }
+    );
+    (key, label, note)
 }
 
 /// The generated solver on recorded QP `k`, ns.

@@ -366,95 +366,10 @@ fn report_gives_the_microcontroller_costs_of_a_new_robot() {
     assert_eq!(code, 0, "{err}");
     let v: Value = serde_json::from_str(&out).expect("one JSON object");
     assert_eq!(v["robot"], "kntu_planar");
-    let embedded_target = Command::new("rustc")
-        .args([
-            "--print",
-            "target-libdir",
-            "--target",
-            "thumbv7em-none-eabihf",
-        ])
-        .output()
-        .ok()
-        .and_then(|o| std::fs::read_dir(String::from_utf8_lossy(&o.stdout).trim()).ok())
-        .is_some_and(|mut d| {
-            d.any(|e| e.is_ok_and(|e| e.file_name().to_string_lossy().starts_with("libcore-")))
-        });
-    if embedded_target {
+    if has_embedded_target() {
         let m = &v["machine_code"];
-        let text = m["text_bytes"].as_u64().unwrap();
-        let step_text = m["text_step_bytes"].as_u64().unwrap();
-        assert!((8 * 1024..2 * 1024 * 1024).contains(&text), "{m}");
-        assert!(step_text > 0 && step_text <= text, "{m}");
-        for which in ["stack_step", "stack_cycle"] {
-            let bytes = m[which]["bytes"]
-                .as_u64()
-                .unwrap_or_else(|| panic!("{which} not bounded: {m}"));
-            assert!((256..256 * 1024).contains(&bytes), "{m}");
-            // The deepest path starts at the entry and its frames add up.
-            let path = m[which]["path"].as_array().unwrap();
-            let sum: u64 = path.iter().map(|p| p[1].as_u64().unwrap()).sum();
-            assert_eq!(sum, bytes, "{m}");
-        }
-        // The cycle runs the step, so it is at least as deep.
-        assert!(
-            m["stack_cycle"]["bytes"].as_u64() >= m["stack_step"]["bytes"].as_u64(),
-            "{m}"
-        );
-        assert!(m["panicking"].as_array().unwrap().is_empty(), "{m}");
-        assert!(
-            m["drive_loop_bytes"].as_u64() > m["controller_bytes"].as_u64(),
-            "{m}"
-        );
-        // The kept bytes are what the linker keeps: link the probe with
-        // rust-lld --gc-sections from the same entries and compare.
-        let sysroot = Command::new("rustc")
-            .args(["--print", "sysroot"])
-            .output()
-            .unwrap();
-        let sysroot = String::from_utf8_lossy(&sysroot.stdout).trim().to_string();
-        let host = Command::new("rustc")
-            .args(["--print", "host-tuple"])
-            .output()
-            .unwrap();
-        let lld = format!(
-            "{sysroot}/lib/rustlib/{}/bin/rust-lld",
-            String::from_utf8_lossy(&host.stdout).trim()
-        );
-        let archive = format!(
-            "{scratch}/kntu_planar/target/thumbv7em-none-eabihf/release/libcdpr_report_probe.a"
-        );
-        let elf = format!("{scratch}/kntu_planar/linked.elf");
-        let linked = Command::new(&lld)
-            .args([
-                "-flavor",
-                "gnu",
-                "--gc-sections",
-                "--entry=cdpr_report_step",
-            ])
-            .args(["-u", "cdpr_report_cycle", "-u", "cdpr_report_calibrate"])
-            .args(["-u", "cdpr_report_set_tension_limits", &archive, "-o", &elf])
-            .output()
-            .expect("rust-lld runs");
-        assert!(
-            linked.status.success(),
-            "{}",
-            String::from_utf8_lossy(&linked.stderr)
-        );
-        let bytes = std::fs::read(&elf).unwrap();
-        let file = object::File::parse(&*bytes).unwrap();
-        use object::{Object, ObjectSection};
-        let size = |name: &str| file.section_by_name(name).map_or(0, |s| s.size());
-        // The linker adds only alignment padding between sections.
-        let linked = size(".text");
-        assert!(
-            linked >= text && linked - text <= text / 200,
-            "linked {linked}: {m}"
-        );
-        let read_only = m["read_only_bytes"].as_u64().unwrap();
-        assert!(
-            (read_only..=read_only + 64).contains(&size(".rodata")),
-            "{m}"
-        );
+        check_machine_code(m);
+        check_linked_sizes(scratch, m);
     } else {
         assert!(
             err.contains("rustup target add thumbv7em-none-eabihf"),
@@ -471,4 +386,104 @@ fn report_gives_the_microcontroller_costs_of_a_new_robot() {
     // Every scenario and every fault case is replayed.
     assert_eq!(counts["step"]["runs"], 4, "{counts}");
     assert_eq!(counts["cycle"]["runs"], 11, "{counts}");
+}
+
+/// Whether rustup has the Cortex-M standard library here.
+fn has_embedded_target() -> bool {
+    Command::new("rustc")
+        .args([
+            "--print",
+            "target-libdir",
+            "--target",
+            "thumbv7em-none-eabihf",
+        ])
+        .output()
+        .ok()
+        .and_then(|o| std::fs::read_dir(String::from_utf8_lossy(&o.stdout).trim()).ok())
+        .is_some_and(|mut d| {
+            d.any(|e| e.is_ok_and(|e| e.file_name().to_string_lossy().starts_with("libcore-")))
+        })
+}
+
+/// The embedded build's sizes, stack bounds (their paths add up), state and
+/// (no) panics, as `cdpr report --json` gives them.
+fn check_machine_code(m: &Value) {
+    let text = m["text_bytes"].as_u64().unwrap();
+    let step_text = m["text_step_bytes"].as_u64().unwrap();
+    assert!((8 * 1024..2 * 1024 * 1024).contains(&text), "{m}");
+    assert!(step_text > 0 && step_text <= text, "{m}");
+    for which in ["stack_step", "stack_cycle"] {
+        let bytes = m[which]["bytes"]
+            .as_u64()
+            .unwrap_or_else(|| panic!("{which} not bounded: {m}"));
+        assert!((256..256 * 1024).contains(&bytes), "{m}");
+        // The deepest path starts at the entry and its frames add up.
+        let path = m[which]["path"].as_array().unwrap();
+        let sum: u64 = path.iter().map(|p| p[1].as_u64().unwrap()).sum();
+        assert_eq!(sum, bytes, "{m}");
+    }
+    // The cycle runs the step, so it is at least as deep.
+    assert!(
+        m["stack_cycle"]["bytes"].as_u64() >= m["stack_step"]["bytes"].as_u64(),
+        "{m}"
+    );
+    assert!(m["panicking"].as_array().unwrap().is_empty(), "{m}");
+    assert!(
+        m["drive_loop_bytes"].as_u64() > m["controller_bytes"].as_u64(),
+        "{m}"
+    );
+}
+
+/// The kept bytes are what the linker keeps: the probe linked with rust-lld
+/// --gc-sections from the same entries has the sizes the report gives.
+fn check_linked_sizes(scratch: &str, m: &Value) {
+    let text = m["text_bytes"].as_u64().unwrap();
+    let sysroot = Command::new("rustc")
+        .args(["--print", "sysroot"])
+        .output()
+        .unwrap();
+    let sysroot = String::from_utf8_lossy(&sysroot.stdout).trim().to_string();
+    let host = Command::new("rustc")
+        .args(["--print", "host-tuple"])
+        .output()
+        .unwrap();
+    let lld = format!(
+        "{sysroot}/lib/rustlib/{}/bin/rust-lld",
+        String::from_utf8_lossy(&host.stdout).trim()
+    );
+    let archive = format!(
+        "{scratch}/kntu_planar/target/thumbv7em-none-eabihf/release/libcdpr_report_probe.a"
+    );
+    let elf = format!("{scratch}/kntu_planar/linked.elf");
+    let linked = Command::new(&lld)
+        .args([
+            "-flavor",
+            "gnu",
+            "--gc-sections",
+            "--entry=cdpr_report_step",
+        ])
+        .args(["-u", "cdpr_report_cycle", "-u", "cdpr_report_calibrate"])
+        .args(["-u", "cdpr_report_set_tension_limits", &archive, "-o", &elf])
+        .output()
+        .expect("rust-lld runs");
+    assert!(
+        linked.status.success(),
+        "{}",
+        String::from_utf8_lossy(&linked.stderr)
+    );
+    let bytes = std::fs::read(&elf).unwrap();
+    let file = object::File::parse(&*bytes).unwrap();
+    use object::{Object, ObjectSection};
+    let size = |name: &str| file.section_by_name(name).map_or(0, |s| s.size());
+    // The linker adds only alignment padding between sections.
+    let linked = size(".text");
+    assert!(
+        linked >= text && linked - text <= text / 200,
+        "linked {linked}: {m}"
+    );
+    let read_only = m["read_only_bytes"].as_u64().unwrap();
+    assert!(
+        (read_only..=read_only + 64).contains(&size(".rodata")),
+        "{m}"
+    );
 }

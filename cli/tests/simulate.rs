@@ -68,7 +68,14 @@ fn simulate_reports_its_metrics_as_json() {
         "reference and generated differ in closed loop by {gap}"
     );
 
-    // Plots, and the errors a user meets.
+    plots_and_user_errors(&dir, &trajectory);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `simulate`'s plots, and the errors a user meets: an unknown scenario,
+/// limits the generated controller refuses, a trajectory of the wrong size.
+fn plots_and_user_errors(dir: &std::path::Path, trajectory: &std::path::Path) {
+    let traj = trajectory.to_str().unwrap();
     let plots = dir.join("plots");
     let (code, _, err) = cdpr(&[
         "simulate",
@@ -105,14 +112,13 @@ fn simulate_reports_its_metrics_as_json() {
         ),
         "{err}"
     );
-    std::fs::write(&trajectory, "start: [0, 0, 1.2]\nsegments: []\n").unwrap();
+    std::fs::write(trajectory, "start: [0, 0, 1.2]\nsegments: []\n").unwrap();
     let (code, _, err) = cdpr(&["simulate", "robots/hrpcable.yaml", "--trajectory", traj]);
     assert_eq!(code, 1);
     assert!(
         err.contains("short.yaml:1:8: error: `start` has 3 values, the robot has n = 6"),
         "{err}"
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// The reduced-limit experiment runs on the generated controller, its
@@ -173,28 +179,12 @@ fn simulate_without_a_scenario_runs_the_papers_experiments() {
         16,
         "four experiments, MPC and baseline, exact and realistic plants: {out}"
     );
-    fn on<'a>(runs: &'a [Value], plant: &str, scenario: &str, role: &str) -> &'a Value {
-        runs.iter()
-            .find(|r| r["scenario"] == scenario && r["role"] == role && r["plant"] == plant)
-            .unwrap_or_else(|| panic!("no {plant} {scenario}/{role}"))
-    }
     let find = |scenario: &str, role: &str| on(runs, "exact", scenario, role);
     // Whatever the plant, the commands keep the controller's limits.
     for r in runs {
         assert_eq!(r["tension_limit_violations"], 0, "{r}");
     }
-    // The realistic plant is stated beside the results, with its model error.
-    let plants = v["plants"].as_array().unwrap();
-    assert_eq!(plants.len(), 2);
-    let realistic = plants[1]["description"].as_str().unwrap();
-    assert!(
-        realistic.contains("delay") && realistic.contains("EA") && realistic.contains("mass"),
-        "{realistic}"
-    );
-    for s in ["pick-and-place", "payload"] {
-        let r = on(runs, "realistic", s, "MPC");
-        assert!(r["steps"].as_u64().unwrap() > 0, "{r}");
-    }
+    check_realistic_plant(&v, runs);
     let te = |r: &Value| r["max_translation_error_m"].as_f64().unwrap();
     let oe = |r: &Value| r["max_orientation_error_deg"].as_f64().unwrap();
     // The paper's figures on the plant the description declares (its 12 ms
@@ -204,19 +194,6 @@ fn simulate_without_a_scenario_runs_the_papers_experiments() {
     // already given, answers the unmodelled load a period late).
     assert!(te(find("pick-and-place", "MPC")) < 0.0045 && oe(find("pick-and-place", "MPC")) < 0.3);
     assert!(te(find("payload", "MPC")) < 0.008 && oe(find("payload", "MPC")) < 0.14);
-    // On the realistic plant: the error the controller's own estimate sees
-    // (what the paper measured, without an external sensor) within the
-    // paper's figure, the true one a few millimetres more (the calibration
-    // error no encoder sees), and the baseline clearly behind.
-    let est = |r: &Value| r["max_estimated_translation_error_m"].as_f64().unwrap();
-    let real = |s: &str, role: &str| on(runs, "realistic", s, role);
-    assert!(est(real("pick-and-place", "MPC")) < 0.0045 && oe(real("pick-and-place", "MPC")) < 0.3);
-    assert!(te(real("pick-and-place", "MPC")) < 0.008);
-    assert!(te(real("payload", "MPC")) < 0.007 && oe(real("payload", "MPC")) < 0.14);
-    for s in ["pick-and-place", "payload"] {
-        assert!(te(real(s, "MPC")) * 3.0 < te(real(s, "baseline")), "{s}");
-        assert_eq!(real(s, "MPC")["fault_steps"], 0, "{s}");
-    }
     assert!(
         find("pick-and-place-reduced", "MPC")["commanded_tension_max_n"]
             .as_f64()
@@ -469,4 +446,43 @@ fn the_plant_step_follows_the_stiffest_mode() {
         v["max_translation_error_m"].as_f64().unwrap() < 0.005,
         "{v}"
     );
+}
+
+/// The run of experiments `runs` on `plant` for `scenario` and `role`.
+fn on<'a>(runs: &'a [Value], plant: &str, scenario: &str, role: &str) -> &'a Value {
+    runs.iter()
+        .find(|r| r["scenario"] == scenario && r["role"] == role && r["plant"] == plant)
+        .unwrap_or_else(|| panic!("no {plant} {scenario}/{role}"))
+}
+
+/// The realistic plant's experiments: the plant stated beside the results,
+/// and the MPC within the paper's figures by its own estimate.
+fn check_realistic_plant(v: &Value, runs: &[Value]) {
+    // The realistic plant is stated beside the results, with its model error.
+    let plants = v["plants"].as_array().unwrap();
+    assert_eq!(plants.len(), 2);
+    let realistic = plants[1]["description"].as_str().unwrap();
+    assert!(
+        realistic.contains("delay") && realistic.contains("EA") && realistic.contains("mass"),
+        "{realistic}"
+    );
+    for s in ["pick-and-place", "payload"] {
+        let r = on(runs, "realistic", s, "MPC");
+        assert!(r["steps"].as_u64().unwrap() > 0, "{r}");
+    }
+    let te = |r: &Value| r["max_translation_error_m"].as_f64().unwrap();
+    let oe = |r: &Value| r["max_orientation_error_deg"].as_f64().unwrap();
+    // On the realistic plant: the error the controller's own estimate sees
+    // (what the paper measured, without an external sensor) within the
+    // paper's figure, the true one a few millimetres more (the calibration
+    // error no encoder sees), and the baseline clearly behind.
+    let est = |r: &Value| r["max_estimated_translation_error_m"].as_f64().unwrap();
+    let real = |s: &str, role: &str| on(runs, "realistic", s, role);
+    assert!(est(real("pick-and-place", "MPC")) < 0.0045 && oe(real("pick-and-place", "MPC")) < 0.3);
+    assert!(te(real("pick-and-place", "MPC")) < 0.008);
+    assert!(te(real("payload", "MPC")) < 0.007 && oe(real("payload", "MPC")) < 0.14);
+    for s in ["pick-and-place", "payload"] {
+        assert!(te(real(s, "MPC")) * 3.0 < te(real(s, "baseline")), "{s}");
+        assert_eq!(real(s, "MPC")["fault_steps"], 0, "{s}");
+    }
 }

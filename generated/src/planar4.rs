@@ -835,27 +835,7 @@ impl FreeFactor {
         floor: f64,
     ) -> Result<(), u32> {
         self.forward_valid = false;
-        let mut count = 0;
-        for (i, &f_i) in free.iter().enumerate() {
-            if f_i {
-                if let Some(slot) = self.order.get_mut(count) {
-                    *slot = i;
-                }
-                count += 1;
-            }
-        }
-        // Gather the lower triangle of H_FF (entry by entry: a row copy would be a memcpy call per row).
-        let order = self.order;
-        for (k, row) in self.l.iter_mut().enumerate().take(count) {
-            let Some(h_i) = hessian.get(order[k]) else {
-                continue;
-            };
-            for (slot, &o) in row.iter_mut().zip(order.iter()).take(k + 1) {
-                *slot = h_i.get(o).copied().unwrap_or(0.0);
-            }
-        }
-        self.count = count;
-        self.free = *free;
+        let count = self.gather(hessian, free);
         // Right-looking, four columns per pass over the trailing block (a quarter of the passes over it, each entry loaded and stored once per pass); every entry still takes its terms in column order, as the row-by-row factorisation sums them.
         let mut cols = [[0.0; QP_SIZE]; 4];
         let mut j = 0;
@@ -951,6 +931,38 @@ impl FreeFactor {
             j += width;
         }
         Ok(())
+    }
+
+    /// The free variables in index order (`order`, `count`, `free`) and the
+    /// lower triangle of H_FF in `l`; returns the count.
+    #[inline(always)]
+    fn gather(
+        &mut self,
+        hessian: &[[f64; QP_SIZE]; QP_SIZE],
+        free: &[bool; QP_SIZE],
+    ) -> usize {
+        let mut count = 0;
+        for (i, &f_i) in free.iter().enumerate() {
+            if f_i {
+                if let Some(slot) = self.order.get_mut(count) {
+                    *slot = i;
+                }
+                count += 1;
+            }
+        }
+        // Entry by entry: a row copy would be a memcpy call per row.
+        let order = self.order;
+        for (k, row) in self.l.iter_mut().enumerate().take(count) {
+            let Some(h_i) = hessian.get(order[k]) else {
+                continue;
+            };
+            for (slot, &o) in row.iter_mut().zip(order.iter()).take(k + 1) {
+                *slot = h_i.get(o).copied().unwrap_or(0.0);
+            }
+        }
+        self.count = count;
+        self.free = *free;
+        count
     }
 
     /// Column j of the factor from its updated entries: the pivot's

@@ -100,16 +100,8 @@ pub fn tension_distribution(
                 -(w_free_pinv.transpose() * &target)
             };
             let gradient = &tau + w.transpose() * nu;
-            let worst = (0..m)
-                .filter_map(|i| match fixed[i] {
-                    Some(false) => Some((gradient[i], i)),
-                    Some(true) => Some((-gradient[i], i)),
-                    None => None,
-                })
-                .filter(|&(mu, i)| mu < -1e-9 * upper.abs().max(1.0) && !pinned[i])
-                .min_by(|a, b| a.0.total_cmp(&b.0));
-            match worst {
-                Some((_, i)) => {
+            match worst_wrong_signed_bound(&gradient, &fixed, &pinned, upper) {
+                Some(i) => {
                     fixed[i] = None;
                     released = Some(i);
                 }
@@ -117,23 +109,7 @@ pub fn tension_distribution(
             }
             continue;
         }
-        // The longest step that stays inside the box; the bound that stops it joins B.
-        let mut alpha = 1.0;
-        let mut blocking = None;
-        for (k, &i) in free.iter().enumerate() {
-            let (p, t) = (step[k], tau[i]);
-            let limit = if p < 0.0 {
-                (lower - t) / p
-            } else if p > 0.0 {
-                (upper - t) / p
-            } else {
-                f64::INFINITY
-            };
-            if limit < alpha {
-                alpha = limit.max(0.0);
-                blocking = Some((i, p > 0.0));
-            }
-        }
+        let (alpha, blocking) = longest_step_in_box(&free, &step, &tau, lower, upper);
         for (k, &i) in free.iter().enumerate() {
             tau[i] = (tau[i] + alpha * step[k]).clamp(lower, upper);
         }
@@ -149,6 +125,56 @@ pub fn tension_distribution(
     // The balance is what matters to a caller: check it.
     let residual = (w * &tau - wrench).amax();
     (residual <= 1e-6 * upper.max(1.0)).then_some(tau)
+}
+
+/// The fixed bound (not pinned) whose multiplier μ (the gradient at a lower
+/// bound, minus it at an upper one) is the most negative below −1e-9·|τ_max|, if any.
+fn worst_wrong_signed_bound(
+    gradient: &DVector<f64>,
+    fixed: &[Option<bool>],
+    pinned: &[bool],
+    upper: f64,
+) -> Option<usize> {
+    fixed
+        .iter()
+        .enumerate()
+        .filter_map(|(i, f)| match f {
+            Some(false) => Some((gradient[i], i)),
+            Some(true) => Some((-gradient[i], i)),
+            None => None,
+        })
+        .filter(|&(mu, i)| mu < -1e-9 * upper.abs().max(1.0) && !pinned[i])
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, i)| i)
+}
+
+/// The longest step α ≤ 1 along `step` (over the free tensions) that stays
+/// inside [lower, upper], and the bound that stops it (its index, whether
+/// upper), which joins B.
+fn longest_step_in_box(
+    free: &[usize],
+    step: &DVector<f64>,
+    tau: &DVector<f64>,
+    lower: f64,
+    upper: f64,
+) -> (f64, Option<(usize, bool)>) {
+    let mut alpha = 1.0;
+    let mut blocking = None;
+    for (k, &i) in free.iter().enumerate() {
+        let (p, t) = (step[k], tau[i]);
+        let limit = if p < 0.0 {
+            (lower - t) / p
+        } else if p > 0.0 {
+            (upper - t) / p
+        } else {
+            f64::INFINITY
+        };
+        if limit < alpha {
+            alpha = limit.max(0.0);
+            blocking = Some((i, p > 0.0));
+        }
+    }
+    (alpha, blocking)
 }
 
 /// A margin within this fraction of the tension range from zero counts as

@@ -18,6 +18,17 @@ fn main() {
         .nth(1)
         .unwrap_or("robots/hrpcable.yaml".into());
     let robot = cdpr_description::check_file(&path).unwrap().robot;
+    let sized = sizing(&robot);
+    let which: Vec<String> = std::env::args().skip(2).collect();
+    for (label, hardware, error) in cases(&robot) {
+        if which.is_empty() || which.iter().any(|w| w == label) {
+            run_case(&robot, &sized, label, hardware, &error);
+        }
+    }
+}
+
+/// Each effect alone, the model errors alone, then everything.
+fn cases(robot: &cdpr_reference::robot::Robot) -> Vec<(&'static str, Hardware, ModelError)> {
     let typical = Hardware::typical();
     // Every case starts from the plant the description declares (its delay
     // and load-pin filter, which the controller compensates).
@@ -28,7 +39,7 @@ fn main() {
         h
     };
     let typical_error = ModelError::typical();
-    let cases: Vec<(&str, Hardware, ModelError)> = vec![
+    let cases: Vec<(&'static str, Hardware, ModelError)> = vec![
         ("exact", declared.clone(), ModelError::NONE),
         (
             "no delay",
@@ -111,38 +122,42 @@ fn main() {
         ),
         ("all", typical.clone(), typical_error.clone()),
     ];
-    let sized = sizing(&robot);
-    let which: Vec<String> = std::env::args().skip(2).collect();
-    for (label, hardware, error) in cases {
-        if !which.is_empty() && !which.iter().any(|w| w == label) {
-            continue;
-        }
-        let setup = realistic_plant(&robot, &PlantParams::nominal(&robot), hardware, &error);
-        let params = integration::with_integration_step(
-            &setup.robot,
-            setup.params.clone(),
-            None,
-            robot.mpc.dt / 1e4,
-        )
-        .unwrap();
-        for name in ["pick-and-place", "payload", "pick-and-place-reduced"] {
-            let sc = scenario_sized(&robot, name, &sized);
-            let limits = match sc.tension_max {
-                Some(m) => robot.with_tension_limits(robot.tension_min, m),
-                None => robot.clone(),
+    cases
+}
+
+/// One case's experiments with the reference MPC and the baseline, a line each.
+fn run_case(
+    robot: &cdpr_reference::robot::Robot,
+    sized: &cdpr_simulator::scenarios::Sizing,
+    label: &str,
+    hardware: Hardware,
+    error: &ModelError,
+) {
+    let setup = realistic_plant(robot, &PlantParams::nominal(robot), hardware, error);
+    let params = integration::with_integration_step(
+        &setup.robot,
+        setup.params.clone(),
+        None,
+        robot.mpc.dt / 1e4,
+    )
+    .unwrap();
+    for name in ["pick-and-place", "payload", "pick-and-place-reduced"] {
+        let sc = scenario_sized(robot, name, sized);
+        let limits = match sc.tension_max {
+            Some(m) => robot.with_tension_limits(robot.tension_min, m),
+            None => robot.clone(),
+        };
+        for ctl in ["mpc", "baseline"] {
+            let mut c: Box<dyn LoopController> = if ctl == "mpc" {
+                Box::new(Controller::new(limits.clone()))
+            } else {
+                Box::new(Baseline::new(limits.clone()))
             };
-            for ctl in ["mpc", "baseline"] {
-                let mut c: Box<dyn LoopController> = if ctl == "mpc" {
-                    Box::new(Controller::new(limits.clone()))
-                } else {
-                    Box::new(Baseline::new(limits.clone()))
-                };
-                let mut plant = Plant::at_home(&setup.robot, params.clone());
-                let samples = run(c.as_mut(), &limits, &mut plant, &sc.trajectory);
-                let s = summarize(&samples, &limits);
-                println!("{label:<12} {name:<24} {ctl:<9} TE {:8.2} mm  OE {:7.3}°  viol {:4} faults {:4} qpmax {:3} plant τ [{:6.1},{:6.1}] div {:?}",
-                    s.max_translation_error_m * 1e3, s.max_orientation_error_deg, s.tension_limit_violations, s.fault_steps, s.qp_iterations_max, s.plant_tension_min_n, s.plant_tension_max_n, plant.diverged().map(|d| d.0));
-            }
+            let mut plant = Plant::at_home(&setup.robot, params.clone());
+            let samples = run(c.as_mut(), &limits, &mut plant, &sc.trajectory);
+            let s = summarize(&samples, &limits);
+            println!("{label:<12} {name:<24} {ctl:<9} TE {:8.2} mm  OE {:7.3}°  viol {:4} faults {:4} qpmax {:3} plant τ [{:6.1},{:6.1}] div {:?}",
+                s.max_translation_error_m * 1e3, s.max_orientation_error_deg, s.tension_limit_violations, s.fault_steps, s.qp_iterations_max, s.plant_tension_min_n, s.plant_tension_max_n, plant.diverged().map(|d| d.0));
         }
     }
 }

@@ -270,6 +270,27 @@ fn compare(
     coverage.max_iterations = coverage.max_iterations.max(ours.qp_iterations);
 }
 
+/// The warm start, the previous set-points and the last pose of `inputs`
+/// (those it sets) given to both controllers.
+fn set_up_alike<G: GeneratedController>(
+    reference_controller: &mut Controller,
+    generated: &mut G,
+    inputs: &Inputs,
+) {
+    if let Some(previous) = &inputs.previous {
+        reference_controller.set_previous_setpoints(previous.clone());
+        generated.set_previous_setpoints(previous);
+    }
+    if let Some(active_set) = &inputs.active_set {
+        reference_controller.set_active_set(active_set.clone());
+        generated.set_active_set(active_set);
+    }
+    if let Some(pose) = &inputs.last_pose {
+        reference_controller.set_last_pose(pose.clone());
+        generated.set_last_pose(pose);
+    }
+}
+
 /// 10,000 random cases, the first step of each from fresh controllers set up
 /// alike, and for one case in four a second step that carries the integral
 /// of the tension loop, the warm start and z over.
@@ -292,18 +313,7 @@ fn equivalence<G: GeneratedController>(file: &str) {
         let mut reference_controller = Controller::new(robot.clone());
         let mut generated = G::new();
         let inputs = random_inputs(&robot, &probe, k, &mut rng);
-        if let Some(previous) = &inputs.previous {
-            reference_controller.set_previous_setpoints(previous.clone());
-            generated.set_previous_setpoints(previous);
-        }
-        if let Some(active_set) = &inputs.active_set {
-            reference_controller.set_active_set(active_set.clone());
-            generated.set_active_set(active_set);
-        }
-        if let Some(pose) = &inputs.last_pose {
-            reference_controller.set_last_pose(pose.clone());
-            generated.set_last_pose(pose);
-        }
+        set_up_alike(&mut reference_controller, &mut generated, &inputs);
         // One case in five runs with limits lowered at run time (some too low to hold).
         let mut limits = (robot.tension_min, robot.tension_max);
         if k % 5 == 2 {

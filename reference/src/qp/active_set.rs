@@ -62,14 +62,7 @@ pub fn solve(qp: &BoxQp, warm_start: Option<&[Bound]>, max_iterations: usize) ->
         Some(w) if w.len() == n => w.to_vec(),
         _ => vec![Bound::Free; n],
     };
-    let mut x = DVector::zeros(n);
-    for i in 0..n {
-        x[i] = match working[i] {
-            Bound::Lower => qp.lower[i],
-            Bound::Upper => qp.upper[i],
-            Bound::Free => qp.lower[i].max(0.0).min(qp.upper[i]),
-        };
-    }
+    let mut x = warm_start_point(qp, &working);
     let mut first = true;
     let mut iterations = 0;
     let status = loop {
@@ -86,76 +79,22 @@ pub fn solve(qp: &BoxQp, warm_start: Option<&[Bound]>, max_iterations: usize) ->
                 }
             }
         };
-        if first {
+        // The first subproblem's optimum is projected onto the box (every
+        // violated bound joins at once); later ones are stepped towards, up
+        // to the first bound in the way.
+        let joined = if first {
             first = false;
-            let mut clamped = false;
-            for (k, &i) in free.iter().enumerate() {
-                let t = target[k];
-                if t < qp.lower[i] {
-                    x[i] = qp.lower[i];
-                    working[i] = Bound::Lower;
-                    clamped = true;
-                } else if t > qp.upper[i] {
-                    x[i] = qp.upper[i];
-                    working[i] = Bound::Upper;
-                    clamped = true;
-                } else {
-                    x[i] = t;
-                }
-            }
-            if clamped {
-                continue;
-            }
+            project_onto_box(qp, &free, &target, &mut x, &mut working)
         } else {
-            let mut alpha = 1.0;
-            let mut blocking = None;
-            for (k, &i) in free.iter().enumerate() {
-                let p = target[k] - x[i];
-                if p < 0.0 && target[k] < qp.lower[i] {
-                    let a = (qp.lower[i] - x[i]) / p;
-                    if a < alpha {
-                        alpha = a;
-                        blocking = Some((i, Bound::Lower));
-                    }
-                } else if p > 0.0 && target[k] > qp.upper[i] {
-                    let a = (qp.upper[i] - x[i]) / p;
-                    if a < alpha {
-                        alpha = a;
-                        blocking = Some((i, Bound::Upper));
-                    }
-                }
-            }
-            for (k, &i) in free.iter().enumerate() {
-                x[i] += alpha * (target[k] - x[i]);
-                x[i] = x[i].clamp(qp.lower[i], qp.upper[i]);
-            }
-            if let Some((i, bound)) = blocking {
-                x[i] = if bound == Bound::Lower {
-                    qp.lower[i]
-                } else {
-                    qp.upper[i]
-                };
-                working[i] = bound;
-                continue;
-            }
+            step_until_blocked(qp, &free, &target, &mut x, &mut working)
+        };
+        if joined {
+            continue;
         }
         // U is the subproblem's optimum: check the multipliers of the working set.
-        let g = &qp.hessian * &x + &qp.gradient;
-        let tol = MULTIPLIER_TOLERANCE * qp.scale(&x);
-        let mut worst: Option<(usize, f64)> = None;
-        for i in 0..n {
-            let lambda = match working[i] {
-                Bound::Free => continue,
-                Bound::Lower => g[i],
-                Bound::Upper => -g[i],
-            };
-            if lambda < -tol && worst.is_none_or(|(_, w)| lambda < w) {
-                worst = Some((i, lambda));
-            }
-        }
-        match worst {
+        match most_negative_multiplier(qp, &x, &working) {
             None => break QpStatus::Optimal,
-            Some((i, _)) => working[i] = Bound::Free,
+            Some(i) => working[i] = Bound::Free,
         }
     };
     QpSolution {
@@ -164,6 +103,105 @@ pub fn solve(qp: &BoxQp, warm_start: Option<&[Bound]>, max_iterations: usize) ->
         iterations,
         status,
     }
+}
+
+/// The starting point of a working set: its bounds where it holds one, the
+/// projection of 0 onto the box elsewhere.
+fn warm_start_point(qp: &BoxQp, working: &[Bound]) -> DVector<f64> {
+    DVector::from_fn(qp.size(), |i, _| match working[i] {
+        Bound::Lower => qp.lower[i],
+        Bound::Upper => qp.upper[i],
+        Bound::Free => qp.lower[i].max(0.0).min(qp.upper[i]),
+    })
+}
+
+/// U_F := the projection of `target` onto the box; each variable it clamps
+/// joins the working set. Whether any did.
+fn project_onto_box(
+    qp: &BoxQp,
+    free: &[usize],
+    target: &DVector<f64>,
+    x: &mut DVector<f64>,
+    working: &mut [Bound],
+) -> bool {
+    let mut clamped = false;
+    for (k, &i) in free.iter().enumerate() {
+        let t = target[k];
+        if t < qp.lower[i] {
+            x[i] = qp.lower[i];
+            working[i] = Bound::Lower;
+            clamped = true;
+        } else if t > qp.upper[i] {
+            x[i] = qp.upper[i];
+            working[i] = Bound::Upper;
+            clamped = true;
+        } else {
+            x[i] = t;
+        }
+    }
+    clamped
+}
+
+/// U_F += α (target − U_F) with the largest α ≤ 1 that stays in the box; the
+/// bound that stopped the step (if α < 1) joins the working set. Whether one did.
+fn step_until_blocked(
+    qp: &BoxQp,
+    free: &[usize],
+    target: &DVector<f64>,
+    x: &mut DVector<f64>,
+    working: &mut [Bound],
+) -> bool {
+    let mut alpha = 1.0;
+    let mut blocking = None;
+    for (k, &i) in free.iter().enumerate() {
+        let p = target[k] - x[i];
+        if p < 0.0 && target[k] < qp.lower[i] {
+            let a = (qp.lower[i] - x[i]) / p;
+            if a < alpha {
+                alpha = a;
+                blocking = Some((i, Bound::Lower));
+            }
+        } else if p > 0.0 && target[k] > qp.upper[i] {
+            let a = (qp.upper[i] - x[i]) / p;
+            if a < alpha {
+                alpha = a;
+                blocking = Some((i, Bound::Upper));
+            }
+        }
+    }
+    for (k, &i) in free.iter().enumerate() {
+        x[i] += alpha * (target[k] - x[i]);
+        x[i] = x[i].clamp(qp.lower[i], qp.upper[i]);
+    }
+    let Some((i, bound)) = blocking else {
+        return false;
+    };
+    x[i] = if bound == Bound::Lower {
+        qp.lower[i]
+    } else {
+        qp.upper[i]
+    };
+    working[i] = bound;
+    true
+}
+
+/// The held variable whose multiplier (g_i at a lower bound, −g_i at an
+/// upper one, g = H U + d) is the most negative below −tol, if any.
+fn most_negative_multiplier(qp: &BoxQp, x: &DVector<f64>, working: &[Bound]) -> Option<usize> {
+    let g = &qp.hessian * x + &qp.gradient;
+    let tol = MULTIPLIER_TOLERANCE * qp.scale(x);
+    let mut worst: Option<(usize, f64)> = None;
+    for (i, bound) in working.iter().enumerate() {
+        let lambda = match bound {
+            Bound::Free => continue,
+            Bound::Lower => g[i],
+            Bound::Upper => -g[i],
+        };
+        if lambda < -tol && worst.is_none_or(|(_, w)| lambda < w) {
+            worst = Some((i, lambda));
+        }
+    }
+    worst.map(|(i, _)| i)
 }
 
 /// U*_F of eq. (12) for the free variables `free`, the others fixed at `x`.
