@@ -680,6 +680,20 @@ impl Prediction {
     };
 }
 
+/// Eq. (3) at the state the first set-point acts on: the pose rows of
+/// B and v (P = Δt T B_v, v_p = Δt T v_v), the velocity rows' v_v and
+/// Tν; B_v itself is written into the `Prediction`.
+struct DiscreteModel {
+    /// P = Δt T B_v.
+    p: [[f64; CABLES]; DOF],
+    /// v_p = Δt T v_v.
+    v_p: [f64; DOF],
+    /// v_v = Δt M⁻¹(g − Cẋ).
+    v_v: [f64; DOF],
+    /// Tν.
+    t_nu: [f64; DOF],
+}
+
 /// Eqs. 3-11: the discrete model at y = [pose; twist], the condensed
 /// prediction and H_c, d of the QP, in the block structure of A (see the
 /// generator's `emit::prediction`), written into `out` in place (the QP
@@ -697,12 +711,36 @@ fn mpc_qp(
     out: &mut Prediction,
 ) -> Option<()> {
     let Prediction { hessian, gradient, b_v, free_velocity } = out;
+    let model = discrete_model(pose, twist, per_tension, free_accel, b_v)?;
+    condensed_gradient(pose, twist, &model, b_v, reference, previous, gradient);
+    condensed_hessian(&model.p, b_v, hessian);
+    let v_v = &model.v_v;
+
+    // eq. (3): velocity rows of A y + v, for ẋ_MPC
+    free_velocity[0] = twist[0] + v_v[0];
+    free_velocity[1] = twist[1] + v_v[1];
+    free_velocity[2] = twist[2] + v_v[2];
+    free_velocity[3] = twist[3] + v_v[3];
+    free_velocity[4] = twist[4] + v_v[4];
+    free_velocity[5] = twist[5] + v_v[5];
+    Some(())
+}
+
+/// Eq. (3): the discrete model at the measured state (advanced over
+/// the declared delay, if any). None at a singular orientation.
+#[inline(always)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
+fn discrete_model(
+    pose: &[f64; DOF],
+    twist: &[f64; DOF],
+    per_tension: &[[f64; CABLES]; DOF],
+    free_accel: &[f64; DOF],
+    b_v: &mut [[f64; CABLES]; DOF],
+) -> Option<DiscreteModel> {
     let mut v_v = [0.0; DOF];
     let mut p = [[0.0; CABLES]; DOF];
     let mut v_p = [0.0; DOF];
     let mut t_nu = [0.0; DOF];
-    let mut g_p = [[0.0; CABLES]; CABLES];
-    let mut g_v = [[0.0; CABLES]; CABLES];
 
     // eq. (3): velocity rows of B and v, B_v = Δt M⁻¹W and v_v = Δt M⁻¹(g − Cẋ)
     let t_inv = angle_rate_inverse(pose)?;
@@ -817,6 +855,25 @@ fn mpc_qp(
         * (t_inv[2][0] * b_v[3][6] + t_inv[2][1] * b_v[4][6] + t_inv[2][2] * b_v[5][6]);
     v_p[5] = 0.01 * (t_inv[2][0] * v_v[3] + t_inv[2][1] * v_v[4] + t_inv[2][2] * v_v[5]);
     t_nu[5] = t_inv[2][0] * twist[3] + t_inv[2][1] * twist[4] + t_inv[2][2] * twist[5];
+    Some(DiscreteModel { p, v_p, v_v, t_nu })
+}
+
+/// Eqs. (4), (5), (11): the free response's errors against Y_d from
+/// the state y = [pose; twist], their weighted sums per input block, and d.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
+fn condensed_gradient(
+    pose: &[f64; DOF],
+    twist: &[f64; DOF],
+    model: &DiscreteModel,
+    b_v: &[[f64; CABLES]; DOF],
+    reference: &[[f64; STATE_DIM]; PREDICTION_HORIZON],
+    previous: &[f64; CABLES],
+    gradient: &mut [f64; QP_SIZE],
+) {
+    #[allow(unused_variables)]
+    let DiscreteModel { p, v_p, v_v, t_nu, .. } = model;
 
     // eq. (4) with U = 0, minus Y_d: the free response's error e_k = D_k y + F_k − y_d,k
     let e_pose_1: [f64; DOF] = [
@@ -1100,6 +1157,19 @@ fn mpc_qp(
         + b_v[1][6] * s_vel_2[1] + p[2][6] * s_pose_2[2] + b_v[2][6] * s_vel_2[2]
         + p[3][6] * s_pose_2[3] + b_v[3][6] * s_vel_2[3] + p[4][6] * s_pose_2[4]
         + b_v[4][6] * s_vel_2[4] + p[5][6] * s_pose_2[5] + b_v[5][6] * s_vel_2[5];
+}
+
+/// Eq. (11): H_c from the Gram matrices of P and B_v, block by block.
+#[inline(always)]
+#[allow(clippy::all, clippy::pedantic, clippy::nursery)]
+fn condensed_hessian(
+    p: &[[f64; CABLES]; DOF],
+    b_v: &[[f64; CABLES]; DOF],
+    hessian: &mut [[f64; QP_SIZE]; QP_SIZE],
+) {
+    let mut g_p = [[0.0; CABLES]; CABLES];
+    let mut g_v = [[0.0; CABLES]; CABLES];
+
     // eq. (11): Gram matrices G_P = Pᵀ diag(w_p) P and G_V = B_vᵀ diag(w_v) B_v
     g_p[0][0] = 9386000.0 * p[0][0] * p[0][0] + 12510000.0 * p[1][0] * p[1][0]
         + 21340000.0 * p[2][0] * p[2][0] + 13580000.0 * p[3][0] * p[3][0]
@@ -1270,6 +1340,7 @@ fn mpc_qp(
         + 853800.0 * b_v[2][6] * b_v[2][6] + 543300.0 * b_v[3][6] * b_v[3][6]
         + 543300.0 * b_v[4][6] * b_v[4][6] + 543300.0 * b_v[5][6] * b_v[5][6];
     // eq. (11): H_c = Eᵀ K_Y E + K_U + k_Δu QᵀQ, block [j, l] = C₁ G_P + C₂ G_V + constant
+    // block [0, 0]: C₁ = 91, C₂ = 6, K_U δ_jl + k_Δu (QᵀQ)_jl = 0.66669999 on its diagonal
     hessian[0][0] = 0.66669999 + 91.0 * g_p[0][0] + 6.0 * g_v[0][0];
     hessian[0][1] = 91.0 * g_p[0][1] + 6.0 * g_v[0][1];
     hessian[1][0] = hessian[0][1];
@@ -1319,6 +1390,8 @@ fn mpc_qp(
     hessian[5][6] = 91.0 * g_p[5][6] + 6.0 * g_v[5][6];
     hessian[6][5] = hessian[5][6];
     hessian[6][6] = 0.66669999 + 91.0 * g_p[6][6] + 6.0 * g_v[6][6];
+
+    // block [0, 1]: C₁ = 70, C₂ = 5, K_U δ_jl + k_Δu (QᵀQ)_jl = -0.3333 on its diagonal
     hessian[0][7] = -0.3333 + 70.0 * g_p[0][0] + 5.0 * g_v[0][0];
     hessian[7][0] = hessian[0][7];
     hessian[0][8] = 70.0 * g_p[0][1] + 5.0 * g_v[0][1];
@@ -1417,6 +1490,8 @@ fn mpc_qp(
     hessian[12][6] = hessian[6][12];
     hessian[6][13] = -0.3333 + 70.0 * g_p[6][6] + 5.0 * g_v[6][6];
     hessian[13][6] = hessian[6][13];
+
+    // block [0, 2]: C₁ = 105, C₂ = 10, K_U δ_jl + k_Δu (QᵀQ)_jl = 0 on its diagonal
     hessian[0][14] = 105.0 * g_p[0][0] + 10.0 * g_v[0][0];
     hessian[14][0] = hessian[0][14];
     hessian[0][15] = 105.0 * g_p[0][1] + 10.0 * g_v[0][1];
@@ -1515,6 +1590,8 @@ fn mpc_qp(
     hessian[19][6] = hessian[6][19];
     hessian[6][20] = 105.0 * g_p[6][6] + 10.0 * g_v[6][6];
     hessian[20][6] = hessian[6][20];
+
+    // block [1, 1]: C₁ = 55, C₂ = 5, K_U δ_jl + k_Δu (QᵀQ)_jl = 0.66669999 on its diagonal
     hessian[7][7] = 0.66669999 + 55.0 * g_p[0][0] + 5.0 * g_v[0][0];
     hessian[7][8] = 55.0 * g_p[0][1] + 5.0 * g_v[0][1];
     hessian[8][7] = hessian[7][8];
@@ -1564,6 +1641,8 @@ fn mpc_qp(
     hessian[12][13] = 55.0 * g_p[5][6] + 5.0 * g_v[5][6];
     hessian[13][12] = hessian[12][13];
     hessian[13][13] = 0.66669999 + 55.0 * g_p[6][6] + 5.0 * g_v[6][6];
+
+    // block [1, 2]: C₁ = 85, C₂ = 10, K_U δ_jl + k_Δu (QᵀQ)_jl = -0.3333 on its diagonal
     hessian[7][14] = -0.3333 + 85.0 * g_p[0][0] + 10.0 * g_v[0][0];
     hessian[14][7] = hessian[7][14];
     hessian[7][15] = 85.0 * g_p[0][1] + 10.0 * g_v[0][1];
@@ -1662,6 +1741,8 @@ fn mpc_qp(
     hessian[19][13] = hessian[13][19];
     hessian[13][20] = -0.3333 + 85.0 * g_p[6][6] + 10.0 * g_v[6][6];
     hessian[20][13] = hessian[13][20];
+
+    // block [2, 2]: C₁ = 146, C₂ = 30, K_U δ_jl + k_Δu (QᵀQ)_jl = 0.33339999 on its diagonal
     hessian[14][14] = 0.33339999 + 146.0 * g_p[0][0] + 30.0 * g_v[0][0];
     hessian[14][15] = 146.0 * g_p[0][1] + 30.0 * g_v[0][1];
     hessian[15][14] = hessian[14][15];
@@ -1711,15 +1792,6 @@ fn mpc_qp(
     hessian[19][20] = 146.0 * g_p[5][6] + 30.0 * g_v[5][6];
     hessian[20][19] = hessian[19][20];
     hessian[20][20] = 0.33339999 + 146.0 * g_p[6][6] + 30.0 * g_v[6][6];
-
-    // eq. (3): velocity rows of A y + v, for ẋ_MPC
-    free_velocity[0] = twist[0] + v_v[0];
-    free_velocity[1] = twist[1] + v_v[1];
-    free_velocity[2] = twist[2] + v_v[2];
-    free_velocity[3] = twist[3] + v_v[3];
-    free_velocity[4] = twist[4] + v_v[4];
-    free_velocity[5] = twist[5] + v_v[5];
-    Some(())
 }
 
 /// The Cholesky factor of the gathered free block H_FF: row and column

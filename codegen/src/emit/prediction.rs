@@ -112,21 +112,29 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
         ahead: cdpr_reference::delay_compensation::prediction_periods(r.mpc.dt, &r.drives.timing)
             > 0,
     };
-    let mut body = Vec::new();
-    for block in [
-        velocity_rows,
-        state_over_delay,
-        pose_rows,
-        free_response_errors,
-        weighted_error_sums,
-        gradient,
-        gram_matrices,
-        hessian_blocks,
-        free_velocity,
-    ] {
-        block(&b, &mut body);
+    // Each function of the output is one block of the equations: its
+    // emitters, in order, write its body.
+    let body = |blocks: &[fn(&Blocks, &mut Vec<TokenStream>)]| {
+        let mut body = Vec::new();
+        for block in blocks {
+            block(&b, &mut body);
+        }
+        body
+    };
+    let model = body(&[velocity_rows, state_over_delay, pose_rows]);
+    let gradient = body(&[free_response_errors, weighted_error_sums, gradient]);
+    let hessian = body(&[gram_matrices, hessian_blocks]);
+    let free_velocity = body(&[free_velocity]);
+    let functions = [
+        functions::discrete_model(&b, &model),
+        functions::condensed_gradient(&gradient),
+        functions::condensed_hessian(&hessian),
+    ];
+    let prediction = functions::items(&b, &free_velocity);
+    quote! {
+        #prediction
+        #(#functions)*
     }
-    items(&b, &body)
 }
 
 /// eq. (3): the velocity rows of B and v.
@@ -403,6 +411,13 @@ fn hessian_blocks(b: &Blocks, body: &mut Vec<TokenStream>) {
     ));
     for j in 0..hc {
         for l in j..hc {
+            let diagonal = ku * f64::from(u8::from(j == l)) + kd * qtq(j, l);
+            body.push(comment(&format!(
+                "block [{j}, {l}]: C₁ = {}, C₂ = {}, K_U δ_jl + k_Δu (QᵀQ)_jl = {} on its diagonal",
+                c1(j, l),
+                c2(j, l),
+                diagonal
+            )));
             for a in 0..m {
                 let b_start = if j == l { a } else { 0 };
                 for c in b_start..m {
@@ -442,172 +457,6 @@ fn free_velocity(b: &Blocks, body: &mut Vec<TokenStream>) {
     }
 }
 
-/// `Prediction` and `mpc_qp` around the blocks.
-fn items(b: &Blocks, body: &[TokenStream]) -> TokenStream {
-    let acting_param = if b.ahead {
-        quote!(acting: &[f64; CABLES],)
-    } else {
-        quote!()
-    };
-    quote! {
-        /// The MPC's QP at one state, and what ẋ_MPC needs. The controller
-        /// keeps one as scratch that each step overwrites whole, so two
-        /// compare equal and it prints as `Prediction { .. }`.
-        #[derive(Clone, Copy)]
-        struct Prediction {
-            /// H_c (eq. 11).
-            hessian: [[f64; QP_SIZE]; QP_SIZE],
-            /// d (eq. 11).
-            gradient: [f64; QP_SIZE],
-            /// B_v = Δt M⁻¹W, the velocity rows of B.
-            b_v: [[f64; CABLES]; DOF],
-            /// ν + v_v: the velocity rows of A y + v.
-            free_velocity: [f64; DOF],
-        }
-
-        impl PartialEq for Prediction {
-            fn eq(&self, _: &Self) -> bool {
-                true
-            }
-        }
-
-        impl core::fmt::Debug for Prediction {
-            fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-                f.write_str("Prediction { .. }")
-            }
-        }
-
-        impl Prediction {
-            /// All zeros: the controller's before its first step.
-            const ZERO: Prediction = Prediction {
-                hessian: [[0.0; QP_SIZE]; QP_SIZE],
-                gradient: [0.0; QP_SIZE],
-                b_v: [[0.0; CABLES]; DOF],
-                free_velocity: [0.0; DOF],
-            };
-        }
-
-        /// Eqs. 3-11: the discrete model at y = [pose; twist], the condensed
-        /// prediction and H_c, d of the QP, in the block structure of A (see the
-        /// generator's `emit::prediction`), written into `out` in place (the QP
-        /// is kilobytes): every entry of it, whatever it held (None, at a
-        /// singular orientation, before any is written).
-        #[allow(clippy::too_many_arguments)]
-        fn mpc_qp(
-            pose: &[f64; DOF],
-            twist: &[f64; DOF],
-            per_tension: &[[f64; CABLES]; DOF],
-            free_accel: &[f64; DOF],
-            #acting_param
-            reference: &[[f64; STATE_DIM]; PREDICTION_HORIZON],
-            previous: &[f64; CABLES],
-            out: &mut Prediction,
-        ) -> Option<()> {
-            let Prediction { hessian, gradient, b_v, free_velocity } = out;
-            let mut v_v = [0.0; DOF];
-            let mut p = [[0.0; CABLES]; DOF];
-            let mut v_p = [0.0; DOF];
-            let mut t_nu = [0.0; DOF];
-            let mut g_p = [[0.0; CABLES]; CABLES];
-            let mut g_v = [[0.0; CABLES]; CABLES];
-            #(#body)*
-            Some(())
-        }
-    }
-}
-
+mod functions;
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use std::collections::BTreeSet;
-    use std::path::Path;
-
-    /// The index lists `name[i][j]… =` is assigned at in `text` (the
-    /// tokens' text without spaces).
-    fn assigned(text: &str, name: &str) -> BTreeSet<Vec<usize>> {
-        let mut out = BTreeSet::new();
-        let pattern = format!("{name}[");
-        let mut rest = text;
-        while let Some(at) = rest.find(&pattern) {
-            let preceded_by_name = rest[..at]
-                .chars()
-                .next_back()
-                .is_some_and(|c| c.is_alphanumeric() || c == '_' || c == '.');
-            let mut tail = &rest[at + name.len()..];
-            let mut index = Vec::new();
-            while let Some(inner) = tail.strip_prefix('[') {
-                let Some(close) = inner.find(']') else { break };
-                let Ok(i) = inner[..close].parse() else { break };
-                index.push(i);
-                tail = &inner[close + 1..];
-            }
-            if !preceded_by_name && tail.starts_with('=') && !tail.starts_with("==") {
-                out.insert(index);
-            }
-            rest = &rest[at + pattern.len()..];
-        }
-        out
-    }
-
-    fn all(dims: &[usize]) -> BTreeSet<Vec<usize>> {
-        dims.iter().fold(BTreeSet::from([vec![]]), |acc, &d| {
-            acc.into_iter()
-                .flat_map(|v| {
-                    (0..d).map(move |i| {
-                        let mut w = v.clone();
-                        w.push(i);
-                        w
-                    })
-                })
-                .collect()
-        })
-    }
-
-    /// The controller keeps its `Prediction` between steps without zeroing
-    /// it: that is only sound while `mpc_qp` writes every entry, on every
-    /// robot and every pair of horizons.
-    #[test]
-    fn every_entry_of_the_prediction_is_written() {
-        let robots = Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots");
-        for name in ["planar4", "hrpcable", "spatial7", "gantry8"] {
-            let source = std::fs::read_to_string(robots.join(format!("{name}.yaml"))).unwrap();
-            for (hp, hc) in [
-                (None, None),
-                (Some(1), Some(1)),
-                (Some(5), Some(2)),
-                (Some(9), Some(4)),
-            ] {
-                let mut text = source.clone();
-                if let (Some(hp), Some(hc)) = (hp, hc) {
-                    text = text
-                        .lines()
-                        .map(|l| match l.trim_start() {
-                            t if t.starts_with("prediction_horizon:") => {
-                                format!("  prediction_horizon: {hp}")
-                            }
-                            t if t.starts_with("control_horizon:") => {
-                                format!("  control_horizon: {hc}")
-                            }
-                            _ => l.to_string(),
-                        })
-                        .collect::<Vec<_>>()
-                        .join("\n");
-                }
-                let checked = cdpr_description::check_source(name, text.as_bytes())
-                    .unwrap_or_else(|e| panic!("{name} h_p {hp:?} h_c {hc:?}: {e:?}"));
-                let ctx = Ctx::new(&checked.robot, &checked.generator, Default::default());
-                let emitted = emit(&ctx).to_string().replace(' ', "");
-                let (n, m, q) = (ctx.n, ctx.m, ctx.nq);
-                let what = format!("{name} (h_p {}, h_c {})", ctx.hp, ctx.hc);
-                assert_eq!(assigned(&emitted, "hessian"), all(&[q, q]), "{what}: H_c");
-                assert_eq!(assigned(&emitted, "gradient"), all(&[q]), "{what}: d");
-                assert_eq!(assigned(&emitted, "b_v"), all(&[n, m]), "{what}: B_v");
-                assert_eq!(
-                    assigned(&emitted, "free_velocity"),
-                    all(&[n]),
-                    "{what}: free velocity"
-                );
-            }
-        }
-    }
-}
+mod tests;

@@ -37,6 +37,20 @@ impl Prediction {
     };
 }
 
+/// Eq. (3) at the state the first set-point acts on: the pose rows of
+/// B and v (P = Δt T B_v, v_p = Δt T v_v), the velocity rows' v_v and
+/// Tν; B_v itself is written into the `Prediction`.
+struct DiscreteModel {
+    /// P = Δt T B_v.
+    p: [[f64; CABLES]; DOF],
+    /// v_p = Δt T v_v.
+    v_p: [f64; DOF],
+    /// v_v = Δt M⁻¹(g − Cẋ).
+    v_v: [f64; DOF],
+    /// Tν.
+    t_nu: [f64; DOF],
+}
+
 /// Eqs. 3-11: the discrete model at y = [pose; twist], the condensed
 /// prediction and H_c, d of the QP, in the block structure of A (see the
 /// generator's `emit::prediction`), written into `out` in place (the QP
@@ -53,12 +67,31 @@ fn mpc_qp(
     out: &mut Prediction,
 ) -> Option<()> {
     let Prediction { hessian, gradient, b_v, free_velocity } = out;
+    let model = discrete_model(twist, per_tension, free_accel, b_v)?;
+    condensed_gradient(pose, twist, &model, b_v, reference, previous, gradient);
+    condensed_hessian(&model.p, b_v, hessian);
+    let v_v = &model.v_v;
+
+    // eq. (3): velocity rows of A y + v, for ẋ_MPC
+    free_velocity[0] = twist[0] + v_v[0];
+    free_velocity[1] = twist[1] + v_v[1];
+    free_velocity[2] = twist[2] + v_v[2];
+    Some(())
+}
+
+/// Eq. (3): the discrete model at the measured state (advanced over
+/// the declared delay, if any). None at a singular orientation.
+#[inline(always)]
+fn discrete_model(
+    twist: &[f64; DOF],
+    per_tension: &[[f64; CABLES]; DOF],
+    free_accel: &[f64; DOF],
+    b_v: &mut [[f64; CABLES]; DOF],
+) -> Option<DiscreteModel> {
     let mut v_v = [0.0; DOF];
     let mut p = [[0.0; CABLES]; DOF];
     let mut v_p = [0.0; DOF];
     let mut t_nu = [0.0; DOF];
-    let mut g_p = [[0.0; CABLES]; CABLES];
-    let mut g_v = [[0.0; CABLES]; CABLES];
 
     // eq. (3): velocity rows of B and v, B_v = Δt M⁻¹W and v_v = Δt M⁻¹(g − Cẋ)
     b_v[0][0] = 0.01 * per_tension[0][0];
@@ -96,6 +129,24 @@ fn mpc_qp(
     p[2][3] = 0.01 * b_v[2][3];
     v_p[2] = 0.01 * v_v[2];
     t_nu[2] = twist[2];
+    Some(DiscreteModel { p, v_p, v_v, t_nu })
+}
+
+/// Eqs. (4), (5), (11): the free response's errors against Y_d from
+/// the state y = [pose; twist], their weighted sums per input block, and d.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn condensed_gradient(
+    pose: &[f64; DOF],
+    twist: &[f64; DOF],
+    model: &DiscreteModel,
+    b_v: &[[f64; CABLES]; DOF],
+    reference: &[[f64; STATE_DIM]; PREDICTION_HORIZON],
+    previous: &[f64; CABLES],
+    gradient: &mut [f64; QP_SIZE],
+) {
+    #[allow(unused_variables)]
+    let DiscreteModel { p, v_p, v_v, t_nu, .. } = model;
 
     // eq. (4) with U = 0, minus Y_d: the free response's error e_k = D_k y + F_k − y_d,k
     let e_pose_1: [f64; DOF] = [
@@ -144,6 +195,18 @@ fn mpc_qp(
     gradient[3] = p[0][3] * s_pose_0[0] + b_v[0][3] * s_vel_0[0] + p[1][3] * s_pose_0[1]
         + b_v[1][3] * s_vel_0[1] + p[2][3] * s_pose_0[2] + b_v[2][3] * s_vel_0[2]
         - 0.831 * previous[3];
+}
+
+/// Eq. (11): H_c from the Gram matrices of P and B_v, block by block.
+#[inline(always)]
+fn condensed_hessian(
+    p: &[[f64; CABLES]; DOF],
+    b_v: &[[f64; CABLES]; DOF],
+    hessian: &mut [[f64; QP_SIZE]; QP_SIZE],
+) {
+    let mut g_p = [[0.0; CABLES]; CABLES];
+    let mut g_v = [[0.0; CABLES]; CABLES];
+
     // eq. (11): Gram matrices G_P = Pᵀ diag(w_p) P and G_V = B_vᵀ diag(w_v) B_v
     g_p[0][0] = 1865000.0 * p[0][0] * p[0][0] + 2345000.0 * p[1][0] * p[1][0]
         + 2091000.0 * p[2][0] * p[2][0];
@@ -186,6 +249,7 @@ fn mpc_qp(
     g_v[3][3] = 37300.0 * b_v[0][3] * b_v[0][3] + 46890.0 * b_v[1][3] * b_v[1][3]
         + 41820.0 * b_v[2][3] * b_v[2][3];
     // eq. (11): H_c = Eᵀ K_Y E + K_U + k_Δu QᵀQ, block [j, l] = C₁ G_P + C₂ G_V + constant
+    // block [0, 0]: C₁ = 10, C₂ = 5, K_U δ_jl + k_Δu (QᵀQ)_jl = 0.8312493 on its diagonal
     hessian[0][0] = 0.8312493 + 10.0 * g_p[0][0] + 5.0 * g_v[0][0];
     hessian[0][1] = 10.0 * g_p[0][1] + 5.0 * g_v[0][1];
     hessian[1][0] = hessian[0][1];
@@ -202,10 +266,4 @@ fn mpc_qp(
     hessian[2][3] = 10.0 * g_p[2][3] + 5.0 * g_v[2][3];
     hessian[3][2] = hessian[2][3];
     hessian[3][3] = 0.8312493 + 10.0 * g_p[3][3] + 5.0 * g_v[3][3];
-
-    // eq. (3): velocity rows of A y + v, for ẋ_MPC
-    free_velocity[0] = twist[0] + v_v[0];
-    free_velocity[1] = twist[1] + v_v[1];
-    free_velocity[2] = twist[2] + v_v[2];
-    Some(())
 }

@@ -1,0 +1,94 @@
+//! Every entry of the prediction the emitter writes is written, at several horizons.
+
+use super::*;
+use std::collections::BTreeSet;
+use std::path::Path;
+
+/// The index lists `name[i][j]… =` is assigned at in `text` (the
+/// tokens' text without spaces).
+fn assigned(text: &str, name: &str) -> BTreeSet<Vec<usize>> {
+    let mut out = BTreeSet::new();
+    let pattern = format!("{name}[");
+    let mut rest = text;
+    while let Some(at) = rest.find(&pattern) {
+        let preceded_by_name = rest[..at]
+            .chars()
+            .next_back()
+            .is_some_and(|c| c.is_alphanumeric() || c == '_' || c == '.');
+        let mut tail = &rest[at + name.len()..];
+        let mut index = Vec::new();
+        while let Some(inner) = tail.strip_prefix('[') {
+            let Some(close) = inner.find(']') else { break };
+            let Ok(i) = inner[..close].parse() else { break };
+            index.push(i);
+            tail = &inner[close + 1..];
+        }
+        if !preceded_by_name && tail.starts_with('=') && !tail.starts_with("==") {
+            out.insert(index);
+        }
+        rest = &rest[at + pattern.len()..];
+    }
+    out
+}
+
+fn all(dims: &[usize]) -> BTreeSet<Vec<usize>> {
+    dims.iter().fold(BTreeSet::from([vec![]]), |acc, &d| {
+        acc.into_iter()
+            .flat_map(|v| {
+                (0..d).map(move |i| {
+                    let mut w = v.clone();
+                    w.push(i);
+                    w
+                })
+            })
+            .collect()
+    })
+}
+
+/// The controller keeps its `Prediction` between steps without zeroing
+/// it: that is only sound while `mpc_qp` writes every entry, on every
+/// robot and every pair of horizons.
+#[test]
+fn every_entry_of_the_prediction_is_written() {
+    let robots = Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots");
+    for name in ["planar4", "hrpcable", "spatial7", "gantry8"] {
+        let source = std::fs::read_to_string(robots.join(format!("{name}.yaml"))).unwrap();
+        for (hp, hc) in [
+            (None, None),
+            (Some(1), Some(1)),
+            (Some(5), Some(2)),
+            (Some(9), Some(4)),
+        ] {
+            let mut text = source.clone();
+            if let (Some(hp), Some(hc)) = (hp, hc) {
+                text = text
+                    .lines()
+                    .map(|l| match l.trim_start() {
+                        t if t.starts_with("prediction_horizon:") => {
+                            format!("  prediction_horizon: {hp}")
+                        }
+                        t if t.starts_with("control_horizon:") => {
+                            format!("  control_horizon: {hc}")
+                        }
+                        _ => l.to_string(),
+                    })
+                    .collect::<Vec<_>>()
+                    .join("\n");
+            }
+            let checked = cdpr_description::check_source(name, text.as_bytes())
+                .unwrap_or_else(|e| panic!("{name} h_p {hp:?} h_c {hc:?}: {e:?}"));
+            let ctx = Ctx::new(&checked.robot, &checked.generator, Default::default());
+            let emitted = emit(&ctx).to_string().replace(' ', "");
+            let (n, m, q) = (ctx.n, ctx.m, ctx.nq);
+            let what = format!("{name} (h_p {}, h_c {})", ctx.hp, ctx.hc);
+            assert_eq!(assigned(&emitted, "hessian"), all(&[q, q]), "{what}: H_c");
+            assert_eq!(assigned(&emitted, "gradient"), all(&[q]), "{what}: d");
+            assert_eq!(assigned(&emitted, "b_v"), all(&[n, m]), "{what}: B_v");
+            assert_eq!(
+                assigned(&emitted, "free_velocity"),
+                all(&[n]),
+                "{what}: free velocity"
+            );
+        }
+    }
+}
