@@ -199,8 +199,9 @@ mod tests {
             let checked = cdpr_description::check_source(name, &text).unwrap();
             let module = |types| emit(&checked.robot, &checked.generator, types, name).unwrap();
             let (own, shared) = (module(SharedTypes::InModule), module(SharedTypes::Crate));
-            let first = "/// Where a QP variable stands";
-            let last = "impl core::error::Error for TensionLimitsError {}\n";
+            // Inside the module's `mod controller`, four spaces in.
+            let first = "    /// Where a QP variable stands";
+            let last = "    impl core::error::Error for TensionLimitsError {}\n";
             let start = own
                 .find(first)
                 .unwrap_or_else(|| panic!("{name}: no Bound"));
@@ -208,7 +209,7 @@ mod tests {
                 .find(last)
                 .unwrap_or_else(|| panic!("{name}: no Error impl"))
                 + last.len();
-            let reexport = "/// The size-free types: `cdpr-types`', which this module's build shares.\n\
+            let reexport = "    /// The size-free types: `cdpr-types`', which this module's build shares.\n    \
                             pub use ::cdpr_types::{Bound, QpStatus, StepStatus, TensionLimitsError};\n";
             let replaced = format!("{}{reexport}{}", &own[..start], &own[end..]);
             assert_eq!(replaced, shared, "{name}");

@@ -158,21 +158,21 @@ pub fn emit(
     if let Some(error) = crate::runtime::take_splice_error() {
         return Err(EmitError::Runtime(error));
     }
-    let mut file: syn::File =
-        syn::parse2(quote!(#tokens)).map_err(|e| EmitError::Parse(e.to_string()))?;
     // Generated code is straight-line by design (and rejects NaN with `!(a > b)`):
-    // keep the lints of the crate that includes it quiet, item by item, since an
-    // `include!`d file cannot carry inner attributes.
-    let allow: syn::Attribute =
-        syn::parse_quote!(#[allow(clippy::all, clippy::pedantic, clippy::nursery)]);
-    for item in &mut file.items {
-        match item {
-            syn::Item::Fn(f) => f.attrs.push(allow.clone()),
-            syn::Item::Impl(i) => i.attrs.push(allow.clone()),
-            _ => {}
+    // one attribute keeps the lints of the crate that includes it quiet. An
+    // `include!`d file cannot carry inner attributes, so the items are a module
+    // of their own, re-exported whole.
+    let file: syn::File = syn::parse2(quote! {
+        pub use self::controller::*;
+
+        /// The controller's items, all public ones re-exported above.
+        #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
+        mod controller {
+            #tokens
         }
-    }
-    let body = tokens::space_items(&tokens::restore_comments(&prettyplease::unparse(&file)));
+    })
+    .map_err(|e| EmitError::Parse(e.to_string()))?;
+    let body = tokens::space_items(&tokens::restore_comments(&prettyplease::unparse(&file)), 4);
     if let Some(line) = body.lines().find(|l| l.contains(tokens::COMMENT_MARKER)) {
         return Err(EmitError::Comment(line.trim().to_string()));
     }

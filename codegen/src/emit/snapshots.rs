@@ -95,9 +95,10 @@ fn render(snapshot: &Snapshot) -> String {
     );
     let parsed: syn::File = syn::parse2(tokens)
         .unwrap_or_else(|e| panic!("{}: the emitted code does not parse: {e}", snapshot.name));
-    let body = super::tokens::space_items(&super::tokens::restore_comments(
-        &prettyplease::unparse(&parsed),
-    ));
+    let body = super::tokens::space_items(
+        &super::tokens::restore_comments(&prettyplease::unparse(&parsed)),
+        0,
+    );
     format!(
         "// Snapshot of what `{emitter}` emits for snapshots/{file}; \
          `CDPR_BLESS=1 cargo test -p cdpr-codegen --lib snapshots` rewrites it.\n\n{body}",

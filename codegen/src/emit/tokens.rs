@@ -119,13 +119,14 @@ pub fn operand(expr: TokenStream) -> TokenStream {
 }
 
 /// `formatted` with a blank line between items, as rustfmt leaves them
-/// (prettyplease writes none): before a line at indent 0 or 4 that starts
-/// an item, its doc comment, attribute or a comment, where the line before,
-/// at the same indent, ends one (in `}` or `;`). Indent 4 is an impl
-/// block's items and also a free function's statements, where a comment or
-/// a nested item after a statement gets its blank line too. Only whitespace
-/// changes: the generated text holds no multi-line string.
-pub fn space_items(formatted: &str) -> String {
+/// (prettyplease writes none): before a line at an indent up to `outer + 4`
+/// that starts an item, its doc comment, attribute or a comment, where the
+/// line before, at the same indent, ends one (in `}` or `;`). `outer` is the
+/// indent of the items (4 inside the module's `mod controller`); the next
+/// level is an impl block's items and also a free function's statements,
+/// where a comment or a nested item after a statement gets its blank line
+/// too. Only whitespace changes: the generated text holds no multi-line string.
+pub fn space_items(formatted: &str, outer: usize) -> String {
     const STARTS: &[&str] = &[
         "///",
         "//",
@@ -151,7 +152,7 @@ pub fn space_items(formatted: &str) -> String {
         let indent = line.len() - line.trim_start().len();
         let text = line.trim_start();
         let starts_item =
-            (indent == 0 || indent == 4) && STARTS.iter().any(|s| text.starts_with(s));
+            indent % 4 == 0 && indent <= outer + 4 && STARTS.iter().any(|s| text.starts_with(s));
         let closes = previous.is_some_and(|p| {
             let p_indent = p.len() - p.trim_start().len();
             let p_text = p.trim_start();
@@ -238,7 +239,7 @@ mod tests {
     #[test]
     fn items_get_a_blank_line_between_them_and_nothing_else_changes() {
         let formatted = "pub const A: f64 = 1.0;\n/// B.\npub const B: f64 = 2.0;\nfn f() {\n    let x = 1;\n    g(x);\n}\nimpl S {\n    fn a() {}\n    /// b\n    fn b() {\n        c();\n        d();\n    }\n    fn e() {}\n}\nstruct T {\n    pub a: f64,\n    pub b: f64,\n}\n";
-        let spaced = space_items(formatted);
+        let spaced = space_items(formatted, 0);
         assert_eq!(
             spaced,
             "pub const A: f64 = 1.0;\n\n/// B.\npub const B: f64 = 2.0;\n\nfn f() {\n    let x = 1;\n    g(x);\n}\n\nimpl S {\n    fn a() {}\n\n    /// b\n    fn b() {\n        c();\n        d();\n    }\n\n    fn e() {}\n}\n\nstruct T {\n    pub a: f64,\n    pub b: f64,\n}\n"

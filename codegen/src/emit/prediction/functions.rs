@@ -54,7 +54,6 @@ pub(super) fn items(b: &Blocks, free_velocity: &[TokenStream]) -> TokenStream {
         /// generator's `emit::prediction`), written into `out` in place (the QP
         /// is kilobytes): every entry of it, whatever it held (None, at a
         /// singular orientation, before any is written).
-        #[allow(clippy::too_many_arguments)]
         fn mpc_qp(
             pose: &[f64; DOF],
             twist: &[f64; DOF],
@@ -120,10 +119,11 @@ pub(super) fn discrete_model(b: &Blocks, body: &[TokenStream]) -> TokenStream {
 
 /// `condensed_gradient`: eqs. (4), (5) and (11)'s d.
 pub(super) fn condensed_gradient(body: &[TokenStream]) -> TokenStream {
+    // A weight of zero leaves its rows out, and with them what they read.
+    let read = fields_read(body, &["p", "v_p", "v_v", "t_nu"]);
     quote! {
         /// Eqs. (4), (5), (11): the free response's errors against Y_d from
         /// the state y = [pose; twist], their weighted sums per input block, and d.
-        #[allow(clippy::too_many_arguments)]
         #[inline(always)]
         fn condensed_gradient(
             pose: &[f64; DOF],
@@ -134,9 +134,7 @@ pub(super) fn condensed_gradient(body: &[TokenStream]) -> TokenStream {
             previous: &[f64; CABLES],
             gradient: &mut [f64; QP_SIZE],
         ) {
-            // A weight of zero leaves its rows out, and with them what they read.
-            #[allow(unused_variables)]
-            let DiscreteModel { p, v_p, v_v, t_nu, .. } = model;
+            let DiscreteModel { #(#read,)* .. } = model;
             #(#body)*
         }
     }
@@ -199,4 +197,28 @@ fn prediction_type() -> TokenStream {
             };
         }
     }
+}
+
+/// Those of `fields` that `body` names.
+fn fields_read(body: &[TokenStream], fields: &[&str]) -> Vec<proc_macro2::Ident> {
+    fn names(tokens: TokenStream, seen: &mut std::collections::BTreeSet<String>) {
+        for token in tokens {
+            match token {
+                proc_macro2::TokenTree::Ident(i) => {
+                    seen.insert(i.to_string());
+                }
+                proc_macro2::TokenTree::Group(g) => names(g.stream(), seen),
+                _ => {}
+            }
+        }
+    }
+    let mut seen = std::collections::BTreeSet::new();
+    for statement in body {
+        names(statement.clone(), &mut seen);
+    }
+    fields
+        .iter()
+        .filter(|f| seen.contains(**f))
+        .map(|f| proc_macro2::Ident::new(f, proc_macro2::Span::call_site()))
+        .collect()
 }

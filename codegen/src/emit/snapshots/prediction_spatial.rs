@@ -56,7 +56,6 @@ struct DiscreteModel {
 /// generator's `emit::prediction`), written into `out` in place (the QP
 /// is kilobytes): every entry of it, whatever it held (None, at a
 /// singular orientation, before any is written).
-#[allow(clippy::too_many_arguments)]
 fn mpc_qp(
     pose: &[f64; DOF],
     twist: &[f64; DOF],
@@ -215,7 +214,6 @@ fn discrete_model(
 
 /// Eqs. (4), (5), (11): the free response's errors against Y_d from
 /// the state y = [pose; twist], their weighted sums per input block, and d.
-#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn condensed_gradient(
     pose: &[f64; DOF],
@@ -226,7 +224,6 @@ fn condensed_gradient(
     previous: &[f64; CABLES],
     gradient: &mut [f64; QP_SIZE],
 ) {
-    #[allow(unused_variables)]
     let DiscreteModel { p, v_p, v_v, t_nu, .. } = model;
 
     // eq. (4) with U = 0, minus Y_d: the free response's error e_k = D_k y + F_k − y_d,k
