@@ -108,7 +108,7 @@ fn plots_and_user_errors(dir: &std::path::Path, trajectory: &std::path::Path) {
     assert_eq!(code, 1);
     assert!(
         err.contains(
-            "the generated controller refused the tension limits [100, 101] N: CannotHold"
+            "the generated controller refused the tension limits [100, 101] N: no tensions inside these limits hold the platform at its last pose"
         ),
         "{err}"
     );

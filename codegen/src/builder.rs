@@ -127,7 +127,7 @@ impl Builder {
     /// Where the module's size-free types (`Bound`, `QpStatus`, `StepStatus`,
     /// `TensionLimitsError`) are defined: in the module (the default, which
     /// keeps it self-contained), or `cdpr-types`' re-exported
-    /// ([`SharedTypes::Crate`](crate::SharedTypes::Crate): the firmware then
+    /// ([`SharedTypes::CdprTypes`](crate::SharedTypes::CdprTypes): the firmware then
     /// depends on `cdpr-types`, and its robots share one `StepStatus`).
     pub fn shared_types(mut self, shared_types: crate::SharedTypes) -> Self {
         self.shared_types = shared_types;
@@ -403,7 +403,7 @@ mod tests {
             builder
                 .clone()
                 .module_name("planar4_shared")
-                .shared_types(crate::SharedTypes::Crate)
+                .shared_types(crate::SharedTypes::CdprTypes)
                 .compile(robot("planar4.yaml"))
                 .unwrap(),
         );

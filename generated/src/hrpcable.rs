@@ -800,10 +800,10 @@ mod controller {
         p: [[f64; CABLES]; DOF],
         /// v_p = Δt T v_v.
         v_p: [f64; DOF],
-        /// v_v = Δt M⁻¹(g − Cẋ).
-        v_v: [f64; DOF],
         /// Tν.
         t_nu: [f64; DOF],
+        /// v_v = Δt M⁻¹(g − Cẋ).
+        v_v: [f64; DOF],
     }
 
     /// Eqs. 3-11: the discrete model at y = [pose; twist], the condensed
@@ -1037,8 +1037,8 @@ mod controller {
             twist,
             p,
             v_p,
-            v_v,
             t_nu,
+            v_v,
         })
     }
 

@@ -320,10 +320,10 @@ mod controller {
         p: [[f64; CABLES]; DOF],
         /// v_p = Δt T v_v.
         v_p: [f64; DOF],
-        /// v_v = Δt M⁻¹(g − Cẋ).
-        v_v: [f64; DOF],
         /// Tν.
         t_nu: [f64; DOF],
+        /// v_v = Δt M⁻¹(g − Cẋ).
+        v_v: [f64; DOF],
     }
 
     /// Eqs. 3-11: the discrete model at y = [pose; twist], the condensed
@@ -403,7 +403,7 @@ mod controller {
         p[2][3] = 0.01 * b_v[2][3];
         v_p[2] = 0.01 * v_v[2];
         t_nu[2] = twist[2];
-        Some(DiscreteModel { p, v_p, v_v, t_nu })
+        Some(DiscreteModel { p, v_p, t_nu, v_v })
     }
 
     /// Eqs. (4), (5), (11): the free response's errors against Y_d from

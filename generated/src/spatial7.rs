@@ -707,10 +707,10 @@ mod controller {
         p: [[f64; CABLES]; DOF],
         /// v_p = Δt T v_v.
         v_p: [f64; DOF],
-        /// v_v = Δt M⁻¹(g − Cẋ).
-        v_v: [f64; DOF],
         /// Tν.
         t_nu: [f64; DOF],
+        /// v_v = Δt M⁻¹(g − Cẋ).
+        v_v: [f64; DOF],
     }
 
     /// Eqs. 3-11: the discrete model at y = [pose; twist], the condensed
@@ -880,7 +880,7 @@ mod controller {
             * (t_inv[2][0] * v_v[3] + t_inv[2][1] * v_v[4] + t_inv[2][2] * v_v[5]);
         t_nu[5] = t_inv[2][0] * twist[3] + t_inv[2][1] * twist[4]
             + t_inv[2][2] * twist[5];
-        Some(DiscreteModel { p, v_p, v_v, t_nu })
+        Some(DiscreteModel { p, v_p, t_nu, v_v })
     }
 
     /// Eqs. (4), (5), (11): the free response's errors against Y_d from

@@ -45,11 +45,13 @@ macro_rules! impl_loop_controller {
             use $crate::SensorReadings;
             use $crate::StepStatus;
 
-            /// A module built with `SharedTypes::Crate` returns this crate's
+            // Both have every status (a module of another version with more
+            // would stop the build here), so that every code comes over.
+            const _: () = ::core::assert!(g::StepStatus::ALL.len() == StepStatus::ALL.len());
+
+            /// A module built with `SharedTypes::CdprTypes` returns this crate's
             /// `StepStatus` itself; a self-contained one its own copy of the same
-            /// definition (cdpr-types' text, spliced), which comes over by its code
-            /// (a code this version does not know, from a module of another one,
-            /// counts as a fault).
+            /// definition (cdpr-types' text, spliced), which comes over by its code.
             fn status(s: g::StepStatus) -> StepStatus {
                 StepStatus::from_code(s.code()).unwrap_or(StepStatus::ModelSingular)
             }
@@ -68,7 +70,7 @@ macro_rules! impl_loop_controller {
 
             impl LoopController for g::Controller {
                 fn set_tension_limits(&mut self, lower: f64, upper: f64) -> ::core::result::Result<(), ::std::string::String> {
-                    g::Controller::set_tension_limits(self, lower, upper).map_err(|e| ::std::format!("{e:?}"))
+                    g::Controller::set_tension_limits(self, lower, upper).map_err(|e| ::std::string::ToString::to_string(&e))
                 }
 
                 fn step(&mut self, sensors: &SensorReadings, reference: &DVector<f64>) -> StepRecord {
@@ -114,7 +116,7 @@ macro_rules! impl_loop_controller {
 
             impl LoopController for g::DriveLoop {
                 fn set_tension_limits(&mut self, lower: f64, upper: f64) -> ::core::result::Result<(), ::std::string::String> {
-                    g::DriveLoop::set_tension_limits(self, lower, upper).map_err(|e| ::std::format!("{e:?}"))
+                    g::DriveLoop::set_tension_limits(self, lower, upper).map_err(|e| ::std::string::ToString::to_string(&e))
                 }
 
                 fn step(&mut self, sensors: &SensorReadings, reference: &DVector<f64>) -> StepRecord {

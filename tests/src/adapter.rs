@@ -5,6 +5,7 @@
 use cdpr_reference::controller::{Measurements, StepStatus};
 
 use cdpr_reference::qp::{Bound, QpStatus};
+use cdpr_reference::tension_limits::TensionLimitsError;
 use nalgebra::DVector;
 
 /// What a generated step returned, runtime-sized (its statuses and bounds are
@@ -45,8 +46,8 @@ pub trait GeneratedController {
     fn set_previous_setpoints(&mut self, setpoints: &DVector<f64>);
     /// Forward-kinematics warm start.
     fn set_last_pose(&mut self, pose: &DVector<f64>);
-    /// Lower the tension limits; Err is the error's `Debug` (the reference's variant names).
-    fn set_tension_limits(&mut self, lower: f64, upper: f64) -> Result<(), String>;
+    /// Lower the tension limits.
+    fn set_tension_limits(&mut self, lower: f64, upper: f64) -> Result<(), TensionLimitsError>;
     /// One step; `reference` is Y_d stacked as in the reference (2n·h_p values).
     fn step(&mut self, measurements: &Measurements, reference: &DVector<f64>) -> GeneratedOutput;
     /// The generated `solve_box_qp` on H (QP_SIZE², row-major via nalgebra's
@@ -82,10 +83,12 @@ macro_rules! generated_adapter {
                 self.0.set_active_set(set);
             }
 
-            fn set_tension_limits(&mut self, lower: f64, upper: f64) -> Result<(), String> {
-                self.0
-                    .set_tension_limits(lower, upper)
-                    .map_err(|e| format!("{e:?}"))
+            fn set_tension_limits(
+                &mut self,
+                lower: f64,
+                upper: f64,
+            ) -> Result<(), cdpr_reference::tension_limits::TensionLimitsError> {
+                self.0.set_tension_limits(lower, upper)
             }
 
             fn set_previous_setpoints(&mut self, setpoints: &nalgebra::DVector<f64>) {

@@ -6,6 +6,7 @@ use cdpr_reference::controller::{Controller, Measurements, StepStatus};
 use cdpr_reference::kinematics::{pose_rate_map, wrench_matrix};
 use cdpr_reference::qp::Bound;
 use cdpr_reference::robot::Robot;
+use cdpr_reference::tension_limits::TensionLimitsError;
 use cdpr_tests::adapter::{GeneratedController, GeneratedOutput};
 use cdpr_tests::*;
 use nalgebra::DVector;
@@ -320,9 +321,7 @@ fn equivalence<G: GeneratedController>(file: &str) {
             let range = robot.tension_max - robot.tension_min;
             let lower = robot.tension_min + 0.3 * range * limits_rng.random::<f64>();
             let upper = robot.tension_max - 0.8 * range * limits_rng.random::<f64>();
-            let theirs = reference_controller
-                .set_tension_limits(lower, upper)
-                .map_err(|e| format!("{e:?}"));
+            let theirs = reference_controller.set_tension_limits(lower, upper);
             let ours = generated.set_tension_limits(lower, upper);
             assert_eq!(
                 ours, theirs,
@@ -333,7 +332,7 @@ fn equivalence<G: GeneratedController>(file: &str) {
                     limits = (lower, upper);
                     lowered += 1;
                 }
-                Err(e) if e == "CannotHold" => refused += 1,
+                Err(TensionLimitsError::CannotHold) => refused += 1,
                 Err(_) => {}
             }
         }

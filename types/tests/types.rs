@@ -13,6 +13,24 @@ fn every_status_code_round_trips_and_no_other_byte_is_a_status() {
     }
 }
 
+/// A code never changes meaning: logs written by one version read in the next.
+#[test]
+fn the_status_codes_are_the_published_ones() {
+    let published = [
+        (StepStatus::Ok, 0),
+        (StepStatus::QpIterationLimit, 1),
+        (StepStatus::QpNumericalFailure, 2),
+        (StepStatus::ForwardKinematicsFailed, 3),
+        (StepStatus::NonFiniteInput, 4),
+        (StepStatus::ModelSingular, 5),
+        (StepStatus::InputOutOfRange, 6),
+    ];
+    assert_eq!(published.len(), StepStatus::ALL.len());
+    for (status, code) in published {
+        assert_eq!(status.code(), code, "{status:?}");
+    }
+}
+
 #[test]
 fn only_the_applied_statuses_are_not_faults() {
     let applied: Vec<_> = StepStatus::ALL

@@ -16,7 +16,7 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
     let timing = timing_constants(ctx.robot);
     let shared_types = match ctx.shared_types {
         super::SharedTypes::InModule => crate::runtime::splice(&crate::runtime::SHARED_TYPES),
-        super::SharedTypes::Crate => quote! {
+        super::SharedTypes::CdprTypes => quote! {
             /// The size-free types: `cdpr-types`', which this module's build shares.
             pub use ::cdpr_types::{Bound, QpStatus, StepStatus, TensionLimitsError};
         },
@@ -198,7 +198,10 @@ mod tests {
             let text = std::fs::read(format!("{robots}/{name}")).unwrap();
             let checked = cdpr_description::check_source(name, &text).unwrap();
             let module = |types| emit(&checked.robot, &checked.generator, types, name).unwrap();
-            let (own, shared) = (module(SharedTypes::InModule), module(SharedTypes::Crate));
+            let (own, shared) = (
+                module(SharedTypes::InModule),
+                module(SharedTypes::CdprTypes),
+            );
             // Inside the module's `mod controller`, four spaces in.
             let first = "    /// Where a QP variable stands";
             let last = "    impl core::error::Error for TensionLimitsError {}\n";

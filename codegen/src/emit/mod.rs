@@ -82,7 +82,7 @@ pub enum SharedTypes {
     /// `pub use ::cdpr_types::{...}`: the crate that includes the module
     /// depends on `cdpr-types`, and every module built so, the reference and
     /// the simulator speak the same types.
-    Crate,
+    CdprTypes,
 }
 
 impl<'r> Ctx<'r> {

@@ -50,7 +50,7 @@ pub fn block_coefficients(hp: usize, hc: usize) -> (Vec<Vec<f64>>, Vec<Vec<f64>>
     (alpha, beta)
 }
 
-/// What every block of `mpc_qp` is emitted from: the sizes, Δt, the
+/// What every block of eqs. 3-11 is emitted from: the sizes, Δt, the
 /// weights and the integer block coefficients of E.
 struct Blocks<'a> {
     ctx: &'a Ctx<'a>,
@@ -72,6 +72,17 @@ struct Blocks<'a> {
 }
 
 impl Blocks<'_> {
+    /// Whether some pose is weighted: otherwise the pose errors, their
+    /// sums and what only they read (v_p, Tν) are not written at all.
+    fn pose_weighted(&self) -> bool {
+        self.wp.iter().any(|w| *w != 0.0)
+    }
+
+    /// Whether some velocity is weighted (the velocity errors and sums).
+    fn velocity_weighted(&self) -> bool {
+        self.wv.iter().any(|w| *w != 0.0)
+    }
+
     /// Row `row` of T (twist to pose rate) applied to the vector whose entry
     /// k is `of(k)`: the identity on positions, T⁻¹'s rows on rotations.
     fn t_times(&self, row: usize, of: &dyn Fn(usize) -> TokenStream) -> TokenStream {
@@ -92,7 +103,9 @@ impl Blocks<'_> {
     }
 }
 
-/// Emit `mpc_qp`: each block of eqs. 3-11 in the order they depend on.
+/// Emit `Prediction`, `DiscreteModel`, `mpc_qp` and the functions it calls
+/// (`discrete_model`, `condensed_gradient`, `condensed_hessian`): each block
+/// of eqs. 3-11 in the order they depend on.
 pub fn emit(ctx: &Ctx) -> TokenStream {
     let r = ctx.robot;
     let (n, hp, hc) = (ctx.n, ctx.hp, ctx.hc);
@@ -130,7 +143,7 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
         functions::condensed_gradient(&gradient),
         functions::condensed_hessian(&hessian),
     ];
-    let prediction = functions::items(&b, &free_velocity);
+    let prediction = functions::mpc_qp_and_types(&b, &free_velocity);
     quote! {
         #prediction
         #(#functions)*
@@ -211,6 +224,9 @@ fn pose_rows(b: &Blocks, body: &mut Vec<TokenStream>) {
             let tb = operand(tb);
             body.push(quote!(p[#rl][#il] = #dtl * #tb;));
         }
+        if !b.pose_weighted() {
+            continue;
+        }
         let tv = b.t_times(row, &|k| {
             let kl = u(k);
             quote!(v_v[#kl])
@@ -265,10 +281,12 @@ fn free_response_errors(b: &Blocks, body: &mut Vec<TokenStream>) {
                 ],
             )
         });
-        body.push(quote! {
-            let #ep: [f64; DOF] = [#(#pose_rows),*];
-            let #ev: [f64; DOF] = [#(#vel_rows),*];
-        });
+        if b.pose_weighted() {
+            body.push(quote!(let #ep: [f64; DOF] = [#(#pose_rows),*];));
+        }
+        if b.velocity_weighted() {
+            body.push(quote!(let #ev: [f64; DOF] = [#(#vel_rows),*];));
+        }
     }
 }
 
@@ -317,10 +335,12 @@ fn weighted_error_sums(b: &Blocks, body: &mut Vec<TokenStream>) {
                 }
             }
         });
-        body.push(quote! {
-            let #sp: [f64; DOF] = [#(#pose_rows),*];
-            let #sv: [f64; DOF] = [#(#vel_rows),*];
-        });
+        if b.pose_weighted() {
+            body.push(quote!(let #sp: [f64; DOF] = [#(#pose_rows),*];));
+        }
+        if b.velocity_weighted() {
+            body.push(quote!(let #sv: [f64; DOF] = [#(#vel_rows),*];));
+        }
     }
 }
 
@@ -423,11 +443,7 @@ fn hessian_blocks(b: &Blocks, body: &mut Vec<TokenStream>) {
                 for c in b_start..m {
                     let (lo, hi) = (a.min(c), a.max(c));
                     let (lol, hil) = (u(lo), u(hi));
-                    let constant = if a == c {
-                        ku * f64::from(u8::from(j == l)) + kd * qtq(j, l)
-                    } else {
-                        0.0
-                    };
+                    let constant = if a == c { diagonal } else { 0.0 };
                     let e = combo(
                         constant,
                         vec![

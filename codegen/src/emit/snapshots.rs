@@ -14,9 +14,11 @@ use crate::KernelForm;
 use proc_macro2::TokenStream;
 use std::path::{Path, PathBuf};
 
-/// One snapshot: its file stem, the robot, the kernels asked for, the emitter.
+/// One snapshot: its file stem, the emitter's module, the robot, the kernels
+/// asked for, the emitter.
 struct Snapshot {
     name: &'static str,
+    emitter: &'static str,
     robot: &'static str,
     kernels: Option<KernelForm>,
     emit: fn(&Ctx) -> TokenStream,
@@ -24,11 +26,13 @@ struct Snapshot {
 
 const fn snapshot(
     name: &'static str,
+    emitter: &'static str,
     robot: &'static str,
     emit: fn(&Ctx) -> TokenStream,
 ) -> Snapshot {
     Snapshot {
         name,
+        emitter,
         robot,
         kernels: None,
         emit,
@@ -39,31 +43,84 @@ const fn snapshot(
 /// apart (R(ψ), the inertia, the angle-rate map) on the spatial one too; the
 /// free block's factor in both its forms.
 const SNAPSHOTS: &[Snapshot] = &[
-    snapshot("items_planar", "planar", super::items::emit),
-    snapshot("kinematics_planar", "planar", super::kinematics::emit),
-    snapshot("kinematics_spatial", "spatial", super::kinematics::emit),
-    snapshot("dynamics_planar", "planar", super::dynamics::emit),
-    snapshot("dynamics_spatial", "spatial", super::dynamics::emit),
-    snapshot("prediction_planar", "planar", super::prediction::emit),
-    snapshot("prediction_spatial", "spatial", super::prediction::emit),
-    snapshot("cholesky_unrolled_planar", "planar", super::cholesky::emit),
+    snapshot("items_planar", "items", "planar", super::items::emit),
+    snapshot(
+        "kinematics_planar",
+        "kinematics",
+        "planar",
+        super::kinematics::emit,
+    ),
+    snapshot(
+        "kinematics_spatial",
+        "kinematics",
+        "spatial",
+        super::kinematics::emit,
+    ),
+    snapshot(
+        "dynamics_planar",
+        "dynamics",
+        "planar",
+        super::dynamics::emit,
+    ),
+    snapshot(
+        "dynamics_spatial",
+        "dynamics",
+        "spatial",
+        super::dynamics::emit,
+    ),
+    snapshot(
+        "prediction_planar",
+        "prediction",
+        "planar",
+        super::prediction::emit,
+    ),
+    snapshot(
+        "prediction_spatial",
+        "prediction",
+        "spatial",
+        super::prediction::emit,
+    ),
+    snapshot(
+        "cholesky_unrolled_planar",
+        "cholesky",
+        "planar",
+        super::cholesky::emit,
+    ),
     Snapshot {
         name: "cholesky_loops_planar",
+        emitter: "cholesky",
         robot: "planar",
         kernels: Some(KernelForm::Loops),
         emit: super::cholesky::emit,
     },
-    snapshot("least_squares_planar", "planar", super::least_squares::emit),
+    snapshot(
+        "least_squares_planar",
+        "least_squares",
+        "planar",
+        super::least_squares::emit,
+    ),
     snapshot(
         "least_squares_spatial",
+        "least_squares",
         "spatial",
         super::least_squares::emit,
     ),
-    snapshot("tension_loop_planar", "planar", super::tension_loop::emit),
-    snapshot("controller_planar", "planar", super::controller::emit),
-    snapshot("drives_planar", "planar", super::drives::emit),
+    snapshot(
+        "tension_loop_planar",
+        "tension_loop",
+        "planar",
+        super::tension_loop::emit,
+    ),
+    snapshot(
+        "controller_planar",
+        "controller",
+        "planar",
+        super::controller::emit,
+    ),
+    snapshot("drives_planar", "drives", "planar", super::drives::emit),
     snapshot(
         "desired_trajectory_planar",
+        "desired_trajectory",
         "planar",
         super::desired_trajectory::emit,
     ),
@@ -102,10 +159,7 @@ fn render(snapshot: &Snapshot) -> String {
     format!(
         "// Snapshot of what `{emitter}` emits for snapshots/{file}; \
          `CDPR_BLESS=1 cargo test -p cdpr-codegen --lib snapshots` rewrites it.\n\n{body}",
-        emitter = snapshot
-            .name
-            .rsplit_once('_')
-            .map_or(snapshot.name, |(e, _)| e),
+        emitter = snapshot.emitter,
     )
 }
 

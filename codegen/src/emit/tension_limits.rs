@@ -16,7 +16,7 @@
 use super::Ctx;
 use proc_macro2::TokenStream;
 
-/// Emit `TensionLimitsError` and `Controller::set_tension_limits`.
+/// Emit `Controller::set_tension_limits` and its hold test (`TensionLimitsError` is `cdpr-types`').
 pub fn emit(_ctx: &Ctx) -> TokenStream {
     crate::runtime::splice(&crate::runtime::TENSION_LIMITS)
 }

@@ -1,5 +1,5 @@
 //! The robot-independent part of every generated module, written once as
-//! ordinary Rust: the shared types, the active-set QP solver, the loop
+//! ordinary Rust: the sized types, the active-set QP solver, the loop
 //! form of the free block's factor, Gauss-Newton forward kinematics, the
 //! array helpers, the drive loop, the run-time tension limits and the Y_d
 //! helpers. Each file here is a real module of this
@@ -12,13 +12,14 @@
 //!
 //! Why spliced rather than a runtime crate the module depends on (the
 //! prost / optimization-engine way): a generated module depends on `core`
-//! and `libm` only and is one self-contained file, so that `include!` of it
-//! is the whole integration and the golden files show every line that runs.
+//! and `libm` only (in its default, self-contained form) and is one file,
+//! so that `include!` of it is the whole integration and the golden files
+//! show every line that runs.
 //! What stays generated is what generation-time knowledge pays for: the
 //! robot's numbers, the model and prediction in their block structure, the
 //! sizes. The size-free types are the `cdpr-types` crate's: [`SHARED_TYPES`]
 //! is its source text, spliced, or re-exported instead when the build shares
-//! that crate (`SharedTypes::Crate`).
+//! that crate (`SharedTypes::CdprTypes`).
 //!
 //! A runtime file refers to the module's constants (`QP_SIZE`, `CABLES`,
 //! `TENSION_MIN`, ...) and items by name; `comment` lines may stand where a
@@ -52,7 +53,7 @@ macro_rules! runtime_file {
 
 /// `Bound`, `QpStatus`, `StepStatus`, `TensionLimitsError`: the text that
 /// defines them in the `cdpr-types` crate, which a module re-exports instead
-/// when its build shares that crate's types (`SharedTypes::Crate`).
+/// when its build shares that crate's types (`SharedTypes::CdprTypes`).
 pub const SHARED_TYPES: RuntimeFile = RuntimeFile {
     name: "types/src/shared.rs (cdpr-types)",
     source: cdpr_types::SOURCE,

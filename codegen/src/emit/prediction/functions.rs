@@ -7,7 +7,7 @@ use proc_macro2::TokenStream;
 use quote::quote;
 
 /// `Prediction`, `DiscreteModel` and `mpc_qp`, which calls the blocks' functions.
-pub(super) fn items(b: &Blocks, free_velocity: &[TokenStream]) -> TokenStream {
+pub(super) fn mpc_qp_and_types(b: &Blocks, free_velocity: &[TokenStream]) -> TokenStream {
     // Over a declared delay, the prediction starts from the state the model
     // advances to (it returns it); else from the measured one.
     let (acting_param, acting_arg, state_fields, state) = if b.ahead {
@@ -31,6 +31,17 @@ pub(super) fn items(b: &Blocks, free_velocity: &[TokenStream]) -> TokenStream {
         quote!()
     };
     let prediction = prediction_type();
+    // What only the pose errors read, when some pose is weighted.
+    let pose_fields = if b.pose_weighted() {
+        quote! {
+            /// v_p = Δt T v_v.
+            v_p: [f64; DOF],
+            /// Tν.
+            t_nu: [f64; DOF],
+        }
+    } else {
+        quote!()
+    };
     quote! {
         #prediction
 
@@ -41,12 +52,9 @@ pub(super) fn items(b: &Blocks, free_velocity: &[TokenStream]) -> TokenStream {
             #state_fields
             /// P = Δt T B_v.
             p: [[f64; CABLES]; DOF],
-            /// v_p = Δt T v_v.
-            v_p: [f64; DOF],
+            #pose_fields
             /// v_v = Δt M⁻¹(g − Cẋ).
             v_v: [f64; DOF],
-            /// Tν.
-            t_nu: [f64; DOF],
         }
 
         /// Eqs. 3-11: the discrete model at y = [pose; twist], the condensed
@@ -89,6 +97,19 @@ pub(super) fn discrete_model(b: &Blocks, body: &[TokenStream]) -> TokenStream {
     } else {
         quote!()
     };
+    // Read by Tν and the delay's prediction only.
+    let twist = parameter(body, "twist");
+    let (pose_locals, pose_fields) = if b.pose_weighted() {
+        (
+            quote! {
+                let mut v_p = [0.0; DOF];
+                let mut t_nu = [0.0; DOF];
+            },
+            quote!(v_p, t_nu,),
+        )
+    } else {
+        (quote!(), quote!())
+    };
     // The pose enters through T⁻¹ (spatial) and the delay's prediction only.
     let pose_param = if b.ctx.spatial() || b.ahead {
         quote!(pose: &[f64; DOF],)
@@ -101,7 +122,7 @@ pub(super) fn discrete_model(b: &Blocks, body: &[TokenStream]) -> TokenStream {
         #[inline(always)]
         fn discrete_model(
             #pose_param
-            twist: &[f64; DOF],
+            #twist: &[f64; DOF],
             per_tension: &[[f64; CABLES]; DOF],
             free_accel: &[f64; DOF],
             #acting_param
@@ -109,10 +130,9 @@ pub(super) fn discrete_model(b: &Blocks, body: &[TokenStream]) -> TokenStream {
         ) -> Option<DiscreteModel> {
             let mut v_v = [0.0; DOF];
             let mut p = [[0.0; CABLES]; DOF];
-            let mut v_p = [0.0; DOF];
-            let mut t_nu = [0.0; DOF];
+            #pose_locals
             #(#body)*
-            Some(DiscreteModel { #state p, v_p, v_v, t_nu })
+            Some(DiscreteModel { #state p, #pose_fields v_v })
         }
     }
 }
@@ -121,17 +141,19 @@ pub(super) fn discrete_model(b: &Blocks, body: &[TokenStream]) -> TokenStream {
 pub(super) fn condensed_gradient(body: &[TokenStream]) -> TokenStream {
     // A weight of zero leaves its rows out, and with them what they read.
     let read = fields_read(body, &["p", "v_p", "v_v", "t_nu"]);
+    let [pose, twist, b_v, reference, previous] =
+        ["pose", "twist", "b_v", "reference", "previous"].map(|name| parameter(body, name));
     quote! {
         /// Eqs. (4), (5), (11): the free response's errors against Y_d from
         /// the state y = [pose; twist], their weighted sums per input block, and d.
         #[inline(always)]
         fn condensed_gradient(
-            pose: &[f64; DOF],
-            twist: &[f64; DOF],
+            #pose: &[f64; DOF],
+            #twist: &[f64; DOF],
             model: &DiscreteModel,
-            b_v: &[[f64; CABLES]; DOF],
-            reference: &[[f64; STATE_DIM]; PREDICTION_HORIZON],
-            previous: &[f64; CABLES],
+            #b_v: &[[f64; CABLES]; DOF],
+            #reference: &[[f64; STATE_DIM]; PREDICTION_HORIZON],
+            #previous: &[f64; CABLES],
             gradient: &mut [f64; QP_SIZE],
         ) {
             let DiscreteModel { #(#read,)* .. } = model;
@@ -142,12 +164,13 @@ pub(super) fn condensed_gradient(body: &[TokenStream]) -> TokenStream {
 
 /// `condensed_hessian`: the Gram matrices and H_c of eq. (11).
 pub(super) fn condensed_hessian(body: &[TokenStream]) -> TokenStream {
+    let [p, b_v] = ["p", "b_v"].map(|name| parameter(body, name));
     quote! {
         /// Eq. (11): H_c from the Gram matrices of P and B_v, block by block.
         #[inline(always)]
         fn condensed_hessian(
-            p: &[[f64; CABLES]; DOF],
-            b_v: &[[f64; CABLES]; DOF],
+            #p: &[[f64; CABLES]; DOF],
+            #b_v: &[[f64; CABLES]; DOF],
             hessian: &mut [[f64; QP_SIZE]; QP_SIZE],
         ) {
             let mut g_p = [[0.0; CABLES]; CABLES];
@@ -197,6 +220,17 @@ fn prediction_type() -> TokenStream {
             };
         }
     }
+}
+
+/// `name` as a parameter of a function whose statements are `body`:
+/// `_name` when they never read it (zero weights leave rows out).
+fn parameter(body: &[TokenStream], name: &str) -> proc_macro2::Ident {
+    let shown = if fields_read(body, &[name]).is_empty() {
+        format!("_{name}")
+    } else {
+        name.to_string()
+    };
+    proc_macro2::Ident::new(&shown, proc_macro2::Span::call_site())
 }
 
 /// Those of `fields` that `body` names.

@@ -92,3 +92,61 @@ fn every_entry_of_the_prediction_is_written() {
         }
     }
 }
+
+/// Every identifier of `tokens`, in order, through every group.
+fn identifiers(tokens: proc_macro2::TokenStream, out: &mut Vec<String>) {
+    for token in tokens {
+        match token {
+            proc_macro2::TokenTree::Ident(i) => out.push(i.to_string()),
+            proc_macro2::TokenTree::Group(g) => identifiers(g.stream(), out),
+            _ => {}
+        }
+    }
+}
+
+/// A weight of zero leaves rows out: what only they read is not written
+/// either, so that no binding of the emitted code goes unread (rustc's
+/// `unused_variables`, which the module's clippy allowance does not cover),
+/// whichever half of K_Y is zero, planar or spatial, with a delay or not.
+#[test]
+fn zero_weights_leave_no_binding_unread() {
+    let robots = Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots");
+    for name in ["planar4", "hrpcable", "spatial7"] {
+        let source = std::fs::read_to_string(robots.join(format!("{name}.yaml"))).unwrap();
+        let start = source.find("state: [").expect("state weights") + "state: [".len();
+        let end = start + source[start..].find(']').unwrap();
+        let weights: Vec<&str> = source[start..end].split(',').map(str::trim).collect();
+        let n = weights.len() / 2;
+        for zero in [0..n, n..2 * n] {
+            let changed: Vec<&str> = (0..2 * n)
+                .map(|i| if zero.contains(&i) { "0" } else { weights[i] })
+                .collect();
+            let text = format!(
+                "{}{}{}",
+                &source[..start],
+                changed.join(", "),
+                &source[end..]
+            );
+            let checked = cdpr_description::check_source(name, text.as_bytes())
+                .unwrap_or_else(|e| panic!("{name} zero {zero:?}: {e:?}"));
+            let ctx = Ctx::new(&checked.robot, &checked.generator, Default::default());
+            let mut names = Vec::new();
+            identifiers(emit(&ctx), &mut names);
+            for (k, word) in names.iter().enumerate() {
+                if word != "let" {
+                    continue;
+                }
+                let bound = match names.get(k + 1).map(String::as_str) {
+                    Some("mut") => &names[k + 2],
+                    Some(_) => &names[k + 1],
+                    None => continue,
+                };
+                let reads = names.iter().filter(|w| *w == bound).count();
+                assert!(
+                    bound.starts_with('_') || reads >= 2,
+                    "{name}, weights {zero:?} zero: `{bound}` is bound and never read"
+                );
+            }
+        }
+    }
+}

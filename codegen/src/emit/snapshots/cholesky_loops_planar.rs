@@ -1,4 +1,4 @@
-// Snapshot of what `cholesky_loops` emits for snapshots/planar.yaml; `CDPR_BLESS=1 cargo test -p cdpr-codegen --lib snapshots` rewrites it.
+// Snapshot of what `cholesky` emits for snapshots/planar.yaml; `CDPR_BLESS=1 cargo test -p cdpr-codegen --lib snapshots` rewrites it.
 
 /// The Cholesky factor of the gathered free block H_FF: row and column
 /// k < count belong to free variable order[k]; lower triangle only.

@@ -1,4 +1,4 @@
-// Snapshot of what `cholesky_unrolled` emits for snapshots/planar.yaml; `CDPR_BLESS=1 cargo test -p cdpr-codegen --lib snapshots` rewrites it.
+// Snapshot of what `cholesky` emits for snapshots/planar.yaml; `CDPR_BLESS=1 cargo test -p cdpr-codegen --lib snapshots` rewrites it.
 
 /// Cholesky factorisation H_F = L Lᵀ of the free block (appendix, eq. 12),
 /// fixed rows and columns replaced by the identity. Returns L and 1/L_kk;

@@ -45,10 +45,10 @@ struct DiscreteModel {
     p: [[f64; CABLES]; DOF],
     /// v_p = Δt T v_v.
     v_p: [f64; DOF],
-    /// v_v = Δt M⁻¹(g − Cẋ).
-    v_v: [f64; DOF],
     /// Tν.
     t_nu: [f64; DOF],
+    /// v_v = Δt M⁻¹(g − Cẋ).
+    v_v: [f64; DOF],
 }
 
 /// Eqs. 3-11: the discrete model at y = [pose; twist], the condensed
@@ -209,7 +209,7 @@ fn discrete_model(
         * (t_inv[2][0] * b_v[3][6] + t_inv[2][1] * b_v[4][6] + t_inv[2][2] * b_v[5][6]);
     v_p[5] = 0.01 * (t_inv[2][0] * v_v[3] + t_inv[2][1] * v_v[4] + t_inv[2][2] * v_v[5]);
     t_nu[5] = t_inv[2][0] * twist[3] + t_inv[2][1] * twist[4] + t_inv[2][2] * twist[5];
-    Some(DiscreteModel { p, v_p, v_v, t_nu })
+    Some(DiscreteModel { p, v_p, t_nu, v_v })
 }
 
 /// Eqs. (4), (5), (11): the free response's errors against Y_d from
