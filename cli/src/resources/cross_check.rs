@@ -144,8 +144,8 @@ fn every_frame_of_the_module_is_at_least_llvms() {
     );
     eprintln!("{equal} of {compared} frames equal LLVM's");
     for name in [
-        "cdpr_report_probe::robot::controller::Controller::step",
-        "cdpr_report_probe::robot::controller::solve_qp",
+        "cdpr_report_probe::robot::generated_controller::Controller::step",
+        "cdpr_report_probe::robot::generated_controller::solve_qp",
     ] {
         assert!(llvm.contains_key(name), "{name} not compared");
     }

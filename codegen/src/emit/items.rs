@@ -202,7 +202,7 @@ mod tests {
                 module(SharedTypes::InModule),
                 module(SharedTypes::CdprTypes),
             );
-            // Inside the module's `mod controller`, four spaces in.
+            // Inside the module's `mod generated_controller`, four spaces in.
             let first = "    /// Where a QP variable stands";
             let last = "    impl core::error::Error for TensionLimitsError {}\n";
             let start = own

@@ -163,11 +163,11 @@ pub fn emit(
     // `include!`d file cannot carry inner attributes, so the items are a module
     // of their own, re-exported whole.
     let file: syn::File = syn::parse2(quote! {
-        pub use self::controller::*;
+        pub use self::generated_controller::*;
 
         /// The controller's items, all public ones re-exported above.
         #[allow(clippy::all, clippy::pedantic, clippy::nursery)]
-        mod controller {
+        mod generated_controller {
             #tokens
         }
     })

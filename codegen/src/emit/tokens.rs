@@ -122,7 +122,7 @@ pub fn operand(expr: TokenStream) -> TokenStream {
 /// (prettyplease writes none): before a line at an indent up to `outer + 4`
 /// that starts an item, its doc comment, attribute or a comment, where the
 /// line before, at the same indent, ends one (in `}` or `;`). `outer` is the
-/// indent of the items (4 inside the module's `mod controller`); the next
+/// indent of the items (4 inside the module's `mod generated_controller`); the next
 /// level is an impl block's items and also a free function's statements,
 /// where a comment or a nested item after a statement gets its blank line
 /// too. Only whitespace changes: the generated text holds no multi-line string.

@@ -20,7 +20,7 @@ use stand_ins;
 
 /// Loads runtime files as modules of the harness module it is invoked in,
 /// their items re-exported, with the lints the generated module allows on
-/// its `mod controller` (`emit::emit`); the same files load once per harness on purpose.
+/// its `mod generated_controller` (`emit::emit`); the same files load once per harness on purpose.
 macro_rules! runtime {
     ($($name:ident = $file:literal),* $(,)?) => {
         // The size-free types, as a module that shares them re-exports them.
