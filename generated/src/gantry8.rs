@@ -1645,264 +1645,144 @@ mod generated_controller {
         // eq. (11): H_c = Eᵀ K_Y E + K_U + k_Δu QᵀQ, block [j, l] = C₁ G_P + C₂ G_V + constant
         // block [0, 0]: C₁ = 204, C₂ = 8, K_U δ_jl + k_Δu (QᵀQ)_jl = 0.7655147999999999 on its diagonal
         hessian[0][0] = 0.7655147999999999 + 204.0 * g_p[0][0] + 8.0 * g_v[0][0];
-        hessian[0][1] = 204.0 * g_p[0][1] + 8.0 * g_v[0][1];
-        hessian[1][0] = hessian[0][1];
-        hessian[0][2] = 204.0 * g_p[0][2] + 8.0 * g_v[0][2];
-        hessian[2][0] = hessian[0][2];
-        hessian[0][3] = 204.0 * g_p[0][3] + 8.0 * g_v[0][3];
-        hessian[3][0] = hessian[0][3];
-        hessian[0][4] = 204.0 * g_p[0][4] + 8.0 * g_v[0][4];
-        hessian[4][0] = hessian[0][4];
-        hessian[0][5] = 204.0 * g_p[0][5] + 8.0 * g_v[0][5];
-        hessian[5][0] = hessian[0][5];
-        hessian[0][6] = 204.0 * g_p[0][6] + 8.0 * g_v[0][6];
-        hessian[6][0] = hessian[0][6];
-        hessian[0][7] = 204.0 * g_p[0][7] + 8.0 * g_v[0][7];
-        hessian[7][0] = hessian[0][7];
+        set_symmetric(hessian, 0, 1, 204.0 * g_p[0][1] + 8.0 * g_v[0][1]);
+        set_symmetric(hessian, 0, 2, 204.0 * g_p[0][2] + 8.0 * g_v[0][2]);
+        set_symmetric(hessian, 0, 3, 204.0 * g_p[0][3] + 8.0 * g_v[0][3]);
+        set_symmetric(hessian, 0, 4, 204.0 * g_p[0][4] + 8.0 * g_v[0][4]);
+        set_symmetric(hessian, 0, 5, 204.0 * g_p[0][5] + 8.0 * g_v[0][5]);
+        set_symmetric(hessian, 0, 6, 204.0 * g_p[0][6] + 8.0 * g_v[0][6]);
+        set_symmetric(hessian, 0, 7, 204.0 * g_p[0][7] + 8.0 * g_v[0][7]);
         hessian[1][1] = 0.7655147999999999 + 204.0 * g_p[1][1] + 8.0 * g_v[1][1];
-        hessian[1][2] = 204.0 * g_p[1][2] + 8.0 * g_v[1][2];
-        hessian[2][1] = hessian[1][2];
-        hessian[1][3] = 204.0 * g_p[1][3] + 8.0 * g_v[1][3];
-        hessian[3][1] = hessian[1][3];
-        hessian[1][4] = 204.0 * g_p[1][4] + 8.0 * g_v[1][4];
-        hessian[4][1] = hessian[1][4];
-        hessian[1][5] = 204.0 * g_p[1][5] + 8.0 * g_v[1][5];
-        hessian[5][1] = hessian[1][5];
-        hessian[1][6] = 204.0 * g_p[1][6] + 8.0 * g_v[1][6];
-        hessian[6][1] = hessian[1][6];
-        hessian[1][7] = 204.0 * g_p[1][7] + 8.0 * g_v[1][7];
-        hessian[7][1] = hessian[1][7];
+        set_symmetric(hessian, 1, 2, 204.0 * g_p[1][2] + 8.0 * g_v[1][2]);
+        set_symmetric(hessian, 1, 3, 204.0 * g_p[1][3] + 8.0 * g_v[1][3]);
+        set_symmetric(hessian, 1, 4, 204.0 * g_p[1][4] + 8.0 * g_v[1][4]);
+        set_symmetric(hessian, 1, 5, 204.0 * g_p[1][5] + 8.0 * g_v[1][5]);
+        set_symmetric(hessian, 1, 6, 204.0 * g_p[1][6] + 8.0 * g_v[1][6]);
+        set_symmetric(hessian, 1, 7, 204.0 * g_p[1][7] + 8.0 * g_v[1][7]);
         hessian[2][2] = 0.7655147999999999 + 204.0 * g_p[2][2] + 8.0 * g_v[2][2];
-        hessian[2][3] = 204.0 * g_p[2][3] + 8.0 * g_v[2][3];
-        hessian[3][2] = hessian[2][3];
-        hessian[2][4] = 204.0 * g_p[2][4] + 8.0 * g_v[2][4];
-        hessian[4][2] = hessian[2][4];
-        hessian[2][5] = 204.0 * g_p[2][5] + 8.0 * g_v[2][5];
-        hessian[5][2] = hessian[2][5];
-        hessian[2][6] = 204.0 * g_p[2][6] + 8.0 * g_v[2][6];
-        hessian[6][2] = hessian[2][6];
-        hessian[2][7] = 204.0 * g_p[2][7] + 8.0 * g_v[2][7];
-        hessian[7][2] = hessian[2][7];
+        set_symmetric(hessian, 2, 3, 204.0 * g_p[2][3] + 8.0 * g_v[2][3]);
+        set_symmetric(hessian, 2, 4, 204.0 * g_p[2][4] + 8.0 * g_v[2][4]);
+        set_symmetric(hessian, 2, 5, 204.0 * g_p[2][5] + 8.0 * g_v[2][5]);
+        set_symmetric(hessian, 2, 6, 204.0 * g_p[2][6] + 8.0 * g_v[2][6]);
+        set_symmetric(hessian, 2, 7, 204.0 * g_p[2][7] + 8.0 * g_v[2][7]);
         hessian[3][3] = 0.7655147999999999 + 204.0 * g_p[3][3] + 8.0 * g_v[3][3];
-        hessian[3][4] = 204.0 * g_p[3][4] + 8.0 * g_v[3][4];
-        hessian[4][3] = hessian[3][4];
-        hessian[3][5] = 204.0 * g_p[3][5] + 8.0 * g_v[3][5];
-        hessian[5][3] = hessian[3][5];
-        hessian[3][6] = 204.0 * g_p[3][6] + 8.0 * g_v[3][6];
-        hessian[6][3] = hessian[3][6];
-        hessian[3][7] = 204.0 * g_p[3][7] + 8.0 * g_v[3][7];
-        hessian[7][3] = hessian[3][7];
+        set_symmetric(hessian, 3, 4, 204.0 * g_p[3][4] + 8.0 * g_v[3][4]);
+        set_symmetric(hessian, 3, 5, 204.0 * g_p[3][5] + 8.0 * g_v[3][5]);
+        set_symmetric(hessian, 3, 6, 204.0 * g_p[3][6] + 8.0 * g_v[3][6]);
+        set_symmetric(hessian, 3, 7, 204.0 * g_p[3][7] + 8.0 * g_v[3][7]);
         hessian[4][4] = 0.7655147999999999 + 204.0 * g_p[4][4] + 8.0 * g_v[4][4];
-        hessian[4][5] = 204.0 * g_p[4][5] + 8.0 * g_v[4][5];
-        hessian[5][4] = hessian[4][5];
-        hessian[4][6] = 204.0 * g_p[4][6] + 8.0 * g_v[4][6];
-        hessian[6][4] = hessian[4][6];
-        hessian[4][7] = 204.0 * g_p[4][7] + 8.0 * g_v[4][7];
-        hessian[7][4] = hessian[4][7];
+        set_symmetric(hessian, 4, 5, 204.0 * g_p[4][5] + 8.0 * g_v[4][5]);
+        set_symmetric(hessian, 4, 6, 204.0 * g_p[4][6] + 8.0 * g_v[4][6]);
+        set_symmetric(hessian, 4, 7, 204.0 * g_p[4][7] + 8.0 * g_v[4][7]);
         hessian[5][5] = 0.7655147999999999 + 204.0 * g_p[5][5] + 8.0 * g_v[5][5];
-        hessian[5][6] = 204.0 * g_p[5][6] + 8.0 * g_v[5][6];
-        hessian[6][5] = hessian[5][6];
-        hessian[5][7] = 204.0 * g_p[5][7] + 8.0 * g_v[5][7];
-        hessian[7][5] = hessian[5][7];
+        set_symmetric(hessian, 5, 6, 204.0 * g_p[5][6] + 8.0 * g_v[5][6]);
+        set_symmetric(hessian, 5, 7, 204.0 * g_p[5][7] + 8.0 * g_v[5][7]);
         hessian[6][6] = 0.7655147999999999 + 204.0 * g_p[6][6] + 8.0 * g_v[6][6];
-        hessian[6][7] = 204.0 * g_p[6][7] + 8.0 * g_v[6][7];
-        hessian[7][6] = hessian[6][7];
+        set_symmetric(hessian, 6, 7, 204.0 * g_p[6][7] + 8.0 * g_v[6][7]);
         hessian[7][7] = 0.7655147999999999 + 204.0 * g_p[7][7] + 8.0 * g_v[7][7];
 
         // block [0, 1]: C₁ = 546, C₂ = 28, K_U δ_jl + k_Δu (QᵀQ)_jl = -0.3827 on its diagonal
-        hessian[0][8] = -0.3827 + 546.0 * g_p[0][0] + 28.0 * g_v[0][0];
-        hessian[8][0] = hessian[0][8];
-        hessian[0][9] = 546.0 * g_p[0][1] + 28.0 * g_v[0][1];
-        hessian[9][0] = hessian[0][9];
-        hessian[0][10] = 546.0 * g_p[0][2] + 28.0 * g_v[0][2];
-        hessian[10][0] = hessian[0][10];
-        hessian[0][11] = 546.0 * g_p[0][3] + 28.0 * g_v[0][3];
-        hessian[11][0] = hessian[0][11];
-        hessian[0][12] = 546.0 * g_p[0][4] + 28.0 * g_v[0][4];
-        hessian[12][0] = hessian[0][12];
-        hessian[0][13] = 546.0 * g_p[0][5] + 28.0 * g_v[0][5];
-        hessian[13][0] = hessian[0][13];
-        hessian[0][14] = 546.0 * g_p[0][6] + 28.0 * g_v[0][6];
-        hessian[14][0] = hessian[0][14];
-        hessian[0][15] = 546.0 * g_p[0][7] + 28.0 * g_v[0][7];
-        hessian[15][0] = hessian[0][15];
-        hessian[1][8] = 546.0 * g_p[0][1] + 28.0 * g_v[0][1];
-        hessian[8][1] = hessian[1][8];
-        hessian[1][9] = -0.3827 + 546.0 * g_p[1][1] + 28.0 * g_v[1][1];
-        hessian[9][1] = hessian[1][9];
-        hessian[1][10] = 546.0 * g_p[1][2] + 28.0 * g_v[1][2];
-        hessian[10][1] = hessian[1][10];
-        hessian[1][11] = 546.0 * g_p[1][3] + 28.0 * g_v[1][3];
-        hessian[11][1] = hessian[1][11];
-        hessian[1][12] = 546.0 * g_p[1][4] + 28.0 * g_v[1][4];
-        hessian[12][1] = hessian[1][12];
-        hessian[1][13] = 546.0 * g_p[1][5] + 28.0 * g_v[1][5];
-        hessian[13][1] = hessian[1][13];
-        hessian[1][14] = 546.0 * g_p[1][6] + 28.0 * g_v[1][6];
-        hessian[14][1] = hessian[1][14];
-        hessian[1][15] = 546.0 * g_p[1][7] + 28.0 * g_v[1][7];
-        hessian[15][1] = hessian[1][15];
-        hessian[2][8] = 546.0 * g_p[0][2] + 28.0 * g_v[0][2];
-        hessian[8][2] = hessian[2][8];
-        hessian[2][9] = 546.0 * g_p[1][2] + 28.0 * g_v[1][2];
-        hessian[9][2] = hessian[2][9];
-        hessian[2][10] = -0.3827 + 546.0 * g_p[2][2] + 28.0 * g_v[2][2];
-        hessian[10][2] = hessian[2][10];
-        hessian[2][11] = 546.0 * g_p[2][3] + 28.0 * g_v[2][3];
-        hessian[11][2] = hessian[2][11];
-        hessian[2][12] = 546.0 * g_p[2][4] + 28.0 * g_v[2][4];
-        hessian[12][2] = hessian[2][12];
-        hessian[2][13] = 546.0 * g_p[2][5] + 28.0 * g_v[2][5];
-        hessian[13][2] = hessian[2][13];
-        hessian[2][14] = 546.0 * g_p[2][6] + 28.0 * g_v[2][6];
-        hessian[14][2] = hessian[2][14];
-        hessian[2][15] = 546.0 * g_p[2][7] + 28.0 * g_v[2][7];
-        hessian[15][2] = hessian[2][15];
-        hessian[3][8] = 546.0 * g_p[0][3] + 28.0 * g_v[0][3];
-        hessian[8][3] = hessian[3][8];
-        hessian[3][9] = 546.0 * g_p[1][3] + 28.0 * g_v[1][3];
-        hessian[9][3] = hessian[3][9];
-        hessian[3][10] = 546.0 * g_p[2][3] + 28.0 * g_v[2][3];
-        hessian[10][3] = hessian[3][10];
-        hessian[3][11] = -0.3827 + 546.0 * g_p[3][3] + 28.0 * g_v[3][3];
-        hessian[11][3] = hessian[3][11];
-        hessian[3][12] = 546.0 * g_p[3][4] + 28.0 * g_v[3][4];
-        hessian[12][3] = hessian[3][12];
-        hessian[3][13] = 546.0 * g_p[3][5] + 28.0 * g_v[3][5];
-        hessian[13][3] = hessian[3][13];
-        hessian[3][14] = 546.0 * g_p[3][6] + 28.0 * g_v[3][6];
-        hessian[14][3] = hessian[3][14];
-        hessian[3][15] = 546.0 * g_p[3][7] + 28.0 * g_v[3][7];
-        hessian[15][3] = hessian[3][15];
-        hessian[4][8] = 546.0 * g_p[0][4] + 28.0 * g_v[0][4];
-        hessian[8][4] = hessian[4][8];
-        hessian[4][9] = 546.0 * g_p[1][4] + 28.0 * g_v[1][4];
-        hessian[9][4] = hessian[4][9];
-        hessian[4][10] = 546.0 * g_p[2][4] + 28.0 * g_v[2][4];
-        hessian[10][4] = hessian[4][10];
-        hessian[4][11] = 546.0 * g_p[3][4] + 28.0 * g_v[3][4];
-        hessian[11][4] = hessian[4][11];
-        hessian[4][12] = -0.3827 + 546.0 * g_p[4][4] + 28.0 * g_v[4][4];
-        hessian[12][4] = hessian[4][12];
-        hessian[4][13] = 546.0 * g_p[4][5] + 28.0 * g_v[4][5];
-        hessian[13][4] = hessian[4][13];
-        hessian[4][14] = 546.0 * g_p[4][6] + 28.0 * g_v[4][6];
-        hessian[14][4] = hessian[4][14];
-        hessian[4][15] = 546.0 * g_p[4][7] + 28.0 * g_v[4][7];
-        hessian[15][4] = hessian[4][15];
-        hessian[5][8] = 546.0 * g_p[0][5] + 28.0 * g_v[0][5];
-        hessian[8][5] = hessian[5][8];
-        hessian[5][9] = 546.0 * g_p[1][5] + 28.0 * g_v[1][5];
-        hessian[9][5] = hessian[5][9];
-        hessian[5][10] = 546.0 * g_p[2][5] + 28.0 * g_v[2][5];
-        hessian[10][5] = hessian[5][10];
-        hessian[5][11] = 546.0 * g_p[3][5] + 28.0 * g_v[3][5];
-        hessian[11][5] = hessian[5][11];
-        hessian[5][12] = 546.0 * g_p[4][5] + 28.0 * g_v[4][5];
-        hessian[12][5] = hessian[5][12];
-        hessian[5][13] = -0.3827 + 546.0 * g_p[5][5] + 28.0 * g_v[5][5];
-        hessian[13][5] = hessian[5][13];
-        hessian[5][14] = 546.0 * g_p[5][6] + 28.0 * g_v[5][6];
-        hessian[14][5] = hessian[5][14];
-        hessian[5][15] = 546.0 * g_p[5][7] + 28.0 * g_v[5][7];
-        hessian[15][5] = hessian[5][15];
-        hessian[6][8] = 546.0 * g_p[0][6] + 28.0 * g_v[0][6];
-        hessian[8][6] = hessian[6][8];
-        hessian[6][9] = 546.0 * g_p[1][6] + 28.0 * g_v[1][6];
-        hessian[9][6] = hessian[6][9];
-        hessian[6][10] = 546.0 * g_p[2][6] + 28.0 * g_v[2][6];
-        hessian[10][6] = hessian[6][10];
-        hessian[6][11] = 546.0 * g_p[3][6] + 28.0 * g_v[3][6];
-        hessian[11][6] = hessian[6][11];
-        hessian[6][12] = 546.0 * g_p[4][6] + 28.0 * g_v[4][6];
-        hessian[12][6] = hessian[6][12];
-        hessian[6][13] = 546.0 * g_p[5][6] + 28.0 * g_v[5][6];
-        hessian[13][6] = hessian[6][13];
-        hessian[6][14] = -0.3827 + 546.0 * g_p[6][6] + 28.0 * g_v[6][6];
-        hessian[14][6] = hessian[6][14];
-        hessian[6][15] = 546.0 * g_p[6][7] + 28.0 * g_v[6][7];
-        hessian[15][6] = hessian[6][15];
-        hessian[7][8] = 546.0 * g_p[0][7] + 28.0 * g_v[0][7];
-        hessian[8][7] = hessian[7][8];
-        hessian[7][9] = 546.0 * g_p[1][7] + 28.0 * g_v[1][7];
-        hessian[9][7] = hessian[7][9];
-        hessian[7][10] = 546.0 * g_p[2][7] + 28.0 * g_v[2][7];
-        hessian[10][7] = hessian[7][10];
-        hessian[7][11] = 546.0 * g_p[3][7] + 28.0 * g_v[3][7];
-        hessian[11][7] = hessian[7][11];
-        hessian[7][12] = 546.0 * g_p[4][7] + 28.0 * g_v[4][7];
-        hessian[12][7] = hessian[7][12];
-        hessian[7][13] = 546.0 * g_p[5][7] + 28.0 * g_v[5][7];
-        hessian[13][7] = hessian[7][13];
-        hessian[7][14] = 546.0 * g_p[6][7] + 28.0 * g_v[6][7];
-        hessian[14][7] = hessian[7][14];
-        hessian[7][15] = -0.3827 + 546.0 * g_p[7][7] + 28.0 * g_v[7][7];
-        hessian[15][7] = hessian[7][15];
+        set_symmetric(hessian, 0, 8, -0.3827 + 546.0 * g_p[0][0] + 28.0 * g_v[0][0]);
+        set_symmetric(hessian, 0, 9, 546.0 * g_p[0][1] + 28.0 * g_v[0][1]);
+        set_symmetric(hessian, 0, 10, 546.0 * g_p[0][2] + 28.0 * g_v[0][2]);
+        set_symmetric(hessian, 0, 11, 546.0 * g_p[0][3] + 28.0 * g_v[0][3]);
+        set_symmetric(hessian, 0, 12, 546.0 * g_p[0][4] + 28.0 * g_v[0][4]);
+        set_symmetric(hessian, 0, 13, 546.0 * g_p[0][5] + 28.0 * g_v[0][5]);
+        set_symmetric(hessian, 0, 14, 546.0 * g_p[0][6] + 28.0 * g_v[0][6]);
+        set_symmetric(hessian, 0, 15, 546.0 * g_p[0][7] + 28.0 * g_v[0][7]);
+        set_symmetric(hessian, 1, 8, 546.0 * g_p[0][1] + 28.0 * g_v[0][1]);
+        set_symmetric(hessian, 1, 9, -0.3827 + 546.0 * g_p[1][1] + 28.0 * g_v[1][1]);
+        set_symmetric(hessian, 1, 10, 546.0 * g_p[1][2] + 28.0 * g_v[1][2]);
+        set_symmetric(hessian, 1, 11, 546.0 * g_p[1][3] + 28.0 * g_v[1][3]);
+        set_symmetric(hessian, 1, 12, 546.0 * g_p[1][4] + 28.0 * g_v[1][4]);
+        set_symmetric(hessian, 1, 13, 546.0 * g_p[1][5] + 28.0 * g_v[1][5]);
+        set_symmetric(hessian, 1, 14, 546.0 * g_p[1][6] + 28.0 * g_v[1][6]);
+        set_symmetric(hessian, 1, 15, 546.0 * g_p[1][7] + 28.0 * g_v[1][7]);
+        set_symmetric(hessian, 2, 8, 546.0 * g_p[0][2] + 28.0 * g_v[0][2]);
+        set_symmetric(hessian, 2, 9, 546.0 * g_p[1][2] + 28.0 * g_v[1][2]);
+        set_symmetric(hessian, 2, 10, -0.3827 + 546.0 * g_p[2][2] + 28.0 * g_v[2][2]);
+        set_symmetric(hessian, 2, 11, 546.0 * g_p[2][3] + 28.0 * g_v[2][3]);
+        set_symmetric(hessian, 2, 12, 546.0 * g_p[2][4] + 28.0 * g_v[2][4]);
+        set_symmetric(hessian, 2, 13, 546.0 * g_p[2][5] + 28.0 * g_v[2][5]);
+        set_symmetric(hessian, 2, 14, 546.0 * g_p[2][6] + 28.0 * g_v[2][6]);
+        set_symmetric(hessian, 2, 15, 546.0 * g_p[2][7] + 28.0 * g_v[2][7]);
+        set_symmetric(hessian, 3, 8, 546.0 * g_p[0][3] + 28.0 * g_v[0][3]);
+        set_symmetric(hessian, 3, 9, 546.0 * g_p[1][3] + 28.0 * g_v[1][3]);
+        set_symmetric(hessian, 3, 10, 546.0 * g_p[2][3] + 28.0 * g_v[2][3]);
+        set_symmetric(hessian, 3, 11, -0.3827 + 546.0 * g_p[3][3] + 28.0 * g_v[3][3]);
+        set_symmetric(hessian, 3, 12, 546.0 * g_p[3][4] + 28.0 * g_v[3][4]);
+        set_symmetric(hessian, 3, 13, 546.0 * g_p[3][5] + 28.0 * g_v[3][5]);
+        set_symmetric(hessian, 3, 14, 546.0 * g_p[3][6] + 28.0 * g_v[3][6]);
+        set_symmetric(hessian, 3, 15, 546.0 * g_p[3][7] + 28.0 * g_v[3][7]);
+        set_symmetric(hessian, 4, 8, 546.0 * g_p[0][4] + 28.0 * g_v[0][4]);
+        set_symmetric(hessian, 4, 9, 546.0 * g_p[1][4] + 28.0 * g_v[1][4]);
+        set_symmetric(hessian, 4, 10, 546.0 * g_p[2][4] + 28.0 * g_v[2][4]);
+        set_symmetric(hessian, 4, 11, 546.0 * g_p[3][4] + 28.0 * g_v[3][4]);
+        set_symmetric(hessian, 4, 12, -0.3827 + 546.0 * g_p[4][4] + 28.0 * g_v[4][4]);
+        set_symmetric(hessian, 4, 13, 546.0 * g_p[4][5] + 28.0 * g_v[4][5]);
+        set_symmetric(hessian, 4, 14, 546.0 * g_p[4][6] + 28.0 * g_v[4][6]);
+        set_symmetric(hessian, 4, 15, 546.0 * g_p[4][7] + 28.0 * g_v[4][7]);
+        set_symmetric(hessian, 5, 8, 546.0 * g_p[0][5] + 28.0 * g_v[0][5]);
+        set_symmetric(hessian, 5, 9, 546.0 * g_p[1][5] + 28.0 * g_v[1][5]);
+        set_symmetric(hessian, 5, 10, 546.0 * g_p[2][5] + 28.0 * g_v[2][5]);
+        set_symmetric(hessian, 5, 11, 546.0 * g_p[3][5] + 28.0 * g_v[3][5]);
+        set_symmetric(hessian, 5, 12, 546.0 * g_p[4][5] + 28.0 * g_v[4][5]);
+        set_symmetric(hessian, 5, 13, -0.3827 + 546.0 * g_p[5][5] + 28.0 * g_v[5][5]);
+        set_symmetric(hessian, 5, 14, 546.0 * g_p[5][6] + 28.0 * g_v[5][6]);
+        set_symmetric(hessian, 5, 15, 546.0 * g_p[5][7] + 28.0 * g_v[5][7]);
+        set_symmetric(hessian, 6, 8, 546.0 * g_p[0][6] + 28.0 * g_v[0][6]);
+        set_symmetric(hessian, 6, 9, 546.0 * g_p[1][6] + 28.0 * g_v[1][6]);
+        set_symmetric(hessian, 6, 10, 546.0 * g_p[2][6] + 28.0 * g_v[2][6]);
+        set_symmetric(hessian, 6, 11, 546.0 * g_p[3][6] + 28.0 * g_v[3][6]);
+        set_symmetric(hessian, 6, 12, 546.0 * g_p[4][6] + 28.0 * g_v[4][6]);
+        set_symmetric(hessian, 6, 13, 546.0 * g_p[5][6] + 28.0 * g_v[5][6]);
+        set_symmetric(hessian, 6, 14, -0.3827 + 546.0 * g_p[6][6] + 28.0 * g_v[6][6]);
+        set_symmetric(hessian, 6, 15, 546.0 * g_p[6][7] + 28.0 * g_v[6][7]);
+        set_symmetric(hessian, 7, 8, 546.0 * g_p[0][7] + 28.0 * g_v[0][7]);
+        set_symmetric(hessian, 7, 9, 546.0 * g_p[1][7] + 28.0 * g_v[1][7]);
+        set_symmetric(hessian, 7, 10, 546.0 * g_p[2][7] + 28.0 * g_v[2][7]);
+        set_symmetric(hessian, 7, 11, 546.0 * g_p[3][7] + 28.0 * g_v[3][7]);
+        set_symmetric(hessian, 7, 12, 546.0 * g_p[4][7] + 28.0 * g_v[4][7]);
+        set_symmetric(hessian, 7, 13, 546.0 * g_p[5][7] + 28.0 * g_v[5][7]);
+        set_symmetric(hessian, 7, 14, 546.0 * g_p[6][7] + 28.0 * g_v[6][7]);
+        set_symmetric(hessian, 7, 15, -0.3827 + 546.0 * g_p[7][7] + 28.0 * g_v[7][7]);
 
         // block [1, 1]: C₁ = 1596, C₂ = 140, K_U δ_jl + k_Δu (QᵀQ)_jl = 0.3828148 on its diagonal
         hessian[8][8] = 0.3828148 + 1596.0 * g_p[0][0] + 140.0 * g_v[0][0];
-        hessian[8][9] = 1596.0 * g_p[0][1] + 140.0 * g_v[0][1];
-        hessian[9][8] = hessian[8][9];
-        hessian[8][10] = 1596.0 * g_p[0][2] + 140.0 * g_v[0][2];
-        hessian[10][8] = hessian[8][10];
-        hessian[8][11] = 1596.0 * g_p[0][3] + 140.0 * g_v[0][3];
-        hessian[11][8] = hessian[8][11];
-        hessian[8][12] = 1596.0 * g_p[0][4] + 140.0 * g_v[0][4];
-        hessian[12][8] = hessian[8][12];
-        hessian[8][13] = 1596.0 * g_p[0][5] + 140.0 * g_v[0][5];
-        hessian[13][8] = hessian[8][13];
-        hessian[8][14] = 1596.0 * g_p[0][6] + 140.0 * g_v[0][6];
-        hessian[14][8] = hessian[8][14];
-        hessian[8][15] = 1596.0 * g_p[0][7] + 140.0 * g_v[0][7];
-        hessian[15][8] = hessian[8][15];
+        set_symmetric(hessian, 8, 9, 1596.0 * g_p[0][1] + 140.0 * g_v[0][1]);
+        set_symmetric(hessian, 8, 10, 1596.0 * g_p[0][2] + 140.0 * g_v[0][2]);
+        set_symmetric(hessian, 8, 11, 1596.0 * g_p[0][3] + 140.0 * g_v[0][3]);
+        set_symmetric(hessian, 8, 12, 1596.0 * g_p[0][4] + 140.0 * g_v[0][4]);
+        set_symmetric(hessian, 8, 13, 1596.0 * g_p[0][5] + 140.0 * g_v[0][5]);
+        set_symmetric(hessian, 8, 14, 1596.0 * g_p[0][6] + 140.0 * g_v[0][6]);
+        set_symmetric(hessian, 8, 15, 1596.0 * g_p[0][7] + 140.0 * g_v[0][7]);
         hessian[9][9] = 0.3828148 + 1596.0 * g_p[1][1] + 140.0 * g_v[1][1];
-        hessian[9][10] = 1596.0 * g_p[1][2] + 140.0 * g_v[1][2];
-        hessian[10][9] = hessian[9][10];
-        hessian[9][11] = 1596.0 * g_p[1][3] + 140.0 * g_v[1][3];
-        hessian[11][9] = hessian[9][11];
-        hessian[9][12] = 1596.0 * g_p[1][4] + 140.0 * g_v[1][4];
-        hessian[12][9] = hessian[9][12];
-        hessian[9][13] = 1596.0 * g_p[1][5] + 140.0 * g_v[1][5];
-        hessian[13][9] = hessian[9][13];
-        hessian[9][14] = 1596.0 * g_p[1][6] + 140.0 * g_v[1][6];
-        hessian[14][9] = hessian[9][14];
-        hessian[9][15] = 1596.0 * g_p[1][7] + 140.0 * g_v[1][7];
-        hessian[15][9] = hessian[9][15];
+        set_symmetric(hessian, 9, 10, 1596.0 * g_p[1][2] + 140.0 * g_v[1][2]);
+        set_symmetric(hessian, 9, 11, 1596.0 * g_p[1][3] + 140.0 * g_v[1][3]);
+        set_symmetric(hessian, 9, 12, 1596.0 * g_p[1][4] + 140.0 * g_v[1][4]);
+        set_symmetric(hessian, 9, 13, 1596.0 * g_p[1][5] + 140.0 * g_v[1][5]);
+        set_symmetric(hessian, 9, 14, 1596.0 * g_p[1][6] + 140.0 * g_v[1][6]);
+        set_symmetric(hessian, 9, 15, 1596.0 * g_p[1][7] + 140.0 * g_v[1][7]);
         hessian[10][10] = 0.3828148 + 1596.0 * g_p[2][2] + 140.0 * g_v[2][2];
-        hessian[10][11] = 1596.0 * g_p[2][3] + 140.0 * g_v[2][3];
-        hessian[11][10] = hessian[10][11];
-        hessian[10][12] = 1596.0 * g_p[2][4] + 140.0 * g_v[2][4];
-        hessian[12][10] = hessian[10][12];
-        hessian[10][13] = 1596.0 * g_p[2][5] + 140.0 * g_v[2][5];
-        hessian[13][10] = hessian[10][13];
-        hessian[10][14] = 1596.0 * g_p[2][6] + 140.0 * g_v[2][6];
-        hessian[14][10] = hessian[10][14];
-        hessian[10][15] = 1596.0 * g_p[2][7] + 140.0 * g_v[2][7];
-        hessian[15][10] = hessian[10][15];
+        set_symmetric(hessian, 10, 11, 1596.0 * g_p[2][3] + 140.0 * g_v[2][3]);
+        set_symmetric(hessian, 10, 12, 1596.0 * g_p[2][4] + 140.0 * g_v[2][4]);
+        set_symmetric(hessian, 10, 13, 1596.0 * g_p[2][5] + 140.0 * g_v[2][5]);
+        set_symmetric(hessian, 10, 14, 1596.0 * g_p[2][6] + 140.0 * g_v[2][6]);
+        set_symmetric(hessian, 10, 15, 1596.0 * g_p[2][7] + 140.0 * g_v[2][7]);
         hessian[11][11] = 0.3828148 + 1596.0 * g_p[3][3] + 140.0 * g_v[3][3];
-        hessian[11][12] = 1596.0 * g_p[3][4] + 140.0 * g_v[3][4];
-        hessian[12][11] = hessian[11][12];
-        hessian[11][13] = 1596.0 * g_p[3][5] + 140.0 * g_v[3][5];
-        hessian[13][11] = hessian[11][13];
-        hessian[11][14] = 1596.0 * g_p[3][6] + 140.0 * g_v[3][6];
-        hessian[14][11] = hessian[11][14];
-        hessian[11][15] = 1596.0 * g_p[3][7] + 140.0 * g_v[3][7];
-        hessian[15][11] = hessian[11][15];
+        set_symmetric(hessian, 11, 12, 1596.0 * g_p[3][4] + 140.0 * g_v[3][4]);
+        set_symmetric(hessian, 11, 13, 1596.0 * g_p[3][5] + 140.0 * g_v[3][5]);
+        set_symmetric(hessian, 11, 14, 1596.0 * g_p[3][6] + 140.0 * g_v[3][6]);
+        set_symmetric(hessian, 11, 15, 1596.0 * g_p[3][7] + 140.0 * g_v[3][7]);
         hessian[12][12] = 0.3828148 + 1596.0 * g_p[4][4] + 140.0 * g_v[4][4];
-        hessian[12][13] = 1596.0 * g_p[4][5] + 140.0 * g_v[4][5];
-        hessian[13][12] = hessian[12][13];
-        hessian[12][14] = 1596.0 * g_p[4][6] + 140.0 * g_v[4][6];
-        hessian[14][12] = hessian[12][14];
-        hessian[12][15] = 1596.0 * g_p[4][7] + 140.0 * g_v[4][7];
-        hessian[15][12] = hessian[12][15];
+        set_symmetric(hessian, 12, 13, 1596.0 * g_p[4][5] + 140.0 * g_v[4][5]);
+        set_symmetric(hessian, 12, 14, 1596.0 * g_p[4][6] + 140.0 * g_v[4][6]);
+        set_symmetric(hessian, 12, 15, 1596.0 * g_p[4][7] + 140.0 * g_v[4][7]);
         hessian[13][13] = 0.3828148 + 1596.0 * g_p[5][5] + 140.0 * g_v[5][5];
-        hessian[13][14] = 1596.0 * g_p[5][6] + 140.0 * g_v[5][6];
-        hessian[14][13] = hessian[13][14];
-        hessian[13][15] = 1596.0 * g_p[5][7] + 140.0 * g_v[5][7];
-        hessian[15][13] = hessian[13][15];
+        set_symmetric(hessian, 13, 14, 1596.0 * g_p[5][6] + 140.0 * g_v[5][6]);
+        set_symmetric(hessian, 13, 15, 1596.0 * g_p[5][7] + 140.0 * g_v[5][7]);
         hessian[14][14] = 0.3828148 + 1596.0 * g_p[6][6] + 140.0 * g_v[6][6];
-        hessian[14][15] = 1596.0 * g_p[6][7] + 140.0 * g_v[6][7];
-        hessian[15][14] = hessian[14][15];
+        set_symmetric(hessian, 14, 15, 1596.0 * g_p[6][7] + 140.0 * g_v[6][7]);
         hessian[15][15] = 0.3828148 + 1596.0 * g_p[7][7] + 140.0 * g_v[7][7];
     }
 
@@ -3265,6 +3145,15 @@ mod generated_controller {
         (even + odd) + tail
     }
 
+    /// h[i][j] = h[j][i] = v: an entry of a symmetric matrix and its mirror, in
+    /// one statement (H_c's off-diagonal entries; the indices are constants, so
+    /// after inlining there is nothing to check).
+    #[inline(always)]
+    fn set_symmetric<const K: usize>(h: &mut [[f64; K]; K], i: usize, j: usize, v: f64) {
+        h[i][j] = v;
+        h[j][i] = v;
+    }
+
     /// max |x_i|, NaN entries skipped.
     #[inline(always)]
     fn max_abs<const K: usize>(x: &[f64; K]) -> f64 {
@@ -3365,128 +3254,57 @@ mod generated_controller {
         Err(FkError::NotConverged)
     }
 
-    /// Section III-B: l̇_cmd = −Wᵀ ẋ_MPC − k_p e − k_i ∫e (e = τ_d − τ, anti-windup
-    /// on ∫e), turned into motor velocities q̇_d = l̇_cmd · G / r within ±MAX_MOTOR_VELOCITY.
-    fn tension_loop(
+    /// The motor velocity commands q̇_d of one period, from the tension set-points
+    /// `setpoints` (τ_d), the load pins' `measured` tensions and the feed-forward
+    /// −Wᵀ `twist`; `stiffness` is EA/l per cable, for τ̂.
+    fn tension_loop<const U: usize>(
         integral: &mut [f64; CABLES],
+        history: &mut [[f64; CABLES]; U],
+        unseen_weights: &[f64; U],
         setpoints: &[f64; CABLES],
         measured: &[f64; CABLES],
+        stiffness: Option<&[f64; CABLES]>,
         w: &[[f64; CABLES]; DOF],
         twist: &[f64; DOF],
     ) -> [f64; CABLES] {
+        let mut predicted = *measured;
+        if let Some(k) = stiffness {
+            for (weight, past) in unseen_weights.iter().zip(history.iter()) {
+                for ((p, &ki), &c) in predicted.iter_mut().zip(k.iter()).zip(past.iter())
+                {
+                    *p -= ki * DT * weight * c;
+                }
+            }
+        }
         let mut commands = [0.0; CABLES];
-        let feed_forward = -(w[0][0] * twist[0] + w[1][0] * twist[1] + w[2][0] * twist[2]
-            + w[3][0] * twist[3] + w[4][0] * twist[4] + w[5][0] * twist[5]);
-        let error = setpoints[0] - measured[0];
-        integral[0] = clamp(
-            integral[0] + error * DT,
-            -TENSION_INTEGRAL_LIMIT,
-            TENSION_INTEGRAL_LIMIT,
-        );
-        let rate = feed_forward - TENSION_KP * error - TENSION_KI * integral[0];
-        commands[0] = clamp(
-            rate * MOTOR_RADIANS_PER_LENGTH,
-            -MAX_MOTOR_VELOCITY,
-            MAX_MOTOR_VELOCITY,
-        );
-        let feed_forward = -(w[0][1] * twist[0] + w[1][1] * twist[1] + w[2][1] * twist[2]
-            + w[3][1] * twist[3] + w[4][1] * twist[4] + w[5][1] * twist[5]);
-        let error = setpoints[1] - measured[1];
-        integral[1] = clamp(
-            integral[1] + error * DT,
-            -TENSION_INTEGRAL_LIMIT,
-            TENSION_INTEGRAL_LIMIT,
-        );
-        let rate = feed_forward - TENSION_KP * error - TENSION_KI * integral[1];
-        commands[1] = clamp(
-            rate * MOTOR_RADIANS_PER_LENGTH,
-            -MAX_MOTOR_VELOCITY,
-            MAX_MOTOR_VELOCITY,
-        );
-        let feed_forward = -(w[0][2] * twist[0] + w[1][2] * twist[1] + w[2][2] * twist[2]
-            + w[3][2] * twist[3] + w[4][2] * twist[4] + w[5][2] * twist[5]);
-        let error = setpoints[2] - measured[2];
-        integral[2] = clamp(
-            integral[2] + error * DT,
-            -TENSION_INTEGRAL_LIMIT,
-            TENSION_INTEGRAL_LIMIT,
-        );
-        let rate = feed_forward - TENSION_KP * error - TENSION_KI * integral[2];
-        commands[2] = clamp(
-            rate * MOTOR_RADIANS_PER_LENGTH,
-            -MAX_MOTOR_VELOCITY,
-            MAX_MOTOR_VELOCITY,
-        );
-        let feed_forward = -(w[0][3] * twist[0] + w[1][3] * twist[1] + w[2][3] * twist[2]
-            + w[3][3] * twist[3] + w[4][3] * twist[4] + w[5][3] * twist[5]);
-        let error = setpoints[3] - measured[3];
-        integral[3] = clamp(
-            integral[3] + error * DT,
-            -TENSION_INTEGRAL_LIMIT,
-            TENSION_INTEGRAL_LIMIT,
-        );
-        let rate = feed_forward - TENSION_KP * error - TENSION_KI * integral[3];
-        commands[3] = clamp(
-            rate * MOTOR_RADIANS_PER_LENGTH,
-            -MAX_MOTOR_VELOCITY,
-            MAX_MOTOR_VELOCITY,
-        );
-        let feed_forward = -(w[0][4] * twist[0] + w[1][4] * twist[1] + w[2][4] * twist[2]
-            + w[3][4] * twist[3] + w[4][4] * twist[4] + w[5][4] * twist[5]);
-        let error = setpoints[4] - measured[4];
-        integral[4] = clamp(
-            integral[4] + error * DT,
-            -TENSION_INTEGRAL_LIMIT,
-            TENSION_INTEGRAL_LIMIT,
-        );
-        let rate = feed_forward - TENSION_KP * error - TENSION_KI * integral[4];
-        commands[4] = clamp(
-            rate * MOTOR_RADIANS_PER_LENGTH,
-            -MAX_MOTOR_VELOCITY,
-            MAX_MOTOR_VELOCITY,
-        );
-        let feed_forward = -(w[0][5] * twist[0] + w[1][5] * twist[1] + w[2][5] * twist[2]
-            + w[3][5] * twist[3] + w[4][5] * twist[4] + w[5][5] * twist[5]);
-        let error = setpoints[5] - measured[5];
-        integral[5] = clamp(
-            integral[5] + error * DT,
-            -TENSION_INTEGRAL_LIMIT,
-            TENSION_INTEGRAL_LIMIT,
-        );
-        let rate = feed_forward - TENSION_KP * error - TENSION_KI * integral[5];
-        commands[5] = clamp(
-            rate * MOTOR_RADIANS_PER_LENGTH,
-            -MAX_MOTOR_VELOCITY,
-            MAX_MOTOR_VELOCITY,
-        );
-        let feed_forward = -(w[0][6] * twist[0] + w[1][6] * twist[1] + w[2][6] * twist[2]
-            + w[3][6] * twist[3] + w[4][6] * twist[4] + w[5][6] * twist[5]);
-        let error = setpoints[6] - measured[6];
-        integral[6] = clamp(
-            integral[6] + error * DT,
-            -TENSION_INTEGRAL_LIMIT,
-            TENSION_INTEGRAL_LIMIT,
-        );
-        let rate = feed_forward - TENSION_KP * error - TENSION_KI * integral[6];
-        commands[6] = clamp(
-            rate * MOTOR_RADIANS_PER_LENGTH,
-            -MAX_MOTOR_VELOCITY,
-            MAX_MOTOR_VELOCITY,
-        );
-        let feed_forward = -(w[0][7] * twist[0] + w[1][7] * twist[1] + w[2][7] * twist[2]
-            + w[3][7] * twist[3] + w[4][7] * twist[4] + w[5][7] * twist[5]);
-        let error = setpoints[7] - measured[7];
-        integral[7] = clamp(
-            integral[7] + error * DT,
-            -TENSION_INTEGRAL_LIMIT,
-            TENSION_INTEGRAL_LIMIT,
-        );
-        let rate = feed_forward - TENSION_KP * error - TENSION_KI * integral[7];
-        commands[7] = clamp(
-            rate * MOTOR_RADIANS_PER_LENGTH,
-            -MAX_MOTOR_VELOCITY,
-            MAX_MOTOR_VELOCITY,
-        );
+        let mut correction = [0.0; CABLES];
+        for i in 0..CABLES {
+            // (Wᵀ ẋ)_i, from the first row down.
+            let mut length_rate = 0.0;
+            for (row, v) in w.iter().zip(twist.iter()) {
+                length_rate += row[i] * v;
+            }
+            let feed_forward = -length_rate;
+            let error = setpoints[i] - predicted[i];
+            integral[i] = clamp(
+                integral[i] + error * DT,
+                -TENSION_INTEGRAL_LIMIT,
+                TENSION_INTEGRAL_LIMIT,
+            );
+            let rate = feed_forward - TENSION_KP * error - TENSION_KI * integral[i];
+            commands[i] = clamp(
+                rate * MOTOR_RADIANS_PER_LENGTH,
+                -MAX_MOTOR_VELOCITY,
+                MAX_MOTOR_VELOCITY,
+            );
+            correction[i] = commands[i] * LENGTH_PER_MOTOR_RADIAN - feed_forward;
+        }
+
+        // U is a constant: without a history there is nothing to rotate.
+        if U > 0 {
+            history.rotate_right(1);
+            history[0] = correction;
+        }
         commands
     }
 
@@ -3819,8 +3637,11 @@ mod generated_controller {
             // Tension loop (section III-B): motor velocities from ẋ_MPC and the tension error.
             let commands = tension_loop(
                 &mut self.integral,
+                &mut [],
+                &[],
                 &setpoints,
                 &measurements.tensions,
+                None,
                 &w,
                 &mpc_twist,
             );
@@ -3864,8 +3685,11 @@ mod generated_controller {
                 Some(geometry) if all_finite(&measurements.tensions) => {
                     tension_loop(
                         &mut self.integral,
+                        &mut [],
+                        &[],
                         &setpoints,
                         &measurements.tensions,
+                        None,
                         &geometry.wrench,
                         &[0.0; DOF],
                     )

@@ -633,158 +633,92 @@ mod generated_controller {
         // eq. (11): H_c = Eᵀ K_Y E + K_U + k_Δu QᵀQ, block [j, l] = C₁ G_P + C₂ G_V + constant
         // block [0, 0]: C₁ = 91, C₂ = 6, K_U δ_jl + k_Δu (QᵀQ)_jl = 0.60009 on its diagonal
         hessian[0][0] = 0.60009 + 91.0 * g_p[0][0] + 6.0 * g_v[0][0];
-        hessian[0][1] = 91.0 * g_p[0][1] + 6.0 * g_v[0][1];
-        hessian[1][0] = hessian[0][1];
-        hessian[0][2] = 91.0 * g_p[0][2] + 6.0 * g_v[0][2];
-        hessian[2][0] = hessian[0][2];
-        hessian[0][3] = 91.0 * g_p[0][3] + 6.0 * g_v[0][3];
-        hessian[3][0] = hessian[0][3];
+        set_symmetric(hessian, 0, 1, 91.0 * g_p[0][1] + 6.0 * g_v[0][1]);
+        set_symmetric(hessian, 0, 2, 91.0 * g_p[0][2] + 6.0 * g_v[0][2]);
+        set_symmetric(hessian, 0, 3, 91.0 * g_p[0][3] + 6.0 * g_v[0][3]);
         hessian[1][1] = 0.60009 + 91.0 * g_p[1][1] + 6.0 * g_v[1][1];
-        hessian[1][2] = 91.0 * g_p[1][2] + 6.0 * g_v[1][2];
-        hessian[2][1] = hessian[1][2];
-        hessian[1][3] = 91.0 * g_p[1][3] + 6.0 * g_v[1][3];
-        hessian[3][1] = hessian[1][3];
+        set_symmetric(hessian, 1, 2, 91.0 * g_p[1][2] + 6.0 * g_v[1][2]);
+        set_symmetric(hessian, 1, 3, 91.0 * g_p[1][3] + 6.0 * g_v[1][3]);
         hessian[2][2] = 0.60009 + 91.0 * g_p[2][2] + 6.0 * g_v[2][2];
-        hessian[2][3] = 91.0 * g_p[2][3] + 6.0 * g_v[2][3];
-        hessian[3][2] = hessian[2][3];
+        set_symmetric(hessian, 2, 3, 91.0 * g_p[2][3] + 6.0 * g_v[2][3]);
         hessian[3][3] = 0.60009 + 91.0 * g_p[3][3] + 6.0 * g_v[3][3];
 
         // block [0, 1]: C₁ = 70, C₂ = 5, K_U δ_jl + k_Δu (QᵀQ)_jl = -0.3 on its diagonal
-        hessian[0][4] = -0.3 + 70.0 * g_p[0][0] + 5.0 * g_v[0][0];
-        hessian[4][0] = hessian[0][4];
-        hessian[0][5] = 70.0 * g_p[0][1] + 5.0 * g_v[0][1];
-        hessian[5][0] = hessian[0][5];
-        hessian[0][6] = 70.0 * g_p[0][2] + 5.0 * g_v[0][2];
-        hessian[6][0] = hessian[0][6];
-        hessian[0][7] = 70.0 * g_p[0][3] + 5.0 * g_v[0][3];
-        hessian[7][0] = hessian[0][7];
-        hessian[1][4] = 70.0 * g_p[0][1] + 5.0 * g_v[0][1];
-        hessian[4][1] = hessian[1][4];
-        hessian[1][5] = -0.3 + 70.0 * g_p[1][1] + 5.0 * g_v[1][1];
-        hessian[5][1] = hessian[1][5];
-        hessian[1][6] = 70.0 * g_p[1][2] + 5.0 * g_v[1][2];
-        hessian[6][1] = hessian[1][6];
-        hessian[1][7] = 70.0 * g_p[1][3] + 5.0 * g_v[1][3];
-        hessian[7][1] = hessian[1][7];
-        hessian[2][4] = 70.0 * g_p[0][2] + 5.0 * g_v[0][2];
-        hessian[4][2] = hessian[2][4];
-        hessian[2][5] = 70.0 * g_p[1][2] + 5.0 * g_v[1][2];
-        hessian[5][2] = hessian[2][5];
-        hessian[2][6] = -0.3 + 70.0 * g_p[2][2] + 5.0 * g_v[2][2];
-        hessian[6][2] = hessian[2][6];
-        hessian[2][7] = 70.0 * g_p[2][3] + 5.0 * g_v[2][3];
-        hessian[7][2] = hessian[2][7];
-        hessian[3][4] = 70.0 * g_p[0][3] + 5.0 * g_v[0][3];
-        hessian[4][3] = hessian[3][4];
-        hessian[3][5] = 70.0 * g_p[1][3] + 5.0 * g_v[1][3];
-        hessian[5][3] = hessian[3][5];
-        hessian[3][6] = 70.0 * g_p[2][3] + 5.0 * g_v[2][3];
-        hessian[6][3] = hessian[3][6];
-        hessian[3][7] = -0.3 + 70.0 * g_p[3][3] + 5.0 * g_v[3][3];
-        hessian[7][3] = hessian[3][7];
+        set_symmetric(hessian, 0, 4, -0.3 + 70.0 * g_p[0][0] + 5.0 * g_v[0][0]);
+        set_symmetric(hessian, 0, 5, 70.0 * g_p[0][1] + 5.0 * g_v[0][1]);
+        set_symmetric(hessian, 0, 6, 70.0 * g_p[0][2] + 5.0 * g_v[0][2]);
+        set_symmetric(hessian, 0, 7, 70.0 * g_p[0][3] + 5.0 * g_v[0][3]);
+        set_symmetric(hessian, 1, 4, 70.0 * g_p[0][1] + 5.0 * g_v[0][1]);
+        set_symmetric(hessian, 1, 5, -0.3 + 70.0 * g_p[1][1] + 5.0 * g_v[1][1]);
+        set_symmetric(hessian, 1, 6, 70.0 * g_p[1][2] + 5.0 * g_v[1][2]);
+        set_symmetric(hessian, 1, 7, 70.0 * g_p[1][3] + 5.0 * g_v[1][3]);
+        set_symmetric(hessian, 2, 4, 70.0 * g_p[0][2] + 5.0 * g_v[0][2]);
+        set_symmetric(hessian, 2, 5, 70.0 * g_p[1][2] + 5.0 * g_v[1][2]);
+        set_symmetric(hessian, 2, 6, -0.3 + 70.0 * g_p[2][2] + 5.0 * g_v[2][2]);
+        set_symmetric(hessian, 2, 7, 70.0 * g_p[2][3] + 5.0 * g_v[2][3]);
+        set_symmetric(hessian, 3, 4, 70.0 * g_p[0][3] + 5.0 * g_v[0][3]);
+        set_symmetric(hessian, 3, 5, 70.0 * g_p[1][3] + 5.0 * g_v[1][3]);
+        set_symmetric(hessian, 3, 6, 70.0 * g_p[2][3] + 5.0 * g_v[2][3]);
+        set_symmetric(hessian, 3, 7, -0.3 + 70.0 * g_p[3][3] + 5.0 * g_v[3][3]);
 
         // block [0, 2]: C₁ = 105, C₂ = 10, K_U δ_jl + k_Δu (QᵀQ)_jl = 0 on its diagonal
-        hessian[0][8] = 105.0 * g_p[0][0] + 10.0 * g_v[0][0];
-        hessian[8][0] = hessian[0][8];
-        hessian[0][9] = 105.0 * g_p[0][1] + 10.0 * g_v[0][1];
-        hessian[9][0] = hessian[0][9];
-        hessian[0][10] = 105.0 * g_p[0][2] + 10.0 * g_v[0][2];
-        hessian[10][0] = hessian[0][10];
-        hessian[0][11] = 105.0 * g_p[0][3] + 10.0 * g_v[0][3];
-        hessian[11][0] = hessian[0][11];
-        hessian[1][8] = 105.0 * g_p[0][1] + 10.0 * g_v[0][1];
-        hessian[8][1] = hessian[1][8];
-        hessian[1][9] = 105.0 * g_p[1][1] + 10.0 * g_v[1][1];
-        hessian[9][1] = hessian[1][9];
-        hessian[1][10] = 105.0 * g_p[1][2] + 10.0 * g_v[1][2];
-        hessian[10][1] = hessian[1][10];
-        hessian[1][11] = 105.0 * g_p[1][3] + 10.0 * g_v[1][3];
-        hessian[11][1] = hessian[1][11];
-        hessian[2][8] = 105.0 * g_p[0][2] + 10.0 * g_v[0][2];
-        hessian[8][2] = hessian[2][8];
-        hessian[2][9] = 105.0 * g_p[1][2] + 10.0 * g_v[1][2];
-        hessian[9][2] = hessian[2][9];
-        hessian[2][10] = 105.0 * g_p[2][2] + 10.0 * g_v[2][2];
-        hessian[10][2] = hessian[2][10];
-        hessian[2][11] = 105.0 * g_p[2][3] + 10.0 * g_v[2][3];
-        hessian[11][2] = hessian[2][11];
-        hessian[3][8] = 105.0 * g_p[0][3] + 10.0 * g_v[0][3];
-        hessian[8][3] = hessian[3][8];
-        hessian[3][9] = 105.0 * g_p[1][3] + 10.0 * g_v[1][3];
-        hessian[9][3] = hessian[3][9];
-        hessian[3][10] = 105.0 * g_p[2][3] + 10.0 * g_v[2][3];
-        hessian[10][3] = hessian[3][10];
-        hessian[3][11] = 105.0 * g_p[3][3] + 10.0 * g_v[3][3];
-        hessian[11][3] = hessian[3][11];
+        set_symmetric(hessian, 0, 8, 105.0 * g_p[0][0] + 10.0 * g_v[0][0]);
+        set_symmetric(hessian, 0, 9, 105.0 * g_p[0][1] + 10.0 * g_v[0][1]);
+        set_symmetric(hessian, 0, 10, 105.0 * g_p[0][2] + 10.0 * g_v[0][2]);
+        set_symmetric(hessian, 0, 11, 105.0 * g_p[0][3] + 10.0 * g_v[0][3]);
+        set_symmetric(hessian, 1, 8, 105.0 * g_p[0][1] + 10.0 * g_v[0][1]);
+        set_symmetric(hessian, 1, 9, 105.0 * g_p[1][1] + 10.0 * g_v[1][1]);
+        set_symmetric(hessian, 1, 10, 105.0 * g_p[1][2] + 10.0 * g_v[1][2]);
+        set_symmetric(hessian, 1, 11, 105.0 * g_p[1][3] + 10.0 * g_v[1][3]);
+        set_symmetric(hessian, 2, 8, 105.0 * g_p[0][2] + 10.0 * g_v[0][2]);
+        set_symmetric(hessian, 2, 9, 105.0 * g_p[1][2] + 10.0 * g_v[1][2]);
+        set_symmetric(hessian, 2, 10, 105.0 * g_p[2][2] + 10.0 * g_v[2][2]);
+        set_symmetric(hessian, 2, 11, 105.0 * g_p[2][3] + 10.0 * g_v[2][3]);
+        set_symmetric(hessian, 3, 8, 105.0 * g_p[0][3] + 10.0 * g_v[0][3]);
+        set_symmetric(hessian, 3, 9, 105.0 * g_p[1][3] + 10.0 * g_v[1][3]);
+        set_symmetric(hessian, 3, 10, 105.0 * g_p[2][3] + 10.0 * g_v[2][3]);
+        set_symmetric(hessian, 3, 11, 105.0 * g_p[3][3] + 10.0 * g_v[3][3]);
 
         // block [1, 1]: C₁ = 55, C₂ = 5, K_U δ_jl + k_Δu (QᵀQ)_jl = 0.60009 on its diagonal
         hessian[4][4] = 0.60009 + 55.0 * g_p[0][0] + 5.0 * g_v[0][0];
-        hessian[4][5] = 55.0 * g_p[0][1] + 5.0 * g_v[0][1];
-        hessian[5][4] = hessian[4][5];
-        hessian[4][6] = 55.0 * g_p[0][2] + 5.0 * g_v[0][2];
-        hessian[6][4] = hessian[4][6];
-        hessian[4][7] = 55.0 * g_p[0][3] + 5.0 * g_v[0][3];
-        hessian[7][4] = hessian[4][7];
+        set_symmetric(hessian, 4, 5, 55.0 * g_p[0][1] + 5.0 * g_v[0][1]);
+        set_symmetric(hessian, 4, 6, 55.0 * g_p[0][2] + 5.0 * g_v[0][2]);
+        set_symmetric(hessian, 4, 7, 55.0 * g_p[0][3] + 5.0 * g_v[0][3]);
         hessian[5][5] = 0.60009 + 55.0 * g_p[1][1] + 5.0 * g_v[1][1];
-        hessian[5][6] = 55.0 * g_p[1][2] + 5.0 * g_v[1][2];
-        hessian[6][5] = hessian[5][6];
-        hessian[5][7] = 55.0 * g_p[1][3] + 5.0 * g_v[1][3];
-        hessian[7][5] = hessian[5][7];
+        set_symmetric(hessian, 5, 6, 55.0 * g_p[1][2] + 5.0 * g_v[1][2]);
+        set_symmetric(hessian, 5, 7, 55.0 * g_p[1][3] + 5.0 * g_v[1][3]);
         hessian[6][6] = 0.60009 + 55.0 * g_p[2][2] + 5.0 * g_v[2][2];
-        hessian[6][7] = 55.0 * g_p[2][3] + 5.0 * g_v[2][3];
-        hessian[7][6] = hessian[6][7];
+        set_symmetric(hessian, 6, 7, 55.0 * g_p[2][3] + 5.0 * g_v[2][3]);
         hessian[7][7] = 0.60009 + 55.0 * g_p[3][3] + 5.0 * g_v[3][3];
 
         // block [1, 2]: C₁ = 85, C₂ = 10, K_U δ_jl + k_Δu (QᵀQ)_jl = -0.3 on its diagonal
-        hessian[4][8] = -0.3 + 85.0 * g_p[0][0] + 10.0 * g_v[0][0];
-        hessian[8][4] = hessian[4][8];
-        hessian[4][9] = 85.0 * g_p[0][1] + 10.0 * g_v[0][1];
-        hessian[9][4] = hessian[4][9];
-        hessian[4][10] = 85.0 * g_p[0][2] + 10.0 * g_v[0][2];
-        hessian[10][4] = hessian[4][10];
-        hessian[4][11] = 85.0 * g_p[0][3] + 10.0 * g_v[0][3];
-        hessian[11][4] = hessian[4][11];
-        hessian[5][8] = 85.0 * g_p[0][1] + 10.0 * g_v[0][1];
-        hessian[8][5] = hessian[5][8];
-        hessian[5][9] = -0.3 + 85.0 * g_p[1][1] + 10.0 * g_v[1][1];
-        hessian[9][5] = hessian[5][9];
-        hessian[5][10] = 85.0 * g_p[1][2] + 10.0 * g_v[1][2];
-        hessian[10][5] = hessian[5][10];
-        hessian[5][11] = 85.0 * g_p[1][3] + 10.0 * g_v[1][3];
-        hessian[11][5] = hessian[5][11];
-        hessian[6][8] = 85.0 * g_p[0][2] + 10.0 * g_v[0][2];
-        hessian[8][6] = hessian[6][8];
-        hessian[6][9] = 85.0 * g_p[1][2] + 10.0 * g_v[1][2];
-        hessian[9][6] = hessian[6][9];
-        hessian[6][10] = -0.3 + 85.0 * g_p[2][2] + 10.0 * g_v[2][2];
-        hessian[10][6] = hessian[6][10];
-        hessian[6][11] = 85.0 * g_p[2][3] + 10.0 * g_v[2][3];
-        hessian[11][6] = hessian[6][11];
-        hessian[7][8] = 85.0 * g_p[0][3] + 10.0 * g_v[0][3];
-        hessian[8][7] = hessian[7][8];
-        hessian[7][9] = 85.0 * g_p[1][3] + 10.0 * g_v[1][3];
-        hessian[9][7] = hessian[7][9];
-        hessian[7][10] = 85.0 * g_p[2][3] + 10.0 * g_v[2][3];
-        hessian[10][7] = hessian[7][10];
-        hessian[7][11] = -0.3 + 85.0 * g_p[3][3] + 10.0 * g_v[3][3];
-        hessian[11][7] = hessian[7][11];
+        set_symmetric(hessian, 4, 8, -0.3 + 85.0 * g_p[0][0] + 10.0 * g_v[0][0]);
+        set_symmetric(hessian, 4, 9, 85.0 * g_p[0][1] + 10.0 * g_v[0][1]);
+        set_symmetric(hessian, 4, 10, 85.0 * g_p[0][2] + 10.0 * g_v[0][2]);
+        set_symmetric(hessian, 4, 11, 85.0 * g_p[0][3] + 10.0 * g_v[0][3]);
+        set_symmetric(hessian, 5, 8, 85.0 * g_p[0][1] + 10.0 * g_v[0][1]);
+        set_symmetric(hessian, 5, 9, -0.3 + 85.0 * g_p[1][1] + 10.0 * g_v[1][1]);
+        set_symmetric(hessian, 5, 10, 85.0 * g_p[1][2] + 10.0 * g_v[1][2]);
+        set_symmetric(hessian, 5, 11, 85.0 * g_p[1][3] + 10.0 * g_v[1][3]);
+        set_symmetric(hessian, 6, 8, 85.0 * g_p[0][2] + 10.0 * g_v[0][2]);
+        set_symmetric(hessian, 6, 9, 85.0 * g_p[1][2] + 10.0 * g_v[1][2]);
+        set_symmetric(hessian, 6, 10, -0.3 + 85.0 * g_p[2][2] + 10.0 * g_v[2][2]);
+        set_symmetric(hessian, 6, 11, 85.0 * g_p[2][3] + 10.0 * g_v[2][3]);
+        set_symmetric(hessian, 7, 8, 85.0 * g_p[0][3] + 10.0 * g_v[0][3]);
+        set_symmetric(hessian, 7, 9, 85.0 * g_p[1][3] + 10.0 * g_v[1][3]);
+        set_symmetric(hessian, 7, 10, 85.0 * g_p[2][3] + 10.0 * g_v[2][3]);
+        set_symmetric(hessian, 7, 11, -0.3 + 85.0 * g_p[3][3] + 10.0 * g_v[3][3]);
 
         // block [2, 2]: C₁ = 146, C₂ = 30, K_U δ_jl + k_Δu (QᵀQ)_jl = 0.30008999999999997 on its diagonal
         hessian[8][8] = 0.30008999999999997 + 146.0 * g_p[0][0] + 30.0 * g_v[0][0];
-        hessian[8][9] = 146.0 * g_p[0][1] + 30.0 * g_v[0][1];
-        hessian[9][8] = hessian[8][9];
-        hessian[8][10] = 146.0 * g_p[0][2] + 30.0 * g_v[0][2];
-        hessian[10][8] = hessian[8][10];
-        hessian[8][11] = 146.0 * g_p[0][3] + 30.0 * g_v[0][3];
-        hessian[11][8] = hessian[8][11];
+        set_symmetric(hessian, 8, 9, 146.0 * g_p[0][1] + 30.0 * g_v[0][1]);
+        set_symmetric(hessian, 8, 10, 146.0 * g_p[0][2] + 30.0 * g_v[0][2]);
+        set_symmetric(hessian, 8, 11, 146.0 * g_p[0][3] + 30.0 * g_v[0][3]);
         hessian[9][9] = 0.30008999999999997 + 146.0 * g_p[1][1] + 30.0 * g_v[1][1];
-        hessian[9][10] = 146.0 * g_p[1][2] + 30.0 * g_v[1][2];
-        hessian[10][9] = hessian[9][10];
-        hessian[9][11] = 146.0 * g_p[1][3] + 30.0 * g_v[1][3];
-        hessian[11][9] = hessian[9][11];
+        set_symmetric(hessian, 9, 10, 146.0 * g_p[1][2] + 30.0 * g_v[1][2]);
+        set_symmetric(hessian, 9, 11, 146.0 * g_p[1][3] + 30.0 * g_v[1][3]);
         hessian[10][10] = 0.30008999999999997 + 146.0 * g_p[2][2] + 30.0 * g_v[2][2];
-        hessian[10][11] = 146.0 * g_p[2][3] + 30.0 * g_v[2][3];
-        hessian[11][10] = hessian[10][11];
+        set_symmetric(hessian, 10, 11, 146.0 * g_p[2][3] + 30.0 * g_v[2][3]);
         hessian[11][11] = 0.30008999999999997 + 146.0 * g_p[3][3] + 30.0 * g_v[3][3];
     }
 
@@ -1877,6 +1811,15 @@ mod generated_controller {
         (even + odd) + tail
     }
 
+    /// h[i][j] = h[j][i] = v: an entry of a symmetric matrix and its mirror, in
+    /// one statement (H_c's off-diagonal entries; the indices are constants, so
+    /// after inlining there is nothing to check).
+    #[inline(always)]
+    fn set_symmetric<const K: usize>(h: &mut [[f64; K]; K], i: usize, j: usize, v: f64) {
+        h[i][j] = v;
+        h[j][i] = v;
+    }
+
     /// max |x_i|, NaN entries skipped.
     #[inline(always)]
     fn max_abs<const K: usize>(x: &[f64; K]) -> f64 {
@@ -1977,72 +1920,57 @@ mod generated_controller {
         Err(FkError::NotConverged)
     }
 
-    /// Section III-B: l̇_cmd = −Wᵀ ẋ_MPC − k_p e − k_i ∫e (e = τ_d − τ, anti-windup
-    /// on ∫e), turned into motor velocities q̇_d = l̇_cmd · G / r within ±MAX_MOTOR_VELOCITY.
-    fn tension_loop(
+    /// The motor velocity commands q̇_d of one period, from the tension set-points
+    /// `setpoints` (τ_d), the load pins' `measured` tensions and the feed-forward
+    /// −Wᵀ `twist`; `stiffness` is EA/l per cable, for τ̂.
+    fn tension_loop<const U: usize>(
         integral: &mut [f64; CABLES],
+        history: &mut [[f64; CABLES]; U],
+        unseen_weights: &[f64; U],
         setpoints: &[f64; CABLES],
         measured: &[f64; CABLES],
+        stiffness: Option<&[f64; CABLES]>,
         w: &[[f64; CABLES]; DOF],
         twist: &[f64; DOF],
     ) -> [f64; CABLES] {
+        let mut predicted = *measured;
+        if let Some(k) = stiffness {
+            for (weight, past) in unseen_weights.iter().zip(history.iter()) {
+                for ((p, &ki), &c) in predicted.iter_mut().zip(k.iter()).zip(past.iter())
+                {
+                    *p -= ki * DT * weight * c;
+                }
+            }
+        }
         let mut commands = [0.0; CABLES];
-        let feed_forward = -(w[0][0] * twist[0] + w[1][0] * twist[1]
-            + w[2][0] * twist[2]);
-        let error = setpoints[0] - measured[0];
-        integral[0] = clamp(
-            integral[0] + error * DT,
-            -TENSION_INTEGRAL_LIMIT,
-            TENSION_INTEGRAL_LIMIT,
-        );
-        let rate = feed_forward - TENSION_KP * error - TENSION_KI * integral[0];
-        commands[0] = clamp(
-            rate * MOTOR_RADIANS_PER_LENGTH,
-            -MAX_MOTOR_VELOCITY,
-            MAX_MOTOR_VELOCITY,
-        );
-        let feed_forward = -(w[0][1] * twist[0] + w[1][1] * twist[1]
-            + w[2][1] * twist[2]);
-        let error = setpoints[1] - measured[1];
-        integral[1] = clamp(
-            integral[1] + error * DT,
-            -TENSION_INTEGRAL_LIMIT,
-            TENSION_INTEGRAL_LIMIT,
-        );
-        let rate = feed_forward - TENSION_KP * error - TENSION_KI * integral[1];
-        commands[1] = clamp(
-            rate * MOTOR_RADIANS_PER_LENGTH,
-            -MAX_MOTOR_VELOCITY,
-            MAX_MOTOR_VELOCITY,
-        );
-        let feed_forward = -(w[0][2] * twist[0] + w[1][2] * twist[1]
-            + w[2][2] * twist[2]);
-        let error = setpoints[2] - measured[2];
-        integral[2] = clamp(
-            integral[2] + error * DT,
-            -TENSION_INTEGRAL_LIMIT,
-            TENSION_INTEGRAL_LIMIT,
-        );
-        let rate = feed_forward - TENSION_KP * error - TENSION_KI * integral[2];
-        commands[2] = clamp(
-            rate * MOTOR_RADIANS_PER_LENGTH,
-            -MAX_MOTOR_VELOCITY,
-            MAX_MOTOR_VELOCITY,
-        );
-        let feed_forward = -(w[0][3] * twist[0] + w[1][3] * twist[1]
-            + w[2][3] * twist[2]);
-        let error = setpoints[3] - measured[3];
-        integral[3] = clamp(
-            integral[3] + error * DT,
-            -TENSION_INTEGRAL_LIMIT,
-            TENSION_INTEGRAL_LIMIT,
-        );
-        let rate = feed_forward - TENSION_KP * error - TENSION_KI * integral[3];
-        commands[3] = clamp(
-            rate * MOTOR_RADIANS_PER_LENGTH,
-            -MAX_MOTOR_VELOCITY,
-            MAX_MOTOR_VELOCITY,
-        );
+        let mut correction = [0.0; CABLES];
+        for i in 0..CABLES {
+            // (Wᵀ ẋ)_i, from the first row down.
+            let mut length_rate = 0.0;
+            for (row, v) in w.iter().zip(twist.iter()) {
+                length_rate += row[i] * v;
+            }
+            let feed_forward = -length_rate;
+            let error = setpoints[i] - predicted[i];
+            integral[i] = clamp(
+                integral[i] + error * DT,
+                -TENSION_INTEGRAL_LIMIT,
+                TENSION_INTEGRAL_LIMIT,
+            );
+            let rate = feed_forward - TENSION_KP * error - TENSION_KI * integral[i];
+            commands[i] = clamp(
+                rate * MOTOR_RADIANS_PER_LENGTH,
+                -MAX_MOTOR_VELOCITY,
+                MAX_MOTOR_VELOCITY,
+            );
+            correction[i] = commands[i] * LENGTH_PER_MOTOR_RADIAN - feed_forward;
+        }
+
+        // U is a constant: without a history there is nothing to rotate.
+        if U > 0 {
+            history.rotate_right(1);
+            history[0] = correction;
+        }
         commands
     }
 
@@ -2335,8 +2263,11 @@ mod generated_controller {
             // Tension loop (section III-B): motor velocities from ẋ_MPC and the tension error.
             let commands = tension_loop(
                 &mut self.integral,
+                &mut [],
+                &[],
                 &setpoints,
                 &measurements.tensions,
+                None,
                 &w,
                 &mpc_twist,
             );
@@ -2380,8 +2311,11 @@ mod generated_controller {
                 Some(geometry) if all_finite(&measurements.tensions) => {
                     tension_loop(
                         &mut self.integral,
+                        &mut [],
+                        &[],
                         &setpoints,
                         &measurements.tensions,
+                        None,
                         &geometry.wrench,
                         &[0.0; DOF],
                     )

@@ -1389,455 +1389,245 @@ mod generated_controller {
         // eq. (11): H_c = Eᵀ K_Y E + K_U + k_Δu QᵀQ, block [j, l] = C₁ G_P + C₂ G_V + constant
         // block [0, 0]: C₁ = 91, C₂ = 6, K_U δ_jl + k_Δu (QᵀQ)_jl = 0.66669999 on its diagonal
         hessian[0][0] = 0.66669999 + 91.0 * g_p[0][0] + 6.0 * g_v[0][0];
-        hessian[0][1] = 91.0 * g_p[0][1] + 6.0 * g_v[0][1];
-        hessian[1][0] = hessian[0][1];
-        hessian[0][2] = 91.0 * g_p[0][2] + 6.0 * g_v[0][2];
-        hessian[2][0] = hessian[0][2];
-        hessian[0][3] = 91.0 * g_p[0][3] + 6.0 * g_v[0][3];
-        hessian[3][0] = hessian[0][3];
-        hessian[0][4] = 91.0 * g_p[0][4] + 6.0 * g_v[0][4];
-        hessian[4][0] = hessian[0][4];
-        hessian[0][5] = 91.0 * g_p[0][5] + 6.0 * g_v[0][5];
-        hessian[5][0] = hessian[0][5];
-        hessian[0][6] = 91.0 * g_p[0][6] + 6.0 * g_v[0][6];
-        hessian[6][0] = hessian[0][6];
+        set_symmetric(hessian, 0, 1, 91.0 * g_p[0][1] + 6.0 * g_v[0][1]);
+        set_symmetric(hessian, 0, 2, 91.0 * g_p[0][2] + 6.0 * g_v[0][2]);
+        set_symmetric(hessian, 0, 3, 91.0 * g_p[0][3] + 6.0 * g_v[0][3]);
+        set_symmetric(hessian, 0, 4, 91.0 * g_p[0][4] + 6.0 * g_v[0][4]);
+        set_symmetric(hessian, 0, 5, 91.0 * g_p[0][5] + 6.0 * g_v[0][5]);
+        set_symmetric(hessian, 0, 6, 91.0 * g_p[0][6] + 6.0 * g_v[0][6]);
         hessian[1][1] = 0.66669999 + 91.0 * g_p[1][1] + 6.0 * g_v[1][1];
-        hessian[1][2] = 91.0 * g_p[1][2] + 6.0 * g_v[1][2];
-        hessian[2][1] = hessian[1][2];
-        hessian[1][3] = 91.0 * g_p[1][3] + 6.0 * g_v[1][3];
-        hessian[3][1] = hessian[1][3];
-        hessian[1][4] = 91.0 * g_p[1][4] + 6.0 * g_v[1][4];
-        hessian[4][1] = hessian[1][4];
-        hessian[1][5] = 91.0 * g_p[1][5] + 6.0 * g_v[1][5];
-        hessian[5][1] = hessian[1][5];
-        hessian[1][6] = 91.0 * g_p[1][6] + 6.0 * g_v[1][6];
-        hessian[6][1] = hessian[1][6];
+        set_symmetric(hessian, 1, 2, 91.0 * g_p[1][2] + 6.0 * g_v[1][2]);
+        set_symmetric(hessian, 1, 3, 91.0 * g_p[1][3] + 6.0 * g_v[1][3]);
+        set_symmetric(hessian, 1, 4, 91.0 * g_p[1][4] + 6.0 * g_v[1][4]);
+        set_symmetric(hessian, 1, 5, 91.0 * g_p[1][5] + 6.0 * g_v[1][5]);
+        set_symmetric(hessian, 1, 6, 91.0 * g_p[1][6] + 6.0 * g_v[1][6]);
         hessian[2][2] = 0.66669999 + 91.0 * g_p[2][2] + 6.0 * g_v[2][2];
-        hessian[2][3] = 91.0 * g_p[2][3] + 6.0 * g_v[2][3];
-        hessian[3][2] = hessian[2][3];
-        hessian[2][4] = 91.0 * g_p[2][4] + 6.0 * g_v[2][4];
-        hessian[4][2] = hessian[2][4];
-        hessian[2][5] = 91.0 * g_p[2][5] + 6.0 * g_v[2][5];
-        hessian[5][2] = hessian[2][5];
-        hessian[2][6] = 91.0 * g_p[2][6] + 6.0 * g_v[2][6];
-        hessian[6][2] = hessian[2][6];
+        set_symmetric(hessian, 2, 3, 91.0 * g_p[2][3] + 6.0 * g_v[2][3]);
+        set_symmetric(hessian, 2, 4, 91.0 * g_p[2][4] + 6.0 * g_v[2][4]);
+        set_symmetric(hessian, 2, 5, 91.0 * g_p[2][5] + 6.0 * g_v[2][5]);
+        set_symmetric(hessian, 2, 6, 91.0 * g_p[2][6] + 6.0 * g_v[2][6]);
         hessian[3][3] = 0.66669999 + 91.0 * g_p[3][3] + 6.0 * g_v[3][3];
-        hessian[3][4] = 91.0 * g_p[3][4] + 6.0 * g_v[3][4];
-        hessian[4][3] = hessian[3][4];
-        hessian[3][5] = 91.0 * g_p[3][5] + 6.0 * g_v[3][5];
-        hessian[5][3] = hessian[3][5];
-        hessian[3][6] = 91.0 * g_p[3][6] + 6.0 * g_v[3][6];
-        hessian[6][3] = hessian[3][6];
+        set_symmetric(hessian, 3, 4, 91.0 * g_p[3][4] + 6.0 * g_v[3][4]);
+        set_symmetric(hessian, 3, 5, 91.0 * g_p[3][5] + 6.0 * g_v[3][5]);
+        set_symmetric(hessian, 3, 6, 91.0 * g_p[3][6] + 6.0 * g_v[3][6]);
         hessian[4][4] = 0.66669999 + 91.0 * g_p[4][4] + 6.0 * g_v[4][4];
-        hessian[4][5] = 91.0 * g_p[4][5] + 6.0 * g_v[4][5];
-        hessian[5][4] = hessian[4][5];
-        hessian[4][6] = 91.0 * g_p[4][6] + 6.0 * g_v[4][6];
-        hessian[6][4] = hessian[4][6];
+        set_symmetric(hessian, 4, 5, 91.0 * g_p[4][5] + 6.0 * g_v[4][5]);
+        set_symmetric(hessian, 4, 6, 91.0 * g_p[4][6] + 6.0 * g_v[4][6]);
         hessian[5][5] = 0.66669999 + 91.0 * g_p[5][5] + 6.0 * g_v[5][5];
-        hessian[5][6] = 91.0 * g_p[5][6] + 6.0 * g_v[5][6];
-        hessian[6][5] = hessian[5][6];
+        set_symmetric(hessian, 5, 6, 91.0 * g_p[5][6] + 6.0 * g_v[5][6]);
         hessian[6][6] = 0.66669999 + 91.0 * g_p[6][6] + 6.0 * g_v[6][6];
 
         // block [0, 1]: C₁ = 70, C₂ = 5, K_U δ_jl + k_Δu (QᵀQ)_jl = -0.3333 on its diagonal
-        hessian[0][7] = -0.3333 + 70.0 * g_p[0][0] + 5.0 * g_v[0][0];
-        hessian[7][0] = hessian[0][7];
-        hessian[0][8] = 70.0 * g_p[0][1] + 5.0 * g_v[0][1];
-        hessian[8][0] = hessian[0][8];
-        hessian[0][9] = 70.0 * g_p[0][2] + 5.0 * g_v[0][2];
-        hessian[9][0] = hessian[0][9];
-        hessian[0][10] = 70.0 * g_p[0][3] + 5.0 * g_v[0][3];
-        hessian[10][0] = hessian[0][10];
-        hessian[0][11] = 70.0 * g_p[0][4] + 5.0 * g_v[0][4];
-        hessian[11][0] = hessian[0][11];
-        hessian[0][12] = 70.0 * g_p[0][5] + 5.0 * g_v[0][5];
-        hessian[12][0] = hessian[0][12];
-        hessian[0][13] = 70.0 * g_p[0][6] + 5.0 * g_v[0][6];
-        hessian[13][0] = hessian[0][13];
-        hessian[1][7] = 70.0 * g_p[0][1] + 5.0 * g_v[0][1];
-        hessian[7][1] = hessian[1][7];
-        hessian[1][8] = -0.3333 + 70.0 * g_p[1][1] + 5.0 * g_v[1][1];
-        hessian[8][1] = hessian[1][8];
-        hessian[1][9] = 70.0 * g_p[1][2] + 5.0 * g_v[1][2];
-        hessian[9][1] = hessian[1][9];
-        hessian[1][10] = 70.0 * g_p[1][3] + 5.0 * g_v[1][3];
-        hessian[10][1] = hessian[1][10];
-        hessian[1][11] = 70.0 * g_p[1][4] + 5.0 * g_v[1][4];
-        hessian[11][1] = hessian[1][11];
-        hessian[1][12] = 70.0 * g_p[1][5] + 5.0 * g_v[1][5];
-        hessian[12][1] = hessian[1][12];
-        hessian[1][13] = 70.0 * g_p[1][6] + 5.0 * g_v[1][6];
-        hessian[13][1] = hessian[1][13];
-        hessian[2][7] = 70.0 * g_p[0][2] + 5.0 * g_v[0][2];
-        hessian[7][2] = hessian[2][7];
-        hessian[2][8] = 70.0 * g_p[1][2] + 5.0 * g_v[1][2];
-        hessian[8][2] = hessian[2][8];
-        hessian[2][9] = -0.3333 + 70.0 * g_p[2][2] + 5.0 * g_v[2][2];
-        hessian[9][2] = hessian[2][9];
-        hessian[2][10] = 70.0 * g_p[2][3] + 5.0 * g_v[2][3];
-        hessian[10][2] = hessian[2][10];
-        hessian[2][11] = 70.0 * g_p[2][4] + 5.0 * g_v[2][4];
-        hessian[11][2] = hessian[2][11];
-        hessian[2][12] = 70.0 * g_p[2][5] + 5.0 * g_v[2][5];
-        hessian[12][2] = hessian[2][12];
-        hessian[2][13] = 70.0 * g_p[2][6] + 5.0 * g_v[2][6];
-        hessian[13][2] = hessian[2][13];
-        hessian[3][7] = 70.0 * g_p[0][3] + 5.0 * g_v[0][3];
-        hessian[7][3] = hessian[3][7];
-        hessian[3][8] = 70.0 * g_p[1][3] + 5.0 * g_v[1][3];
-        hessian[8][3] = hessian[3][8];
-        hessian[3][9] = 70.0 * g_p[2][3] + 5.0 * g_v[2][3];
-        hessian[9][3] = hessian[3][9];
-        hessian[3][10] = -0.3333 + 70.0 * g_p[3][3] + 5.0 * g_v[3][3];
-        hessian[10][3] = hessian[3][10];
-        hessian[3][11] = 70.0 * g_p[3][4] + 5.0 * g_v[3][4];
-        hessian[11][3] = hessian[3][11];
-        hessian[3][12] = 70.0 * g_p[3][5] + 5.0 * g_v[3][5];
-        hessian[12][3] = hessian[3][12];
-        hessian[3][13] = 70.0 * g_p[3][6] + 5.0 * g_v[3][6];
-        hessian[13][3] = hessian[3][13];
-        hessian[4][7] = 70.0 * g_p[0][4] + 5.0 * g_v[0][4];
-        hessian[7][4] = hessian[4][7];
-        hessian[4][8] = 70.0 * g_p[1][4] + 5.0 * g_v[1][4];
-        hessian[8][4] = hessian[4][8];
-        hessian[4][9] = 70.0 * g_p[2][4] + 5.0 * g_v[2][4];
-        hessian[9][4] = hessian[4][9];
-        hessian[4][10] = 70.0 * g_p[3][4] + 5.0 * g_v[3][4];
-        hessian[10][4] = hessian[4][10];
-        hessian[4][11] = -0.3333 + 70.0 * g_p[4][4] + 5.0 * g_v[4][4];
-        hessian[11][4] = hessian[4][11];
-        hessian[4][12] = 70.0 * g_p[4][5] + 5.0 * g_v[4][5];
-        hessian[12][4] = hessian[4][12];
-        hessian[4][13] = 70.0 * g_p[4][6] + 5.0 * g_v[4][6];
-        hessian[13][4] = hessian[4][13];
-        hessian[5][7] = 70.0 * g_p[0][5] + 5.0 * g_v[0][5];
-        hessian[7][5] = hessian[5][7];
-        hessian[5][8] = 70.0 * g_p[1][5] + 5.0 * g_v[1][5];
-        hessian[8][5] = hessian[5][8];
-        hessian[5][9] = 70.0 * g_p[2][5] + 5.0 * g_v[2][5];
-        hessian[9][5] = hessian[5][9];
-        hessian[5][10] = 70.0 * g_p[3][5] + 5.0 * g_v[3][5];
-        hessian[10][5] = hessian[5][10];
-        hessian[5][11] = 70.0 * g_p[4][5] + 5.0 * g_v[4][5];
-        hessian[11][5] = hessian[5][11];
-        hessian[5][12] = -0.3333 + 70.0 * g_p[5][5] + 5.0 * g_v[5][5];
-        hessian[12][5] = hessian[5][12];
-        hessian[5][13] = 70.0 * g_p[5][6] + 5.0 * g_v[5][6];
-        hessian[13][5] = hessian[5][13];
-        hessian[6][7] = 70.0 * g_p[0][6] + 5.0 * g_v[0][6];
-        hessian[7][6] = hessian[6][7];
-        hessian[6][8] = 70.0 * g_p[1][6] + 5.0 * g_v[1][6];
-        hessian[8][6] = hessian[6][8];
-        hessian[6][9] = 70.0 * g_p[2][6] + 5.0 * g_v[2][6];
-        hessian[9][6] = hessian[6][9];
-        hessian[6][10] = 70.0 * g_p[3][6] + 5.0 * g_v[3][6];
-        hessian[10][6] = hessian[6][10];
-        hessian[6][11] = 70.0 * g_p[4][6] + 5.0 * g_v[4][6];
-        hessian[11][6] = hessian[6][11];
-        hessian[6][12] = 70.0 * g_p[5][6] + 5.0 * g_v[5][6];
-        hessian[12][6] = hessian[6][12];
-        hessian[6][13] = -0.3333 + 70.0 * g_p[6][6] + 5.0 * g_v[6][6];
-        hessian[13][6] = hessian[6][13];
+        set_symmetric(hessian, 0, 7, -0.3333 + 70.0 * g_p[0][0] + 5.0 * g_v[0][0]);
+        set_symmetric(hessian, 0, 8, 70.0 * g_p[0][1] + 5.0 * g_v[0][1]);
+        set_symmetric(hessian, 0, 9, 70.0 * g_p[0][2] + 5.0 * g_v[0][2]);
+        set_symmetric(hessian, 0, 10, 70.0 * g_p[0][3] + 5.0 * g_v[0][3]);
+        set_symmetric(hessian, 0, 11, 70.0 * g_p[0][4] + 5.0 * g_v[0][4]);
+        set_symmetric(hessian, 0, 12, 70.0 * g_p[0][5] + 5.0 * g_v[0][5]);
+        set_symmetric(hessian, 0, 13, 70.0 * g_p[0][6] + 5.0 * g_v[0][6]);
+        set_symmetric(hessian, 1, 7, 70.0 * g_p[0][1] + 5.0 * g_v[0][1]);
+        set_symmetric(hessian, 1, 8, -0.3333 + 70.0 * g_p[1][1] + 5.0 * g_v[1][1]);
+        set_symmetric(hessian, 1, 9, 70.0 * g_p[1][2] + 5.0 * g_v[1][2]);
+        set_symmetric(hessian, 1, 10, 70.0 * g_p[1][3] + 5.0 * g_v[1][3]);
+        set_symmetric(hessian, 1, 11, 70.0 * g_p[1][4] + 5.0 * g_v[1][4]);
+        set_symmetric(hessian, 1, 12, 70.0 * g_p[1][5] + 5.0 * g_v[1][5]);
+        set_symmetric(hessian, 1, 13, 70.0 * g_p[1][6] + 5.0 * g_v[1][6]);
+        set_symmetric(hessian, 2, 7, 70.0 * g_p[0][2] + 5.0 * g_v[0][2]);
+        set_symmetric(hessian, 2, 8, 70.0 * g_p[1][2] + 5.0 * g_v[1][2]);
+        set_symmetric(hessian, 2, 9, -0.3333 + 70.0 * g_p[2][2] + 5.0 * g_v[2][2]);
+        set_symmetric(hessian, 2, 10, 70.0 * g_p[2][3] + 5.0 * g_v[2][3]);
+        set_symmetric(hessian, 2, 11, 70.0 * g_p[2][4] + 5.0 * g_v[2][4]);
+        set_symmetric(hessian, 2, 12, 70.0 * g_p[2][5] + 5.0 * g_v[2][5]);
+        set_symmetric(hessian, 2, 13, 70.0 * g_p[2][6] + 5.0 * g_v[2][6]);
+        set_symmetric(hessian, 3, 7, 70.0 * g_p[0][3] + 5.0 * g_v[0][3]);
+        set_symmetric(hessian, 3, 8, 70.0 * g_p[1][3] + 5.0 * g_v[1][3]);
+        set_symmetric(hessian, 3, 9, 70.0 * g_p[2][3] + 5.0 * g_v[2][3]);
+        set_symmetric(hessian, 3, 10, -0.3333 + 70.0 * g_p[3][3] + 5.0 * g_v[3][3]);
+        set_symmetric(hessian, 3, 11, 70.0 * g_p[3][4] + 5.0 * g_v[3][4]);
+        set_symmetric(hessian, 3, 12, 70.0 * g_p[3][5] + 5.0 * g_v[3][5]);
+        set_symmetric(hessian, 3, 13, 70.0 * g_p[3][6] + 5.0 * g_v[3][6]);
+        set_symmetric(hessian, 4, 7, 70.0 * g_p[0][4] + 5.0 * g_v[0][4]);
+        set_symmetric(hessian, 4, 8, 70.0 * g_p[1][4] + 5.0 * g_v[1][4]);
+        set_symmetric(hessian, 4, 9, 70.0 * g_p[2][4] + 5.0 * g_v[2][4]);
+        set_symmetric(hessian, 4, 10, 70.0 * g_p[3][4] + 5.0 * g_v[3][4]);
+        set_symmetric(hessian, 4, 11, -0.3333 + 70.0 * g_p[4][4] + 5.0 * g_v[4][4]);
+        set_symmetric(hessian, 4, 12, 70.0 * g_p[4][5] + 5.0 * g_v[4][5]);
+        set_symmetric(hessian, 4, 13, 70.0 * g_p[4][6] + 5.0 * g_v[4][6]);
+        set_symmetric(hessian, 5, 7, 70.0 * g_p[0][5] + 5.0 * g_v[0][5]);
+        set_symmetric(hessian, 5, 8, 70.0 * g_p[1][5] + 5.0 * g_v[1][5]);
+        set_symmetric(hessian, 5, 9, 70.0 * g_p[2][5] + 5.0 * g_v[2][5]);
+        set_symmetric(hessian, 5, 10, 70.0 * g_p[3][5] + 5.0 * g_v[3][5]);
+        set_symmetric(hessian, 5, 11, 70.0 * g_p[4][5] + 5.0 * g_v[4][5]);
+        set_symmetric(hessian, 5, 12, -0.3333 + 70.0 * g_p[5][5] + 5.0 * g_v[5][5]);
+        set_symmetric(hessian, 5, 13, 70.0 * g_p[5][6] + 5.0 * g_v[5][6]);
+        set_symmetric(hessian, 6, 7, 70.0 * g_p[0][6] + 5.0 * g_v[0][6]);
+        set_symmetric(hessian, 6, 8, 70.0 * g_p[1][6] + 5.0 * g_v[1][6]);
+        set_symmetric(hessian, 6, 9, 70.0 * g_p[2][6] + 5.0 * g_v[2][6]);
+        set_symmetric(hessian, 6, 10, 70.0 * g_p[3][6] + 5.0 * g_v[3][6]);
+        set_symmetric(hessian, 6, 11, 70.0 * g_p[4][6] + 5.0 * g_v[4][6]);
+        set_symmetric(hessian, 6, 12, 70.0 * g_p[5][6] + 5.0 * g_v[5][6]);
+        set_symmetric(hessian, 6, 13, -0.3333 + 70.0 * g_p[6][6] + 5.0 * g_v[6][6]);
 
         // block [0, 2]: C₁ = 105, C₂ = 10, K_U δ_jl + k_Δu (QᵀQ)_jl = 0 on its diagonal
-        hessian[0][14] = 105.0 * g_p[0][0] + 10.0 * g_v[0][0];
-        hessian[14][0] = hessian[0][14];
-        hessian[0][15] = 105.0 * g_p[0][1] + 10.0 * g_v[0][1];
-        hessian[15][0] = hessian[0][15];
-        hessian[0][16] = 105.0 * g_p[0][2] + 10.0 * g_v[0][2];
-        hessian[16][0] = hessian[0][16];
-        hessian[0][17] = 105.0 * g_p[0][3] + 10.0 * g_v[0][3];
-        hessian[17][0] = hessian[0][17];
-        hessian[0][18] = 105.0 * g_p[0][4] + 10.0 * g_v[0][4];
-        hessian[18][0] = hessian[0][18];
-        hessian[0][19] = 105.0 * g_p[0][5] + 10.0 * g_v[0][5];
-        hessian[19][0] = hessian[0][19];
-        hessian[0][20] = 105.0 * g_p[0][6] + 10.0 * g_v[0][6];
-        hessian[20][0] = hessian[0][20];
-        hessian[1][14] = 105.0 * g_p[0][1] + 10.0 * g_v[0][1];
-        hessian[14][1] = hessian[1][14];
-        hessian[1][15] = 105.0 * g_p[1][1] + 10.0 * g_v[1][1];
-        hessian[15][1] = hessian[1][15];
-        hessian[1][16] = 105.0 * g_p[1][2] + 10.0 * g_v[1][2];
-        hessian[16][1] = hessian[1][16];
-        hessian[1][17] = 105.0 * g_p[1][3] + 10.0 * g_v[1][3];
-        hessian[17][1] = hessian[1][17];
-        hessian[1][18] = 105.0 * g_p[1][4] + 10.0 * g_v[1][4];
-        hessian[18][1] = hessian[1][18];
-        hessian[1][19] = 105.0 * g_p[1][5] + 10.0 * g_v[1][5];
-        hessian[19][1] = hessian[1][19];
-        hessian[1][20] = 105.0 * g_p[1][6] + 10.0 * g_v[1][6];
-        hessian[20][1] = hessian[1][20];
-        hessian[2][14] = 105.0 * g_p[0][2] + 10.0 * g_v[0][2];
-        hessian[14][2] = hessian[2][14];
-        hessian[2][15] = 105.0 * g_p[1][2] + 10.0 * g_v[1][2];
-        hessian[15][2] = hessian[2][15];
-        hessian[2][16] = 105.0 * g_p[2][2] + 10.0 * g_v[2][2];
-        hessian[16][2] = hessian[2][16];
-        hessian[2][17] = 105.0 * g_p[2][3] + 10.0 * g_v[2][3];
-        hessian[17][2] = hessian[2][17];
-        hessian[2][18] = 105.0 * g_p[2][4] + 10.0 * g_v[2][4];
-        hessian[18][2] = hessian[2][18];
-        hessian[2][19] = 105.0 * g_p[2][5] + 10.0 * g_v[2][5];
-        hessian[19][2] = hessian[2][19];
-        hessian[2][20] = 105.0 * g_p[2][6] + 10.0 * g_v[2][6];
-        hessian[20][2] = hessian[2][20];
-        hessian[3][14] = 105.0 * g_p[0][3] + 10.0 * g_v[0][3];
-        hessian[14][3] = hessian[3][14];
-        hessian[3][15] = 105.0 * g_p[1][3] + 10.0 * g_v[1][3];
-        hessian[15][3] = hessian[3][15];
-        hessian[3][16] = 105.0 * g_p[2][3] + 10.0 * g_v[2][3];
-        hessian[16][3] = hessian[3][16];
-        hessian[3][17] = 105.0 * g_p[3][3] + 10.0 * g_v[3][3];
-        hessian[17][3] = hessian[3][17];
-        hessian[3][18] = 105.0 * g_p[3][4] + 10.0 * g_v[3][4];
-        hessian[18][3] = hessian[3][18];
-        hessian[3][19] = 105.0 * g_p[3][5] + 10.0 * g_v[3][5];
-        hessian[19][3] = hessian[3][19];
-        hessian[3][20] = 105.0 * g_p[3][6] + 10.0 * g_v[3][6];
-        hessian[20][3] = hessian[3][20];
-        hessian[4][14] = 105.0 * g_p[0][4] + 10.0 * g_v[0][4];
-        hessian[14][4] = hessian[4][14];
-        hessian[4][15] = 105.0 * g_p[1][4] + 10.0 * g_v[1][4];
-        hessian[15][4] = hessian[4][15];
-        hessian[4][16] = 105.0 * g_p[2][4] + 10.0 * g_v[2][4];
-        hessian[16][4] = hessian[4][16];
-        hessian[4][17] = 105.0 * g_p[3][4] + 10.0 * g_v[3][4];
-        hessian[17][4] = hessian[4][17];
-        hessian[4][18] = 105.0 * g_p[4][4] + 10.0 * g_v[4][4];
-        hessian[18][4] = hessian[4][18];
-        hessian[4][19] = 105.0 * g_p[4][5] + 10.0 * g_v[4][5];
-        hessian[19][4] = hessian[4][19];
-        hessian[4][20] = 105.0 * g_p[4][6] + 10.0 * g_v[4][6];
-        hessian[20][4] = hessian[4][20];
-        hessian[5][14] = 105.0 * g_p[0][5] + 10.0 * g_v[0][5];
-        hessian[14][5] = hessian[5][14];
-        hessian[5][15] = 105.0 * g_p[1][5] + 10.0 * g_v[1][5];
-        hessian[15][5] = hessian[5][15];
-        hessian[5][16] = 105.0 * g_p[2][5] + 10.0 * g_v[2][5];
-        hessian[16][5] = hessian[5][16];
-        hessian[5][17] = 105.0 * g_p[3][5] + 10.0 * g_v[3][5];
-        hessian[17][5] = hessian[5][17];
-        hessian[5][18] = 105.0 * g_p[4][5] + 10.0 * g_v[4][5];
-        hessian[18][5] = hessian[5][18];
-        hessian[5][19] = 105.0 * g_p[5][5] + 10.0 * g_v[5][5];
-        hessian[19][5] = hessian[5][19];
-        hessian[5][20] = 105.0 * g_p[5][6] + 10.0 * g_v[5][6];
-        hessian[20][5] = hessian[5][20];
-        hessian[6][14] = 105.0 * g_p[0][6] + 10.0 * g_v[0][6];
-        hessian[14][6] = hessian[6][14];
-        hessian[6][15] = 105.0 * g_p[1][6] + 10.0 * g_v[1][6];
-        hessian[15][6] = hessian[6][15];
-        hessian[6][16] = 105.0 * g_p[2][6] + 10.0 * g_v[2][6];
-        hessian[16][6] = hessian[6][16];
-        hessian[6][17] = 105.0 * g_p[3][6] + 10.0 * g_v[3][6];
-        hessian[17][6] = hessian[6][17];
-        hessian[6][18] = 105.0 * g_p[4][6] + 10.0 * g_v[4][6];
-        hessian[18][6] = hessian[6][18];
-        hessian[6][19] = 105.0 * g_p[5][6] + 10.0 * g_v[5][6];
-        hessian[19][6] = hessian[6][19];
-        hessian[6][20] = 105.0 * g_p[6][6] + 10.0 * g_v[6][6];
-        hessian[20][6] = hessian[6][20];
+        set_symmetric(hessian, 0, 14, 105.0 * g_p[0][0] + 10.0 * g_v[0][0]);
+        set_symmetric(hessian, 0, 15, 105.0 * g_p[0][1] + 10.0 * g_v[0][1]);
+        set_symmetric(hessian, 0, 16, 105.0 * g_p[0][2] + 10.0 * g_v[0][2]);
+        set_symmetric(hessian, 0, 17, 105.0 * g_p[0][3] + 10.0 * g_v[0][3]);
+        set_symmetric(hessian, 0, 18, 105.0 * g_p[0][4] + 10.0 * g_v[0][4]);
+        set_symmetric(hessian, 0, 19, 105.0 * g_p[0][5] + 10.0 * g_v[0][5]);
+        set_symmetric(hessian, 0, 20, 105.0 * g_p[0][6] + 10.0 * g_v[0][6]);
+        set_symmetric(hessian, 1, 14, 105.0 * g_p[0][1] + 10.0 * g_v[0][1]);
+        set_symmetric(hessian, 1, 15, 105.0 * g_p[1][1] + 10.0 * g_v[1][1]);
+        set_symmetric(hessian, 1, 16, 105.0 * g_p[1][2] + 10.0 * g_v[1][2]);
+        set_symmetric(hessian, 1, 17, 105.0 * g_p[1][3] + 10.0 * g_v[1][3]);
+        set_symmetric(hessian, 1, 18, 105.0 * g_p[1][4] + 10.0 * g_v[1][4]);
+        set_symmetric(hessian, 1, 19, 105.0 * g_p[1][5] + 10.0 * g_v[1][5]);
+        set_symmetric(hessian, 1, 20, 105.0 * g_p[1][6] + 10.0 * g_v[1][6]);
+        set_symmetric(hessian, 2, 14, 105.0 * g_p[0][2] + 10.0 * g_v[0][2]);
+        set_symmetric(hessian, 2, 15, 105.0 * g_p[1][2] + 10.0 * g_v[1][2]);
+        set_symmetric(hessian, 2, 16, 105.0 * g_p[2][2] + 10.0 * g_v[2][2]);
+        set_symmetric(hessian, 2, 17, 105.0 * g_p[2][3] + 10.0 * g_v[2][3]);
+        set_symmetric(hessian, 2, 18, 105.0 * g_p[2][4] + 10.0 * g_v[2][4]);
+        set_symmetric(hessian, 2, 19, 105.0 * g_p[2][5] + 10.0 * g_v[2][5]);
+        set_symmetric(hessian, 2, 20, 105.0 * g_p[2][6] + 10.0 * g_v[2][6]);
+        set_symmetric(hessian, 3, 14, 105.0 * g_p[0][3] + 10.0 * g_v[0][3]);
+        set_symmetric(hessian, 3, 15, 105.0 * g_p[1][3] + 10.0 * g_v[1][3]);
+        set_symmetric(hessian, 3, 16, 105.0 * g_p[2][3] + 10.0 * g_v[2][3]);
+        set_symmetric(hessian, 3, 17, 105.0 * g_p[3][3] + 10.0 * g_v[3][3]);
+        set_symmetric(hessian, 3, 18, 105.0 * g_p[3][4] + 10.0 * g_v[3][4]);
+        set_symmetric(hessian, 3, 19, 105.0 * g_p[3][5] + 10.0 * g_v[3][5]);
+        set_symmetric(hessian, 3, 20, 105.0 * g_p[3][6] + 10.0 * g_v[3][6]);
+        set_symmetric(hessian, 4, 14, 105.0 * g_p[0][4] + 10.0 * g_v[0][4]);
+        set_symmetric(hessian, 4, 15, 105.0 * g_p[1][4] + 10.0 * g_v[1][4]);
+        set_symmetric(hessian, 4, 16, 105.0 * g_p[2][4] + 10.0 * g_v[2][4]);
+        set_symmetric(hessian, 4, 17, 105.0 * g_p[3][4] + 10.0 * g_v[3][4]);
+        set_symmetric(hessian, 4, 18, 105.0 * g_p[4][4] + 10.0 * g_v[4][4]);
+        set_symmetric(hessian, 4, 19, 105.0 * g_p[4][5] + 10.0 * g_v[4][5]);
+        set_symmetric(hessian, 4, 20, 105.0 * g_p[4][6] + 10.0 * g_v[4][6]);
+        set_symmetric(hessian, 5, 14, 105.0 * g_p[0][5] + 10.0 * g_v[0][5]);
+        set_symmetric(hessian, 5, 15, 105.0 * g_p[1][5] + 10.0 * g_v[1][5]);
+        set_symmetric(hessian, 5, 16, 105.0 * g_p[2][5] + 10.0 * g_v[2][5]);
+        set_symmetric(hessian, 5, 17, 105.0 * g_p[3][5] + 10.0 * g_v[3][5]);
+        set_symmetric(hessian, 5, 18, 105.0 * g_p[4][5] + 10.0 * g_v[4][5]);
+        set_symmetric(hessian, 5, 19, 105.0 * g_p[5][5] + 10.0 * g_v[5][5]);
+        set_symmetric(hessian, 5, 20, 105.0 * g_p[5][6] + 10.0 * g_v[5][6]);
+        set_symmetric(hessian, 6, 14, 105.0 * g_p[0][6] + 10.0 * g_v[0][6]);
+        set_symmetric(hessian, 6, 15, 105.0 * g_p[1][6] + 10.0 * g_v[1][6]);
+        set_symmetric(hessian, 6, 16, 105.0 * g_p[2][6] + 10.0 * g_v[2][6]);
+        set_symmetric(hessian, 6, 17, 105.0 * g_p[3][6] + 10.0 * g_v[3][6]);
+        set_symmetric(hessian, 6, 18, 105.0 * g_p[4][6] + 10.0 * g_v[4][6]);
+        set_symmetric(hessian, 6, 19, 105.0 * g_p[5][6] + 10.0 * g_v[5][6]);
+        set_symmetric(hessian, 6, 20, 105.0 * g_p[6][6] + 10.0 * g_v[6][6]);
 
         // block [1, 1]: C₁ = 55, C₂ = 5, K_U δ_jl + k_Δu (QᵀQ)_jl = 0.66669999 on its diagonal
         hessian[7][7] = 0.66669999 + 55.0 * g_p[0][0] + 5.0 * g_v[0][0];
-        hessian[7][8] = 55.0 * g_p[0][1] + 5.0 * g_v[0][1];
-        hessian[8][7] = hessian[7][8];
-        hessian[7][9] = 55.0 * g_p[0][2] + 5.0 * g_v[0][2];
-        hessian[9][7] = hessian[7][9];
-        hessian[7][10] = 55.0 * g_p[0][3] + 5.0 * g_v[0][3];
-        hessian[10][7] = hessian[7][10];
-        hessian[7][11] = 55.0 * g_p[0][4] + 5.0 * g_v[0][4];
-        hessian[11][7] = hessian[7][11];
-        hessian[7][12] = 55.0 * g_p[0][5] + 5.0 * g_v[0][5];
-        hessian[12][7] = hessian[7][12];
-        hessian[7][13] = 55.0 * g_p[0][6] + 5.0 * g_v[0][6];
-        hessian[13][7] = hessian[7][13];
+        set_symmetric(hessian, 7, 8, 55.0 * g_p[0][1] + 5.0 * g_v[0][1]);
+        set_symmetric(hessian, 7, 9, 55.0 * g_p[0][2] + 5.0 * g_v[0][2]);
+        set_symmetric(hessian, 7, 10, 55.0 * g_p[0][3] + 5.0 * g_v[0][3]);
+        set_symmetric(hessian, 7, 11, 55.0 * g_p[0][4] + 5.0 * g_v[0][4]);
+        set_symmetric(hessian, 7, 12, 55.0 * g_p[0][5] + 5.0 * g_v[0][5]);
+        set_symmetric(hessian, 7, 13, 55.0 * g_p[0][6] + 5.0 * g_v[0][6]);
         hessian[8][8] = 0.66669999 + 55.0 * g_p[1][1] + 5.0 * g_v[1][1];
-        hessian[8][9] = 55.0 * g_p[1][2] + 5.0 * g_v[1][2];
-        hessian[9][8] = hessian[8][9];
-        hessian[8][10] = 55.0 * g_p[1][3] + 5.0 * g_v[1][3];
-        hessian[10][8] = hessian[8][10];
-        hessian[8][11] = 55.0 * g_p[1][4] + 5.0 * g_v[1][4];
-        hessian[11][8] = hessian[8][11];
-        hessian[8][12] = 55.0 * g_p[1][5] + 5.0 * g_v[1][5];
-        hessian[12][8] = hessian[8][12];
-        hessian[8][13] = 55.0 * g_p[1][6] + 5.0 * g_v[1][6];
-        hessian[13][8] = hessian[8][13];
+        set_symmetric(hessian, 8, 9, 55.0 * g_p[1][2] + 5.0 * g_v[1][2]);
+        set_symmetric(hessian, 8, 10, 55.0 * g_p[1][3] + 5.0 * g_v[1][3]);
+        set_symmetric(hessian, 8, 11, 55.0 * g_p[1][4] + 5.0 * g_v[1][4]);
+        set_symmetric(hessian, 8, 12, 55.0 * g_p[1][5] + 5.0 * g_v[1][5]);
+        set_symmetric(hessian, 8, 13, 55.0 * g_p[1][6] + 5.0 * g_v[1][6]);
         hessian[9][9] = 0.66669999 + 55.0 * g_p[2][2] + 5.0 * g_v[2][2];
-        hessian[9][10] = 55.0 * g_p[2][3] + 5.0 * g_v[2][3];
-        hessian[10][9] = hessian[9][10];
-        hessian[9][11] = 55.0 * g_p[2][4] + 5.0 * g_v[2][4];
-        hessian[11][9] = hessian[9][11];
-        hessian[9][12] = 55.0 * g_p[2][5] + 5.0 * g_v[2][5];
-        hessian[12][9] = hessian[9][12];
-        hessian[9][13] = 55.0 * g_p[2][6] + 5.0 * g_v[2][6];
-        hessian[13][9] = hessian[9][13];
+        set_symmetric(hessian, 9, 10, 55.0 * g_p[2][3] + 5.0 * g_v[2][3]);
+        set_symmetric(hessian, 9, 11, 55.0 * g_p[2][4] + 5.0 * g_v[2][4]);
+        set_symmetric(hessian, 9, 12, 55.0 * g_p[2][5] + 5.0 * g_v[2][5]);
+        set_symmetric(hessian, 9, 13, 55.0 * g_p[2][6] + 5.0 * g_v[2][6]);
         hessian[10][10] = 0.66669999 + 55.0 * g_p[3][3] + 5.0 * g_v[3][3];
-        hessian[10][11] = 55.0 * g_p[3][4] + 5.0 * g_v[3][4];
-        hessian[11][10] = hessian[10][11];
-        hessian[10][12] = 55.0 * g_p[3][5] + 5.0 * g_v[3][5];
-        hessian[12][10] = hessian[10][12];
-        hessian[10][13] = 55.0 * g_p[3][6] + 5.0 * g_v[3][6];
-        hessian[13][10] = hessian[10][13];
+        set_symmetric(hessian, 10, 11, 55.0 * g_p[3][4] + 5.0 * g_v[3][4]);
+        set_symmetric(hessian, 10, 12, 55.0 * g_p[3][5] + 5.0 * g_v[3][5]);
+        set_symmetric(hessian, 10, 13, 55.0 * g_p[3][6] + 5.0 * g_v[3][6]);
         hessian[11][11] = 0.66669999 + 55.0 * g_p[4][4] + 5.0 * g_v[4][4];
-        hessian[11][12] = 55.0 * g_p[4][5] + 5.0 * g_v[4][5];
-        hessian[12][11] = hessian[11][12];
-        hessian[11][13] = 55.0 * g_p[4][6] + 5.0 * g_v[4][6];
-        hessian[13][11] = hessian[11][13];
+        set_symmetric(hessian, 11, 12, 55.0 * g_p[4][5] + 5.0 * g_v[4][5]);
+        set_symmetric(hessian, 11, 13, 55.0 * g_p[4][6] + 5.0 * g_v[4][6]);
         hessian[12][12] = 0.66669999 + 55.0 * g_p[5][5] + 5.0 * g_v[5][5];
-        hessian[12][13] = 55.0 * g_p[5][6] + 5.0 * g_v[5][6];
-        hessian[13][12] = hessian[12][13];
+        set_symmetric(hessian, 12, 13, 55.0 * g_p[5][6] + 5.0 * g_v[5][6]);
         hessian[13][13] = 0.66669999 + 55.0 * g_p[6][6] + 5.0 * g_v[6][6];
 
         // block [1, 2]: C₁ = 85, C₂ = 10, K_U δ_jl + k_Δu (QᵀQ)_jl = -0.3333 on its diagonal
-        hessian[7][14] = -0.3333 + 85.0 * g_p[0][0] + 10.0 * g_v[0][0];
-        hessian[14][7] = hessian[7][14];
-        hessian[7][15] = 85.0 * g_p[0][1] + 10.0 * g_v[0][1];
-        hessian[15][7] = hessian[7][15];
-        hessian[7][16] = 85.0 * g_p[0][2] + 10.0 * g_v[0][2];
-        hessian[16][7] = hessian[7][16];
-        hessian[7][17] = 85.0 * g_p[0][3] + 10.0 * g_v[0][3];
-        hessian[17][7] = hessian[7][17];
-        hessian[7][18] = 85.0 * g_p[0][4] + 10.0 * g_v[0][4];
-        hessian[18][7] = hessian[7][18];
-        hessian[7][19] = 85.0 * g_p[0][5] + 10.0 * g_v[0][5];
-        hessian[19][7] = hessian[7][19];
-        hessian[7][20] = 85.0 * g_p[0][6] + 10.0 * g_v[0][6];
-        hessian[20][7] = hessian[7][20];
-        hessian[8][14] = 85.0 * g_p[0][1] + 10.0 * g_v[0][1];
-        hessian[14][8] = hessian[8][14];
-        hessian[8][15] = -0.3333 + 85.0 * g_p[1][1] + 10.0 * g_v[1][1];
-        hessian[15][8] = hessian[8][15];
-        hessian[8][16] = 85.0 * g_p[1][2] + 10.0 * g_v[1][2];
-        hessian[16][8] = hessian[8][16];
-        hessian[8][17] = 85.0 * g_p[1][3] + 10.0 * g_v[1][3];
-        hessian[17][8] = hessian[8][17];
-        hessian[8][18] = 85.0 * g_p[1][4] + 10.0 * g_v[1][4];
-        hessian[18][8] = hessian[8][18];
-        hessian[8][19] = 85.0 * g_p[1][5] + 10.0 * g_v[1][5];
-        hessian[19][8] = hessian[8][19];
-        hessian[8][20] = 85.0 * g_p[1][6] + 10.0 * g_v[1][6];
-        hessian[20][8] = hessian[8][20];
-        hessian[9][14] = 85.0 * g_p[0][2] + 10.0 * g_v[0][2];
-        hessian[14][9] = hessian[9][14];
-        hessian[9][15] = 85.0 * g_p[1][2] + 10.0 * g_v[1][2];
-        hessian[15][9] = hessian[9][15];
-        hessian[9][16] = -0.3333 + 85.0 * g_p[2][2] + 10.0 * g_v[2][2];
-        hessian[16][9] = hessian[9][16];
-        hessian[9][17] = 85.0 * g_p[2][3] + 10.0 * g_v[2][3];
-        hessian[17][9] = hessian[9][17];
-        hessian[9][18] = 85.0 * g_p[2][4] + 10.0 * g_v[2][4];
-        hessian[18][9] = hessian[9][18];
-        hessian[9][19] = 85.0 * g_p[2][5] + 10.0 * g_v[2][5];
-        hessian[19][9] = hessian[9][19];
-        hessian[9][20] = 85.0 * g_p[2][6] + 10.0 * g_v[2][6];
-        hessian[20][9] = hessian[9][20];
-        hessian[10][14] = 85.0 * g_p[0][3] + 10.0 * g_v[0][3];
-        hessian[14][10] = hessian[10][14];
-        hessian[10][15] = 85.0 * g_p[1][3] + 10.0 * g_v[1][3];
-        hessian[15][10] = hessian[10][15];
-        hessian[10][16] = 85.0 * g_p[2][3] + 10.0 * g_v[2][3];
-        hessian[16][10] = hessian[10][16];
-        hessian[10][17] = -0.3333 + 85.0 * g_p[3][3] + 10.0 * g_v[3][3];
-        hessian[17][10] = hessian[10][17];
-        hessian[10][18] = 85.0 * g_p[3][4] + 10.0 * g_v[3][4];
-        hessian[18][10] = hessian[10][18];
-        hessian[10][19] = 85.0 * g_p[3][5] + 10.0 * g_v[3][5];
-        hessian[19][10] = hessian[10][19];
-        hessian[10][20] = 85.0 * g_p[3][6] + 10.0 * g_v[3][6];
-        hessian[20][10] = hessian[10][20];
-        hessian[11][14] = 85.0 * g_p[0][4] + 10.0 * g_v[0][4];
-        hessian[14][11] = hessian[11][14];
-        hessian[11][15] = 85.0 * g_p[1][4] + 10.0 * g_v[1][4];
-        hessian[15][11] = hessian[11][15];
-        hessian[11][16] = 85.0 * g_p[2][4] + 10.0 * g_v[2][4];
-        hessian[16][11] = hessian[11][16];
-        hessian[11][17] = 85.0 * g_p[3][4] + 10.0 * g_v[3][4];
-        hessian[17][11] = hessian[11][17];
-        hessian[11][18] = -0.3333 + 85.0 * g_p[4][4] + 10.0 * g_v[4][4];
-        hessian[18][11] = hessian[11][18];
-        hessian[11][19] = 85.0 * g_p[4][5] + 10.0 * g_v[4][5];
-        hessian[19][11] = hessian[11][19];
-        hessian[11][20] = 85.0 * g_p[4][6] + 10.0 * g_v[4][6];
-        hessian[20][11] = hessian[11][20];
-        hessian[12][14] = 85.0 * g_p[0][5] + 10.0 * g_v[0][5];
-        hessian[14][12] = hessian[12][14];
-        hessian[12][15] = 85.0 * g_p[1][5] + 10.0 * g_v[1][5];
-        hessian[15][12] = hessian[12][15];
-        hessian[12][16] = 85.0 * g_p[2][5] + 10.0 * g_v[2][5];
-        hessian[16][12] = hessian[12][16];
-        hessian[12][17] = 85.0 * g_p[3][5] + 10.0 * g_v[3][5];
-        hessian[17][12] = hessian[12][17];
-        hessian[12][18] = 85.0 * g_p[4][5] + 10.0 * g_v[4][5];
-        hessian[18][12] = hessian[12][18];
-        hessian[12][19] = -0.3333 + 85.0 * g_p[5][5] + 10.0 * g_v[5][5];
-        hessian[19][12] = hessian[12][19];
-        hessian[12][20] = 85.0 * g_p[5][6] + 10.0 * g_v[5][6];
-        hessian[20][12] = hessian[12][20];
-        hessian[13][14] = 85.0 * g_p[0][6] + 10.0 * g_v[0][6];
-        hessian[14][13] = hessian[13][14];
-        hessian[13][15] = 85.0 * g_p[1][6] + 10.0 * g_v[1][6];
-        hessian[15][13] = hessian[13][15];
-        hessian[13][16] = 85.0 * g_p[2][6] + 10.0 * g_v[2][6];
-        hessian[16][13] = hessian[13][16];
-        hessian[13][17] = 85.0 * g_p[3][6] + 10.0 * g_v[3][6];
-        hessian[17][13] = hessian[13][17];
-        hessian[13][18] = 85.0 * g_p[4][6] + 10.0 * g_v[4][6];
-        hessian[18][13] = hessian[13][18];
-        hessian[13][19] = 85.0 * g_p[5][6] + 10.0 * g_v[5][6];
-        hessian[19][13] = hessian[13][19];
-        hessian[13][20] = -0.3333 + 85.0 * g_p[6][6] + 10.0 * g_v[6][6];
-        hessian[20][13] = hessian[13][20];
+        set_symmetric(hessian, 7, 14, -0.3333 + 85.0 * g_p[0][0] + 10.0 * g_v[0][0]);
+        set_symmetric(hessian, 7, 15, 85.0 * g_p[0][1] + 10.0 * g_v[0][1]);
+        set_symmetric(hessian, 7, 16, 85.0 * g_p[0][2] + 10.0 * g_v[0][2]);
+        set_symmetric(hessian, 7, 17, 85.0 * g_p[0][3] + 10.0 * g_v[0][3]);
+        set_symmetric(hessian, 7, 18, 85.0 * g_p[0][4] + 10.0 * g_v[0][4]);
+        set_symmetric(hessian, 7, 19, 85.0 * g_p[0][5] + 10.0 * g_v[0][5]);
+        set_symmetric(hessian, 7, 20, 85.0 * g_p[0][6] + 10.0 * g_v[0][6]);
+        set_symmetric(hessian, 8, 14, 85.0 * g_p[0][1] + 10.0 * g_v[0][1]);
+        set_symmetric(hessian, 8, 15, -0.3333 + 85.0 * g_p[1][1] + 10.0 * g_v[1][1]);
+        set_symmetric(hessian, 8, 16, 85.0 * g_p[1][2] + 10.0 * g_v[1][2]);
+        set_symmetric(hessian, 8, 17, 85.0 * g_p[1][3] + 10.0 * g_v[1][3]);
+        set_symmetric(hessian, 8, 18, 85.0 * g_p[1][4] + 10.0 * g_v[1][4]);
+        set_symmetric(hessian, 8, 19, 85.0 * g_p[1][5] + 10.0 * g_v[1][5]);
+        set_symmetric(hessian, 8, 20, 85.0 * g_p[1][6] + 10.0 * g_v[1][6]);
+        set_symmetric(hessian, 9, 14, 85.0 * g_p[0][2] + 10.0 * g_v[0][2]);
+        set_symmetric(hessian, 9, 15, 85.0 * g_p[1][2] + 10.0 * g_v[1][2]);
+        set_symmetric(hessian, 9, 16, -0.3333 + 85.0 * g_p[2][2] + 10.0 * g_v[2][2]);
+        set_symmetric(hessian, 9, 17, 85.0 * g_p[2][3] + 10.0 * g_v[2][3]);
+        set_symmetric(hessian, 9, 18, 85.0 * g_p[2][4] + 10.0 * g_v[2][4]);
+        set_symmetric(hessian, 9, 19, 85.0 * g_p[2][5] + 10.0 * g_v[2][5]);
+        set_symmetric(hessian, 9, 20, 85.0 * g_p[2][6] + 10.0 * g_v[2][6]);
+        set_symmetric(hessian, 10, 14, 85.0 * g_p[0][3] + 10.0 * g_v[0][3]);
+        set_symmetric(hessian, 10, 15, 85.0 * g_p[1][3] + 10.0 * g_v[1][3]);
+        set_symmetric(hessian, 10, 16, 85.0 * g_p[2][3] + 10.0 * g_v[2][3]);
+        set_symmetric(hessian, 10, 17, -0.3333 + 85.0 * g_p[3][3] + 10.0 * g_v[3][3]);
+        set_symmetric(hessian, 10, 18, 85.0 * g_p[3][4] + 10.0 * g_v[3][4]);
+        set_symmetric(hessian, 10, 19, 85.0 * g_p[3][5] + 10.0 * g_v[3][5]);
+        set_symmetric(hessian, 10, 20, 85.0 * g_p[3][6] + 10.0 * g_v[3][6]);
+        set_symmetric(hessian, 11, 14, 85.0 * g_p[0][4] + 10.0 * g_v[0][4]);
+        set_symmetric(hessian, 11, 15, 85.0 * g_p[1][4] + 10.0 * g_v[1][4]);
+        set_symmetric(hessian, 11, 16, 85.0 * g_p[2][4] + 10.0 * g_v[2][4]);
+        set_symmetric(hessian, 11, 17, 85.0 * g_p[3][4] + 10.0 * g_v[3][4]);
+        set_symmetric(hessian, 11, 18, -0.3333 + 85.0 * g_p[4][4] + 10.0 * g_v[4][4]);
+        set_symmetric(hessian, 11, 19, 85.0 * g_p[4][5] + 10.0 * g_v[4][5]);
+        set_symmetric(hessian, 11, 20, 85.0 * g_p[4][6] + 10.0 * g_v[4][6]);
+        set_symmetric(hessian, 12, 14, 85.0 * g_p[0][5] + 10.0 * g_v[0][5]);
+        set_symmetric(hessian, 12, 15, 85.0 * g_p[1][5] + 10.0 * g_v[1][5]);
+        set_symmetric(hessian, 12, 16, 85.0 * g_p[2][5] + 10.0 * g_v[2][5]);
+        set_symmetric(hessian, 12, 17, 85.0 * g_p[3][5] + 10.0 * g_v[3][5]);
+        set_symmetric(hessian, 12, 18, 85.0 * g_p[4][5] + 10.0 * g_v[4][5]);
+        set_symmetric(hessian, 12, 19, -0.3333 + 85.0 * g_p[5][5] + 10.0 * g_v[5][5]);
+        set_symmetric(hessian, 12, 20, 85.0 * g_p[5][6] + 10.0 * g_v[5][6]);
+        set_symmetric(hessian, 13, 14, 85.0 * g_p[0][6] + 10.0 * g_v[0][6]);
+        set_symmetric(hessian, 13, 15, 85.0 * g_p[1][6] + 10.0 * g_v[1][6]);
+        set_symmetric(hessian, 13, 16, 85.0 * g_p[2][6] + 10.0 * g_v[2][6]);
+        set_symmetric(hessian, 13, 17, 85.0 * g_p[3][6] + 10.0 * g_v[3][6]);
+        set_symmetric(hessian, 13, 18, 85.0 * g_p[4][6] + 10.0 * g_v[4][6]);
+        set_symmetric(hessian, 13, 19, 85.0 * g_p[5][6] + 10.0 * g_v[5][6]);
+        set_symmetric(hessian, 13, 20, -0.3333 + 85.0 * g_p[6][6] + 10.0 * g_v[6][6]);
 
         // block [2, 2]: C₁ = 146, C₂ = 30, K_U δ_jl + k_Δu (QᵀQ)_jl = 0.33339999 on its diagonal
         hessian[14][14] = 0.33339999 + 146.0 * g_p[0][0] + 30.0 * g_v[0][0];
-        hessian[14][15] = 146.0 * g_p[0][1] + 30.0 * g_v[0][1];
-        hessian[15][14] = hessian[14][15];
-        hessian[14][16] = 146.0 * g_p[0][2] + 30.0 * g_v[0][2];
-        hessian[16][14] = hessian[14][16];
-        hessian[14][17] = 146.0 * g_p[0][3] + 30.0 * g_v[0][3];
-        hessian[17][14] = hessian[14][17];
-        hessian[14][18] = 146.0 * g_p[0][4] + 30.0 * g_v[0][4];
-        hessian[18][14] = hessian[14][18];
-        hessian[14][19] = 146.0 * g_p[0][5] + 30.0 * g_v[0][5];
-        hessian[19][14] = hessian[14][19];
-        hessian[14][20] = 146.0 * g_p[0][6] + 30.0 * g_v[0][6];
-        hessian[20][14] = hessian[14][20];
+        set_symmetric(hessian, 14, 15, 146.0 * g_p[0][1] + 30.0 * g_v[0][1]);
+        set_symmetric(hessian, 14, 16, 146.0 * g_p[0][2] + 30.0 * g_v[0][2]);
+        set_symmetric(hessian, 14, 17, 146.0 * g_p[0][3] + 30.0 * g_v[0][3]);
+        set_symmetric(hessian, 14, 18, 146.0 * g_p[0][4] + 30.0 * g_v[0][4]);
+        set_symmetric(hessian, 14, 19, 146.0 * g_p[0][5] + 30.0 * g_v[0][5]);
+        set_symmetric(hessian, 14, 20, 146.0 * g_p[0][6] + 30.0 * g_v[0][6]);
         hessian[15][15] = 0.33339999 + 146.0 * g_p[1][1] + 30.0 * g_v[1][1];
-        hessian[15][16] = 146.0 * g_p[1][2] + 30.0 * g_v[1][2];
-        hessian[16][15] = hessian[15][16];
-        hessian[15][17] = 146.0 * g_p[1][3] + 30.0 * g_v[1][3];
-        hessian[17][15] = hessian[15][17];
-        hessian[15][18] = 146.0 * g_p[1][4] + 30.0 * g_v[1][4];
-        hessian[18][15] = hessian[15][18];
-        hessian[15][19] = 146.0 * g_p[1][5] + 30.0 * g_v[1][5];
-        hessian[19][15] = hessian[15][19];
-        hessian[15][20] = 146.0 * g_p[1][6] + 30.0 * g_v[1][6];
-        hessian[20][15] = hessian[15][20];
+        set_symmetric(hessian, 15, 16, 146.0 * g_p[1][2] + 30.0 * g_v[1][2]);
+        set_symmetric(hessian, 15, 17, 146.0 * g_p[1][3] + 30.0 * g_v[1][3]);
+        set_symmetric(hessian, 15, 18, 146.0 * g_p[1][4] + 30.0 * g_v[1][4]);
+        set_symmetric(hessian, 15, 19, 146.0 * g_p[1][5] + 30.0 * g_v[1][5]);
+        set_symmetric(hessian, 15, 20, 146.0 * g_p[1][6] + 30.0 * g_v[1][6]);
         hessian[16][16] = 0.33339999 + 146.0 * g_p[2][2] + 30.0 * g_v[2][2];
-        hessian[16][17] = 146.0 * g_p[2][3] + 30.0 * g_v[2][3];
-        hessian[17][16] = hessian[16][17];
-        hessian[16][18] = 146.0 * g_p[2][4] + 30.0 * g_v[2][4];
-        hessian[18][16] = hessian[16][18];
-        hessian[16][19] = 146.0 * g_p[2][5] + 30.0 * g_v[2][5];
-        hessian[19][16] = hessian[16][19];
-        hessian[16][20] = 146.0 * g_p[2][6] + 30.0 * g_v[2][6];
-        hessian[20][16] = hessian[16][20];
+        set_symmetric(hessian, 16, 17, 146.0 * g_p[2][3] + 30.0 * g_v[2][3]);
+        set_symmetric(hessian, 16, 18, 146.0 * g_p[2][4] + 30.0 * g_v[2][4]);
+        set_symmetric(hessian, 16, 19, 146.0 * g_p[2][5] + 30.0 * g_v[2][5]);
+        set_symmetric(hessian, 16, 20, 146.0 * g_p[2][6] + 30.0 * g_v[2][6]);
         hessian[17][17] = 0.33339999 + 146.0 * g_p[3][3] + 30.0 * g_v[3][3];
-        hessian[17][18] = 146.0 * g_p[3][4] + 30.0 * g_v[3][4];
-        hessian[18][17] = hessian[17][18];
-        hessian[17][19] = 146.0 * g_p[3][5] + 30.0 * g_v[3][5];
-        hessian[19][17] = hessian[17][19];
-        hessian[17][20] = 146.0 * g_p[3][6] + 30.0 * g_v[3][6];
-        hessian[20][17] = hessian[17][20];
+        set_symmetric(hessian, 17, 18, 146.0 * g_p[3][4] + 30.0 * g_v[3][4]);
+        set_symmetric(hessian, 17, 19, 146.0 * g_p[3][5] + 30.0 * g_v[3][5]);
+        set_symmetric(hessian, 17, 20, 146.0 * g_p[3][6] + 30.0 * g_v[3][6]);
         hessian[18][18] = 0.33339999 + 146.0 * g_p[4][4] + 30.0 * g_v[4][4];
-        hessian[18][19] = 146.0 * g_p[4][5] + 30.0 * g_v[4][5];
-        hessian[19][18] = hessian[18][19];
-        hessian[18][20] = 146.0 * g_p[4][6] + 30.0 * g_v[4][6];
-        hessian[20][18] = hessian[18][20];
+        set_symmetric(hessian, 18, 19, 146.0 * g_p[4][5] + 30.0 * g_v[4][5]);
+        set_symmetric(hessian, 18, 20, 146.0 * g_p[4][6] + 30.0 * g_v[4][6]);
         hessian[19][19] = 0.33339999 + 146.0 * g_p[5][5] + 30.0 * g_v[5][5];
-        hessian[19][20] = 146.0 * g_p[5][6] + 30.0 * g_v[5][6];
-        hessian[20][19] = hessian[19][20];
+        set_symmetric(hessian, 19, 20, 146.0 * g_p[5][6] + 30.0 * g_v[5][6]);
         hessian[20][20] = 0.33339999 + 146.0 * g_p[6][6] + 30.0 * g_v[6][6];
     }
 
@@ -3107,6 +2897,15 @@ mod generated_controller {
         (even + odd) + tail
     }
 
+    /// h[i][j] = h[j][i] = v: an entry of a symmetric matrix and its mirror, in
+    /// one statement (H_c's off-diagonal entries; the indices are constants, so
+    /// after inlining there is nothing to check).
+    #[inline(always)]
+    fn set_symmetric<const K: usize>(h: &mut [[f64; K]; K], i: usize, j: usize, v: f64) {
+        h[i][j] = v;
+        h[j][i] = v;
+    }
+
     /// max |x_i|, NaN entries skipped.
     #[inline(always)]
     fn max_abs<const K: usize>(x: &[f64; K]) -> f64 {
@@ -3207,114 +3006,57 @@ mod generated_controller {
         Err(FkError::NotConverged)
     }
 
-    /// Section III-B: l̇_cmd = −Wᵀ ẋ_MPC − k_p e − k_i ∫e (e = τ_d − τ, anti-windup
-    /// on ∫e), turned into motor velocities q̇_d = l̇_cmd · G / r within ±MAX_MOTOR_VELOCITY.
-    fn tension_loop(
+    /// The motor velocity commands q̇_d of one period, from the tension set-points
+    /// `setpoints` (τ_d), the load pins' `measured` tensions and the feed-forward
+    /// −Wᵀ `twist`; `stiffness` is EA/l per cable, for τ̂.
+    fn tension_loop<const U: usize>(
         integral: &mut [f64; CABLES],
+        history: &mut [[f64; CABLES]; U],
+        unseen_weights: &[f64; U],
         setpoints: &[f64; CABLES],
         measured: &[f64; CABLES],
+        stiffness: Option<&[f64; CABLES]>,
         w: &[[f64; CABLES]; DOF],
         twist: &[f64; DOF],
     ) -> [f64; CABLES] {
+        let mut predicted = *measured;
+        if let Some(k) = stiffness {
+            for (weight, past) in unseen_weights.iter().zip(history.iter()) {
+                for ((p, &ki), &c) in predicted.iter_mut().zip(k.iter()).zip(past.iter())
+                {
+                    *p -= ki * DT * weight * c;
+                }
+            }
+        }
         let mut commands = [0.0; CABLES];
-        let feed_forward = -(w[0][0] * twist[0] + w[1][0] * twist[1] + w[2][0] * twist[2]
-            + w[3][0] * twist[3] + w[4][0] * twist[4] + w[5][0] * twist[5]);
-        let error = setpoints[0] - measured[0];
-        integral[0] = clamp(
-            integral[0] + error * DT,
-            -TENSION_INTEGRAL_LIMIT,
-            TENSION_INTEGRAL_LIMIT,
-        );
-        let rate = feed_forward - TENSION_KP * error - TENSION_KI * integral[0];
-        commands[0] = clamp(
-            rate * MOTOR_RADIANS_PER_LENGTH,
-            -MAX_MOTOR_VELOCITY,
-            MAX_MOTOR_VELOCITY,
-        );
-        let feed_forward = -(w[0][1] * twist[0] + w[1][1] * twist[1] + w[2][1] * twist[2]
-            + w[3][1] * twist[3] + w[4][1] * twist[4] + w[5][1] * twist[5]);
-        let error = setpoints[1] - measured[1];
-        integral[1] = clamp(
-            integral[1] + error * DT,
-            -TENSION_INTEGRAL_LIMIT,
-            TENSION_INTEGRAL_LIMIT,
-        );
-        let rate = feed_forward - TENSION_KP * error - TENSION_KI * integral[1];
-        commands[1] = clamp(
-            rate * MOTOR_RADIANS_PER_LENGTH,
-            -MAX_MOTOR_VELOCITY,
-            MAX_MOTOR_VELOCITY,
-        );
-        let feed_forward = -(w[0][2] * twist[0] + w[1][2] * twist[1] + w[2][2] * twist[2]
-            + w[3][2] * twist[3] + w[4][2] * twist[4] + w[5][2] * twist[5]);
-        let error = setpoints[2] - measured[2];
-        integral[2] = clamp(
-            integral[2] + error * DT,
-            -TENSION_INTEGRAL_LIMIT,
-            TENSION_INTEGRAL_LIMIT,
-        );
-        let rate = feed_forward - TENSION_KP * error - TENSION_KI * integral[2];
-        commands[2] = clamp(
-            rate * MOTOR_RADIANS_PER_LENGTH,
-            -MAX_MOTOR_VELOCITY,
-            MAX_MOTOR_VELOCITY,
-        );
-        let feed_forward = -(w[0][3] * twist[0] + w[1][3] * twist[1] + w[2][3] * twist[2]
-            + w[3][3] * twist[3] + w[4][3] * twist[4] + w[5][3] * twist[5]);
-        let error = setpoints[3] - measured[3];
-        integral[3] = clamp(
-            integral[3] + error * DT,
-            -TENSION_INTEGRAL_LIMIT,
-            TENSION_INTEGRAL_LIMIT,
-        );
-        let rate = feed_forward - TENSION_KP * error - TENSION_KI * integral[3];
-        commands[3] = clamp(
-            rate * MOTOR_RADIANS_PER_LENGTH,
-            -MAX_MOTOR_VELOCITY,
-            MAX_MOTOR_VELOCITY,
-        );
-        let feed_forward = -(w[0][4] * twist[0] + w[1][4] * twist[1] + w[2][4] * twist[2]
-            + w[3][4] * twist[3] + w[4][4] * twist[4] + w[5][4] * twist[5]);
-        let error = setpoints[4] - measured[4];
-        integral[4] = clamp(
-            integral[4] + error * DT,
-            -TENSION_INTEGRAL_LIMIT,
-            TENSION_INTEGRAL_LIMIT,
-        );
-        let rate = feed_forward - TENSION_KP * error - TENSION_KI * integral[4];
-        commands[4] = clamp(
-            rate * MOTOR_RADIANS_PER_LENGTH,
-            -MAX_MOTOR_VELOCITY,
-            MAX_MOTOR_VELOCITY,
-        );
-        let feed_forward = -(w[0][5] * twist[0] + w[1][5] * twist[1] + w[2][5] * twist[2]
-            + w[3][5] * twist[3] + w[4][5] * twist[4] + w[5][5] * twist[5]);
-        let error = setpoints[5] - measured[5];
-        integral[5] = clamp(
-            integral[5] + error * DT,
-            -TENSION_INTEGRAL_LIMIT,
-            TENSION_INTEGRAL_LIMIT,
-        );
-        let rate = feed_forward - TENSION_KP * error - TENSION_KI * integral[5];
-        commands[5] = clamp(
-            rate * MOTOR_RADIANS_PER_LENGTH,
-            -MAX_MOTOR_VELOCITY,
-            MAX_MOTOR_VELOCITY,
-        );
-        let feed_forward = -(w[0][6] * twist[0] + w[1][6] * twist[1] + w[2][6] * twist[2]
-            + w[3][6] * twist[3] + w[4][6] * twist[4] + w[5][6] * twist[5]);
-        let error = setpoints[6] - measured[6];
-        integral[6] = clamp(
-            integral[6] + error * DT,
-            -TENSION_INTEGRAL_LIMIT,
-            TENSION_INTEGRAL_LIMIT,
-        );
-        let rate = feed_forward - TENSION_KP * error - TENSION_KI * integral[6];
-        commands[6] = clamp(
-            rate * MOTOR_RADIANS_PER_LENGTH,
-            -MAX_MOTOR_VELOCITY,
-            MAX_MOTOR_VELOCITY,
-        );
+        let mut correction = [0.0; CABLES];
+        for i in 0..CABLES {
+            // (Wᵀ ẋ)_i, from the first row down.
+            let mut length_rate = 0.0;
+            for (row, v) in w.iter().zip(twist.iter()) {
+                length_rate += row[i] * v;
+            }
+            let feed_forward = -length_rate;
+            let error = setpoints[i] - predicted[i];
+            integral[i] = clamp(
+                integral[i] + error * DT,
+                -TENSION_INTEGRAL_LIMIT,
+                TENSION_INTEGRAL_LIMIT,
+            );
+            let rate = feed_forward - TENSION_KP * error - TENSION_KI * integral[i];
+            commands[i] = clamp(
+                rate * MOTOR_RADIANS_PER_LENGTH,
+                -MAX_MOTOR_VELOCITY,
+                MAX_MOTOR_VELOCITY,
+            );
+            correction[i] = commands[i] * LENGTH_PER_MOTOR_RADIAN - feed_forward;
+        }
+
+        // U is a constant: without a history there is nothing to rotate.
+        if U > 0 {
+            history.rotate_right(1);
+            history[0] = correction;
+        }
         commands
     }
 
@@ -3640,8 +3382,11 @@ mod generated_controller {
             // Tension loop (section III-B): motor velocities from ẋ_MPC and the tension error.
             let commands = tension_loop(
                 &mut self.integral,
+                &mut [],
+                &[],
                 &setpoints,
                 &measurements.tensions,
+                None,
                 &w,
                 &mpc_twist,
             );
@@ -3685,8 +3430,11 @@ mod generated_controller {
                 Some(geometry) if all_finite(&measurements.tensions) => {
                     tension_loop(
                         &mut self.integral,
+                        &mut [],
+                        &[],
                         &setpoints,
                         &measurements.tensions,
+                        None,
                         &geometry.wrench,
                         &[0.0; DOF],
                     )

@@ -153,10 +153,10 @@ fn compensation(ctx: &Ctx) -> Compensation {
                 for (k, &l) in stiffness.iter_mut().zip(lengths.iter()) {
                     *k = CABLE_STIFFNESS / l.max(MIN_CABLE_LENGTH);
                 }
-                let commands = tension_loop(&mut self.integral, &mut self.history, &setpoints, &measurements.tensions, Some(&stiffness), &w, &mpc_twist);
+                let commands = tension_loop(&mut self.integral, &mut self.history, &UNSEEN_WEIGHTS, &setpoints, &measurements.tensions, Some(&stiffness), &w, &mpc_twist);
             },
             quote! {
-                tension_loop(&mut self.integral, &mut self.history, &setpoints, &measurements.tensions, None, &geometry.wrench, &[0.0; DOF])
+                tension_loop(&mut self.integral, &mut self.history, &UNSEEN_WEIGHTS, &setpoints, &measurements.tensions, None, &geometry.wrench, &[0.0; DOF])
             },
         )
     } else {
@@ -164,13 +164,16 @@ fn compensation(ctx: &Ctx) -> Compensation {
             quote!(),
             quote!(),
             quote! {
-                let commands = tension_loop(&mut self.integral, &setpoints, &measurements.tensions, &w, &mpc_twist);
+                let commands = tension_loop(&mut self.integral, &mut [], &[], &setpoints, &measurements.tensions, None, &w, &mpc_twist);
             },
             quote! {
                 tension_loop(
                     &mut self.integral,
+                    &mut [],
+                    &[],
                     &setpoints,
                     &measurements.tensions,
+                    None,
                     &geometry.wrench,
                     &[0.0; DOF],
                 )

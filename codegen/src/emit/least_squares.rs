@@ -5,6 +5,13 @@
 //! every later column and b reflected by I − 2vvᵀ/vᵀv, R_kk = α. The system
 //! is rank deficient when some |R_kk| ≤ 1e-12 · max |R_kk| (the reference's
 //! rule); otherwise R x = (Qᵀb)₀..ₙ is solved by back substitution.
+//!
+//! Unrolled although it depends only on m and n: written once as loops
+//! generic over both sizes (tried 2026-12-20, the same operations in the
+//! same order), HRPCable's whole step took 58.7-60.1k instructions instead
+//! of 52.0k (BENCHMARKS.md): the triangular loops (rows k+1.. of columns
+//! k+1..) neither unroll nor vectorise, and forward kinematics solves one
+//! of these systems per Gauss-Newton iteration.
 
 use super::tokens::u;
 use super::Ctx;

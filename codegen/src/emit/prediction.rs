@@ -374,7 +374,11 @@ fn gradient(b: &Blocks, body: &mut Vec<TokenStream>) {
     }
 }
 
-/// eq. (11): the Gram matrices G_P and G_V.
+/// eq. (11): the Gram matrices G_P and G_V, one line per entry of the upper
+/// triangle. As a loop over a weights constant (tried 2026-12-20) it was
+/// 0.7 % faster on x86-64 but took 2 KB more stack and 3-4 KiB more .text on
+/// a Cortex-M7 (`cdpr report`, HRPCable): unrolled, the entries stay scalars the
+/// compiler keeps out of memory.
 fn gram_matrices(b: &Blocks, body: &mut Vec<TokenStream>) {
     let (n, m) = (b.n, b.m);
     body.push(comment(
@@ -453,9 +457,10 @@ fn hessian_blocks(b: &Blocks, body: &mut Vec<TokenStream>) {
                     );
                     let (row_index, col_index) = (j * m + a, l * m + c);
                     let (ri, ci) = (u(row_index), u(col_index));
-                    body.push(quote!(hessian[#ri][#ci] = #e;));
-                    if row_index != col_index {
-                        body.push(quote!(hessian[#ci][#ri] = hessian[#ri][#ci];));
+                    if row_index == col_index {
+                        body.push(quote!(hessian[#ri][#ci] = #e;));
+                    } else {
+                        body.push(quote!(set_symmetric(hessian, #ri, #ci, #e);));
                     }
                 }
             }

@@ -106,12 +106,6 @@ const SNAPSHOTS: &[Snapshot] = &[
         super::least_squares::emit,
     ),
     snapshot(
-        "tension_loop_planar",
-        "tension_loop",
-        "planar",
-        super::tension_loop::emit,
-    ),
-    snapshot(
         "controller_planar",
         "controller",
         "planar",

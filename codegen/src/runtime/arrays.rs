@@ -50,6 +50,15 @@ pub(crate) fn dot<const K: usize>(a: &[f64; K], b: &[f64; K]) -> f64 {
     (even + odd) + tail
 }
 
+/// h[i][j] = h[j][i] = v: an entry of a symmetric matrix and its mirror, in
+/// one statement (H_c's off-diagonal entries; the indices are constants, so
+/// after inlining there is nothing to check).
+#[inline(always)]
+pub(crate) fn set_symmetric<const K: usize>(h: &mut [[f64; K]; K], i: usize, j: usize, v: f64) {
+    h[i][j] = v;
+    h[j][i] = v;
+}
+
 /// max |x_i|, NaN entries skipped.
 #[inline(always)]
 pub(crate) fn max_abs<const K: usize>(x: &[f64; K]) -> f64 {

@@ -1,7 +1,7 @@
 //! The robot-independent part of every generated module, written once as
 //! ordinary Rust: the sized types, the active-set QP solver, the loop
 //! form of the free block's factor, Gauss-Newton forward kinematics, the
-//! array helpers, the drive loop, the run-time tension limits and the Y_d
+//! array helpers, the tension loop, the drive loop, the run-time tension limits and the Y_d
 //! helpers. Each file here is a real module of this
 //! crate in its tests (`harness`, where it is compiled at a few sizes against
 //! small stand-ins for the robot's constants and checked against the
@@ -79,6 +79,10 @@ runtime_file! {
     FORWARD_KINEMATICS = "forward_kinematics.rs"
 }
 runtime_file! {
+    /// The cable-tension loop.
+    TENSION_LOOP = "tension_loop.rs"
+}
+runtime_file! {
     /// `DriveInterface`, `DriveLoop` and their types.
     DRIVE_LOOP = "drive_loop.rs"
 }
@@ -93,13 +97,14 @@ runtime_file! {
 
 /// Every runtime file, for the tests.
 #[cfg(test)]
-pub const ALL: [&RuntimeFile; 9] = [
+pub const ALL: [&RuntimeFile; 10] = [
     &SHARED_TYPES,
     &TYPES,
     &FREE_FACTOR,
     &ACTIVE_SET,
     &ARRAYS,
     &FORWARD_KINEMATICS,
+    &TENSION_LOOP,
     &DRIVE_LOOP,
     &TENSION_LIMITS,
     &REFERENCE,

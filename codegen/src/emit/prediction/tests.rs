@@ -5,7 +5,7 @@ use std::collections::BTreeSet;
 use std::path::Path;
 
 /// The index lists `name[i][j]… =` is assigned at in `text` (the
-/// tokens' text without spaces).
+/// tokens' text without spaces), and the pairs `set_symmetric(name, i, j, …)` writes.
 fn assigned(text: &str, name: &str) -> BTreeSet<Vec<usize>> {
     let mut out = BTreeSet::new();
     let pattern = format!("{name}[");
@@ -27,6 +27,21 @@ fn assigned(text: &str, name: &str) -> BTreeSet<Vec<usize>> {
             out.insert(index);
         }
         rest = &rest[at + pattern.len()..];
+    }
+    // `set_symmetric(name, i, j, v)` writes [i][j] and [j][i].
+    let call = format!("set_symmetric({name},");
+    let mut rest = text;
+    while let Some(at) = rest.find(&call) {
+        let args: Vec<usize> = rest[at + call.len()..]
+            .splitn(3, ',')
+            .take(2)
+            .filter_map(|a| a.parse().ok())
+            .collect();
+        if let [i, j] = args[..] {
+            out.insert(vec![i, j]);
+            out.insert(vec![j, i]);
+        }
+        rest = &rest[at + call.len()..];
     }
     out
 }

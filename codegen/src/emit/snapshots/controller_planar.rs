@@ -286,8 +286,11 @@ impl Controller {
         // Tension loop (section III-B): motor velocities from ẋ_MPC and the tension error.
         let commands = tension_loop(
             &mut self.integral,
+            &mut [],
+            &[],
             &setpoints,
             &measurements.tensions,
+            None,
             &w,
             &mpc_twist,
         );
@@ -331,8 +334,11 @@ impl Controller {
             Some(geometry) if all_finite(&measurements.tensions) => {
                 tension_loop(
                     &mut self.integral,
+                    &mut [],
+                    &[],
                     &setpoints,
                     &measurements.tensions,
+                    None,
                     &geometry.wrench,
                     &[0.0; DOF],
                 )

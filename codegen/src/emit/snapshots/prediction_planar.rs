@@ -248,19 +248,13 @@ fn condensed_hessian(
     // eq. (11): H_c = Eᵀ K_Y E + K_U + k_Δu QᵀQ, block [j, l] = C₁ G_P + C₂ G_V + constant
     // block [0, 0]: C₁ = 10, C₂ = 5, K_U δ_jl + k_Δu (QᵀQ)_jl = 0.8312493 on its diagonal
     hessian[0][0] = 0.8312493 + 10.0 * g_p[0][0] + 5.0 * g_v[0][0];
-    hessian[0][1] = 10.0 * g_p[0][1] + 5.0 * g_v[0][1];
-    hessian[1][0] = hessian[0][1];
-    hessian[0][2] = 10.0 * g_p[0][2] + 5.0 * g_v[0][2];
-    hessian[2][0] = hessian[0][2];
-    hessian[0][3] = 10.0 * g_p[0][3] + 5.0 * g_v[0][3];
-    hessian[3][0] = hessian[0][3];
+    set_symmetric(hessian, 0, 1, 10.0 * g_p[0][1] + 5.0 * g_v[0][1]);
+    set_symmetric(hessian, 0, 2, 10.0 * g_p[0][2] + 5.0 * g_v[0][2]);
+    set_symmetric(hessian, 0, 3, 10.0 * g_p[0][3] + 5.0 * g_v[0][3]);
     hessian[1][1] = 0.8312493 + 10.0 * g_p[1][1] + 5.0 * g_v[1][1];
-    hessian[1][2] = 10.0 * g_p[1][2] + 5.0 * g_v[1][2];
-    hessian[2][1] = hessian[1][2];
-    hessian[1][3] = 10.0 * g_p[1][3] + 5.0 * g_v[1][3];
-    hessian[3][1] = hessian[1][3];
+    set_symmetric(hessian, 1, 2, 10.0 * g_p[1][2] + 5.0 * g_v[1][2]);
+    set_symmetric(hessian, 1, 3, 10.0 * g_p[1][3] + 5.0 * g_v[1][3]);
     hessian[2][2] = 0.8312493 + 10.0 * g_p[2][2] + 5.0 * g_v[2][2];
-    hessian[2][3] = 10.0 * g_p[2][3] + 5.0 * g_v[2][3];
-    hessian[3][2] = hessian[2][3];
+    set_symmetric(hessian, 2, 3, 10.0 * g_p[2][3] + 5.0 * g_v[2][3]);
     hessian[3][3] = 0.8312493 + 10.0 * g_p[3][3] + 5.0 * g_v[3][3];
 }

@@ -1,4 +1,4 @@
-//! The forward-kinematics and tension-limit runtime files on a robot small
+//! The forward-kinematics, tension-limit and tension-loop runtime files on a robot small
 //! enough to write by hand: a point of 2 kg in the plane on three cables
 //! (DOF 2, h_c 2), with the generated functions they call written out as the
 //! emitters would.
@@ -14,6 +14,12 @@ pub const FK_MAX_ITERATIONS: u32 = 30;
 pub const FK_TOLERANCE: f64 = 1e-10;
 pub const FK_RESIDUAL_LIMIT: f64 = 1e-3;
 pub const CABLE_COMPLIANCE: f64 = 1e-5;
+pub const TENSION_KP: f64 = 2e-3;
+pub const TENSION_KI: f64 = 5e-3;
+pub const TENSION_INTEGRAL_LIMIT: f64 = 1.5;
+pub const LENGTH_PER_MOTOR_RADIAN: f64 = 0.05 / 5.0;
+pub const MOTOR_RADIANS_PER_LENGTH: f64 = 5.0 / 0.05;
+pub const MAX_MOTOR_VELOCITY: f64 = 20.0;
 const ANCHORS: [[f64; 2]; CABLES] = [[0.0, 0.0], [4.0, 0.0], [2.0, 3.0]];
 
 pub struct Geometry {
@@ -90,6 +96,7 @@ super::runtime! {
     reference = "../reference.rs",
     arrays = "../arrays.rs",
     forward_kinematics = "../forward_kinematics.rs",
+    tension_loop = "../tension_loop.rs",
 }
 
 /// A planar robot's conversion: the pose rate is the twist.

@@ -1,0 +1,65 @@
+//! The cable-tension loop of section III-B (`cdpr_reference::tension_loop`),
+//! with the corrections in flight of `cdpr_reference::delay_compensation`
+//! when the drives have a delay the load pins do not show yet.
+//!
+//! Per cable i: e = τ_d − τ̂ with τ̂ = τ − (EA/l) Δt Σ_a w_a c_a (the
+//! corrections c of the last U periods, weighted by the part w_a of each the
+//! load pins do not show yet; τ̂ = τ when U = 0 or without `stiffness`),
+//! ∫e with anti-windup, l̇_cmd = −(Wᵀ ẋ_MPC)_i − k_p e − k_i ∫e, and
+//! q̇_d = l̇_cmd · G / r within ±MAX_MOTOR_VELOCITY; the correction
+//! c = l̇_cmd − l̇_ff commanded joins the history, newest first. A module
+//! without that compensation calls it with U = 0 (no history at all).
+
+use super::*;
+
+/// The motor velocity commands q̇_d of one period, from the tension set-points
+/// `setpoints` (τ_d), the load pins' `measured` tensions and the feed-forward
+/// −Wᵀ `twist`; `stiffness` is EA/l per cable, for τ̂.
+pub(crate) fn tension_loop<const U: usize>(
+    integral: &mut [f64; CABLES],
+    history: &mut [[f64; CABLES]; U],
+    unseen_weights: &[f64; U],
+    setpoints: &[f64; CABLES],
+    measured: &[f64; CABLES],
+    stiffness: Option<&[f64; CABLES]>,
+    w: &[[f64; CABLES]; DOF],
+    twist: &[f64; DOF],
+) -> [f64; CABLES] {
+    let mut predicted = *measured;
+    if let Some(k) = stiffness {
+        for (weight, past) in unseen_weights.iter().zip(history.iter()) {
+            for ((p, &ki), &c) in predicted.iter_mut().zip(k.iter()).zip(past.iter()) {
+                *p -= ki * DT * weight * c;
+            }
+        }
+    }
+    let mut commands = [0.0; CABLES];
+    let mut correction = [0.0; CABLES];
+    for i in 0..CABLES {
+        // (Wᵀ ẋ)_i, from the first row down.
+        let mut length_rate = 0.0;
+        for (row, v) in w.iter().zip(twist.iter()) {
+            length_rate += row[i] * v;
+        }
+        let feed_forward = -length_rate;
+        let error = setpoints[i] - predicted[i];
+        integral[i] = clamp(
+            integral[i] + error * DT,
+            -TENSION_INTEGRAL_LIMIT,
+            TENSION_INTEGRAL_LIMIT,
+        );
+        let rate = feed_forward - TENSION_KP * error - TENSION_KI * integral[i];
+        commands[i] = clamp(
+            rate * MOTOR_RADIANS_PER_LENGTH,
+            -MAX_MOTOR_VELOCITY,
+            MAX_MOTOR_VELOCITY,
+        );
+        correction[i] = commands[i] * LENGTH_PER_MOTOR_RADIAN - feed_forward;
+    }
+    // U is a constant: without a history there is nothing to rotate.
+    if U > 0 {
+        history.rotate_right(1);
+        history[0] = correction;
+    }
+    commands
+}
