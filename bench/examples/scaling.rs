@@ -55,6 +55,53 @@ struct Row {
     step_us: f64,
 }
 
+/// A main that times `step` at home under a hold reference after warming up.
+const TIMING_MAIN: &str = r#"
+mod controller { include!("controller.rs"); }
+use controller::*;
+fn main() {
+    let mut c = Controller::new();
+    let mut reference = [[0.0; STATE_DIM]; PREDICTION_HORIZON];
+    for row in reference.iter_mut() { row[..DOF].copy_from_slice(&HOME); }
+    let m = Measurements { motor_positions: Controller::motor_positions_at(&HOME), motor_velocities: [0.0; CABLES], tensions: HOLD_TENSIONS };
+    for _ in 0..200 { core::hint::black_box(c.step(&m, &reference)); }
+    let mut times = Vec::with_capacity(2000);
+    for k in 0..2000 {
+        let mut y = reference;
+        y[0][0] += 1e-4 * ((k % 7) as f64 - 3.0);
+        let start = std::time::Instant::now();
+        core::hint::black_box(c.step(core::hint::black_box(&m), core::hint::black_box(&y)));
+        times.push(start.elapsed().as_nanos() as u64);
+    }
+    times.sort_unstable();
+    println!("{}", times[times.len() / 2]);
+}
+"#;
+
+/// Code size of `exe`: `step` itself, and every symbol of the controller module.
+fn code_size(exe: &std::path::Path) -> Result<(u64, u64), String> {
+    let nm = Command::new("nm")
+        .args(["--size-sort", "-S", "-C"])
+        .arg(exe)
+        .output()
+        .map_err(|e| e.to_string())?;
+    let (mut step_bytes, mut text_bytes) = (0u64, 0u64);
+    for line in String::from_utf8_lossy(&nm.stdout).lines() {
+        let parts: Vec<&str> = line.splitn(4, ' ').collect();
+        if parts.len() < 4 || !matches!(parts[2], "t" | "T") {
+            continue;
+        }
+        let size = u64::from_str_radix(parts[1], 16).unwrap_or(0);
+        if parts[3].contains("controller::") {
+            text_bytes += size;
+            if parts[3].ends_with("Controller::step") {
+                step_bytes = size;
+            }
+        }
+    }
+    Ok((step_bytes, text_bytes))
+}
+
 fn measure(
     label: &str,
     base: &str,
@@ -81,30 +128,8 @@ fn measure(
         format!("[package]\nname = \"{name}\"\nversion = \"0.0.0\"\nedition = \"2021\"\npublish = false\n\n[dependencies]\nlibm = \"0.2\"\n\n[profile.release]\ncodegen-units = 1\n\n[workspace]\n"),
     )
     .map_err(|e| e.to_string())?;
-    // A main that times `step` at home under a hold reference after warming up.
-    let main = r#"
-mod controller { include!("controller.rs"); }
-use controller::*;
-fn main() {
-    let mut c = Controller::new();
-    let mut reference = [[0.0; STATE_DIM]; PREDICTION_HORIZON];
-    for row in reference.iter_mut() { row[..DOF].copy_from_slice(&HOME); }
-    let m = Measurements { motor_positions: Controller::motor_positions_at(&HOME), motor_velocities: [0.0; CABLES], tensions: HOLD_TENSIONS };
-    for _ in 0..200 { core::hint::black_box(c.step(&m, &reference)); }
-    let mut times = Vec::with_capacity(2000);
-    for k in 0..2000 {
-        let mut y = reference;
-        y[0][0] += 1e-4 * ((k % 7) as f64 - 3.0);
-        let start = std::time::Instant::now();
-        core::hint::black_box(c.step(core::hint::black_box(&m), core::hint::black_box(&y)));
-        times.push(start.elapsed().as_nanos() as u64);
-    }
-    times.sort_unstable();
-    println!("{}", times[times.len() / 2]);
-}
-"#;
     std::fs::write(dir.join("src/controller.rs"), &source).map_err(|e| e.to_string())?;
-    std::fs::write(dir.join("src/main.rs"), main).map_err(|e| e.to_string())?;
+    std::fs::write(dir.join("src/main.rs"), TIMING_MAIN).map_err(|e| e.to_string())?;
     let target = scratch.join("target");
     let build = |touch: bool| -> Result<f64, String> {
         if touch {
@@ -139,26 +164,7 @@ fn main() {
         .trim()
         .parse()
         .map_err(|e| format!("{e}"))?;
-    // Code size: `step` itself, and every symbol of the controller module.
-    let nm = Command::new("nm")
-        .args(["--size-sort", "-S", "-C"])
-        .arg(&exe)
-        .output()
-        .map_err(|e| e.to_string())?;
-    let (mut step_bytes, mut text_bytes) = (0u64, 0u64);
-    for line in String::from_utf8_lossy(&nm.stdout).lines() {
-        let parts: Vec<&str> = line.splitn(4, ' ').collect();
-        if parts.len() < 4 || !matches!(parts[2], "t" | "T") {
-            continue;
-        }
-        let size = u64::from_str_radix(parts[1], 16).unwrap_or(0);
-        if parts[3].contains("controller::") {
-            text_bytes += size;
-            if parts[3].ends_with("Controller::step") {
-                step_bytes = size;
-            }
-        }
-    }
+    let (step_bytes, text_bytes) = code_size(&exe)?;
     Ok(Row {
         label: label.into(),
         m,
