@@ -3276,15 +3276,26 @@ mod generated_controller {
                 }
             }
         }
+
+        // Wᵀ ẋ, a row of W at a time (each entry summed from the first row down,
+        // from its first term: the compiler may not drop a leading 0.0 + …, which
+        // turns −0.0 into 0.0), so that the rows' products vectorise.
+        let mut length_rates = [0.0; CABLES];
+        let mut rows = w.iter().zip(twist.iter());
+        if let Some((row, v)) = rows.next() {
+            for (l, x) in length_rates.iter_mut().zip(row.iter()) {
+                *l = x * v;
+            }
+        }
+        for (row, v) in rows {
+            for (l, x) in length_rates.iter_mut().zip(row.iter()) {
+                *l += x * v;
+            }
+        }
         let mut commands = [0.0; CABLES];
         let mut correction = [0.0; CABLES];
         for i in 0..CABLES {
-            // (Wᵀ ẋ)_i, from the first row down.
-            let mut length_rate = 0.0;
-            for (row, v) in w.iter().zip(twist.iter()) {
-                length_rate += row[i] * v;
-            }
-            let feed_forward = -length_rate;
+            let feed_forward = -length_rates[i];
             let error = setpoints[i] - predicted[i];
             integral[i] = clamp(
                 integral[i] + error * DT,
