@@ -722,6 +722,10 @@ mod generated_controller {
         hessian[11][11] = 0.30008999999999997 + 146.0 * g_p[3][3] + 30.0 * g_v[3][3];
     }
 
+    /// From this QP size on, the backward substitution takes two rows of L per
+    /// pass (see `FreeFactor::backward`).
+    const BACKWARD_PAIRS_FROM: usize = 16;
+
     /// The Cholesky factor of the gathered free block H_FF: row and column
     /// k < count belong to free variable order[k]; lower triangle only.
     ///
@@ -1199,15 +1203,44 @@ mod generated_controller {
         #[inline(always)]
         fn backward(&self, s: &mut [f64; QP_SIZE], r: &mut [f64; QP_SIZE]) {
             let count = self.count;
-            // Lᵀ U = s by columns of Lᵀ (rows of L), so that the inner loop is contiguous.
-            for a in (0..QP_SIZE).rev() {
-                if a >= count {
-                    continue;
+            // Lᵀ U = s by columns of Lᵀ (rows of L), so that the inner loop is
+            // contiguous. On the longer rows of a larger QP two rows per pass over
+            // s (row a's term, then row a − 1's: the order of the one-row form, so
+            // the same bits) halve the passes; on the short rows of a small one
+            // the one-row loop over a constant range, which the compiler unrolls,
+            // is faster (measured: BENCHMARKS.md, 2026-12-20).
+            if QP_SIZE >= BACKWARD_PAIRS_FROM {
+                let mut a = count.min(QP_SIZE);
+                while a >= 2 {
+                    let (hi, lo) = (a - 1, a - 2);
+                    let u_hi = s[hi] * self.inv[hi];
+                    s[hi] = u_hi;
+                    s[lo] -= self.l[hi][lo] * u_hi;
+                    let u_lo = s[lo] * self.inv[lo];
+                    s[lo] = u_lo;
+                    for ((v, &l_hi), &l_lo) in s[..lo]
+                        .iter_mut()
+                        .zip(self.l[hi].iter())
+                        .zip(self.l[lo].iter())
+                    {
+                        *v -= l_hi * u_hi;
+                        *v -= l_lo * u_lo;
+                    }
+                    a -= 2;
                 }
-                let u_a = s[a] * self.inv[a];
-                s[a] = u_a;
-                for (v, &l_ac) in s[..a].iter_mut().zip(self.l[a].iter()) {
-                    *v -= l_ac * u_a;
+                if a == 1 {
+                    s[0] *= self.inv[0];
+                }
+            } else {
+                for a in (0..QP_SIZE).rev() {
+                    if a >= count {
+                        continue;
+                    }
+                    let u_a = s[a] * self.inv[a];
+                    s[a] = u_a;
+                    for (v, &l_ac) in s[..a].iter_mut().zip(self.l[a].iter()) {
+                        *v -= l_ac * u_a;
+                    }
                 }
             }
             for a in 0..QP_SIZE {

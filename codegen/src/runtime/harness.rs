@@ -38,6 +38,8 @@ use runtime;
 #[allow(dead_code)]
 mod drives;
 #[allow(dead_code)]
+mod eighteen;
+#[allow(dead_code)]
 mod one;
 #[allow(dead_code)]
 mod point;
@@ -142,6 +144,7 @@ mod tests {
 
     solver_tests!(one, one_variable_solves_match_the_reference);
     solver_tests!(seven, seven_variable_solves_match_the_reference);
+    solver_tests!(eighteen, eighteen_variable_solves_match_the_reference);
 
     /// The gap a capped solve states is a true bound: at points all over
     /// the box, f(U) − f(U*) ≤ gap(U) and ½ μ ‖U − U*‖² ≤ gap(U) (μ the
@@ -216,192 +219,211 @@ mod tests {
         assert_eq!(optimality_gap(&h, &d, &u, 10.0, 200.0), f64::INFINITY);
     }
 
-    /// The factor, synced to a random walk of free sets (joins and leaves one
-    /// at a time, and jumps), solves H_FF x = r_F as a fresh dense solve does.
-    #[test]
-    fn factor_updates_match_a_fresh_solve() {
-        use super::seven::{FreeFactor, QP_SIZE};
-        let mut rng = Rng(42);
-        for _ in 0..50 {
-            let (h, _) = random_qp::<QP_SIZE>(&mut rng);
-            let mut factor = FreeFactor::new();
-            let mut free = [true; QP_SIZE];
-            for step in 0..30 {
-                if step % 7 == 6 {
-                    free = std::array::from_fn(|_| rng.next() < 0.6);
-                } else {
-                    let i = (rng.next() * QP_SIZE as f64) as usize % QP_SIZE;
-                    free[i] = !free[i];
+    /// The factor's tests at a QP size below and one at or above
+    /// `BACKWARD_PAIRS_FROM` (one and two rows per backward pass), each in
+    /// its own module of the size.
+    macro_rules! factor_tests {
+        ($harness:ident, $module:ident) => {
+            mod $module {
+                use super::*;
+
+                /// The factor, synced to a random walk of free sets (joins and leaves one
+                /// at a time, and jumps), solves H_FF x = r_F as a fresh dense solve does.
+                #[test]
+                fn factor_updates_match_a_fresh_solve() {
+                    use super::super::$harness::{FreeFactor, QP_SIZE};
+                    let mut rng = Rng(42);
+                    for _ in 0..50 {
+                        let (h, _) = random_qp::<QP_SIZE>(&mut rng);
+                        let mut factor = FreeFactor::new();
+                        let mut free = [true; QP_SIZE];
+                        for step in 0..30 {
+                            if step % 7 == 6 {
+                                free = std::array::from_fn(|_| rng.next() < 0.6);
+                            } else {
+                                let i = (rng.next() * QP_SIZE as f64) as usize % QP_SIZE;
+                                free[i] = !free[i];
+                            }
+                            factor.sync(&h, &free).expect("positive definite");
+                            let r: [f64; QP_SIZE] = std::array::from_fn(|_| rng.next() - 0.5);
+                            let mut x = r;
+                            factor.solve(&mut x);
+                            let index: Vec<usize> = (0..QP_SIZE).filter(|&i| free[i]).collect();
+                            // Fixed entries keep their right-hand side.
+                            for i in (0..QP_SIZE).filter(|&i| !free[i]) {
+                                assert_eq!(x[i], r[i]);
+                            }
+                            if index.is_empty() {
+                                continue;
+                            }
+                            let hff = DMatrix::from_fn(index.len(), index.len(), |a, b| {
+                                h[index[a]][index[b]]
+                            });
+                            let rf =
+                                DVector::from_iterator(index.len(), index.iter().map(|&i| r[i]));
+                            let expected = hff.lu().solve(&rf).expect("nonsingular");
+                            for (k, &i) in index.iter().enumerate() {
+                                let scale = expected.amax().max(1.0);
+                                assert!(
+                                    (x[i] - expected[k]).abs() <= 1e-6 * scale,
+                                    "{} vs {}",
+                                    x[i],
+                                    expected[k]
+                                );
+                            }
+                        }
+                    }
                 }
-                factor.sync(&h, &free).expect("positive definite");
-                let r: [f64; QP_SIZE] = std::array::from_fn(|_| rng.next() - 0.5);
-                let mut x = r;
-                factor.solve(&mut x);
-                let index: Vec<usize> = (0..QP_SIZE).filter(|&i| free[i]).collect();
-                // Fixed entries keep their right-hand side.
-                for i in (0..QP_SIZE).filter(|&i| !free[i]) {
-                    assert_eq!(x[i], r[i]);
+
+                /// A fresh factorisation (four columns per pass, any width of the last
+                /// pass) sums every entry's terms in the order of the textbook
+                /// row-by-row factorisation, so its solve is bit for bit that of
+                /// l_ij = (h_ij − Σ_{k<j} l_ik l_jk) / l_jj (times 1/l_jj, as the
+                /// factor stores it), on every free block of 1 to QP_SIZE variables.
+                #[test]
+                // Index loops: the textbook's formulas, written as they read.
+                #[allow(clippy::needless_range_loop)]
+                fn the_factorisation_sums_in_the_row_by_row_order() {
+                    use super::super::$harness::{FreeFactor, QP_SIZE};
+                    let mut rng = Rng(7);
+                    for case in 0..200 {
+                        let (h, _) = random_qp::<QP_SIZE>(&mut rng);
+                        let mut free: [bool; QP_SIZE] = std::array::from_fn(|_| rng.next() < 0.7);
+                        if case < QP_SIZE {
+                            free = std::array::from_fn(|i| i <= case);
+                        }
+                        let index: Vec<usize> = (0..QP_SIZE).filter(|&i| free[i]).collect();
+                        let p = index.len();
+                        let mut l = vec![vec![0.0f64; p]; p];
+                        let mut inv = vec![0.0f64; p];
+                        for j in 0..p {
+                            for i in j..p {
+                                let mut v = h[index[i]][index[j]];
+                                for k in 0..j {
+                                    v -= l[i][k] * l[j][k];
+                                }
+                                l[i][j] = if i == j { v.sqrt() } else { v * inv[j] };
+                                if i == j {
+                                    inv[j] = 1.0 / l[j][j];
+                                }
+                            }
+                        }
+                        let r: [f64; QP_SIZE] = std::array::from_fn(|_| rng.next() - 0.5);
+                        let mut s: Vec<f64> = index.iter().map(|&i| r[i]).collect();
+                        for a in 0..p {
+                            for c in 0..a {
+                                s[a] -= l[a][c] * s[c];
+                            }
+                            s[a] *= inv[a];
+                        }
+                        for a in (0..p).rev() {
+                            s[a] *= inv[a];
+                            let u = s[a];
+                            for c in 0..a {
+                                s[c] -= l[a][c] * u;
+                            }
+                        }
+                        let mut factor = FreeFactor::new();
+                        factor.sync(&h, &free).expect("positive definite");
+                        let mut x = r;
+                        factor.solve(&mut x);
+                        for (k, &i) in index.iter().enumerate() {
+                            assert_eq!(x[i].to_bits(), s[k].to_bits(), "case {case}, variable {i}");
+                        }
+                    }
                 }
-                if index.is_empty() {
-                    continue;
-                }
-                let hff = DMatrix::from_fn(index.len(), index.len(), |a, b| h[index[a]][index[b]]);
-                let rf = DVector::from_iterator(index.len(), index.iter().map(|&i| r[i]));
-                let expected = hff.lu().solve(&rf).expect("nonsingular");
-                for (k, &i) in index.iter().enumerate() {
-                    let scale = expected.amax().max(1.0);
+
+                /// After one variable joins, the solve from the last forward
+                /// substitution equals a fresh dense solve of the new subproblem; it is
+                /// refused (false, nothing written) after a leave, for another variable
+                /// than the one that joined, and before any solve.
+                #[test]
+                fn a_solve_after_a_join_reuses_the_last_forward_substitution() {
+                    use super::super::$harness::{FreeFactor, QP_SIZE};
+                    let mut rng = Rng(7);
+                    let (mut reused, mut cases) = (0, 0);
+                    for _ in 0..200 {
+                        let (h, g) = random_qp::<QP_SIZE>(&mut rng);
+                        let x: [f64; QP_SIZE] = std::array::from_fn(|_| 10.0 + 190.0 * rng.next());
+                        let mut free: [bool; QP_SIZE] = std::array::from_fn(|_| rng.next() < 0.7);
+                        let Some(i) = (0..QP_SIZE).find(|&i| !free[i]) else {
+                            continue;
+                        };
+                        // r_F = g_F − H_{F,A} x_A: the subproblem's right-hand side with A fixed at x_A (the solver's −d_F − H_{F,A} x_A, d = −g).
+                        let d = g.map(|v| -v);
+                        let rhs = |free: &[bool; QP_SIZE]| -> [f64; QP_SIZE] {
+                            std::array::from_fn(|a| {
+                                g[a] - (0..QP_SIZE)
+                                    .filter(|&j| !free[j])
+                                    .map(|j| h[a][j] * x[j])
+                                    .sum::<f64>()
+                            })
+                        };
+                        let mut factor = FreeFactor::new();
+                        factor.sync(&h, &free).expect("positive definite");
+                        let mut untouched = rhs(&free);
+                        assert!(
+                            !factor.solve_after_join(&h, &d, &x, i, &mut untouched),
+                            "reused before any solve"
+                        );
+                        let mut t = rhs(&free);
+                        factor.solve(&mut t);
+                        free[i] = true;
+                        factor.sync(&h, &free).expect("positive definite");
+                        let r = rhs(&free);
+                        let other = (i + 1) % QP_SIZE;
+                        let mut probe = r;
+                        assert!(
+                            !factor.solve_after_join(&h, &d, &x, other, &mut probe),
+                            "reused for another variable"
+                        );
+                        assert_eq!(probe, r, "a refused reuse wrote");
+                        let mut t = x;
+                        cases += 1;
+                        if !factor.solve_after_join(&h, &d, &x, i, &mut t) {
+                            continue; // refactored (the floor rose): no forward substitution to reuse
+                        }
+                        reused += 1;
+                        let index: Vec<usize> = (0..QP_SIZE).filter(|&a| free[a]).collect();
+                        let hff = DMatrix::from_fn(index.len(), index.len(), |a, b| {
+                            h[index[a]][index[b]]
+                        });
+                        let rf = DVector::from_iterator(index.len(), index.iter().map(|&a| r[a]));
+                        let expected = hff.lu().solve(&rf).expect("nonsingular");
+                        let scale = expected.amax().max(1.0);
+                        for (k, &a) in index.iter().enumerate() {
+                            assert!(
+                                (t[a] - expected[k]).abs() <= 1e-6 * scale,
+                                "{} vs {}",
+                                t[a],
+                                expected[k]
+                            );
+                        }
+                        for a in (0..QP_SIZE).filter(|&a| !free[a]) {
+                            assert_eq!(t[a], x[a], "a fixed entry was written");
+                        }
+                        // A leave invalidates the forward substitution.
+                        if let Some(j) = index.iter().copied().find(|&j| j != i) {
+                            free[j] = false;
+                            factor.sync(&h, &free).expect("positive definite");
+                            let mut t = x;
+                            assert!(
+                                !factor.solve_after_join(&h, &d, &x, i, &mut t),
+                                "reused after a leave"
+                            );
+                        }
+                    }
                     assert!(
-                        (x[i] - expected[k]).abs() <= 1e-6 * scale,
-                        "{} vs {}",
-                        x[i],
-                        expected[k]
+                        reused * 10 > cases * 9,
+                        "only {reused} of {cases} joins reused the forward substitution"
                     );
                 }
             }
-        }
+        };
     }
 
-    /// A fresh factorisation (four columns per pass, any width of the last
-    /// pass) sums every entry's terms in the order of the textbook
-    /// row-by-row factorisation, so its solve is bit for bit that of
-    /// l_ij = (h_ij − Σ_{k<j} l_ik l_jk) / l_jj (times 1/l_jj, as the
-    /// factor stores it), on every free block of 1 to QP_SIZE variables.
-    #[test]
-    // Index loops: the textbook's formulas, written as they read.
-    #[allow(clippy::needless_range_loop)]
-    fn the_factorisation_sums_in_the_row_by_row_order() {
-        use super::seven::{FreeFactor, QP_SIZE};
-        let mut rng = Rng(7);
-        for case in 0..200 {
-            let (h, _) = random_qp::<QP_SIZE>(&mut rng);
-            let mut free: [bool; QP_SIZE] = std::array::from_fn(|_| rng.next() < 0.7);
-            if case < QP_SIZE {
-                free = std::array::from_fn(|i| i <= case);
-            }
-            let index: Vec<usize> = (0..QP_SIZE).filter(|&i| free[i]).collect();
-            let p = index.len();
-            let mut l = vec![vec![0.0f64; p]; p];
-            let mut inv = vec![0.0f64; p];
-            for j in 0..p {
-                for i in j..p {
-                    let mut v = h[index[i]][index[j]];
-                    for k in 0..j {
-                        v -= l[i][k] * l[j][k];
-                    }
-                    l[i][j] = if i == j { v.sqrt() } else { v * inv[j] };
-                    if i == j {
-                        inv[j] = 1.0 / l[j][j];
-                    }
-                }
-            }
-            let r: [f64; QP_SIZE] = std::array::from_fn(|_| rng.next() - 0.5);
-            let mut s: Vec<f64> = index.iter().map(|&i| r[i]).collect();
-            for a in 0..p {
-                for c in 0..a {
-                    s[a] -= l[a][c] * s[c];
-                }
-                s[a] *= inv[a];
-            }
-            for a in (0..p).rev() {
-                s[a] *= inv[a];
-                let u = s[a];
-                for c in 0..a {
-                    s[c] -= l[a][c] * u;
-                }
-            }
-            let mut factor = FreeFactor::new();
-            factor.sync(&h, &free).expect("positive definite");
-            let mut x = r;
-            factor.solve(&mut x);
-            for (k, &i) in index.iter().enumerate() {
-                assert_eq!(x[i].to_bits(), s[k].to_bits(), "case {case}, variable {i}");
-            }
-        }
-    }
-
-    /// After one variable joins, the solve from the last forward
-    /// substitution equals a fresh dense solve of the new subproblem; it is
-    /// refused (false, nothing written) after a leave, for another variable
-    /// than the one that joined, and before any solve.
-    #[test]
-    fn a_solve_after_a_join_reuses_the_last_forward_substitution() {
-        use super::seven::{FreeFactor, QP_SIZE};
-        let mut rng = Rng(7);
-        let (mut reused, mut cases) = (0, 0);
-        for _ in 0..200 {
-            let (h, g) = random_qp::<QP_SIZE>(&mut rng);
-            let x: [f64; QP_SIZE] = std::array::from_fn(|_| 10.0 + 190.0 * rng.next());
-            let mut free: [bool; QP_SIZE] = std::array::from_fn(|_| rng.next() < 0.7);
-            let Some(i) = (0..QP_SIZE).find(|&i| !free[i]) else {
-                continue;
-            };
-            // r_F = g_F − H_{F,A} x_A: the subproblem's right-hand side with A fixed at x_A (the solver's −d_F − H_{F,A} x_A, d = −g).
-            let d = g.map(|v| -v);
-            let rhs = |free: &[bool; QP_SIZE]| -> [f64; QP_SIZE] {
-                std::array::from_fn(|a| {
-                    g[a] - (0..QP_SIZE)
-                        .filter(|&j| !free[j])
-                        .map(|j| h[a][j] * x[j])
-                        .sum::<f64>()
-                })
-            };
-            let mut factor = FreeFactor::new();
-            factor.sync(&h, &free).expect("positive definite");
-            let mut untouched = rhs(&free);
-            assert!(
-                !factor.solve_after_join(&h, &d, &x, i, &mut untouched),
-                "reused before any solve"
-            );
-            let mut t = rhs(&free);
-            factor.solve(&mut t);
-            free[i] = true;
-            factor.sync(&h, &free).expect("positive definite");
-            let r = rhs(&free);
-            let other = (i + 1) % QP_SIZE;
-            let mut probe = r;
-            assert!(
-                !factor.solve_after_join(&h, &d, &x, other, &mut probe),
-                "reused for another variable"
-            );
-            assert_eq!(probe, r, "a refused reuse wrote");
-            let mut t = x;
-            cases += 1;
-            if !factor.solve_after_join(&h, &d, &x, i, &mut t) {
-                continue; // refactored (the floor rose): no forward substitution to reuse
-            }
-            reused += 1;
-            let index: Vec<usize> = (0..QP_SIZE).filter(|&a| free[a]).collect();
-            let hff = DMatrix::from_fn(index.len(), index.len(), |a, b| h[index[a]][index[b]]);
-            let rf = DVector::from_iterator(index.len(), index.iter().map(|&a| r[a]));
-            let expected = hff.lu().solve(&rf).expect("nonsingular");
-            let scale = expected.amax().max(1.0);
-            for (k, &a) in index.iter().enumerate() {
-                assert!(
-                    (t[a] - expected[k]).abs() <= 1e-6 * scale,
-                    "{} vs {}",
-                    t[a],
-                    expected[k]
-                );
-            }
-            for a in (0..QP_SIZE).filter(|&a| !free[a]) {
-                assert_eq!(t[a], x[a], "a fixed entry was written");
-            }
-            // A leave invalidates the forward substitution.
-            if let Some(j) = index.iter().copied().find(|&j| j != i) {
-                free[j] = false;
-                factor.sync(&h, &free).expect("positive definite");
-                let mut t = x;
-                assert!(
-                    !factor.solve_after_join(&h, &d, &x, i, &mut t),
-                    "reused after a leave"
-                );
-            }
-        }
-        assert!(
-            reused * 10 > cases * 9,
-            "only {reused} of {cases} joins reused the forward substitution"
-        );
-    }
+    factor_tests!(seven, seven_variables);
+    factor_tests!(eighteen, eighteen_variables);
 
     /// Gauss-Newton finds the pose whose lengths it is given, from elsewhere,
     /// and says why when it cannot.
