@@ -722,8 +722,8 @@ mod generated_controller {
         hessian[11][11] = 0.30008999999999997 + 146.0 * g_p[3][3] + 30.0 * g_v[3][3];
     }
 
-    /// From this QP size on, the backward substitution takes two rows of L per
-    /// pass (see `FreeFactor::backward`).
+    /// From this QP size on, the forward and backward substitutions take two rows
+    /// of L per pass (see `FreeFactor::forward_substitution` and `backward`).
     const BACKWARD_PAIRS_FROM: usize = 16;
 
     /// The Cholesky factor of the gathered free block H_FF: row and column
@@ -1132,16 +1132,7 @@ mod generated_controller {
                 }
                 s[a] = r.get(self.order[a]).copied().unwrap_or(0.0);
             }
-            for a in 0..QP_SIZE {
-                if a >= count {
-                    break;
-                }
-                let mut v = s[a];
-                for (x, y) in self.l[a][..a].iter().zip(s[..a].iter()) {
-                    v -= x * y;
-                }
-                s[a] = v * self.inv[a];
-            }
+            self.forward_substitution(&mut s, count);
             self.forward = s;
             self.forward_rows = count;
             self.forward_valid = true;
@@ -1196,6 +1187,53 @@ mod generated_controller {
             self.forward_rows = k + 1;
             self.backward(&mut s, r);
             true
+        }
+
+        /// L s' = s in place over the first `count` rows. From QP size
+        /// `BACKWARD_PAIRS_FROM` on, two rows per pass over s: row a + 1's dot
+        /// product over the entries before a is summed beside row a's (each in
+        /// column order, its own chain), then takes row a's new entry last, as
+        /// the one-row form does: the same bits.
+        #[inline(always)]
+        fn forward_substitution(&self, s: &mut [f64; QP_SIZE], count: usize) {
+            if QP_SIZE >= BACKWARD_PAIRS_FROM {
+                let count = count.min(QP_SIZE);
+                let mut a = 0;
+                while a + 1 < count {
+                    let (mut v0, mut v1) = (s[a], s[a + 1]);
+                    for ((&x0, &x1), &y) in self
+                        .l[a][..a]
+                        .iter()
+                        .zip(self.l[a + 1][..a].iter())
+                        .zip(s[..a].iter())
+                    {
+                        v0 -= x0 * y;
+                        v1 -= x1 * y;
+                    }
+                    let s0 = v0 * self.inv[a];
+                    s[a] = s0;
+                    s[a + 1] = (v1 - self.l[a + 1][a] * s0) * self.inv[a + 1];
+                    a += 2;
+                }
+                if a < count {
+                    let mut v = s[a];
+                    for (x, y) in self.l[a][..a].iter().zip(s[..a].iter()) {
+                        v -= x * y;
+                    }
+                    s[a] = v * self.inv[a];
+                }
+            } else {
+                for a in 0..QP_SIZE {
+                    if a >= count {
+                        break;
+                    }
+                    let mut v = s[a];
+                    for (x, y) in self.l[a][..a].iter().zip(s[..a].iter()) {
+                        v -= x * y;
+                    }
+                    s[a] = v * self.inv[a];
+                }
+            }
         }
 
         /// Lᵀ U = s, scattered into the free entries of r (s is overwritten).
