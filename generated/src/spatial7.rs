@@ -2158,7 +2158,9 @@ mod generated_controller {
             // is faster (measured: BENCHMARKS.md, 2026-12-20).
             if QP_SIZE >= BACKWARD_PAIRS_FROM {
                 let mut a = count.min(QP_SIZE);
-                while a >= 2 {
+                // a ≤ QP_SIZE restated each pass: the compiler does not carry it
+                // through the loop, and would check every index (x86-64).
+                while a >= 2 && a <= QP_SIZE {
                     let (hi, lo) = (a - 1, a - 2);
                     let u_hi = s[hi] * self.inv[hi];
                     s[hi] = u_hi;
