@@ -724,7 +724,7 @@ mod generated_controller {
 
     /// From this QP size on, the forward and backward substitutions take two rows
     /// of L per pass (see `FreeFactor::forward_substitution` and `backward`).
-    const BACKWARD_PAIRS_FROM: usize = 16;
+    const PAIRED_ROWS_FROM: usize = 16;
 
     /// The Cholesky factor of the gathered free block H_FF: row and column
     /// k < count belong to free variable order[k]; lower triangle only.
@@ -1190,13 +1190,13 @@ mod generated_controller {
         }
 
         /// L s' = s in place over the first `count` rows. From QP size
-        /// `BACKWARD_PAIRS_FROM` on, two rows per pass over s: row a + 1's dot
+        /// `PAIRED_ROWS_FROM` on, two rows per pass over s: row a + 1's dot
         /// product over the entries before a is summed beside row a's (each in
         /// column order, its own chain), then takes row a's new entry last, as
         /// the one-row form does: the same bits.
         #[inline(always)]
         fn forward_substitution(&self, s: &mut [f64; QP_SIZE], count: usize) {
-            if QP_SIZE >= BACKWARD_PAIRS_FROM {
+            if QP_SIZE >= PAIRED_ROWS_FROM {
                 let count = count.min(QP_SIZE);
                 let mut a = 0;
                 while a + 1 < count {
@@ -1247,7 +1247,7 @@ mod generated_controller {
             // the same bits) halve the passes; on the short rows of a small one
             // the one-row loop over a constant range, which the compiler unrolls,
             // is faster (measured: BENCHMARKS.md, 2026-12-20).
-            if QP_SIZE >= BACKWARD_PAIRS_FROM {
+            if QP_SIZE >= PAIRED_ROWS_FROM {
                 let mut a = count.min(QP_SIZE);
                 // a ≤ QP_SIZE restated each pass: the compiler does not carry it
                 // through the loop, and would check every index (x86-64).

@@ -220,7 +220,7 @@ mod tests {
     }
 
     /// The factor's tests at a QP size below and one at or above
-    /// `BACKWARD_PAIRS_FROM` (one and two rows per backward pass), each in
+    /// `PAIRED_ROWS_FROM` (one and two rows per pass of the triangular solves), each in
     /// its own module of the size.
     macro_rules! factor_tests {
         ($harness:ident, $module:ident) => {
