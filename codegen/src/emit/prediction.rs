@@ -78,6 +78,12 @@ impl Blocks<'_> {
         self.wp.iter().any(|w| *w != 0.0)
     }
 
+    /// Whether the discrete model reads the pose: through T⁻¹ (spatial) and
+    /// the prediction over a declared delay only.
+    fn model_reads_pose(&self) -> bool {
+        self.ctx.spatial() || self.ahead
+    }
+
     /// Whether some velocity is weighted (the velocity errors and sums).
     fn velocity_weighted(&self) -> bool {
         self.wv.iter().any(|w| *w != 0.0)

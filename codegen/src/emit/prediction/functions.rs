@@ -25,7 +25,7 @@ pub(super) fn mpc_qp_and_types(b: &Blocks, free_velocity: &[TokenStream]) -> Tok
     } else {
         (quote!(), quote!(), quote!(), quote!())
     };
-    let pose_arg = if b.ctx.spatial() || b.ahead {
+    let pose_arg = if b.model_reads_pose() {
         quote!(pose,)
     } else {
         quote!()
@@ -110,8 +110,7 @@ pub(super) fn discrete_model(b: &Blocks, body: &[TokenStream]) -> TokenStream {
     } else {
         (quote!(), quote!())
     };
-    // The pose enters through T⁻¹ (spatial) and the delay's prediction only.
-    let pose_param = if b.ctx.spatial() || b.ahead {
+    let pose_param = if b.model_reads_pose() {
         quote!(pose: &[f64; DOF],)
     } else {
         quote!()
@@ -233,26 +232,26 @@ fn parameter(body: &[TokenStream], name: &str) -> proc_macro2::Ident {
     proc_macro2::Ident::new(&shown, proc_macro2::Span::call_site())
 }
 
-/// Those of `fields` that `body` names.
-fn fields_read(body: &[TokenStream], fields: &[&str]) -> Vec<proc_macro2::Ident> {
-    fn names(tokens: TokenStream, seen: &mut std::collections::BTreeSet<String>) {
-        for token in tokens {
-            match token {
-                proc_macro2::TokenTree::Ident(i) => {
-                    seen.insert(i.to_string());
-                }
-                proc_macro2::TokenTree::Group(g) => names(g.stream(), seen),
-                _ => {}
-            }
+/// Every identifier of `tokens`, in order, through every group.
+pub(super) fn identifiers(tokens: TokenStream, out: &mut Vec<String>) {
+    for token in tokens {
+        match token {
+            proc_macro2::TokenTree::Ident(i) => out.push(i.to_string()),
+            proc_macro2::TokenTree::Group(g) => identifiers(g.stream(), out),
+            _ => {}
         }
     }
-    let mut seen = std::collections::BTreeSet::new();
+}
+
+/// Those of `fields` that `body` names.
+fn fields_read(body: &[TokenStream], fields: &[&str]) -> Vec<proc_macro2::Ident> {
+    let mut seen = Vec::new();
     for statement in body {
-        names(statement.clone(), &mut seen);
+        identifiers(statement.clone(), &mut seen);
     }
     fields
         .iter()
-        .filter(|f| seen.contains(**f))
+        .filter(|f| seen.iter().any(|name| name == **f))
         .map(|f| proc_macro2::Ident::new(f, proc_macro2::Span::call_site()))
         .collect()
 }

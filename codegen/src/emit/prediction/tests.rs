@@ -108,16 +108,7 @@ fn every_entry_of_the_prediction_is_written() {
     }
 }
 
-/// Every identifier of `tokens`, in order, through every group.
-fn identifiers(tokens: proc_macro2::TokenStream, out: &mut Vec<String>) {
-    for token in tokens {
-        match token {
-            proc_macro2::TokenTree::Ident(i) => out.push(i.to_string()),
-            proc_macro2::TokenTree::Group(g) => identifiers(g.stream(), out),
-            _ => {}
-        }
-    }
-}
+use super::functions::identifiers;
 
 /// A weight of zero leaves rows out: what only they read is not written
 /// either, so that no binding of the emitted code goes unread (rustc's

@@ -474,10 +474,11 @@ impl FreeFactor {
     /// the one-row form does: the same bits.
     #[inline(always)]
     fn forward_substitution(&self, s: &mut [f64; QP_SIZE], count: usize) {
+        let mut first = 0;
         if QP_SIZE >= PAIRED_ROWS_FROM {
             let count = count.min(QP_SIZE);
-            let mut a = 0;
-            while a + 1 < count {
+            while first + 1 < count {
+                let a = first;
                 let (mut v0, mut v1) = (s[a], s[a + 1]);
                 for ((&x0, &x1), &y) in self
                     .l[a][..a]
@@ -491,26 +492,20 @@ impl FreeFactor {
                 let s0 = v0 * self.inv[a];
                 s[a] = s0;
                 s[a + 1] = (v1 - self.l[a + 1][a] * s0) * self.inv[a + 1];
-                a += 2;
+                first += 2;
             }
-            if a < count {
-                let mut v = s[a];
-                for (x, y) in self.l[a][..a].iter().zip(s[..a].iter()) {
-                    v -= x * y;
-                }
-                s[a] = v * self.inv[a];
+        }
+        // One row per pass: every row of a small QP (over a constant range,
+        // which the compiler unrolls), the odd last row of a paired one.
+        for a in first..QP_SIZE {
+            if a >= count {
+                break;
             }
-        } else {
-            for a in 0..QP_SIZE {
-                if a >= count {
-                    break;
-                }
-                let mut v = s[a];
-                for (x, y) in self.l[a][..a].iter().zip(s[..a].iter()) {
-                    v -= x * y;
-                }
-                s[a] = v * self.inv[a];
+            let mut v = s[a];
+            for (x, y) in self.l[a][..a].iter().zip(s[..a].iter()) {
+                v -= x * y;
             }
+            s[a] = v * self.inv[a];
         }
     }
 
@@ -525,6 +520,7 @@ impl FreeFactor {
         // the same bits) halve the passes; on the short rows of a small one
         // the one-row loop over a constant range, which the compiler unrolls,
         // is faster (measured: BENCHMARKS.md, 2026-12-20).
+        let mut rows = QP_SIZE;
         if QP_SIZE >= PAIRED_ROWS_FROM {
             let mut a = count.min(QP_SIZE);
             // a ≤ QP_SIZE restated each pass: the compiler does not carry it
@@ -546,19 +542,18 @@ impl FreeFactor {
                 }
                 a -= 2;
             }
-            if a == 1 {
-                s[0] *= self.inv[0];
+            rows = a;
+        }
+        // One row per pass: every row of a small QP, row 0 of a paired one
+        // with an odd count.
+        for a in (0..rows.min(QP_SIZE)).rev() {
+            if a >= count {
+                continue;
             }
-        } else {
-            for a in (0..QP_SIZE).rev() {
-                if a >= count {
-                    continue;
-                }
-                let u_a = s[a] * self.inv[a];
-                s[a] = u_a;
-                for (v, &l_ac) in s[..a].iter_mut().zip(self.l[a].iter()) {
-                    *v -= l_ac * u_a;
-                }
+            let u_a = s[a] * self.inv[a];
+            s[a] = u_a;
+            for (v, &l_ac) in s[..a].iter_mut().zip(self.l[a].iter()) {
+                *v -= l_ac * u_a;
             }
         }
         for a in 0..QP_SIZE {
