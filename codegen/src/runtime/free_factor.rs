@@ -123,7 +123,9 @@ impl FreeFactor {
         Ok(())
     }
 
-    /// Gather H_FF in index order and factor it, right-looking.
+    /// Gather H_FF in index order and factor it, right-looking, four
+    /// columns per pass: the pass's panel (its four columns, `panel`) row by
+    /// row, then the trailing block below it.
     fn factor(
         &mut self,
         hessian: &[[f64; QP_SIZE]; QP_SIZE],
@@ -132,89 +134,208 @@ impl FreeFactor {
     ) -> Result<(), u32> {
         self.forward_valid = false;
         let count = self.gather(hessian, free);
-        // Right-looking, four columns per pass over the trailing block (a quarter of the passes over it, each entry loaded and stored once per pass); every entry still takes its terms in column order, as the row-by-row factorisation sums them.
+        // The pass's columns of L, each contiguous (in `l` a column is strided), for the trailing update.
         let mut cols = [[0.0; QP_SIZE]; 4];
         let mut j = 0;
         while j < count && j < QP_SIZE {
             let width = (count - j).min(4);
-            // The pass's own columns, each from the ones before it in the pass (the terms in column order).
-            let [c0, c1, c2, c3] = &mut cols;
-            self.factor_column(j, count, floor, c0)?;
-            if width > 1 {
-                let j1 = j + 1;
-                let y0 = c0.get(j1).copied().unwrap_or(0.0);
-                if let (Some(rows), Some(x0)) = (self.l.get_mut(j1..count), c0.get(j1..count)) {
-                    for (row, &x0) in rows.iter_mut().zip(x0) {
-                        if let Some(a) = row.get_mut(j1) {
-                            *a -= x0 * y0;
-                        }
-                    }
-                }
-                self.factor_column(j1, count, floor, c1)?;
-            }
-            if width > 2 {
-                let j2 = j + 2;
-                let at = |c: &[f64; QP_SIZE]| c.get(j2).copied().unwrap_or(0.0);
-                let (y0, y1) = (at(c0), at(c1));
-                if let (Some(rows), Some(x0), Some(x1)) = (
-                    self.l.get_mut(j2..count),
-                    c0.get(j2..count),
-                    c1.get(j2..count),
-                ) {
-                    for ((row, &x0), &x1) in rows.iter_mut().zip(x0).zip(x1) {
-                        if let Some(a) = row.get_mut(j2) {
-                            *a = (*a - x0 * y0) - x1 * y1;
-                        }
-                    }
-                }
-                self.factor_column(j2, count, floor, c2)?;
-            }
-            if width > 3 {
-                let j3 = j + 3;
-                let at = |c: &[f64; QP_SIZE]| c.get(j3).copied().unwrap_or(0.0);
-                let (y0, y1, y2) = (at(c0), at(c1), at(c2));
-                if let (Some(rows), Some(x0), Some(x1), Some(x2)) = (
-                    self.l.get_mut(j3..count),
-                    c0.get(j3..count),
-                    c1.get(j3..count),
-                    c2.get(j3..count),
-                ) {
-                    for (((row, &x0), &x1), &x2) in rows.iter_mut().zip(x0).zip(x1).zip(x2) {
-                        if let Some(a) = row.get_mut(j3) {
-                            *a = ((*a - x0 * y0) - x1 * y1) - x2 * y2;
-                        }
-                    }
-                }
-                self.factor_column(j3, count, floor, c3)?;
-            }
+            self.panel(j, width, count, floor, &mut cols)?;
             let start = j + width;
             if width == 4 {
-                let [c0, c1, c2, c3] = &cols;
-                for i in start..QP_SIZE {
-                    if i >= count {
-                        break;
-                    }
-                    let (x0, x1, x2, x3) = (c0[i], c1[i], c2[i], c3[i]);
-                    // Checked slices: on thumbv7em the compiler does not carry start ≤ i through the loop.
-                    let (Some(row), Some(y0), Some(y1), Some(y2), Some(y3)) = (
-                        self.l[i].get_mut(start..=i),
-                        c0.get(start..=i),
-                        c1.get(start..=i),
-                        c2.get(start..=i),
-                        c3.get(start..=i),
-                    ) else {
-                        continue;
-                    };
-                    for ((((a, &y0), &y1), &y2), &y3) in
-                        row.iter_mut().zip(y0).zip(y1).zip(y2).zip(y3)
-                    {
-                        *a = (((*a - x0 * y0) - x1 * y1) - x2 * y2) - x3 * y3;
-                    }
-                }
+                self.trailing_update(start, count, &cols);
             }
             j += width;
         }
         Ok(())
+    }
+
+    /// The trailing block's update by the pass's four columns, rows
+    /// start..count: L_ik −= Σ_t C_t[i] C_t[k] (t in column order), two rows
+    /// per pass so that each load of the columns serves both; every entry
+    /// takes the same terms in the same order as one row at a time would.
+    #[inline(always)]
+    fn trailing_update(&mut self, start: usize, count: usize, cols: &[[f64; QP_SIZE]; 4]) {
+        let [c0, c1, c2, c3] = cols;
+        let count = count.min(QP_SIZE);
+        let mut i = start;
+        while i + 1 < count {
+            let (x0, x1, x2, x3) = (c0[i], c1[i], c2[i], c3[i]);
+            let (z0, z1, z2, z3) = (c0[i + 1], c1[i + 1], c2[i + 1], c3[i + 1]);
+            let (upper, lower) = self.l.split_at_mut(i + 1);
+            // Checked slices: on thumbv7em the compiler does not carry start ≤ i through the loop.
+            let (Some(row), Some(next), Some(y0), Some(y1), Some(y2), Some(y3)) = (
+                upper.last_mut().and_then(|r| r.get_mut(start..=i)),
+                lower.first_mut().and_then(|r| r.get_mut(start..=i + 1)),
+                c0.get(start..=i),
+                c1.get(start..=i),
+                c2.get(start..=i),
+                c3.get(start..=i),
+            ) else {
+                break;
+            };
+            let (next, diagonal) = next.split_at_mut(i + 1 - start);
+            // Two entries of each row at a time, every operand loaded before
+            // either row is stored: the compiler cannot tell that the two rows
+            // do not overlap, and would not vectorise the loop otherwise.
+            let mut pairs = row
+                .chunks_exact_mut(2)
+                .zip(next.chunks_exact_mut(2))
+                .zip(y0.chunks_exact(2))
+                .zip(y1.chunks_exact(2))
+                .zip(y2.chunks_exact(2))
+                .zip(y3.chunks_exact(2));
+            for (((((a, b), y0), y1), y2), y3) in &mut pairs {
+                let (Ok(a), Ok(b), Ok(y0), Ok(y1), Ok(y2), Ok(y3)) = (
+                    <&mut [f64; 2]>::try_from(a),
+                    <&mut [f64; 2]>::try_from(b),
+                    <&[f64; 2]>::try_from(y0),
+                    <&[f64; 2]>::try_from(y1),
+                    <&[f64; 2]>::try_from(y2),
+                    <&[f64; 2]>::try_from(y3),
+                ) else {
+                    continue;
+                };
+                let (a_in, b_in) = (*a, *b);
+                let mut a_out = [0.0; 2];
+                let mut b_out = [0.0; 2];
+                for e in 0..2 {
+                    a_out[e] = (((a_in[e] - x0 * y0[e]) - x1 * y1[e]) - x2 * y2[e]) - x3 * y3[e];
+                    b_out[e] = (((b_in[e] - z0 * y0[e]) - z1 * y1[e]) - z2 * y2[e]) - z3 * y3[e];
+                }
+                *a = a_out;
+                *b = b_out;
+            }
+            let done = (i + 1 - start) & !1;
+            if let (Some(a), Some(b), Some(&y0), Some(&y1), Some(&y2), Some(&y3)) = (
+                row.get_mut(done),
+                next.get_mut(done),
+                y0.get(done),
+                y1.get(done),
+                y2.get(done),
+                y3.get(done),
+            ) {
+                *a = (((*a - x0 * y0) - x1 * y1) - x2 * y2) - x3 * y3;
+                *b = (((*b - z0 * y0) - z1 * y1) - z2 * y2) - z3 * y3;
+            }
+            if let Some(b) = diagonal.first_mut() {
+                *b = (((*b - z0 * z0) - z1 * z1) - z2 * z2) - z3 * z3;
+            }
+            i += 2;
+        }
+        // An odd last row.
+        if i < count {
+            let (x0, x1, x2, x3) = (c0[i], c1[i], c2[i], c3[i]);
+            if let (Some(row), Some(y0), Some(y1), Some(y2), Some(y3)) = (
+                self.l[i].get_mut(start..=i),
+                c0.get(start..=i),
+                c1.get(start..=i),
+                c2.get(start..=i),
+                c3.get(start..=i),
+            ) {
+                for ((((a, &y0), &y1), &y2), &y3) in row.iter_mut().zip(y0).zip(y1).zip(y2).zip(y3) {
+                    *a = (((*a - x0 * y0) - x1 * y1) - x2 * y2) - x3 * y3;
+                }
+            }
+        }
+    }
+
+    /// Columns j..j + width of L (width ≤ 4) from their updated entries,
+    /// row by row: in a row the panel's entries are contiguous, and entry
+    /// (i, j + t) takes the terms of the columns before it in column order,
+    /// then the division by its pivot (a multiplication by `inv`), as the
+    /// column-by-column form does: the same bits. Each row's entries are
+    /// also written to `cols`. Err(variable) at the first pivot (in column
+    /// order) not above the floor.
+    #[inline(always)]
+    fn panel(
+        &mut self,
+        j: usize,
+        width: usize,
+        count: usize,
+        floor: f64,
+        cols: &mut [[f64; QP_SIZE]; 4],
+    ) -> Result<(), u32> {
+        let count = count.min(QP_SIZE);
+        let head = (j + width).min(count);
+        if width == 4 && j + 3 < count {
+            let [c0, c1, c2, c3] = cols;
+            let (j1, j2, j3) = (j + 1, j + 2, j + 3);
+            // The diagonal block, written out: each row ends at its pivot.
+            let i0 = self.pivot(j, self.l[j][j], floor)?;
+            let l = &self.l;
+            let (r1, r2, r3) = (&l[j1], &l[j2], &l[j3]);
+            let (a10, a11) = (r1[j], r1[j1]);
+            let (a20, a21, a22) = (r2[j], r2[j1], r2[j2]);
+            let (a30, a31, a32, a33) = (r3[j], r3[j1], r3[j2], r3[j3]);
+            let y10 = a10 * i0;
+            let i1 = self.pivot(j1, a11 - y10 * y10, floor)?;
+            let y20 = a20 * i0;
+            let y21 = (a21 - y20 * y10) * i1;
+            let i2 = self.pivot(j2, (a22 - y20 * y20) - y21 * y21, floor)?;
+            let y30 = a30 * i0;
+            let y31 = (a31 - y30 * y10) * i1;
+            let y32 = ((a32 - y30 * y20) - y31 * y21) * i2;
+            let i3 = self.pivot(j3, ((a33 - y30 * y30) - y31 * y31) - y32 * y32, floor)?;
+            (self.l[j1][j], c0[j1]) = (y10, y10);
+            (self.l[j2][j], self.l[j2][j1], c0[j2], c1[j2]) = (y20, y21, y20, y21);
+            (self.l[j3][j], self.l[j3][j1], self.l[j3][j2]) = (y30, y31, y32);
+            (c0[j3], c1[j3], c2[j3]) = (y30, y31, y32);
+            // The rows below it, each one's four entries contiguous.
+            for i in head..count {
+                let Some([a0, a1, a2, a3]) = self.l.get_mut(i).and_then(|r| r.get_mut(j..j + 4))
+                else {
+                    continue;
+                };
+                let v0 = *a0 * i0;
+                let v1 = (*a1 - v0 * y10) * i1;
+                let v2 = ((*a2 - v0 * y20) - v1 * y21) * i2;
+                let v3 = (((*a3 - v0 * y30) - v1 * y31) - v2 * y32) * i3;
+                (*a0, *a1, *a2, *a3) = (v0, v1, v2, v3);
+                (c0[i], c1[i], c2[i], c3[i]) = (v0, v1, v2, v3);
+            }
+            return Ok(());
+        }
+        // A narrower panel (the last pass): the same by a loop over its columns.
+        for i in j..count {
+            let Some(row) = self.l.get_mut(i) else { break };
+            for t in 0..(i - j + 1).min(width).min(4) {
+                let c = j + t;
+                let Some(&entry) = row.get(c) else { break };
+                let mut a = entry;
+                for col in cols.iter().take(t) {
+                    a -= col[i] * col[c];
+                }
+                if c == i {
+                    if !(a > floor) {
+                        return Err(self.order[i] as u32);
+                    }
+                    let diag = libm::sqrt(a);
+                    row[c] = diag;
+                    self.inv[c] = 1.0 / diag;
+                } else {
+                    let v = a * self.inv[c];
+                    row[c] = v;
+                    if let Some(col) = cols.get_mut(t) {
+                        col[i] = v;
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Row i's pivot, when above the floor: L_ii = √pivot in place, and its
+    /// inverse, kept in `inv` and returned; else Err(its variable).
+    #[inline(always)]
+    fn pivot(&mut self, i: usize, pivot: f64, floor: f64) -> Result<f64, u32> {
+        if !(pivot > floor) {
+            return Err(self.order[i] as u32);
+        }
+        let diag = libm::sqrt(pivot);
+        let inv = 1.0 / diag;
+        self.l[i][i] = diag;
+        self.inv[i] = inv;
+        Ok(inv)
     }
 
     /// The free variables in index order (`order`, `count`, `free`) and the
@@ -245,34 +366,6 @@ impl FreeFactor {
         count
     }
 
-    /// Column j of the factor from its updated entries: the pivot's
-    /// square root and the entries below divided by it, copied to `column`.
-    fn factor_column(
-        &mut self,
-        j: usize,
-        count: usize,
-        floor: f64,
-        column: &mut [f64; QP_SIZE],
-    ) -> Result<(), u32> {
-        if j >= QP_SIZE {
-            return Ok(());
-        }
-        let pivot = self.l[j][j];
-        if !(pivot > floor) {
-            return Err(self.order[j] as u32);
-        }
-        let diag = libm::sqrt(pivot);
-        self.l[j][j] = diag;
-        let inv_j = 1.0 / diag;
-        self.inv[j] = inv_j;
-        for i in (j + 1)..count.min(QP_SIZE) {
-            let v = self.l[i][j] * inv_j;
-            self.l[i][j] = v;
-            column[i] = v;
-        }
-        Ok(())
-    }
-
     /// Variable i joins the free set as the last row of the factor.
     fn append(
         &mut self,
@@ -284,25 +377,21 @@ impl FreeFactor {
         let (Some(h_i), true) = (hessian.get(i), k < QP_SIZE) else {
             return Ok(());
         };
-        // L_F l = H_{F,i} by forward substitution, into row k in place.
-        let (done, rest) = self.l.split_at_mut(k);
-        let Some(row) = rest.first_mut() else {
-            return Ok(());
-        };
-        for (slot, &o) in row.iter_mut().zip(self.order.iter()).take(k) {
+        // L_F l = H_{F,i} by the solves' forward substitution (two rows of L per pass on a larger QP), then into row k.
+        let mut s = [0.0; QP_SIZE];
+        for (slot, &o) in s.iter_mut().zip(self.order.iter()).take(k) {
             *slot = h_i.get(o).copied().unwrap_or(0.0);
         }
+        self.forward_substitution(&mut s, k);
         let mut pivot = h_i.get(i).copied().unwrap_or(0.0);
-        for (a, (l_a, &inv_a)) in done.iter().zip(self.inv.iter()).enumerate() {
-            let (head, tail) = row.split_at_mut(a);
-            let Some(slot) = tail.first_mut() else { break };
-            let mut v = *slot;
-            for (x, y) in l_a.iter().zip(head.iter()) {
-                v -= x * y;
-            }
-            let v = v * inv_a;
-            *slot = v;
+        for &v in s.iter().take(k) {
             pivot -= v * v;
+        }
+        let Some(row) = self.l.get_mut(k) else {
+            return Ok(());
+        };
+        for (slot, &v) in row.iter_mut().zip(s.iter()).take(k) {
+            *slot = v;
         }
         if !(pivot > floor) {
             return Err(i as u32);
