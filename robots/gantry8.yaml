@@ -57,7 +57,3 @@ forward_kinematics:
   max_iterations: 25
   tolerance: 1e-11
   residual_limit: 0.005
-generator:
-  # Forced, so that the golden files and the equivalence tests keep covering the
-  # unrolled form (auto would give loops at 16 QP variables).
-  kernels: unrolled

@@ -364,8 +364,8 @@ mod tests {
     }
 
     /// `Builder::kernels` overrides the description's `generator.kernels`
-    /// (gantry8 asks for the unrolled factor) and only that: the robot is
-    /// the same.
+    /// (gantry8 leaves it at auto: loops at 16 QP variables) and only that:
+    /// the robot is the same.
     #[test]
     fn the_kernels_option_overrides_the_description() {
         let dir = std::env::temp_dir().join(format!("cdpr-builder-kernels-{}", std::process::id()));
@@ -373,18 +373,18 @@ mod tests {
         let builder = Builder::new().out_dir(&dir).skip_rerun_if_changed();
         let read = |path: PathBuf| std::fs::read_to_string(path).unwrap();
         let described = read(builder.compile(robot("gantry8.yaml")).unwrap());
-        let loops = read(
+        let unrolled = read(
             builder
                 .clone()
-                .module_name("gantry8_loops")
-                .kernels(crate::KernelForm::Loops)
+                .module_name("gantry8_unrolled")
+                .kernels(crate::KernelForm::Unrolled)
                 .compile(robot("gantry8.yaml"))
                 .unwrap(),
         );
         // The unrolled form's factorisation is a function of its own.
-        assert!(described.contains("fn factor_free_block("));
-        assert!(!loops.contains("fn factor_free_block("));
-        for module in [&described, &loops] {
+        assert!(unrolled.contains("fn factor_free_block("));
+        assert!(!described.contains("fn factor_free_block("));
+        for module in [&described, &unrolled] {
             assert!(module.contains("pub const QP_SIZE: usize = 16;"));
         }
         let _ = std::fs::remove_dir_all(&dir);

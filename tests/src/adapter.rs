@@ -60,22 +60,26 @@ pub trait GeneratedController {
     ) -> (DVector<f64>, Vec<Bound>, usize, QpStatus, f64);
 }
 
-/// Implements [`GeneratedController`] for `cdpr_generated::$module` as `$adapter`.
+/// Implements [`GeneratedController`] for `cdpr_generated::$module` (or
+/// for the generated module at a path, `a::b::module`) as `$adapter`.
 #[macro_export]
 macro_rules! generated_adapter {
     ($adapter:ident, $module:ident) => {
+        $crate::generated_adapter!($adapter, cdpr_generated::$module);
+    };
+    ($adapter:ident, $($module:ident)::+) => {
         /// Adapter over the generated controller of this robot.
-        pub struct $adapter(pub cdpr_generated::$module::Controller);
+        pub struct $adapter(pub $($module)::+::Controller);
 
         impl $crate::adapter::GeneratedController for $adapter {
-            const NAME: &'static str = cdpr_generated::$module::NAME;
+            const NAME: &'static str = $($module)::+::NAME;
 
             fn new() -> Self {
-                $adapter(cdpr_generated::$module::Controller::new())
+                $adapter($($module)::+::Controller::new())
             }
 
             fn set_active_set(&mut self, active_set: &[cdpr_reference::qp::Bound]) {
-                use cdpr_generated::$module as g;
+                use $($module)::+ as g;
                 let mut set = [cdpr_reference::qp::Bound::Free; g::QP_SIZE];
                 for (slot, b) in set.iter_mut().zip(active_set) {
                     *slot = *b;
@@ -92,7 +96,7 @@ macro_rules! generated_adapter {
             }
 
             fn set_previous_setpoints(&mut self, setpoints: &nalgebra::DVector<f64>) {
-                let mut values = [0.0; cdpr_generated::$module::CABLES];
+                let mut values = [0.0; $($module)::+::CABLES];
                 for (slot, v) in values.iter_mut().zip(setpoints.iter()) {
                     *slot = *v;
                 }
@@ -100,7 +104,7 @@ macro_rules! generated_adapter {
             }
 
             fn set_last_pose(&mut self, pose: &nalgebra::DVector<f64>) {
-                let mut values = [0.0; cdpr_generated::$module::DOF];
+                let mut values = [0.0; $($module)::+::DOF];
                 for (slot, v) in values.iter_mut().zip(pose.iter()) {
                     *slot = *v;
                 }
@@ -118,7 +122,7 @@ macro_rules! generated_adapter {
                 cdpr_reference::qp::QpStatus,
                 f64,
             ) {
-                use cdpr_generated::$module as g;
+                use $($module)::+ as g;
                 let h: [[f64; g::QP_SIZE]; g::QP_SIZE] =
                     std::array::from_fn(|i| std::array::from_fn(|j| hessian[(i, j)]));
                 let d: [f64; g::QP_SIZE] = std::array::from_fn(|i| gradient[i]);
@@ -138,7 +142,7 @@ macro_rules! generated_adapter {
                 measurements: &cdpr_reference::controller::Measurements,
                 reference: &nalgebra::DVector<f64>,
             ) -> $crate::adapter::GeneratedOutput {
-                use cdpr_generated::$module as g;
+                use $($module)::+ as g;
                 let copy = |v: &nalgebra::DVector<f64>| {
                     let mut a = [0.0; g::CABLES];
                     for (slot, x) in a.iter_mut().zip(v.iter()) {

@@ -3,6 +3,13 @@
 
 pub mod adapter;
 
+/// gantry8 generated with its QP kernels forced unrolled (`build.rs`): the
+/// bundled robots all take loops, and this keeps the unrolled form under the
+/// same equivalence tests as the golden modules.
+pub mod gantry8_unrolled {
+    include!(concat!(env!("OUT_DIR"), "/gantry8_unrolled.rs"));
+}
+
 use cdpr_reference::robot::{Motion, Robot};
 use nalgebra::DVector;
 use rand::rngs::StdRng;

@@ -146,9 +146,10 @@ impl FreeFactor {
     }
 
     /// The trailing block's update by the pass's four columns, rows
-    /// start..count: L_ik −= Σ_t C_t[i] C_t[k] (t in column order), two rows
-    /// per pass so that each load of the columns serves both; every entry
-    /// takes the same terms in the same order as one row at a time would.
+    /// start..count: L_ik −= Σ_t C_t[i] C_t[k], the terms in column order.
+    /// (Two rows per pass, each load of the columns serving both, was tried:
+    /// −3 % instructions on hrpcable, +5 % on spatial7 or a kept panic path,
+    /// by how the compiler took it; BENCHMARKS.md.)
     #[inline(always)]
     fn trailing_update(
         &mut self,
@@ -157,93 +158,29 @@ impl FreeFactor {
         cols: &[[f64; QP_SIZE]; 4],
     ) {
         let [c0, c1, c2, c3] = cols;
-        let count = count.min(QP_SIZE);
-        let mut i = start;
-        while i + 1 < count {
-            let (x0, x1, x2, x3) = (c0[i], c1[i], c2[i], c3[i]);
-            let (z0, z1, z2, z3) = (c0[i + 1], c1[i + 1], c2[i + 1], c3[i + 1]);
-            let (upper, lower) = self.l.split_at_mut(i + 1);
-            // Checked slices: on thumbv7em the compiler does not carry start ≤ i through the loop.
-            let (Some(row), Some(next), Some(y0), Some(y1), Some(y2), Some(y3)) = (
-                upper.last_mut().and_then(|r| r.get_mut(start..=i)),
-                lower.first_mut().and_then(|r| r.get_mut(start..=i + 1)),
-                c0.get(start..=i),
-                c1.get(start..=i),
-                c2.get(start..=i),
-                c3.get(start..=i),
-            ) else {
+        for i in start..QP_SIZE {
+            if i >= count {
                 break;
-            };
-            let (next, diagonal) = next.split_at_mut(i + 1 - start);
-            // Two entries of each row at a time, every operand loaded before
-            // either row is stored: the compiler cannot tell that the two rows
-            // do not overlap, and would not vectorise the loop otherwise.
-            let mut pairs = row
-                .chunks_exact_mut(2)
-                .zip(next.chunks_exact_mut(2))
-                .zip(y0.chunks_exact(2))
-                .zip(y1.chunks_exact(2))
-                .zip(y2.chunks_exact(2))
-                .zip(y3.chunks_exact(2));
-            for (((((a, b), y0), y1), y2), y3) in &mut pairs {
-                let (Ok(a), Ok(b), Ok(y0), Ok(y1), Ok(y2), Ok(y3)) = (
-                    <&mut [f64; 2]>::try_from(a),
-                    <&mut [f64; 2]>::try_from(b),
-                    <&[f64; 2]>::try_from(y0),
-                    <&[f64; 2]>::try_from(y1),
-                    <&[f64; 2]>::try_from(y2),
-                    <&[f64; 2]>::try_from(y3),
-                ) else {
-                    continue;
-                };
-                let (a_in, b_in) = (*a, *b);
-                let mut a_out = [0.0; 2];
-                let mut b_out = [0.0; 2];
-                for e in 0..2 {
-                    a_out[e] = (((a_in[e] - x0 * y0[e]) - x1 * y1[e]) - x2 * y2[e])
-                        - x3 * y3[e];
-                    b_out[e] = (((b_in[e] - z0 * y0[e]) - z1 * y1[e]) - z2 * y2[e])
-                        - z3 * y3[e];
-                }
-                *a = a_out;
-                *b = b_out;
             }
-            let done = (i + 1 - start) & !1;
-            if let (Some(a), Some(b), Some(&y0), Some(&y1), Some(&y2), Some(&y3)) = (
-                row.get_mut(done),
-                next.get_mut(done),
-                y0.get(done),
-                y1.get(done),
-                y2.get(done),
-                y3.get(done),
-            ) {
-                *a = (((*a - x0 * y0) - x1 * y1) - x2 * y2) - x3 * y3;
-                *b = (((*b - z0 * y0) - z1 * y1) - z2 * y2) - z3 * y3;
-            }
-            if let Some(b) = diagonal.first_mut() {
-                *b = (((*b - z0 * z0) - z1 * z1) - z2 * z2) - z3 * z3;
-            }
-            i += 2;
-        }
-        // An odd last row.
-        if i < count {
             let (x0, x1, x2, x3) = (c0[i], c1[i], c2[i], c3[i]);
-            if let (Some(row), Some(y0), Some(y1), Some(y2), Some(y3)) = (
+            // Checked slices: on thumbv7em the compiler does not carry start ≤ i through the loop.
+            let (Some(row), Some(y0), Some(y1), Some(y2), Some(y3)) = (
                 self.l[i].get_mut(start..=i),
                 c0.get(start..=i),
                 c1.get(start..=i),
                 c2.get(start..=i),
                 c3.get(start..=i),
-            ) {
-                for ((((a, &y0), &y1), &y2), &y3) in row
-                    .iter_mut()
-                    .zip(y0)
-                    .zip(y1)
-                    .zip(y2)
-                    .zip(y3)
-                {
-                    *a = (((*a - x0 * y0) - x1 * y1) - x2 * y2) - x3 * y3;
-                }
+            ) else {
+                continue;
+            };
+            for ((((a, &y0), &y1), &y2), &y3) in row
+                .iter_mut()
+                .zip(y0)
+                .zip(y1)
+                .zip(y2)
+                .zip(y3)
+            {
+                *a = (((*a - x0 * y0) - x1 * y1) - x2 * y2) - x3 * y3;
             }
         }
     }

@@ -1,0 +1,23 @@
+//! gantry8 with its QP kernels forced unrolled, into OUT_DIR, through the
+//! `build.rs` API a firmware crate uses: `robots/` now gets loops for every
+//! bundled robot (faster from 8 QP variables on), so the unrolled form (what
+//! `generator.kernels: auto` gives up to 4 variables, or `unrolled` forces)
+//! keeps its equivalence tests here (`cdpr_tests::gantry8_unrolled`).
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let built = cdpr_codegen::Builder::new()
+        .module_name("gantry8_unrolled")
+        .kernels(cdpr_codegen::KernelForm::Unrolled)
+        .shared_types(cdpr_codegen::SharedTypes::CdprTypes)
+        .compile(root.join("robots/gantry8.yaml"));
+    match built {
+        Ok(_) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("{e}");
+            ExitCode::FAILURE
+        }
+    }
+}
