@@ -11,14 +11,16 @@
 //!   embedded unchanged (the extra terms are exact zeros) and one unrolled
 //!   factorisation serves every working set.
 //! * **Loops** (larger QPs): the free variables are gathered, in the order
-//!   `order`, and factored once per QP by a right-looking Cholesky (the
-//!   trailing update is an axpy, so it vectorises; every entry takes its
-//!   terms in the order of the unrolled row-by-row factorisation). The
+//!   `order`, and factored once per QP by a right-looking Cholesky, four
+//!   columns per pass: the pass's panel row by row (a row's four entries are
+//!   contiguous, where a column of the row-major L is strided), then the
+//!   trailing update, an axpy that vectorises; every entry takes its terms
+//!   in the order of the unrolled row-by-row factorisation. The
 //!   factor then follows the working set by O(p²) updates instead of an
 //!   O(p³) refactorisation:
 //!
 //!   - a variable **joins** the free set as the last row: its row of L
-//!     solves L_F l = H_{F,i} (forward substitution), its pivot is
+//!     solves L_F l = H_{F,i} (the solves' forward substitution), its pivot is
 //!     H_ii − ‖l‖², which must exceed the floor; if it does not, or if a
 //!     pivot already in the factor falls below a floor raised by the new
 //!     variable's H_ii, the free block is refactored in index order, which
