@@ -2070,7 +2070,7 @@ mod generated_controller {
         /// The trailing block's update by the pass's four columns, rows
         /// start..count: L_ik −= Σ_t C_t[i] C_t[k], the terms in column order.
         /// (Two rows per pass, each load of the columns serving both, was tried:
-        /// −3 % instructions on hrpcable, +5 % on spatial7 or a kept panic path,
+        /// −2.5 % instructions on hrpcable, +5.5 % on spatial7 or a kept panic path,
         /// by how the compiler took it; BENCHMARKS.md.)
         #[inline(always)]
         fn trailing_update(
@@ -2171,6 +2171,10 @@ mod generated_controller {
             for i in j..count {
                 for t in 0..(i - j + 1).min(width).min(4) {
                     let c = j + t;
+                    // c ≤ i < QP_SIZE restated: the compiler does not derive it from t's range, and would keep a bounds check.
+                    if c > i || i >= QP_SIZE {
+                        break;
+                    }
                     let mut a = self.l[i][c];
                     for col in cols.iter().take(t) {
                         a -= col[i] * col[c];

@@ -134,10 +134,32 @@ fn optimised_controllers_cannot_panic_or_allocate() {
     // the shared-types form, which differs in its size-free types only).
     let paths = descriptions(&root).unwrap_or_else(|e| panic!("{e}"));
     let mut table = String::from("robot        lines  release compile  step (own)  whole module\n");
-    for path in &paths {
-        let contents = cdpr_codegen::generate_file(path).unwrap_or_else(|e| panic!("{e}"));
-        let name = path.file_stem().unwrap().to_string_lossy().into_owned();
-        let r = build_release(&name, &contents, &scratch);
+    let mut modules: Vec<(String, String)> = paths
+        .iter()
+        .map(|path| {
+            let contents = cdpr_codegen::generate_file(path).unwrap_or_else(|e| panic!("{e}"));
+            (
+                path.file_stem().unwrap().to_string_lossy().into_owned(),
+                contents,
+            )
+        })
+        .collect();
+    // The unrolled kernels, which no bundled robot takes (what `generator.kernels: auto` gives up to 4 QP variables).
+    let unrolled = cdpr_codegen::Builder::new()
+        .out_dir(scratch.join("unrolled-source"))
+        .module_name("gantry8_unrolled")
+        .kernels(cdpr_codegen::KernelForm::Unrolled)
+        .skip_rerun_if_changed()
+        .compile(root.join("robots/gantry8.yaml"))
+        .unwrap_or_else(|e| panic!("{e:?}"));
+    let contents = std::fs::read_to_string(unrolled).unwrap();
+    assert!(
+        contents.contains("fn factor_free_block("),
+        "gantry8_unrolled is not the unrolled form"
+    );
+    modules.push(("gantry8_unrolled".into(), contents));
+    for (name, contents) in &modules {
+        let r = build_release(name, contents, &scratch);
         table.push_str(&format!(
             "{name:<12} {:>5}  {:>13.1} s  {:>8.1} KiB  {:>11.1} KiB\n",
             r.lines,

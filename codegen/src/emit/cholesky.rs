@@ -14,7 +14,7 @@
 //!   `order`, and factored once per QP by a right-looking Cholesky, four
 //!   columns per pass: the pass's panel row by row (a row's four entries are
 //!   contiguous, where a column of the row-major L is strided), then the
-//!   trailing update, an axpy that vectorises; every entry takes its terms
+//!   trailing update (rank 4, row by row: contiguous, so it vectorises); every entry takes its terms
 //!   in the order of the unrolled row-by-row factorisation. The
 //!   factor then follows the working set by O(p²) updates instead of an
 //!   O(p³) refactorisation:
