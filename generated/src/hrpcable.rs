@@ -208,6 +208,19 @@ mod generated_controller {
         let (s1, c1) = (libm::sin(pose[3]), libm::cos(pose[3]));
         let (s2, c2) = (libm::sin(pose[4]), libm::cos(pose[4]));
         let (s3, c3) = (libm::sin(pose[5]), libm::cos(pose[5]));
+        rotation_of(s1, c1, s2, c2, s3, c3)
+    }
+
+    /// R(ψ) from sᵢ = sin ψᵢ and cᵢ = cos ψᵢ.
+    #[inline(always)]
+    fn rotation_of(
+        s1: f64,
+        c1: f64,
+        s2: f64,
+        c2: f64,
+        s3: f64,
+        c3: f64,
+    ) -> [[f64; 3]; 3] {
         [
             [c3 * c2, c3 * s2 * s1 - s3 * c1, c3 * s2 * c1 + s3 * s1],
             [s3 * c2, s3 * s2 * s1 + c3 * c1, s3 * s2 * c1 - c3 * s1],
@@ -348,26 +361,64 @@ mod generated_controller {
         ]
     }
 
-    /// The geometry at one pose.
-    #[derive(Clone, Copy)]
+    /// What the step needs at one pose, from one evaluation of the angles'
+    /// sines and cosines: W(x), R(ψ) (for M) and S(ψ) (for ∂l/∂x).
+    #[derive(Clone, Copy, Debug)]
     struct Geometry {
         wrench: [[f64; CABLES]; DOF],
+        rotation: [[f64; 3]; 3],
+        angle_rates: [[f64; 3]; 3],
     }
 
-    /// Inverse kinematics and the wrench matrix W(x) (section II): column i is
-    /// [u_i; (R b_i) × u_i], u_i = L_i / l_i. None when a cable has no length.
-    fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
-        let r = rotation(pose);
+    /// Inverse kinematics at one pose: the lengths l_i = ‖L_i‖, and the wrench
+    /// matrix W(x) (section II), column i [u_i; (R b_i) × u_i], u_i = L_i / l_i,
+    /// with R and S; no geometry when a cable has no length. Forward kinematics
+    /// takes both from one call, and hands the step the geometry of its pose.
+    fn pose_geometry(pose: &[f64; DOF]) -> ([f64; CABLES], Option<Geometry>) {
+        let (s1, c1) = (libm::sin(pose[3]), libm::cos(pose[3]));
+        let (s2, c2) = (libm::sin(pose[4]), libm::cos(pose[4]));
+        let (s3, c3) = (libm::sin(pose[5]), libm::cos(pose[5]));
+        let r = rotation_of(s1, c1, s2, c2, s3, c3);
         let (cable, arm) = cable_vectors(pose, &r);
-        let mut wrench = [[0.0; CABLES]; DOF];
-        let length_0 = libm::sqrt(
-            cable[0][0] * cable[0][0] + cable[0][1] * cable[0][1]
-                + cable[0][2] * cable[0][2],
-        );
-        if !(length_0 > MIN_CABLE_LENGTH) {
-            return None;
+        let lengths = [
+            libm::sqrt(
+                cable[0][0] * cable[0][0] + cable[0][1] * cable[0][1]
+                    + cable[0][2] * cable[0][2],
+            ),
+            libm::sqrt(
+                cable[1][0] * cable[1][0] + cable[1][1] * cable[1][1]
+                    + cable[1][2] * cable[1][2],
+            ),
+            libm::sqrt(
+                cable[2][0] * cable[2][0] + cable[2][1] * cable[2][1]
+                    + cable[2][2] * cable[2][2],
+            ),
+            libm::sqrt(
+                cable[3][0] * cable[3][0] + cable[3][1] * cable[3][1]
+                    + cable[3][2] * cable[3][2],
+            ),
+            libm::sqrt(
+                cable[4][0] * cable[4][0] + cable[4][1] * cable[4][1]
+                    + cable[4][2] * cable[4][2],
+            ),
+            libm::sqrt(
+                cable[5][0] * cable[5][0] + cable[5][1] * cable[5][1]
+                    + cable[5][2] * cable[5][2],
+            ),
+            libm::sqrt(
+                cable[6][0] * cable[6][0] + cable[6][1] * cable[6][1]
+                    + cable[6][2] * cable[6][2],
+            ),
+            libm::sqrt(
+                cable[7][0] * cable[7][0] + cable[7][1] * cable[7][1]
+                    + cable[7][2] * cable[7][2],
+            ),
+        ];
+        if !lengths.iter().all(|l| *l > MIN_CABLE_LENGTH) {
+            return (lengths, None);
         }
-        let inv = 1.0 / length_0;
+        let mut wrench = [[0.0; CABLES]; DOF];
+        let inv = 1.0 / lengths[0];
         let unit = [cable[0][0] * inv, cable[0][1] * inv, cable[0][2] * inv];
         wrench[0][0] = unit[0];
         wrench[1][0] = unit[1];
@@ -375,14 +426,7 @@ mod generated_controller {
         wrench[3][0] = arm[0][1] * unit[2] - arm[0][2] * unit[1];
         wrench[4][0] = arm[0][2] * unit[0] - arm[0][0] * unit[2];
         wrench[5][0] = arm[0][0] * unit[1] - arm[0][1] * unit[0];
-        let length_1 = libm::sqrt(
-            cable[1][0] * cable[1][0] + cable[1][1] * cable[1][1]
-                + cable[1][2] * cable[1][2],
-        );
-        if !(length_1 > MIN_CABLE_LENGTH) {
-            return None;
-        }
-        let inv = 1.0 / length_1;
+        let inv = 1.0 / lengths[1];
         let unit = [cable[1][0] * inv, cable[1][1] * inv, cable[1][2] * inv];
         wrench[0][1] = unit[0];
         wrench[1][1] = unit[1];
@@ -390,14 +434,7 @@ mod generated_controller {
         wrench[3][1] = arm[1][1] * unit[2] - arm[1][2] * unit[1];
         wrench[4][1] = arm[1][2] * unit[0] - arm[1][0] * unit[2];
         wrench[5][1] = arm[1][0] * unit[1] - arm[1][1] * unit[0];
-        let length_2 = libm::sqrt(
-            cable[2][0] * cable[2][0] + cable[2][1] * cable[2][1]
-                + cable[2][2] * cable[2][2],
-        );
-        if !(length_2 > MIN_CABLE_LENGTH) {
-            return None;
-        }
-        let inv = 1.0 / length_2;
+        let inv = 1.0 / lengths[2];
         let unit = [cable[2][0] * inv, cable[2][1] * inv, cable[2][2] * inv];
         wrench[0][2] = unit[0];
         wrench[1][2] = unit[1];
@@ -405,14 +442,7 @@ mod generated_controller {
         wrench[3][2] = arm[2][1] * unit[2] - arm[2][2] * unit[1];
         wrench[4][2] = arm[2][2] * unit[0] - arm[2][0] * unit[2];
         wrench[5][2] = arm[2][0] * unit[1] - arm[2][1] * unit[0];
-        let length_3 = libm::sqrt(
-            cable[3][0] * cable[3][0] + cable[3][1] * cable[3][1]
-                + cable[3][2] * cable[3][2],
-        );
-        if !(length_3 > MIN_CABLE_LENGTH) {
-            return None;
-        }
-        let inv = 1.0 / length_3;
+        let inv = 1.0 / lengths[3];
         let unit = [cable[3][0] * inv, cable[3][1] * inv, cable[3][2] * inv];
         wrench[0][3] = unit[0];
         wrench[1][3] = unit[1];
@@ -420,14 +450,7 @@ mod generated_controller {
         wrench[3][3] = arm[3][1] * unit[2] - arm[3][2] * unit[1];
         wrench[4][3] = arm[3][2] * unit[0] - arm[3][0] * unit[2];
         wrench[5][3] = arm[3][0] * unit[1] - arm[3][1] * unit[0];
-        let length_4 = libm::sqrt(
-            cable[4][0] * cable[4][0] + cable[4][1] * cable[4][1]
-                + cable[4][2] * cable[4][2],
-        );
-        if !(length_4 > MIN_CABLE_LENGTH) {
-            return None;
-        }
-        let inv = 1.0 / length_4;
+        let inv = 1.0 / lengths[4];
         let unit = [cable[4][0] * inv, cable[4][1] * inv, cable[4][2] * inv];
         wrench[0][4] = unit[0];
         wrench[1][4] = unit[1];
@@ -435,14 +458,7 @@ mod generated_controller {
         wrench[3][4] = arm[4][1] * unit[2] - arm[4][2] * unit[1];
         wrench[4][4] = arm[4][2] * unit[0] - arm[4][0] * unit[2];
         wrench[5][4] = arm[4][0] * unit[1] - arm[4][1] * unit[0];
-        let length_5 = libm::sqrt(
-            cable[5][0] * cable[5][0] + cable[5][1] * cable[5][1]
-                + cable[5][2] * cable[5][2],
-        );
-        if !(length_5 > MIN_CABLE_LENGTH) {
-            return None;
-        }
-        let inv = 1.0 / length_5;
+        let inv = 1.0 / lengths[5];
         let unit = [cable[5][0] * inv, cable[5][1] * inv, cable[5][2] * inv];
         wrench[0][5] = unit[0];
         wrench[1][5] = unit[1];
@@ -450,14 +466,7 @@ mod generated_controller {
         wrench[3][5] = arm[5][1] * unit[2] - arm[5][2] * unit[1];
         wrench[4][5] = arm[5][2] * unit[0] - arm[5][0] * unit[2];
         wrench[5][5] = arm[5][0] * unit[1] - arm[5][1] * unit[0];
-        let length_6 = libm::sqrt(
-            cable[6][0] * cable[6][0] + cable[6][1] * cable[6][1]
-                + cable[6][2] * cable[6][2],
-        );
-        if !(length_6 > MIN_CABLE_LENGTH) {
-            return None;
-        }
-        let inv = 1.0 / length_6;
+        let inv = 1.0 / lengths[6];
         let unit = [cable[6][0] * inv, cable[6][1] * inv, cable[6][2] * inv];
         wrench[0][6] = unit[0];
         wrench[1][6] = unit[1];
@@ -465,14 +474,7 @@ mod generated_controller {
         wrench[3][6] = arm[6][1] * unit[2] - arm[6][2] * unit[1];
         wrench[4][6] = arm[6][2] * unit[0] - arm[6][0] * unit[2];
         wrench[5][6] = arm[6][0] * unit[1] - arm[6][1] * unit[0];
-        let length_7 = libm::sqrt(
-            cable[7][0] * cable[7][0] + cable[7][1] * cable[7][1]
-                + cable[7][2] * cable[7][2],
-        );
-        if !(length_7 > MIN_CABLE_LENGTH) {
-            return None;
-        }
-        let inv = 1.0 / length_7;
+        let inv = 1.0 / lengths[7];
         let unit = [cable[7][0] * inv, cable[7][1] * inv, cable[7][2] * inv];
         wrench[0][7] = unit[0];
         wrench[1][7] = unit[1];
@@ -480,7 +482,21 @@ mod generated_controller {
         wrench[3][7] = arm[7][1] * unit[2] - arm[7][2] * unit[1];
         wrench[4][7] = arm[7][2] * unit[0] - arm[7][0] * unit[2];
         wrench[5][7] = arm[7][0] * unit[1] - arm[7][1] * unit[0];
-        Some(Geometry { wrench })
+        let angle_rates = angle_rate_map_of(s2, c2, s3, c3);
+        (
+            lengths,
+            Some(Geometry {
+                wrench,
+                rotation: r,
+                angle_rates,
+            }),
+        )
+    }
+
+    /// The geometry at one pose, None when a cable has no length.
+    #[inline(always)]
+    fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
+        pose_geometry(pose).1
     }
 
     /// S(ψ) (footnote 1): ω = S(ψ) dψ/dt.
@@ -488,6 +504,12 @@ mod generated_controller {
     fn angle_rate_map(pose: &[f64; DOF]) -> [[f64; 3]; 3] {
         let (s2, c2) = (libm::sin(pose[4]), libm::cos(pose[4]));
         let (s3, c3) = (libm::sin(pose[5]), libm::cos(pose[5]));
+        angle_rate_map_of(s2, c2, s3, c3)
+    }
+
+    /// S(ψ) from the sines and cosines of pitch and yaw.
+    #[inline(always)]
+    fn angle_rate_map_of(s2: f64, c2: f64, s3: f64, c3: f64) -> [[f64; 3]; 3] {
         [[c3 * c2, -s3, 0.0], [s3 * c2, c3, 0.0], [-s2, 0.0, 1.0]]
     }
 
@@ -504,11 +526,8 @@ mod generated_controller {
     }
 
     /// ∂l/∂x = −Wᵀ S_x with S_x = diag(I₃, S(ψ)) (m × n), using S's zeros.
-    fn length_jacobian(
-        pose: &[f64; DOF],
-        w: &[[f64; CABLES]; DOF],
-    ) -> [[f64; DOF]; CABLES] {
-        let s = angle_rate_map(pose);
+    fn length_jacobian(geometry: &Geometry) -> [[f64; DOF]; CABLES] {
+        let (w, s) = (&geometry.wrench, &geometry.angle_rates);
         [
             [
                 -w[0][0],
@@ -578,13 +597,14 @@ mod generated_controller {
     }
 
     /// The twist derivative (eq. 1) split as a = M⁻¹W τ + M⁻¹(g − Cẋ): returns
-    /// (M⁻¹W, M⁻¹(g − Cẋ)). None when M cannot be factorised.
+    /// (M⁻¹W, M⁻¹(g − Cẋ)) at the pose whose W and R `geometry` holds. None when
+    /// M cannot be factorised.
     fn accelerations(
-        pose: &[f64; DOF],
+        geometry: &Geometry,
         twist: &[f64; DOF],
-        w: &[[f64; CABLES]; DOF],
     ) -> Option<([[f64; CABLES]; DOF], [f64; DOF])> {
-        let r = rotation(pose);
+        let w = &geometry.wrench;
+        let r = geometry.rotation;
 
         // I_c = R I Rᵀ and I_c⁻¹ = R I⁻¹ Rᵀ (I, I⁻¹ literals).
         let inertia: [[f64; 3]; 3] = [
@@ -3344,7 +3364,28 @@ mod generated_controller {
     /// Every entry finite.
     #[inline(always)]
     fn all_finite<const K: usize>(x: &[f64; K]) -> bool {
-        x.iter().all(|v| v.is_finite())
+        finite_entries(x)
+    }
+
+    /// Every entry finite, without a branch per entry: v − v is 0 for a finite
+    /// v and NaN for ±∞ or NaN, and a NaN stays in a sum, so the sums are 0
+    /// exactly when every entry is finite (never overflowing, as a sum of the
+    /// entries themselves could). Four sums, so that it vectorises: checking the
+    /// inputs of a step entry by entry (the reference's h_p samples among them)
+    /// cost 930 instructions per step on hrpcable.
+    #[inline(always)]
+    fn finite_entries(x: &[f64]) -> bool {
+        let mut sums = [0.0f64; 4];
+        let mut chunks = x.chunks_exact(4);
+        for chunk in &mut chunks {
+            for (s, &v) in sums.iter_mut().zip(chunk.iter()) {
+                *s += v - v;
+            }
+        }
+        for &v in chunks.remainder() {
+            sums[0] += v - v;
+        }
+        (sums[0] + sums[1]) + (sums[2] + sums[3]) == 0.0
     }
 
     /// 1 + τ/EA: a cable under tension τ is this many times its paid-out length.
@@ -3374,24 +3415,71 @@ mod generated_controller {
         Inconsistent,
     }
 
-    /// Gauss-Newton on l(x) = `lengths` from `initial`: Δ = argmin ‖∂l/∂x Δ + r‖,
-    /// a step longer than 1e-6 halved (at most 8 times) while ‖r‖ grows
-    /// (shorter ones are below the rounding of ‖r‖ and taken whole); converged
-    /// when max |Δ| ≤ FK_TOLERANCE, inconsistent when max |r| > FK_RESIDUAL_LIMIT.
+    /// A pose with its cable lengths and geometry (`pose_geometry`; no geometry
+    /// when a cable there has no length), as forward kinematics evaluated it.
+    #[derive(Clone, Copy, Debug)]
+    struct PoseEvaluation {
+        pose: [f64; DOF],
+        lengths: [f64; CABLES],
+        geometry: Option<Geometry>,
+    }
+
+    /// What a pose determines, so not part of a controller's state: two
+    /// controllers at the same last pose are equal whether or not either holds
+    /// its evaluation.
+    impl PartialEq for PoseEvaluation {
+        fn eq(&self, _: &Self) -> bool {
+            true
+        }
+    }
+
+    impl PoseEvaluation {
+        /// `pose` evaluated.
+        #[inline(always)]
+        fn at(pose: &[f64; DOF]) -> Self {
+            let (lengths, geometry) = pose_geometry(pose);
+            PoseEvaluation {
+                pose: *pose,
+                lengths,
+                geometry,
+            }
+        }
+
+        /// Whether this is the evaluation of `pose`, bit for bit (sin(−0.0) is
+        /// −0.0, not sin(0.0)).
+        #[inline(always)]
+        fn is_at(&self, pose: &[f64; DOF]) -> bool {
+            self.pose.iter().zip(pose.iter()).all(|(a, b)| a.to_bits() == b.to_bits())
+        }
+    }
+
+    /// Gauss-Newton on l(x) = `lengths` from `start`'s pose: Δ = argmin
+    /// ‖∂l/∂x Δ + r‖, a step longer than 1e-6 halved (at most 8 times) while ‖r‖
+    /// grows (shorter ones are below the rounding of ‖r‖ and taken whole);
+    /// converged when max |Δ| ≤ FK_TOLERANCE, inconsistent when max |r| >
+    /// FK_RESIDUAL_LIMIT.
+    ///
+    /// Each pose is evaluated once, by `pose_geometry` (its lengths for the
+    /// residual, its W, R and S for the next iteration's Jacobian), and the
+    /// converged pose's evaluation is returned, so that the step does not
+    /// evaluate it again and the next step starts from it (the controller keeps
+    /// it with its last pose): the trigonometry and the cable vectors of a pose
+    /// are computed once.
     fn forward_kinematics(
         lengths: &[f64; CABLES],
-        initial: &[f64; DOF],
-    ) -> Result<([f64; DOF], u32), FkError> {
-        if !all_finite(lengths) || !all_finite(initial) {
+        start: &PoseEvaluation,
+    ) -> Result<(PoseEvaluation, u32), FkError> {
+        if !all_finite(lengths) || !all_finite(&start.pose) {
             return Err(FkError::NonFinite);
         }
-        let mut pose = *initial;
-        let mut residual = difference(&cable_lengths(&pose), lengths);
+        let mut pose = start.pose;
+        let mut pose_lengths = start.lengths;
+        let mut geometry = start.geometry;
+        let mut residual = difference(&pose_lengths, lengths);
         let mut iteration = 0u32;
         while iteration < FK_MAX_ITERATIONS {
             iteration += 1;
-            let geometry = cable_geometry(&pose).ok_or(FkError::Singular)?;
-            let jacobian = length_jacobian(&pose, &geometry.wrench);
+            let jacobian = length_jacobian(geometry.as_ref().ok_or(FkError::Singular)?);
             let mut rhs = residual;
             for r in rhs.iter_mut() {
                 *r = -*r;
@@ -3400,7 +3488,10 @@ mod generated_controller {
             let full_step = max_abs(&step);
             let mut alpha = 1.0;
             let mut candidate = add_scaled(&pose, 1.0, &step);
-            let mut candidate_residual = difference(&cable_lengths(&candidate), lengths);
+            let (mut candidate_lengths, mut candidate_geometry) = pose_geometry(
+                &candidate,
+            );
+            let mut candidate_residual = difference(&candidate_lengths, lengths);
             let current = squared_norm(&residual);
             for _ in 0..8 {
                 if full_step <= LINE_SEARCH_THRESHOLD
@@ -3410,10 +3501,13 @@ mod generated_controller {
                 }
                 alpha *= 0.5;
                 candidate = add_scaled(&pose, alpha, &step);
-                candidate_residual = difference(&cable_lengths(&candidate), lengths);
+                (candidate_lengths, candidate_geometry) = pose_geometry(&candidate);
+                candidate_residual = difference(&candidate_lengths, lengths);
             }
             pose = candidate;
+            pose_lengths = candidate_lengths;
             residual = candidate_residual;
+            geometry = candidate_geometry;
             if !all_finite(&residual) {
                 return Err(FkError::NonFinite);
             }
@@ -3421,7 +3515,14 @@ mod generated_controller {
                 if max_abs(&residual) > FK_RESIDUAL_LIMIT {
                     return Err(FkError::Inconsistent);
                 }
-                return Ok((pose, iteration));
+                return Ok((
+                    PoseEvaluation {
+                        pose,
+                        lengths: pose_lengths,
+                        geometry,
+                    },
+                    iteration,
+                ));
             }
         }
         Err(FkError::NotConverged)
@@ -3503,6 +3604,7 @@ mod generated_controller {
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Controller {
         last_pose: [f64; DOF],
+        last_evaluation: Option<PoseEvaluation>,
         last_setpoints: Option<[f64; CABLES]>,
         active_set: [Bound; QP_SIZE],
         qp_scratch: QpScratch,
@@ -3526,6 +3628,7 @@ mod generated_controller {
         pub const fn new() -> Self {
             Controller {
                 last_pose: HOME,
+                last_evaluation: None,
                 last_setpoints: None,
                 active_set: [Bound::Free; QP_SIZE],
                 qp_scratch: QpScratch::new(),
@@ -3628,7 +3731,7 @@ mod generated_controller {
             let finite = all_finite(&measurements.motor_positions)
                 && all_finite(&measurements.motor_velocities)
                 && all_finite(&measurements.tensions)
-                && reference.iter().all(all_finite);
+                && finite_entries(reference.as_flattened());
             if !finite {
                 return Err((StepStatus::NonFiniteInput, 0));
             }
@@ -3642,8 +3745,19 @@ mod generated_controller {
             for (l, &t) in lengths.iter_mut().zip(measurements.tensions.iter()) {
                 *l *= stretch(t);
             }
-            let (pose, fk_iterations) = forward_kinematics(&lengths, &self.last_pose)
+            // From the last pose, evaluated by the last step unless it was set since.
+            let evaluated;
+            let start = match &self.last_evaluation {
+                Some(known) if known.is_at(&self.last_pose) => known,
+                _ => {
+                    evaluated = PoseEvaluation::at(&self.last_pose);
+                    &evaluated
+                }
+            };
+            let (found, fk_iterations) = forward_kinematics(&lengths, start)
                 .map_err(|_| (StepStatus::ForwardKinematicsFailed, 0))?;
+            self.last_evaluation = Some(found);
+            let (pose, geometry) = (found.pose, found.geometry);
             // Twist from the length rates, l̇ = (r/G) q̇ = −Wᵀ ẋ (least squares).
             let mut length_rates = measurements.motor_velocities;
             for (v, &t) in length_rates.iter_mut().zip(measurements.tensions.iter()) {
@@ -3671,7 +3785,8 @@ mod generated_controller {
             {
                 *v += (t - e) / CABLE_DAMPING;
             }
-            let geometry = cable_geometry(&pose)
+            // W, R and S at the pose, as forward kinematics evaluated them.
+            let geometry = geometry
                 .ok_or((StepStatus::ForwardKinematicsFailed, fk_iterations))?;
             let w = geometry.wrench;
             let mut minus_wt = [[0.0; DOF]; CABLES];
@@ -3685,7 +3800,7 @@ mod generated_controller {
             let twist = least_squares(minus_wt, length_rates)
                 .ok_or((StepStatus::ForwardKinematicsFailed, fk_iterations))?;
             // Dynamics (eqs. 1-2): ẍ = M⁻¹W τ + M⁻¹(g − C ẋ).
-            let (per_tension, free_accel) = accelerations(&pose, &twist, &w)
+            let (per_tension, free_accel) = accelerations(&geometry, &twist)
                 .ok_or((StepStatus::ModelSingular, fk_iterations))?;
             // Disturbance d: the residual of the twist's change against M⁻¹(W τ + g − C ẋ), filtered, within what the cables could produce.
             let mut accel = free_accel;
@@ -4397,7 +4512,7 @@ mod generated_controller {
         let Some(geometry) = cable_geometry(pose) else {
             return false;
         };
-        let Some((a, f)) = accelerations(pose, &[0.0; DOF], &geometry.wrench) else {
+        let Some((a, f)) = accelerations(&geometry, &[0.0; DOF]) else {
             return false;
         };
         let mut h = [[0.0; QP_SIZE]; QP_SIZE];

@@ -248,6 +248,7 @@ fn state(
         #[derive(Clone, Copy, Debug, PartialEq)]
         pub struct Controller {
             last_pose: [f64; DOF],
+            last_evaluation: Option<PoseEvaluation>,
             last_setpoints: Option<[f64; CABLES]>,
             active_set: [Bound; QP_SIZE],
             qp_scratch: QpScratch,
@@ -283,6 +284,7 @@ fn accessors(
         pub const fn new() -> Self {
             Controller {
                 last_pose: HOME,
+                last_evaluation: None,
                 last_setpoints: None,
                 active_set: [Bound::Free; QP_SIZE],
                 qp_scratch: QpScratch::new(),
@@ -463,7 +465,7 @@ fn estimation(stretch: &Feature, disturbance: &(Feature, TokenStream)) -> TokenS
         let finite = all_finite(&measurements.motor_positions)
             && all_finite(&measurements.motor_velocities)
             && all_finite(&measurements.tensions)
-            && reference.iter().all(all_finite);
+            && finite_entries(reference.as_flattened());
         if !finite {
             return Err((StepStatus::NonFiniteInput, 0));
         }
@@ -473,15 +475,27 @@ fn estimation(stretch: &Feature, disturbance: &(Feature, TokenStream)) -> TokenS
         for (l, &t) in lengths.iter_mut().zip(measurements.tensions.iter()) {
             *l *= stretch(t);
         }
-        let (pose, fk_iterations) = forward_kinematics(&lengths, &self.last_pose)
+        __cdpr_comment!("From the last pose, evaluated by the last step unless it was set since.");
+        let evaluated;
+        let start = match &self.last_evaluation {
+            Some(known) if known.is_at(&self.last_pose) => known,
+            _ => {
+                evaluated = PoseEvaluation::at(&self.last_pose);
+                &evaluated
+            }
+        };
+        let (found, fk_iterations) = forward_kinematics(&lengths, start)
             .map_err(|_| (StepStatus::ForwardKinematicsFailed, 0))?;
+        self.last_evaluation = Some(found);
+        let (pose, geometry) = (found.pose, found.geometry);
         __cdpr_comment!("Twist from the length rates, l̇ = (r/G) q̇ = −Wᵀ ẋ (least squares).");
         let mut length_rates = measurements.motor_velocities;
         for (v, &t) in length_rates.iter_mut().zip(measurements.tensions.iter()) {
             *v = *v * LENGTH_PER_MOTOR_RADIAN * stretch(t);
         }
         #stretch_block
-        let geometry = cable_geometry(&pose).ok_or((StepStatus::ForwardKinematicsFailed, fk_iterations))?;
+        __cdpr_comment!("W, R and S at the pose, as forward kinematics evaluated them.");
+        let geometry = geometry.ok_or((StepStatus::ForwardKinematicsFailed, fk_iterations))?;
         let w = geometry.wrench;
         let mut minus_wt = [[0.0; DOF]; CABLES];
         for (r, row) in w.iter().enumerate() {
@@ -495,7 +509,7 @@ fn estimation(stretch: &Feature, disturbance: &(Feature, TokenStream)) -> TokenS
             .ok_or((StepStatus::ForwardKinematicsFailed, fk_iterations))?;
         __cdpr_comment!("Dynamics (eqs. 1-2): ẍ = M⁻¹W τ + M⁻¹(g − C ẋ).");
         let (per_tension, free_accel) =
-            accelerations(&pose, &twist, &w).ok_or((StepStatus::ModelSingular, fk_iterations))?;
+            accelerations(&geometry, &twist).ok_or((StepStatus::ModelSingular, fk_iterations))?;
         #dist_block
     }
 }

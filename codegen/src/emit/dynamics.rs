@@ -45,12 +45,13 @@ fn rotate_literal(x: &Matrix3<f64>) -> TokenStream {
 fn signature(_ctx: &Ctx, body: TokenStream) -> TokenStream {
     quote! {
         /// The twist derivative (eq. 1) split as a = M⁻¹W τ + M⁻¹(g − Cẋ): returns
-        /// (M⁻¹W, M⁻¹(g − Cẋ)). None when M cannot be factorised.
+        /// (M⁻¹W, M⁻¹(g − Cẋ)) at the pose whose W and R `geometry` holds. None when
+        /// M cannot be factorised.
         fn accelerations(
-            pose: &[f64; DOF],
+            geometry: &Geometry,
             twist: &[f64; DOF],
-            w: &[[f64; CABLES]; DOF],
         ) -> Option<([[f64; CABLES]; DOF], [f64; DOF])> {
+            let w = &geometry.wrench;
             #body
         }
     }
@@ -75,7 +76,7 @@ fn spatial_centred(ctx: &Ctx) -> TokenStream {
         }
     });
     quote! {
-        let r = rotation(pose);
+        let r = geometry.rotation;
         __cdpr_comment!("I_c = R I Rᵀ and I_c⁻¹ = R I⁻¹ Rᵀ (I, I⁻¹ literals).");
         let inertia: [[f64; 3]; 3] = #inertia;
         let inverse: [[f64; 3]; 3] = #inverse;
@@ -209,7 +210,7 @@ fn spatial_offset(ctx: &Ctx) -> TokenStream {
     let (g0, g1, g2) = (f(g[0]), f(g[1]), f(g[2]));
     let solve = solve_columns(ctx);
     quote! {
-        let r = rotation(pose);
+        let r = geometry.rotation;
         let m = #mass;
         let c: [f64; 3] = [#(#c_rows),*];
         let ic: [[f64; 3]; 3] = #inertia;
@@ -272,7 +273,7 @@ fn planar_centred(ctx: &Ctx) -> TokenStream {
         }
     });
     quote! {
-        let _ = (pose, twist);
+        let _ = (&geometry.rotation, twist);
         __cdpr_comment!("M = diag(m_p, m_p, izz), C ẋ = 0 and g = [m_p g⃗; 0] for c = 0.");
         let mut per_tension = [[0.0; CABLES]; 3];
         #(#columns)*
@@ -291,7 +292,7 @@ fn planar_offset(ctx: &Ctx) -> TokenStream {
     let (g0, g1) = (f(r.gravity[0]), f(r.gravity[1]));
     let solve = solve_columns(ctx);
     quote! {
-        let (si, co) = (libm::sin(pose[2]), libm::cos(pose[2]));
+        let [si, co] = geometry.rotation;
         let m = #mass;
         let c = [#c0, #c1];
         let mass = [

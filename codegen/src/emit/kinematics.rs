@@ -41,6 +41,12 @@ fn spatial_rotation() -> TokenStream {
             let (s1, c1) = (libm::sin(pose[3]), libm::cos(pose[3]));
             let (s2, c2) = (libm::sin(pose[4]), libm::cos(pose[4]));
             let (s3, c3) = (libm::sin(pose[5]), libm::cos(pose[5]));
+            rotation_of(s1, c1, s2, c2, s3, c3)
+        }
+
+        /// R(ψ) from sᵢ = sin ψᵢ and cᵢ = cos ψᵢ.
+        #[inline(always)]
+        fn rotation_of(s1: f64, c1: f64, s2: f64, c2: f64, s3: f64, c3: f64) -> [[f64; 3]; 3] {
             [
                 [c3 * c2, c3 * s2 * s1 - s3 * c1, c3 * s2 * c1 + s3 * s1],
                 [s3 * c2, s3 * s2 * s1 + c3 * c1, s3 * s2 * c1 - c3 * s1],
@@ -114,17 +120,17 @@ fn spatial_cable_lengths(m: usize) -> TokenStream {
     }
 }
 
-/// W(x), one column per cable (a failed length returns None).
+/// l(x) and W(x), one column per cable (a failed length gives no W), with
+/// R(ψ) and S(ψ) from one evaluation of the angles' sines and cosines.
 fn spatial_geometry(m: usize) -> TokenStream {
+    let lengths = (0..m).map(|i| {
+        let i = u(i);
+        quote!(libm::sqrt(cable[#i][0] * cable[#i][0] + cable[#i][1] * cable[#i][1] + cable[#i][2] * cable[#i][2]))
+    });
     let columns = (0..m).map(|i| {
         let il = u(i);
-        let l = format_ident!("length_{}", i);
         quote! {
-            let #l = libm::sqrt(cable[#il][0] * cable[#il][0] + cable[#il][1] * cable[#il][1] + cable[#il][2] * cable[#il][2]);
-            if !(#l > MIN_CABLE_LENGTH) {
-                return None;
-            }
-            let inv = 1.0 / #l;
+            let inv = 1.0 / lengths[#il];
             let unit = [cable[#il][0] * inv, cable[#il][1] * inv, cable[#il][2] * inv];
             wrench[0][#il] = unit[0];
             wrench[1][#il] = unit[1];
@@ -135,20 +141,39 @@ fn spatial_geometry(m: usize) -> TokenStream {
         }
     });
     quote! {
-        /// The geometry at one pose.
-        #[derive(Clone, Copy)]
+        /// What the step needs at one pose, from one evaluation of the angles'
+        /// sines and cosines: W(x), R(ψ) (for M) and S(ψ) (for ∂l/∂x).
+        #[derive(Clone, Copy, Debug)]
         struct Geometry {
             wrench: [[f64; CABLES]; DOF],
+            rotation: [[f64; 3]; 3],
+            angle_rates: [[f64; 3]; 3],
         }
 
-        /// Inverse kinematics and the wrench matrix W(x) (section II): column i is
-        /// [u_i; (R b_i) × u_i], u_i = L_i / l_i. None when a cable has no length.
-        fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
-            let r = rotation(pose);
+        /// Inverse kinematics at one pose: the lengths l_i = ‖L_i‖, and the wrench
+        /// matrix W(x) (section II), column i [u_i; (R b_i) × u_i], u_i = L_i / l_i,
+        /// with R and S; no geometry when a cable has no length. Forward kinematics
+        /// takes both from one call, and hands the step the geometry of its pose.
+        fn pose_geometry(pose: &[f64; DOF]) -> ([f64; CABLES], Option<Geometry>) {
+            let (s1, c1) = (libm::sin(pose[3]), libm::cos(pose[3]));
+            let (s2, c2) = (libm::sin(pose[4]), libm::cos(pose[4]));
+            let (s3, c3) = (libm::sin(pose[5]), libm::cos(pose[5]));
+            let r = rotation_of(s1, c1, s2, c2, s3, c3);
             let (cable, arm) = cable_vectors(pose, &r);
+            let lengths = [#(#lengths),*];
+            if !lengths.iter().all(|l| *l > MIN_CABLE_LENGTH) {
+                return (lengths, None);
+            }
             let mut wrench = [[0.0; CABLES]; DOF];
             #(#columns)*
-            Some(Geometry { wrench })
+            let angle_rates = angle_rate_map_of(s2, c2, s3, c3);
+            (lengths, Some(Geometry { wrench, rotation: r, angle_rates }))
+        }
+
+        /// The geometry at one pose, None when a cable has no length.
+        #[inline(always)]
+        fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
+            pose_geometry(pose).1
         }
 
     }
@@ -162,6 +187,12 @@ fn spatial_angle_rates() -> TokenStream {
         fn angle_rate_map(pose: &[f64; DOF]) -> [[f64; 3]; 3] {
             let (s2, c2) = (libm::sin(pose[4]), libm::cos(pose[4]));
             let (s3, c3) = (libm::sin(pose[5]), libm::cos(pose[5]));
+            angle_rate_map_of(s2, c2, s3, c3)
+        }
+
+        /// S(ψ) from the sines and cosines of pitch and yaw.
+        #[inline(always)]
+        fn angle_rate_map_of(s2: f64, c2: f64, s3: f64, c3: f64) -> [[f64; 3]; 3] {
             [[c3 * c2, -s3, 0.0], [s3 * c2, c3, 0.0], [-s2, 0.0, 1.0]]
         }
 
@@ -201,8 +232,8 @@ fn spatial_length_jacobian(m: usize) -> TokenStream {
     });
     quote! {
         /// ∂l/∂x = −Wᵀ S_x with S_x = diag(I₃, S(ψ)) (m × n), using S's zeros.
-        fn length_jacobian(pose: &[f64; DOF], w: &[[f64; CABLES]; DOF]) -> [[f64; DOF]; CABLES] {
-            let s = angle_rate_map(pose);
+        fn length_jacobian(geometry: &Geometry) -> [[f64; DOF]; CABLES] {
+            let (w, s) = (&geometry.wrench, &geometry.angle_rates);
             [#(#jacobian_rows),*]
         }
     }
@@ -234,19 +265,16 @@ fn planar(ctx: &Ctx) -> TokenStream {
         names_cable.push(cab);
         names_arm.push(arm);
     }
-    let lengths = (0..m).map(|i| {
-        let i = u(i);
-        quote!(libm::sqrt(cable[#i][0] * cable[#i][0] + cable[#i][1] * cable[#i][1]))
-    });
+    let lengths = (0..m)
+        .map(|i| {
+            let i = u(i);
+            quote!(libm::sqrt(cable[#i][0] * cable[#i][0] + cable[#i][1] * cable[#i][1]))
+        })
+        .collect::<Vec<_>>();
     let columns = (0..m).map(|i| {
         let il = u(i);
-        let l = format_ident!("length_{}", i);
         quote! {
-            let #l = libm::sqrt(cable[#il][0] * cable[#il][0] + cable[#il][1] * cable[#il][1]);
-            if !(#l > MIN_CABLE_LENGTH) {
-                return None;
-            }
-            let inv = 1.0 / #l;
+            let inv = 1.0 / lengths[#il];
             let unit = [cable[#il][0] * inv, cable[#il][1] * inv];
             wrench[0][#il] = unit[0];
             wrench[1][#il] = unit[1];
@@ -259,37 +287,54 @@ fn planar(ctx: &Ctx) -> TokenStream {
     });
     quote! {
         /// Cable vectors L_i = A_i − p − R b_i and lever arms R b_i (section II),
-        /// R the rotation by the pose angle, A_i and b_i as literals.
+        /// R the rotation by the pose angle (s, c its sine and cosine), A_i and
+        /// b_i as literals.
         #[inline(always)]
-        fn cable_vectors(pose: &[f64; DOF]) -> ([[f64; 2]; CABLES], [[f64; 2]; CABLES]) {
-            let (s, c) = (libm::sin(pose[2]), libm::cos(pose[2]));
+        fn cable_vectors(pose: &[f64; DOF], s: f64, c: f64) -> ([[f64; 2]; CABLES], [[f64; 2]; CABLES]) {
             #(#vectors)*
             ([#(#names_cable),*], [#(#names_arm),*])
         }
 
         /// Cable lengths l_i = ‖L_i‖, m.
         fn cable_lengths(pose: &[f64; DOF]) -> [f64; CABLES] {
-            let (cable, _) = cable_vectors(pose);
+            let (s, c) = (libm::sin(pose[2]), libm::cos(pose[2]));
+            let (cable, _) = cable_vectors(pose, s, c);
             [#(#lengths),*]
         }
 
-        /// The geometry at one pose.
-        #[derive(Clone, Copy)]
+        /// What the step needs at one pose: W(x) and the sine and cosine of the
+        /// pose angle (for M).
+        #[derive(Clone, Copy, Debug)]
         struct Geometry {
             wrench: [[f64; CABLES]; DOF],
+            rotation: [f64; 2],
         }
 
-        /// Inverse kinematics and the wrench matrix W(x) (section II): column i is
-        /// [u_i; (R b_i) × u_i] restricted to fx, fy, mz. None when a cable has no length.
-        fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
-            let (cable, arm) = cable_vectors(pose);
+        /// Inverse kinematics at one pose: the lengths l_i = ‖L_i‖, and the wrench
+        /// matrix W(x) (section II), column i [u_i; (R b_i) × u_i] restricted to
+        /// fx, fy, mz; no geometry when a cable has no length. Forward kinematics
+        /// takes both from one call, and hands the step the geometry of its pose.
+        fn pose_geometry(pose: &[f64; DOF]) -> ([f64; CABLES], Option<Geometry>) {
+            let (s, c) = (libm::sin(pose[2]), libm::cos(pose[2]));
+            let (cable, arm) = cable_vectors(pose, s, c);
+            let lengths = [#(#lengths),*];
+            if !lengths.iter().all(|l| *l > MIN_CABLE_LENGTH) {
+                return (lengths, None);
+            }
             let mut wrench = [[0.0; CABLES]; DOF];
             #(#columns)*
-            Some(Geometry { wrench })
+            (lengths, Some(Geometry { wrench, rotation: [s, c] }))
+        }
+
+        /// The geometry at one pose, None when a cable has no length.
+        #[inline(always)]
+        fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
+            pose_geometry(pose).1
         }
 
         /// ∂l/∂x = −Wᵀ (S_x is the identity for planar motion), m × n.
-        fn length_jacobian(_pose: &[f64; DOF], w: &[[f64; CABLES]; DOF]) -> [[f64; DOF]; CABLES] {
+        fn length_jacobian(geometry: &Geometry) -> [[f64; DOF]; CABLES] {
+            let w = &geometry.wrench;
             [#(#jacobian_rows),*]
         }
     }

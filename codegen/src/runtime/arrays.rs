@@ -80,7 +80,28 @@ pub(crate) fn larger(acc: f64, v: f64) -> f64 {
 /// Every entry finite.
 #[inline(always)]
 pub(crate) fn all_finite<const K: usize>(x: &[f64; K]) -> bool {
-    x.iter().all(|v| v.is_finite())
+    finite_entries(x)
+}
+
+/// Every entry finite, without a branch per entry: v − v is 0 for a finite
+/// v and NaN for ±∞ or NaN, and a NaN stays in a sum, so the sums are 0
+/// exactly when every entry is finite (never overflowing, as a sum of the
+/// entries themselves could). Four sums, so that it vectorises: checking the
+/// inputs of a step entry by entry (the reference's h_p samples among them)
+/// cost 930 instructions per step on hrpcable.
+#[inline(always)]
+pub(crate) fn finite_entries(x: &[f64]) -> bool {
+    let mut sums = [0.0f64; 4];
+    let mut chunks = x.chunks_exact(4);
+    for chunk in &mut chunks {
+        for (s, &v) in sums.iter_mut().zip(chunk.iter()) {
+            *s += v - v;
+        }
+    }
+    for &v in chunks.remainder() {
+        sums[0] += v - v;
+    }
+    (sums[0] + sums[1]) + (sums[2] + sums[3]) == 0.0
 }
 
 /// 1 + τ/EA: a cable under tension τ is this many times its paid-out length.

@@ -429,7 +429,11 @@ mod tests {
     /// and says why when it cannot.
     #[test]
     fn forward_kinematics_finds_the_pose_or_says_why() {
-        use super::point::{cable_lengths, forward_kinematics, FkError, LINE_SEARCH_THRESHOLD};
+        use super::point::{
+            cable_geometry, cable_lengths, forward_kinematics, FkError, PoseEvaluation,
+            LINE_SEARCH_THRESHOLD,
+        };
+        let from = |pose: [f64; 2]| PoseEvaluation::at(&pose);
         assert_eq!(
             LINE_SEARCH_THRESHOLD,
             cdpr_reference::forward_kinematics::LINE_SEARCH_THRESHOLD
@@ -442,29 +446,41 @@ mod tests {
                 pose[1] + 0.4 * (rng.next() - 0.5),
             ];
             let (found, iterations) =
-                forward_kinematics(&cable_lengths(&pose), &start).expect("converges");
+                forward_kinematics(&cable_lengths(&pose), &from(start)).expect("converges");
+            let PoseEvaluation {
+                pose: found,
+                lengths: found_lengths,
+                geometry,
+            } = found;
+            assert_eq!(found_lengths, cable_lengths(&found));
             assert!(
                 (found[0] - pose[0]).abs() < 1e-9 && (found[1] - pose[1]).abs() < 1e-9,
                 "{found:?} vs {pose:?}"
             );
+            // The geometry handed back is the found pose's, bit for bit.
+            assert_eq!(geometry, cable_geometry(&found));
+            assert!(geometry.is_some());
             assert!((1..30).contains(&iterations));
         }
         let mut lengths = cable_lengths(&[2.0, 1.0]);
         lengths[0] += 0.05;
         assert_eq!(
-            forward_kinematics(&lengths, &[2.0, 1.0]),
-            Err(FkError::Inconsistent)
+            forward_kinematics(&lengths, &from([2.0, 1.0])).err(),
+            Some(FkError::Inconsistent)
         );
         lengths[1] = f64::NAN;
         assert_eq!(
-            forward_kinematics(&lengths, &[2.0, 1.0]),
-            Err(FkError::NonFinite)
+            forward_kinematics(&lengths, &from([2.0, 1.0])).err(),
+            Some(FkError::NonFinite)
         );
         // At an anchor a cable has no direction: the model is singular.
         assert_eq!(
-            forward_kinematics(&cable_lengths(&[1.0, 1.0]), &[0.0, 0.0]),
-            Err(FkError::Singular)
+            forward_kinematics(&cable_lengths(&[1.0, 1.0]), &from([0.0, 0.0])).err(),
+            Some(FkError::Singular)
         );
+        // An evaluation is of its pose bit for bit: −0.0 is not 0.0.
+        assert!(from([0.0, 1.0]).is_at(&[0.0, 1.0]));
+        assert!(!from([0.0, 1.0]).is_at(&[-0.0, 1.0]));
     }
 
     /// Limits that can hold the point are taken, others refused with the reason.

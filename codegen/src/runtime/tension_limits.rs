@@ -18,7 +18,7 @@ pub(crate) fn holds(pose: &[f64; DOF], lower: f64, upper: f64) -> bool {
     let Some(geometry) = cable_geometry(pose) else {
         return false;
     };
-    let Some((a, f)) = accelerations(pose, &[0.0; DOF], &geometry.wrench) else {
+    let Some((a, f)) = accelerations(&geometry, &[0.0; DOF]) else {
         return false;
     };
     let mut h = [[0.0; QP_SIZE]; QP_SIZE];

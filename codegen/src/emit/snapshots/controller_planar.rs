@@ -11,6 +11,7 @@
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Controller {
     last_pose: [f64; DOF],
+    last_evaluation: Option<PoseEvaluation>,
     last_setpoints: Option<[f64; CABLES]>,
     active_set: [Bound; QP_SIZE],
     qp_scratch: QpScratch,
@@ -33,6 +34,7 @@ impl Controller {
     pub const fn new() -> Self {
         Controller {
             last_pose: HOME,
+            last_evaluation: None,
             last_setpoints: None,
             active_set: [Bound::Free; QP_SIZE],
             qp_scratch: QpScratch::new(),
@@ -131,7 +133,8 @@ impl Controller {
         // Faults first: a NaN or infinity anywhere makes the step hold.
         let finite = all_finite(&measurements.motor_positions)
             && all_finite(&measurements.motor_velocities)
-            && all_finite(&measurements.tensions) && reference.iter().all(all_finite);
+            && all_finite(&measurements.tensions)
+            && finite_entries(reference.as_flattened());
         if !finite {
             return Err((StepStatus::NonFiniteInput, 0));
         }
@@ -145,8 +148,19 @@ impl Controller {
         for (l, &t) in lengths.iter_mut().zip(measurements.tensions.iter()) {
             *l *= stretch(t);
         }
-        let (pose, fk_iterations) = forward_kinematics(&lengths, &self.last_pose)
+        // From the last pose, evaluated by the last step unless it was set since.
+        let evaluated;
+        let start = match &self.last_evaluation {
+            Some(known) if known.is_at(&self.last_pose) => known,
+            _ => {
+                evaluated = PoseEvaluation::at(&self.last_pose);
+                &evaluated
+            }
+        };
+        let (found, fk_iterations) = forward_kinematics(&lengths, start)
             .map_err(|_| (StepStatus::ForwardKinematicsFailed, 0))?;
+        self.last_evaluation = Some(found);
+        let (pose, geometry) = (found.pose, found.geometry);
         // Twist from the length rates, l̇ = (r/G) q̇ = −Wᵀ ẋ (least squares).
         let mut length_rates = measurements.motor_velocities;
         for (v, &t) in length_rates.iter_mut().zip(measurements.tensions.iter()) {
@@ -174,7 +188,8 @@ impl Controller {
         {
             *v += (t - e) / CABLE_DAMPING;
         }
-        let geometry = cable_geometry(&pose)
+        // W, R and S at the pose, as forward kinematics evaluated them.
+        let geometry = geometry
             .ok_or((StepStatus::ForwardKinematicsFailed, fk_iterations))?;
         let w = geometry.wrench;
         let mut minus_wt = [[0.0; DOF]; CABLES];
@@ -188,7 +203,7 @@ impl Controller {
         let twist = least_squares(minus_wt, length_rates)
             .ok_or((StepStatus::ForwardKinematicsFailed, fk_iterations))?;
         // Dynamics (eqs. 1-2): ẍ = M⁻¹W τ + M⁻¹(g − C ẋ).
-        let (per_tension, free_accel) = accelerations(&pose, &twist, &w)
+        let (per_tension, free_accel) = accelerations(&geometry, &twist)
             .ok_or((StepStatus::ModelSingular, fk_iterations))?;
         // Disturbance d: the residual of the twist's change against M⁻¹(W τ + g − C ẋ), filtered, within what the cables could produce.
         let mut accel = free_accel;

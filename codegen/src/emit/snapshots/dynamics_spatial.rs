@@ -1,13 +1,14 @@
 // Snapshot of what `dynamics` emits for snapshots/spatial.yaml; `CDPR_BLESS=1 cargo test -p cdpr-codegen --lib snapshots` rewrites it.
 
 /// The twist derivative (eq. 1) split as a = M⁻¹W τ + M⁻¹(g − Cẋ): returns
-/// (M⁻¹W, M⁻¹(g − Cẋ)). None when M cannot be factorised.
+/// (M⁻¹W, M⁻¹(g − Cẋ)) at the pose whose W and R `geometry` holds. None when
+/// M cannot be factorised.
 fn accelerations(
-    pose: &[f64; DOF],
+    geometry: &Geometry,
     twist: &[f64; DOF],
-    w: &[[f64; CABLES]; DOF],
 ) -> Option<([[f64; CABLES]; DOF], [f64; DOF])> {
-    let r = rotation(pose);
+    let w = &geometry.wrench;
+    let r = geometry.rotation;
     let m = 15.0;
     let c: [f64; 3] = [-0.05 * r[0][2], -0.05 * r[1][2], -0.05 * r[2][2]];
     let ic: [[f64; 3]; 3] = [

@@ -1,10 +1,14 @@
 // Snapshot of what `kinematics` emits for snapshots/planar.yaml; `CDPR_BLESS=1 cargo test -p cdpr-codegen --lib snapshots` rewrites it.
 
 /// Cable vectors L_i = A_i − p − R b_i and lever arms R b_i (section II),
-/// R the rotation by the pose angle, A_i and b_i as literals.
+/// R the rotation by the pose angle (s, c its sine and cosine), A_i and
+/// b_i as literals.
 #[inline(always)]
-fn cable_vectors(pose: &[f64; DOF]) -> ([[f64; 2]; CABLES], [[f64; 2]; CABLES]) {
-    let (s, c) = (libm::sin(pose[2]), libm::cos(pose[2]));
+fn cable_vectors(
+    pose: &[f64; DOF],
+    s: f64,
+    c: f64,
+) -> ([[f64; 2]; CABLES], [[f64; 2]; CABLES]) {
     let arm_0 = [-0.15 * c - 0.15 * s, -0.15 * s + 0.15 * c];
     let cable_0 = [-2.0 - pose[0] - arm_0[0], -1.5 - pose[1] - arm_0[1]];
     let arm_1 = [0.15 * c - 0.15 * s, 0.15 * s + 0.15 * c];
@@ -18,7 +22,8 @@ fn cable_vectors(pose: &[f64; DOF]) -> ([[f64; 2]; CABLES], [[f64; 2]; CABLES]) 
 
 /// Cable lengths l_i = ‖L_i‖, m.
 fn cable_lengths(pose: &[f64; DOF]) -> [f64; CABLES] {
-    let (cable, _) = cable_vectors(pose);
+    let (s, c) = (libm::sin(pose[2]), libm::cos(pose[2]));
+    let (cable, _) = cable_vectors(pose, s, c);
     [
         libm::sqrt(cable[0][0] * cable[0][0] + cable[0][1] * cable[0][1]),
         libm::sqrt(cable[1][0] * cable[1][0] + cable[1][1] * cable[1][1]),
@@ -27,61 +32,69 @@ fn cable_lengths(pose: &[f64; DOF]) -> [f64; CABLES] {
     ]
 }
 
-/// The geometry at one pose.
-#[derive(Clone, Copy)]
+/// What the step needs at one pose: W(x) and the sine and cosine of the
+/// pose angle (for M).
+#[derive(Clone, Copy, Debug)]
 struct Geometry {
     wrench: [[f64; CABLES]; DOF],
+    rotation: [f64; 2],
 }
 
-/// Inverse kinematics and the wrench matrix W(x) (section II): column i is
-/// [u_i; (R b_i) × u_i] restricted to fx, fy, mz. None when a cable has no length.
-fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
-    let (cable, arm) = cable_vectors(pose);
-    let mut wrench = [[0.0; CABLES]; DOF];
-    let length_0 = libm::sqrt(cable[0][0] * cable[0][0] + cable[0][1] * cable[0][1]);
-    if !(length_0 > MIN_CABLE_LENGTH) {
-        return None;
+/// Inverse kinematics at one pose: the lengths l_i = ‖L_i‖, and the wrench
+/// matrix W(x) (section II), column i [u_i; (R b_i) × u_i] restricted to
+/// fx, fy, mz; no geometry when a cable has no length. Forward kinematics
+/// takes both from one call, and hands the step the geometry of its pose.
+fn pose_geometry(pose: &[f64; DOF]) -> ([f64; CABLES], Option<Geometry>) {
+    let (s, c) = (libm::sin(pose[2]), libm::cos(pose[2]));
+    let (cable, arm) = cable_vectors(pose, s, c);
+    let lengths = [
+        libm::sqrt(cable[0][0] * cable[0][0] + cable[0][1] * cable[0][1]),
+        libm::sqrt(cable[1][0] * cable[1][0] + cable[1][1] * cable[1][1]),
+        libm::sqrt(cable[2][0] * cable[2][0] + cable[2][1] * cable[2][1]),
+        libm::sqrt(cable[3][0] * cable[3][0] + cable[3][1] * cable[3][1]),
+    ];
+    if !lengths.iter().all(|l| *l > MIN_CABLE_LENGTH) {
+        return (lengths, None);
     }
-    let inv = 1.0 / length_0;
+    let mut wrench = [[0.0; CABLES]; DOF];
+    let inv = 1.0 / lengths[0];
     let unit = [cable[0][0] * inv, cable[0][1] * inv];
     wrench[0][0] = unit[0];
     wrench[1][0] = unit[1];
     wrench[2][0] = arm[0][0] * unit[1] - arm[0][1] * unit[0];
-    let length_1 = libm::sqrt(cable[1][0] * cable[1][0] + cable[1][1] * cable[1][1]);
-    if !(length_1 > MIN_CABLE_LENGTH) {
-        return None;
-    }
-    let inv = 1.0 / length_1;
+    let inv = 1.0 / lengths[1];
     let unit = [cable[1][0] * inv, cable[1][1] * inv];
     wrench[0][1] = unit[0];
     wrench[1][1] = unit[1];
     wrench[2][1] = arm[1][0] * unit[1] - arm[1][1] * unit[0];
-    let length_2 = libm::sqrt(cable[2][0] * cable[2][0] + cable[2][1] * cable[2][1]);
-    if !(length_2 > MIN_CABLE_LENGTH) {
-        return None;
-    }
-    let inv = 1.0 / length_2;
+    let inv = 1.0 / lengths[2];
     let unit = [cable[2][0] * inv, cable[2][1] * inv];
     wrench[0][2] = unit[0];
     wrench[1][2] = unit[1];
     wrench[2][2] = arm[2][0] * unit[1] - arm[2][1] * unit[0];
-    let length_3 = libm::sqrt(cable[3][0] * cable[3][0] + cable[3][1] * cable[3][1]);
-    if !(length_3 > MIN_CABLE_LENGTH) {
-        return None;
-    }
-    let inv = 1.0 / length_3;
+    let inv = 1.0 / lengths[3];
     let unit = [cable[3][0] * inv, cable[3][1] * inv];
     wrench[0][3] = unit[0];
     wrench[1][3] = unit[1];
     wrench[2][3] = arm[3][0] * unit[1] - arm[3][1] * unit[0];
-    Some(Geometry { wrench })
+    (
+        lengths,
+        Some(Geometry {
+            wrench,
+            rotation: [s, c],
+        }),
+    )
+}
+
+/// The geometry at one pose, None when a cable has no length.
+#[inline(always)]
+fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
+    pose_geometry(pose).1
 }
 
 /// ∂l/∂x = −Wᵀ (S_x is the identity for planar motion), m × n.
-fn length_jacobian(
-    _pose: &[f64; DOF],
-    w: &[[f64; CABLES]; DOF],
-) -> [[f64; DOF]; CABLES] {
+fn length_jacobian(geometry: &Geometry) -> [[f64; DOF]; CABLES] {
+    let w = &geometry.wrench;
     [
         [-w[0][0], -w[1][0], -w[2][0]],
         [-w[0][1], -w[1][1], -w[2][1]],

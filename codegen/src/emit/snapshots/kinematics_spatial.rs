@@ -6,6 +6,12 @@ fn rotation(pose: &[f64; DOF]) -> [[f64; 3]; 3] {
     let (s1, c1) = (libm::sin(pose[3]), libm::cos(pose[3]));
     let (s2, c2) = (libm::sin(pose[4]), libm::cos(pose[4]));
     let (s3, c3) = (libm::sin(pose[5]), libm::cos(pose[5]));
+    rotation_of(s1, c1, s2, c2, s3, c3)
+}
+
+/// R(ψ) from sᵢ = sin ψᵢ and cᵢ = cos ψᵢ.
+#[inline(always)]
+fn rotation_of(s1: f64, c1: f64, s2: f64, c2: f64, s3: f64, c3: f64) -> [[f64; 3]; 3] {
     [
         [c3 * c2, c3 * s2 * s1 - s3 * c1, c3 * s2 * c1 + s3 * s1],
         [s3 * c2, s3 * s2 * s1 + c3 * c1, s3 * s2 * c1 - c3 * s1],
@@ -132,25 +138,60 @@ fn cable_lengths(pose: &[f64; DOF]) -> [f64; CABLES] {
     ]
 }
 
-/// The geometry at one pose.
-#[derive(Clone, Copy)]
+/// What the step needs at one pose, from one evaluation of the angles'
+/// sines and cosines: W(x), R(ψ) (for M) and S(ψ) (for ∂l/∂x).
+#[derive(Clone, Copy, Debug)]
 struct Geometry {
     wrench: [[f64; CABLES]; DOF],
+    rotation: [[f64; 3]; 3],
+    angle_rates: [[f64; 3]; 3],
 }
 
-/// Inverse kinematics and the wrench matrix W(x) (section II): column i is
-/// [u_i; (R b_i) × u_i], u_i = L_i / l_i. None when a cable has no length.
-fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
-    let r = rotation(pose);
+/// Inverse kinematics at one pose: the lengths l_i = ‖L_i‖, and the wrench
+/// matrix W(x) (section II), column i [u_i; (R b_i) × u_i], u_i = L_i / l_i,
+/// with R and S; no geometry when a cable has no length. Forward kinematics
+/// takes both from one call, and hands the step the geometry of its pose.
+fn pose_geometry(pose: &[f64; DOF]) -> ([f64; CABLES], Option<Geometry>) {
+    let (s1, c1) = (libm::sin(pose[3]), libm::cos(pose[3]));
+    let (s2, c2) = (libm::sin(pose[4]), libm::cos(pose[4]));
+    let (s3, c3) = (libm::sin(pose[5]), libm::cos(pose[5]));
+    let r = rotation_of(s1, c1, s2, c2, s3, c3);
     let (cable, arm) = cable_vectors(pose, &r);
-    let mut wrench = [[0.0; CABLES]; DOF];
-    let length_0 = libm::sqrt(
-        cable[0][0] * cable[0][0] + cable[0][1] * cable[0][1] + cable[0][2] * cable[0][2],
-    );
-    if !(length_0 > MIN_CABLE_LENGTH) {
-        return None;
+    let lengths = [
+        libm::sqrt(
+            cable[0][0] * cable[0][0] + cable[0][1] * cable[0][1]
+                + cable[0][2] * cable[0][2],
+        ),
+        libm::sqrt(
+            cable[1][0] * cable[1][0] + cable[1][1] * cable[1][1]
+                + cable[1][2] * cable[1][2],
+        ),
+        libm::sqrt(
+            cable[2][0] * cable[2][0] + cable[2][1] * cable[2][1]
+                + cable[2][2] * cable[2][2],
+        ),
+        libm::sqrt(
+            cable[3][0] * cable[3][0] + cable[3][1] * cable[3][1]
+                + cable[3][2] * cable[3][2],
+        ),
+        libm::sqrt(
+            cable[4][0] * cable[4][0] + cable[4][1] * cable[4][1]
+                + cable[4][2] * cable[4][2],
+        ),
+        libm::sqrt(
+            cable[5][0] * cable[5][0] + cable[5][1] * cable[5][1]
+                + cable[5][2] * cable[5][2],
+        ),
+        libm::sqrt(
+            cable[6][0] * cable[6][0] + cable[6][1] * cable[6][1]
+                + cable[6][2] * cable[6][2],
+        ),
+    ];
+    if !lengths.iter().all(|l| *l > MIN_CABLE_LENGTH) {
+        return (lengths, None);
     }
-    let inv = 1.0 / length_0;
+    let mut wrench = [[0.0; CABLES]; DOF];
+    let inv = 1.0 / lengths[0];
     let unit = [cable[0][0] * inv, cable[0][1] * inv, cable[0][2] * inv];
     wrench[0][0] = unit[0];
     wrench[1][0] = unit[1];
@@ -158,13 +199,7 @@ fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
     wrench[3][0] = arm[0][1] * unit[2] - arm[0][2] * unit[1];
     wrench[4][0] = arm[0][2] * unit[0] - arm[0][0] * unit[2];
     wrench[5][0] = arm[0][0] * unit[1] - arm[0][1] * unit[0];
-    let length_1 = libm::sqrt(
-        cable[1][0] * cable[1][0] + cable[1][1] * cable[1][1] + cable[1][2] * cable[1][2],
-    );
-    if !(length_1 > MIN_CABLE_LENGTH) {
-        return None;
-    }
-    let inv = 1.0 / length_1;
+    let inv = 1.0 / lengths[1];
     let unit = [cable[1][0] * inv, cable[1][1] * inv, cable[1][2] * inv];
     wrench[0][1] = unit[0];
     wrench[1][1] = unit[1];
@@ -172,13 +207,7 @@ fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
     wrench[3][1] = arm[1][1] * unit[2] - arm[1][2] * unit[1];
     wrench[4][1] = arm[1][2] * unit[0] - arm[1][0] * unit[2];
     wrench[5][1] = arm[1][0] * unit[1] - arm[1][1] * unit[0];
-    let length_2 = libm::sqrt(
-        cable[2][0] * cable[2][0] + cable[2][1] * cable[2][1] + cable[2][2] * cable[2][2],
-    );
-    if !(length_2 > MIN_CABLE_LENGTH) {
-        return None;
-    }
-    let inv = 1.0 / length_2;
+    let inv = 1.0 / lengths[2];
     let unit = [cable[2][0] * inv, cable[2][1] * inv, cable[2][2] * inv];
     wrench[0][2] = unit[0];
     wrench[1][2] = unit[1];
@@ -186,13 +215,7 @@ fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
     wrench[3][2] = arm[2][1] * unit[2] - arm[2][2] * unit[1];
     wrench[4][2] = arm[2][2] * unit[0] - arm[2][0] * unit[2];
     wrench[5][2] = arm[2][0] * unit[1] - arm[2][1] * unit[0];
-    let length_3 = libm::sqrt(
-        cable[3][0] * cable[3][0] + cable[3][1] * cable[3][1] + cable[3][2] * cable[3][2],
-    );
-    if !(length_3 > MIN_CABLE_LENGTH) {
-        return None;
-    }
-    let inv = 1.0 / length_3;
+    let inv = 1.0 / lengths[3];
     let unit = [cable[3][0] * inv, cable[3][1] * inv, cable[3][2] * inv];
     wrench[0][3] = unit[0];
     wrench[1][3] = unit[1];
@@ -200,13 +223,7 @@ fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
     wrench[3][3] = arm[3][1] * unit[2] - arm[3][2] * unit[1];
     wrench[4][3] = arm[3][2] * unit[0] - arm[3][0] * unit[2];
     wrench[5][3] = arm[3][0] * unit[1] - arm[3][1] * unit[0];
-    let length_4 = libm::sqrt(
-        cable[4][0] * cable[4][0] + cable[4][1] * cable[4][1] + cable[4][2] * cable[4][2],
-    );
-    if !(length_4 > MIN_CABLE_LENGTH) {
-        return None;
-    }
-    let inv = 1.0 / length_4;
+    let inv = 1.0 / lengths[4];
     let unit = [cable[4][0] * inv, cable[4][1] * inv, cable[4][2] * inv];
     wrench[0][4] = unit[0];
     wrench[1][4] = unit[1];
@@ -214,13 +231,7 @@ fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
     wrench[3][4] = arm[4][1] * unit[2] - arm[4][2] * unit[1];
     wrench[4][4] = arm[4][2] * unit[0] - arm[4][0] * unit[2];
     wrench[5][4] = arm[4][0] * unit[1] - arm[4][1] * unit[0];
-    let length_5 = libm::sqrt(
-        cable[5][0] * cable[5][0] + cable[5][1] * cable[5][1] + cable[5][2] * cable[5][2],
-    );
-    if !(length_5 > MIN_CABLE_LENGTH) {
-        return None;
-    }
-    let inv = 1.0 / length_5;
+    let inv = 1.0 / lengths[5];
     let unit = [cable[5][0] * inv, cable[5][1] * inv, cable[5][2] * inv];
     wrench[0][5] = unit[0];
     wrench[1][5] = unit[1];
@@ -228,13 +239,7 @@ fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
     wrench[3][5] = arm[5][1] * unit[2] - arm[5][2] * unit[1];
     wrench[4][5] = arm[5][2] * unit[0] - arm[5][0] * unit[2];
     wrench[5][5] = arm[5][0] * unit[1] - arm[5][1] * unit[0];
-    let length_6 = libm::sqrt(
-        cable[6][0] * cable[6][0] + cable[6][1] * cable[6][1] + cable[6][2] * cable[6][2],
-    );
-    if !(length_6 > MIN_CABLE_LENGTH) {
-        return None;
-    }
-    let inv = 1.0 / length_6;
+    let inv = 1.0 / lengths[6];
     let unit = [cable[6][0] * inv, cable[6][1] * inv, cable[6][2] * inv];
     wrench[0][6] = unit[0];
     wrench[1][6] = unit[1];
@@ -242,7 +247,21 @@ fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
     wrench[3][6] = arm[6][1] * unit[2] - arm[6][2] * unit[1];
     wrench[4][6] = arm[6][2] * unit[0] - arm[6][0] * unit[2];
     wrench[5][6] = arm[6][0] * unit[1] - arm[6][1] * unit[0];
-    Some(Geometry { wrench })
+    let angle_rates = angle_rate_map_of(s2, c2, s3, c3);
+    (
+        lengths,
+        Some(Geometry {
+            wrench,
+            rotation: r,
+            angle_rates,
+        }),
+    )
+}
+
+/// The geometry at one pose, None when a cable has no length.
+#[inline(always)]
+fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
+    pose_geometry(pose).1
 }
 
 /// S(ψ) (footnote 1): ω = S(ψ) dψ/dt.
@@ -250,6 +269,12 @@ fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
 fn angle_rate_map(pose: &[f64; DOF]) -> [[f64; 3]; 3] {
     let (s2, c2) = (libm::sin(pose[4]), libm::cos(pose[4]));
     let (s3, c3) = (libm::sin(pose[5]), libm::cos(pose[5]));
+    angle_rate_map_of(s2, c2, s3, c3)
+}
+
+/// S(ψ) from the sines and cosines of pitch and yaw.
+#[inline(always)]
+fn angle_rate_map_of(s2: f64, c2: f64, s3: f64, c3: f64) -> [[f64; 3]; 3] {
     [[c3 * c2, -s3, 0.0], [s3 * c2, c3, 0.0], [-s2, 0.0, 1.0]]
 }
 
@@ -266,8 +291,8 @@ fn angle_rate_inverse(pose: &[f64; DOF]) -> Option<[[f64; 3]; 3]> {
 }
 
 /// ∂l/∂x = −Wᵀ S_x with S_x = diag(I₃, S(ψ)) (m × n), using S's zeros.
-fn length_jacobian(pose: &[f64; DOF], w: &[[f64; CABLES]; DOF]) -> [[f64; DOF]; CABLES] {
-    let s = angle_rate_map(pose);
+fn length_jacobian(geometry: &Geometry) -> [[f64; DOF]; CABLES] {
+    let (w, s) = (&geometry.wrench, &geometry.angle_rates);
     [
         [
             -w[0][0],

@@ -22,6 +22,7 @@ pub const MOTOR_RADIANS_PER_LENGTH: f64 = 5.0 / 0.05;
 pub const MAX_MOTOR_VELOCITY: f64 = 20.0;
 const ANCHORS: [[f64; 2]; CABLES] = [[0.0, 0.0], [4.0, 0.0], [2.0, 3.0]];
 
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Geometry {
     pub wrench: [[f64; CABLES]; DOF],
 }
@@ -30,11 +31,12 @@ pub fn cable_lengths(pose: &[f64; DOF]) -> [f64; CABLES] {
     core::array::from_fn(|i| libm::hypot(ANCHORS[i][0] - pose[0], ANCHORS[i][1] - pose[1]))
 }
 
-/// W: the unit vectors from the point to the anchors, as columns.
-pub fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
+/// The lengths, and W (the unit vectors from the point to the anchors, as
+/// columns) when every cable has a length.
+pub fn pose_geometry(pose: &[f64; DOF]) -> ([f64; CABLES], Option<Geometry>) {
     let lengths = cable_lengths(pose);
     if lengths.iter().any(|l| !(*l > 1e-9)) {
-        return None;
+        return (lengths, None);
     }
     let mut wrench = [[0.0; CABLES]; DOF];
     for i in 0..CABLES {
@@ -42,11 +44,16 @@ pub fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
             wrench[a][i] = (ANCHORS[i][a] - pose[a]) / lengths[i];
         }
     }
-    Some(Geometry { wrench })
+    (lengths, Some(Geometry { wrench }))
+}
+
+pub fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
+    pose_geometry(pose).1
 }
 
 /// ∂l/∂x = −Wᵀ.
-pub fn length_jacobian(_pose: &[f64; DOF], w: &[[f64; CABLES]; DOF]) -> [[f64; DOF]; CABLES] {
+pub fn length_jacobian(geometry: &Geometry) -> [[f64; DOF]; CABLES] {
+    let w = &geometry.wrench;
     core::array::from_fn(|i| core::array::from_fn(|a| -w[a][i]))
 }
 
@@ -75,10 +82,10 @@ pub fn least_squares(a: [[f64; DOF]; CABLES], b: [f64; CABLES]) -> Option<[f64; 
 
 /// M⁻¹W and M⁻¹g of the point at rest: W/m and gravity.
 pub fn accelerations(
-    _pose: &[f64; DOF],
+    geometry: &Geometry,
     _twist: &[f64; DOF],
-    w: &[[f64; CABLES]; DOF],
 ) -> Option<([[f64; CABLES]; DOF], [f64; DOF])> {
+    let w = &geometry.wrench;
     let a = core::array::from_fn(|r| core::array::from_fn(|i| w[r][i] / MASS));
     Some((a, [0.0, -9.81]))
 }
