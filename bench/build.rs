@@ -8,6 +8,57 @@ fn main() {
     println!("cargo:rerun-if-env-changed=DAQP_SRC");
     #[cfg(feature = "daqp")]
     compile_daqp();
+    #[cfg(feature = "layouts")]
+    if let Err(e) = generate_layouts() {
+        eprintln!("{e}");
+        std::process::exit(1);
+    }
+}
+
+/// Every description in tests/layouts/ through the `build.rs` API a firmware
+/// uses, with the shared types of `cdpr_generated`'s modules, and
+/// `layouts.rs`: one module per layout and `for_each_layout!` (the
+/// counterpart of `cdpr_generated::for_each_robot!`), in sorted order.
+#[cfg(feature = "layouts")]
+fn generate_layouts() -> Result<(), String> {
+    use std::path::PathBuf;
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/layouts");
+    println!("cargo:rerun-if-changed={}", dir.display());
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .map_err(|e| format!("error: cannot read {}: {e}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "yaml"))
+        .collect();
+    files.sort();
+    let out = PathBuf::from(std::env::var_os("OUT_DIR").ok_or("error: OUT_DIR is not set")?);
+    let (mut modules, mut calls) = (String::new(), String::new());
+    for file in &files {
+        let Some(stem) = file.file_stem().and_then(|s| s.to_str()) else {
+            continue;
+        };
+        cdpr_codegen::Builder::new()
+            .module_name(stem)
+            .shared_types(cdpr_codegen::SharedTypes::CdprTypes)
+            .compile(file)
+            .map_err(|e| e.to_string())?;
+        modules.push_str(&format!(
+            "/// Generated from `tests/layouts/{stem}.yaml`.\n\
+             pub mod {stem} {{ include!(concat!(env!(\"OUT_DIR\"), \"/{stem}.rs\")); }}\n"
+        ));
+        calls.push_str(&format!(
+            "        $callback!({stem}, \"tests/layouts/{stem}.yaml\");\n"
+        ));
+    }
+    let index = format!(
+        "{modules}\n/// Calls `$callback!(module, \"tests/layouts/file.yaml\")` once per layout.\n\
+         macro_rules! for_each_layout {{\n    ($callback:ident) => {{\n{calls}    }};\n}}\n"
+    );
+    let path = out.join("layouts.rs");
+    if std::fs::read_to_string(&path).ok().as_deref() != Some(index.as_str()) {
+        std::fs::write(&path, index)
+            .map_err(|e| format!("error: cannot write {}: {e}", path.display()))?;
+    }
+    Ok(())
 }
 
 #[cfg(feature = "daqp")]
