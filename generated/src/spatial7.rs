@@ -1998,19 +1998,11 @@ mod generated_controller {
             for (slot, &v) in row.iter_mut().zip(s.iter()).take(k) {
                 *slot = v;
             }
-            if !(pivot > floor) {
-                return Err(i as u32);
-            }
-            let diag = libm::sqrt(pivot);
-            if let (Some(d), Some(inv), Some(slot)) = (
-                row.get_mut(k),
-                self.inv.get_mut(k),
-                self.order.get_mut(k),
-            ) {
-                *d = diag;
-                *inv = 1.0 / diag;
+            // Row k is variable i's (past `count` until its pivot passes, so a failure leaves the factor as it was).
+            if let Some(slot) = self.order.get_mut(k) {
                 *slot = i;
             }
+            self.pivot(k, pivot, floor)?;
             self.count = k + 1;
             if let Some(f) = self.free.get_mut(i) {
                 *f = true;
