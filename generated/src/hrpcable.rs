@@ -370,17 +370,22 @@ mod generated_controller {
         angle_rates: [[f64; 3]; 3],
     }
 
-    /// Inverse kinematics at one pose: the lengths l_i = ‖L_i‖, and the wrench
-    /// matrix W(x) (section II), column i [u_i; (R b_i) × u_i], u_i = L_i / l_i,
-    /// with R and S; no geometry when a cable has no length. Forward kinematics
-    /// takes both from one call, and hands the step the geometry of its pose.
-    fn pose_geometry(pose: &[f64; DOF]) -> ([f64; CABLES], Option<Geometry>) {
+    /// Inverse kinematics at one pose, into `lengths` and `geometry` (in place:
+    /// forward kinematics evaluates each iterate into the evaluation it
+    /// keeps): the lengths l_i = ‖L_i‖, and the wrench matrix W(x) (section II),
+    /// column i [u_i; (R b_i) × u_i], u_i = L_i / l_i, with R and S; no geometry
+    /// when a cable has no length.
+    fn pose_geometry(
+        pose: &[f64; DOF],
+        lengths: &mut [f64; CABLES],
+        geometry: &mut Option<Geometry>,
+    ) {
         let (s1, c1) = (libm::sin(pose[3]), libm::cos(pose[3]));
         let (s2, c2) = (libm::sin(pose[4]), libm::cos(pose[4]));
         let (s3, c3) = (libm::sin(pose[5]), libm::cos(pose[5]));
         let r = rotation_of(s1, c1, s2, c2, s3, c3);
         let (cable, arm) = cable_vectors(pose, &r);
-        let lengths = [
+        *lengths = [
             libm::sqrt(
                 cable[0][0] * cable[0][0] + cable[0][1] * cable[0][1]
                     + cable[0][2] * cable[0][2],
@@ -415,9 +420,16 @@ mod generated_controller {
             ),
         ];
         if !lengths.iter().all(|l| *l > MIN_CABLE_LENGTH) {
-            return (lengths, None);
+            *geometry = None;
+            return;
         }
-        let mut wrench = [[0.0; CABLES]; DOF];
+        let g = geometry
+            .get_or_insert_with(|| Geometry {
+                wrench: [[0.0; CABLES]; DOF],
+                rotation: [[0.0; 3]; 3],
+                angle_rates: [[0.0; 3]; 3],
+            });
+        let wrench = &mut g.wrench;
         let inv = 1.0 / lengths[0];
         let unit = [cable[0][0] * inv, cable[0][1] * inv, cable[0][2] * inv];
         wrench[0][0] = unit[0];
@@ -482,21 +494,16 @@ mod generated_controller {
         wrench[3][7] = arm[7][1] * unit[2] - arm[7][2] * unit[1];
         wrench[4][7] = arm[7][2] * unit[0] - arm[7][0] * unit[2];
         wrench[5][7] = arm[7][0] * unit[1] - arm[7][1] * unit[0];
-        let angle_rates = angle_rate_map_of(s2, c2, s3, c3);
-        (
-            lengths,
-            Some(Geometry {
-                wrench,
-                rotation: r,
-                angle_rates,
-            }),
-        )
+        g.rotation = r;
+        g.angle_rates = angle_rate_map_of(s2, c2, s3, c3);
     }
 
     /// The geometry at one pose, None when a cable has no length.
     #[inline(always)]
     fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
-        pose_geometry(pose).1
+        let (mut lengths, mut geometry) = ([0.0; CABLES], None);
+        pose_geometry(pose, &mut lengths, &mut geometry);
+        geometry
     }
 
     /// S(ψ) (footnote 1): ω = S(ψ) dψ/dt.
@@ -523,6 +530,16 @@ mod generated_controller {
         }
         let k = 1.0 / c2;
         Some([[c3 * k, s3 * k, 0.0], [-s3, c3, 0.0], [c3 * s2 * k, s3 * s2 * k, 1.0]])
+    }
+
+    /// The twist ẋ = S_x ṗ = [ṗ; S(ψ) ψ̇] of the pose rates ṗ at the pose of `geometry`.
+    #[inline(always)]
+    fn twist_at(geometry: &Geometry, rate: &[f64; DOF]) -> [f64; DOF] {
+        let mut twist = *rate;
+        for (r, row) in geometry.angle_rates.iter().enumerate() {
+            twist[3 + r] = row[0] * rate[3] + row[1] * rate[4] + row[2] * rate[5];
+        }
+        twist
     }
 
     /// ∂l/∂x = −Wᵀ S_x with S_x = diag(I₃, S(ψ)) (m × n), using S's zeros.
@@ -2992,19 +3009,38 @@ mod generated_controller {
         if gap.is_nan() { f64::INFINITY } else { gap.max(0.0) }
     }
 
-    /// argmin ‖a x − b‖ for the m × n matrix `a` (Householder QR); None when `a` is rank deficient.
-    fn least_squares(
-        mut a: [[f64; DOF]; CABLES],
-        mut b: [f64; CABLES],
-    ) -> Option<[f64; DOF]> {
-        let mut r_diag = [0.0; DOF];
+    /// The Householder QR of an m × n matrix (`qr_factor`): R above the
+    /// diagonal of `a` and in `r_diag`; reflector k's vector below the diagonal
+    /// of column k with its first entry in `v[k]`, and 2/vᵀv in `scales[k]`
+    /// (no reflector where `reflected[k]` is false).
+    #[derive(Clone, Copy, Debug)]
+    struct QrFactor {
+        a: [[f64; DOF]; CABLES],
+        v: [f64; DOF],
+        scales: [f64; DOF],
+        reflected: [bool; DOF],
+        r_diag: [f64; DOF],
+    }
+
+    /// The Householder QR of `a` into `out` (in place: the step keeps it in the
+    /// controller), None when `a` is rank deficient.
+    fn qr_factor(a: [[f64; DOF]; CABLES], out: &mut Option<QrFactor>) {
+        let QrFactor { a, v, scales, reflected, r_diag } = out
+            .insert(QrFactor {
+                a,
+                v: [0.0; DOF],
+                scales: [0.0; DOF],
+                reflected: [false; DOF],
+                r_diag: [0.0; DOF],
+            });
         let norm = libm::sqrt(
             a[0][0] * a[0][0] + a[1][0] * a[1][0] + a[2][0] * a[2][0] + a[3][0] * a[3][0]
                 + a[4][0] * a[4][0] + a[5][0] * a[5][0] + a[6][0] * a[6][0]
                 + a[7][0] * a[7][0],
         );
         if !(norm > 0.0) {
-            return None;
+            *out = None;
+            return;
         }
         let alpha = if a[0][0] > 0.0 { -norm } else { norm };
         let v_k = a[0][0] - alpha;
@@ -3068,17 +3104,9 @@ mod generated_controller {
             a[5][5] -= s * a[5][0];
             a[6][5] -= s * a[6][0];
             a[7][5] -= s * a[7][0];
-            let s = (v_k * b[0] + a[1][0] * b[1] + a[2][0] * b[2] + a[3][0] * b[3]
-                + a[4][0] * b[4] + a[5][0] * b[5] + a[6][0] * b[6] + a[7][0] * b[7])
-                * scale;
-            b[0] -= s * v_k;
-            b[1] -= s * a[1][0];
-            b[2] -= s * a[2][0];
-            b[3] -= s * a[3][0];
-            b[4] -= s * a[4][0];
-            b[5] -= s * a[5][0];
-            b[6] -= s * a[6][0];
-            b[7] -= s * a[7][0];
+            v[0] = v_k;
+            scales[0] = scale;
+            reflected[0] = true;
         }
         r_diag[0] = alpha;
         let norm = libm::sqrt(
@@ -3086,7 +3114,8 @@ mod generated_controller {
                 + a[5][1] * a[5][1] + a[6][1] * a[6][1] + a[7][1] * a[7][1],
         );
         if !(norm > 0.0) {
-            return None;
+            *out = None;
+            return;
         }
         let alpha = if a[1][1] > 0.0 { -norm } else { norm };
         let v_k = a[1][1] - alpha;
@@ -3134,15 +3163,9 @@ mod generated_controller {
             a[5][5] -= s * a[5][1];
             a[6][5] -= s * a[6][1];
             a[7][5] -= s * a[7][1];
-            let s = (v_k * b[1] + a[2][1] * b[2] + a[3][1] * b[3] + a[4][1] * b[4]
-                + a[5][1] * b[5] + a[6][1] * b[6] + a[7][1] * b[7]) * scale;
-            b[1] -= s * v_k;
-            b[2] -= s * a[2][1];
-            b[3] -= s * a[3][1];
-            b[4] -= s * a[4][1];
-            b[5] -= s * a[5][1];
-            b[6] -= s * a[6][1];
-            b[7] -= s * a[7][1];
+            v[1] = v_k;
+            scales[1] = scale;
+            reflected[1] = true;
         }
         r_diag[1] = alpha;
         let norm = libm::sqrt(
@@ -3150,7 +3173,8 @@ mod generated_controller {
                 + a[6][2] * a[6][2] + a[7][2] * a[7][2],
         );
         if !(norm > 0.0) {
-            return None;
+            *out = None;
+            return;
         }
         let alpha = if a[2][2] > 0.0 { -norm } else { norm };
         let v_k = a[2][2] - alpha;
@@ -3182,14 +3206,9 @@ mod generated_controller {
             a[5][5] -= s * a[5][2];
             a[6][5] -= s * a[6][2];
             a[7][5] -= s * a[7][2];
-            let s = (v_k * b[2] + a[3][2] * b[3] + a[4][2] * b[4] + a[5][2] * b[5]
-                + a[6][2] * b[6] + a[7][2] * b[7]) * scale;
-            b[2] -= s * v_k;
-            b[3] -= s * a[3][2];
-            b[4] -= s * a[4][2];
-            b[5] -= s * a[5][2];
-            b[6] -= s * a[6][2];
-            b[7] -= s * a[7][2];
+            v[2] = v_k;
+            scales[2] = scale;
+            reflected[2] = true;
         }
         r_diag[2] = alpha;
         let norm = libm::sqrt(
@@ -3197,7 +3216,8 @@ mod generated_controller {
                 + a[7][3] * a[7][3],
         );
         if !(norm > 0.0) {
-            return None;
+            *out = None;
+            return;
         }
         let alpha = if a[3][3] > 0.0 { -norm } else { norm };
         let v_k = a[3][3] - alpha;
@@ -3219,20 +3239,17 @@ mod generated_controller {
             a[5][5] -= s * a[5][3];
             a[6][5] -= s * a[6][3];
             a[7][5] -= s * a[7][3];
-            let s = (v_k * b[3] + a[4][3] * b[4] + a[5][3] * b[5] + a[6][3] * b[6]
-                + a[7][3] * b[7]) * scale;
-            b[3] -= s * v_k;
-            b[4] -= s * a[4][3];
-            b[5] -= s * a[5][3];
-            b[6] -= s * a[6][3];
-            b[7] -= s * a[7][3];
+            v[3] = v_k;
+            scales[3] = scale;
+            reflected[3] = true;
         }
         r_diag[3] = alpha;
         let norm = libm::sqrt(
             a[4][4] * a[4][4] + a[5][4] * a[5][4] + a[6][4] * a[6][4] + a[7][4] * a[7][4],
         );
         if !(norm > 0.0) {
-            return None;
+            *out = None;
+            return;
         }
         let alpha = if a[4][4] > 0.0 { -norm } else { norm };
         let v_k = a[4][4] - alpha;
@@ -3245,43 +3262,119 @@ mod generated_controller {
             a[5][5] -= s * a[5][4];
             a[6][5] -= s * a[6][4];
             a[7][5] -= s * a[7][4];
-            let s = (v_k * b[4] + a[5][4] * b[5] + a[6][4] * b[6] + a[7][4] * b[7])
-                * scale;
-            b[4] -= s * v_k;
-            b[5] -= s * a[5][4];
-            b[6] -= s * a[6][4];
-            b[7] -= s * a[7][4];
+            v[4] = v_k;
+            scales[4] = scale;
+            reflected[4] = true;
         }
         r_diag[4] = alpha;
         let norm = libm::sqrt(a[5][5] * a[5][5] + a[6][5] * a[6][5] + a[7][5] * a[7][5]);
         if !(norm > 0.0) {
-            return None;
+            *out = None;
+            return;
         }
         let alpha = if a[5][5] > 0.0 { -norm } else { norm };
         let v_k = a[5][5] - alpha;
         let vtv = v_k * v_k + a[6][5] * a[6][5] + a[7][5] * a[7][5];
         if vtv > 0.0 {
             let scale = 2.0 / vtv;
-            let s = (v_k * b[5] + a[6][5] * b[6] + a[7][5] * b[7]) * scale;
-            b[5] -= s * v_k;
-            b[6] -= s * a[6][5];
-            b[7] -= s * a[7][5];
+            v[5] = v_k;
+            scales[5] = scale;
+            reflected[5] = true;
         }
         r_diag[5] = alpha;
-        let largest = max_abs(&r_diag);
+        let largest = max_abs(r_diag);
         if r_diag.iter().any(|v| !(libm::fabs(*v) > 1e-12 * largest)) {
-            return None;
+            *out = None;
         }
-        let mut x = [0.0; DOF];
-        x[5] = (b[5]) / r_diag[5];
-        x[4] = (b[4] - a[4][5] * x[5]) / r_diag[4];
-        x[3] = (b[3] - a[3][4] * x[4] - a[3][5] * x[5]) / r_diag[3];
-        x[2] = (b[2] - a[2][3] * x[3] - a[2][4] * x[4] - a[2][5] * x[5]) / r_diag[2];
-        x[1] = (b[1] - a[1][2] * x[2] - a[1][3] * x[3] - a[1][4] * x[4] - a[1][5] * x[5])
-            / r_diag[1];
-        x[0] = (b[0] - a[0][1] * x[1] - a[0][2] * x[2] - a[0][3] * x[3] - a[0][4] * x[4]
-            - a[0][5] * x[5]) / r_diag[0];
-        Some(x)
+    }
+
+    impl QrFactor {
+        /// argmin ‖a x − b‖ for the factorised `a`.
+        fn solve(&self, mut b: [f64; CABLES]) -> [f64; DOF] {
+            let a = &self.a;
+            if self.reflected[0] {
+                let (v_k, scale) = (self.v[0], self.scales[0]);
+                let s = (v_k * b[0] + a[1][0] * b[1] + a[2][0] * b[2] + a[3][0] * b[3]
+                    + a[4][0] * b[4] + a[5][0] * b[5] + a[6][0] * b[6] + a[7][0] * b[7])
+                    * scale;
+                b[0] -= s * v_k;
+                b[1] -= s * a[1][0];
+                b[2] -= s * a[2][0];
+                b[3] -= s * a[3][0];
+                b[4] -= s * a[4][0];
+                b[5] -= s * a[5][0];
+                b[6] -= s * a[6][0];
+                b[7] -= s * a[7][0];
+            }
+            if self.reflected[1] {
+                let (v_k, scale) = (self.v[1], self.scales[1]);
+                let s = (v_k * b[1] + a[2][1] * b[2] + a[3][1] * b[3] + a[4][1] * b[4]
+                    + a[5][1] * b[5] + a[6][1] * b[6] + a[7][1] * b[7]) * scale;
+                b[1] -= s * v_k;
+                b[2] -= s * a[2][1];
+                b[3] -= s * a[3][1];
+                b[4] -= s * a[4][1];
+                b[5] -= s * a[5][1];
+                b[6] -= s * a[6][1];
+                b[7] -= s * a[7][1];
+            }
+            if self.reflected[2] {
+                let (v_k, scale) = (self.v[2], self.scales[2]);
+                let s = (v_k * b[2] + a[3][2] * b[3] + a[4][2] * b[4] + a[5][2] * b[5]
+                    + a[6][2] * b[6] + a[7][2] * b[7]) * scale;
+                b[2] -= s * v_k;
+                b[3] -= s * a[3][2];
+                b[4] -= s * a[4][2];
+                b[5] -= s * a[5][2];
+                b[6] -= s * a[6][2];
+                b[7] -= s * a[7][2];
+            }
+            if self.reflected[3] {
+                let (v_k, scale) = (self.v[3], self.scales[3]);
+                let s = (v_k * b[3] + a[4][3] * b[4] + a[5][3] * b[5] + a[6][3] * b[6]
+                    + a[7][3] * b[7]) * scale;
+                b[3] -= s * v_k;
+                b[4] -= s * a[4][3];
+                b[5] -= s * a[5][3];
+                b[6] -= s * a[6][3];
+                b[7] -= s * a[7][3];
+            }
+            if self.reflected[4] {
+                let (v_k, scale) = (self.v[4], self.scales[4]);
+                let s = (v_k * b[4] + a[5][4] * b[5] + a[6][4] * b[6] + a[7][4] * b[7])
+                    * scale;
+                b[4] -= s * v_k;
+                b[5] -= s * a[5][4];
+                b[6] -= s * a[6][4];
+                b[7] -= s * a[7][4];
+            }
+            if self.reflected[5] {
+                let (v_k, scale) = (self.v[5], self.scales[5]);
+                let s = (v_k * b[5] + a[6][5] * b[6] + a[7][5] * b[7]) * scale;
+                b[5] -= s * v_k;
+                b[6] -= s * a[6][5];
+                b[7] -= s * a[7][5];
+            }
+            let mut x = [0.0; DOF];
+            x[5] = (b[5]) / self.r_diag[5];
+            x[4] = (b[4] - a[4][5] * x[5]) / self.r_diag[4];
+            x[3] = (b[3] - a[3][4] * x[4] - a[3][5] * x[5]) / self.r_diag[3];
+            x[2] = (b[2] - a[2][3] * x[3] - a[2][4] * x[4] - a[2][5] * x[5])
+                / self.r_diag[2];
+            x[1] = (b[1] - a[1][2] * x[2] - a[1][3] * x[3] - a[1][4] * x[4]
+                - a[1][5] * x[5]) / self.r_diag[1];
+            x[0] = (b[0] - a[0][1] * x[1] - a[0][2] * x[2] - a[0][3] * x[3]
+                - a[0][4] * x[4] - a[0][5] * x[5]) / self.r_diag[0];
+            x
+        }
+    }
+
+    /// argmin ‖a x − b‖ for the m × n matrix `a` (Householder QR); None when `a` is rank deficient.
+    #[inline(always)]
+    fn least_squares(a: [[f64; DOF]; CABLES], b: [f64; CABLES]) -> Option<[f64; DOF]> {
+        let mut factor = None;
+        qr_factor(a, &mut factor);
+        Some(factor.as_ref()?.solve(b))
     }
 
     /// x − y.
@@ -3408,12 +3501,15 @@ mod generated_controller {
     }
 
     /// A pose with its cable lengths and geometry (`pose_geometry`; no geometry
-    /// when a cable there has no length), as forward kinematics evaluated it.
+    /// when a cable there has no length), as forward kinematics evaluated it,
+    /// and the QR factorisation of ∂l/∂x there once the step has made it (for
+    /// the pose rates; the next step's first Gauss-Newton iteration reuses it).
     #[derive(Clone, Copy, Debug)]
     struct PoseEvaluation {
         pose: [f64; DOF],
         lengths: [f64; CABLES],
         geometry: Option<Geometry>,
+        jacobian_qr: Option<QrFactor>,
     }
 
     /// What a pose determines, so not part of a controller's state: two
@@ -3429,12 +3525,14 @@ mod generated_controller {
         /// `pose` evaluated.
         #[inline(always)]
         fn at(pose: &[f64; DOF]) -> Self {
-            let (lengths, geometry) = pose_geometry(pose);
-            PoseEvaluation {
+            let mut evaluation = PoseEvaluation {
                 pose: *pose,
-                lengths,
-                geometry,
-            }
+                lengths: [0.0; CABLES],
+                geometry: None,
+                jacobian_qr: None,
+            };
+            pose_geometry(pose, &mut evaluation.lengths, &mut evaluation.geometry);
+            evaluation
         }
 
         /// Whether this is the evaluation of `pose`, bit for bit (sin(−0.0) is
@@ -3445,45 +3543,55 @@ mod generated_controller {
         }
     }
 
-    /// Gauss-Newton on l(x) = `lengths` from `start`'s pose: Δ = argmin
-    /// ‖∂l/∂x Δ + r‖, a step longer than 1e-6 halved (at most 8 times) while ‖r‖
-    /// grows (shorter ones are below the rounding of ‖r‖ and taken whole);
-    /// converged when max |Δ| ≤ FK_TOLERANCE, inconsistent when max |r| >
-    /// FK_RESIDUAL_LIMIT.
+    /// Gauss-Newton on l(x) = `lengths` from the pose of `evaluation`: Δ =
+    /// argmin ‖∂l/∂x Δ + r‖, a step longer than 1e-6 halved (at most 8 times)
+    /// while ‖r‖ grows (shorter ones are below the rounding of ‖r‖ and taken
+    /// whole); converged when max |Δ| ≤ FK_TOLERANCE, inconsistent when
+    /// max |r| > FK_RESIDUAL_LIMIT. The iterates are those of the reference's
+    /// Gauss-Newton.
     ///
-    /// Each pose is evaluated once, by `pose_geometry` (its lengths for the
-    /// residual, its W, R and S for the next iteration's Jacobian), and the
-    /// converged pose's evaluation is returned, so that the step does not
-    /// evaluate it again and the next step starts from it (the controller keeps
-    /// it with its last pose): the trigonometry and the cable vectors of a pose
-    /// are computed once.
+    /// `evaluation` is the start on entry and the converged pose on return (on
+    /// an error, the last iterate's), in place: each pose is evaluated once, by
+    /// `pose_geometry` (its lengths for the residual, its W, R and S for the next
+    /// iteration's Jacobian), the step reads the converged pose's geometry from
+    /// it instead of evaluating it again, and the next step starts from it (the
+    /// controller keeps it with its last pose), with the factorisation of its
+    /// ∂l/∂x that the step made. Kept in place because a pose's evaluation is
+    /// a kilobyte: returned and stored by value, its copies cost more than the
+    /// factorisation it saves.
     fn forward_kinematics(
         lengths: &[f64; CABLES],
-        start: &PoseEvaluation,
-    ) -> Result<(PoseEvaluation, u32), FkError> {
-        if !all_finite(lengths) || !all_finite(&start.pose) {
+        evaluation: &mut PoseEvaluation,
+    ) -> Result<u32, FkError> {
+        if !all_finite(lengths) || !all_finite(&evaluation.pose) {
             return Err(FkError::NonFinite);
         }
-        let mut pose = start.pose;
-        let mut pose_lengths = start.lengths;
-        let mut geometry = start.geometry;
-        let mut residual = difference(&pose_lengths, lengths);
+        let mut residual = difference(&evaluation.lengths, lengths);
         let mut iteration = 0u32;
         while iteration < FK_MAX_ITERATIONS {
             iteration += 1;
-            let jacobian = length_jacobian(geometry.as_ref().ok_or(FkError::Singular)?);
+            let here = evaluation.geometry.as_ref().ok_or(FkError::Singular)?;
             let mut rhs = residual;
             for r in rhs.iter_mut() {
                 *r = -*r;
             }
-            let step = least_squares(jacobian, rhs).ok_or(FkError::Singular)?;
+            // The start's ∂l/∂x, factorised by the last step when it was the pose it found.
+            let step = match (iteration, evaluation.jacobian_qr.as_ref()) {
+                (1, Some(qr)) => qr.solve(rhs),
+                _ => least_squares(length_jacobian(here), rhs).ok_or(FkError::Singular)?,
+            };
             let full_step = max_abs(&step);
+            // Each candidate is evaluated into `evaluation`: the last pose's geometry is not needed once its step is computed.
+            let pose = evaluation.pose;
             let mut alpha = 1.0;
-            let mut candidate = add_scaled(&pose, 1.0, &step);
-            let (mut candidate_lengths, mut candidate_geometry) = pose_geometry(
-                &candidate,
+            evaluation.pose = add_scaled(&pose, 1.0, &step);
+            evaluation.jacobian_qr = None;
+            pose_geometry(
+                &evaluation.pose,
+                &mut evaluation.lengths,
+                &mut evaluation.geometry,
             );
-            let mut candidate_residual = difference(&candidate_lengths, lengths);
+            let mut candidate_residual = difference(&evaluation.lengths, lengths);
             let current = squared_norm(&residual);
             for _ in 0..8 {
                 if full_step <= LINE_SEARCH_THRESHOLD
@@ -3492,14 +3600,15 @@ mod generated_controller {
                     break;
                 }
                 alpha *= 0.5;
-                candidate = add_scaled(&pose, alpha, &step);
-                (candidate_lengths, candidate_geometry) = pose_geometry(&candidate);
-                candidate_residual = difference(&candidate_lengths, lengths);
+                evaluation.pose = add_scaled(&pose, alpha, &step);
+                pose_geometry(
+                    &evaluation.pose,
+                    &mut evaluation.lengths,
+                    &mut evaluation.geometry,
+                );
+                candidate_residual = difference(&evaluation.lengths, lengths);
             }
-            pose = candidate;
-            pose_lengths = candidate_lengths;
             residual = candidate_residual;
-            geometry = candidate_geometry;
             if !all_finite(&residual) {
                 return Err(FkError::NonFinite);
             }
@@ -3507,14 +3616,7 @@ mod generated_controller {
                 if max_abs(&residual) > FK_RESIDUAL_LIMIT {
                     return Err(FkError::Inconsistent);
                 }
-                return Ok((
-                    PoseEvaluation {
-                        pose,
-                        lengths: pose_lengths,
-                        geometry,
-                    },
-                    iteration,
-                ));
+                return Ok(iteration);
             }
         }
         Err(FkError::NotConverged)
@@ -3737,20 +3839,17 @@ mod generated_controller {
             for (l, &t) in lengths.iter_mut().zip(measurements.tensions.iter()) {
                 *l *= stretch(t);
             }
-            // From the last pose, evaluated by the last step unless it was set since.
-            let evaluated;
-            let start = match &self.last_evaluation {
-                Some(known) if known.is_at(&self.last_pose) => known,
-                _ => {
-                    evaluated = PoseEvaluation::at(&self.last_pose);
-                    &evaluated
-                }
+            // From the last pose, evaluated by the last step unless it was set since; forward kinematics moves the evaluation to the pose it finds.
+            if !self.last_evaluation.as_ref().is_some_and(|e| e.is_at(&self.last_pose)) {
+                self.last_evaluation = Some(PoseEvaluation::at(&self.last_pose));
+            }
+            let Some(evaluation) = self.last_evaluation.as_mut() else {
+                return Err((StepStatus::ForwardKinematicsFailed, 0));
             };
-            let (found, fk_iterations) = forward_kinematics(&lengths, start)
+            let fk_iterations = forward_kinematics(&lengths, evaluation)
                 .map_err(|_| (StepStatus::ForwardKinematicsFailed, 0))?;
-            self.last_evaluation = Some(found);
-            let (pose, geometry) = (found.pose, found.geometry);
-            // Twist from the length rates, l̇ = (r/G) q̇ = −Wᵀ ẋ (least squares).
+            let pose = evaluation.pose;
+            // Twist from the length rates, l̇ = (r/G) q̇ = −Wᵀ ẋ = ∂l/∂x ṗ: the pose rates ṗ by least squares, then ẋ = S_x ṗ.
             let mut length_rates = measurements.motor_velocities;
             for (v, &t) in length_rates.iter_mut().zip(measurements.tensions.iter()) {
                 *v = *v * LENGTH_PER_MOTOR_RADIAN * stretch(t);
@@ -3777,22 +3876,20 @@ mod generated_controller {
             {
                 *v += (t - e) / CABLE_DAMPING;
             }
-            // W, R and S at the pose, as forward kinematics evaluated them.
-            let geometry = geometry
+            // W, R and S at the pose, as forward kinematics evaluated them; ∂l/∂x factorised there is kept for the next step's first iteration.
+            let geometry = evaluation
+                .geometry
+                .as_ref()
                 .ok_or((StepStatus::ForwardKinematicsFailed, fk_iterations))?;
+            qr_factor(length_jacobian(geometry), &mut evaluation.jacobian_qr);
+            let jacobian_qr = evaluation
+                .jacobian_qr
+                .as_ref()
+                .ok_or((StepStatus::ForwardKinematicsFailed, fk_iterations))?;
+            let twist = twist_at(geometry, &jacobian_qr.solve(length_rates));
             let w = geometry.wrench;
-            let mut minus_wt = [[0.0; DOF]; CABLES];
-            for (r, row) in w.iter().enumerate() {
-                for (i, value) in row.iter().enumerate() {
-                    if let Some(slot) = minus_wt.get_mut(i).and_then(|t| t.get_mut(r)) {
-                        *slot = -*value;
-                    }
-                }
-            }
-            let twist = least_squares(minus_wt, length_rates)
-                .ok_or((StepStatus::ForwardKinematicsFailed, fk_iterations))?;
             // Dynamics (eqs. 1-2): ẍ = M⁻¹W τ + M⁻¹(g − C ẋ).
-            let (per_tension, free_accel) = accelerations(&geometry, &twist)
+            let (per_tension, free_accel) = accelerations(geometry, &twist)
                 .ok_or((StepStatus::ModelSingular, fk_iterations))?;
             // Disturbance d: the residual of the twist's change against M⁻¹(W τ + g − C ẋ), filtered, within what the cables could produce.
             let mut accel = free_accel;

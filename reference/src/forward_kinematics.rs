@@ -22,7 +22,7 @@
 //! The twist follows from the length rates the same way: l̇ = −Wᵀ ẋ, solved
 //! in the least-squares sense by QR.
 
-use crate::kinematics::{cable_lengths, length_jacobian, wrench_matrix};
+use crate::kinematics::{cable_lengths, length_jacobian, pose_rate_map};
 use crate::robot::Robot;
 use nalgebra::{DMatrix, DVector};
 
@@ -132,11 +132,17 @@ pub fn forward_kinematics(
 }
 
 /// The twist ẋ that best explains the length rates: l̇ = −Wᵀ ẋ.
+///
+/// Solved in pose rates, l̇ = ∂l/∂x ṗ with ∂l/∂x = −Wᵀ S_x, then ẋ = S_x ṗ:
+/// the same least-squares problem (S_x is invertible wherever ∂l/∂x has
+/// full rank), with the matrix forward kinematics factorises, so that the
+/// generated step solves it with the factorisation it keeps for the next
+/// step's first Gauss-Newton iteration.
 pub fn twist_from_length_rates(
     robot: &Robot,
     pose: &DVector<f64>,
     length_rates: &DVector<f64>,
 ) -> Option<DVector<f64>> {
-    let w = wrench_matrix(robot, pose);
-    least_squares(&(-w.transpose()), length_rates)
+    let pose_rates = least_squares(&length_jacobian(robot, pose), length_rates)?;
+    Some(pose_rate_map(robot, pose) * pose_rates)
 }

@@ -150,30 +150,35 @@ fn spatial_geometry(m: usize) -> TokenStream {
             angle_rates: [[f64; 3]; 3],
         }
 
-        /// Inverse kinematics at one pose: the lengths l_i = ‖L_i‖, and the wrench
-        /// matrix W(x) (section II), column i [u_i; (R b_i) × u_i], u_i = L_i / l_i,
-        /// with R and S; no geometry when a cable has no length. Forward kinematics
-        /// takes both from one call, and hands the step the geometry of its pose.
-        fn pose_geometry(pose: &[f64; DOF]) -> ([f64; CABLES], Option<Geometry>) {
+        /// Inverse kinematics at one pose, into `lengths` and `geometry` (in place:
+        /// forward kinematics evaluates each iterate into the evaluation it
+        /// keeps): the lengths l_i = ‖L_i‖, and the wrench matrix W(x) (section II),
+        /// column i [u_i; (R b_i) × u_i], u_i = L_i / l_i, with R and S; no geometry
+        /// when a cable has no length.
+        fn pose_geometry(pose: &[f64; DOF], lengths: &mut [f64; CABLES], geometry: &mut Option<Geometry>) {
             let (s1, c1) = (libm::sin(pose[3]), libm::cos(pose[3]));
             let (s2, c2) = (libm::sin(pose[4]), libm::cos(pose[4]));
             let (s3, c3) = (libm::sin(pose[5]), libm::cos(pose[5]));
             let r = rotation_of(s1, c1, s2, c2, s3, c3);
             let (cable, arm) = cable_vectors(pose, &r);
-            let lengths = [#(#lengths),*];
+            *lengths = [#(#lengths),*];
             if !lengths.iter().all(|l| *l > MIN_CABLE_LENGTH) {
-                return (lengths, None);
+                *geometry = None;
+                return;
             }
-            let mut wrench = [[0.0; CABLES]; DOF];
+            let g = geometry.get_or_insert_with(|| Geometry { wrench: [[0.0; CABLES]; DOF], rotation: [[0.0; 3]; 3], angle_rates: [[0.0; 3]; 3] });
+            let wrench = &mut g.wrench;
             #(#columns)*
-            let angle_rates = angle_rate_map_of(s2, c2, s3, c3);
-            (lengths, Some(Geometry { wrench, rotation: r, angle_rates }))
+            g.rotation = r;
+            g.angle_rates = angle_rate_map_of(s2, c2, s3, c3);
         }
 
         /// The geometry at one pose, None when a cable has no length.
         #[inline(always)]
         fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
-            pose_geometry(pose).1
+            let (mut lengths, mut geometry) = ([0.0; CABLES], None);
+            pose_geometry(pose, &mut lengths, &mut geometry);
+            geometry
         }
 
     }
@@ -231,6 +236,16 @@ fn spatial_length_jacobian(m: usize) -> TokenStream {
         }
     });
     quote! {
+        /// The twist ẋ = S_x ṗ = [ṗ; S(ψ) ψ̇] of the pose rates ṗ at the pose of `geometry`.
+        #[inline(always)]
+        fn twist_at(geometry: &Geometry, rate: &[f64; DOF]) -> [f64; DOF] {
+            let mut twist = *rate;
+            for (r, row) in geometry.angle_rates.iter().enumerate() {
+                twist[3 + r] = row[0] * rate[3] + row[1] * rate[4] + row[2] * rate[5];
+            }
+            twist
+        }
+
         /// ∂l/∂x = −Wᵀ S_x with S_x = diag(I₃, S(ψ)) (m × n), using S's zeros.
         fn length_jacobian(geometry: &Geometry) -> [[f64; DOF]; CABLES] {
             let (w, s) = (&geometry.wrench, &geometry.angle_rates);
@@ -310,26 +325,37 @@ fn planar(ctx: &Ctx) -> TokenStream {
             rotation: [f64; 2],
         }
 
-        /// Inverse kinematics at one pose: the lengths l_i = ‖L_i‖, and the wrench
-        /// matrix W(x) (section II), column i [u_i; (R b_i) × u_i] restricted to
-        /// fx, fy, mz; no geometry when a cable has no length. Forward kinematics
-        /// takes both from one call, and hands the step the geometry of its pose.
-        fn pose_geometry(pose: &[f64; DOF]) -> ([f64; CABLES], Option<Geometry>) {
+        /// Inverse kinematics at one pose, into `lengths` and `geometry` (in place:
+        /// forward kinematics evaluates each iterate into the evaluation it
+        /// keeps): the lengths l_i = ‖L_i‖, and the wrench matrix W(x) (section II),
+        /// column i [u_i; (R b_i) × u_i] restricted to fx, fy, mz; no geometry when
+        /// a cable has no length.
+        fn pose_geometry(pose: &[f64; DOF], lengths: &mut [f64; CABLES], geometry: &mut Option<Geometry>) {
             let (s, c) = (libm::sin(pose[2]), libm::cos(pose[2]));
             let (cable, arm) = cable_vectors(pose, s, c);
-            let lengths = [#(#lengths),*];
+            *lengths = [#(#lengths),*];
             if !lengths.iter().all(|l| *l > MIN_CABLE_LENGTH) {
-                return (lengths, None);
+                *geometry = None;
+                return;
             }
-            let mut wrench = [[0.0; CABLES]; DOF];
+            let g = geometry.get_or_insert_with(|| Geometry { wrench: [[0.0; CABLES]; DOF], rotation: [0.0; 2] });
+            let wrench = &mut g.wrench;
             #(#columns)*
-            (lengths, Some(Geometry { wrench, rotation: [s, c] }))
+            g.rotation = [s, c];
         }
 
         /// The geometry at one pose, None when a cable has no length.
         #[inline(always)]
         fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
-            pose_geometry(pose).1
+            let (mut lengths, mut geometry) = ([0.0; CABLES], None);
+            pose_geometry(pose, &mut lengths, &mut geometry);
+            geometry
+        }
+
+        /// The twist of the pose rates: the same for planar motion (S_x = I).
+        #[inline(always)]
+        fn twist_at(_geometry: &Geometry, rate: &[f64; DOF]) -> [f64; DOF] {
+            *rate
         }
 
         /// ∂l/∂x = −Wᵀ (S_x is the identity for planar motion), m × n.

@@ -2,7 +2,7 @@
 //! step by the module's QR least squares, with the reference's
 //! backtracking, tolerance, iteration cap and consistency check
 //! (`cdpr_reference::forward_kinematics`). The robot enters through `pose_geometry`,
-//! `length_jacobian` and `least_squares`, which are
+//! `length_jacobian`, `least_squares` and `QrFactor::solve`, which are
 //! generated.
 
 use super::*;
@@ -21,12 +21,15 @@ pub(crate) enum FkError {
 }
 
 /// A pose with its cable lengths and geometry (`pose_geometry`; no geometry
-/// when a cable there has no length), as forward kinematics evaluated it.
+/// when a cable there has no length), as forward kinematics evaluated it,
+/// and the QR factorisation of ∂l/∂x there once the step has made it (for
+/// the pose rates; the next step's first Gauss-Newton iteration reuses it).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct PoseEvaluation {
     pub(crate) pose: [f64; DOF],
     pub(crate) lengths: [f64; CABLES],
     pub(crate) geometry: Option<Geometry>,
+    pub(crate) jacobian_qr: Option<QrFactor>,
 }
 
 /// What a pose determines, so not part of a controller's state: two
@@ -42,8 +45,10 @@ impl PoseEvaluation {
     /// `pose` evaluated.
     #[inline(always)]
     pub(crate) fn at(pose: &[f64; DOF]) -> Self {
-        let (lengths, geometry) = pose_geometry(pose);
-        PoseEvaluation { pose: *pose, lengths, geometry }
+        let mut evaluation =
+            PoseEvaluation { pose: *pose, lengths: [0.0; CABLES], geometry: None, jacobian_qr: None };
+        pose_geometry(pose, &mut evaluation.lengths, &mut evaluation.geometry);
+        evaluation
     }
 
     /// Whether this is the evaluation of `pose`, bit for bit (sin(−0.0) is
@@ -54,57 +59,62 @@ impl PoseEvaluation {
     }
 }
 
-/// Gauss-Newton on l(x) = `lengths` from `start`'s pose: Δ = argmin
-/// ‖∂l/∂x Δ + r‖, a step longer than 1e-6 halved (at most 8 times) while ‖r‖
-/// grows (shorter ones are below the rounding of ‖r‖ and taken whole);
-/// converged when max |Δ| ≤ FK_TOLERANCE, inconsistent when max |r| >
-/// FK_RESIDUAL_LIMIT.
+/// Gauss-Newton on l(x) = `lengths` from the pose of `evaluation`: Δ =
+/// argmin ‖∂l/∂x Δ + r‖, a step longer than 1e-6 halved (at most 8 times)
+/// while ‖r‖ grows (shorter ones are below the rounding of ‖r‖ and taken
+/// whole); converged when max |Δ| ≤ FK_TOLERANCE, inconsistent when
+/// max |r| > FK_RESIDUAL_LIMIT. The iterates are those of the reference's
+/// Gauss-Newton.
 ///
-/// Each pose is evaluated once, by `pose_geometry` (its lengths for the
-/// residual, its W, R and S for the next iteration's Jacobian), and the
-/// converged pose's evaluation is returned, so that the step does not
-/// evaluate it again and the next step starts from it (the controller keeps
-/// it with its last pose): the trigonometry and the cable vectors of a pose
-/// are computed once.
+/// `evaluation` is the start on entry and the converged pose on return (on
+/// an error, the last iterate's), in place: each pose is evaluated once, by
+/// `pose_geometry` (its lengths for the residual, its W, R and S for the next
+/// iteration's Jacobian), the step reads the converged pose's geometry from
+/// it instead of evaluating it again, and the next step starts from it (the
+/// controller keeps it with its last pose), with the factorisation of its
+/// ∂l/∂x that the step made. Kept in place because a pose's evaluation is
+/// a kilobyte: returned and stored by value, its copies cost more than the
+/// factorisation it saves.
 pub(crate) fn forward_kinematics(
     lengths: &[f64; CABLES],
-    start: &PoseEvaluation,
-) -> Result<(PoseEvaluation, u32), FkError> {
-    if !all_finite(lengths) || !all_finite(&start.pose) {
+    evaluation: &mut PoseEvaluation,
+) -> Result<u32, FkError> {
+    if !all_finite(lengths) || !all_finite(&evaluation.pose) {
         return Err(FkError::NonFinite);
     }
-    let mut pose = start.pose;
-    let mut pose_lengths = start.lengths;
-    let mut geometry = start.geometry;
-    let mut residual = difference(&pose_lengths, lengths);
+    let mut residual = difference(&evaluation.lengths, lengths);
     let mut iteration = 0u32;
     while iteration < FK_MAX_ITERATIONS {
         iteration += 1;
-        let jacobian = length_jacobian(geometry.as_ref().ok_or(FkError::Singular)?);
+        let here = evaluation.geometry.as_ref().ok_or(FkError::Singular)?;
         let mut rhs = residual;
         for r in rhs.iter_mut() {
             *r = -*r;
         }
-        let step = least_squares(jacobian, rhs).ok_or(FkError::Singular)?;
+        // The start's ∂l/∂x, factorised by the last step when it was the pose it found.
+        let step = match (iteration, evaluation.jacobian_qr.as_ref()) {
+            (1, Some(qr)) => qr.solve(rhs),
+            _ => least_squares(length_jacobian(here), rhs).ok_or(FkError::Singular)?,
+        };
         let full_step = max_abs(&step);
+        // Each candidate is evaluated into `evaluation`: the last pose's geometry is not needed once its step is computed.
+        let pose = evaluation.pose;
         let mut alpha = 1.0;
-        let mut candidate = add_scaled(&pose, 1.0, &step);
-        let (mut candidate_lengths, mut candidate_geometry) = pose_geometry(&candidate);
-        let mut candidate_residual = difference(&candidate_lengths, lengths);
+        evaluation.pose = add_scaled(&pose, 1.0, &step);
+        evaluation.jacobian_qr = None;
+        pose_geometry(&evaluation.pose, &mut evaluation.lengths, &mut evaluation.geometry);
+        let mut candidate_residual = difference(&evaluation.lengths, lengths);
         let current = squared_norm(&residual);
         for _ in 0..8 {
             if full_step <= LINE_SEARCH_THRESHOLD || squared_norm(&candidate_residual) <= current {
                 break;
             }
             alpha *= 0.5;
-            candidate = add_scaled(&pose, alpha, &step);
-            (candidate_lengths, candidate_geometry) = pose_geometry(&candidate);
-            candidate_residual = difference(&candidate_lengths, lengths);
+            evaluation.pose = add_scaled(&pose, alpha, &step);
+            pose_geometry(&evaluation.pose, &mut evaluation.lengths, &mut evaluation.geometry);
+            candidate_residual = difference(&evaluation.lengths, lengths);
         }
-        pose = candidate;
-        pose_lengths = candidate_lengths;
         residual = candidate_residual;
-        geometry = candidate_geometry;
         if !all_finite(&residual) {
             return Err(FkError::NonFinite);
         }
@@ -112,7 +122,7 @@ pub(crate) fn forward_kinematics(
             if max_abs(&residual) > FK_RESIDUAL_LIMIT {
                 return Err(FkError::Inconsistent);
             }
-            return Ok((PoseEvaluation { pose, lengths: pose_lengths, geometry }, iteration));
+            return Ok(iteration);
         }
     }
     Err(FkError::NotConverged)

@@ -430,8 +430,8 @@ mod tests {
     #[test]
     fn forward_kinematics_finds_the_pose_or_says_why() {
         use super::point::{
-            cable_geometry, cable_lengths, forward_kinematics, FkError, PoseEvaluation,
-            LINE_SEARCH_THRESHOLD,
+            cable_geometry, cable_lengths, forward_kinematics, length_jacobian, qr_factor, FkError,
+            PoseEvaluation, LINE_SEARCH_THRESHOLD,
         };
         let from = |pose: [f64; 2]| PoseEvaluation::at(&pose);
         assert_eq!(
@@ -445,13 +445,26 @@ mod tests {
                 pose[0] + 0.4 * (rng.next() - 0.5),
                 pose[1] + 0.4 * (rng.next() - 0.5),
             ];
-            let (found, iterations) =
-                forward_kinematics(&cable_lengths(&pose), &from(start)).expect("converges");
+            let mut found = from(start);
+            let iterations =
+                forward_kinematics(&cable_lengths(&pose), &mut found).expect("converges");
+            // A start carrying its factorised ∂l/∂x (as a step leaves it) takes the same iterates.
+            let mut again = from(start);
+            if let Some(g) = again.geometry.as_ref() {
+                qr_factor(length_jacobian(g), &mut again.jacobian_qr);
+            }
+            assert!(again.jacobian_qr.is_some());
+            let again_iterations =
+                forward_kinematics(&cable_lengths(&pose), &mut again).expect("converges");
+            assert_eq!((again.pose, again_iterations), (found.pose, iterations));
             let PoseEvaluation {
                 pose: found,
                 lengths: found_lengths,
                 geometry,
+                jacobian_qr,
             } = found;
+            // Forward kinematics leaves the found pose's factorisation to the step.
+            assert!(jacobian_qr.is_none());
             assert_eq!(found_lengths, cable_lengths(&found));
             assert!(
                 (found[0] - pose[0]).abs() < 1e-9 && (found[1] - pose[1]).abs() < 1e-9,
@@ -465,18 +478,18 @@ mod tests {
         let mut lengths = cable_lengths(&[2.0, 1.0]);
         lengths[0] += 0.05;
         assert_eq!(
-            forward_kinematics(&lengths, &from([2.0, 1.0])).err(),
-            Some(FkError::Inconsistent)
+            forward_kinematics(&lengths, &mut from([2.0, 1.0])),
+            Err(FkError::Inconsistent)
         );
         lengths[1] = f64::NAN;
         assert_eq!(
-            forward_kinematics(&lengths, &from([2.0, 1.0])).err(),
-            Some(FkError::NonFinite)
+            forward_kinematics(&lengths, &mut from([2.0, 1.0])),
+            Err(FkError::NonFinite)
         );
         // At an anchor a cable has no direction: the model is singular.
         assert_eq!(
-            forward_kinematics(&cable_lengths(&[1.0, 1.0]), &from([0.0, 0.0])).err(),
-            Some(FkError::Singular)
+            forward_kinematics(&cable_lengths(&[1.0, 1.0]), &mut from([0.0, 0.0])),
+            Err(FkError::Singular)
         );
         // An evaluation is of its pose bit for bit: −0.0 is not 0.0.
         assert!(from([0.0, 1.0]).is_at(&[0.0, 1.0]));

@@ -148,20 +148,17 @@ impl Controller {
         for (l, &t) in lengths.iter_mut().zip(measurements.tensions.iter()) {
             *l *= stretch(t);
         }
-        // From the last pose, evaluated by the last step unless it was set since.
-        let evaluated;
-        let start = match &self.last_evaluation {
-            Some(known) if known.is_at(&self.last_pose) => known,
-            _ => {
-                evaluated = PoseEvaluation::at(&self.last_pose);
-                &evaluated
-            }
+        // From the last pose, evaluated by the last step unless it was set since; forward kinematics moves the evaluation to the pose it finds.
+        if !self.last_evaluation.as_ref().is_some_and(|e| e.is_at(&self.last_pose)) {
+            self.last_evaluation = Some(PoseEvaluation::at(&self.last_pose));
+        }
+        let Some(evaluation) = self.last_evaluation.as_mut() else {
+            return Err((StepStatus::ForwardKinematicsFailed, 0));
         };
-        let (found, fk_iterations) = forward_kinematics(&lengths, start)
+        let fk_iterations = forward_kinematics(&lengths, evaluation)
             .map_err(|_| (StepStatus::ForwardKinematicsFailed, 0))?;
-        self.last_evaluation = Some(found);
-        let (pose, geometry) = (found.pose, found.geometry);
-        // Twist from the length rates, l̇ = (r/G) q̇ = −Wᵀ ẋ (least squares).
+        let pose = evaluation.pose;
+        // Twist from the length rates, l̇ = (r/G) q̇ = −Wᵀ ẋ = ∂l/∂x ṗ: the pose rates ṗ by least squares, then ẋ = S_x ṗ.
         let mut length_rates = measurements.motor_velocities;
         for (v, &t) in length_rates.iter_mut().zip(measurements.tensions.iter()) {
             *v = *v * LENGTH_PER_MOTOR_RADIAN * stretch(t);
@@ -188,22 +185,20 @@ impl Controller {
         {
             *v += (t - e) / CABLE_DAMPING;
         }
-        // W, R and S at the pose, as forward kinematics evaluated them.
-        let geometry = geometry
+        // W, R and S at the pose, as forward kinematics evaluated them; ∂l/∂x factorised there is kept for the next step's first iteration.
+        let geometry = evaluation
+            .geometry
+            .as_ref()
             .ok_or((StepStatus::ForwardKinematicsFailed, fk_iterations))?;
+        qr_factor(length_jacobian(geometry), &mut evaluation.jacobian_qr);
+        let jacobian_qr = evaluation
+            .jacobian_qr
+            .as_ref()
+            .ok_or((StepStatus::ForwardKinematicsFailed, fk_iterations))?;
+        let twist = twist_at(geometry, &jacobian_qr.solve(length_rates));
         let w = geometry.wrench;
-        let mut minus_wt = [[0.0; DOF]; CABLES];
-        for (r, row) in w.iter().enumerate() {
-            for (i, value) in row.iter().enumerate() {
-                if let Some(slot) = minus_wt.get_mut(i).and_then(|t| t.get_mut(r)) {
-                    *slot = -*value;
-                }
-            }
-        }
-        let twist = least_squares(minus_wt, length_rates)
-            .ok_or((StepStatus::ForwardKinematicsFailed, fk_iterations))?;
         // Dynamics (eqs. 1-2): ẍ = M⁻¹W τ + M⁻¹(g − C ẋ).
-        let (per_tension, free_accel) = accelerations(&geometry, &twist)
+        let (per_tension, free_accel) = accelerations(geometry, &twist)
             .ok_or((StepStatus::ModelSingular, fk_iterations))?;
         // Disturbance d: the residual of the twist's change against M⁻¹(W τ + g − C ẋ), filtered, within what the cables could produce.
         let mut accel = free_accel;

@@ -40,23 +40,34 @@ struct Geometry {
     rotation: [f64; 2],
 }
 
-/// Inverse kinematics at one pose: the lengths l_i = ‖L_i‖, and the wrench
-/// matrix W(x) (section II), column i [u_i; (R b_i) × u_i] restricted to
-/// fx, fy, mz; no geometry when a cable has no length. Forward kinematics
-/// takes both from one call, and hands the step the geometry of its pose.
-fn pose_geometry(pose: &[f64; DOF]) -> ([f64; CABLES], Option<Geometry>) {
+/// Inverse kinematics at one pose, into `lengths` and `geometry` (in place:
+/// forward kinematics evaluates each iterate into the evaluation it
+/// keeps): the lengths l_i = ‖L_i‖, and the wrench matrix W(x) (section II),
+/// column i [u_i; (R b_i) × u_i] restricted to fx, fy, mz; no geometry when
+/// a cable has no length.
+fn pose_geometry(
+    pose: &[f64; DOF],
+    lengths: &mut [f64; CABLES],
+    geometry: &mut Option<Geometry>,
+) {
     let (s, c) = (libm::sin(pose[2]), libm::cos(pose[2]));
     let (cable, arm) = cable_vectors(pose, s, c);
-    let lengths = [
+    *lengths = [
         libm::sqrt(cable[0][0] * cable[0][0] + cable[0][1] * cable[0][1]),
         libm::sqrt(cable[1][0] * cable[1][0] + cable[1][1] * cable[1][1]),
         libm::sqrt(cable[2][0] * cable[2][0] + cable[2][1] * cable[2][1]),
         libm::sqrt(cable[3][0] * cable[3][0] + cable[3][1] * cable[3][1]),
     ];
     if !lengths.iter().all(|l| *l > MIN_CABLE_LENGTH) {
-        return (lengths, None);
+        *geometry = None;
+        return;
     }
-    let mut wrench = [[0.0; CABLES]; DOF];
+    let g = geometry
+        .get_or_insert_with(|| Geometry {
+            wrench: [[0.0; CABLES]; DOF],
+            rotation: [0.0; 2],
+        });
+    let wrench = &mut g.wrench;
     let inv = 1.0 / lengths[0];
     let unit = [cable[0][0] * inv, cable[0][1] * inv];
     wrench[0][0] = unit[0];
@@ -77,19 +88,21 @@ fn pose_geometry(pose: &[f64; DOF]) -> ([f64; CABLES], Option<Geometry>) {
     wrench[0][3] = unit[0];
     wrench[1][3] = unit[1];
     wrench[2][3] = arm[3][0] * unit[1] - arm[3][1] * unit[0];
-    (
-        lengths,
-        Some(Geometry {
-            wrench,
-            rotation: [s, c],
-        }),
-    )
+    g.rotation = [s, c];
 }
 
 /// The geometry at one pose, None when a cable has no length.
 #[inline(always)]
 fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
-    pose_geometry(pose).1
+    let (mut lengths, mut geometry) = ([0.0; CABLES], None);
+    pose_geometry(pose, &mut lengths, &mut geometry);
+    geometry
+}
+
+/// The twist of the pose rates: the same for planar motion (S_x = I).
+#[inline(always)]
+fn twist_at(_geometry: &Geometry, rate: &[f64; DOF]) -> [f64; DOF] {
+    *rate
 }
 
 /// ∂l/∂x = −Wᵀ (S_x is the identity for planar motion), m × n.

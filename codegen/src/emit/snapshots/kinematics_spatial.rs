@@ -147,17 +147,22 @@ struct Geometry {
     angle_rates: [[f64; 3]; 3],
 }
 
-/// Inverse kinematics at one pose: the lengths l_i = ‖L_i‖, and the wrench
-/// matrix W(x) (section II), column i [u_i; (R b_i) × u_i], u_i = L_i / l_i,
-/// with R and S; no geometry when a cable has no length. Forward kinematics
-/// takes both from one call, and hands the step the geometry of its pose.
-fn pose_geometry(pose: &[f64; DOF]) -> ([f64; CABLES], Option<Geometry>) {
+/// Inverse kinematics at one pose, into `lengths` and `geometry` (in place:
+/// forward kinematics evaluates each iterate into the evaluation it
+/// keeps): the lengths l_i = ‖L_i‖, and the wrench matrix W(x) (section II),
+/// column i [u_i; (R b_i) × u_i], u_i = L_i / l_i, with R and S; no geometry
+/// when a cable has no length.
+fn pose_geometry(
+    pose: &[f64; DOF],
+    lengths: &mut [f64; CABLES],
+    geometry: &mut Option<Geometry>,
+) {
     let (s1, c1) = (libm::sin(pose[3]), libm::cos(pose[3]));
     let (s2, c2) = (libm::sin(pose[4]), libm::cos(pose[4]));
     let (s3, c3) = (libm::sin(pose[5]), libm::cos(pose[5]));
     let r = rotation_of(s1, c1, s2, c2, s3, c3);
     let (cable, arm) = cable_vectors(pose, &r);
-    let lengths = [
+    *lengths = [
         libm::sqrt(
             cable[0][0] * cable[0][0] + cable[0][1] * cable[0][1]
                 + cable[0][2] * cable[0][2],
@@ -188,9 +193,16 @@ fn pose_geometry(pose: &[f64; DOF]) -> ([f64; CABLES], Option<Geometry>) {
         ),
     ];
     if !lengths.iter().all(|l| *l > MIN_CABLE_LENGTH) {
-        return (lengths, None);
+        *geometry = None;
+        return;
     }
-    let mut wrench = [[0.0; CABLES]; DOF];
+    let g = geometry
+        .get_or_insert_with(|| Geometry {
+            wrench: [[0.0; CABLES]; DOF],
+            rotation: [[0.0; 3]; 3],
+            angle_rates: [[0.0; 3]; 3],
+        });
+    let wrench = &mut g.wrench;
     let inv = 1.0 / lengths[0];
     let unit = [cable[0][0] * inv, cable[0][1] * inv, cable[0][2] * inv];
     wrench[0][0] = unit[0];
@@ -247,21 +259,16 @@ fn pose_geometry(pose: &[f64; DOF]) -> ([f64; CABLES], Option<Geometry>) {
     wrench[3][6] = arm[6][1] * unit[2] - arm[6][2] * unit[1];
     wrench[4][6] = arm[6][2] * unit[0] - arm[6][0] * unit[2];
     wrench[5][6] = arm[6][0] * unit[1] - arm[6][1] * unit[0];
-    let angle_rates = angle_rate_map_of(s2, c2, s3, c3);
-    (
-        lengths,
-        Some(Geometry {
-            wrench,
-            rotation: r,
-            angle_rates,
-        }),
-    )
+    g.rotation = r;
+    g.angle_rates = angle_rate_map_of(s2, c2, s3, c3);
 }
 
 /// The geometry at one pose, None when a cable has no length.
 #[inline(always)]
 fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
-    pose_geometry(pose).1
+    let (mut lengths, mut geometry) = ([0.0; CABLES], None);
+    pose_geometry(pose, &mut lengths, &mut geometry);
+    geometry
 }
 
 /// S(ψ) (footnote 1): ω = S(ψ) dψ/dt.
@@ -288,6 +295,16 @@ fn angle_rate_inverse(pose: &[f64; DOF]) -> Option<[[f64; 3]; 3]> {
     }
     let k = 1.0 / c2;
     Some([[c3 * k, s3 * k, 0.0], [-s3, c3, 0.0], [c3 * s2 * k, s3 * s2 * k, 1.0]])
+}
+
+/// The twist ẋ = S_x ṗ = [ṗ; S(ψ) ψ̇] of the pose rates ṗ at the pose of `geometry`.
+#[inline(always)]
+fn twist_at(geometry: &Geometry, rate: &[f64; DOF]) -> [f64; DOF] {
+    let mut twist = *rate;
+    for (r, row) in geometry.angle_rates.iter().enumerate() {
+        twist[3 + r] = row[0] * rate[3] + row[1] * rate[4] + row[2] * rate[5];
+    }
+    twist
 }
 
 /// ∂l/∂x = −Wᵀ S_x with S_x = diag(I₃, S(ψ)) (m × n), using S's zeros.

@@ -1,16 +1,35 @@
 // Snapshot of what `least_squares` emits for snapshots/planar.yaml; `CDPR_BLESS=1 cargo test -p cdpr-codegen --lib snapshots` rewrites it.
 
-/// argmin ‖a x − b‖ for the m × n matrix `a` (Householder QR); None when `a` is rank deficient.
-fn least_squares(
-    mut a: [[f64; DOF]; CABLES],
-    mut b: [f64; CABLES],
-) -> Option<[f64; DOF]> {
-    let mut r_diag = [0.0; DOF];
+/// The Householder QR of an m × n matrix (`qr_factor`): R above the
+/// diagonal of `a` and in `r_diag`; reflector k's vector below the diagonal
+/// of column k with its first entry in `v[k]`, and 2/vᵀv in `scales[k]`
+/// (no reflector where `reflected[k]` is false).
+#[derive(Clone, Copy, Debug)]
+struct QrFactor {
+    a: [[f64; DOF]; CABLES],
+    v: [f64; DOF],
+    scales: [f64; DOF],
+    reflected: [bool; DOF],
+    r_diag: [f64; DOF],
+}
+
+/// The Householder QR of `a` into `out` (in place: the step keeps it in the
+/// controller), None when `a` is rank deficient.
+fn qr_factor(a: [[f64; DOF]; CABLES], out: &mut Option<QrFactor>) {
+    let QrFactor { a, v, scales, reflected, r_diag } = out
+        .insert(QrFactor {
+            a,
+            v: [0.0; DOF],
+            scales: [0.0; DOF],
+            reflected: [false; DOF],
+            r_diag: [0.0; DOF],
+        });
     let norm = libm::sqrt(
         a[0][0] * a[0][0] + a[1][0] * a[1][0] + a[2][0] * a[2][0] + a[3][0] * a[3][0],
     );
     if !(norm > 0.0) {
-        return None;
+        *out = None;
+        return;
     }
     let alpha = if a[0][0] > 0.0 { -norm } else { norm };
     let v_k = a[0][0] - alpha;
@@ -29,16 +48,15 @@ fn least_squares(
         a[1][2] -= s * a[1][0];
         a[2][2] -= s * a[2][0];
         a[3][2] -= s * a[3][0];
-        let s = (v_k * b[0] + a[1][0] * b[1] + a[2][0] * b[2] + a[3][0] * b[3]) * scale;
-        b[0] -= s * v_k;
-        b[1] -= s * a[1][0];
-        b[2] -= s * a[2][0];
-        b[3] -= s * a[3][0];
+        v[0] = v_k;
+        scales[0] = scale;
+        reflected[0] = true;
     }
     r_diag[0] = alpha;
     let norm = libm::sqrt(a[1][1] * a[1][1] + a[2][1] * a[2][1] + a[3][1] * a[3][1]);
     if !(norm > 0.0) {
-        return None;
+        *out = None;
+        return;
     }
     let alpha = if a[1][1] > 0.0 { -norm } else { norm };
     let v_k = a[1][1] - alpha;
@@ -49,33 +67,70 @@ fn least_squares(
         a[1][2] -= s * v_k;
         a[2][2] -= s * a[2][1];
         a[3][2] -= s * a[3][1];
-        let s = (v_k * b[1] + a[2][1] * b[2] + a[3][1] * b[3]) * scale;
-        b[1] -= s * v_k;
-        b[2] -= s * a[2][1];
-        b[3] -= s * a[3][1];
+        v[1] = v_k;
+        scales[1] = scale;
+        reflected[1] = true;
     }
     r_diag[1] = alpha;
     let norm = libm::sqrt(a[2][2] * a[2][2] + a[3][2] * a[3][2]);
     if !(norm > 0.0) {
-        return None;
+        *out = None;
+        return;
     }
     let alpha = if a[2][2] > 0.0 { -norm } else { norm };
     let v_k = a[2][2] - alpha;
     let vtv = v_k * v_k + a[3][2] * a[3][2];
     if vtv > 0.0 {
         let scale = 2.0 / vtv;
-        let s = (v_k * b[2] + a[3][2] * b[3]) * scale;
-        b[2] -= s * v_k;
-        b[3] -= s * a[3][2];
+        v[2] = v_k;
+        scales[2] = scale;
+        reflected[2] = true;
     }
     r_diag[2] = alpha;
-    let largest = max_abs(&r_diag);
+    let largest = max_abs(r_diag);
     if r_diag.iter().any(|v| !(libm::fabs(*v) > 1e-12 * largest)) {
-        return None;
+        *out = None;
     }
-    let mut x = [0.0; DOF];
-    x[2] = (b[2]) / r_diag[2];
-    x[1] = (b[1] - a[1][2] * x[2]) / r_diag[1];
-    x[0] = (b[0] - a[0][1] * x[1] - a[0][2] * x[2]) / r_diag[0];
-    Some(x)
+}
+
+impl QrFactor {
+    /// argmin ‖a x − b‖ for the factorised `a`.
+    fn solve(&self, mut b: [f64; CABLES]) -> [f64; DOF] {
+        let a = &self.a;
+        if self.reflected[0] {
+            let (v_k, scale) = (self.v[0], self.scales[0]);
+            let s = (v_k * b[0] + a[1][0] * b[1] + a[2][0] * b[2] + a[3][0] * b[3])
+                * scale;
+            b[0] -= s * v_k;
+            b[1] -= s * a[1][0];
+            b[2] -= s * a[2][0];
+            b[3] -= s * a[3][0];
+        }
+        if self.reflected[1] {
+            let (v_k, scale) = (self.v[1], self.scales[1]);
+            let s = (v_k * b[1] + a[2][1] * b[2] + a[3][1] * b[3]) * scale;
+            b[1] -= s * v_k;
+            b[2] -= s * a[2][1];
+            b[3] -= s * a[3][1];
+        }
+        if self.reflected[2] {
+            let (v_k, scale) = (self.v[2], self.scales[2]);
+            let s = (v_k * b[2] + a[3][2] * b[3]) * scale;
+            b[2] -= s * v_k;
+            b[3] -= s * a[3][2];
+        }
+        let mut x = [0.0; DOF];
+        x[2] = (b[2]) / self.r_diag[2];
+        x[1] = (b[1] - a[1][2] * x[2]) / self.r_diag[1];
+        x[0] = (b[0] - a[0][1] * x[1] - a[0][2] * x[2]) / self.r_diag[0];
+        x
+    }
+}
+
+/// argmin ‖a x − b‖ for the m × n matrix `a` (Householder QR); None when `a` is rank deficient.
+#[inline(always)]
+fn least_squares(a: [[f64; DOF]; CABLES], b: [f64; CABLES]) -> Option<[f64; DOF]> {
+    let mut factor = None;
+    qr_factor(a, &mut factor);
+    Some(factor.as_ref()?.solve(b))
 }

@@ -32,11 +32,16 @@ pub fn cable_lengths(pose: &[f64; DOF]) -> [f64; CABLES] {
 }
 
 /// The lengths, and W (the unit vectors from the point to the anchors, as
-/// columns) when every cable has a length.
-pub fn pose_geometry(pose: &[f64; DOF]) -> ([f64; CABLES], Option<Geometry>) {
-    let lengths = cable_lengths(pose);
+/// columns) when every cable has a length, in place.
+pub fn pose_geometry(
+    pose: &[f64; DOF],
+    lengths: &mut [f64; CABLES],
+    geometry: &mut Option<Geometry>,
+) {
+    *lengths = cable_lengths(pose);
     if lengths.iter().any(|l| !(*l > 1e-9)) {
-        return (lengths, None);
+        *geometry = None;
+        return;
     }
     let mut wrench = [[0.0; CABLES]; DOF];
     for i in 0..CABLES {
@@ -44,17 +49,36 @@ pub fn pose_geometry(pose: &[f64; DOF]) -> ([f64; CABLES], Option<Geometry>) {
             wrench[a][i] = (ANCHORS[i][a] - pose[a]) / lengths[i];
         }
     }
-    (lengths, Some(Geometry { wrench }))
+    *geometry = Some(Geometry { wrench });
 }
 
 pub fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
-    pose_geometry(pose).1
+    let (mut lengths, mut geometry) = ([0.0; CABLES], None);
+    pose_geometry(pose, &mut lengths, &mut geometry);
+    geometry
 }
 
 /// ∂l/∂x = −Wᵀ.
 pub fn length_jacobian(geometry: &Geometry) -> [[f64; DOF]; CABLES] {
     let w = &geometry.wrench;
     core::array::from_fn(|i| core::array::from_fn(|a| -w[a][i]))
+}
+
+/// The point's "factorisation": the matrix, solved by the normal equations
+/// (the generated one is QR).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct QrFactor {
+    a: [[f64; DOF]; CABLES],
+}
+
+impl QrFactor {
+    pub fn solve(&self, b: [f64; CABLES]) -> [f64; DOF] {
+        least_squares(self.a, b).unwrap_or([0.0; DOF])
+    }
+}
+
+pub fn qr_factor(a: [[f64; DOF]; CABLES], out: &mut Option<QrFactor>) {
+    *out = least_squares(a, [0.0; CABLES]).map(|_| QrFactor { a });
 }
 
 /// min ‖A x − b‖ by the normal equations (the generated one is QR; both
