@@ -2736,15 +2736,18 @@ mod generated_controller {
 
     /// The Householder QR of `a` into `out` (in place: the step keeps it in the
     /// controller), None when `a` is rank deficient.
-    fn qr_factor(a: [[f64; DOF]; CABLES], out: &mut Option<QrFactor>) {
-        let QrFactor { a, v, scales, reflected, r_diag } = out
-            .insert(QrFactor {
-                a,
+    fn qr_factor(a: &[[f64; DOF]; CABLES], out: &mut Option<QrFactor>) {
+        let factor = out
+            .get_or_insert_with(|| QrFactor {
+                a: [[0.0; DOF]; CABLES],
                 v: [0.0; DOF],
                 scales: [0.0; DOF],
                 reflected: [false; DOF],
                 r_diag: [0.0; DOF],
             });
+        factor.a = *a;
+        factor.reflected = [false; DOF];
+        let QrFactor { a, v, scales, reflected, r_diag } = factor;
         let norm = libm::sqrt(
             a[0][0] * a[0][0] + a[1][0] * a[1][0] + a[2][0] * a[2][0] + a[3][0] * a[3][0]
                 + a[4][0] * a[4][0] + a[5][0] * a[5][0] + a[6][0] * a[6][0],
@@ -3051,7 +3054,7 @@ mod generated_controller {
     #[inline(always)]
     fn least_squares(a: [[f64; DOF]; CABLES], b: [f64; CABLES]) -> Option<[f64; DOF]> {
         let mut factor = None;
-        qr_factor(a, &mut factor);
+        qr_factor(&a, &mut factor);
         Some(factor.as_ref()?.solve(b))
     }
 
@@ -3555,7 +3558,7 @@ mod generated_controller {
                 .geometry
                 .as_ref()
                 .ok_or((StepStatus::ForwardKinematicsFailed, fk_iterations))?;
-            qr_factor(length_jacobian(geometry), &mut evaluation.jacobian_qr);
+            qr_factor(&length_jacobian(geometry), &mut evaluation.jacobian_qr);
             let jacobian_qr = evaluation
                 .jacobian_qr
                 .as_ref()

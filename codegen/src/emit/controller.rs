@@ -493,7 +493,7 @@ fn estimation(stretch: &Feature, disturbance: &(Feature, TokenStream)) -> TokenS
         #stretch_block
         __cdpr_comment!("W, R and S at the pose, as forward kinematics evaluated them; ∂l/∂x factorised there is kept for the next step's first iteration.");
         let geometry = evaluation.geometry.as_ref().ok_or((StepStatus::ForwardKinematicsFailed, fk_iterations))?;
-        qr_factor(length_jacobian(geometry), &mut evaluation.jacobian_qr);
+        qr_factor(&length_jacobian(geometry), &mut evaluation.jacobian_qr);
         let jacobian_qr = evaluation.jacobian_qr.as_ref().ok_or((StepStatus::ForwardKinematicsFailed, fk_iterations))?;
         let twist = twist_at(geometry, &jacobian_qr.solve(length_rates));
         let w = geometry.wrench;

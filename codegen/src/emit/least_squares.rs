@@ -118,14 +118,18 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
 
         /// The Householder QR of `a` into `out` (in place: the step keeps it in the
         /// controller), None when `a` is rank deficient.
-        fn qr_factor(a: [[f64; DOF]; CABLES], out: &mut Option<QrFactor>) {
-            let QrFactor { a, v, scales, reflected, r_diag } = out.insert(QrFactor {
-                a,
+        fn qr_factor(a: &[[f64; DOF]; CABLES], out: &mut Option<QrFactor>) {
+            // Into the factorisation already there: building a new one and moving it in copied it twice.
+            let factor = out.get_or_insert_with(|| QrFactor {
+                a: [[0.0; DOF]; CABLES],
                 v: [0.0; DOF],
                 scales: [0.0; DOF],
                 reflected: [false; DOF],
                 r_diag: [0.0; DOF],
             });
+            factor.a = *a;
+            factor.reflected = [false; DOF];
+            let QrFactor { a, v, scales, reflected, r_diag } = factor;
             #(#factor)*
             let largest = max_abs(r_diag);
             if r_diag.iter().any(|v| !(libm::fabs(*v) > 1e-12 * largest)) {
@@ -148,7 +152,7 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
         #[inline(always)]
         fn least_squares(a: [[f64; DOF]; CABLES], b: [f64; CABLES]) -> Option<[f64; DOF]> {
             let mut factor = None;
-            qr_factor(a, &mut factor);
+            qr_factor(&a, &mut factor);
             Some(factor.as_ref()?.solve(b))
         }
     }

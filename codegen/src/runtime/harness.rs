@@ -451,7 +451,7 @@ mod tests {
             // A start carrying its factorised ∂l/∂x (as a step leaves it) takes the same iterates.
             let mut again = from(start);
             if let Some(g) = again.geometry.as_ref() {
-                qr_factor(length_jacobian(g), &mut again.jacobian_qr);
+                qr_factor(&length_jacobian(g), &mut again.jacobian_qr);
             }
             assert!(again.jacobian_qr.is_some());
             let again_iterations =

@@ -190,7 +190,7 @@ impl Controller {
             .geometry
             .as_ref()
             .ok_or((StepStatus::ForwardKinematicsFailed, fk_iterations))?;
-        qr_factor(length_jacobian(geometry), &mut evaluation.jacobian_qr);
+        qr_factor(&length_jacobian(geometry), &mut evaluation.jacobian_qr);
         let jacobian_qr = evaluation
             .jacobian_qr
             .as_ref()

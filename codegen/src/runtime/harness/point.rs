@@ -77,8 +77,8 @@ impl QrFactor {
     }
 }
 
-pub fn qr_factor(a: [[f64; DOF]; CABLES], out: &mut Option<QrFactor>) {
-    *out = least_squares(a, [0.0; CABLES]).map(|_| QrFactor { a });
+pub fn qr_factor(a: &[[f64; DOF]; CABLES], out: &mut Option<QrFactor>) {
+    *out = least_squares(*a, [0.0; CABLES]).map(|_| QrFactor { a: *a });
 }
 
 /// min ‖A x − b‖ by the normal equations (the generated one is QR; both
