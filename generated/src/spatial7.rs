@@ -3050,14 +3050,6 @@ mod generated_controller {
         }
     }
 
-    /// argmin ‖a x − b‖ for the m × n matrix `a` (Householder QR); None when `a` is rank deficient.
-    #[inline(always)]
-    fn least_squares(a: [[f64; DOF]; CABLES], b: [f64; CABLES]) -> Option<[f64; DOF]> {
-        let mut factor = None;
-        qr_factor(&a, &mut factor);
-        Some(factor.as_ref()?.solve(b))
-    }
-
     /// x − y.
     #[inline(always)]
     fn difference<const K: usize>(x: &[f64; K], y: &[f64; K]) -> [f64; K] {
@@ -3203,17 +3195,30 @@ mod generated_controller {
     }
 
     impl PoseEvaluation {
+        /// The evaluation of no pose (NaN is no pose's bits).
+        const NONE: PoseEvaluation = PoseEvaluation {
+            pose: [f64::NAN; DOF],
+            lengths: [0.0; CABLES],
+            geometry: None,
+            jacobian_qr: None,
+        };
+
         /// `pose` evaluated.
+        #[allow(dead_code)]
         #[inline(always)]
         fn at(pose: &[f64; DOF]) -> Self {
-            let mut evaluation = PoseEvaluation {
-                pose: *pose,
-                lengths: [0.0; CABLES],
-                geometry: None,
-                jacobian_qr: None,
-            };
-            pose_geometry(pose, &mut evaluation.lengths, &mut evaluation.geometry);
+            let mut evaluation = Self::NONE;
+            evaluation.move_to(pose);
             evaluation
+        }
+
+        /// This becomes the evaluation of `pose`, in place (a kilobyte: built
+        /// apart and moved in, it would be another kilobyte of the step's frame).
+        #[inline(always)]
+        fn move_to(&mut self, pose: &[f64; DOF]) {
+            self.pose = *pose;
+            self.jacobian_qr = None;
+            pose_geometry(pose, &mut self.lengths, &mut self.geometry);
         }
 
         /// Whether this is the evaluation of `pose`, bit for bit (sin(−0.0) is
@@ -3256,11 +3261,15 @@ mod generated_controller {
             for r in rhs.iter_mut() {
                 *r = -*r;
             }
-            // The start's ∂l/∂x, factorised by the last step when it was the pose it found.
-            let step = match (iteration, evaluation.jacobian_qr.as_ref()) {
-                (1, Some(qr)) => qr.solve(rhs),
-                _ => least_squares(length_jacobian(here), rhs).ok_or(FkError::Singular)?,
-            };
+            // The start's ∂l/∂x as the last step factorised it when it was the pose that step found; otherwise factorised here, into the evaluation's own (a factorisation on the stack is half a kilobyte more of the step's frame).
+            if iteration > 1 || evaluation.jacobian_qr.is_none() {
+                qr_factor(&length_jacobian(here), &mut evaluation.jacobian_qr);
+            }
+            let step = evaluation
+                .jacobian_qr
+                .as_ref()
+                .ok_or(FkError::Singular)?
+                .solve(rhs);
             let full_step = max_abs(&step);
             // Each candidate is evaluated into `evaluation`: the last pose's geometry is not needed once its step is computed.
             let pose = evaluation.pose;
@@ -3379,7 +3388,7 @@ mod generated_controller {
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Controller {
         last_pose: [f64; DOF],
-        last_evaluation: Option<PoseEvaluation>,
+        last_evaluation: PoseEvaluation,
         last_setpoints: Option<[f64; CABLES]>,
         active_set: [Bound; QP_SIZE],
         qp_scratch: QpScratch,
@@ -3402,7 +3411,7 @@ mod generated_controller {
         pub const fn new() -> Self {
             Controller {
                 last_pose: HOME,
-                last_evaluation: None,
+                last_evaluation: PoseEvaluation::NONE,
                 last_setpoints: None,
                 active_set: [Bound::Free; QP_SIZE],
                 qp_scratch: QpScratch::new(),
@@ -3517,12 +3526,10 @@ mod generated_controller {
                 *l *= stretch(t);
             }
             // From the last pose, evaluated by the last step unless it was set since; forward kinematics moves the evaluation to the pose it finds.
-            if !self.last_evaluation.as_ref().is_some_and(|e| e.is_at(&self.last_pose)) {
-                self.last_evaluation = Some(PoseEvaluation::at(&self.last_pose));
+            let evaluation = &mut self.last_evaluation;
+            if !evaluation.is_at(&self.last_pose) {
+                evaluation.move_to(&self.last_pose);
             }
-            let Some(evaluation) = self.last_evaluation.as_mut() else {
-                return Err((StepStatus::ForwardKinematicsFailed, 0));
-            };
             let fk_iterations = forward_kinematics(&lengths, evaluation)
                 .map_err(|_| (StepStatus::ForwardKinematicsFailed, 0))?;
             let pose = evaluation.pose;
@@ -3564,7 +3571,7 @@ mod generated_controller {
                 .as_ref()
                 .ok_or((StepStatus::ForwardKinematicsFailed, fk_iterations))?;
             let twist = twist_at(geometry, &jacobian_qr.solve(length_rates));
-            let w = geometry.wrench;
+            let w = &geometry.wrench;
             // Dynamics (eqs. 1-2): ẍ = M⁻¹W τ + M⁻¹(g − C ẋ).
             let (per_tension, free_accel) = accelerations(geometry, &twist)
                 .ok_or((StepStatus::ModelSingular, fk_iterations))?;

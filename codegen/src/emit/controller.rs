@@ -248,7 +248,7 @@ fn state(
         #[derive(Clone, Copy, Debug, PartialEq)]
         pub struct Controller {
             last_pose: [f64; DOF],
-            last_evaluation: Option<PoseEvaluation>,
+            last_evaluation: PoseEvaluation,
             last_setpoints: Option<[f64; CABLES]>,
             active_set: [Bound; QP_SIZE],
             qp_scratch: QpScratch,
@@ -284,7 +284,7 @@ fn accessors(
         pub const fn new() -> Self {
             Controller {
                 last_pose: HOME,
-                last_evaluation: None,
+                last_evaluation: PoseEvaluation::NONE,
                 last_setpoints: None,
                 active_set: [Bound::Free; QP_SIZE],
                 qp_scratch: QpScratch::new(),
@@ -476,12 +476,10 @@ fn estimation(stretch: &Feature, disturbance: &(Feature, TokenStream)) -> TokenS
             *l *= stretch(t);
         }
         __cdpr_comment!("From the last pose, evaluated by the last step unless it was set since; forward kinematics moves the evaluation to the pose it finds.");
-        if !self.last_evaluation.as_ref().is_some_and(|e| e.is_at(&self.last_pose)) {
-            self.last_evaluation = Some(PoseEvaluation::at(&self.last_pose));
+        let evaluation = &mut self.last_evaluation;
+        if !evaluation.is_at(&self.last_pose) {
+            evaluation.move_to(&self.last_pose);
         }
-        let Some(evaluation) = self.last_evaluation.as_mut() else {
-            return Err((StepStatus::ForwardKinematicsFailed, 0));
-        };
         let fk_iterations = forward_kinematics(&lengths, evaluation)
             .map_err(|_| (StepStatus::ForwardKinematicsFailed, 0))?;
         let pose = evaluation.pose;
@@ -496,7 +494,7 @@ fn estimation(stretch: &Feature, disturbance: &(Feature, TokenStream)) -> TokenS
         qr_factor(&length_jacobian(geometry), &mut evaluation.jacobian_qr);
         let jacobian_qr = evaluation.jacobian_qr.as_ref().ok_or((StepStatus::ForwardKinematicsFailed, fk_iterations))?;
         let twist = twist_at(geometry, &jacobian_qr.solve(length_rates));
-        let w = geometry.wrench;
+        let w = &geometry.wrench;
         __cdpr_comment!("Dynamics (eqs. 1-2): ẍ = M⁻¹W τ + M⁻¹(g − C ẋ).");
         let (per_tension, free_accel) =
             accelerations(geometry, &twist).ok_or((StepStatus::ModelSingular, fk_iterations))?;

@@ -27,7 +27,7 @@ use super::Ctx;
 use proc_macro2::TokenStream;
 use quote::quote;
 
-/// Emit `QrFactor`, `qr_factor`, `QrFactor::solve` and `least_squares`.
+/// Emit `QrFactor`, `qr_factor` and `QrFactor::solve`.
 pub fn emit(ctx: &Ctx) -> TokenStream {
     let (n, m) = (ctx.n, ctx.m);
     let mut factor = Vec::new();
@@ -148,12 +148,5 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
             }
         }
 
-        /// argmin ‖a x − b‖ for the m × n matrix `a` (Householder QR); None when `a` is rank deficient.
-        #[inline(always)]
-        fn least_squares(a: [[f64; DOF]; CABLES], b: [f64; CABLES]) -> Option<[f64; DOF]> {
-            let mut factor = None;
-            qr_factor(&a, &mut factor);
-            Some(factor.as_ref()?.solve(b))
-        }
     }
 }

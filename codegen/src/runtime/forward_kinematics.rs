@@ -2,7 +2,7 @@
 //! step by the module's QR least squares, with the reference's
 //! backtracking, tolerance, iteration cap and consistency check
 //! (`cdpr_reference::forward_kinematics`). The robot enters through `pose_geometry`,
-//! `length_jacobian`, `least_squares` and `QrFactor::solve`, which are
+//! `length_jacobian`, `qr_factor` and `QrFactor::solve`, which are
 //! generated.
 
 use super::*;
@@ -42,13 +42,26 @@ impl PartialEq for PoseEvaluation {
 }
 
 impl PoseEvaluation {
+    /// The evaluation of no pose (NaN is no pose's bits).
+    pub(crate) const NONE: PoseEvaluation =
+        PoseEvaluation { pose: [f64::NAN; DOF], lengths: [0.0; CABLES], geometry: None, jacobian_qr: None };
+
     /// `pose` evaluated.
+    #[allow(dead_code)]
     #[inline(always)]
     pub(crate) fn at(pose: &[f64; DOF]) -> Self {
-        let mut evaluation =
-            PoseEvaluation { pose: *pose, lengths: [0.0; CABLES], geometry: None, jacobian_qr: None };
-        pose_geometry(pose, &mut evaluation.lengths, &mut evaluation.geometry);
+        let mut evaluation = Self::NONE;
+        evaluation.move_to(pose);
         evaluation
+    }
+
+    /// This becomes the evaluation of `pose`, in place (a kilobyte: built
+    /// apart and moved in, it would be another kilobyte of the step's frame).
+    #[inline(always)]
+    pub(crate) fn move_to(&mut self, pose: &[f64; DOF]) {
+        self.pose = *pose;
+        self.jacobian_qr = None;
+        pose_geometry(pose, &mut self.lengths, &mut self.geometry);
     }
 
     /// Whether this is the evaluation of `pose`, bit for bit (sin(−0.0) is
@@ -91,11 +104,11 @@ pub(crate) fn forward_kinematics(
         for r in rhs.iter_mut() {
             *r = -*r;
         }
-        // The start's ∂l/∂x, factorised by the last step when it was the pose it found.
-        let step = match (iteration, evaluation.jacobian_qr.as_ref()) {
-            (1, Some(qr)) => qr.solve(rhs),
-            _ => least_squares(length_jacobian(here), rhs).ok_or(FkError::Singular)?,
-        };
+        // The start's ∂l/∂x as the last step factorised it when it was the pose that step found; otherwise factorised here, into the evaluation's own (a factorisation on the stack is half a kilobyte more of the step's frame).
+        if iteration > 1 || evaluation.jacobian_qr.is_none() {
+            qr_factor(&length_jacobian(here), &mut evaluation.jacobian_qr);
+        }
+        let step = evaluation.jacobian_qr.as_ref().ok_or(FkError::Singular)?.solve(rhs);
         let full_step = max_abs(&step);
         // Each candidate is evaluated into `evaluation`: the last pose's geometry is not needed once its step is computed.
         let pose = evaluation.pose;

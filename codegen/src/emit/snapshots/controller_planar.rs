@@ -11,7 +11,7 @@
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Controller {
     last_pose: [f64; DOF],
-    last_evaluation: Option<PoseEvaluation>,
+    last_evaluation: PoseEvaluation,
     last_setpoints: Option<[f64; CABLES]>,
     active_set: [Bound; QP_SIZE],
     qp_scratch: QpScratch,
@@ -34,7 +34,7 @@ impl Controller {
     pub const fn new() -> Self {
         Controller {
             last_pose: HOME,
-            last_evaluation: None,
+            last_evaluation: PoseEvaluation::NONE,
             last_setpoints: None,
             active_set: [Bound::Free; QP_SIZE],
             qp_scratch: QpScratch::new(),
@@ -149,12 +149,10 @@ impl Controller {
             *l *= stretch(t);
         }
         // From the last pose, evaluated by the last step unless it was set since; forward kinematics moves the evaluation to the pose it finds.
-        if !self.last_evaluation.as_ref().is_some_and(|e| e.is_at(&self.last_pose)) {
-            self.last_evaluation = Some(PoseEvaluation::at(&self.last_pose));
+        let evaluation = &mut self.last_evaluation;
+        if !evaluation.is_at(&self.last_pose) {
+            evaluation.move_to(&self.last_pose);
         }
-        let Some(evaluation) = self.last_evaluation.as_mut() else {
-            return Err((StepStatus::ForwardKinematicsFailed, 0));
-        };
         let fk_iterations = forward_kinematics(&lengths, evaluation)
             .map_err(|_| (StepStatus::ForwardKinematicsFailed, 0))?;
         let pose = evaluation.pose;
@@ -196,7 +194,7 @@ impl Controller {
             .as_ref()
             .ok_or((StepStatus::ForwardKinematicsFailed, fk_iterations))?;
         let twist = twist_at(geometry, &jacobian_qr.solve(length_rates));
-        let w = geometry.wrench;
+        let w = &geometry.wrench;
         // Dynamics (eqs. 1-2): ẍ = M⁻¹W τ + M⁻¹(g − C ẋ).
         let (per_tension, free_accel) = accelerations(geometry, &twist)
             .ok_or((StepStatus::ModelSingular, fk_iterations))?;

@@ -129,11 +129,3 @@ impl QrFactor {
         x
     }
 }
-
-/// argmin ‖a x − b‖ for the m × n matrix `a` (Householder QR); None when `a` is rank deficient.
-#[inline(always)]
-fn least_squares(a: [[f64; DOF]; CABLES], b: [f64; CABLES]) -> Option<[f64; DOF]> {
-    let mut factor = None;
-    qr_factor(&a, &mut factor);
-    Some(factor.as_ref()?.solve(b))
-}
