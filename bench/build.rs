@@ -31,6 +31,28 @@ fn generate_layouts() -> Result<(), String> {
         .collect();
     files.sort();
     let out = PathBuf::from(std::env::var_os("OUT_DIR").ok_or("error: OUT_DIR is not set")?);
+    // `cdpr bench` finds a controller by the robot's name, the bundled robots' first: a layout
+    // must not share a name with one of them or with another layout.
+    let bundled = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../robots");
+    let mut names = std::collections::BTreeMap::new();
+    let mut bundled_files: Vec<PathBuf> = std::fs::read_dir(&bundled)
+        .map_err(|e| format!("error: cannot read {}: {e}", bundled.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "yaml"))
+        .collect();
+    bundled_files.sort();
+    for file in bundled_files.iter().chain(files.iter()) {
+        let name = cdpr_codegen::check_file(file)
+            .map(|c| c.robot.name)
+            .map_err(|e| e.to_string())?;
+        if let Some(first) = names.insert(name.clone(), file.clone()) {
+            return Err(format!(
+                "error: {} is named `{name}`, as {} is: `cdpr bench` finds a controller by its robot's name; rename one",
+                file.display(),
+                first.display()
+            ));
+        }
+    }
     let (mut modules, mut calls) = (String::new(), String::new());
     for file in &files {
         let Some(stem) = file.file_stem().and_then(|s| s.to_str()) else {

@@ -196,7 +196,7 @@ mod generated_controller {
     #[derive(Clone, Copy, Debug)]
     struct Geometry {
         wrench: [[f64; CABLES]; DOF],
-        rotation: [f64; 2],
+        sin_cos: [f64; 2],
     }
 
     /// Inverse kinematics at one pose, into `lengths` and `geometry` (in place:
@@ -224,7 +224,7 @@ mod generated_controller {
         let g = geometry
             .get_or_insert_with(|| Geometry {
                 wrench: [[0.0; CABLES]; DOF],
-                rotation: [0.0; 2],
+                sin_cos: [0.0; 2],
             });
         let wrench = &mut g.wrench;
         let inv = 1.0 / lengths[0];
@@ -247,7 +247,7 @@ mod generated_controller {
         wrench[0][3] = unit[0];
         wrench[1][3] = unit[1];
         wrench[2][3] = arm[3][0] * unit[1] - arm[3][1] * unit[0];
-        g.rotation = [s, c];
+        g.sin_cos = [s, c];
     }
 
     /// The geometry at one pose, None when a cable has no length.
@@ -260,8 +260,8 @@ mod generated_controller {
 
     /// The twist of the pose rates: the same for planar motion (S_x = I).
     #[inline(always)]
-    fn twist_at(_geometry: &Geometry, rate: &[f64; DOF]) -> [f64; DOF] {
-        *rate
+    fn twist_at(_geometry: &Geometry, pose_rates: &[f64; DOF]) -> [f64; DOF] {
+        *pose_rates
     }
 
     /// ∂l/∂x = −Wᵀ (S_x is the identity for planar motion), m × n.
@@ -276,14 +276,14 @@ mod generated_controller {
     }
 
     /// The twist derivative (eq. 1) split as a = M⁻¹W τ + M⁻¹(g − Cẋ): returns
-    /// (M⁻¹W, M⁻¹(g − Cẋ)) at the pose whose W and R `geometry` holds. None when
+    /// (M⁻¹W, M⁻¹(g − Cẋ)) at the pose whose W and R (or sin, cos) `geometry` holds. None when
     /// M cannot be factorised.
     fn accelerations(
         geometry: &Geometry,
         twist: &[f64; DOF],
     ) -> Option<([[f64; CABLES]; DOF], [f64; DOF])> {
         let w = &geometry.wrench;
-        let _ = (&geometry.rotation, twist);
+        let _ = (&geometry.sin_cos, twist);
 
         // M = diag(m_p, m_p, izz), C ẋ = 0 and g = [m_p g⃗; 0] for c = 0.
         let mut per_tension = [[0.0; CABLES]; 3];
@@ -2056,6 +2056,8 @@ mod generated_controller {
     /// when a cable there has no length), as forward kinematics evaluated it,
     /// and the QR factorisation of ∂l/∂x there once the step has made it (for
     /// the pose rates; the next step's first Gauss-Newton iteration reuses it).
+    /// The invariant every write keeps: `lengths` and `geometry` are those of
+    /// `pose`, and `jacobian_qr` is None or the QR of ∂l/∂x there.
     #[derive(Clone, Copy, Debug)]
     struct PoseEvaluation {
         pose: [f64; DOF],
@@ -2074,7 +2076,9 @@ mod generated_controller {
     }
 
     impl PoseEvaluation {
-        /// The evaluation of no pose (NaN is no pose's bits).
+        /// The evaluation of no pose: a NaN pose, which matches no pose forward
+        /// kinematics starts from (it refuses a non-finite one before reading
+        /// anything else).
         const NONE: PoseEvaluation = PoseEvaluation {
             pose: [f64::NAN; DOF],
             lengths: [0.0; CABLES],
@@ -2141,7 +2145,7 @@ mod generated_controller {
                 *r = -*r;
             }
             // The start's ∂l/∂x as the last step factorised it when it was the pose that step found; otherwise factorised here, into the evaluation's own (a factorisation on the stack is half a kilobyte more of the step's frame).
-            if iteration > 1 || evaluation.jacobian_qr.is_none() {
+            if evaluation.jacobian_qr.is_none() {
                 qr_factor(&length_jacobian(here), &mut evaluation.jacobian_qr);
             }
             let step = evaluation
@@ -2153,13 +2157,7 @@ mod generated_controller {
             // Each candidate is evaluated into `evaluation`: the last pose's geometry is not needed once its step is computed.
             let pose = evaluation.pose;
             let mut alpha = 1.0;
-            evaluation.pose = add_scaled(&pose, 1.0, &step);
-            evaluation.jacobian_qr = None;
-            pose_geometry(
-                &evaluation.pose,
-                &mut evaluation.lengths,
-                &mut evaluation.geometry,
-            );
+            evaluation.move_to(&add_scaled(&pose, 1.0, &step));
             let mut candidate_residual = difference(&evaluation.lengths, lengths);
             let current = squared_norm(&residual);
             for _ in 0..8 {
@@ -2169,12 +2167,7 @@ mod generated_controller {
                     break;
                 }
                 alpha *= 0.5;
-                evaluation.pose = add_scaled(&pose, alpha, &step);
-                pose_geometry(
-                    &evaluation.pose,
-                    &mut evaluation.lengths,
-                    &mut evaluation.geometry,
-                );
+                evaluation.move_to(&add_scaled(&pose, alpha, &step));
                 candidate_residual = difference(&evaluation.lengths, lengths);
             }
             residual = candidate_residual;
@@ -2404,7 +2397,7 @@ mod generated_controller {
             for (l, &t) in lengths.iter_mut().zip(measurements.tensions.iter()) {
                 *l *= stretch(t);
             }
-            // From the last pose, evaluated by the last step unless it was set since; forward kinematics moves the evaluation to the pose it finds.
+            // From the last pose, as the last step evaluated it, unless the pose was set since or that step failed before taking its pose; forward kinematics moves the evaluation to the pose it finds.
             let evaluation = &mut self.last_evaluation;
             if !evaluation.is_at(&self.last_pose) {
                 evaluation.move_to(&self.last_pose);
@@ -2557,7 +2550,7 @@ mod generated_controller {
                 &setpoints,
                 &measurements.tensions,
                 None,
-                &w,
+                w,
                 &mpc_twist,
             );
             self.active_set = solution.active_set;

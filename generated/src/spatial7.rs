@@ -474,10 +474,12 @@ mod generated_controller {
 
     /// The twist ẋ = S_x ṗ = [ṗ; S(ψ) ψ̇] of the pose rates ṗ at the pose of `geometry`.
     #[inline(always)]
-    fn twist_at(geometry: &Geometry, rate: &[f64; DOF]) -> [f64; DOF] {
-        let mut twist = *rate;
-        for (r, row) in geometry.angle_rates.iter().enumerate() {
-            twist[3 + r] = row[0] * rate[3] + row[1] * rate[4] + row[2] * rate[5];
+    fn twist_at(geometry: &Geometry, pose_rates: &[f64; DOF]) -> [f64; DOF] {
+        let mut twist = *pose_rates;
+        let angle_rates = [pose_rates[3], pose_rates[4], pose_rates[5]];
+        for (w, row) in twist.iter_mut().skip(3).zip(geometry.angle_rates.iter()) {
+            *w = row[0] * angle_rates[0] + row[1] * angle_rates[1]
+                + row[2] * angle_rates[2];
         }
         twist
     }
@@ -546,7 +548,7 @@ mod generated_controller {
     }
 
     /// The twist derivative (eq. 1) split as a = M⁻¹W τ + M⁻¹(g − Cẋ): returns
-    /// (M⁻¹W, M⁻¹(g − Cẋ)) at the pose whose W and R `geometry` holds. None when
+    /// (M⁻¹W, M⁻¹(g − Cẋ)) at the pose whose W and R (or sin, cos) `geometry` holds. None when
     /// M cannot be factorised.
     fn accelerations(
         geometry: &Geometry,
@@ -3177,6 +3179,8 @@ mod generated_controller {
     /// when a cable there has no length), as forward kinematics evaluated it,
     /// and the QR factorisation of ∂l/∂x there once the step has made it (for
     /// the pose rates; the next step's first Gauss-Newton iteration reuses it).
+    /// The invariant every write keeps: `lengths` and `geometry` are those of
+    /// `pose`, and `jacobian_qr` is None or the QR of ∂l/∂x there.
     #[derive(Clone, Copy, Debug)]
     struct PoseEvaluation {
         pose: [f64; DOF],
@@ -3195,7 +3199,9 @@ mod generated_controller {
     }
 
     impl PoseEvaluation {
-        /// The evaluation of no pose (NaN is no pose's bits).
+        /// The evaluation of no pose: a NaN pose, which matches no pose forward
+        /// kinematics starts from (it refuses a non-finite one before reading
+        /// anything else).
         const NONE: PoseEvaluation = PoseEvaluation {
             pose: [f64::NAN; DOF],
             lengths: [0.0; CABLES],
@@ -3262,7 +3268,7 @@ mod generated_controller {
                 *r = -*r;
             }
             // The start's ∂l/∂x as the last step factorised it when it was the pose that step found; otherwise factorised here, into the evaluation's own (a factorisation on the stack is half a kilobyte more of the step's frame).
-            if iteration > 1 || evaluation.jacobian_qr.is_none() {
+            if evaluation.jacobian_qr.is_none() {
                 qr_factor(&length_jacobian(here), &mut evaluation.jacobian_qr);
             }
             let step = evaluation
@@ -3274,13 +3280,7 @@ mod generated_controller {
             // Each candidate is evaluated into `evaluation`: the last pose's geometry is not needed once its step is computed.
             let pose = evaluation.pose;
             let mut alpha = 1.0;
-            evaluation.pose = add_scaled(&pose, 1.0, &step);
-            evaluation.jacobian_qr = None;
-            pose_geometry(
-                &evaluation.pose,
-                &mut evaluation.lengths,
-                &mut evaluation.geometry,
-            );
+            evaluation.move_to(&add_scaled(&pose, 1.0, &step));
             let mut candidate_residual = difference(&evaluation.lengths, lengths);
             let current = squared_norm(&residual);
             for _ in 0..8 {
@@ -3290,12 +3290,7 @@ mod generated_controller {
                     break;
                 }
                 alpha *= 0.5;
-                evaluation.pose = add_scaled(&pose, alpha, &step);
-                pose_geometry(
-                    &evaluation.pose,
-                    &mut evaluation.lengths,
-                    &mut evaluation.geometry,
-                );
+                evaluation.move_to(&add_scaled(&pose, alpha, &step));
                 candidate_residual = difference(&evaluation.lengths, lengths);
             }
             residual = candidate_residual;
@@ -3525,7 +3520,7 @@ mod generated_controller {
             for (l, &t) in lengths.iter_mut().zip(measurements.tensions.iter()) {
                 *l *= stretch(t);
             }
-            // From the last pose, evaluated by the last step unless it was set since; forward kinematics moves the evaluation to the pose it finds.
+            // From the last pose, as the last step evaluated it, unless the pose was set since or that step failed before taking its pose; forward kinematics moves the evaluation to the pose it finds.
             let evaluation = &mut self.last_evaluation;
             if !evaluation.is_at(&self.last_pose) {
                 evaluation.move_to(&self.last_pose);
@@ -3711,7 +3706,7 @@ mod generated_controller {
                 &setpoints,
                 &measurements.tensions,
                 None,
-                &w,
+                w,
                 &mpc_twist,
             );
             self.active_set = solution.active_set;

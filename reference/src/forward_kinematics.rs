@@ -19,8 +19,9 @@
 //! cable, a wrong calibration) when the converged residual still exceeds the
 //! residual limit. Both failures are reported, never a wrong pose.
 //!
-//! The twist follows from the length rates the same way: l̇ = −Wᵀ ẋ, solved
-//! in the least-squares sense by QR.
+//! The twist follows from the length rates by the same Jacobian:
+//! l̇ = −Wᵀ ẋ = ∂l/∂x ṗ with ẋ = S_x ṗ, the pose rates ṗ solved in the
+//! least-squares sense by QR, then mapped by S_x.
 
 use crate::kinematics::{cable_lengths, length_jacobian, pose_rate_map};
 use crate::robot::Robot;
@@ -134,10 +135,13 @@ pub fn forward_kinematics(
 /// The twist ẋ that best explains the length rates: l̇ = −Wᵀ ẋ.
 ///
 /// Solved in pose rates, l̇ = ∂l/∂x ṗ with ∂l/∂x = −Wᵀ S_x, then ẋ = S_x ṗ:
-/// the same least-squares problem (S_x is invertible wherever ∂l/∂x has
-/// full rank), with the matrix forward kinematics factorises, so that the
-/// generated step solves it with the factorisation it keeps for the next
-/// step's first Gauss-Newton iteration.
+/// away from pitch ±90° (where det S_x = cos ψ₂ vanishes) S_x is invertible
+/// and this is the least-squares problem −Wᵀ ẋ ≈ l̇ itself, with the matrix
+/// forward kinematics factorises, so that the generated step solves it with
+/// the factorisation it keeps for the next step's first Gauss-Newton
+/// iteration. None when ∂l/∂x is rank deficient: W is, or the pitch is at
+/// ±90°, where forward kinematics (the same matrix) and the angle rates of
+/// the prediction (S⁻¹) fail already.
 pub fn twist_from_length_rates(
     robot: &Robot,
     pose: &DVector<f64>,

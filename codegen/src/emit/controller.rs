@@ -153,7 +153,7 @@ fn compensation(ctx: &Ctx) -> Compensation {
                 for (k, &l) in stiffness.iter_mut().zip(lengths.iter()) {
                     *k = CABLE_STIFFNESS / l.max(MIN_CABLE_LENGTH);
                 }
-                let commands = tension_loop(&mut self.integral, &mut self.history, &UNSEEN_WEIGHTS, &setpoints, &measurements.tensions, Some(&stiffness), &w, &mpc_twist);
+                let commands = tension_loop(&mut self.integral, &mut self.history, &UNSEEN_WEIGHTS, &setpoints, &measurements.tensions, Some(&stiffness), w, &mpc_twist);
             },
             quote! {
                 tension_loop(&mut self.integral, &mut self.history, &UNSEEN_WEIGHTS, &setpoints, &measurements.tensions, None, &geometry.wrench, &[0.0; DOF])
@@ -164,7 +164,7 @@ fn compensation(ctx: &Ctx) -> Compensation {
             quote!(),
             quote!(),
             quote! {
-                let commands = tension_loop(&mut self.integral, &mut [], &[], &setpoints, &measurements.tensions, None, &w, &mpc_twist);
+                let commands = tension_loop(&mut self.integral, &mut [], &[], &setpoints, &measurements.tensions, None, w, &mpc_twist);
             },
             quote! {
                 tension_loop(
@@ -475,7 +475,7 @@ fn estimation(stretch: &Feature, disturbance: &(Feature, TokenStream)) -> TokenS
         for (l, &t) in lengths.iter_mut().zip(measurements.tensions.iter()) {
             *l *= stretch(t);
         }
-        __cdpr_comment!("From the last pose, evaluated by the last step unless it was set since; forward kinematics moves the evaluation to the pose it finds.");
+        __cdpr_comment!("From the last pose, as the last step evaluated it, unless the pose was set since or that step failed before taking its pose; forward kinematics moves the evaluation to the pose it finds.");
         let evaluation = &mut self.last_evaluation;
         if !evaluation.is_at(&self.last_pose) {
             evaluation.move_to(&self.last_pose);

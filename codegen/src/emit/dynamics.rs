@@ -45,7 +45,7 @@ fn rotate_literal(x: &Matrix3<f64>) -> TokenStream {
 fn signature(_ctx: &Ctx, body: TokenStream) -> TokenStream {
     quote! {
         /// The twist derivative (eq. 1) split as a = M⁻¹W τ + M⁻¹(g − Cẋ): returns
-        /// (M⁻¹W, M⁻¹(g − Cẋ)) at the pose whose W and R `geometry` holds. None when
+        /// (M⁻¹W, M⁻¹(g − Cẋ)) at the pose whose W and R (or sin, cos) `geometry` holds. None when
         /// M cannot be factorised.
         fn accelerations(
             geometry: &Geometry,
@@ -273,7 +273,7 @@ fn planar_centred(ctx: &Ctx) -> TokenStream {
         }
     });
     quote! {
-        let _ = (&geometry.rotation, twist);
+        let _ = (&geometry.sin_cos, twist);
         __cdpr_comment!("M = diag(m_p, m_p, izz), C ẋ = 0 and g = [m_p g⃗; 0] for c = 0.");
         let mut per_tension = [[0.0; CABLES]; 3];
         #(#columns)*
@@ -292,7 +292,7 @@ fn planar_offset(ctx: &Ctx) -> TokenStream {
     let (g0, g1) = (f(r.gravity[0]), f(r.gravity[1]));
     let solve = solve_columns(ctx);
     quote! {
-        let [si, co] = geometry.rotation;
+        let [si, co] = geometry.sin_cos;
         let m = #mass;
         let c = [#c0, #c1];
         let mass = [

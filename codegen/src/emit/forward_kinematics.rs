@@ -7,7 +7,7 @@
 //! Robot-independent: written as ordinary Rust in
 //! `codegen/src/runtime/forward_kinematics.rs` (tested there on a point
 //! robot) and spliced; the robot enters through the generated
-//! `cable_lengths`, `cable_geometry`, `length_jacobian` and `least_squares`.
+//! `pose_geometry`, `length_jacobian`, `qr_factor` and `QrFactor::solve`.
 
 use super::Ctx;
 use proc_macro2::TokenStream;

@@ -1,5 +1,9 @@
-//! Emits R(ψ), the cable vectors, lengths, the wrench matrix W(x), S(ψ)⁻¹
-//! and the length Jacobian ∂l/∂x = −Wᵀ S_x (see `cdpr_reference::kinematics`).
+//! Emits R(ψ), the cable vectors, lengths, the wrench matrix W(x), S(ψ) and
+//! S(ψ)⁻¹, the length Jacobian ∂l/∂x = −Wᵀ S_x and the twist of pose rates
+//! ẋ = S_x ṗ (see `cdpr_reference::kinematics`). `pose_geometry` evaluates a
+//! pose once: one set of sines and cosines for its lengths, W, R and S
+//! (`Geometry`), which forward kinematics, the length Jacobian, the twist
+//! and `accelerations` all read.
 
 use super::tokens::{combo, u};
 use super::Ctx;
@@ -238,10 +242,11 @@ fn spatial_length_jacobian(m: usize) -> TokenStream {
     quote! {
         /// The twist ẋ = S_x ṗ = [ṗ; S(ψ) ψ̇] of the pose rates ṗ at the pose of `geometry`.
         #[inline(always)]
-        fn twist_at(geometry: &Geometry, rate: &[f64; DOF]) -> [f64; DOF] {
-            let mut twist = *rate;
-            for (r, row) in geometry.angle_rates.iter().enumerate() {
-                twist[3 + r] = row[0] * rate[3] + row[1] * rate[4] + row[2] * rate[5];
+        fn twist_at(geometry: &Geometry, pose_rates: &[f64; DOF]) -> [f64; DOF] {
+            let mut twist = *pose_rates;
+            let angle_rates = [pose_rates[3], pose_rates[4], pose_rates[5]];
+            for (w, row) in twist.iter_mut().skip(3).zip(geometry.angle_rates.iter()) {
+                *w = row[0] * angle_rates[0] + row[1] * angle_rates[1] + row[2] * angle_rates[2];
             }
             twist
         }
@@ -322,7 +327,7 @@ fn planar(ctx: &Ctx) -> TokenStream {
         #[derive(Clone, Copy, Debug)]
         struct Geometry {
             wrench: [[f64; CABLES]; DOF],
-            rotation: [f64; 2],
+            sin_cos: [f64; 2],
         }
 
         /// Inverse kinematics at one pose, into `lengths` and `geometry` (in place:
@@ -338,10 +343,10 @@ fn planar(ctx: &Ctx) -> TokenStream {
                 *geometry = None;
                 return;
             }
-            let g = geometry.get_or_insert_with(|| Geometry { wrench: [[0.0; CABLES]; DOF], rotation: [0.0; 2] });
+            let g = geometry.get_or_insert_with(|| Geometry { wrench: [[0.0; CABLES]; DOF], sin_cos: [0.0; 2] });
             let wrench = &mut g.wrench;
             #(#columns)*
-            g.rotation = [s, c];
+            g.sin_cos = [s, c];
         }
 
         /// The geometry at one pose, None when a cable has no length.
@@ -354,8 +359,8 @@ fn planar(ctx: &Ctx) -> TokenStream {
 
         /// The twist of the pose rates: the same for planar motion (S_x = I).
         #[inline(always)]
-        fn twist_at(_geometry: &Geometry, rate: &[f64; DOF]) -> [f64; DOF] {
-            *rate
+        fn twist_at(_geometry: &Geometry, pose_rates: &[f64; DOF]) -> [f64; DOF] {
+            *pose_rates
         }
 
         /// ∂l/∂x = −Wᵀ (S_x is the identity for planar motion), m × n.

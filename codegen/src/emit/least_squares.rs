@@ -31,7 +31,7 @@ use quote::quote;
 pub fn emit(ctx: &Ctx) -> TokenStream {
     let (n, m) = (ctx.n, ctx.m);
     let mut factor = Vec::new();
-    let mut apply = Vec::new();
+    let mut reflect_b = Vec::new();
     for k in 0..n {
         let kl = u(k);
         let col_sq = (k..m).map(|i| {
@@ -85,7 +85,7 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
             }
             r_diag[#kl] = alpha;
         });
-        apply.push(quote! {
+        reflect_b.push(quote! {
             if self.reflected[#kl] {
                 let (v_k, scale) = (self.v[#kl], self.scales[#kl]);
                 let s = (v_k * b[#kl] #(#dot_b)*) * scale;
@@ -141,7 +141,7 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
             /// argmin ‖a x − b‖ for the factorised `a`.
             fn solve(&self, mut b: [f64; CABLES]) -> [f64; DOF] {
                 let a = &self.a;
-                #(#apply)*
+                #(#reflect_b)*
                 let mut x = [0.0; DOF];
                 #(#back)*
                 x

@@ -12,7 +12,7 @@
 //! | [`prediction`] | the discrete model, the condensed prediction, H_c and d | eqs. 3-11 |
 //! | [`cholesky`] | the free block's Cholesky factor, its updates when the working set changes, and the triangular solves | appendix, eq. 12 |
 //! | [`active_set`] | the primal active-set QP solver | eqs. 11-13 |
-//! | [`least_squares`] | Householder QR least squares | appendix |
+//! | [`least_squares`] | Householder QR (`qr_factor`) and its least-squares solve (`QrFactor::solve`) | appendix |
 //! | [`forward_kinematics`] | Gauss-Newton pose from cable lengths | appendix |
 //! | [`tension_loop`] | PI + feed-forward motor velocities | section III-B |
 //! | [`controller`] | `Controller::new` and `Controller::step` | Fig. 2 |

@@ -24,6 +24,8 @@ pub(crate) enum FkError {
 /// when a cable there has no length), as forward kinematics evaluated it,
 /// and the QR factorisation of ∂l/∂x there once the step has made it (for
 /// the pose rates; the next step's first Gauss-Newton iteration reuses it).
+/// The invariant every write keeps: `lengths` and `geometry` are those of
+/// `pose`, and `jacobian_qr` is None or the QR of ∂l/∂x there.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct PoseEvaluation {
     pub(crate) pose: [f64; DOF],
@@ -42,7 +44,9 @@ impl PartialEq for PoseEvaluation {
 }
 
 impl PoseEvaluation {
-    /// The evaluation of no pose (NaN is no pose's bits).
+    /// The evaluation of no pose: a NaN pose, which matches no pose forward
+    /// kinematics starts from (it refuses a non-finite one before reading
+    /// anything else).
     pub(crate) const NONE: PoseEvaluation =
         PoseEvaluation { pose: [f64::NAN; DOF], lengths: [0.0; CABLES], geometry: None, jacobian_qr: None };
 
@@ -105,7 +109,7 @@ pub(crate) fn forward_kinematics(
             *r = -*r;
         }
         // The start's ∂l/∂x as the last step factorised it when it was the pose that step found; otherwise factorised here, into the evaluation's own (a factorisation on the stack is half a kilobyte more of the step's frame).
-        if iteration > 1 || evaluation.jacobian_qr.is_none() {
+        if evaluation.jacobian_qr.is_none() {
             qr_factor(&length_jacobian(here), &mut evaluation.jacobian_qr);
         }
         let step = evaluation.jacobian_qr.as_ref().ok_or(FkError::Singular)?.solve(rhs);
@@ -113,9 +117,7 @@ pub(crate) fn forward_kinematics(
         // Each candidate is evaluated into `evaluation`: the last pose's geometry is not needed once its step is computed.
         let pose = evaluation.pose;
         let mut alpha = 1.0;
-        evaluation.pose = add_scaled(&pose, 1.0, &step);
-        evaluation.jacobian_qr = None;
-        pose_geometry(&evaluation.pose, &mut evaluation.lengths, &mut evaluation.geometry);
+        evaluation.move_to(&add_scaled(&pose, 1.0, &step));
         let mut candidate_residual = difference(&evaluation.lengths, lengths);
         let current = squared_norm(&residual);
         for _ in 0..8 {
@@ -123,8 +125,7 @@ pub(crate) fn forward_kinematics(
                 break;
             }
             alpha *= 0.5;
-            evaluation.pose = add_scaled(&pose, alpha, &step);
-            pose_geometry(&evaluation.pose, &mut evaluation.lengths, &mut evaluation.geometry);
+            evaluation.move_to(&add_scaled(&pose, alpha, &step));
             candidate_residual = difference(&evaluation.lengths, lengths);
         }
         residual = candidate_residual;

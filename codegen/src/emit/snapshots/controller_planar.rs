@@ -148,7 +148,7 @@ impl Controller {
         for (l, &t) in lengths.iter_mut().zip(measurements.tensions.iter()) {
             *l *= stretch(t);
         }
-        // From the last pose, evaluated by the last step unless it was set since; forward kinematics moves the evaluation to the pose it finds.
+        // From the last pose, as the last step evaluated it, unless the pose was set since or that step failed before taking its pose; forward kinematics moves the evaluation to the pose it finds.
         let evaluation = &mut self.last_evaluation;
         if !evaluation.is_at(&self.last_pose) {
             evaluation.move_to(&self.last_pose);
@@ -299,7 +299,7 @@ impl Controller {
             &setpoints,
             &measurements.tensions,
             None,
-            &w,
+            w,
             &mpc_twist,
         );
         self.active_set = solution.active_set;

@@ -1,14 +1,14 @@
 // Snapshot of what `dynamics` emits for snapshots/planar.yaml; `CDPR_BLESS=1 cargo test -p cdpr-codegen --lib snapshots` rewrites it.
 
 /// The twist derivative (eq. 1) split as a = M⁻¹W τ + M⁻¹(g − Cẋ): returns
-/// (M⁻¹W, M⁻¹(g − Cẋ)) at the pose whose W and R `geometry` holds. None when
+/// (M⁻¹W, M⁻¹(g − Cẋ)) at the pose whose W and R (or sin, cos) `geometry` holds. None when
 /// M cannot be factorised.
 fn accelerations(
     geometry: &Geometry,
     twist: &[f64; DOF],
 ) -> Option<([[f64; CABLES]; DOF], [f64; DOF])> {
     let w = &geometry.wrench;
-    let _ = (&geometry.rotation, twist);
+    let _ = (&geometry.sin_cos, twist);
 
     // M = diag(m_p, m_p, izz), C ẋ = 0 and g = [m_p g⃗; 0] for c = 0.
     let mut per_tension = [[0.0; CABLES]; 3];

@@ -37,7 +37,7 @@ fn cable_lengths(pose: &[f64; DOF]) -> [f64; CABLES] {
 #[derive(Clone, Copy, Debug)]
 struct Geometry {
     wrench: [[f64; CABLES]; DOF],
-    rotation: [f64; 2],
+    sin_cos: [f64; 2],
 }
 
 /// Inverse kinematics at one pose, into `lengths` and `geometry` (in place:
@@ -65,7 +65,7 @@ fn pose_geometry(
     let g = geometry
         .get_or_insert_with(|| Geometry {
             wrench: [[0.0; CABLES]; DOF],
-            rotation: [0.0; 2],
+            sin_cos: [0.0; 2],
         });
     let wrench = &mut g.wrench;
     let inv = 1.0 / lengths[0];
@@ -88,7 +88,7 @@ fn pose_geometry(
     wrench[0][3] = unit[0];
     wrench[1][3] = unit[1];
     wrench[2][3] = arm[3][0] * unit[1] - arm[3][1] * unit[0];
-    g.rotation = [s, c];
+    g.sin_cos = [s, c];
 }
 
 /// The geometry at one pose, None when a cable has no length.
@@ -101,8 +101,8 @@ fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
 
 /// The twist of the pose rates: the same for planar motion (S_x = I).
 #[inline(always)]
-fn twist_at(_geometry: &Geometry, rate: &[f64; DOF]) -> [f64; DOF] {
-    *rate
+fn twist_at(_geometry: &Geometry, pose_rates: &[f64; DOF]) -> [f64; DOF] {
+    *pose_rates
 }
 
 /// ∂l/∂x = −Wᵀ (S_x is the identity for planar motion), m × n.

@@ -299,10 +299,11 @@ fn angle_rate_inverse(pose: &[f64; DOF]) -> Option<[[f64; 3]; 3]> {
 
 /// The twist ẋ = S_x ṗ = [ṗ; S(ψ) ψ̇] of the pose rates ṗ at the pose of `geometry`.
 #[inline(always)]
-fn twist_at(geometry: &Geometry, rate: &[f64; DOF]) -> [f64; DOF] {
-    let mut twist = *rate;
-    for (r, row) in geometry.angle_rates.iter().enumerate() {
-        twist[3 + r] = row[0] * rate[3] + row[1] * rate[4] + row[2] * rate[5];
+fn twist_at(geometry: &Geometry, pose_rates: &[f64; DOF]) -> [f64; DOF] {
+    let mut twist = *pose_rates;
+    let angle_rates = [pose_rates[3], pose_rates[4], pose_rates[5]];
+    for (w, row) in twist.iter_mut().skip(3).zip(geometry.angle_rates.iter()) {
+        *w = row[0] * angle_rates[0] + row[1] * angle_rates[1] + row[2] * angle_rates[2];
     }
     twist
 }
