@@ -24,23 +24,13 @@ fn generate_layouts() -> Result<(), String> {
     use std::path::PathBuf;
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/layouts");
     println!("cargo:rerun-if-changed={}", dir.display());
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .map_err(|e| format!("error: cannot read {}: {e}", dir.display()))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "yaml"))
-        .collect();
-    files.sort();
+    let files = yaml_files(&dir)?;
     let out = PathBuf::from(std::env::var_os("OUT_DIR").ok_or("error: OUT_DIR is not set")?);
     // `cdpr bench` finds a controller by the robot's name, the bundled robots' first: a layout
     // must not share a name with one of them or with another layout.
     let bundled = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../robots");
     let mut names = std::collections::BTreeMap::new();
-    let mut bundled_files: Vec<PathBuf> = std::fs::read_dir(&bundled)
-        .map_err(|e| format!("error: cannot read {}: {e}", bundled.display()))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "yaml"))
-        .collect();
-    bundled_files.sort();
+    let bundled_files = yaml_files(&bundled)?;
     for file in bundled_files.iter().chain(files.iter()) {
         let name = cdpr_codegen::check_file(file)
             .map(|c| c.robot.name)
@@ -127,4 +117,16 @@ fn compile_daqp() {
         .opt_level(3)
         .warnings(false)
         .compile("cdpr_daqp");
+}
+
+/// The descriptions in `dir`, sorted.
+#[cfg(feature = "layouts")]
+fn yaml_files(dir: &std::path::Path) -> Result<Vec<std::path::PathBuf>, String> {
+    let mut files: Vec<std::path::PathBuf> = std::fs::read_dir(dir)
+        .map_err(|e| format!("error: cannot read {}: {e}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "yaml"))
+        .collect();
+    files.sort();
+    Ok(files)
 }

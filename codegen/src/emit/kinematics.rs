@@ -12,24 +12,46 @@ use quote::{format_ident, quote};
 
 /// Emit the kinematics functions.
 pub fn emit(ctx: &Ctx) -> TokenStream {
-    if ctx.spatial() {
+    let lookups = pose_lookups();
+    let kinematics = if ctx.spatial() {
         spatial(ctx)
     } else {
         planar(ctx)
+    };
+    quote!(#kinematics #lookups)
+}
+
+/// `cable_lengths` and `cable_geometry` through `pose_geometry`, the same for
+/// every robot: neither is on the step's path (calibration, the hold, the
+/// run-time limits' test), so they evaluate the whole pose.
+fn pose_lookups() -> TokenStream {
+    quote! {
+        /// Cable lengths l_i = ‖L_i‖ at `pose`, m.
+        fn cable_lengths(pose: &[f64; DOF]) -> [f64; CABLES] {
+            let (mut lengths, mut geometry) = ([0.0; CABLES], None);
+            pose_geometry(pose, &mut lengths, &mut geometry);
+            lengths
+        }
+
+        /// The geometry at one pose, None when a cable has no length.
+        fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
+            let (mut lengths, mut geometry) = ([0.0; CABLES], None);
+            pose_geometry(pose, &mut lengths, &mut geometry);
+            geometry
+        }
+
     }
 }
 
 fn spatial(ctx: &Ctx) -> TokenStream {
     let rotation = spatial_rotation();
     let vectors = spatial_cable_vectors(ctx);
-    let lengths = spatial_cable_lengths(ctx.m);
     let geometry = spatial_geometry(ctx.m);
     let rates = spatial_angle_rates();
     let jacobian = spatial_length_jacobian(ctx.m);
     quote! {
         #rotation
         #vectors
-        #lengths
         #geometry
         #rates
         #jacobian
@@ -39,16 +61,8 @@ fn spatial(ctx: &Ctx) -> TokenStream {
 /// R(ψ) (roll-pitch-yaw), the same for every spatial robot.
 fn spatial_rotation() -> TokenStream {
     quote! {
-        /// R(ψ) = Rz(ψ₃)·Ry(ψ₂)·Rx(ψ₁): roll-pitch-yaw about fixed axes.
-        #[inline(always)]
-        fn rotation(pose: &[f64; DOF]) -> [[f64; 3]; 3] {
-            let (s1, c1) = (libm::sin(pose[3]), libm::cos(pose[3]));
-            let (s2, c2) = (libm::sin(pose[4]), libm::cos(pose[4]));
-            let (s3, c3) = (libm::sin(pose[5]), libm::cos(pose[5]));
-            rotation_of(s1, c1, s2, c2, s3, c3)
-        }
-
-        /// R(ψ) from sᵢ = sin ψᵢ and cᵢ = cos ψᵢ.
+        /// R(ψ) = Rz(ψ₃)·Ry(ψ₂)·Rx(ψ₁), roll-pitch-yaw about fixed axes, from
+        /// sᵢ = sin ψᵢ and cᵢ = cos ψᵢ.
         #[inline(always)]
         fn rotation_of(s1: f64, c1: f64, s2: f64, c2: f64, s3: f64, c3: f64) -> [[f64; 3]; 3] {
             [
@@ -107,23 +121,6 @@ fn spatial_cable_vectors(ctx: &Ctx) -> TokenStream {
     }
 }
 
-/// l_i = ‖L_i‖ for each of the m cables.
-fn spatial_cable_lengths(m: usize) -> TokenStream {
-    let lengths = (0..m).map(|i| {
-        let i = u(i);
-        quote!(libm::sqrt(cable[#i][0] * cable[#i][0] + cable[#i][1] * cable[#i][1] + cable[#i][2] * cable[#i][2]))
-    });
-    quote! {
-        /// Cable lengths l_i = ‖L_i‖, m.
-        fn cable_lengths(pose: &[f64; DOF]) -> [f64; CABLES] {
-            let r = rotation(pose);
-            let (cable, _) = cable_vectors(pose, &r);
-            [#(#lengths),*]
-        }
-
-    }
-}
-
 /// l(x) and W(x), one column per cable (a failed length gives no W), with
 /// R(ψ) and S(ψ) from one evaluation of the angles' sines and cosines.
 fn spatial_geometry(m: usize) -> TokenStream {
@@ -175,14 +172,6 @@ fn spatial_geometry(m: usize) -> TokenStream {
             #(#columns)*
             g.rotation = r;
             g.angle_rates = angle_rate_map_of(s2, c2, s3, c3);
-        }
-
-        /// The geometry at one pose, None when a cable has no length.
-        #[inline(always)]
-        fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
-            let (mut lengths, mut geometry) = ([0.0; CABLES], None);
-            pose_geometry(pose, &mut lengths, &mut geometry);
-            geometry
         }
 
     }
@@ -315,13 +304,6 @@ fn planar(ctx: &Ctx) -> TokenStream {
             ([#(#names_cable),*], [#(#names_arm),*])
         }
 
-        /// Cable lengths l_i = ‖L_i‖, m.
-        fn cable_lengths(pose: &[f64; DOF]) -> [f64; CABLES] {
-            let (s, c) = (libm::sin(pose[2]), libm::cos(pose[2]));
-            let (cable, _) = cable_vectors(pose, s, c);
-            [#(#lengths),*]
-        }
-
         /// What the step needs at one pose: W(x) and the sine and cosine of the
         /// pose angle (for M).
         #[derive(Clone, Copy, Debug)]
@@ -347,14 +329,6 @@ fn planar(ctx: &Ctx) -> TokenStream {
             let wrench = &mut g.wrench;
             #(#columns)*
             g.sin_cos = [s, c];
-        }
-
-        /// The geometry at one pose, None when a cable has no length.
-        #[inline(always)]
-        fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
-            let (mut lengths, mut geometry) = ([0.0; CABLES], None);
-            pose_geometry(pose, &mut lengths, &mut geometry);
-            geometry
         }
 
         /// The twist of the pose rates: the same for planar motion (S_x = I).

@@ -20,18 +20,6 @@ fn cable_vectors(
     ([cable_0, cable_1, cable_2, cable_3], [arm_0, arm_1, arm_2, arm_3])
 }
 
-/// Cable lengths l_i = ‖L_i‖, m.
-fn cable_lengths(pose: &[f64; DOF]) -> [f64; CABLES] {
-    let (s, c) = (libm::sin(pose[2]), libm::cos(pose[2]));
-    let (cable, _) = cable_vectors(pose, s, c);
-    [
-        libm::sqrt(cable[0][0] * cable[0][0] + cable[0][1] * cable[0][1]),
-        libm::sqrt(cable[1][0] * cable[1][0] + cable[1][1] * cable[1][1]),
-        libm::sqrt(cable[2][0] * cable[2][0] + cable[2][1] * cable[2][1]),
-        libm::sqrt(cable[3][0] * cable[3][0] + cable[3][1] * cable[3][1]),
-    ]
-}
-
 /// What the step needs at one pose: W(x) and the sine and cosine of the
 /// pose angle (for M).
 #[derive(Clone, Copy, Debug)]
@@ -91,14 +79,6 @@ fn pose_geometry(
     g.sin_cos = [s, c];
 }
 
-/// The geometry at one pose, None when a cable has no length.
-#[inline(always)]
-fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
-    let (mut lengths, mut geometry) = ([0.0; CABLES], None);
-    pose_geometry(pose, &mut lengths, &mut geometry);
-    geometry
-}
-
 /// The twist of the pose rates: the same for planar motion (S_x = I).
 #[inline(always)]
 fn twist_at(_geometry: &Geometry, pose_rates: &[f64; DOF]) -> [f64; DOF] {
@@ -114,4 +94,18 @@ fn length_jacobian(geometry: &Geometry) -> [[f64; DOF]; CABLES] {
         [-w[0][2], -w[1][2], -w[2][2]],
         [-w[0][3], -w[1][3], -w[2][3]],
     ]
+}
+
+/// Cable lengths l_i = ‖L_i‖ at `pose`, m.
+fn cable_lengths(pose: &[f64; DOF]) -> [f64; CABLES] {
+    let (mut lengths, mut geometry) = ([0.0; CABLES], None);
+    pose_geometry(pose, &mut lengths, &mut geometry);
+    lengths
+}
+
+/// The geometry at one pose, None when a cable has no length.
+fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
+    let (mut lengths, mut geometry) = ([0.0; CABLES], None);
+    pose_geometry(pose, &mut lengths, &mut geometry);
+    geometry
 }

@@ -1,15 +1,7 @@
 // Snapshot of what `kinematics` emits for snapshots/spatial.yaml; `CDPR_BLESS=1 cargo test -p cdpr-codegen --lib snapshots` rewrites it.
 
-/// R(ψ) = Rz(ψ₃)·Ry(ψ₂)·Rx(ψ₁): roll-pitch-yaw about fixed axes.
-#[inline(always)]
-fn rotation(pose: &[f64; DOF]) -> [[f64; 3]; 3] {
-    let (s1, c1) = (libm::sin(pose[3]), libm::cos(pose[3]));
-    let (s2, c2) = (libm::sin(pose[4]), libm::cos(pose[4]));
-    let (s3, c3) = (libm::sin(pose[5]), libm::cos(pose[5]));
-    rotation_of(s1, c1, s2, c2, s3, c3)
-}
-
-/// R(ψ) from sᵢ = sin ψᵢ and cᵢ = cos ψᵢ.
+/// R(ψ) = Rz(ψ₃)·Ry(ψ₂)·Rx(ψ₁), roll-pitch-yaw about fixed axes, from
+/// sᵢ = sin ψᵢ and cᵢ = cos ψᵢ.
 #[inline(always)]
 fn rotation_of(s1: f64, c1: f64, s2: f64, c2: f64, s3: f64, c3: f64) -> [[f64; 3]; 3] {
     [
@@ -100,42 +92,6 @@ fn cable_vectors(
         [cable_0, cable_1, cable_2, cable_3, cable_4, cable_5, cable_6],
         [arm_0, arm_1, arm_2, arm_3, arm_4, arm_5, arm_6],
     )
-}
-
-/// Cable lengths l_i = ‖L_i‖, m.
-fn cable_lengths(pose: &[f64; DOF]) -> [f64; CABLES] {
-    let r = rotation(pose);
-    let (cable, _) = cable_vectors(pose, &r);
-    [
-        libm::sqrt(
-            cable[0][0] * cable[0][0] + cable[0][1] * cable[0][1]
-                + cable[0][2] * cable[0][2],
-        ),
-        libm::sqrt(
-            cable[1][0] * cable[1][0] + cable[1][1] * cable[1][1]
-                + cable[1][2] * cable[1][2],
-        ),
-        libm::sqrt(
-            cable[2][0] * cable[2][0] + cable[2][1] * cable[2][1]
-                + cable[2][2] * cable[2][2],
-        ),
-        libm::sqrt(
-            cable[3][0] * cable[3][0] + cable[3][1] * cable[3][1]
-                + cable[3][2] * cable[3][2],
-        ),
-        libm::sqrt(
-            cable[4][0] * cable[4][0] + cable[4][1] * cable[4][1]
-                + cable[4][2] * cable[4][2],
-        ),
-        libm::sqrt(
-            cable[5][0] * cable[5][0] + cable[5][1] * cable[5][1]
-                + cable[5][2] * cable[5][2],
-        ),
-        libm::sqrt(
-            cable[6][0] * cable[6][0] + cable[6][1] * cable[6][1]
-                + cable[6][2] * cable[6][2],
-        ),
-    ]
 }
 
 /// What the step needs at one pose, from one evaluation of the angles'
@@ -263,14 +219,6 @@ fn pose_geometry(
     g.angle_rates = angle_rate_map_of(s2, c2, s3, c3);
 }
 
-/// The geometry at one pose, None when a cable has no length.
-#[inline(always)]
-fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
-    let (mut lengths, mut geometry) = ([0.0; CABLES], None);
-    pose_geometry(pose, &mut lengths, &mut geometry);
-    geometry
-}
-
 /// S(ψ) (footnote 1): ω = S(ψ) dψ/dt.
 #[inline(always)]
 fn angle_rate_map(pose: &[f64; DOF]) -> [[f64; 3]; 3] {
@@ -369,4 +317,18 @@ fn length_jacobian(geometry: &Geometry) -> [[f64; DOF]; CABLES] {
             -w[5][6],
         ],
     ]
+}
+
+/// Cable lengths l_i = ‖L_i‖ at `pose`, m.
+fn cable_lengths(pose: &[f64; DOF]) -> [f64; CABLES] {
+    let (mut lengths, mut geometry) = ([0.0; CABLES], None);
+    pose_geometry(pose, &mut lengths, &mut geometry);
+    lengths
+}
+
+/// The geometry at one pose, None when a cable has no length.
+fn cable_geometry(pose: &[f64; DOF]) -> Option<Geometry> {
+    let (mut lengths, mut geometry) = ([0.0; CABLES], None);
+    pose_geometry(pose, &mut lengths, &mut geometry);
+    geometry
 }
