@@ -2080,15 +2080,6 @@ mod generated_controller {
             jacobian_qr: None,
         };
 
-        /// `pose` evaluated.
-        #[allow(dead_code)]
-        #[inline(always)]
-        fn at(pose: &[f64; DOF]) -> Self {
-            let mut evaluation = Self::NONE;
-            evaluation.move_to(pose);
-            evaluation
-        }
-
         /// This becomes the evaluation of `pose`, in place (a kilobyte: built
         /// apart and moved in, it would be another kilobyte of the step's frame).
         #[inline(always)]

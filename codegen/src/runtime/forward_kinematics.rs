@@ -50,15 +50,6 @@ impl PoseEvaluation {
     pub(crate) const NONE: PoseEvaluation =
         PoseEvaluation { pose: [f64::NAN; DOF], lengths: [0.0; CABLES], geometry: None, jacobian_qr: None };
 
-    /// `pose` evaluated.
-    #[allow(dead_code)]
-    #[inline(always)]
-    pub(crate) fn at(pose: &[f64; DOF]) -> Self {
-        let mut evaluation = Self::NONE;
-        evaluation.move_to(pose);
-        evaluation
-    }
-
     /// This becomes the evaluation of `pose`, in place (a kilobyte: built
     /// apart and moved in, it would be another kilobyte of the step's frame).
     #[inline(always)]

@@ -433,7 +433,11 @@ mod tests {
             cable_geometry, cable_lengths, forward_kinematics, length_jacobian, qr_factor, FkError,
             PoseEvaluation, LINE_SEARCH_THRESHOLD,
         };
-        let from = |pose: [f64; 2]| PoseEvaluation::at(&pose);
+        let from = |pose: [f64; 2]| {
+            let mut evaluation = PoseEvaluation::NONE;
+            evaluation.move_to(&pose);
+            evaluation
+        };
         assert_eq!(
             LINE_SEARCH_THRESHOLD,
             cdpr_reference::forward_kinematics::LINE_SEARCH_THRESHOLD
