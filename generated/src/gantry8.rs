@@ -283,12 +283,14 @@ mod generated_controller {
     }
 
     /// What the step needs at one pose, from one evaluation of the angles'
-    /// sines and cosines: W(x), R(ψ) (for M) and S(ψ) (for ∂l/∂x).
+    /// sines and cosines: W(x), R(ψ) (for M), and [sin ψ₂, cos ψ₂, sin ψ₃,
+    /// cos ψ₃], of which S(ψ) (for ∂l/∂x and the twist) and S(ψ)⁻¹ (for the
+    /// prediction's pose rows) are made.
     #[derive(Clone, Copy, Debug)]
     struct Geometry {
         wrench: [[f64; CABLES]; DOF],
         rotation: [[f64; 3]; 3],
-        angle_rates: [[f64; 3]; 3],
+        pitch_yaw: [f64; 4],
     }
 
     /// Inverse kinematics at one pose, into `lengths` and `geometry` (in place:
@@ -348,7 +350,7 @@ mod generated_controller {
             .get_or_insert_with(|| Geometry {
                 wrench: [[0.0; CABLES]; DOF],
                 rotation: [[0.0; 3]; 3],
-                angle_rates: [[0.0; 3]; 3],
+                pitch_yaw: [0.0; 4],
             });
         let wrench = &mut g.wrench;
         let inv = 1.0 / lengths[0];
@@ -416,7 +418,7 @@ mod generated_controller {
         wrench[4][7] = arm[7][2] * unit[0] - arm[7][0] * unit[2];
         wrench[5][7] = arm[7][0] * unit[1] - arm[7][1] * unit[0];
         g.rotation = r;
-        g.angle_rates = angle_rate_map_of(s2, c2, s3, c3);
+        g.pitch_yaw = [s2, c2, s3, c3];
     }
 
     /// S(ψ) (footnote 1): ω = S(ψ) dψ/dt.
@@ -438,6 +440,31 @@ mod generated_controller {
     fn angle_rate_inverse(pose: &[f64; DOF]) -> Option<[[f64; 3]; 3]> {
         let (s2, c2) = (libm::sin(pose[4]), libm::cos(pose[4]));
         let (s3, c3) = (libm::sin(pose[5]), libm::cos(pose[5]));
+        angle_rate_inverse_of(s2, c2, s3, c3)
+    }
+
+    /// S(ψ) at the pose of `geometry`.
+    #[inline(always)]
+    fn angle_rate_map_at(geometry: &Geometry) -> [[f64; 3]; 3] {
+        let [s2, c2, s3, c3] = geometry.pitch_yaw;
+        angle_rate_map_of(s2, c2, s3, c3)
+    }
+
+    /// S(ψ)⁻¹ at the pose of `geometry`. None at pitch ±90°.
+    #[inline(always)]
+    fn angle_rate_inverse_at(geometry: &Geometry) -> Option<[[f64; 3]; 3]> {
+        let [s2, c2, s3, c3] = geometry.pitch_yaw;
+        angle_rate_inverse_of(s2, c2, s3, c3)
+    }
+
+    /// S(ψ)⁻¹ from the sines and cosines of pitch and yaw. None at pitch ±90°.
+    #[inline(always)]
+    fn angle_rate_inverse_of(
+        s2: f64,
+        c2: f64,
+        s3: f64,
+        c3: f64,
+    ) -> Option<[[f64; 3]; 3]> {
         if !(libm::fabs(c2) > 1e-9) {
             return None;
         }
@@ -450,7 +477,8 @@ mod generated_controller {
     fn twist_at(geometry: &Geometry, pose_rates: &[f64; DOF]) -> [f64; DOF] {
         let mut twist = *pose_rates;
         let angle_rates = [pose_rates[3], pose_rates[4], pose_rates[5]];
-        for (w, row) in twist.iter_mut().skip(3).zip(geometry.angle_rates.iter()) {
+        for (w, row) in twist.iter_mut().skip(3).zip(angle_rate_map_at(geometry).iter())
+        {
             *w = row[0] * angle_rates[0] + row[1] * angle_rates[1]
                 + row[2] * angle_rates[2];
         }
@@ -459,7 +487,7 @@ mod generated_controller {
 
     /// ∂l/∂x = −Wᵀ S_x with S_x = diag(I₃, S(ψ)) (m × n), using S's zeros.
     fn length_jacobian(geometry: &Geometry) -> [[f64; DOF]; CABLES] {
-        let (w, s) = (&geometry.wrench, &geometry.angle_rates);
+        let (w, s) = (&geometry.wrench, angle_rate_map_at(geometry));
         [
             [
                 -w[0][0],
@@ -914,6 +942,7 @@ mod generated_controller {
     /// singular orientation, before any is written).
     fn mpc_qp(
         pose: &[f64; DOF],
+        geometry: &Geometry,
         twist: &[f64; DOF],
         per_tension: &[[f64; CABLES]; DOF],
         free_accel: &[f64; DOF],
@@ -922,7 +951,7 @@ mod generated_controller {
         out: &mut Prediction,
     ) -> Option<()> {
         let Prediction { hessian, gradient, b_v, free_velocity } = out;
-        let model = discrete_model(pose, twist, per_tension, free_accel, b_v)?;
+        let model = discrete_model(geometry, twist, per_tension, free_accel, b_v)?;
         condensed_gradient(pose, twist, &model, b_v, reference, previous, gradient);
         condensed_hessian(&model.p, b_v, hessian);
         let v_v = &model.v_v;
@@ -941,7 +970,7 @@ mod generated_controller {
     /// the declared delay, if any). None at a singular orientation.
     #[inline(always)]
     fn discrete_model(
-        pose: &[f64; DOF],
+        geometry: &Geometry,
         twist: &[f64; DOF],
         per_tension: &[[f64; CABLES]; DOF],
         free_accel: &[f64; DOF],
@@ -953,7 +982,7 @@ mod generated_controller {
         let mut t_nu = [0.0; DOF];
 
         // eq. (3): velocity rows of B and v, B_v = Δt M⁻¹W and v_v = Δt M⁻¹(g − Cẋ)
-        let t_inv = angle_rate_inverse(pose)?;
+        let t_inv = angle_rate_inverse_at(geometry)?;
         b_v[0][0] = 0.02 * per_tension[0][0];
         b_v[0][1] = 0.02 * per_tension[0][1];
         b_v[0][2] = 0.02 * per_tension[0][2];
@@ -3265,12 +3294,6 @@ mod generated_controller {
         if v > acc { v } else { acc }
     }
 
-    /// Every entry finite.
-    #[inline(always)]
-    fn all_finite<const K: usize>(x: &[f64; K]) -> bool {
-        finite_entries(x)
-    }
-
     /// Every entry finite, without a branch per entry: v − v is 0 for a finite
     /// v and NaN for ±∞ or NaN, and a NaN stays in a sum, so the sums are 0
     /// exactly when every entry is finite (never overflowing, as a sum of the
@@ -3278,7 +3301,7 @@ mod generated_controller {
     /// inputs of a step entry by entry (the reference's h_p samples among them)
     /// cost 930 instructions per step on hrpcable.
     #[inline(always)]
-    fn finite_entries(x: &[f64]) -> bool {
+    fn all_finite(x: &[f64]) -> bool {
         let mut sums = [0.0f64; 4];
         let mut chunks = x.chunks_exact(4);
         for chunk in &mut chunks {
@@ -3641,7 +3664,7 @@ mod generated_controller {
             let finite = all_finite(&measurements.motor_positions)
                 && all_finite(&measurements.motor_velocities)
                 && all_finite(&measurements.tensions)
-                && finite_entries(reference.as_flattened());
+                && all_finite(reference.as_flattened());
             if !finite {
                 return Err((StepStatus::NonFiniteInput, 0));
             }
@@ -3745,6 +3768,7 @@ mod generated_controller {
             let prediction = &mut self.prediction;
             mpc_qp(
                     &pose,
+                    geometry,
                     &twist,
                     &per_tension,
                     &free_accel,

@@ -1992,12 +1992,6 @@ mod generated_controller {
         if v > acc { v } else { acc }
     }
 
-    /// Every entry finite.
-    #[inline(always)]
-    fn all_finite<const K: usize>(x: &[f64; K]) -> bool {
-        finite_entries(x)
-    }
-
     /// Every entry finite, without a branch per entry: v − v is 0 for a finite
     /// v and NaN for ±∞ or NaN, and a NaN stays in a sum, so the sums are 0
     /// exactly when every entry is finite (never overflowing, as a sum of the
@@ -2005,7 +1999,7 @@ mod generated_controller {
     /// inputs of a step entry by entry (the reference's h_p samples among them)
     /// cost 930 instructions per step on hrpcable.
     #[inline(always)]
-    fn finite_entries(x: &[f64]) -> bool {
+    fn all_finite(x: &[f64]) -> bool {
         let mut sums = [0.0f64; 4];
         let mut chunks = x.chunks_exact(4);
         for chunk in &mut chunks {
@@ -2368,7 +2362,7 @@ mod generated_controller {
             let finite = all_finite(&measurements.motor_positions)
                 && all_finite(&measurements.motor_velocities)
                 && all_finite(&measurements.tensions)
-                && finite_entries(reference.as_flattened());
+                && all_finite(reference.as_flattened());
             if !finite {
                 return Err((StepStatus::NonFiniteInput, 0));
             }

@@ -390,6 +390,12 @@ fn optimise(
         &compensation.acting_arg,
         &compensation.loop_call,
     );
+    // T⁻¹ of the prediction from the pose's Geometry (spatial robots).
+    let geometry_arg = if ctx.spatial() {
+        quote!(geometry,)
+    } else {
+        quote!()
+    };
     quote! {
         fn optimise(
             &mut self,
@@ -405,7 +411,7 @@ fn optimise(
             #ahead_block
             __cdpr_comment!("Into the controller's own prediction: mpc_qp writes every entry of it (the emitter's test), so nothing of the last step is read and the kilobytes are not zeroed again.");
             let prediction = &mut self.prediction;
-            mpc_qp(&pose, &twist, &per_tension, &free_accel, #acting_arg reference, &previous, prediction)
+            mpc_qp(&pose, #geometry_arg &twist, &per_tension, &free_accel, #acting_arg reference, &previous, prediction)
                 .ok_or((StepStatus::ModelSingular, fk_iterations))?;
             __cdpr_comment!("U* of eq. (11) by the active-set method, warm-started from the last active set.");
             let solution = solve_qp(&mut self.qp_scratch, &prediction.hessian, &prediction.gradient, &self.active_set, tension_min, tension_max);
@@ -465,7 +471,7 @@ fn estimation(stretch: &Feature, disturbance: &(Feature, TokenStream)) -> TokenS
         let finite = all_finite(&measurements.motor_positions)
             && all_finite(&measurements.motor_velocities)
             && all_finite(&measurements.tensions)
-            && finite_entries(reference.as_flattened());
+            && all_finite(reference.as_flattened());
         if !finite {
             return Err((StepStatus::NonFiniteInput, 0));
         }

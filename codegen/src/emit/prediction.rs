@@ -78,10 +78,11 @@ impl Blocks<'_> {
         self.wp.iter().any(|w| *w != 0.0)
     }
 
-    /// Whether the discrete model reads the pose: through T⁻¹ (spatial) and
-    /// the prediction over a declared delay only.
+    /// Whether the discrete model reads the pose: the prediction over a
+    /// declared delay only (T⁻¹ comes from the pose's `Geometry`, whose sines
+    /// and cosines forward kinematics has computed).
     fn model_reads_pose(&self) -> bool {
-        self.ctx.spatial() || self.ahead
+        self.ahead
     }
 
     /// Whether some velocity is weighted (the velocity errors and sums).
@@ -164,7 +165,7 @@ fn velocity_rows(b: &Blocks, body: &mut Vec<TokenStream>) {
         "eq. (3): velocity rows of B and v, B_v = Δt M⁻¹W and v_v = Δt M⁻¹(g − Cẋ)",
     ));
     if b.ctx.spatial() {
-        body.push(quote!(let t_inv = angle_rate_inverse(pose)?;));
+        body.push(quote!(let t_inv = angle_rate_inverse_at(geometry)?;));
     }
     for row in 0..n {
         let rl = u(row);

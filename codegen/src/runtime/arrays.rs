@@ -77,12 +77,6 @@ pub(crate) fn larger(acc: f64, v: f64) -> f64 {
     }
 }
 
-/// Every entry finite.
-#[inline(always)]
-pub(crate) fn all_finite<const K: usize>(x: &[f64; K]) -> bool {
-    finite_entries(x)
-}
-
 /// Every entry finite, without a branch per entry: v − v is 0 for a finite
 /// v and NaN for ±∞ or NaN, and a NaN stays in a sum, so the sums are 0
 /// exactly when every entry is finite (never overflowing, as a sum of the
@@ -90,7 +84,7 @@ pub(crate) fn all_finite<const K: usize>(x: &[f64; K]) -> bool {
 /// inputs of a step entry by entry (the reference's h_p samples among them)
 /// cost 930 instructions per step on hrpcable.
 #[inline(always)]
-pub(crate) fn finite_entries(x: &[f64]) -> bool {
+pub(crate) fn all_finite(x: &[f64]) -> bool {
     let mut sums = [0.0f64; 4];
     let mut chunks = x.chunks_exact(4);
     for chunk in &mut chunks {

@@ -30,6 +30,7 @@ pub(super) fn mpc_qp_and_types(b: &Blocks, free_velocity: &[TokenStream]) -> Tok
     } else {
         quote!()
     };
+    let (geometry_param, geometry_arg) = geometry_parameter(b);
     let prediction = prediction_type();
     // What only the pose errors read, when some pose is weighted.
     let pose_fields = if b.pose_weighted() {
@@ -64,6 +65,7 @@ pub(super) fn mpc_qp_and_types(b: &Blocks, free_velocity: &[TokenStream]) -> Tok
         /// singular orientation, before any is written).
         fn mpc_qp(
             pose: &[f64; DOF],
+            #geometry_param
             twist: &[f64; DOF],
             per_tension: &[[f64; CABLES]; DOF],
             free_accel: &[f64; DOF],
@@ -73,7 +75,7 @@ pub(super) fn mpc_qp_and_types(b: &Blocks, free_velocity: &[TokenStream]) -> Tok
             out: &mut Prediction,
         ) -> Option<()> {
             let Prediction { hessian, gradient, b_v, free_velocity } = out;
-            let model = discrete_model(#pose_arg twist, per_tension, free_accel, #acting_arg b_v)?;
+            let model = discrete_model(#pose_arg #geometry_arg twist, per_tension, free_accel, #acting_arg b_v)?;
             #state
             condensed_gradient(pose, twist, &model, b_v, reference, previous, gradient);
             condensed_hessian(&model.p, b_v, hessian);
@@ -81,6 +83,16 @@ pub(super) fn mpc_qp_and_types(b: &Blocks, free_velocity: &[TokenStream]) -> Tok
             #(#free_velocity)*
             Some(())
         }
+    }
+}
+
+/// The pose's `Geometry` as a parameter and argument of `mpc_qp` and
+/// `discrete_model` where the model needs T⁻¹ (spatial robots).
+pub(super) fn geometry_parameter(b: &Blocks) -> (TokenStream, TokenStream) {
+    if b.ctx.spatial() {
+        (quote!(geometry: &Geometry,), quote!(geometry,))
+    } else {
+        (quote!(), quote!())
     }
 }
 
@@ -115,12 +127,14 @@ pub(super) fn discrete_model(b: &Blocks, body: &[TokenStream]) -> TokenStream {
     } else {
         quote!()
     };
+    let (geometry_param, _) = geometry_parameter(b);
     quote! {
         /// Eq. (3): the discrete model at the measured state (advanced over
         /// the declared delay, if any). None at a singular orientation.
         #[inline(always)]
         fn discrete_model(
             #pose_param
+            #geometry_param
             #twist: &[f64; DOF],
             per_tension: &[[f64; CABLES]; DOF],
             free_accel: &[f64; DOF],

@@ -134,7 +134,7 @@ impl Controller {
         let finite = all_finite(&measurements.motor_positions)
             && all_finite(&measurements.motor_velocities)
             && all_finite(&measurements.tensions)
-            && finite_entries(reference.as_flattened());
+            && all_finite(reference.as_flattened());
         if !finite {
             return Err((StepStatus::NonFiniteInput, 0));
         }

@@ -95,12 +95,14 @@ fn cable_vectors(
 }
 
 /// What the step needs at one pose, from one evaluation of the angles'
-/// sines and cosines: W(x), R(ψ) (for M) and S(ψ) (for ∂l/∂x).
+/// sines and cosines: W(x), R(ψ) (for M), and [sin ψ₂, cos ψ₂, sin ψ₃,
+/// cos ψ₃], of which S(ψ) (for ∂l/∂x and the twist) and S(ψ)⁻¹ (for the
+/// prediction's pose rows) are made.
 #[derive(Clone, Copy, Debug)]
 struct Geometry {
     wrench: [[f64; CABLES]; DOF],
     rotation: [[f64; 3]; 3],
-    angle_rates: [[f64; 3]; 3],
+    pitch_yaw: [f64; 4],
 }
 
 /// Inverse kinematics at one pose, into `lengths` and `geometry` (in place:
@@ -156,7 +158,7 @@ fn pose_geometry(
         .get_or_insert_with(|| Geometry {
             wrench: [[0.0; CABLES]; DOF],
             rotation: [[0.0; 3]; 3],
-            angle_rates: [[0.0; 3]; 3],
+            pitch_yaw: [0.0; 4],
         });
     let wrench = &mut g.wrench;
     let inv = 1.0 / lengths[0];
@@ -216,7 +218,7 @@ fn pose_geometry(
     wrench[4][6] = arm[6][2] * unit[0] - arm[6][0] * unit[2];
     wrench[5][6] = arm[6][0] * unit[1] - arm[6][1] * unit[0];
     g.rotation = r;
-    g.angle_rates = angle_rate_map_of(s2, c2, s3, c3);
+    g.pitch_yaw = [s2, c2, s3, c3];
 }
 
 /// S(ψ) (footnote 1): ω = S(ψ) dψ/dt.
@@ -238,6 +240,26 @@ fn angle_rate_map_of(s2: f64, c2: f64, s3: f64, c3: f64) -> [[f64; 3]; 3] {
 fn angle_rate_inverse(pose: &[f64; DOF]) -> Option<[[f64; 3]; 3]> {
     let (s2, c2) = (libm::sin(pose[4]), libm::cos(pose[4]));
     let (s3, c3) = (libm::sin(pose[5]), libm::cos(pose[5]));
+    angle_rate_inverse_of(s2, c2, s3, c3)
+}
+
+/// S(ψ) at the pose of `geometry`.
+#[inline(always)]
+fn angle_rate_map_at(geometry: &Geometry) -> [[f64; 3]; 3] {
+    let [s2, c2, s3, c3] = geometry.pitch_yaw;
+    angle_rate_map_of(s2, c2, s3, c3)
+}
+
+/// S(ψ)⁻¹ at the pose of `geometry`. None at pitch ±90°.
+#[inline(always)]
+fn angle_rate_inverse_at(geometry: &Geometry) -> Option<[[f64; 3]; 3]> {
+    let [s2, c2, s3, c3] = geometry.pitch_yaw;
+    angle_rate_inverse_of(s2, c2, s3, c3)
+}
+
+/// S(ψ)⁻¹ from the sines and cosines of pitch and yaw. None at pitch ±90°.
+#[inline(always)]
+fn angle_rate_inverse_of(s2: f64, c2: f64, s3: f64, c3: f64) -> Option<[[f64; 3]; 3]> {
     if !(libm::fabs(c2) > 1e-9) {
         return None;
     }
@@ -250,7 +272,7 @@ fn angle_rate_inverse(pose: &[f64; DOF]) -> Option<[[f64; 3]; 3]> {
 fn twist_at(geometry: &Geometry, pose_rates: &[f64; DOF]) -> [f64; DOF] {
     let mut twist = *pose_rates;
     let angle_rates = [pose_rates[3], pose_rates[4], pose_rates[5]];
-    for (w, row) in twist.iter_mut().skip(3).zip(geometry.angle_rates.iter()) {
+    for (w, row) in twist.iter_mut().skip(3).zip(angle_rate_map_at(geometry).iter()) {
         *w = row[0] * angle_rates[0] + row[1] * angle_rates[1] + row[2] * angle_rates[2];
     }
     twist
@@ -258,7 +280,7 @@ fn twist_at(geometry: &Geometry, pose_rates: &[f64; DOF]) -> [f64; DOF] {
 
 /// ∂l/∂x = −Wᵀ S_x with S_x = diag(I₃, S(ψ)) (m × n), using S's zeros.
 fn length_jacobian(geometry: &Geometry) -> [[f64; DOF]; CABLES] {
-    let (w, s) = (&geometry.wrench, &geometry.angle_rates);
+    let (w, s) = (&geometry.wrench, angle_rate_map_at(geometry));
     [
         [
             -w[0][0],

@@ -58,6 +58,7 @@ struct DiscreteModel {
 /// singular orientation, before any is written).
 fn mpc_qp(
     pose: &[f64; DOF],
+    geometry: &Geometry,
     twist: &[f64; DOF],
     per_tension: &[[f64; CABLES]; DOF],
     free_accel: &[f64; DOF],
@@ -66,7 +67,7 @@ fn mpc_qp(
     out: &mut Prediction,
 ) -> Option<()> {
     let Prediction { hessian, gradient, b_v, free_velocity } = out;
-    let model = discrete_model(pose, twist, per_tension, free_accel, b_v)?;
+    let model = discrete_model(geometry, twist, per_tension, free_accel, b_v)?;
     condensed_gradient(pose, twist, &model, b_v, reference, previous, gradient);
     condensed_hessian(&model.p, b_v, hessian);
     let v_v = &model.v_v;
@@ -85,7 +86,7 @@ fn mpc_qp(
 /// the declared delay, if any). None at a singular orientation.
 #[inline(always)]
 fn discrete_model(
-    pose: &[f64; DOF],
+    geometry: &Geometry,
     twist: &[f64; DOF],
     per_tension: &[[f64; CABLES]; DOF],
     free_accel: &[f64; DOF],
@@ -97,7 +98,7 @@ fn discrete_model(
     let mut t_nu = [0.0; DOF];
 
     // eq. (3): velocity rows of B and v, B_v = Δt M⁻¹W and v_v = Δt M⁻¹(g − Cẋ)
-    let t_inv = angle_rate_inverse(pose)?;
+    let t_inv = angle_rate_inverse_at(geometry)?;
     b_v[0][0] = 0.01 * per_tension[0][0];
     b_v[0][1] = 0.01 * per_tension[0][1];
     b_v[0][2] = 0.01 * per_tension[0][2];
