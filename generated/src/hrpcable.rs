@@ -3478,6 +3478,10 @@ mod generated_controller {
     /// rounding and cannot decide (`cdpr_reference::forward_kinematics::LINE_SEARCH_THRESHOLD`).
     const LINE_SEARCH_THRESHOLD: f64 = 1e-6;
 
+    /// The largest ratio of two successive whole steps from which the error left
+    /// is estimated (`cdpr_reference::forward_kinematics::CONTRACTION_LIMIT`).
+    const CONTRACTION_LIMIT: f64 = 0.1;
+
     /// Why forward kinematics gave no pose.
     #[derive(Clone, Copy, Debug, PartialEq, Eq)]
     enum FkError {
@@ -3541,9 +3545,11 @@ mod generated_controller {
     /// Gauss-Newton on l(x) = `lengths` from the pose of `evaluation`: Δ =
     /// argmin ‖∂l/∂x Δ + r‖, a step longer than 1e-6 halved (at most 8 times)
     /// while ‖r‖ grows (shorter ones are below the rounding of ‖r‖ and taken
-    /// whole); converged when max |Δ| ≤ FK_TOLERANCE, inconsistent when
-    /// max |r| > FK_RESIDUAL_LIMIT. The iterates are those of the reference's
-    /// Gauss-Newton.
+    /// whole); converged when max |Δ| ≤ FK_TOLERANCE or when, after two whole
+    /// steps with ρ = max |Δ_k| / max |Δ_{k−1}| ≤ CONTRACTION_LIMIT, the error
+    /// left ρ/(1 − ρ) max |Δ_k| is (the iteration that would only confirm it is
+    /// not run); inconsistent when max |r| > FK_RESIDUAL_LIMIT. The iterates are
+    /// those of the reference's Gauss-Newton.
     ///
     /// `evaluation` is the start on entry and the converged pose on return (on
     /// an error, the last iterate's), in place: each pose is evaluated once, by
@@ -3563,6 +3569,9 @@ mod generated_controller {
         }
         let mut residual = difference(&evaluation.lengths, lengths);
         let mut iteration = 0u32;
+
+        // max |Δ| of the last step when it was taken whole.
+        let mut previous_whole_step: Option<f64> = None;
         while iteration < FK_MAX_ITERATIONS {
             iteration += 1;
             let here = evaluation.geometry.as_ref().ok_or(FkError::Singular)?;
@@ -3600,7 +3609,17 @@ mod generated_controller {
             if !all_finite(&residual) {
                 return Err(FkError::NonFinite);
             }
-            if full_step <= FK_TOLERANCE {
+            let whole = alpha == 1.0;
+            // A NaN ratio (or 0/0) compares false: no estimate then.
+            let error_left = match previous_whole_step {
+                Some(previous) if whole && full_step / previous <= CONTRACTION_LIMIT => {
+                    let ratio = full_step / previous;
+                    full_step * ratio / (1.0 - ratio)
+                }
+                _ => f64::INFINITY,
+            };
+            previous_whole_step = if whole { Some(full_step) } else { None };
+            if full_step <= FK_TOLERANCE || error_left <= FK_TOLERANCE {
                 if max_abs(&residual) > FK_RESIDUAL_LIMIT {
                     return Err(FkError::Inconsistent);
                 }

@@ -15,7 +15,23 @@
 //! own rounding, and comparing norms would shrink good steps at random (with
 //! inconsistent lengths this stopped the iteration ~1e-8 away from the
 //! least-squares pose). It has converged when the full step ‖Δ‖∞ is below
-//! the tolerance; the lengths are *inconsistent* (a broken sensor, a slack
+//! the tolerance, or when the error left after it, estimated from the
+//! contraction of the last two whole steps, is:
+//!
+//! ```text
+//! ρ = ‖Δ_k‖∞ / ‖Δ_{k−1}‖∞ ≤ CONTRACTION_LIMIT,   ‖x* − x_{k+1}‖∞ ≲ ρ/(1 − ρ) ‖Δ_k‖∞ ≤ tolerance
+//! ```
+//!
+//! (the a-posteriori bound of a contraction: Gauss-Newton with a small
+//! residual converges linearly at the rate ρ, and both steps taken whole
+//! mean no line search bent the sequence). The pose is then about as close
+//! as the tolerance asks (an estimate: a rate that differs between
+//! directions is misjudged by the ratio of max norms; over noisy lengths on
+//! the bundled robots the error stayed within 2.5× the tolerance, the test
+//! in `tests/tests/reference.rs`), and the iteration that would only confirm
+//! it is not run: warm-started a period away, the steps are ~1e-4, ~1e-8
+//! and ~1e-12 m, and the third is the one saved (HRPCable's pick-and-place:
+//! 2.35 iterations per period instead of 3.04). The lengths are *inconsistent* (a broken sensor, a slack
 //! cable, a wrong calibration) when the converged residual still exceeds the
 //! residual limit. Both failures are reported, never a wrong pose.
 //!
@@ -66,6 +82,25 @@ pub struct ForwardKinematicsSolution {
 /// Steps shorter than this (m or rad, max norm) are taken whole.
 pub const LINE_SEARCH_THRESHOLD: f64 = 1e-6;
 
+/// The largest ratio of two successive whole steps from which the error
+/// left is estimated (ρ/(1 − ρ) ≤ 1/9 of the step): a ratio nearer 1 is no
+/// evidence of a contraction.
+pub const CONTRACTION_LIMIT: f64 = 0.1;
+
+/// The error left after a whole step of max norm `step` that followed a
+/// whole step of max norm `previous` (None: none, or not whole), when the
+/// two show a contraction: ρ/(1 − ρ)·`step`, ρ = `step`/`previous`.
+pub fn contraction_error(step: f64, previous: Option<f64>) -> Option<f64> {
+    let previous = previous?;
+    let ratio = step / previous;
+    // Also false for NaN (and for 0/0): no estimate then.
+    if ratio <= CONTRACTION_LIMIT {
+        Some(step * ratio / (1.0 - ratio))
+    } else {
+        None
+    }
+}
+
 /// Least-squares solution of J Δ = b by Householder QR; None if J is rank deficient.
 pub fn least_squares(j: &DMatrix<f64>, b: &DVector<f64>) -> Option<DVector<f64>> {
     let n = j.ncols();
@@ -91,6 +126,7 @@ pub fn forward_kinematics(
     let params = &robot.forward_kinematics;
     let mut pose = initial.clone();
     let mut residual = cable_lengths(robot, &pose) - lengths;
+    let mut previous_whole_step = None;
     for iteration in 1..=params.max_iterations {
         let jacobian = length_jacobian(robot, &pose);
         let step =
@@ -112,7 +148,10 @@ pub fn forward_kinematics(
         if !residual.iter().all(|r| r.is_finite()) {
             return Err(ForwardKinematicsError::NonFiniteInput);
         }
-        if full_step <= params.tolerance {
+        let whole = alpha == 1.0;
+        let error_left = contraction_error(full_step, previous_whole_step.filter(|_| whole));
+        previous_whole_step = Some(full_step).filter(|_| whole);
+        if full_step <= params.tolerance || error_left.is_some_and(|e| e <= params.tolerance) {
             let worst = residual.amax();
             if worst > params.residual_limit {
                 return Err(ForwardKinematicsError::Inconsistent {

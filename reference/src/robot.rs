@@ -191,7 +191,9 @@ pub struct TensionLoopParams {
 pub struct ForwardKinematicsParams {
     /// Iteration cap.
     pub max_iterations: usize,
-    /// Converged when the largest step component is below this (m and rad).
+    /// Converged when the largest step component, or the error left after
+    /// it as the last two steps' contraction estimates it, is below this (m
+    /// and rad; [`crate::forward_kinematics`]).
     pub tolerance: f64,
     /// Measured lengths are inconsistent when the fitted pose leaves a length
     /// residual larger than this, m.

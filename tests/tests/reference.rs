@@ -279,6 +279,55 @@ fn forward_kinematics_recovers_poses_and_rejects_inconsistent_lengths() {
     }
 }
 
+/// Measured lengths carry noise, so the least-squares residual is not zero
+/// and Gauss-Newton converges linearly: stopping on the error the last two
+/// steps' contraction estimates returns the least-squares pose (the same
+/// solve run to 1e-14) to about the tolerance, and from a start a period's
+/// motion away it saves the confirming iteration. An estimate, not a bound:
+/// the max-norm ratio of two steps misjudges a rate that differs between
+/// directions, by up to 2.5× here (gantry8; hrpcable 1.24×, spatial7 0.82×,
+/// planar4 0.04×); the test allows 4×.
+#[test]
+fn forward_kinematics_stops_within_the_tolerance_of_the_least_squares_pose() {
+    for (name, robot) in bundled_robots() {
+        let mut rng = rng(11);
+        let mut tight = robot.clone();
+        tight.forward_kinematics.tolerance = 1e-14;
+        let (mut iterations, mut tight_iterations) = (0, 0);
+        let mut worst: f64 = 0.0;
+        for _ in 0..200 {
+            let pose = random_pose(&robot, &mut rng, 1.0);
+            let noise = DVector::from_fn(robot.cable_count(), |_, _| 1e-4 * sym(&mut rng));
+            let lengths = cable_lengths(&robot, &pose) + noise;
+            let start = &pose + random_twist(&robot, &mut rng, 0.002);
+            let fk = forward_kinematics(&robot, &lengths, &start)
+                .unwrap_or_else(|e| panic!("{name}: {e} for pose {pose}"));
+            let exact = forward_kinematics(&tight, &lengths, &start).unwrap();
+            let err = (&fk.pose - &exact.pose).amax();
+            worst = worst.max(err / robot.forward_kinematics.tolerance);
+            assert!(
+                err <= 4.0 * robot.forward_kinematics.tolerance,
+                "{name}: {err:e} from the least-squares pose"
+            );
+            iterations += fk.iterations;
+            tight_iterations += exact.iterations;
+        }
+        eprintln!("{name}: {iterations} iterations ({tight_iterations} to 1e-14), worst error {worst:.2} of the tolerance");
+        assert!(
+            iterations < tight_iterations,
+            "{name}: {iterations} vs {tight_iterations}"
+        );
+    }
+    use cdpr_reference::forward_kinematics::{contraction_error, CONTRACTION_LIMIT};
+    assert_eq!(contraction_error(1e-8, None), None);
+    assert_eq!(contraction_error(1e-8, Some(1e-8)), None);
+    assert_eq!(contraction_error(f64::NAN, Some(1e-4)), None);
+    assert_eq!(contraction_error(0.0, Some(0.0)), None);
+    let e = contraction_error(1e-8, Some(1e-4)).unwrap();
+    assert!((e - 1e-12 / (1.0 - 1e-4)).abs() < 1e-24, "{e:e}");
+    assert!(contraction_error(CONTRACTION_LIMIT, Some(1.0)).is_some());
+}
+
 /// At rest at home with the holding tensions measured, the controller keeps them (J_D and J_U balance).
 #[test]
 fn controller_holds_home_and_reports_faults() {

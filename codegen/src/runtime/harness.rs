@@ -431,7 +431,7 @@ mod tests {
     fn forward_kinematics_finds_the_pose_or_says_why() {
         use super::point::{
             cable_geometry, cable_lengths, forward_kinematics, length_jacobian, qr_factor, FkError,
-            PoseEvaluation, LINE_SEARCH_THRESHOLD,
+            PoseEvaluation, CONTRACTION_LIMIT, LINE_SEARCH_THRESHOLD,
         };
         let from = |pose: [f64; 2]| {
             let mut evaluation = PoseEvaluation::NONE;
@@ -441,6 +441,10 @@ mod tests {
         assert_eq!(
             LINE_SEARCH_THRESHOLD,
             cdpr_reference::forward_kinematics::LINE_SEARCH_THRESHOLD
+        );
+        assert_eq!(
+            CONTRACTION_LIMIT,
+            cdpr_reference::forward_kinematics::CONTRACTION_LIMIT
         );
         let mut rng = Rng(7);
         for _ in 0..200 {

@@ -42,7 +42,7 @@
 //!   integral_limit: 50             # N s
 //! forward_kinematics:              # optional
 //!   max_iterations: 30
-//!   tolerance: 1.0e-10             # m, rad
+//!   tolerance: 1.0e-10             # m, rad: the step, or the error its contraction estimates
 //!   residual_limit: 0.01           # m
 //! plant:                           # optional: the simulator's plant only, never the controller
 //!   cable_stiffness: 1e5           # EA, N (default: drives.cable_stiffness, else 1e5)
