@@ -35,6 +35,8 @@ drives:
   max_motor_velocity: 600
   cable_stiffness: 1e5        # EA of the 4 mm synthetic cables, N: lengths account for stretch
   cable_damping: 200          # N s/m: the twist accounts for the cables' stretch rate
+  relaxation_fraction: 0.25   # synthetic cables are 1.25 EA stiff against changes faster than
+  relaxation_time: 1.6        # s: their creep's fast branch (FIDELITY.md); the stretch in the pose follows it
   actuation_delay: 0.012      # s: EtherCAT drives act a 10 ms period + 2 ms after the sensors are read (FIDELITY.md)
   velocity_time_constant: 0.01  # s: the drives' velocity loop as a first-order lag
   load_pin_filter: 0.0106     # s: the load-pin amplifiers' 15 Hz first-order filter

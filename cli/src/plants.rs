@@ -244,7 +244,7 @@ pub fn plant_params(checked: &cdpr_codegen::Checked) -> Result<PlantParams, Stri
         seed: p.seed.unwrap_or(d.seed),
         pretension: d.pretension,
         hardware: cdpr_simulator::plant::Hardware::declared(
-            &checked.robot.drives.timing,
+            &checked.robot.drives,
             checked.robot.mpc.dt,
         ),
     };

@@ -28,6 +28,8 @@
 //! | `drives.fault_hold_time`, `drives.stuck_tension_time` | 0 | 3600 | s |
 //! | `drives.cable_stiffness`, `plant.cable_stiffness` | 1 | 1e10 | N |
 //! | `drives.cable_damping` | 1e-6 | 1e8 | N s/m |
+//! | `drives.relaxation_fraction` | 1e-6 | 10 | |
+//! | `drives.relaxation_time` | 1e-4 | 10 | s (the fast branch: slower creep is in the EA identified over seconds) |
 //! | `drives.actuation_delay`, `drives.velocity_time_constant`, `drives.load_pin_filter` | 0 | 10 `mpc.dt` (and 10 s) | s |
 //! | `plant.cable_damping` | 0 | 1e8 | N s/m |
 //! | `tension_loop.kp` | 0 | 1e3 | (m/s)/N |
@@ -95,6 +97,8 @@ pub fn of(path: &str) -> Option<Limit> {
         "drives.fault_hold_time" | "drives.stuck_tension_time" => limit(0.0, 3600.0, "s"),
         "drives.cable_stiffness" | "plant.cable_stiffness" => limit(1.0, 1e10, "N"),
         "drives.cable_damping" => limit(1e-6, 1e8, "N s/m"),
+        "drives.relaxation_fraction" => limit(1e-6, 10.0, ""),
+        "drives.relaxation_time" => limit(1e-4, 10.0, "s"),
         "drives.actuation_delay" | "drives.velocity_time_constant" | "drives.load_pin_filter" => {
             limit(0.0, 10.0, "s")
         }

@@ -3693,8 +3693,9 @@ mod generated_controller {
                 LENGTH_PER_MOTOR_RADIAN,
                 &measurements.motor_positions,
             );
+            let stretching = &measurements.tensions;
             let mut lengths = unstretched;
-            for (l, &t) in lengths.iter_mut().zip(measurements.tensions.iter()) {
+            for (l, &t) in lengths.iter_mut().zip(stretching.iter()) {
                 *l *= stretch(t);
             }
             // From the last pose, as the last step evaluated it, unless the pose was set since or that step failed before taking its pose; forward kinematics moves the evaluation to the pose it finds.
@@ -3707,7 +3708,7 @@ mod generated_controller {
             let pose = evaluation.pose;
             // Twist from the length rates, l̇ = (r/G) q̇ = −Wᵀ ẋ = ∂l/∂x ṗ: the pose rates ṗ by least squares, then ẋ = S_x ṗ.
             let mut length_rates = measurements.motor_velocities;
-            for (v, &t) in length_rates.iter_mut().zip(measurements.tensions.iter()) {
+            for (v, &t) in length_rates.iter_mut().zip(stretching.iter()) {
                 *v = *v * LENGTH_PER_MOTOR_RADIAN * stretch(t);
             }
             // Kelvin-Voigt cables: τ_e lags τ by T_c = L c/EA (backward Euler), and the stretch rate (τ − τ_e)/c adds to l̇.

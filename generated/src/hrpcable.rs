@@ -116,6 +116,12 @@ mod generated_controller {
     /// Gain L of the disturbance estimate.
     pub const DISTURBANCE_GAIN: f64 = 0.05;
 
+    /// f of the cables' relaxation: (1 + f) EA against a change faster than T.
+    const RELAXATION_FRACTION: f64 = 0.25;
+
+    /// 1 + f + Δt/T, the backward-Euler denominator of the relaxation's σ.
+    const RELAXATION_DENOMINATOR: f64 = 1.25625;
+
     /// How many past tension-loop corrections are still in flight.
     pub const UNSEEN_PERIODS: usize = 18;
 
@@ -3714,6 +3720,7 @@ mod generated_controller {
         history: [[f64; CABLES]; UNSEEN_PERIODS],
         tension_limits: (f64, f64),
         elastic_tensions: Option<[f64; CABLES]>,
+        relaxation: Option<([f64; CABLES], [f64; CABLES])>,
         disturbance: [f64; DOF],
         last_motion: Option<([f64; DOF], [f64; DOF])>,
     }
@@ -3738,6 +3745,7 @@ mod generated_controller {
                 history: [[0.0; CABLES]; UNSEEN_PERIODS],
                 tension_limits: (TENSION_MIN, TENSION_MAX),
                 elastic_tensions: None,
+                relaxation: None,
                 disturbance: [0.0; DOF],
                 last_motion: None,
             }
@@ -3842,8 +3850,26 @@ mod generated_controller {
                 LENGTH_PER_MOTOR_RADIAN,
                 &measurements.motor_positions,
             );
+            // The cables' relaxation: σ_k = ((1 + f) σ_k−1 + f (τ_k − τ_k−1)) / (1 + f + Δt/T), zero at the first step; the cables stretch by (τ − σ)/EA.
+            let mut relaxation = [0.0; CABLES];
+            if let Some((sigma, last)) = &self.relaxation {
+                for (((s, &sl), &t), &lt) in relaxation
+                    .iter_mut()
+                    .zip(sigma.iter())
+                    .zip(measurements.tensions.iter())
+                    .zip(last.iter())
+                {
+                    *s = ((1.0 + RELAXATION_FRACTION) * sl
+                        + RELAXATION_FRACTION * (t - lt)) / RELAXATION_DENOMINATOR;
+                }
+            }
+            let mut stretching = measurements.tensions;
+            for (t, &s) in stretching.iter_mut().zip(relaxation.iter()) {
+                *t -= s;
+            }
+            let stretching = &stretching;
             let mut lengths = unstretched;
-            for (l, &t) in lengths.iter_mut().zip(measurements.tensions.iter()) {
+            for (l, &t) in lengths.iter_mut().zip(stretching.iter()) {
                 *l *= stretch(t);
             }
             // From the last pose, as the last step evaluated it, unless the pose was set since or that step failed before taking its pose; forward kinematics moves the evaluation to the pose it finds.
@@ -3856,7 +3882,7 @@ mod generated_controller {
             let pose = evaluation.pose;
             // Twist from the length rates, l̇ = (r/G) q̇ = −Wᵀ ẋ = ∂l/∂x ṗ: the pose rates ṗ by least squares, then ẋ = S_x ṗ.
             let mut length_rates = measurements.motor_velocities;
-            for (v, &t) in length_rates.iter_mut().zip(measurements.tensions.iter()) {
+            for (v, &t) in length_rates.iter_mut().zip(stretching.iter()) {
                 *v = *v * LENGTH_PER_MOTOR_RADIAN * stretch(t);
             }
             // Kelvin-Voigt cables: τ_e lags τ by T_c = L c/EA (backward Euler), and the stretch rate (τ − τ_e)/c adds to l̇.
@@ -4063,6 +4089,7 @@ mod generated_controller {
             self.last_setpoints = Some(setpoints);
             self.last_pose = pose;
             self.elastic_tensions = Some(elastic);
+            self.relaxation = Some((relaxation, measurements.tensions));
             self.disturbance = disturbance;
             self.last_motion = Some((twist, accel));
             Ok(StepOutput {

@@ -1,6 +1,31 @@
-//! What the controller estimates beyond the paper: the cables' stretch rate
-//! and an unmodelled acceleration. Both are off unless the description asks
-//! for them (`drives.cable_damping`, `mpc.disturbance_gain`).
+//! What the controller estimates beyond the paper: the cables' relaxation,
+//! their stretch rate and an unmodelled acceleration. Each is off unless the
+//! description asks for it (`drives.relaxation_fraction`,
+//! `drives.cable_damping`, `mpc.disturbance_gain`).
+//!
+//! **Relaxation (a standard linear solid).** A synthetic cable is stiffer
+//! against a fast change than against a slow one (its creep and
+//! hysteresis). With one Maxwell branch beside the spring EA, τ = EA ε + σ
+//! and σ̇ = f EA ε̇ − σ/T; the load pin measures τ, so eliminating ε̇ gives
+//! (1 + f) σ̇ = f τ̇ − σ/T, discretised by backward Euler over one period:
+//!
+//! ```text
+//! σ_k = ((1 + f) σ_k−1 + f (τ_k − τ_k−1)) / (1 + f + Δt/T)     (σ = 0 at the first step)
+//! ε_k = (τ_k − σ_k) / EA
+//! ```
+//!
+//! and the length model stretches each cable by ε_k instead of τ_k/EA
+//! (l = L (1 + (τ − σ)/EA), l̇ likewise). Why: the pose estimate adds the
+//! stretch the measured tensions imply, and a tension that changes within
+//! the loop's periods (the tension loop's own corrections, a payload taken
+//! up) stretches a real cable only 1/(1 + f) as much as a static model says.
+//! Taken at τ/EA, the estimate moves the pose by more than the platform
+//! moved and feeds the tension back into the MPC with the wrong sign: on
+//! HRPCable's realistic plant the pick-and-place estimate went from 1.5 mm
+//! to 12-13 mm whenever the cables were 25 % stiffer than described
+//! (FIDELITY.md). A slow change (a payload held) still stretches the cable
+//! by τ/EA once σ has relaxed. σ is kept through a hold (it is the cable's
+//! state, not the estimate's), so a step after a fault continues it.
 //!
 //! **Stretch rate (Kelvin-Voigt cables).** A cable of unstretched length L,
 //! stiffness EA and damping c carries τ = τ_e + c s, with the elastic part
@@ -43,21 +68,36 @@
 use crate::robot::Robot;
 use nalgebra::{DMatrix, DVector};
 
-/// The stretch rates (τ − τ_e)/c and the updated τ_e, for the cable
-/// `lengths` of [`crate::length_model::LengthModel::lengths_and_rates`]
-/// (their unstretched part is L = l / (1 + τ/EA)); `None` without a stiffness
-/// and a damping.
+/// The relaxation's σ_k from σ_k−1 and τ_k−1 (`last`; None: the first
+/// step, σ = 0) and the measured `tensions`; None when the description
+/// declares no relaxation.
+pub fn relaxation_update(
+    robot: &Robot,
+    last: Option<&(DVector<f64>, DVector<f64>)>,
+    tensions: &DVector<f64>,
+) -> Option<DVector<f64>> {
+    let relaxation = robot.drives.cable_relaxation?;
+    let f = relaxation.fraction;
+    let denominator = 1.0 + f + robot.mpc.dt / relaxation.time_constant;
+    Some(match last {
+        Some((sigma, last_tensions)) => DVector::from_fn(tensions.len(), |i, _| {
+            ((1.0 + f) * sigma[i] + f * (tensions[i] - last_tensions[i])) / denominator
+        }),
+        None => DVector::zeros(tensions.len()),
+    })
+}
+
+/// The stretch rates (τ − τ_e)/c and the updated τ_e, for cables of
+/// `unstretched` length L under the measured `tensions`; `None` without a
+/// stiffness and a damping.
 pub fn stretch_rates(
     robot: &Robot,
     elastic: Option<&DVector<f64>>,
     tensions: &DVector<f64>,
-    lengths: &DVector<f64>,
+    unstretched: &DVector<f64>,
 ) -> Option<(DVector<f64>, DVector<f64>)> {
     let (ea, c) = (robot.drives.cable_stiffness?, robot.drives.cable_damping?);
     let dt = robot.mpc.dt;
-    let unstretched = DVector::from_fn(lengths.len(), |i, _| {
-        lengths[i] / robot.drives.stretch(tensions[i])
-    });
     let updated = DVector::from_fn(tensions.len(), |i, _| match elastic {
         Some(e) => {
             // A non-positive length (nonsense input) restarts the filter.
@@ -120,14 +160,53 @@ mod tests {
         for k in 0..200 {
             let tau_e = 150.0 + 1e5 / l * s * k as f64 * robot.mpc.dt;
             let tensions = DVector::from_element(m, tau_e + 200.0 * s);
-            let lengths = tensions.map(|t| l * robot.drives.stretch(t));
-            let (r, e) = stretch_rates(&robot, elastic.as_ref(), &tensions, &lengths).unwrap();
+            let unstretched = DVector::from_element(m, l);
+            let (r, e) = stretch_rates(&robot, elastic.as_ref(), &tensions, &unstretched).unwrap();
             rates = r;
             elastic = Some(e);
         }
         assert!((rates[0] - s).abs() < 1e-9 * s.max(1.0), "{rates}");
         robot.drives.cable_damping = None;
         assert!(stretch_rates(&robot, None, &rates, &rates).is_none());
+    }
+
+    /// A step of tension: the stretch takes 1/(1 + f) of it at once and the
+    /// rest with the retardation time T (1 + f), as the standard linear
+    /// solid under a constant stress does; nothing declared, nothing done.
+    #[test]
+    fn relaxation_of_a_standard_linear_solid() {
+        use crate::robot::CableRelaxation;
+        let mut robot = planar_robot();
+        assert!(relaxation_update(&robot, None, &DVector::zeros(4)).is_none());
+        let (f, t) = (0.25, 1.6);
+        robot.drives.cable_relaxation = Some(CableRelaxation {
+            fraction: f,
+            time_constant: t,
+        });
+        let dt = robot.mpc.dt;
+        let before = DVector::from_element(4, 150.0);
+        let after = DVector::from_element(4, 250.0);
+        let mut state = (relaxation_update(&robot, None, &before).unwrap(), before);
+        assert_eq!(state.0, DVector::zeros(4));
+        let mut elastic = Vec::new();
+        for _ in 0..2000 {
+            let sigma = relaxation_update(&robot, Some(&state), &after).unwrap();
+            elastic.push(after[0] - sigma[0]);
+            state = (sigma, after.clone());
+        }
+        // The first step: the fast stiffness, (1 + f) EA, less one period's relaxation.
+        let first = 150.0 + 100.0 / (1.0 + f);
+        assert!(
+            (elastic[0] - first).abs() < 100.0 * dt / t,
+            "{}",
+            elastic[0]
+        );
+        // After one retardation time, e⁻¹ of the slow part is left (backward Euler: within 1 %).
+        let k = ((t * (1.0 + f)) / dt).round() as usize;
+        let left = (250.0 - elastic[k - 1]) / (250.0 - first);
+        assert!((left - (-1.0f64).exp()).abs() < 0.01, "{left}");
+        // And in the end the static stiffness: all of the step.
+        assert!((elastic[1999] - 250.0).abs() < 1e-3, "{}", elastic[1999]);
     }
 
     /// A constant unmodelled acceleration: the residual is that acceleration

@@ -48,6 +48,7 @@ pub fn planar_robot() -> Robot {
             fault_hold_time: 0.5,
             cable_stiffness: None,
             cable_damping: None,
+            cable_relaxation: None,
             stuck_tension_time: 0.25,
             timing: Default::default(),
         },

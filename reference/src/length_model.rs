@@ -41,7 +41,14 @@ impl LengthModel {
         }
     }
 
-    /// Lengths and length rates from motor angles, motor velocities and tensions.
+    /// L = L(0) + (r/G) q: the cables' unstretched lengths at motor angles q.
+    pub fn unstretched(&self, robot: &Robot, motor_positions: &DVector<f64>) -> DVector<f64> {
+        &self.unstretched_home + motor_positions * robot.drives.length_per_motor_radian()
+    }
+
+    /// Lengths and length rates from motor angles, motor velocities and the
+    /// tensions that stretch the cables (the measured ones, or their
+    /// elastic part under a declared relaxation: [`crate::estimation`]).
     pub fn lengths_and_rates(
         &self,
         robot: &Robot,
@@ -51,8 +58,9 @@ impl LengthModel {
     ) -> (DVector<f64>, DVector<f64>) {
         let per_radian = robot.drives.length_per_motor_radian();
         let stretch = tensions.map(|t| robot.drives.stretch(t));
-        let lengths =
-            (&self.unstretched_home + motor_positions * per_radian).component_mul(&stretch);
+        let lengths = self
+            .unstretched(robot, motor_positions)
+            .component_mul(&stretch);
         let rates = (motor_velocities * per_radian).component_mul(&stretch);
         (lengths, rates)
     }

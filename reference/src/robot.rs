@@ -135,12 +135,27 @@ pub struct DriveParams {
     /// Cable damping c, N s/m (Kelvin-Voigt, with `cable_stiffness`): the
     /// twist then accounts for the cables' stretch rate ([`crate::estimation`]).
     pub cable_damping: Option<f64>,
+    /// The cables' fast relaxation (a standard linear solid with
+    /// `cable_stiffness` as its static stiffness): the length model's
+    /// stretch follows the tensions through it ([`crate::estimation`]).
+    pub cable_relaxation: Option<CableRelaxation>,
     /// How long a load pin may repeat its reading bit for bit before the drive
     /// glue takes it as stuck, s (0: never).
     pub stuck_tension_time: f64,
     /// The hardware's timing the controller compensates
     /// ([`crate::delay_compensation`]); all zero: none.
     pub timing: DriveTiming,
+}
+
+/// A cable's viscoelasticity as one Maxwell branch beside its spring EA:
+/// τ = EA ε + σ, σ̇ = f EA ε̇ − σ/T. Against a change much faster than T the
+/// cable is (1 + f) EA stiff, against a slow one EA.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CableRelaxation {
+    /// f: the branch's stiffness as a fraction of EA.
+    pub fraction: f64,
+    /// T: the branch's relaxation time, s.
+    pub time_constant: f64,
 }
 
 /// What happens between the controller and the cables, in time: the

@@ -32,7 +32,7 @@ fn cases(robot: &cdpr_reference::robot::Robot) -> Vec<(&'static str, Hardware, M
     let typical = Hardware::typical();
     // Every case starts from the plant the description declares (its delay
     // and load-pin filter, which the controller compensates).
-    let declared = Hardware::declared(&robot.drives.timing, robot.mpc.dt);
+    let declared = Hardware::declared(&robot.drives, robot.mpc.dt);
     let only = |f: &dyn Fn(&mut Hardware)| {
         let mut h = declared.clone();
         f(&mut h);
@@ -109,6 +109,35 @@ fn cases(robot: &cdpr_reference::robot::Robot) -> Vec<(&'static str, Hardware, M
                 inertia: 0.0,
                 cable_stiffness: 0.0,
                 ..typical_error.clone()
+            },
+        ),
+        (
+            "drum error",
+            declared.clone(),
+            ModelError {
+                drum_radius: typical_error.drum_radius,
+                seed: typical_error.seed,
+                ..ModelError::NONE
+            },
+        ),
+        (
+            "homing error",
+            declared.clone(),
+            ModelError {
+                home: typical_error.home,
+                seed: typical_error.seed,
+                ..ModelError::NONE
+            },
+        ),
+        (
+            "anchor error",
+            declared.clone(),
+            ModelError {
+                frame_points: typical_error.frame_points,
+                platform_points: typical_error.platform_points,
+                center_of_mass: typical_error.center_of_mass,
+                seed: typical_error.seed,
+                ..ModelError::NONE
             },
         ),
         (

@@ -20,7 +20,7 @@ use crate::plant::SensorReadings;
 use cdpr_reference::controller::StepStatus;
 use cdpr_reference::distribution::{nearest_tensions, tension_distribution};
 use cdpr_reference::dynamics::platform_dynamics;
-use cdpr_reference::estimation::stretch_rates;
+use cdpr_reference::estimation::{relaxation_update, stretch_rates};
 use cdpr_reference::forward_kinematics::{forward_kinematics, twist_from_length_rates};
 use cdpr_reference::kinematics::wrench_matrix;
 use cdpr_reference::length_model::LengthModel;
@@ -40,6 +40,8 @@ pub struct Baseline {
     tension_loop: TensionLoop,
     /// The MPC's stretch-rate filter state, so that both see the same twist.
     elastic_tensions: Option<DVector<f64>>,
+    /// The MPC's relaxation state (σ, last tensions), so that both see the same pose.
+    relaxation: Option<(DVector<f64>, DVector<f64>)>,
     bandwidth: f64,
     /// Steps whose demanded wrench no tension inside the limits could produce.
     pub clipped_steps: usize,
@@ -55,6 +57,7 @@ impl Baseline {
             last_setpoints: None,
             tension_loop: TensionLoop::for_robot(&robot),
             elastic_tensions: None,
+            relaxation: None,
             bandwidth: 2.0 * std::f64::consts::PI * 2.0,
             clipped_steps: 0,
             robot,
@@ -95,17 +98,25 @@ impl LoopController for Baseline {
         if !finite {
             return self.hold(StepStatus::NonFiniteInput);
         }
+        let relaxation = relaxation_update(robot, self.relaxation.as_ref(), &sensors.tensions);
+        let stretching = match &relaxation {
+            Some(sigma) => &sensors.tensions - sigma,
+            None => sensors.tensions.clone(),
+        };
         let (lengths, mut rates) = self.length_model.lengths_and_rates(
             robot,
             &sensors.motor_positions,
             &sensors.motor_velocities,
-            &sensors.tensions,
+            &stretching,
         );
+        self.relaxation = relaxation.map(|sigma| (sigma, sensors.tensions.clone()));
         if let Some((stretch, elastic)) = stretch_rates(
             robot,
             self.elastic_tensions.as_ref(),
             &sensors.tensions,
-            &lengths,
+            &self
+                .length_model
+                .unstretched(robot, &sensors.motor_positions),
         ) {
             rates += stretch;
             self.elastic_tensions = Some(elastic);

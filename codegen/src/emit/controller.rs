@@ -41,12 +41,18 @@ struct Compensation {
 
 /// Emit the controller.
 pub fn emit(ctx: &Ctx) -> TokenStream {
-    let stretch = stretch_rate(ctx);
+    let relaxation = relaxation(ctx);
+    let mut stretch = stretch_rate(ctx);
+    // The relaxation's fields, initial values and commit travel with the
+    // stretch rate's (both are the cables' state); its step comes first.
+    stretch.field.extend(relaxation.field.clone());
+    stretch.init.extend(relaxation.init.clone());
+    stretch.commit.extend(relaxation.commit.clone());
     let disturbance = disturbance_estimate(ctx);
     let compensation = compensation(ctx);
     let state = state(&stretch, &disturbance, &compensation);
     let accessors = accessors(&stretch, &disturbance, &compensation);
-    let optimise = optimise(ctx, &stretch, &disturbance, &compensation);
+    let optimise = optimise(ctx, &relaxation, &stretch, &disturbance, &compensation);
     let hold = hold(&stretch, &disturbance, &compensation);
     quote! {
         #state
@@ -56,6 +62,40 @@ pub fn emit(ctx: &Ctx) -> TokenStream {
             #optimise
             #hold
         }
+    }
+}
+
+/// The cables' relaxation (`drives.relaxation_fraction`, a standard linear
+/// solid, `cdpr_reference::estimation`): σ by backward Euler, and the
+/// stretch of the tensions less σ. Its `step` is `let stretching = …;`,
+/// which the lengths and their rates are stretched by (the measured
+/// tensions without a relaxation).
+fn relaxation(ctx: &Ctx) -> Feature {
+    if ctx.robot.drives.cable_relaxation.is_none() {
+        return Feature {
+            step: quote!(let stretching = &measurements.tensions;),
+            ..Feature::default()
+        };
+    }
+    Feature {
+        field: quote!(relaxation: Option<([f64; CABLES], [f64; CABLES])>,),
+        init: quote!(relaxation: None,),
+        step: quote! {
+            __cdpr_comment!("The cables' relaxation: σ_k = ((1 + f) σ_k−1 + f (τ_k − τ_k−1)) / (1 + f + Δt/T), zero at the first step; the cables stretch by (τ − σ)/EA.");
+            let mut relaxation = [0.0; CABLES];
+            if let Some((sigma, last)) = &self.relaxation {
+                for (((s, &sl), &t), &lt) in relaxation.iter_mut().zip(sigma.iter()).zip(measurements.tensions.iter()).zip(last.iter()) {
+                    *s = ((1.0 + RELAXATION_FRACTION) * sl + RELAXATION_FRACTION * (t - lt)) / RELAXATION_DENOMINATOR;
+                }
+            }
+            let mut stretching = measurements.tensions;
+            for (t, &s) in stretching.iter_mut().zip(relaxation.iter()) {
+                *t -= s;
+            }
+            let stretching = &stretching;
+        },
+        commit: quote!(self.relaxation = Some((relaxation, measurements.tensions));),
+        reset: quote!(),
     }
 }
 
@@ -366,6 +406,7 @@ fn accessors(
 /// `optimise`: the step without a fault, in the reference's order.
 fn optimise(
     ctx: &Ctx,
+    relaxation: &Feature,
     stretch: &Feature,
     disturbance: &(Feature, TokenStream),
     compensation: &Compensation,
@@ -383,7 +424,7 @@ fn optimise(
         let il = u(i);
         quote!(clamp(solution.x[#il], tension_min, tension_max))
     });
-    let estimation = estimation(stretch, disturbance);
+    let estimation = estimation(relaxation, stretch, disturbance);
     let (stretch_commit, dist_commit) = (&stretch.commit, &disturbance.0.commit);
     let (ahead_block, acting_arg, loop_call) = (
         &compensation.ahead,
@@ -463,8 +504,13 @@ fn optimise(
 
 /// The start of `optimise`: faults, lengths, forward kinematics, the twist,
 /// the dynamics and the disturbance, as the reference estimates them.
-fn estimation(stretch: &Feature, disturbance: &(Feature, TokenStream)) -> TokenStream {
+fn estimation(
+    relaxation: &Feature,
+    stretch: &Feature,
+    disturbance: &(Feature, TokenStream),
+) -> TokenStream {
     let (stretch_block, dist_block) = (&stretch.step, &disturbance.0.step);
+    let relaxation_block = &relaxation.step;
     quote! {
         let (tension_min, tension_max) = self.tension_limits;
         __cdpr_comment!("Faults first: a NaN or infinity anywhere makes the step hold.");
@@ -477,8 +523,9 @@ fn estimation(stretch: &Feature, disturbance: &(Feature, TokenStream)) -> TokenS
         }
         __cdpr_comment!("Cable lengths l = l_home + (r/G) q, then forward kinematics (appendix).");
         let unstretched = add_scaled(&UNSTRETCHED_HOME_LENGTHS, LENGTH_PER_MOTOR_RADIAN, &measurements.motor_positions);
+        #relaxation_block
         let mut lengths = unstretched;
-        for (l, &t) in lengths.iter_mut().zip(measurements.tensions.iter()) {
+        for (l, &t) in lengths.iter_mut().zip(stretching.iter()) {
             *l *= stretch(t);
         }
         __cdpr_comment!("From the last pose, as the last step evaluated it, unless the pose was set since or that step failed before taking its pose; forward kinematics moves the evaluation to the pose it finds.");
@@ -491,7 +538,7 @@ fn estimation(stretch: &Feature, disturbance: &(Feature, TokenStream)) -> TokenS
         let pose = evaluation.pose;
         __cdpr_comment!("Twist from the length rates, l̇ = (r/G) q̇ = −Wᵀ ẋ = ∂l/∂x ṗ: the pose rates ṗ by least squares, then ẋ = S_x ṗ.");
         let mut length_rates = measurements.motor_velocities;
-        for (v, &t) in length_rates.iter_mut().zip(measurements.tensions.iter()) {
+        for (v, &t) in length_rates.iter_mut().zip(stretching.iter()) {
             *v = *v * LENGTH_PER_MOTOR_RADIAN * stretch(t);
         }
         #stretch_block

@@ -121,8 +121,8 @@ fn model_constants(r: &cdpr_reference::robot::Robot) -> TokenStream {
     }
 }
 
-/// The stretch filter's and the disturbance estimate's constants, where
-/// the description has them.
+/// The stretch filter's, the disturbance estimate's and the relaxation's
+/// constants, where the description has them.
 fn estimation_constants(r: &cdpr_reference::robot::Robot) -> TokenStream {
     let stretch = match (r.drives.cable_stiffness, r.drives.cable_damping) {
         (Some(ea), Some(c)) => {
@@ -146,7 +146,21 @@ fn estimation_constants(r: &cdpr_reference::robot::Robot) -> TokenStream {
     } else {
         quote!()
     };
-    quote!(#stretch #disturbance)
+    let relaxation = match r.drives.cable_relaxation {
+        Some(relaxation) => {
+            let fraction = relaxation.fraction;
+            let denominator = f(1.0 + fraction + r.mpc.dt / relaxation.time_constant);
+            let fraction = f(fraction);
+            quote! {
+                /// f of the cables' relaxation: (1 + f) EA against a change faster than T.
+                const RELAXATION_FRACTION: f64 = #fraction;
+                /// 1 + f + Δt/T, the backward-Euler denominator of the relaxation's σ.
+                const RELAXATION_DENOMINATOR: f64 = #denominator;
+            }
+        }
+        None => quote!(),
+    };
+    quote!(#stretch #disturbance #relaxation)
 }
 
 /// The drives' timing the controller compensates

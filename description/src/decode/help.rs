@@ -63,6 +63,8 @@ pub fn help(path: &str) -> &'static str {
         "drives.actuation_delay" => "the time from reading the sensors to the new command acting, in s, a number >= 0 of at most 10 control periods (default 0); the MPC predicts its state over it and the tension loop counts the corrections in flight",
         "drives.velocity_time_constant" => "the drives' velocity loop as a first-order lag, in s, a number >= 0 of at most 10 control periods (default 0)",
         "drives.load_pin_filter" => "the time constant of the load-pin amplifiers' first-order filter, in s, a number >= 0 of at most 10 control periods (default 0)",
+        "drives.relaxation_fraction" => "f of the cables' fast relaxation, a number from 1e-6 to 10 given with drives.relaxation_time and drives.cable_stiffness: a cable is (1 + f)·EA stiff against changes faster than relaxation_time and EA against slower ones, and the length model's stretch follows the tensions through that (default none)",
+        "drives.relaxation_time" => "T of the cables' fast relaxation in s, a number from 1e-4 to 10 given with drives.relaxation_fraction (default none)",
         "drives.cable_damping" => "the cables' damping c in N s/m, a number > 0 given with drives.cable_stiffness, so that the twist accounts for the cables' stretch rate (default 2e-3 s · cable_stiffness)",
         "mpc.disturbance_gain" => "the gain L of the disturbance estimate, a number from 0 (off) to 1 (default 1 − exp(−dt / 0.1 s))",
         "drives.cable_stiffness" => "the cables' axial stiffness EA in N, a number > 0, so that lengths account for stretch under the measured tensions (default 250 · tension.max)",

@@ -32,6 +32,8 @@
 //!   fault_hold_time: 0.5           # s
 //!   cable_stiffness: 1e5           # EA, N; default none (inextensible)
 //!   cable_damping: 200             # c, N s/m; default none (no stretch-rate estimate)
+//!   relaxation_fraction: 0.25      # f: (1 + f)·EA against changes faster than relaxation_time; default none
+//!   relaxation_time: 1.6           # T, s, at most 10; given with relaxation_fraction
 //!   stuck_tension_time: 0.25       # s a load pin may repeat its reading bit for bit (0: never)
 //!   actuation_delay: 0.012         # s from reading the sensors to the command acting (default 0)
 //!   velocity_time_constant: 0.01   # s, the drives' velocity loop as a first-order lag (default 0)
@@ -176,6 +178,8 @@ const DRIVES: &[Field] = &[
     optional("fault_hold_time"),
     optional("cable_stiffness"),
     optional("cable_damping"),
+    optional("relaxation_fraction"),
+    optional("relaxation_time"),
     optional("stuck_tension_time"),
     optional("actuation_delay"),
     optional("velocity_time_constant"),
@@ -250,6 +254,8 @@ pub struct RawDescription {
     pub fault_hold_time: Num,
     pub cable_stiffness: Num,
     pub cable_damping: Num,
+    pub relaxation_fraction: Num,
+    pub relaxation_time: Num,
     pub stuck_tension_time: Num,
     pub actuation_delay: Num,
     pub velocity_time_constant: Num,
@@ -400,6 +406,8 @@ fn drives_section(dec: &mut Decoder, top: &Section, raw: &mut RawDescription) {
         raw.fault_hold_time = field_number(dec, &d, "fault_hold_time");
         raw.cable_stiffness = field_number(dec, &d, "cable_stiffness");
         raw.cable_damping = field_number(dec, &d, "cable_damping");
+        raw.relaxation_fraction = field_number(dec, &d, "relaxation_fraction");
+        raw.relaxation_time = field_number(dec, &d, "relaxation_time");
         raw.stuck_tension_time = field_number(dec, &d, "stuck_tension_time");
         raw.actuation_delay = field_number(dec, &d, "actuation_delay");
         raw.velocity_time_constant = field_number(dec, &d, "velocity_time_constant");

@@ -203,6 +203,13 @@ fn assemble_given(raw: &RawDescription, inertia: Matrix3<f64>) -> Option<Robot> 
             fault_hold_time: or(&raw.fault_hold_time, defaults::FAULT_HOLD_TIME),
             cable_stiffness: raw.cable_stiffness.as_ref().map(|c| c.value),
             cable_damping: raw.cable_damping.as_ref().map(|c| c.value),
+            cable_relaxation: match (&raw.relaxation_fraction, &raw.relaxation_time) {
+                (Some(f), Some(t)) => Some(CableRelaxation {
+                    fraction: f.value,
+                    time_constant: t.value,
+                }),
+                _ => None,
+            },
             stuck_tension_time: or(&raw.stuck_tension_time, defaults::STUCK_TENSION_TIME),
             timing: DriveTiming {
                 actuation_delay: or(&raw.actuation_delay, 0.0),

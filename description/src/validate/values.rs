@@ -125,6 +125,26 @@ pub(super) fn drive_rules(r: &mut Rules, raw: &RawDescription, dt: &Option<Spann
             }
         }
     }
+    r.positive(&raw.relaxation_fraction, "drives.relaxation_fraction");
+    r.positive(&raw.relaxation_time, "drives.relaxation_time");
+    match (&raw.relaxation_fraction, &raw.relaxation_time) {
+        (Some(f), None) => r.wrong(
+            f.mark,
+            "drives.relaxation_fraction",
+            "is given without `drives.relaxation_time`",
+        ),
+        (None, Some(t)) => r.wrong(
+            t.mark,
+            "drives.relaxation_time",
+            "is given without `drives.relaxation_fraction`",
+        ),
+        (Some(f), Some(_)) if raw.cable_stiffness.is_none() => r.wrong(
+            f.mark,
+            "drives.relaxation_fraction",
+            "is given without `drives.cable_stiffness`",
+        ),
+        _ => {}
+    }
     if let (Some(c), None) = (&raw.cable_damping, &raw.cable_stiffness) {
         r.wrong(
             c.mark,

@@ -20,6 +20,8 @@ pub(super) struct Estimate {
     /// The model's acceleration under the measured tensions.
     pub(super) accel: DVector<f64>,
     pub(super) disturbance: DVector<f64>,
+    /// The relaxation's σ this step (None: none declared).
+    pub(super) relaxation: Option<DVector<f64>>,
 }
 
 impl Controller {
@@ -64,17 +66,26 @@ impl Controller {
     ) -> Result<Estimate, (StepStatus, usize)> {
         let robot = &self.robot;
         let n = robot.dof();
+        // The tensions that stretch the cables: the measured ones less the
+        // relaxation's σ, when one is declared.
+        let relaxation = relaxation_update(robot, self.relaxation.as_ref(), &measurements.tensions);
+        let stretching = match &relaxation {
+            Some(sigma) => &measurements.tensions - sigma,
+            None => measurements.tensions.clone(),
+        };
         let (lengths, mut length_rates) = self.length_model.lengths_and_rates(
             robot,
             &measurements.motor_positions,
             &measurements.motor_velocities,
-            &measurements.tensions,
+            &stretching,
         );
         let elastic = stretch_rates(
             robot,
             self.elastic_tensions.as_ref(),
             &measurements.tensions,
-            &lengths,
+            &self
+                .length_model
+                .unstretched(robot, &measurements.motor_positions),
         )
         .map(|(rates, elastic)| {
             length_rates += rates;
@@ -103,6 +114,7 @@ impl Controller {
             &per_tension,
         );
         Ok(Estimate {
+            relaxation,
             lengths,
             fk,
             twist,

@@ -29,7 +29,7 @@
 use crate::delay_compensation::prediction_periods;
 use crate::discrete::{discrete_model_from, DiscreteModel};
 use crate::dynamics::model_accelerations;
-use crate::estimation::{disturbance_update, stretch_rates};
+use crate::estimation::{disturbance_update, relaxation_update, stretch_rates};
 use crate::forward_kinematics::{
     forward_kinematics, twist_from_length_rates, ForwardKinematicsSolution,
 };
@@ -105,6 +105,9 @@ pub struct Controller {
     elastic_tensions: Option<DVector<f64>>,
     /// d, the estimated unmodelled acceleration (n).
     disturbance: DVector<f64>,
+    /// The relaxation's σ and the tensions it was updated with, of the last
+    /// step that applied the MPC (None: none declared, or no step yet).
+    relaxation: Option<(DVector<f64>, DVector<f64>)>,
     /// ẋ and a = M⁻¹(W τ + g − C ẋ) under the measured tensions, of the last
     /// step that applied the MPC (None after a fault).
     last_motion: Option<(DVector<f64>, DVector<f64>)>,
@@ -128,6 +131,7 @@ impl Controller {
             last_setpoints: None,
             elastic_tensions: None,
             disturbance: DVector::zeros(robot.dof()),
+            relaxation: None,
             last_motion: None,
             recorded_qp: None,
             record_qp: false,
@@ -207,8 +211,9 @@ impl Controller {
     /// closed loop: the tension loop's integral and its corrections in
     /// flight (with a declared drive timing), the previous set-points
     /// (z of eq. 9), the stretch filter's τ_e, the disturbance estimate d,
-    /// and the last twist and acceleration the residual of d is formed
-    /// from (the parts not yet set are left out).
+    /// the last twist and acceleration the residual of d is formed from,
+    /// and the relaxation's σ and last tensions (the parts not yet set are
+    /// left out).
     pub fn state_vector(&self) -> DVector<f64> {
         let mut v: Vec<f64> = self.tension_loop.integral.iter().copied().collect();
         v.extend(
@@ -222,6 +227,9 @@ impl Controller {
         v.extend(self.disturbance.iter());
         if let Some((twist, accel)) = &self.last_motion {
             v.extend(twist.iter().chain(accel.iter()));
+        }
+        if let Some((sigma, tensions)) = &self.relaxation {
+            v.extend(sigma.iter().chain(tensions.iter()));
         }
         DVector::from_vec(v)
     }
@@ -252,6 +260,10 @@ impl Controller {
         if let Some((twist, accel)) = self.last_motion.as_mut() {
             take(twist);
             take(accel);
+        }
+        if let Some((sigma, tensions)) = self.relaxation.as_mut() {
+            take(sigma);
+            take(tensions);
         }
     }
 

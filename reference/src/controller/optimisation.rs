@@ -105,6 +105,7 @@ impl Controller {
             free_accel,
             accel,
             disturbance,
+            relaxation,
         } = self.estimate(measurements)?;
         let Ok(model) =
             discrete_model_from(robot, &fk.pose, &per_tension, &(&free_accel + &disturbance))
@@ -145,6 +146,7 @@ impl Controller {
         self.last_pose = fk.pose.clone();
         self.elastic_tensions = elastic;
         self.disturbance = disturbance;
+        self.relaxation = relaxation.map(|sigma| (sigma, measurements.tensions.clone()));
         self.last_motion = Some((twist.clone(), accel));
         Ok(StepOutput {
             tension_setpoints: setpoints,

@@ -149,15 +149,25 @@ impl Hardware {
             .sum::<f64>()
     }
 
-    /// The effects a description declares (`drives.actuation_delay` and
-    /// `drives.load_pin_filter`, what its controller compensates): the
-    /// exact plant of that description has them and nothing else.
-    pub fn declared(timing: &cdpr_reference::robot::DriveTiming, dt: f64) -> Hardware {
+    /// The effects a description declares (`drives.actuation_delay`,
+    /// `drives.load_pin_filter` and the cables' relaxation, what its
+    /// controller compensates): the exact plant of that description has them
+    /// and nothing else. The declared relaxation (at most 10 s) is one
+    /// branch faster than [`Hardware::IDENTIFICATION_TIME`], so the plant's EA
+    /// is the description's, as the controller's model has it.
+    pub fn declared(drives: &cdpr_reference::robot::DriveParams, dt: f64) -> Hardware {
+        let timing = &drives.timing;
         let mut h = Hardware {
             load_pin_filter: timing.load_pin_filter.max(0.0),
             ..Hardware::IDEAL
         };
         h.set_delay(timing.actuation_delay, dt);
+        if let Some(r) = drives.cable_relaxation {
+            h.relaxation[0] = Some(RelaxationBranch {
+                fraction: r.fraction,
+                time_constant: r.time_constant,
+            });
+        }
         h
     }
 

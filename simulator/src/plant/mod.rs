@@ -139,7 +139,7 @@ impl PlantParams {
             } else {
                 d.winch_time_constant
             },
-            hardware: Hardware::declared(timing, robot.mpc.dt),
+            hardware: Hardware::declared(&robot.drives, robot.mpc.dt),
             ..d
         };
         let mode = crate::integration::stiffest_mode(robot, &params);
