@@ -1,5 +1,5 @@
 //! Which plant a run is tried on: the exact one (the description, with the
-//! drive timing it declares) or the realistic one (`Hardware::typical`,
+//! drive timing and cable relaxation it declares) or the realistic one (`Hardware::typical`,
 //! `ModelError::typical`, and whatever a plant file's `plant.realistic` and
 //! `plant.model_error` give instead), with its parameters checked.
 
@@ -48,7 +48,10 @@ pub struct PlantChoice {
 /// The realistic plant's hardware: [`Hardware::typical_for`] the robot's
 /// maximum tension, never less delay
 /// or filtering than the description `declared` for its own drives, and
-/// whatever `plant.realistic` gives instead.
+/// whatever `plant.realistic` gives instead. Its creep is the typical
+/// cable's (or `plant.realistic.creep`), not the relaxation a description
+/// declares: the controller's model of the cable is what the realistic
+/// plant tries, not what it copies.
 pub fn realistic_hardware(
     section: &cdpr_description::validate::PlantSection,
     declared: &cdpr_simulator::plant::Hardware,
@@ -212,7 +215,8 @@ pub fn realistic_choice(
 
 /// The plant's parameters: the description's `plant:` section (its cable
 /// stiffness and damping defaulting to the controller's, given or derived;
-/// the delay, load-pin filter and velocity lag its `drives:` declare),
+/// the delay, load-pin filter, velocity lag and cable relaxation its
+/// `drives:` declare),
 /// the simulator's defaults for the rest, and the RK4 step checked against
 /// the plant's stiffest mode or, when not given, chosen from it
 /// (`cdpr_simulator::integration`); an error names the step and its bound.

@@ -3863,6 +3863,9 @@ mod generated_controller {
                         + RELAXATION_FRACTION * (t - lt)) / RELAXATION_DENOMINATOR;
                 }
             }
+            if !all_finite(&relaxation) {
+                relaxation = [0.0; CABLES];
+            }
             let mut stretching = measurements.tensions;
             for (t, &s) in stretching.iter_mut().zip(relaxation.iter()) {
                 *t -= s;

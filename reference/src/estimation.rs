@@ -24,8 +24,16 @@
 //! HRPCable's realistic plant the pick-and-place estimate went from 1.5 mm
 //! to 12-13 mm whenever the cables were 25 % stiffer than described
 //! (FIDELITY.md). A slow change (a payload held) still stretches the cable
-//! by τ/EA once σ has relaxed. σ is kept through a hold (it is the cable's
-//! state, not the estimate's), so a step after a fault continues it.
+//! by τ/EA once σ has relaxed. The stretch rate below stays formed from the
+//! measured τ (its filter's stiffness EA, not (1 + f) EA): formed from
+//! τ − σ, which is what the pose's stretch integrates to, it measured worse
+//! on HRPCable (payload on the exact plant 6.16 → 6.63 mm, pick-and-place on
+//! the realistic one 0.175 → 0.222° and its set-points up to 392 N): the
+//! larger stretch rate is damping the loop needs. σ is
+//! frozen through a hold (a fault state, short: the tension loop holds the
+//! set-point meanwhile) and the next step goes on from the tensions it last
+//! saw, taking the hold's change as one fast change; a σ that would not be
+//! finite (finite tensions whose difference overflows) restarts at zero.
 //!
 //! **Stretch rate (Kelvin-Voigt cables).** A cable of unstretched length L,
 //! stiffness EA and damping c carries τ = τ_e + c s, with the elastic part
@@ -79,11 +87,17 @@ pub fn relaxation_update(
     let relaxation = robot.drives.cable_relaxation?;
     let f = relaxation.fraction;
     let denominator = 1.0 + f + robot.mpc.dt / relaxation.time_constant;
-    Some(match last {
+    let sigma = match last {
         Some((sigma, last_tensions)) => DVector::from_fn(tensions.len(), |i, _| {
             ((1.0 + f) * sigma[i] + f * (tensions[i] - last_tensions[i])) / denominator
         }),
         None => DVector::zeros(tensions.len()),
+    };
+    // Finite tensions whose difference overflows: restart rather than keep a NaN.
+    Some(if sigma.iter().all(|s| s.is_finite()) {
+        sigma
+    } else {
+        DVector::zeros(tensions.len())
     })
 }
 
@@ -207,6 +221,13 @@ mod tests {
         assert!((left - (-1.0f64).exp()).abs() < 0.01, "{left}");
         // And in the end the static stiffness: all of the step.
         assert!((elastic[1999] - 250.0).abs() < 1e-3, "{}", elastic[1999]);
+        // Finite tensions whose difference overflows: σ restarts at zero, never NaN.
+        let huge = DVector::from_element(4, f64::MAX);
+        let state = (DVector::zeros(4), -&huge);
+        assert_eq!(
+            relaxation_update(&robot, Some(&state), &huge),
+            Some(DVector::zeros(4))
+        );
     }
 
     /// A constant unmodelled acceleration: the residual is that acceleration

@@ -109,7 +109,6 @@ impl LoopController for Baseline {
             &sensors.motor_velocities,
             &stretching,
         );
-        self.relaxation = relaxation.map(|sigma| (sigma, sensors.tensions.clone()));
         if let Some((stretch, elastic)) = stretch_rates(
             robot,
             self.elastic_tensions.as_ref(),
@@ -124,6 +123,8 @@ impl LoopController for Baseline {
         let Ok(fk) = forward_kinematics(robot, &lengths, &self.last_pose) else {
             return self.hold(StepStatus::ForwardKinematicsFailed);
         };
+        // Kept once the pose is found, as the MPC keeps it once its step succeeds.
+        self.relaxation = relaxation.map(|sigma| (sigma, sensors.tensions.clone()));
         let pose = fk.pose;
         let Some(twist) = twist_from_length_rates(robot, &pose, &rates) else {
             return self.hold(StepStatus::ForwardKinematicsFailed);

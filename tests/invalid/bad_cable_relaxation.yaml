@@ -1,6 +1,5 @@
-# A relaxation the controller cannot use: a fraction without its time (and
-# without the cable stiffness it is a fraction of), a time beyond the 10 s
-# of a fast branch, a negative fraction.
+# A relaxation the controller cannot use: a fraction without the cable
+# stiffness it is a fraction of, and a time beyond the 10 s of a fast branch.
 name: planar4
 motion: planar
 gravity: [0, -9.81]

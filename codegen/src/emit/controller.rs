@@ -88,6 +88,9 @@ fn relaxation(ctx: &Ctx) -> Feature {
                     *s = ((1.0 + RELAXATION_FRACTION) * sl + RELAXATION_FRACTION * (t - lt)) / RELAXATION_DENOMINATOR;
                 }
             }
+            if !all_finite(&relaxation) {
+                relaxation = [0.0; CABLES];
+            }
             let mut stretching = measurements.tensions;
             for (t, &s) in stretching.iter_mut().zip(relaxation.iter()) {
                 *t -= s;

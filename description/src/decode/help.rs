@@ -74,7 +74,7 @@ pub fn help(path: &str) -> &'static str {
         "tension_loop.integral_limit" => "the bound on the tension-error integral in N s, a number >= 0 (default (tension.max − tension.min) / 4 · 1 s)",
         "forward_kinematics" => "a mapping with optional max_iterations, tolerance and residual_limit",
         "forward_kinematics.max_iterations" => "a whole number from 1 to 1000 (default 30)",
-        "forward_kinematics.tolerance" => "the Gauss-Newton step tolerance in m and rad, a number > 0 (default 1e-10)",
+        "forward_kinematics.tolerance" => "the Gauss-Newton tolerance in m and rad (on the last step, or on the error its contraction with the one before estimates), a number > 0 (default 1e-10)",
         "forward_kinematics.residual_limit" => "the largest cable-length residual in m taken as consistent, a number > 0 (default 0.01)",
         "generator" => "a mapping of code-generation options: kernels",
         "generator.kernels" => "`auto` (default: unrolled up to 4 QP variables, loops above), `unrolled` or `loops`",

@@ -79,6 +79,8 @@ impl Controller {
             &measurements.motor_velocities,
             &stretching,
         );
+        // The stretch rate from the measured tensions, not τ − σ (see
+        // crate::estimation for why).
         let elastic = stretch_rates(
             robot,
             self.elastic_tensions.as_ref(),

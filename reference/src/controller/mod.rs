@@ -4,8 +4,9 @@
 //! One [`Controller::step`]:
 //!
 //! 1. cable lengths and length rates from motor angles, motor velocities and
-//!    load pins, `l = (L(0) + (r/G) q)(1 + τ/EA)` ([`crate::length_model`]),
-//!    plus the cables' stretch rate when a damping is given ([`crate::estimation`]);
+//!    load pins, `l = (L(0) + (r/G) q)(1 + (τ − σ)/EA)` ([`crate::length_model`];
+//!    σ = 0 unless the cables' relaxation is declared), plus the cables'
+//!    stretch rate when a damping is given ([`crate::estimation`]);
 //! 2. forward kinematics (warm-started from the last pose) and the twist
 //!    from l̇ = −Wᵀ ẋ;
 //! 3. the disturbance estimate d when enabled ([`crate::estimation`]), the

@@ -144,7 +144,7 @@ impl Hardware {
             .relaxation
             .iter()
             .flatten()
-            .filter(|b| b.time_constant >= Self::IDENTIFICATION_TIME)
+            .filter(|b| b.time_constant > Self::IDENTIFICATION_TIME)
             .map(|b| b.fraction)
             .sum::<f64>()
     }
@@ -153,7 +153,7 @@ impl Hardware {
     /// `drives.load_pin_filter` and the cables' relaxation, what its
     /// controller compensates): the exact plant of that description has them
     /// and nothing else. The declared relaxation (at most 10 s) is one
-    /// branch faster than [`Hardware::IDENTIFICATION_TIME`], so the plant's EA
+    /// branch no slower than [`Hardware::IDENTIFICATION_TIME`], so the plant's EA
     /// is the description's, as the controller's model has it.
     pub fn declared(drives: &cdpr_reference::robot::DriveParams, dt: f64) -> Hardware {
         let timing = &drives.timing;

@@ -182,10 +182,17 @@ fn steps(robot: &Robot, plant_states: usize, total: usize) -> DVector<f64> {
     let tension = robot.tension_max - robot.tension_min;
     // The controller's states in `describe_state`'s order: the integral
     // (N s), the corrections in flight (m/s), the previous set-point and
-    // the stretch filter (N), then m/s and m/s².
+    // the stretch filter (N), then m/s and m/s², and last the relaxation's
+    // σ and tensions (N).
     let in_flight = m * cdpr_reference::delay_compensation::tension_loop_weights(robot).len();
+    let relaxation_from = match robot.drives.cable_relaxation {
+        Some(_) => total.saturating_sub(2 * m),
+        None => total,
+    };
     DVector::from_fn(total, |j, _| {
-        let scale = if j < rigid {
+        let scale = if j >= relaxation_from {
+            tension
+        } else if j < rigid {
             1.0
         } else if j < plant_states {
             motor
@@ -239,6 +246,10 @@ pub fn describe_state(robot: &Robot, plant_states: usize, index: usize) -> Strin
         parts.push(("disturbance estimate", n));
         parts.push(("last twist", n));
         parts.push(("last acceleration", n));
+        if robot.drives.cable_relaxation.is_some() {
+            parts.push(("relaxation σ", m));
+            parts.push(("relaxation's last tension", m));
+        }
         let mut at = 0;
         for (name, len) in parts {
             if k < at + len {
