@@ -41,11 +41,11 @@ drives:
   velocity_time_constant: 0.01  # s: the drives' velocity loop as a first-order lag
   load_pin_filter: 0.0106     # s: the load-pin amplifiers' 15 Hz first-order filter
 tension_loop:
-  kp: 3.0e-3                  # (m/s)/N: 0.77 of a deadbeat step (the default is 1/8), to track τ_d while cables stretch
+  kp: 2.4e-3                  # (m/s)/N: 0.77 of a deadbeat step against the cables' fast stiffness 1.25 EA (the default is 1/8), to track τ_d while cables stretch
   ki: 1.5e-2                  # (m/s)/(N s): 3e-2 loses cables 50 % stiffer than described (ROBUSTNESS.md)
 
 # Velocity weights: the paper's (~1e-3) are zero in effect against 2e7, and
 # the loop without bounds is then unstable (ρ 1.0016 at 6.4 Hz, held in
 # practice by the cables at τ_min); 0.6 % of the derived ones make it well
-# damped where `cdpr check` holds (ζ ≥ 0.065; ζ 0.001 with the declared delay) and keep the paper's
-# figures (without the declared delay 0.11 mm and 4.6 mm; with it 1.5 and 7.2 mm: FIDELITY.md).
+# damped where `cdpr check` holds (ζ ≥ 0.065; ζ 0.029 at 4.5 Hz with the declared delay and relaxation) and keep the paper's
+# figures (without the declared delay 0.11 mm and 4.6 mm; with it and the relaxation 1.5 and 6.4 mm: FIDELITY.md).

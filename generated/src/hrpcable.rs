@@ -98,7 +98,7 @@ mod generated_controller {
     /// Largest motor velocity command, rad/s.
     pub const MAX_MOTOR_VELOCITY: f64 = 600.0;
 
-    const TENSION_KP: f64 = 0.003;
+    const TENSION_KP: f64 = 0.0024;
 
     const TENSION_KI: f64 = 0.015;
 
@@ -147,8 +147,9 @@ mod generated_controller {
         2.396409439442415e-6,
     ];
 
-    /// EA of the cables, N: a correction in flight of δl m will add EA δl / l N.
-    pub const CABLE_STIFFNESS: f64 = 1e5;
+    /// The cables' stiffness against a correction in flight, N (EA, or (1 + f) EA
+    /// with a declared relaxation): δl m of it will add this · δl / l N.
+    pub const IN_FLIGHT_STIFFNESS: f64 = 125000.0;
 
     /// round(actuation delay / Δt): the MPC's state is predicted this many periods ahead.
     pub const PREDICTION_PERIODS: usize = 1;
@@ -4076,7 +4077,7 @@ mod generated_controller {
             // Tension loop (section III-B): motor velocities from ẋ_MPC and the tension error.
             let mut stiffness = [0.0; CABLES];
             for (k, &l) in stiffness.iter_mut().zip(lengths.iter()) {
-                *k = CABLE_STIFFNESS / l.max(MIN_CABLE_LENGTH);
+                *k = IN_FLIGHT_STIFFNESS / l.max(MIN_CABLE_LENGTH);
             }
             let commands = tension_loop(
                 &mut self.integral,

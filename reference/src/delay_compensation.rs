@@ -23,7 +23,10 @@
 //! ```
 //!
 //! (a correction that pays cable out, c > 0, lowers the tension by EA/l per
-//! metre). The weights are kept while w_a > [`UNSEEN_TOLERANCE`], at most
+//! metre; with a declared relaxation by (1 + f) EA/l, the cable's stiffness
+//! against a change within a few periods: with EA alone, HRPCable's
+//! `stiffness+50%` fault case, whose cables are then 1.875 EA stiff against
+//! fast changes, let a cable go slack). The weights are kept while w_a > [`UNSEEN_TOLERANCE`], at most
 //! [`MAX_UNSEEN_PERIODS`] of them.
 //!
 //! **The MPC (the state over the delay).** The QP's first set-point acts

@@ -177,6 +177,16 @@ impl DriveParams {
         self.drum_radius / self.gear_ratio
     }
 
+    /// The cables' stiffness against a change within the loop's periods, N:
+    /// EA, or (1 + f) EA with a declared relaxation (None without a stiffness).
+    pub fn fast_stiffness(&self) -> Option<f64> {
+        let ea = self.cable_stiffness?;
+        Some(match self.cable_relaxation {
+            Some(r) => ea * (1.0 + r.fraction),
+            None => ea,
+        })
+    }
+
     /// 1 + τ/EA: how much longer a cable is under tension τ (1 without a stiffness).
     pub fn stretch(&self, tension: f64) -> f64 {
         self.cable_stiffness

@@ -79,7 +79,7 @@ fn the_relaxation_keeps_the_estimate_when_the_cables_are_stiffer_than_described(
         unmodelled.max_estimated_translation_error_m * 1e3,
         unmodelled.max_orientation_error_deg
     );
-    // Measured: 1.16 mm, 0.125° against 9.86 mm, 0.297°.
+    // Measured: 1.14 mm, 0.126° against 12.47 mm, 0.340°.
     assert!(
         modelled.max_estimated_translation_error_m < 0.0025,
         "{:.2} mm",

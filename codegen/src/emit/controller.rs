@@ -194,7 +194,7 @@ fn compensation(ctx: &Ctx) -> Compensation {
             quote! {
                 let mut stiffness = [0.0; CABLES];
                 for (k, &l) in stiffness.iter_mut().zip(lengths.iter()) {
-                    *k = CABLE_STIFFNESS / l.max(MIN_CABLE_LENGTH);
+                    *k = IN_FLIGHT_STIFFNESS / l.max(MIN_CABLE_LENGTH);
                 }
                 let commands = tension_loop(&mut self.integral, &mut self.history, &UNSEEN_WEIGHTS, &setpoints, &measurements.tensions, Some(&stiffness), w, &mpc_twist);
             },

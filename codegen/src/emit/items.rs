@@ -170,7 +170,7 @@ fn timing_constants(r: &cdpr_reference::robot::Robot) -> TokenStream {
     let weights = tension_loop_weights(r);
     let ahead = prediction_periods(r.mpc.dt, &r.drives.timing);
     let mut out = TokenStream::new();
-    if let (false, Some(ea)) = (weights.is_empty(), r.drives.cable_stiffness) {
+    if let (false, Some(ea)) = (weights.is_empty(), r.drives.fast_stiffness()) {
         let count = u(weights.len());
         let weights = array(&weights);
         let ea = f(ea);
@@ -179,8 +179,9 @@ fn timing_constants(r: &cdpr_reference::robot::Robot) -> TokenStream {
             pub const UNSEEN_PERIODS: usize = #count;
             /// w_a: the part of a correction a periods old the load pins do not show yet.
             pub const UNSEEN_WEIGHTS: [f64; UNSEEN_PERIODS] = #weights;
-            /// EA of the cables, N: a correction in flight of δl m will add EA δl / l N.
-            pub const CABLE_STIFFNESS: f64 = #ea;
+            /// The cables' stiffness against a correction in flight, N (EA, or (1 + f) EA
+            /// with a declared relaxation): δl m of it will add this · δl / l N.
+            pub const IN_FLIGHT_STIFFNESS: f64 = #ea;
         });
     }
     if ahead > 0 {

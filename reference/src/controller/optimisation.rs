@@ -58,7 +58,9 @@ impl Controller {
     }
 
     /// The motor velocity commands of the tension loop for `setpoints`,
-    /// with the cables' stiffness EA/l at the measured lengths.
+    /// with the cables' stiffness at the measured lengths: EA/l, or
+    /// (1 + f) EA/l with a declared relaxation (the corrections in flight
+    /// arrive within the loop's periods, against the fast stiffness).
     pub(super) fn tension_loop_commands(
         &mut self,
         setpoints: &DVector<f64>,
@@ -78,7 +80,7 @@ impl Controller {
             robot.mpc.dt,
             robot
                 .drives
-                .cable_stiffness
+                .fast_stiffness()
                 .map(|ea| lengths.map(|l| ea / l.max(1e-9)))
                 .as_ref(),
         )
