@@ -297,7 +297,7 @@ fn optional_sections() {
             "robot.yaml:31:23: error: `drives.max_motor_velocity` is -1; expected the largest motor speed in rad/s, a number > 0 (default 400)",
             "robot.yaml:32:21: error: `tension_loop.kp` is -1; expected the proportional gain in (m/s)/N, a number >= 0 (default 0.125 · l_min / (EA · dt), from the stiffest cable at home)",
             "robot.yaml:33:39: error: `forward_kinematics.max_iterations` is 0; expected a whole number from 1 to 1000 (default 30)",
-            "robot.yaml:33:53: error: `forward_kinematics.tolerance` is 0; expected the Gauss-Newton step tolerance in m and rad, a number > 0 (default 1e-10)",
+            "robot.yaml:33:53: error: `forward_kinematics.tolerance` is 0; expected the Gauss-Newton tolerance in m and rad (on the last step, or on the error its contraction with the one before estimates), a number > 0 (default 1e-10)",
         ],
     );
 }
