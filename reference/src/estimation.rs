@@ -73,8 +73,58 @@
 //! fault step the residual is not formed (its last twist would be stale) and
 //! the stretch filter restarts from the measured tensions.
 
+use crate::length_model::LengthModel;
 use crate::robot::Robot;
 use nalgebra::{DMatrix, DVector};
+
+/// What the drives and load pins say about the cables, before the pose:
+/// their lengths and length rates, and the filters' states updated.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CableEstimate {
+    /// l = L (1 + (τ − σ)/EA), m.
+    pub lengths: DVector<f64>,
+    /// l̇, with the stretch rate when a damping is declared, m/s.
+    pub rates: DVector<f64>,
+    /// σ_k (None: no relaxation declared).
+    pub relaxation: Option<DVector<f64>>,
+    /// τ_e of the stretch-rate filter (None: no stiffness and damping declared).
+    pub elastic: Option<DVector<f64>>,
+}
+
+/// The cables' lengths and rates from the motor angles and velocities and
+/// the measured tensions, with σ_k−1 and τ_k−1 (`relaxation`) and τ_e
+/// (`elastic`) of the last step kept: the length model stretched by τ − σ
+/// ([`relaxation_update`]), the stretch rate from τ itself ([`stretch_rates`]).
+/// One function for the MPC and the baseline, so that both see the same cables.
+pub fn cable_estimate(
+    robot: &Robot,
+    length_model: &LengthModel,
+    relaxation: Option<&(DVector<f64>, DVector<f64>)>,
+    elastic: Option<&DVector<f64>>,
+    motor_positions: &DVector<f64>,
+    motor_velocities: &DVector<f64>,
+    tensions: &DVector<f64>,
+) -> CableEstimate {
+    let relaxation = relaxation_update(robot, relaxation, tensions);
+    let stretching = match &relaxation {
+        Some(sigma) => tensions - sigma,
+        None => tensions.clone(),
+    };
+    let unstretched = length_model.unstretched(robot, motor_positions);
+    let (lengths, mut rates) =
+        LengthModel::lengths_and_rates(robot, &unstretched, motor_velocities, &stretching);
+    let elastic =
+        stretch_rates(robot, elastic, tensions, &unstretched).map(|(stretch, elastic)| {
+            rates += stretch;
+            elastic
+        });
+    CableEstimate {
+        lengths,
+        rates,
+        relaxation,
+        elastic,
+    }
+}
 
 /// The relaxation's σ_k from σ_k−1 and τ_k−1 (`last`; None: the first
 /// step, σ = 0) and the measured `tensions`; None when the description

@@ -46,21 +46,19 @@ impl LengthModel {
         &self.unstretched_home + motor_positions * robot.drives.length_per_motor_radian()
     }
 
-    /// Lengths and length rates from motor angles, motor velocities and the
+    /// Lengths and length rates from the unstretched lengths L (at the
+    /// motor angles: [`LengthModel::unstretched`]), motor velocities and the
     /// tensions that stretch the cables (the measured ones, or their
     /// elastic part under a declared relaxation: [`crate::estimation`]).
     pub fn lengths_and_rates(
-        &self,
         robot: &Robot,
-        motor_positions: &DVector<f64>,
+        unstretched: &DVector<f64>,
         motor_velocities: &DVector<f64>,
         tensions: &DVector<f64>,
     ) -> (DVector<f64>, DVector<f64>) {
         let per_radian = robot.drives.length_per_motor_radian();
         let stretch = tensions.map(|t| robot.drives.stretch(t));
-        let lengths = self
-            .unstretched(robot, motor_positions)
-            .component_mul(&stretch);
+        let lengths = unstretched.component_mul(&stretch);
         let rates = (motor_velocities * per_radian).component_mul(&stretch);
         (lengths, rates)
     }

@@ -20,7 +20,7 @@ use crate::plant::SensorReadings;
 use cdpr_reference::controller::StepStatus;
 use cdpr_reference::distribution::{nearest_tensions, tension_distribution};
 use cdpr_reference::dynamics::platform_dynamics;
-use cdpr_reference::estimation::{relaxation_update, stretch_rates};
+use cdpr_reference::estimation::{cable_estimate, CableEstimate};
 use cdpr_reference::forward_kinematics::{forward_kinematics, twist_from_length_rates};
 use cdpr_reference::kinematics::wrench_matrix;
 use cdpr_reference::length_model::LengthModel;
@@ -98,27 +98,22 @@ impl LoopController for Baseline {
         if !finite {
             return self.hold(StepStatus::NonFiniteInput);
         }
-        let relaxation = relaxation_update(robot, self.relaxation.as_ref(), &sensors.tensions);
-        let stretching = match &relaxation {
-            Some(sigma) => &sensors.tensions - sigma,
-            None => sensors.tensions.clone(),
-        };
-        let (lengths, mut rates) = self.length_model.lengths_and_rates(
+        let CableEstimate {
+            lengths,
+            rates,
+            relaxation,
+            elastic,
+        } = cable_estimate(
             robot,
+            &self.length_model,
+            self.relaxation.as_ref(),
+            self.elastic_tensions.as_ref(),
             &sensors.motor_positions,
             &sensors.motor_velocities,
-            &stretching,
-        );
-        if let Some((stretch, elastic)) = stretch_rates(
-            robot,
-            self.elastic_tensions.as_ref(),
             &sensors.tensions,
-            &self
-                .length_model
-                .unstretched(robot, &sensors.motor_positions),
-        ) {
-            rates += stretch;
-            self.elastic_tensions = Some(elastic);
+        );
+        if elastic.is_some() {
+            self.elastic_tensions = elastic;
         }
         let Ok(fk) = forward_kinematics(robot, &lengths, &self.last_pose) else {
             return self.hold(StepStatus::ForwardKinematicsFailed);

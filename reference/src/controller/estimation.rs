@@ -66,33 +66,22 @@ impl Controller {
     ) -> Result<Estimate, (StepStatus, usize)> {
         let robot = &self.robot;
         let n = robot.dof();
-        // The tensions that stretch the cables: the measured ones less the
-        // relaxation's σ, when one is declared.
-        let relaxation = relaxation_update(robot, self.relaxation.as_ref(), &measurements.tensions);
-        let stretching = match &relaxation {
-            Some(sigma) => &measurements.tensions - sigma,
-            None => measurements.tensions.clone(),
-        };
-        let (lengths, mut length_rates) = self.length_model.lengths_and_rates(
+        // The stretch from τ − σ, the stretch rate from the measured τ (see
+        // crate::estimation for why).
+        let CableEstimate {
+            lengths,
+            rates: length_rates,
+            relaxation,
+            elastic,
+        } = cable_estimate(
             robot,
+            &self.length_model,
+            self.relaxation.as_ref(),
+            self.elastic_tensions.as_ref(),
             &measurements.motor_positions,
             &measurements.motor_velocities,
-            &stretching,
-        );
-        // The stretch rate from the measured tensions, not τ − σ (see
-        // crate::estimation for why).
-        let elastic = stretch_rates(
-            robot,
-            self.elastic_tensions.as_ref(),
             &measurements.tensions,
-            &self
-                .length_model
-                .unstretched(robot, &measurements.motor_positions),
-        )
-        .map(|(rates, elastic)| {
-            length_rates += rates;
-            elastic
-        });
+        );
         let fk = match forward_kinematics(robot, &lengths, &self.last_pose) {
             Ok(fk) => fk,
             Err(_) => return Err((StepStatus::ForwardKinematicsFailed, 0)),

@@ -30,7 +30,7 @@
 use crate::delay_compensation::prediction_periods;
 use crate::discrete::{discrete_model_from, DiscreteModel};
 use crate::dynamics::model_accelerations;
-use crate::estimation::{disturbance_update, relaxation_update, stretch_rates};
+use crate::estimation::{cable_estimate, disturbance_update, CableEstimate};
 use crate::forward_kinematics::{
     forward_kinematics, twist_from_length_rates, ForwardKinematicsSolution,
 };
