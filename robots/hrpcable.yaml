@@ -25,10 +25,9 @@ mpc:
   prediction_horizon: 6
   control_horizon: 3
   weights:
-    state: [2e7, 2e7, 3.3e7, 2e7, 2e7, 2e7, 700, 3100, 6800, 2500, 2500, 2500]   # velocity: see the end
+    state: [2e7, 2e7, 3.3e7, 2e7, 2e7, 2e7, 1.0583e3, 4.6687e3, 1.0229e4, 3.6973e3, 3.6973e3, 3.6973e3]   # velocity: see the end
     tension: 1.0e-4           # the paper's 3.3e-3 biases the pose in steady state once stretch is modelled
     tension_rate: 0.3
-  disturbance_gain: 0.05      # offset-free under an unknown payload (ours, not the paper's)
 drives:
   drum_radius: 0.075
   gear_ratio: 25
@@ -46,6 +45,9 @@ tension_loop:
 
 # Velocity weights: the paper's (~1e-3) are zero in effect against 2e7, and
 # the loop without bounds is then unstable (ρ 1.0016 at 6.4 Hz, held in
-# practice by the cables at τ_min); 0.6 % of the derived ones make it well
-# damped where `cdpr check` holds (ζ ≥ 0.065; ζ 0.029 at 4.5 Hz with the declared delay and relaxation) and keep the paper's
-# figures (without the declared delay 0.11 mm and 4.6 mm; with it and the relaxation 1.5 and 6.4 mm: FIDELITY.md).
+# practice by the cables at τ_min); 0.9 % of the derived ones (the first of
+# `cdpr check`'s fixes for the 0.6 % these were before the declared delay and
+# relaxation) damp the 4.5 Hz mode (ζ 0.029 -> 0.047 at home) and let the
+# offset-free disturbance estimate take its derived gain, 1 - exp(-dt/0.1 s),
+# instead of 0.05: payload 6.37 -> 5.86 mm on the exact plant, and no worse
+# with cables 25-50 % stiffer or 25 % softer than described (FIDELITY.md).

@@ -188,12 +188,12 @@ fn simulate_without_a_scenario_runs_the_papers_experiments() {
     let te = |r: &Value| r["max_translation_error_m"].as_f64().unwrap();
     let oe = |r: &Value| r["max_orientation_error_deg"].as_f64().unwrap();
     // The paper's figures on the plant the description declares (its 12 ms
-    // delay and 10.6 ms load-pin filter included, and compensated):
-    // pick-and-place within them, the payload within 0.14° but at 7.2 mm,
-    // not 6 (FIDELITY.md: the prediction over the delay, from the set-points
-    // already given, answers the unmodelled load a period late).
+    // delay, 10.6 ms load-pin filter and relaxation included, and
+    // compensated): pick-and-place and the payload within them (5.86 mm
+    // since the velocity weights damp the 4.5 Hz mode and the disturbance
+    // estimate takes its derived gain; 6.37 before: FIDELITY.md).
     assert!(te(find("pick-and-place", "MPC")) < 0.0045 && oe(find("pick-and-place", "MPC")) < 0.3);
-    assert!(te(find("payload", "MPC")) < 0.008 && oe(find("payload", "MPC")) < 0.14);
+    assert!(te(find("payload", "MPC")) < 0.006 && oe(find("payload", "MPC")) < 0.14);
     assert!(
         find("pick-and-place-reduced", "MPC")["commanded_tension_max_n"]
             .as_f64()
@@ -480,9 +480,9 @@ fn check_realistic_plant(v: &Value, runs: &[Value]) {
     let real = |s: &str, role: &str| on(runs, "realistic", s, role);
     assert!(est(real("pick-and-place", "MPC")) < 0.0045 && oe(real("pick-and-place", "MPC")) < 0.3);
     assert!(te(real("pick-and-place", "MPC")) < 0.008);
-    // The payload on this draw (seed 7, EA −25 %): 7.6 mm true, 6.8 mm
-    // estimated since the cables' relaxation is modelled (6.3 and 7.3 mm
-    // before); over seeds 1-16 its worst fell from 15.3 to 9.1 mm (FIDELITY.md).
+    // The payload on this draw (seed 7, EA −25 %): 7.0 mm true, 6.2 mm
+    // estimated (7.6 and 6.8 before the velocity weights of 2026-12-25);
+    // over seeds 1-16 its worst is 8.5 mm true, 6.3 mm estimated (FIDELITY.md).
     assert!(te(real("payload", "MPC")) < 0.008 && oe(real("payload", "MPC")) < 0.14);
     assert!(est(real("payload", "MPC")) < 0.007);
     for s in ["pick-and-place", "payload"] {

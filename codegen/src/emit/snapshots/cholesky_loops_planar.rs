@@ -30,6 +30,18 @@ struct FreeFactor {
     forward_valid: bool,
 }
 
+/// The pivots' floor of the free set `free`: 1e-14 · max_F |H_kk| (the reference's).
+#[inline(always)]
+fn pivot_floor(hessian: &[[f64; QP_SIZE]; QP_SIZE], free: &[bool; QP_SIZE]) -> f64 {
+    let mut diag_max = 0.0f64;
+    for (i, (row, &f_i)) in hessian.iter().zip(free.iter()).enumerate() {
+        if f_i {
+            diag_max = larger(diag_max, libm::fabs(row.get(i).copied().unwrap_or(0.0)));
+        }
+    }
+    1e-14 * diag_max
+}
+
 impl FreeFactor {
     /// No factor yet.
     const fn new() -> Self {
@@ -70,17 +82,8 @@ impl FreeFactor {
         if self.valid && self.free == *free {
             return Ok(());
         }
-        let mut diag_max = 0.0f64;
-        for (i, (row, &f_i)) in hessian.iter().zip(free.iter()).enumerate() {
-            if f_i {
-                diag_max = larger(
-                    diag_max,
-                    libm::fabs(row.get(i).copied().unwrap_or(0.0)),
-                );
-            }
-        }
-        let floor = 1e-14 * diag_max;
         if !self.valid {
+            let floor = pivot_floor(hessian, free);
             self.factor(hessian, free, floor)?;
             self.valid = true;
             self.checked_floor = floor;
@@ -93,6 +96,12 @@ impl FreeFactor {
                 self.remove(i);
             }
         }
+        // Removals only raise the pivots that stay and lower the floor: every pivot is still above `checked_floor`, which stands, and the floor is only needed when a variable joins.
+        if self.free == *free {
+            self.valid = true;
+            return Ok(());
+        }
+        let floor = pivot_floor(hessian, free);
         let (mut joined, mut refactor) = (false, false);
         for i in 0..QP_SIZE {
             if !self.free[i] && free[i] {
