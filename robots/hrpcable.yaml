@@ -45,9 +45,11 @@ tension_loop:
 
 # Velocity weights: the paper's (~1e-3) are zero in effect against 2e7, and
 # the loop without bounds is then unstable (ρ 1.0016 at 6.4 Hz, held in
-# practice by the cables at τ_min); 0.9 % of the derived ones (the first of
-# `cdpr check`'s fixes for the 0.6 % these were before the declared delay and
-# relaxation) damp the 4.5 Hz mode (ζ 0.029 -> 0.047 at home) and let the
-# offset-free disturbance estimate take its derived gain, 1 - exp(-dt/0.1 s),
+# practice by the cables at τ_min); 0.9 % of the derived ones (`cdpr check`'s
+# first suggested fix; the 0.6 % before were chosen before the delay and the
+# relaxation were declared) damp the 4.5 Hz mode and let the offset-free
+# disturbance estimate take its derived gain, 1 - exp(-dt/0.1 s) = 0.095,
 # instead of 0.05: payload 6.37 -> 5.86 mm on the exact plant, and no worse
 # with cables 25-50 % stiffer or 25 % softer than described (FIDELITY.md).
+# `cdpr check` still warns: ζ 0.047 at 4.5 Hz at home (0.032 before), 0.027
+# at 22 Hz at 0.38 rad of yaw (the least before: 0.029 at 4.5 Hz).

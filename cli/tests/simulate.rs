@@ -188,10 +188,11 @@ fn simulate_without_a_scenario_runs_the_papers_experiments() {
     let te = |r: &Value| r["max_translation_error_m"].as_f64().unwrap();
     let oe = |r: &Value| r["max_orientation_error_deg"].as_f64().unwrap();
     // The paper's figures on the plant the description declares (its 12 ms
-    // delay, 10.6 ms load-pin filter and relaxation included, and
-    // compensated): pick-and-place and the payload within them (5.86 mm
-    // since the velocity weights damp the 4.5 Hz mode and the disturbance
-    // estimate takes its derived gain; 6.37 before: FIDELITY.md).
+    // delay and 10.6 ms load-pin filter compensated, its relaxation
+    // modelled): pick-and-place and the payload within them (5.86 mm since
+    // the velocity weights damp the 4.5 Hz mode and the disturbance estimate
+    // takes its derived gain; 6.37 before: FIDELITY.md). Deliberately the
+    // paper's bound, 0.14 mm above the run: a change that loses it says so.
     assert!(te(find("pick-and-place", "MPC")) < 0.0045 && oe(find("pick-and-place", "MPC")) < 0.3);
     assert!(te(find("payload", "MPC")) < 0.006 && oe(find("payload", "MPC")) < 0.14);
     assert!(

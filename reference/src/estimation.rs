@@ -1,7 +1,9 @@
 //! What the controller estimates beyond the paper: the cables' relaxation,
-//! their stretch rate and an unmodelled acceleration. Each is off unless the
-//! description asks for it (`drives.relaxation_fraction`,
-//! `drives.cable_damping`, `mpc.disturbance_gain`).
+//! their stretch rate and an unmodelled acceleration. The relaxation is off
+//! unless the description declares it (`drives.relaxation_fraction`); the
+//! stretch rate needs a stiffness and a damping (`drives.cable_damping`,
+//! derived when left out) and the disturbance a gain (`mpc.disturbance_gain`,
+//! derived as 1 − exp(−Δt/0.1 s) when left out; 0 turns it off).
 //!
 //! **Relaxation (a standard linear solid).** A synthetic cable is stiffer
 //! against a fast change than against a slow one (its creep and
@@ -78,16 +80,18 @@ use crate::robot::Robot;
 use nalgebra::{DMatrix, DVector};
 
 /// What the drives and load pins say about the cables, before the pose:
-/// their lengths and length rates, and the filters' states updated.
+/// their lengths and length rates, and the filters' next states (returned,
+/// not kept: the caller keeps them when it wants, the MPC once its step
+/// succeeds, the baseline τ_e at once and σ once its pose is found).
 #[derive(Clone, Debug, PartialEq)]
 pub struct CableEstimate {
-    /// l = L (1 + (τ − σ)/EA), m.
+    /// l = L · stretch(τ − σ) (`DriveParams::stretch`: 1 + max(τ − σ, 0)/EA, 1 without EA), m.
     pub lengths: DVector<f64>,
-    /// l̇, with the stretch rate when a damping is declared, m/s.
+    /// l̇, with the stretch rate when both EA and c are known, m/s.
     pub rates: DVector<f64>,
     /// σ_k (None: no relaxation declared).
     pub relaxation: Option<DVector<f64>>,
-    /// τ_e of the stretch-rate filter (None: no stiffness and damping declared).
+    /// τ_e of the stretch-rate filter (None unless both EA and c are known).
     pub elastic: Option<DVector<f64>>,
 }
 

@@ -112,9 +112,7 @@ impl LoopController for Baseline {
             &sensors.motor_velocities,
             &sensors.tensions,
         );
-        if elastic.is_some() {
-            self.elastic_tensions = elastic;
-        }
+        self.elastic_tensions = elastic;
         let Ok(fk) = forward_kinematics(robot, &lengths, &self.last_pose) else {
             return self.hold(StepStatus::ForwardKinematicsFailed);
         };

@@ -103,7 +103,7 @@ impl FreeFactor {
                 self.remove(i);
             }
         }
-        // Removals only raise the pivots that stay and lower the floor: every pivot is still above `checked_floor`, which stands, and the floor is only needed when a variable joins.
+        // Every pivot is still above `checked_floor` (see below): the floor is only needed for a join.
         if self.free == *free {
             self.valid = true;
             return Ok(());

@@ -21,7 +21,7 @@
 //!   weights: { state: [...2n values...], tension: 3.3e-3, tension_rate: 0.3 }
 //!   qp_max_iterations: 82          # optional, default 3·m·h_c + 10
 //!   previous_tension: commanded    # optional: commanded (default) | measured
-//!   disturbance_gain: 0.03         # optional, 0 (default: off) to 1: offset-free estimate
+//!   disturbance_gain: 0.03         # optional, 0 (off) to 1: offset-free estimate (default 1 − exp(−dt/0.1 s))
 //! drives:                          # optional
 //!   drum_radius: 0.05              # m
 //!   gear_ratio: 10
