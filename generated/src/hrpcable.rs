@@ -3630,12 +3630,14 @@ mod generated_controller {
             }
             let whole = alpha == 1.0;
             // A NaN ratio (or 0/0) compares false: no estimate then.
-            let error_left = match previous_whole_step {
-                Some(previous) if whole && full_step / previous <= CONTRACTION_LIMIT => {
-                    let ratio = full_step / previous;
-                    full_step * ratio / (1.0 - ratio)
-                }
-                _ => f64::INFINITY,
+            let ratio = match previous_whole_step {
+                Some(previous) if whole => full_step / previous,
+                _ => f64::NAN,
+            };
+            let error_left = if ratio <= CONTRACTION_LIMIT {
+                full_step * ratio / (1.0 - ratio)
+            } else {
+                f64::INFINITY
             };
             previous_whole_step = if whole { Some(full_step) } else { None };
             if full_step <= FK_TOLERANCE || error_left <= FK_TOLERANCE {

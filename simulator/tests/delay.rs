@@ -3,20 +3,13 @@
 //! controller that compensates them (`cdpr_reference::delay_compensation`)
 //! against the same controller told nothing.
 
+mod common;
 use cdpr_reference::controller::Controller;
 use cdpr_reference::robot::{DriveTiming, Robot};
 use cdpr_simulator::closed_loop::run_for;
 use cdpr_simulator::scenarios::{scenario, summarize};
 use cdpr_simulator::{Plant, PlantParams};
-
-fn hrpcable() -> Robot {
-    cdpr_description::check_file(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../robots/hrpcable.yaml"
-    ))
-    .unwrap()
-    .robot
-}
+use common::hrpcable;
 
 /// The first 8 s of pick-and-place (out to x = 1.2 m and down), on the plant
 /// with the declared delay and filter: (max error, m, fault steps).

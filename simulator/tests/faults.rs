@@ -1,21 +1,13 @@
 //! The fault campaign's cases that exercise a reaction, short, through the
 //! generated firmware loop (`DriveLoop`) as it runs on the robot.
 
-use cdpr_reference::robot::Robot;
+mod common;
 use cdpr_simulator::closed_loop::run_with_failures;
 use cdpr_simulator::faults::{case_outcome, drift_after, fault_case, under_control};
 use cdpr_simulator::generated::generated_drive_loop;
 use cdpr_simulator::scenarios::summarize;
 use cdpr_simulator::{Plant, PlantParams};
-
-fn hrpcable() -> Robot {
-    cdpr_description::check_file(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../robots/hrpcable.yaml"
-    ))
-    .unwrap()
-    .robot
-}
+use common::hrpcable;
 
 /// A load pin that fails (NaN) or freezes mid-motion: the drive glue holds,
 /// stops the motors within its hold time, and the platform stays where it

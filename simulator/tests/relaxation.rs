@@ -6,6 +6,7 @@
 //! model oscillates (FIDELITY.md: the stretch it adds to the pose from the
 //! measured tensions is larger than the platform's motion).
 
+mod common;
 use cdpr_reference::controller::Controller;
 use cdpr_reference::robot::Robot;
 use cdpr_simulator::closed_loop::run_for;
@@ -13,15 +14,7 @@ use cdpr_simulator::model_error::{realistic_plant, ModelError};
 use cdpr_simulator::plant::Hardware;
 use cdpr_simulator::scenarios::{scenario, summarize, Summary};
 use cdpr_simulator::{integration, Plant, PlantParams};
-
-fn hrpcable() -> Robot {
-    cdpr_description::check_file(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../robots/hrpcable.yaml"
-    ))
-    .unwrap()
-    .robot
-}
+use common::hrpcable;
 
 /// The first 8 s of pick-and-place on `robot`'s realistic plant with only
 /// the EA error (+25 %) of the model error.

@@ -9,22 +9,14 @@
 //! paper's 6 mm is not met with the 12 ms delay HRPCable declares); the
 //! same payload put on at once (payload-step) within 1.5 cm.
 
+mod common;
 use cdpr_reference::controller::Controller;
-use cdpr_reference::robot::Robot;
 use cdpr_simulator::baseline::Baseline;
 use cdpr_simulator::closed_loop::{run_for, LoopController};
 use cdpr_simulator::generated::generated_controller;
 use cdpr_simulator::scenarios::{scenario, summarize, Summary};
 use cdpr_simulator::{Plant, PlantParams};
-
-fn hrpcable() -> Robot {
-    cdpr_description::check_file(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../robots/hrpcable.yaml"
-    ))
-    .unwrap()
-    .robot
-}
+use common::hrpcable;
 
 fn simulate(name: &str, which: &str, seconds: f64) -> Summary {
     let plant_robot = hrpcable();

@@ -1,18 +1,15 @@
 //! The reference MPC in closed loop on the plant: a short motion of HRPCable.
 
+mod common;
 use cdpr_reference::controller::Controller;
 use cdpr_simulator::closed_loop::run;
 use cdpr_simulator::{Plant, PlantParams, Segment, Trajectory};
+use common::hrpcable;
 use nalgebra::DVector;
 
 #[test]
 fn reference_controller_tracks_a_short_motion() {
-    let robot = cdpr_description::check_file(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../robots/hrpcable.yaml"
-    ))
-    .unwrap()
-    .robot;
+    let robot = hrpcable();
     let mut plant = Plant::at_home(&robot, PlantParams::default());
     let mut controller = Controller::new(robot.clone());
     let to = DVector::from_vec(vec![0.5, 0.2, 1.4, 0.05, 0.0, 0.1]);
