@@ -2,7 +2,10 @@
 //! `build.rs` API a firmware crate uses: `robots/` now gets loops for every
 //! bundled robot (faster from 8 QP variables on), so the unrolled form (what
 //! `generator.kernels: auto` gives up to 4 variables, or `unrolled` forces)
-//! keeps its equivalence tests here (`cdpr_tests::gantry8_unrolled`).
+//! keeps its equivalence tests here (`cdpr_tests::gantry8_unrolled`); and
+//! the held-out layout whose cables barely see the platform's yaw
+//! (`tests/layouts/radial_box.yaml`, `cdpr_tests::radial_box`), where forward
+//! kinematics takes its secant steps.
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -13,6 +16,12 @@ fn main() -> ExitCode {
         .kernels(cdpr_codegen::KernelForm::Unrolled)
         .shared_types(cdpr_codegen::SharedTypes::CdprTypes)
         .compile(root.join("robots/gantry8.yaml"));
+    let built = built.and_then(|_| {
+        cdpr_codegen::Builder::new()
+            .module_name("radial_box")
+            .shared_types(cdpr_codegen::SharedTypes::CdprTypes)
+            .compile(root.join("tests/layouts/radial_box.yaml"))
+    });
     match built {
         Ok(_) => ExitCode::SUCCESS,
         Err(e) => {

@@ -29,7 +29,51 @@ fn summary(path: &std::path::Path, checked: &Checked) -> String {
         r.mpc.qp_max_iterations,
         list(r.home.as_slice()),
         checked.home_margin,
-    ) + &derived(checked)
+    ) + &weakly_seen(checked)
+        + &derived(checked)
+}
+
+/// The DOFs whose estimate moves more under a misread tension than the
+/// derived weights may answer ([`cdpr_reference::tuning::ESTIMATE_GAIN_LIMIT`]),
+/// with their names and gains G_i.
+fn weak_dofs(r: &cdpr_reference::robot::Robot) -> Vec<(&'static str, f64)> {
+    use cdpr_reference::tuning::{estimate_gains, ESTIMATE_GAIN_LIMIT};
+    let names: &[&'static str] = if r.dof() == 6 {
+        &["x", "y", "z", "roll", "pitch", "yaw"]
+    } else {
+        &["x", "y", "angle"]
+    };
+    estimate_gains(r)
+        .unwrap_or_default()
+        .into_iter()
+        .zip(names)
+        .filter(|(g, _)| *g > ESTIMATE_GAIN_LIMIT)
+        .map(|(g, name)| (*name, g))
+        .collect()
+}
+
+/// The weakly seen DOFs ([`weak_dofs`]) and what that does to their
+/// weights: a layout property the user should know.
+fn weakly_seen(checked: &Checked) -> String {
+    use cdpr_reference::tuning::ESTIMATE_GAIN_LIMIT;
+    let derived = checked.derived.iter().any(|d| d.key == "state");
+    let weak: Vec<String> = weak_dofs(&checked.robot)
+        .into_iter()
+        .map(|(name, g)| {
+            format!(
+                "{name}: G = {g:.0} N of command per newton of misread tension (limit {ESTIMATE_GAIN_LIMIT}), so {} {:.2} % of the authority's",
+                if derived { "its weights are" } else { "the derived weights would be" },
+                100.0 * (ESTIMATE_GAIN_LIMIT / g).powi(2)
+            )
+        })
+        .collect();
+    if weak.is_empty() {
+        return String::new();
+    }
+    format!(
+        "\n  weakly seen {} (the cables barely see it: reference/src/tuning.rs, \"what the estimate can see\")",
+        weak.join("; ")
+    )
 }
 
 /// The values the description left out, as a fragment to paste and adjust.
@@ -120,7 +164,15 @@ fn stability(path: &std::path::Path, checked: &Checked) -> bool {
     );
     let fixes = stability::remedies(robot, robot, &params, &worst.pose);
     if fixes.is_empty() {
-        errln!("  no single change of the MPC weights or tension-loop gains tried makes it sound: try `cdpr tune`");
+        let weak: Vec<&str> = weak_dofs(robot).into_iter().map(|(name, _)| name).collect();
+        if weak.is_empty() {
+            errln!("  no single change of the MPC weights or tension-loop gains tried makes it sound: try `cdpr tune`");
+        } else {
+            errln!(
+                "  no single change of the MPC weights or tension-loop gains tried makes it sound, and the cables barely see the platform's {}: no weight makes up for a motion the cable lengths hardly tell (every published layout the derived tuning was measured on has G ≤ 50 on every DOF; see `weakly seen` above)",
+                weak.join(" and ")
+            );
+        }
     }
     for f in fixes {
         errln!(

@@ -3349,6 +3349,34 @@ mod generated_controller {
     /// is estimated (`cdpr_reference::forward_kinematics::CONTRACTION_LIMIT`).
     const CONTRACTION_LIMIT: f64 = 0.1;
 
+    /// A step that is not a contraction and reverses the last one by this
+    /// fraction of it, or repeats this fraction of it, is scaled by its secant
+    /// (`cdpr_reference::forward_kinematics::SECANT_RATIO`).
+    const SECANT_RATIO: f64 = 0.3;
+
+    /// The largest ratio of a repeating step that is scaled by its secant
+    /// (`cdpr_reference::forward_kinematics::SECANT_MAX_RATIO`).
+    const SECANT_MAX_RATIO: f64 = 0.9;
+
+    /// α_prev/(1 − ρ), ρ = Δ·Δ_prev / ‖Δ_prev‖² = 1 − c α_prev, when
+    /// ρ ≤ −SECANT_RATIO or SECANT_RATIO ≤ ρ ≤ SECANT_MAX_RATIO (along a motion
+    /// the cables barely see Gauss-Newton's step is −c times the error: 1/c
+    /// lands on the fixed point along it), else 1
+    /// (`cdpr_reference::forward_kinematics::secant_scale`).
+    #[inline(never)]
+    fn secant_scale(
+        step: &[f64; DOF],
+        previous: &[f64; DOF],
+        previous_scale: f64,
+    ) -> f64 {
+        let ratio = dot(step, previous) / squared_norm(previous);
+        if ratio <= -SECANT_RATIO || (SECANT_RATIO..=SECANT_MAX_RATIO).contains(&ratio) {
+            previous_scale / (1.0 - ratio)
+        } else {
+            1.0
+        }
+    }
+
     /// Why forward kinematics gave no pose.
     #[derive(Clone, Copy, Debug, PartialEq, Eq)]
     enum FkError {
@@ -3412,7 +3440,8 @@ mod generated_controller {
     /// Gauss-Newton on l(x) = `lengths` from the pose of `evaluation`: Δ =
     /// argmin ‖∂l/∂x Δ + r‖, a step longer than 1e-6 halved (at most 8 times)
     /// while ‖r‖ grows (shorter ones are below the rounding of ‖r‖ and taken
-    /// whole); converged when max |Δ| ≤ FK_TOLERANCE or when, after two whole
+    /// whole, and one that neither contracts the last step nor differs from it
+    /// in direction scaled by the secant); converged when max |Δ| ≤ FK_TOLERANCE or when, after two whole
     /// steps with ρ = max |Δ_k| / max |Δ_{k−1}| ≤ CONTRACTION_LIMIT, the error
     /// left ρ/(1 − ρ) max |Δ_k| is (the iteration that would only confirm it is
     /// not run); inconsistent when max |r| > FK_RESIDUAL_LIMIT. The iterates are
@@ -3437,8 +3466,10 @@ mod generated_controller {
         let mut residual = difference(&evaluation.lengths, lengths);
         let mut iteration = 0u32;
 
-        // max |Δ| of the last step when it was taken whole.
-        let mut previous_whole_step: Option<f64> = None;
+        // The last Gauss-Newton step, its max |Δ| (NaN before the first: a NaN compares false, so no test and no estimate) and the scale it was taken at.
+        let mut previous_step = [0.0; DOF];
+        let mut previous_max = f64::NAN;
+        let mut previous_scale = 1.0;
         while iteration < FK_MAX_ITERATIONS {
             iteration += 1;
             let here = evaluation.geometry.as_ref().ok_or(FkError::Singular)?;
@@ -3458,8 +3489,13 @@ mod generated_controller {
             let full_step = max_abs(&step);
             // Each candidate is evaluated into `evaluation`: the last pose's geometry is not needed once its step is computed.
             let pose = evaluation.pose;
-            let mut alpha = 1.0;
-            evaluation.move_to(&add_scaled(&pose, 1.0, &step));
+            // Only a step that does not contract the last is measured against it: a well-conditioned robot's second step is ~1e-4 of its first and never pays for the test.
+            let mut alpha = if full_step > CONTRACTION_LIMIT * previous_max {
+                secant_scale(&step, &previous_step, previous_scale)
+            } else {
+                1.0
+            };
+            evaluation.move_to(&add_scaled(&pose, alpha, &step));
             let mut candidate_residual = difference(&evaluation.lengths, lengths);
             let current = squared_norm(&residual);
             for _ in 0..8 {
@@ -3478,16 +3514,19 @@ mod generated_controller {
             }
             let whole = alpha == 1.0;
             // A NaN ratio (or 0/0) compares false: no estimate then.
-            let ratio = match previous_whole_step {
-                Some(previous) if whole => full_step / previous,
-                _ => f64::NAN,
+            let ratio = if whole && previous_scale == 1.0 {
+                full_step / previous_max
+            } else {
+                f64::NAN
             };
             let error_left = if ratio <= CONTRACTION_LIMIT {
                 full_step * ratio / (1.0 - ratio)
             } else {
                 f64::INFINITY
             };
-            previous_whole_step = if whole { Some(full_step) } else { None };
+            previous_step = step;
+            previous_max = full_step;
+            previous_scale = alpha;
             if full_step <= FK_TOLERANCE || error_left <= FK_TOLERANCE {
                 if max_abs(&residual) > FK_RESIDUAL_LIMIT {
                     return Err(FkError::Inconsistent);

@@ -31,7 +31,36 @@
 //! in `tests/tests/reference.rs`), and the iteration that would only confirm
 //! it is not run: warm-started a period away, the steps are ~1e-4, ~1e-8
 //! and ~1e-12 m, and the third is the one saved (HRPCable's pick-and-place:
-//! 2.35 iterations per period instead of 3.04). The lengths are *inconsistent* (a broken sensor, a slack
+//! 2.35 iterations per period instead of 3.04).
+//!
+//! **Slow steps.** Near the least-squares pose x* Gauss-Newton is the
+//! fixed-point map e_{k+1} = (I − α_k (JᵀJ)⁻¹ H) e_k, H = JᵀJ + Σ r_i ∇²l_i
+//! the full Hessian and α_k the step's scale. Along a motion the cables
+//! barely see (a small singular value of J: a platform whose cables leave
+//! it radially turns about the vertical at a few millimetres of cable per
+//! radian) the residual's curvature is not small against JᵀJ, and c =
+//! H/JᵀJ there is far from 1: above 2 whole steps overshoot x* by more each
+//! time (c = 2.25 on such a layout: steps of 1e-7 rad growing by 1.25 per
+//! iteration until the cap), below 1 they creep to it (c = 0.38: each step
+//! 0.62 of the last), and the backtracking's halves can leave a rate of
+//! −0.8 (c = 3.6 at α = 1/2, 1.5 mm of residual from anchors 3 mm off).
+//! Two successive steps measure it: the Gauss-Newton step Δ_k is −c e_k
+//! along that direction, so
+//!
+//! ```text
+//! ρ = Δ_k·Δ_{k−1} / ‖Δ_{k−1}‖² = 1 − c α_{k−1}
+//! ```
+//!
+//! and when the step is slow (‖Δ_k‖∞ > CONTRACTION_LIMIT ‖Δ_{k−1}‖∞, and
+//! ρ ≤ −SECANT_RATIO or SECANT_RATIO ≤ ρ ≤ SECANT_MAX_RATIO) it is scaled by
+//! 1/c = α_{k−1}/(1 − ρ), which lands on x* along that direction (the
+//! secant; Aitken's extrapolation), at most 10 α_{k−1}; the backtracking
+//! above still guards the scaled step. A scaled step is not whole, so the
+//! error estimate waits for two whole steps again. A contraction is left
+//! alone, so a well-conditioned robot's iterates do not change (its second
+//! step is ~1e-4 of its first).
+//!
+//! The lengths are *inconsistent* (a broken sensor, a slack
 //! cable, a wrong calibration) when the converged residual still exceeds the
 //! residual limit. Both failures are reported, never a wrong pose.
 //!
@@ -82,6 +111,15 @@ pub struct ForwardKinematicsSolution {
 /// Steps shorter than this (m or rad, max norm) are taken whole.
 pub const LINE_SEARCH_THRESHOLD: f64 = 1e-6;
 
+/// A step that is not a contraction and that reverses the last one by at
+/// least this fraction (Δ_k·Δ_{k−1} ≤ −0.3 ‖Δ_{k−1}‖²), or repeats at least
+/// this fraction of it, is scaled by its secant (module docs).
+pub const SECANT_RATIO: f64 = 0.3;
+
+/// The largest ratio of a repeating step that is scaled by its secant
+/// (1/(1 − ρ) ≤ 10): nearer 1 the measurement is no evidence of a rate.
+pub const SECANT_MAX_RATIO: f64 = 0.9;
+
 /// The largest ratio of two successive whole steps from which the error
 /// left is estimated (ρ/(1 − ρ) ≤ 1/9 of the step): a ratio nearer 1 is no
 /// evidence of a contraction.
@@ -98,6 +136,27 @@ pub fn contraction_error(step: f64, previous: Option<f64>) -> Option<f64> {
         Some(step * ratio / (1.0 - ratio))
     } else {
         None
+    }
+}
+
+/// The step's scale after the Gauss-Newton step `previous` taken at the
+/// scale `previous_scale`: α_{k−1}/(1 − ρ) when the step (of max norm
+/// `full_step`) is slow (module docs, "slow steps"), else 1.
+pub fn secant_scale(
+    step: &DVector<f64>,
+    full_step: f64,
+    previous: &DVector<f64>,
+    previous_scale: f64,
+) -> f64 {
+    // A contraction (or a NaN): taken whole.
+    if !(full_step > CONTRACTION_LIMIT * previous.amax()) {
+        return 1.0;
+    }
+    let ratio = step.dot(previous) / previous.norm_squared();
+    if ratio <= -SECANT_RATIO || (SECANT_RATIO..=SECANT_MAX_RATIO).contains(&ratio) {
+        previous_scale / (1.0 - ratio)
+    } else {
+        1.0
     }
 }
 
@@ -126,14 +185,17 @@ pub fn forward_kinematics(
     let params = &robot.forward_kinematics;
     let mut pose = initial.clone();
     let mut residual = cable_lengths(robot, &pose) - lengths;
-    let mut previous_whole_step = None;
+    // The last Gauss-Newton step and the scale it was taken at.
+    let mut previous_step: Option<(DVector<f64>, f64)> = None;
     for iteration in 1..=params.max_iterations {
         let jacobian = length_jacobian(robot, &pose);
         let step =
             least_squares(&jacobian, &(-&residual)).ok_or(ForwardKinematicsError::Singular)?;
         let full_step = step.amax();
-        let mut alpha = 1.0;
-        let mut candidate = &pose + &step;
+        let mut alpha = previous_step.as_ref().map_or(1.0, |(previous, scale)| {
+            secant_scale(&step, full_step, previous, *scale)
+        });
+        let mut candidate = &pose + &step * alpha;
         let mut candidate_residual = cable_lengths(robot, &candidate) - lengths;
         for _ in 0..8 {
             if full_step <= LINE_SEARCH_THRESHOLD || candidate_residual.norm() <= residual.norm() {
@@ -149,8 +211,12 @@ pub fn forward_kinematics(
             return Err(ForwardKinematicsError::NonFiniteInput);
         }
         let whole = alpha == 1.0;
-        let error_left = contraction_error(full_step, previous_whole_step.filter(|_| whole));
-        previous_whole_step = Some(full_step).filter(|_| whole);
+        let previous_whole = previous_step
+            .as_ref()
+            .filter(|(_, scale)| *scale == 1.0 && whole)
+            .map(|(p, _)| p.amax());
+        let error_left = contraction_error(full_step, previous_whole);
+        previous_step = Some((step, alpha));
         if full_step <= params.tolerance || error_left.is_some_and(|e| e <= params.tolerance) {
             let worst = residual.amax();
             if worst > params.residual_limit {

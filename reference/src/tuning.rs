@@ -38,6 +38,37 @@
 //! 2e7) are zero in effect, which is tolerable on HRPCable only because its
 //! tension rate term damps it; on a lighter or heavier robot it is not.
 //!
+//! **What the estimate can see.** The pose is estimated from the cable
+//! lengths, and with elastic cables those lengths are stretched by the
+//! measured tensions: a tension misread by one newton moves DOF i's
+//! estimate by s_i = ‖row i of (∂l/∂x)⁺‖ · l_max / EA at home. A weight
+//! that answers that with G_i = s_i / (a_i Δt²) newtons closes a loop
+//! tension → stretch → pose estimate → command → tension, and a DOF the
+//! cables barely see (a small singular value of ∂l/∂x = −Wᵀ S, whose
+//! authority a_i is small for the same reason) has G_i growing as its
+//! inverse square. Each DOF is therefore weighted as if its authority were
+//! at least s_i / G_max per period², so that no DOF answers a misread
+//! newton with more than G_max = [`ESTIMATE_GAIN_LIMIT`]:
+//!
+//! ```text
+//! K_Y pose_i     = β_p k_Δu / (max(a_i Δt², s_i / G_max))²
+//! K_Y velocity_i = β_v k_Δu / (max(a_i Δt², s_i / G_max) / Δt)²
+//! ```
+//!
+//! after the rotations' floor below (a rotation the cables cannot see is
+//! not weighted up to the translations'). On the bundled robots, the six
+//! published layouts and the random ones of the property test G_i ≤ 50
+//! (CoGiRo at 491 kg, in z), so the limit changes none of them. It was set
+//! on the one family found to fail without it: eight cables from the
+//! corners of a 5 × 3.2 × 2.4 m box to the corners of a 0.3 × 0.2 × 0.2 m
+//! platform with 0.5 kg m² of inertia, which leave it radially and see its
+//! yaw at 4 mm of cable per radian (G_yaw = 426, the next 42). Its loop is
+//! stable with the yaw weights at 1-3 % of the derived ones and unstable
+//! at 0.5 % (the yaw and the platform's pendulum modes undamped) and at
+//! 9 % (a 16 Hz oscillation of the diagonal cables' set-points); the limit
+//! puts it at (64 / 426)² = 2.3 %. That is one family's window, not a law:
+//! `cdpr check` reports such a robot's weak motion and its stability.
+//!
 //! **Cables.** Without a stiffness the controller assumes cables sized for
 //! their load, EA = 250 τ_max (a synthetic rope stretching 0.4 % at its
 //! working load; 1e5 N for HRPCable's 400 N), and a damping c = 2e-3 s · EA.
@@ -88,7 +119,7 @@
 //! horizons at the rate its hardware class runs.
 
 use crate::dynamics::model_accelerations;
-use crate::kinematics::cable_lengths;
+use crate::kinematics::{cable_lengths, length_jacobian};
 use crate::robot::Robot;
 use nalgebra::DVector;
 
@@ -102,6 +133,11 @@ pub const DEFAULT_CONTROL_HORIZON: usize = 3;
 pub const STIFFNESS_PER_MAX_TENSION: f64 = 250.0;
 /// c / EA assumed when no damping is given, s.
 pub const DAMPING_PER_STIFFNESS: f64 = 2e-3;
+
+/// G_max: the most newtons of command a DOF's weights may answer one
+/// newton of misread tension with, through the stretch in its estimate
+/// (module docs).
+pub const ESTIMATE_GAIN_LIMIT: f64 = 64.0;
 
 /// The dimensionless constants of the derived tuning (see the module docs).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -156,9 +192,37 @@ pub fn cable_damping(ea: f64) -> f64 {
     DAMPING_PER_STIFFNESS * ea
 }
 
+/// s_i: how far one newton of misread tension moves DOF i's estimate at
+/// home, through the stretch it adds to a cable's length (m or rad per N;
+/// module docs). None when ∂l/∂x is rank deficient there.
+pub fn estimate_sensitivities(robot: &Robot) -> Option<Vec<f64>> {
+    let ea = robot
+        .drives
+        .cable_stiffness
+        .unwrap_or_else(|| cable_stiffness(robot.tension_max));
+    let longest = cable_lengths(robot, &robot.home).amax();
+    let pseudo_inverse = length_jacobian(robot, &robot.home)
+        .pseudo_inverse(1e-12)
+        .ok()?;
+    let s: Vec<f64> = (0..robot.dof())
+        .map(|i| pseudo_inverse.row(i).norm() * longest / ea)
+        .collect();
+    s.iter().all(|v| v.is_finite()).then_some(s)
+}
+
+/// G_i = s_i / (a_i Δt²): the newtons of command a weight of the derived
+/// form answers one newton of misread tension with on DOF i (module docs).
+pub fn estimate_gains(robot: &Robot) -> Option<Vec<f64>> {
+    let a = authorities(robot)?;
+    let seen = estimate_sensitivities(robot)?;
+    let dt2 = robot.mpc.dt * robot.mpc.dt;
+    Some(seen.iter().zip(&a).map(|(s, a)| s / (a * dt2)).collect())
+}
+
 /// The K_Y diagonal (2n values) for `robot`'s dt and k_Δu.
 pub fn state_weights(robot: &Robot, knobs: &Knobs) -> Option<Vec<f64>> {
     let a = authorities(robot)?;
+    let seen = estimate_sensitivities(robot)?;
     let dt = robot.mpc.dt;
     let k_d = robot.mpc.tension_rate_weight;
     let mut pose: Vec<f64> = a
@@ -179,6 +243,13 @@ pub fn state_weights(robot: &Robot, knobs: &Knobs) -> Option<Vec<f64>> {
     for i in translations..a.len() {
         pose[i] = pose[i].max(pose_floor);
         velocity[i] = velocity[i].max(velocity_floor);
+    }
+    // No DOF answers a misread newton with more than G_max newtons, the
+    // rotations' floor included (module docs).
+    for i in 0..a.len() {
+        let seen_authority = seen[i] / ESTIMATE_GAIN_LIMIT;
+        pose[i] = pose[i].min(knobs.pose * k_d / (seen_authority).powi(2));
+        velocity[i] = velocity[i].min(knobs.velocity * k_d / (seen_authority / dt).powi(2));
     }
     let w: Vec<f64> = pose.into_iter().chain(velocity).collect();
     w.iter().all(|v| v.is_finite()).then_some(w)

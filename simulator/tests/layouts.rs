@@ -106,6 +106,76 @@ fn layouts_work_from_their_core_fields(names: &[&str]) {
     }
 }
 
+/// A layout whose cables barely see the platform's yaw
+/// (`tests/layouts/radial_box.yaml`, not published): with the derived
+/// weights uncapped and plain Gauss-Newton its loop was unstable (1.1 m of
+/// pick-and-place error, forward kinematics failing). Its yaw weights are
+/// capped by what the estimate can see, and it is stable at every analysed
+/// pose, tracks without a fault step or a violation on the exact plant
+/// (measured 5.8 mm / 0.70° and 2.9 mm / 0.08°) and stays under control on
+/// the realistic one (36 mm / 1.4°, 4.3 mm / 1.3°: 3 mm anchor errors are
+/// a turn to an estimate that sees yaw at 4 mm of cable per radian). The
+/// pick-and-place's 0.3° cannot be met: the yaw workspace is ±0.43°.
+#[test]
+fn a_layout_whose_cables_barely_see_its_yaw_works_from_its_core_fields() {
+    use cdpr_reference::tuning::{estimate_gains, ESTIMATE_GAIN_LIMIT};
+    use cdpr_simulator::integration::with_integration_step;
+    use cdpr_simulator::model_error::{realistic_plant, ModelError};
+    use cdpr_simulator::plant::Hardware;
+    let robot = load("radial_box");
+    let gains = estimate_gains(&robot).unwrap();
+    assert!(gains[5] > 5.0 * ESTIMATE_GAIN_LIMIT, "{gains:?}");
+    assert!(
+        gains[..5].iter().all(|g| *g < ESTIMATE_GAIN_LIMIT),
+        "{gains:?}"
+    );
+    let params = plant_params(&robot);
+    let margins = analyse(&robot, &robot, &params);
+    assert_eq!(margins.len(), analysis_poses(&robot).len());
+    for m in &margins {
+        assert!(m.stable(), "{m:?}");
+    }
+    let realistic = realistic_plant(
+        &robot,
+        &params,
+        Hardware::typical_for(robot.tension_max),
+        &ModelError::typical(),
+    );
+    let realistic_params =
+        with_integration_step(&realistic.robot, realistic.params, None, robot.mpc.dt / 1e4)
+            .unwrap();
+    let s = sizing(&robot);
+    for (scenario, plant_robot, plant_params, te_mm, oe_deg) in [
+        ("pick-and-place", &robot, &params, 8.0, 1.0),
+        ("payload", &robot, &params, 4.0, 0.15),
+        (
+            "pick-and-place",
+            &realistic.robot,
+            &realistic_params,
+            50.0,
+            2.0,
+        ),
+        ("payload", &realistic.robot, &realistic_params, 6.0, 2.0),
+    ] {
+        let sc = scenario_sized(&robot, scenario, &s);
+        let mut plant = Plant::at_home(plant_robot, plant_params.clone());
+        let mut controller = Controller::new(robot.clone());
+        let samples = run_for(
+            &mut controller,
+            &robot,
+            &mut plant,
+            &sc.trajectory,
+            f64::INFINITY,
+        );
+        assert!(plant.diverged().is_none(), "{scenario}: diverged");
+        let r = summarize(&samples, &robot);
+        assert_eq!(r.fault_steps, 0, "{scenario}: {r:?}");
+        assert_eq!(r.tension_limit_violations, 0, "{scenario}: {r:?}");
+        assert!(r.max_translation_error_m * 1e3 < te_mm, "{scenario}: {r:?}");
+        assert!(r.max_orientation_error_deg < oe_deg, "{scenario}: {r:?}");
+    }
+}
+
 /// The same published robots on the realistic plant (delay, drives, creep,
 /// pulleys, load-pin bias and filter, a calibrated robot's model error;
 /// FIDELITY.md) with the tuning derived for the exact one: stable, no fault

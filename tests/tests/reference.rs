@@ -380,3 +380,64 @@ fn controller_holds_home_and_reports_faults() {
             .all(|&t| t >= robot.tension_min && t <= robot.tension_max));
     }
 }
+
+/// On a layout whose cables barely see the platform's yaw
+/// (`tests/layouts/radial_box.yaml`), lengths a few tenths of a millimetre
+/// inconsistent make plain Gauss-Newton overshoot the least-squares pose in
+/// yaw by more each iteration, or creep to it at 0.6 of the last step per
+/// iteration (the cap was reached both ways); the secant step lands on it.
+#[test]
+fn forward_kinematics_converges_where_gauss_newton_is_slow() {
+    let robot = load("tests/layouts/radial_box.yaml");
+    let mut rng = rng(5);
+    let mut secant_needed = 0;
+    for trial in 0..40 {
+        let pose = random_pose(&robot, &mut rng, 0.5);
+        let j = length_jacobian(&robot, &pose);
+        // A length error the pose cannot explain (orthogonal to ∂l/∂x's range),
+        // 0.1-0.5 mm, and a start a few millimetres and milliradians away.
+        let svd = j.clone().svd(true, false);
+        let u = svd.u.unwrap();
+        let mut inconsistent = DVector::from_fn(robot.cable_count(), |_, _| sym(&mut rng));
+        for k in 0..robot.dof() {
+            let c = u.column(k).dot(&inconsistent);
+            inconsistent -= u.column(k) * c;
+        }
+        let size = 1e-4 + 4e-4 * (trial as f64 / 40.0);
+        let lengths = cable_lengths(&robot, &pose) + &inconsistent * (size / inconsistent.amax());
+        let start = &pose + random_twist(&robot, &mut rng, 0.005);
+        let fk = forward_kinematics(&robot, &lengths, &start)
+            .unwrap_or_else(|e| panic!("trial {trial}: {e} for pose {pose}"));
+        // x* of the inconsistent lengths is the pose itself (the error is
+        // orthogonal to the Jacobian's range there, so the gradient vanishes).
+        let err = (&fk.pose - &pose).amax();
+        assert!(
+            err < 1e-6,
+            "trial {trial}: {err:e} from the least-squares pose {pose}"
+        );
+        secant_needed += usize::from(fk.iterations > 6);
+    }
+    eprintln!("{secant_needed} of 40 took more than 6 iterations");
+    use cdpr_reference::forward_kinematics::secant_scale;
+    let step = |v: f64| DVector::from_vec(vec![0.0, 0.0, v]);
+    let previous = step(1e-7);
+    // Reversed and 1.25 times as long: c = 2.25, the step scaled by 1/c.
+    assert!((secant_scale(&step(-1.25e-7), 1.25e-7, &previous, 1.0) - 1.0 / 2.25).abs() < 1e-12);
+    // Repeating 0.62 of the last: c = 0.38, scaled by 1/c.
+    assert!((secant_scale(&step(0.62e-7), 0.62e-7, &previous, 1.0) - 1.0 / 0.38).abs() < 1e-12);
+    // A contraction, a step growing the same way, one nearly equal to the
+    // last (no evidence of a rate) or a turn aside are taken whole.
+    for (s, full) in [
+        (-1e-9, 1e-9),
+        (2e-7, 2e-7),
+        (0.95e-7, 0.95e-7),
+        (0.2e-7, 0.2e-7),
+    ] {
+        assert_eq!(secant_scale(&step(s), full, &previous, 1.0), 1.0, "{s:e}");
+    }
+    let aside = DVector::from_vec(vec![1e-7, 0.0, 0.0]);
+    assert_eq!(secant_scale(&aside, 1e-7, &previous, 1.0), 1.0);
+    assert_eq!(secant_scale(&step(-1.25e-7), f64::NAN, &previous, 1.0), 1.0);
+    // After a halved step that left a rate of −0.8 (c = 3.6): scaled by 1/c.
+    assert!((secant_scale(&step(-0.8e-7), 0.8e-7, &previous, 0.5) - 0.5 / 1.8).abs() < 1e-12);
+}
