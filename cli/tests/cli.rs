@@ -49,6 +49,25 @@ fn check_summarises_every_bundled_robot() {
     }
 }
 
+/// A layout whose cables barely see the platform's yaw: `cdpr check` says
+/// which DOF, its gain and what the derived weights do about it; a robot
+/// whose cables see every DOF gets no such line.
+#[test]
+fn check_names_a_weakly_seen_dof() {
+    let (code, out, err) = cdpr(&[
+        "check",
+        "--no-stability",
+        "tests/layouts/radial_box.yaml",
+        "robots/hrpcable.yaml",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(out.matches("  weakly seen ").count(), 1, "{out}");
+    assert!(
+        out.contains("  weakly seen yaw: G = 426 N of command per newton of misread tension (limit 64), so its weights are 2.26 % of the authority's"),
+        "{out}"
+    );
+}
+
 /// A tension loop ten times a deadbeat step: `cdpr check` calls the loop
 /// unstable, says at which pose and what would fix it, and fails; with
 /// `--no-stability` the same file passes.

@@ -3341,12 +3341,14 @@ mod generated_controller {
         if v < hi { v } else { hi }
     }
 
-    /// A step at most this long (max |Δ|) is taken whole: below it, ‖r‖ is
-    /// rounding and cannot decide (`cdpr_reference::forward_kinematics::LINE_SEARCH_THRESHOLD`).
+    /// A Gauss-Newton step at most this long (max |Δ|) is not backtracked (taken
+    /// whole, or at its secant scale): below it, ‖r‖ is rounding and cannot
+    /// decide (`cdpr_reference::forward_kinematics::LINE_SEARCH_THRESHOLD`).
     const LINE_SEARCH_THRESHOLD: f64 = 1e-6;
 
     /// The largest ratio of two successive whole steps from which the error left
-    /// is estimated (`cdpr_reference::forward_kinematics::CONTRACTION_LIMIT`).
+    /// is estimated, and below which a step is not tested for its secant
+    /// (`cdpr_reference::forward_kinematics::CONTRACTION_LIMIT`).
     const CONTRACTION_LIMIT: f64 = 0.1;
 
     /// A step that is not a contraction and reverses the last one by this
@@ -3357,6 +3359,10 @@ mod generated_controller {
     /// The largest ratio of a repeating step that is scaled by its secant
     /// (`cdpr_reference::forward_kinematics::SECANT_MAX_RATIO`).
     const SECANT_MAX_RATIO: f64 = 0.9;
+
+    /// The largest scale of a secant step
+    /// (`cdpr_reference::forward_kinematics::SECANT_MAX_SCALE`).
+    const SECANT_MAX_SCALE: f64 = 10.0;
 
     /// α_prev/(1 − ρ), ρ = Δ·Δ_prev / ‖Δ_prev‖² = 1 − c α_prev, when
     /// ρ ≤ −SECANT_RATIO or SECANT_RATIO ≤ ρ ≤ SECANT_MAX_RATIO (along a motion
@@ -3369,9 +3375,15 @@ mod generated_controller {
         previous: &[f64; DOF],
         previous_scale: f64,
     ) -> f64 {
-        let ratio = dot(step, previous) / squared_norm(previous);
+        // Summed in order, as the reference sums them (`dot` pairs the terms).
+        let along = step
+            .iter()
+            .zip(previous.iter())
+            .fold(0.0, |acc, (a, b)| acc + a * b);
+        let ratio = along / squared_norm(previous);
         if ratio <= -SECANT_RATIO || (SECANT_RATIO..=SECANT_MAX_RATIO).contains(&ratio) {
-            previous_scale / (1.0 - ratio)
+            let scale = previous_scale / (1.0 - ratio);
+            if scale > SECANT_MAX_SCALE { SECANT_MAX_SCALE } else { scale }
         } else {
             1.0
         }
@@ -3438,10 +3450,11 @@ mod generated_controller {
     }
 
     /// Gauss-Newton on l(x) = `lengths` from the pose of `evaluation`: Δ =
-    /// argmin ‖∂l/∂x Δ + r‖, a step longer than 1e-6 halved (at most 8 times)
-    /// while ‖r‖ grows (shorter ones are below the rounding of ‖r‖ and taken
-    /// whole, and one that neither contracts the last step nor differs from it
-    /// in direction scaled by the secant); converged when max |Δ| ≤ FK_TOLERANCE or when, after two whole
+    /// argmin ‖∂l/∂x Δ + r‖; a step that does not contract the last, with
+    /// ρ = Δ·Δ_prev / ‖Δ_prev‖² ≤ −SECANT_RATIO or in [SECANT_RATIO,
+    /// SECANT_MAX_RATIO], first scaled by its secant α_prev/(1 − ρ) (at most
+    /// SECANT_MAX_SCALE); a step longer than 1e-6 then halved (at most 8 times)
+    /// while ‖r‖ grows (shorter ones are below the rounding of ‖r‖); converged when max |Δ| ≤ FK_TOLERANCE or when, after two whole
     /// steps with ρ = max |Δ_k| / max |Δ_{k−1}| ≤ CONTRACTION_LIMIT, the error
     /// left ρ/(1 − ρ) max |Δ_k| is (the iteration that would only confirm it is
     /// not run); inconsistent when max |r| > FK_RESIDUAL_LIMIT. The iterates are

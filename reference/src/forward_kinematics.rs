@@ -54,11 +54,21 @@
 //! and when the step is slow (‖Δ_k‖∞ > CONTRACTION_LIMIT ‖Δ_{k−1}‖∞, and
 //! ρ ≤ −SECANT_RATIO or SECANT_RATIO ≤ ρ ≤ SECANT_MAX_RATIO) it is scaled by
 //! 1/c = α_{k−1}/(1 − ρ), which lands on x* along that direction (the
-//! secant; Aitken's extrapolation), at most 10 α_{k−1}; the backtracking
-//! above still guards the scaled step. A scaled step is not whole, so the
+//! secant; Aitken's extrapolation), at most [`SECANT_MAX_SCALE`] = 10. The
+//! backtracking above guards a scaled step whose Gauss-Newton step is longer
+//! than [`LINE_SEARCH_THRESHOLD`]; below it ‖r‖ cannot tell, as for any step,
+//! and the scale's bound is the guard. A scaled step is not whole, so the
 //! error estimate waits for two whole steps again. A contraction is left
-//! alone, so a well-conditioned robot's iterates do not change (its second
-//! step is ~1e-4 of its first).
+//! alone: warm-started a period away, a well-conditioned robot's second step
+//! is ~1e-4 of its first and the bundled robots' recorded runs never take a
+//! secant step (their instruction counts show the test not passed); cold
+//! starts and inconsistent lengths can (gantry8 with cables 50 % softer than
+//! described: lost without it, 945 mm, tracked with it, 21 mm). What it
+//! leaves: two weakly seen directions creeping at different rates, which a
+//! secant along one does not resolve (on radial_box with 0.1-0.5 mm of
+//! inconsistent lengths, 5 of 200 cases reach the cap, against 24 without
+//! it: `tests/tests/reference.rs`); a Newton step with the residual's
+//! curvature would.
 //!
 //! The lengths are *inconsistent* (a broken sensor, a slack
 //! cable, a wrong calibration) when the converged residual still exceeds the
@@ -108,7 +118,8 @@ pub struct ForwardKinematicsSolution {
     pub residual: f64,
 }
 
-/// Steps shorter than this (m or rad, max norm) are taken whole.
+/// Steps shorter than this (m or rad, max norm of the Gauss-Newton step)
+/// are not backtracked (taken whole, or at their secant scale).
 pub const LINE_SEARCH_THRESHOLD: f64 = 1e-6;
 
 /// A step that is not a contraction and that reverses the last one by at
@@ -119,6 +130,9 @@ pub const SECANT_RATIO: f64 = 0.3;
 /// The largest ratio of a repeating step that is scaled by its secant
 /// (1/(1 − ρ) ≤ 10): nearer 1 the measurement is no evidence of a rate.
 pub const SECANT_MAX_RATIO: f64 = 0.9;
+
+/// The largest scale of a secant step, whatever the last step's scale.
+pub const SECANT_MAX_SCALE: f64 = 10.0;
 
 /// The largest ratio of two successive whole steps from which the error
 /// left is estimated (ρ/(1 − ρ) ≤ 1/9 of the step): a ratio nearer 1 is no
@@ -152,9 +166,19 @@ pub fn secant_scale(
     if !(full_step > CONTRACTION_LIMIT * previous.amax()) {
         return 1.0;
     }
-    let ratio = step.dot(previous) / previous.norm_squared();
+    // Summed in order, as the generated code sums them.
+    let along = step
+        .iter()
+        .zip(previous.iter())
+        .fold(0.0, |acc, (a, b)| acc + a * b);
+    let ratio = along / previous.iter().fold(0.0, |acc, v| acc + v * v);
     if ratio <= -SECANT_RATIO || (SECANT_RATIO..=SECANT_MAX_RATIO).contains(&ratio) {
-        previous_scale / (1.0 - ratio)
+        let scale = previous_scale / (1.0 - ratio);
+        if scale > SECANT_MAX_SCALE {
+            SECANT_MAX_SCALE
+        } else {
+            scale
+        }
     } else {
         1.0
     }

@@ -55,19 +55,26 @@
 //! K_Y velocity_i = β_v k_Δu / (max(a_i Δt², s_i / G_max) / Δt)²
 //! ```
 //!
-//! after the rotations' floor below (a rotation the cables cannot see is
-//! not weighted up to the translations'). On the bundled robots, the six
-//! published layouts and the random ones of the property test G_i ≤ 50
-//! (CoGiRo at 491 kg, in z), so the limit changes none of them. It was set
-//! on the one family found to fail without it: eight cables from the
-//! corners of a 5 × 3.2 × 2.4 m box to the corners of a 0.3 × 0.2 × 0.2 m
-//! platform with 0.5 kg m² of inertia, which leave it radially and see its
-//! yaw at 4 mm of cable per radian (G_yaw = 426, the next 42). Its loop is
-//! stable with the yaw weights at 1-3 % of the derived ones and unstable
-//! at 0.5 % (the yaw and the platform's pendulum modes undamped) and at
-//! 9 % (a 16 Hz oscillation of the diagonal cables' set-points); the limit
-//! puts it at (64 / 426)² = 2.3 %. That is one family's window, not a law:
-//! `cdpr check` reports such a robot's weak motion and its stability.
+//! applied after the rotations' floor above, so that it bounds what the
+//! floor adds too (a rotation the cables cannot see is not weighted up to
+//! the translations'). Like the weights, G is per
+//! control period (∝ 1/Δt²): the limit was measured at Δt = 10 ms only, and
+//! at a shorter period it binds sooner (CoGiRo at 491 kg has G_z = 50 at
+//! 10 ms, 1250 at 2 ms), which no run has checked. At 10 ms, on the bundled
+//! robots, the seven published layouts and the twelve random ones of the
+//! property test G_i ≤ 50 (CoGiRo at 491 kg, in z), and the published
+//! layouts' derived weights are the same with the limit lifted. It was set on the one family found to fail without it:
+//! eight cables from the corners of a 5 × 3.2 × 2.4 m box to the corners of
+//! a 0.3 × 0.2 × 0.2 m platform with 0.5 kg m² of inertia (and, in
+//! `tests/layouts/radial_box.yaml`, a ninth pulling sideways), which leave
+//! it radially and see its yaw at 4 mm of cable per radian (G_yaw = 426,
+//! the next 42). Its loop is stable with the yaw weights at 1-3 % of the
+//! derived ones and unstable at 0.5 % (the yaw and the platform's pendulum
+//! modes undamped) and at 9 % (a 16 Hz oscillation of the diagonal cables'
+//! set-points); the limit puts it at (64 / 426)² = 2.3 %. That is one
+//! family's window, not a law: a 50 kg platform hung in a 10 × 6 × 4 m box
+//! the same way (G_roll = 981) is unstable with any roll weight tried, and
+//! `cdpr check` says so and names the weak motion.
 //!
 //! **Cables.** Without a stiffness the controller assumes cables sized for
 //! their load, EA = 250 τ_max (a synthetic rope stretching 0.4 % at its
@@ -194,7 +201,10 @@ pub fn cable_damping(ea: f64) -> f64 {
 
 /// s_i: how far one newton of misread tension moves DOF i's estimate at
 /// home, through the stretch it adds to a cable's length (m or rad per N;
-/// module docs). None when ∂l/∂x is rank deficient there.
+/// module docs). None when a value is not finite; a DOF ∂l/∂x does not see
+/// at all (singular values below 1e-12 are dropped) gets s_i = 0 and no
+/// limit, but it has no authority either, and [`state_weights`] gives up on
+/// it at [`authorities`] first.
 pub fn estimate_sensitivities(robot: &Robot) -> Option<Vec<f64>> {
     let ea = robot
         .drives
@@ -318,5 +328,52 @@ mod tests {
         assert!((l - (1.0 - (-robot.mpc.dt / knobs.disturbance_time).exp())).abs() < 1e-12);
         let lf = disturbance_gain(&fast, &knobs);
         assert!(((1.0 - lf).powi(2) - (1.0 - l)).abs() < 1e-12);
+    }
+
+    /// Cables soft enough that a misread newton moves the worst DOF's
+    /// estimate 4 × G_max newtons' worth: that DOF's weights (pose and
+    /// velocity) are the authority's times (G_max / G_i)², the others' as
+    /// they were; EA enters the weights only through that limit.
+    #[test]
+    fn the_estimate_limits_the_weights_of_a_weakly_seen_dof() {
+        let mut robot = planar_robot();
+        let knobs = Knobs::default();
+        let n = robot.dof();
+        let free = state_weights(&robot, &knobs).unwrap();
+        let gains = estimate_gains(&robot).unwrap();
+        assert!(gains.iter().all(|g| *g < ESTIMATE_GAIN_LIMIT), "{gains:?}");
+        let worst = gains.iter().copied().fold(0.0, f64::max);
+        let ea = robot
+            .drives
+            .cable_stiffness
+            .unwrap_or_else(|| cable_stiffness(robot.tension_max));
+        robot.drives.cable_stiffness = Some(ea * worst / (4.0 * ESTIMATE_GAIN_LIMIT));
+        let soft = estimate_gains(&robot).unwrap();
+        let limited = state_weights(&robot, &knobs).unwrap();
+        let a = authorities(&robot).unwrap();
+        let dt = robot.mpc.dt;
+        let k_d = robot.mpc.tension_rate_weight;
+        let mut binding = 0;
+        for i in 0..n {
+            // The authority's weights times (G_max / G_i)², or the weights
+            // as they were (the rotation's floor included) if less.
+            let share = (ESTIMATE_GAIN_LIMIT / soft[i]).powi(2);
+            let pose = (knobs.pose * k_d / (a[i] * dt * dt).powi(2) * share).min(free[i]);
+            let velocity = (knobs.velocity * k_d / (a[i] * dt).powi(2) * share).min(free[n + i]);
+            binding += usize::from(pose < free[i]);
+            assert!(
+                (limited[i] / pose - 1.0).abs() < 1e-9,
+                "pose {i}: {limited:?}"
+            );
+            assert!(
+                (limited[n + i] / velocity - 1.0).abs() < 1e-9,
+                "velocity {i}"
+            );
+        }
+        assert!(binding >= 1);
+        assert!(
+            (soft.iter().copied().fold(0.0, f64::max) / (4.0 * ESTIMATE_GAIN_LIMIT) - 1.0).abs()
+                < 1e-9
+        );
     }
 }

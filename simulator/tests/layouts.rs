@@ -1,5 +1,6 @@
 //! Published robots described by their core fields only (`tests/layouts/`,
-//! geometry and limits from the CASPR model library): each is accepted,
+//! geometry and limits from the CASPR model library; and one layout built
+//! to be weak, `radial_box`, with its own test below): each is accepted,
 //! gets its whole tuning derived, is judged stable by the linearised loop
 //! at every pose `cdpr check` analyses, and runs its own workspace-sized experiments within the figures a
 //! new robot must meet (pick-and-place under 5 mm and 0.3°, payload under

@@ -5,8 +5,8 @@
 # at about 4 mm of cable per radian, so a misread tension moves the yaw
 # estimate ~400 times as far as the tension it answers with can move the yaw
 # (reference/src/tuning.rs, "what the estimate can see"), and Gauss-Newton's
-# iterates oscillate about the least-squares pose in yaw
-# (reference/src/forward_kinematics.rs, "oscillation").
+# iterates oscillate about the least-squares pose in yaw or creep to it
+# (reference/src/forward_kinematics.rs, "slow steps").
 name: radial_box
 motion: spatial
 gravity: [0, 0, -9.81]

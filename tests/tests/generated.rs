@@ -171,6 +171,11 @@ struct Coverage {
     worst_pose: f64,
     worst_command: f64,
     max_iterations: usize,
+    /// Cases whose forward kinematics took 10 or more iterations (the
+    /// bundled robots' take 2-6 warm-started; a secant step's case).
+    long_fk: usize,
+    /// Cases where the two took different numbers of FK iterations.
+    fk_iteration_mismatch: usize,
 }
 
 /// Which case and which step of it is compared.
@@ -269,6 +274,9 @@ fn compare(
     coverage.worst_pose = coverage.worst_pose.max(pose);
     coverage.worst_command = coverage.worst_command.max(command);
     coverage.max_iterations = coverage.max_iterations.max(ours.qp_iterations);
+    coverage.long_fk += usize::from(theirs.diagnostics.fk_iterations >= 10);
+    coverage.fk_iteration_mismatch +=
+        usize::from(ours.fk_iterations != theirs.diagnostics.fk_iterations);
 }
 
 /// The warm start, the previous set-points and the last pose of `inputs`
@@ -294,8 +302,8 @@ fn set_up_alike<G: GeneratedController>(
 
 /// 10,000 random cases, the first step of each from fresh controllers set up
 /// alike, and for one case in four a second step that carries the integral
-/// of the tension loop, the warm start and z over.
-fn equivalence<G: GeneratedController>(file: &str) {
+/// of the tension loop, the warm start and z over; what they exercised.
+fn equivalence<G: GeneratedController>(file: &str) -> Coverage {
     let robot = load(file);
     assert_eq!(
         robot.name,
@@ -390,6 +398,7 @@ fn equivalence<G: GeneratedController>(file: &str) {
         coverage.saturated >= coverage.cases / 10,
         "{name}: too few cases with many active bounds"
     );
+    coverage
 }
 
 macro_rules! equivalence_test {
@@ -398,7 +407,7 @@ macro_rules! equivalence_test {
         #[allow(non_snake_case)]
         fn $module() {
             cdpr_tests::generated_adapter!(Adapter, $module);
-            equivalence::<Adapter>($file);
+            let _ = equivalence::<Adapter>($file);
         }
     };
 }
@@ -420,7 +429,7 @@ fn unrolled_kernels_step_equals_reference_step() {
             < std::mem::size_of::<cdpr_generated::gantry8::Controller>()
     );
     cdpr_tests::generated_adapter!(Adapter, cdpr_tests::gantry8_unrolled);
-    equivalence::<Adapter>("robots/gantry8.yaml");
+    let _ = equivalence::<Adapter>("robots/gantry8.yaml");
 }
 
 /// A held-out layout whose cables barely see the platform's yaw
@@ -429,7 +438,9 @@ fn unrolled_kernels_step_equals_reference_step() {
 #[test]
 fn weakly_seen_layout_step_equals_reference_step() {
     cdpr_tests::generated_adapter!(Adapter, cdpr_tests::radial_box);
-    equivalence::<Adapter>("tests/layouts/radial_box.yaml");
+    let coverage = equivalence::<Adapter>("tests/layouts/radial_box.yaml");
+    // Forward kinematics' long runs (the secant's cases) were among them.
+    assert!(coverage.long_fk >= 20, "{coverage:?}");
 }
 
 /// The holding status and the documented reaction agree as well, starting

@@ -385,13 +385,31 @@ fn controller_holds_home_and_reports_faults() {
 /// (`tests/layouts/radial_box.yaml`), lengths a few tenths of a millimetre
 /// inconsistent make plain Gauss-Newton overshoot the least-squares pose in
 /// yaw by more each iteration, or creep to it at 0.6 of the last step per
-/// iteration (the cap was reached both ways); the secant step lands on it.
+/// iteration (the cap was reached both ways); the secant step lands on it,
+/// and fails nowhere plain Gauss-Newton converges.
 #[test]
 fn forward_kinematics_converges_where_gauss_newton_is_slow() {
     let robot = load("tests/layouts/radial_box.yaml");
     let mut rng = rng(5);
-    let mut secant_needed = 0;
-    for trial in 0..40 {
+    // Gauss-Newton without the secant (whole steps, the same stopping
+    // rule): whether the case needs it.
+    let plain = |lengths: &DVector<f64>, start: &DVector<f64>| {
+        let mut pose = start.clone();
+        for _ in 0..robot.forward_kinematics.max_iterations {
+            let r = cable_lengths(&robot, &pose) - lengths;
+            let step = cdpr_reference::forward_kinematics::least_squares(
+                &length_jacobian(&robot, &pose),
+                &(-r),
+            )?;
+            pose += &step;
+            if step.amax() <= robot.forward_kinematics.tolerance {
+                return Some(pose);
+            }
+        }
+        None
+    };
+    let (mut plain_failed, mut failed, mut elsewhere) = (0, 0, 0);
+    for trial in 0..200 {
         let pose = random_pose(&robot, &mut rng, 0.5);
         let j = length_jacobian(&robot, &pose);
         // A length error the pose cannot explain (orthogonal to ∂l/∂x's range),
@@ -403,21 +421,44 @@ fn forward_kinematics_converges_where_gauss_newton_is_slow() {
             let c = u.column(k).dot(&inconsistent);
             inconsistent -= u.column(k) * c;
         }
-        let size = 1e-4 + 4e-4 * (trial as f64 / 40.0);
+        let size = 1e-4 + 4e-4 * (trial as f64 / 200.0);
         let lengths = cable_lengths(&robot, &pose) + &inconsistent * (size / inconsistent.amax());
         let start = &pose + random_twist(&robot, &mut rng, 0.005);
-        let fk = forward_kinematics(&robot, &lengths, &start)
-            .unwrap_or_else(|e| panic!("trial {trial}: {e} for pose {pose}"));
-        // x* of the inconsistent lengths is the pose itself (the error is
-        // orthogonal to the Jacobian's range there, so the gradient vanishes).
-        let err = (&fk.pose - &pose).amax();
-        assert!(
-            err < 1e-6,
-            "trial {trial}: {err:e} from the least-squares pose {pose}"
-        );
-        secant_needed += usize::from(fk.iterations > 6);
+        let plain_converged = plain(&lengths, &start).is_some();
+        plain_failed += usize::from(!plain_converged);
+        match forward_kinematics(&robot, &lengths, &start) {
+            Ok(fk) => {
+                // The pose itself is a stationary point of the fit (the error
+                // is orthogonal to the Jacobian's range there), a minimum
+                // unless the residual's curvature makes it a saddle: the pose
+                // found is it, or one that fits better.
+                let fit = |x: &DVector<f64>| (cable_lengths(&robot, x) - &lengths).norm();
+                let err = (&fk.pose - &pose).amax();
+                assert!(
+                    err < 1e-6 || fit(&fk.pose) < fit(&pose) - 1e-12,
+                    "trial {trial}: {err:e} from the pose {pose}, fitting no better"
+                );
+                elsewhere += usize::from(err >= 1e-6);
+            }
+            // Never where plain Gauss-Newton converges.
+            Err(e) => {
+                assert!(
+                    !plain_converged,
+                    "trial {trial}: {e}, plain Gauss-Newton converged"
+                );
+                failed += 1;
+            }
+        }
     }
-    eprintln!("{secant_needed} of 40 took more than 6 iterations");
+    eprintln!("of 200: plain Gauss-Newton failed on {plain_failed}, with the secant {failed}; {elsewhere} found a better fit than the pose");
+    // Measured: 24 and 5 of 200. What is left is two directions the cables
+    // barely see creeping at different rates (0.95-0.97 of the last step
+    // each), which a secant along one does not resolve; a Newton step with
+    // the residual's curvature would.
+    assert!(
+        plain_failed >= 10 && 3 * failed <= plain_failed,
+        "plain {plain_failed}, with the secant {failed}"
+    );
     use cdpr_reference::forward_kinematics::secant_scale;
     let step = |v: f64| DVector::from_vec(vec![0.0, 0.0, v]);
     let previous = step(1e-7);
@@ -440,4 +481,9 @@ fn forward_kinematics_converges_where_gauss_newton_is_slow() {
     assert_eq!(secant_scale(&step(-1.25e-7), f64::NAN, &previous, 1.0), 1.0);
     // After a halved step that left a rate of −0.8 (c = 3.6): scaled by 1/c.
     assert!((secant_scale(&step(-0.8e-7), 0.8e-7, &previous, 0.5) - 0.5 / 1.8).abs() < 1e-12);
+    // Never more than SECANT_MAX_SCALE, however large the last scale.
+    assert_eq!(
+        secant_scale(&step(0.8e-7), 0.8e-7, &previous, 5.0),
+        cdpr_reference::forward_kinematics::SECANT_MAX_SCALE
+    );
 }

@@ -7,12 +7,14 @@
 
 use super::*;
 
-/// A step at most this long (max |Δ|) is taken whole: below it, ‖r‖ is
-/// rounding and cannot decide (`cdpr_reference::forward_kinematics::LINE_SEARCH_THRESHOLD`).
+/// A Gauss-Newton step at most this long (max |Δ|) is not backtracked (taken
+/// whole, or at its secant scale): below it, ‖r‖ is rounding and cannot
+/// decide (`cdpr_reference::forward_kinematics::LINE_SEARCH_THRESHOLD`).
 pub(crate) const LINE_SEARCH_THRESHOLD: f64 = 1e-6;
 
 /// The largest ratio of two successive whole steps from which the error left
-/// is estimated (`cdpr_reference::forward_kinematics::CONTRACTION_LIMIT`).
+/// is estimated, and below which a step is not tested for its secant
+/// (`cdpr_reference::forward_kinematics::CONTRACTION_LIMIT`).
 pub(crate) const CONTRACTION_LIMIT: f64 = 0.1;
 
 /// A step that is not a contraction and reverses the last one by this
@@ -24,6 +26,10 @@ pub(crate) const SECANT_RATIO: f64 = 0.3;
 /// (`cdpr_reference::forward_kinematics::SECANT_MAX_RATIO`).
 pub(crate) const SECANT_MAX_RATIO: f64 = 0.9;
 
+/// The largest scale of a secant step
+/// (`cdpr_reference::forward_kinematics::SECANT_MAX_SCALE`).
+pub(crate) const SECANT_MAX_SCALE: f64 = 10.0;
+
 /// α_prev/(1 − ρ), ρ = Δ·Δ_prev / ‖Δ_prev‖² = 1 − c α_prev, when
 /// ρ ≤ −SECANT_RATIO or SECANT_RATIO ≤ ρ ≤ SECANT_MAX_RATIO (along a motion
 /// the cables barely see Gauss-Newton's step is −c times the error: 1/c
@@ -31,9 +37,12 @@ pub(crate) const SECANT_MAX_RATIO: f64 = 0.9;
 /// (`cdpr_reference::forward_kinematics::secant_scale`).
 #[inline(never)]
 fn secant_scale(step: &[f64; DOF], previous: &[f64; DOF], previous_scale: f64) -> f64 {
-    let ratio = dot(step, previous) / squared_norm(previous);
+    // Summed in order, as the reference sums them (`dot` pairs the terms).
+    let along = step.iter().zip(previous.iter()).fold(0.0, |acc, (a, b)| acc + a * b);
+    let ratio = along / squared_norm(previous);
     if ratio <= -SECANT_RATIO || (SECANT_RATIO..=SECANT_MAX_RATIO).contains(&ratio) {
-        previous_scale / (1.0 - ratio)
+        let scale = previous_scale / (1.0 - ratio);
+        if scale > SECANT_MAX_SCALE { SECANT_MAX_SCALE } else { scale }
     } else {
         1.0
     }
@@ -96,10 +105,11 @@ impl PoseEvaluation {
 }
 
 /// Gauss-Newton on l(x) = `lengths` from the pose of `evaluation`: Δ =
-/// argmin ‖∂l/∂x Δ + r‖, a step longer than 1e-6 halved (at most 8 times)
-/// while ‖r‖ grows (shorter ones are below the rounding of ‖r‖ and taken
-/// whole, and one that neither contracts the last step nor differs from it
-/// in direction scaled by the secant); converged when max |Δ| ≤ FK_TOLERANCE or when, after two whole
+/// argmin ‖∂l/∂x Δ + r‖; a step that does not contract the last, with
+/// ρ = Δ·Δ_prev / ‖Δ_prev‖² ≤ −SECANT_RATIO or in [SECANT_RATIO,
+/// SECANT_MAX_RATIO], first scaled by its secant α_prev/(1 − ρ) (at most
+/// SECANT_MAX_SCALE); a step longer than 1e-6 then halved (at most 8 times)
+/// while ‖r‖ grows (shorter ones are below the rounding of ‖r‖); converged when max |Δ| ≤ FK_TOLERANCE or when, after two whole
 /// steps with ρ = max |Δ_k| / max |Δ_{k−1}| ≤ CONTRACTION_LIMIT, the error
 /// left ρ/(1 − ρ) max |Δ_k| is (the iteration that would only confirm it is
 /// not run); inconsistent when max |r| > FK_RESIDUAL_LIMIT. The iterates are

@@ -431,7 +431,8 @@ mod tests {
     fn forward_kinematics_finds_the_pose_or_says_why() {
         use super::point::{
             cable_geometry, cable_lengths, forward_kinematics, length_jacobian, qr_factor, FkError,
-            PoseEvaluation, CONTRACTION_LIMIT, LINE_SEARCH_THRESHOLD,
+            PoseEvaluation, CONTRACTION_LIMIT, LINE_SEARCH_THRESHOLD, SECANT_MAX_RATIO,
+            SECANT_MAX_SCALE, SECANT_RATIO,
         };
         let from = |pose: [f64; 2]| {
             let mut evaluation = PoseEvaluation::NONE;
@@ -445,6 +446,15 @@ mod tests {
         assert_eq!(
             CONTRACTION_LIMIT,
             cdpr_reference::forward_kinematics::CONTRACTION_LIMIT
+        );
+        use cdpr_reference::forward_kinematics as reference;
+        assert_eq!(
+            (SECANT_RATIO, SECANT_MAX_RATIO, SECANT_MAX_SCALE),
+            (
+                reference::SECANT_RATIO,
+                reference::SECANT_MAX_RATIO,
+                reference::SECANT_MAX_SCALE
+            )
         );
         let mut rng = Rng(7);
         for _ in 0..200 {
