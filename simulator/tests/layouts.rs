@@ -11,7 +11,7 @@
 use cdpr_reference::controller::Controller;
 use cdpr_reference::robot::Robot;
 use cdpr_simulator::closed_loop::run_for;
-use cdpr_simulator::scenarios::{scenario_sized, sizing, summarize};
+use cdpr_simulator::scenarios::{scenario_sized, sizing, summarize, Sizing, Summary};
 use cdpr_simulator::stability::{analyse, analysis_poses};
 use cdpr_simulator::{Plant, PlantParams};
 
@@ -50,6 +50,23 @@ fn plant_params(robot: &Robot) -> PlantParams {
     PlantParams::nominal(robot)
 }
 
+/// The realistic plant (FIDELITY.md) for `robot`'s controller: the plant's
+/// own robot (with a calibrated robot's model error) and its parameters.
+fn realistic(robot: &Robot) -> (Robot, PlantParams) {
+    use cdpr_simulator::integration::with_integration_step;
+    use cdpr_simulator::model_error::{realistic_plant, ModelError};
+    use cdpr_simulator::plant::Hardware;
+    let setup = realistic_plant(
+        robot,
+        &plant_params(robot),
+        Hardware::typical_for(robot.tension_max),
+        &ModelError::typical(),
+    );
+    let params = with_integration_step(&setup.robot, setup.params, None, robot.mpc.dt / 1e4)
+        .unwrap_or_else(|e| panic!("{}: {e}", robot.name));
+    (setup.robot, params)
+}
+
 // Two tests so that the two halves run on two cores.
 #[test]
 fn published_layouts_up_to_30_kg_work_from_their_core_fields() {
@@ -59,6 +76,34 @@ fn published_layouts_up_to_30_kg_work_from_their_core_fields() {
 #[test]
 fn published_layouts_of_91_kg_and_more_work_from_their_core_fields() {
     layouts_work_from_their_core_fields(&LAYOUTS[4..]);
+}
+
+/// `robot`'s controller through `scenario` (sized by `s`) on the plant of
+/// `plant_robot` with `params`: its summary, once the run is known to have
+/// neither diverged, faulted nor commanded a tension outside the limits.
+fn run_clean(
+    label: &str,
+    robot: &Robot,
+    plant_robot: &Robot,
+    params: &PlantParams,
+    scenario: &str,
+    s: &Sizing,
+) -> Summary {
+    let sc = scenario_sized(robot, scenario, s);
+    let mut plant = Plant::at_home(plant_robot, params.clone());
+    let mut controller = Controller::new(robot.clone());
+    let samples = run_for(
+        &mut controller,
+        robot,
+        &mut plant,
+        &sc.trajectory,
+        f64::INFINITY,
+    );
+    assert!(plant.diverged().is_none(), "{label} {scenario}: diverged");
+    let r = summarize(&samples, robot);
+    assert_eq!(r.fault_steps, 0, "{label} {scenario}: {r:?}");
+    assert_eq!(r.tension_limit_violations, 0, "{label} {scenario}: {r:?}");
+    r
 }
 
 fn layouts_work_from_their_core_fields(names: &[&str]) {
@@ -80,20 +125,7 @@ fn layouts_work_from_their_core_fields(names: &[&str]) {
             ("pick-and-place", 5.0, 0.3),
             ("payload", 10.0, f64::INFINITY),
         ] {
-            let sc = scenario_sized(&robot, scenario, &s);
-            let mut plant = Plant::at_home(&robot, params.clone());
-            let mut controller = Controller::new(robot.clone());
-            let samples = run_for(
-                &mut controller,
-                &robot,
-                &mut plant,
-                &sc.trajectory,
-                f64::INFINITY,
-            );
-            assert!(plant.diverged().is_none(), "{name} {scenario}: diverged");
-            let r = summarize(&samples, &robot);
-            assert_eq!(r.fault_steps, 0, "{name} {scenario}: {r:?}");
-            assert_eq!(r.tension_limit_violations, 0, "{name} {scenario}: {r:?}");
+            let r = run_clean(name, &robot, &robot, &params, scenario, &s);
             assert!(r.path_margin_min_n > 0.0, "{name} {scenario}: {r:?}");
             assert!(
                 r.max_translation_error_m * 1e3 < te_mm,
@@ -120,9 +152,6 @@ fn layouts_work_from_their_core_fields(names: &[&str]) {
 #[test]
 fn a_layout_whose_cables_barely_see_its_yaw_works_from_its_core_fields() {
     use cdpr_reference::tuning::{estimate_gains, ESTIMATE_GAIN_LIMIT};
-    use cdpr_simulator::integration::with_integration_step;
-    use cdpr_simulator::model_error::{realistic_plant, ModelError};
-    use cdpr_simulator::plant::Hardware;
     let robot = load("radial_box");
     let gains = estimate_gains(&robot).unwrap();
     assert!(gains[5] > 5.0 * ESTIMATE_GAIN_LIMIT, "{gains:?}");
@@ -136,42 +165,28 @@ fn a_layout_whose_cables_barely_see_its_yaw_works_from_its_core_fields() {
     for m in &margins {
         assert!(m.stable(), "{m:?}");
     }
-    let realistic = realistic_plant(
-        &robot,
-        &params,
-        Hardware::typical_for(robot.tension_max),
-        &ModelError::typical(),
-    );
-    let realistic_params =
-        with_integration_step(&realistic.robot, realistic.params, None, robot.mpc.dt / 1e4)
-            .unwrap();
+    let (realistic_robot, realistic_params) = realistic(&robot);
     let s = sizing(&robot);
     for (scenario, plant_robot, plant_params, te_mm, oe_deg) in [
         ("pick-and-place", &robot, &params, 8.0, 1.0),
         ("payload", &robot, &params, 4.0, 0.15),
         (
             "pick-and-place",
-            &realistic.robot,
+            &realistic_robot,
             &realistic_params,
             50.0,
             2.0,
         ),
-        ("payload", &realistic.robot, &realistic_params, 6.0, 2.0),
+        ("payload", &realistic_robot, &realistic_params, 6.0, 2.0),
     ] {
-        let sc = scenario_sized(&robot, scenario, &s);
-        let mut plant = Plant::at_home(plant_robot, plant_params.clone());
-        let mut controller = Controller::new(robot.clone());
-        let samples = run_for(
-            &mut controller,
+        let r = run_clean(
+            "radial_box",
             &robot,
-            &mut plant,
-            &sc.trajectory,
-            f64::INFINITY,
+            plant_robot,
+            plant_params,
+            scenario,
+            &s,
         );
-        assert!(plant.diverged().is_none(), "{scenario}: diverged");
-        let r = summarize(&samples, &robot);
-        assert_eq!(r.fault_steps, 0, "{scenario}: {r:?}");
-        assert_eq!(r.tension_limit_violations, 0, "{scenario}: {r:?}");
         assert!(r.max_translation_error_m * 1e3 < te_mm, "{scenario}: {r:?}");
         assert!(r.max_orientation_error_deg < oe_deg, "{scenario}: {r:?}");
     }
@@ -185,34 +200,11 @@ fn a_layout_whose_cables_barely_see_its_yaw_works_from_its_core_fields() {
 /// class, to keep CI short).
 #[test]
 fn published_layouts_stay_stable_on_the_realistic_plant() {
-    use cdpr_simulator::integration::with_integration_step;
-    use cdpr_simulator::model_error::{realistic_plant, ModelError};
-    use cdpr_simulator::plant::Hardware;
     for name in ["kntu_planar", "ipanema", "cogiro"] {
         let robot = load(name);
-        let nominal = plant_params(&robot);
-        let setup = realistic_plant(
-            &robot,
-            &nominal,
-            Hardware::typical_for(robot.tension_max),
-            &ModelError::typical(),
-        );
-        let params = with_integration_step(&setup.robot, setup.params, None, robot.mpc.dt / 1e4)
-            .unwrap_or_else(|e| panic!("{name}: {e}"));
-        let sc = scenario_sized(&robot, "pick-and-place", &sizing(&robot));
-        let mut plant = Plant::at_home(&setup.robot, params);
-        let mut controller = Controller::new(robot.clone());
-        let samples = run_for(
-            &mut controller,
-            &robot,
-            &mut plant,
-            &sc.trajectory,
-            f64::INFINITY,
-        );
-        assert!(plant.diverged().is_none(), "{name}: diverged");
-        let r = summarize(&samples, &robot);
-        assert_eq!(r.fault_steps, 0, "{name}: {r:?}");
-        assert_eq!(r.tension_limit_violations, 0, "{name}: {r:?}");
+        let (plant_robot, params) = realistic(&robot);
+        let s = sizing(&robot);
+        let r = run_clean(name, &robot, &plant_robot, &params, "pick-and-place", &s);
         assert!(r.max_translation_error_m < 0.015, "{name}: {r:?}");
     }
 }
