@@ -309,6 +309,24 @@ pub fn check_model(robot: &Robot, raw: &RawDescription, report: &mut Reporter) -
         );
         if let Err(e) = cholesky(&qp.hessian) {
             let mark = raw.weights.unwrap_or(raw.root);
+            let largest = (0..qp.hessian.nrows())
+                .map(|k| qp.hessian[(k, k)])
+                .fold(0.0, f64::max);
+            // With K_U or k_Δu positive H_c is positive definite in exact
+            // arithmetic: a failed pivot is then its scales spanning more
+            // than double precision resolves, not a missing term.
+            let expected = if robot.mpc.tension_weight > 0.0 || robot.mpc.tension_rate_weight > 0.0
+            {
+                format!(
+                    "expected weights, mass and inertia of scales double precision can factor together (the pivot is below 1e-14 of H_c's largest diagonal entry, {largest:.3e}): the state weights span [{:.3e}, {:.3e}], K_U = {:.3e}, k_Δu = {:.3e}; check the platform's inertia and mass and their units",
+                    robot.mpc.state_weights.iter().copied().fold(f64::INFINITY, f64::min),
+                    robot.mpc.state_weights.iter().copied().fold(0.0, f64::max),
+                    robot.mpc.tension_weight,
+                    robot.mpc.tension_rate_weight,
+                )
+            } else {
+                "expected `mpc.weights.tension` > 0 or `mpc.weights.tension_rate` > 0".to_string()
+            };
             report.error(
                 mark,
                 format!(
@@ -317,7 +335,7 @@ pub fn check_model(robot: &Robot, raw: &RawDescription, report: &mut Reporter) -
                     robot.qp_size(),
                     e.value
                 ),
-                "expected `mpc.weights.tension` > 0 or `mpc.weights.tension_rate` > 0",
+                expected,
             );
         }
     }
