@@ -38,15 +38,10 @@ fn summary(path: &std::path::Path, checked: &Checked) -> String {
 /// with their names and gains G_i.
 fn weak_dofs(r: &cdpr_reference::robot::Robot) -> Vec<(&'static str, f64)> {
     use cdpr_reference::tuning::{estimate_gains, ESTIMATE_GAIN_LIMIT};
-    let names: &[&'static str] = if r.dof() == 6 {
-        &["x", "y", "z", "roll", "pitch", "yaw"]
-    } else {
-        &["x", "y", "angle"]
-    };
     estimate_gains(r)
         .unwrap_or_default()
         .into_iter()
-        .zip(names)
+        .zip(r.motion.pose_names())
         .filter(|(g, _)| *g > ESTIMATE_GAIN_LIMIT)
         .map(|(g, name)| (*name, g))
         .collect()

@@ -10,11 +10,7 @@ use std::path::Path;
 use std::process::ExitCode;
 
 fn name(robot: &Robot, k: usize) -> &'static str {
-    let names: &[&str] = match robot.motion {
-        Motion::Spatial => &["x", "y", "z", "roll", "pitch", "yaw"],
-        Motion::Planar => &["x", "y", "angle"],
-    };
-    names.get(k).copied().unwrap_or("?")
+    robot.motion.pose_names().get(k).copied().unwrap_or("?")
 }
 
 /// Print the sizing; with `plot`, write one SVG per slice through home.

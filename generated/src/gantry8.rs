@@ -3454,10 +3454,11 @@ mod generated_controller {
     /// ρ = Δ·Δ_prev / ‖Δ_prev‖² ≤ −SECANT_RATIO or in [SECANT_RATIO,
     /// SECANT_MAX_RATIO], first scaled by its secant α_prev/(1 − ρ) (at most
     /// SECANT_MAX_SCALE); a step longer than 1e-6 then halved (at most 8 times)
-    /// while ‖r‖ grows (shorter ones are below the rounding of ‖r‖); converged when max |Δ| ≤ FK_TOLERANCE or when, after two whole
-    /// steps with ρ = max |Δ_k| / max |Δ_{k−1}| ≤ CONTRACTION_LIMIT, the error
-    /// left ρ/(1 − ρ) max |Δ_k| is (the iteration that would only confirm it is
-    /// not run); inconsistent when max |r| > FK_RESIDUAL_LIMIT. The iterates are
+    /// while ‖r‖ grows (shorter ones are below the rounding of ‖r‖); converged
+    /// when max |Δ| ≤ FK_TOLERANCE or when, after two whole steps with
+    /// ρ = max |Δ_k| / max |Δ_{k−1}| ≤ CONTRACTION_LIMIT, the error left
+    /// ρ/(1 − ρ) max |Δ_k| is (the iteration that would only confirm it is not
+    /// run); inconsistent when max |r| > FK_RESIDUAL_LIMIT. The iterates are
     /// those of the reference's Gauss-Newton.
     ///
     /// `evaluation` is the start on entry and the converged pose on return (on

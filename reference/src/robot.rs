@@ -44,6 +44,14 @@ impl Motion {
         }
     }
 
+    /// The pose coordinates' names, in order (for messages).
+    pub fn pose_names(self) -> &'static [&'static str] {
+        match self {
+            Motion::Planar => &["x", "y", "angle"],
+            Motion::Spatial => &["x", "y", "z", "roll", "pitch", "yaw"],
+        }
+    }
+
     /// Name used in descriptions.
     pub fn name(self) -> &'static str {
         match self {

@@ -57,14 +57,14 @@
 //!
 //! applied after the rotations' floor above, so that it bounds what the
 //! floor adds too (a rotation the cables cannot see is not weighted up to
-//! the translations'). Like the weights, G is per
-//! control period (∝ 1/Δt²): the limit was measured at Δt = 10 ms only, and
-//! at a shorter period it binds sooner (CoGiRo at 491 kg has G_z = 50 at
-//! 10 ms, 1250 at 2 ms), which no run has checked. At 10 ms, on the bundled
-//! robots, the seven published layouts and the twelve random ones of the
-//! property test G_i ≤ 50 (CoGiRo at 491 kg, in z), and the published
-//! layouts' derived weights are the same with the limit lifted. It was set on the one family found to fail without it:
-//! eight cables from the corners of a 5 × 3.2 × 2.4 m box to the corners of
+//! the translations'). Like the weights, G is per control period
+//! (∝ 1/Δt²): the limit was measured at Δt = 10 ms only, and at a shorter
+//! period it binds sooner (CoGiRo at 491 kg has G_z = 50 at 10 ms, 1250 at
+//! 2 ms), which no run has checked. At 10 ms, on the bundled robots, the
+//! seven published layouts and the twelve random ones of the property test
+//! G_i ≤ 50 (CoGiRo at 491 kg, in z), and the published layouts' derived
+//! weights are the same with the limit lifted. It was set on the one family
+//! found to fail without it: eight cables from the corners of a 5 × 3.2 × 2.4 m box to the corners of
 //! a 0.3 × 0.2 × 0.2 m platform with 0.5 kg m² of inertia (and, in
 //! `tests/layouts/radial_box.yaml`, a ninth pulling sideways), which leave
 //! it radially and see its yaw at 4 mm of cable per radian (G_yaw = 426,
@@ -235,14 +235,11 @@ pub fn state_weights(robot: &Robot, knobs: &Knobs) -> Option<Vec<f64>> {
     let seen = estimate_sensitivities(robot)?;
     let dt = robot.mpc.dt;
     let k_d = robot.mpc.tension_rate_weight;
-    let mut pose: Vec<f64> = a
-        .iter()
-        .map(|a| knobs.pose * k_d / (a * dt * dt).powi(2))
-        .collect();
-    let mut velocity: Vec<f64> = a
-        .iter()
-        .map(|a| knobs.velocity * k_d / (a * dt).powi(2))
-        .collect();
+    // The weights of a DOF that moves `per_period` per newton in one period².
+    let pose_weight = |per_period: f64| knobs.pose * k_d / per_period.powi(2);
+    let velocity_weight = |per_period: f64| knobs.velocity * k_d / (per_period / dt).powi(2);
+    let mut pose: Vec<f64> = a.iter().map(|a| pose_weight(a * dt * dt)).collect();
+    let mut velocity: Vec<f64> = a.iter().map(|a| velocity_weight(a * dt * dt)).collect();
     // A rotation is weighted at least as a translation: the budgets are
     // alike in SI (5 mm, 0.3° ≈ 5 mrad), and a platform whose cables turn
     // it easily would otherwise let its attitude go to save tension.
@@ -256,10 +253,10 @@ pub fn state_weights(robot: &Robot, knobs: &Knobs) -> Option<Vec<f64>> {
     }
     // No DOF answers a misread newton with more than G_max newtons, the
     // rotations' floor included (module docs).
-    for i in 0..a.len() {
-        let seen_authority = seen[i] / ESTIMATE_GAIN_LIMIT;
-        pose[i] = pose[i].min(knobs.pose * k_d / (seen_authority).powi(2));
-        velocity[i] = velocity[i].min(knobs.velocity * k_d / (seen_authority / dt).powi(2));
+    for (i, s) in seen.iter().enumerate() {
+        let seen_per_period = s / ESTIMATE_GAIN_LIMIT;
+        pose[i] = pose[i].min(pose_weight(seen_per_period));
+        velocity[i] = velocity[i].min(velocity_weight(seen_per_period));
     }
     let w: Vec<f64> = pose.into_iter().chain(velocity).collect();
     w.iter().all(|v| v.is_finite()).then_some(w)

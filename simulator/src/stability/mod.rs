@@ -214,11 +214,7 @@ pub fn describe_state(robot: &Robot, plant_states: usize, index: usize) -> Strin
     let n = robot.dof();
     let m = robot.cable_count();
     let rigid = 2 * n;
-    let pose_names: &[&str] = if n == 6 {
-        &["x", "y", "z", "roll", "pitch", "yaw"]
-    } else {
-        &["x", "y", "angle"]
-    };
+    let pose_names = robot.motion.pose_names();
     if index < n {
         format!("platform {}", pose_names[index])
     } else if index < rigid {
