@@ -30,7 +30,39 @@ fn summary(path: &std::path::Path, checked: &Checked) -> String {
         list(r.home.as_slice()),
         checked.home_margin,
     ) + &weakly_seen(checked)
+        + &sampling_note(checked)
         + &derived(checked)
+}
+
+/// A sampling time the description gives, other than the one the derived
+/// weights and gains were measured at, with any of them derived: the
+/// derivation is per period, and faster sampling makes its loop faster in
+/// seconds (reference/src/tuning.rs, "sampling time"), which most published
+/// layouts do not survive.
+fn sampling_note(checked: &Checked) -> String {
+    use cdpr_reference::tuning::DEFAULT_DT;
+    let r = &checked.robot;
+    let given = !checked.derived.iter().any(|d| d.key == "dt");
+    let tuned = ["state", "tension", "tension_rate", "kp", "ki"];
+    let derived: Vec<&str> = checked
+        .derived
+        .iter()
+        .map(|d| d.key)
+        .filter(|k| tuned.contains(k))
+        .collect();
+    if !given || derived.is_empty() || (r.mpc.dt - DEFAULT_DT).abs() <= 1e-12 * DEFAULT_DT {
+        return String::new();
+    }
+    let measured = if r.mpc.dt < DEFAULT_DT {
+        "with them 4 of the 8 layouts of tests/layouts/ are unstable at 5 ms and 7 at 2 ms"
+    } else {
+        "at 20 ms 7 of the 8 layouts of tests/layouts/ are sound with them"
+    };
+    format!(
+        "\n  sampling  dt = {} s is the description's, and the derived {} were measured at {DEFAULT_DT} s: {measured} (reference/src/tuning.rs, \"sampling time\"); the stability analysis decides",
+        r.mpc.dt,
+        derived.join(", ")
+    )
 }
 
 /// The DOFs whose estimate moves more under a misread tension than the
@@ -171,10 +203,12 @@ fn stability(path: &std::path::Path, checked: &Checked) -> bool {
     }
     for f in fixes {
         errln!(
-            "  would fix it: {}: {} ({})",
+            "  would fix it: {}: {} (checked at {} poses; the least: {} at {})",
             f.field,
             f.value,
-            margin_text(&f.margin)
+            f.poses,
+            margin_text(&f.margin),
+            pose_text(&f.margin.pose)
         );
     }
     worst.stable()

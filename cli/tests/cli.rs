@@ -68,6 +68,40 @@ fn check_names_a_weakly_seen_dof() {
     );
 }
 
+/// A faster sampling than the derived tuning was measured at, with the
+/// weights left to the derivation: `cdpr check` says so; with its weights
+/// given (or at 10 ms) it does not.
+#[test]
+fn check_says_when_the_derived_tuning_is_used_at_another_sampling_time() {
+    let dir = std::env::temp_dir().join(format!("cdpr-cli-dt-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let layout = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../tests/layouts/kntu_planar.yaml"
+    ))
+    .unwrap();
+    let fast = dir.join("fast.yaml");
+    std::fs::write(&fast, layout.clone() + "\nmpc:\n  dt: 0.002\n").unwrap();
+    let default = dir.join("default.yaml");
+    std::fs::write(&default, layout + "\nmpc:\n  dt: 0.01\n").unwrap();
+    let fast = fast.to_string_lossy().into_owned();
+    let default = default.to_string_lossy().into_owned();
+    let (code, out, err) = cdpr(&[
+        "check",
+        "--no-stability",
+        &fast,
+        &default,
+        "robots/hrpcable.yaml",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(out.matches("  sampling  ").count(), 1, "{out}");
+    assert!(
+        out.contains("  sampling  dt = 0.002 s is the description's, and the derived tension_rate, tension, state, kp, ki were measured at 0.01 s: with them 4 of the 8 layouts of tests/layouts/ are unstable at 5 ms and 7 at 2 ms"),
+        "{out}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 /// A tension loop ten times a deadbeat step: `cdpr check` calls the loop
 /// unstable, says at which pose and what would fix it, and fails; with
 /// `--no-stability` the same file passes.

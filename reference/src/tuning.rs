@@ -4,8 +4,10 @@
 //! a pose weight of 2e7 is stiff on a 23 kg platform and limp on a 500 kg
 //! one. Every value below is therefore a dimensionless constant ([`Knobs`])
 //! times a scale computed from the robot at home, so that the same constants
-//! give the same closed-loop behaviour (in seconds) on a 5 kg and a 500 kg
-//! robot, at 10 ms and at 2 ms.
+//! give the same closed-loop behaviour on a 5 kg and a 500 kg robot. The
+//! scales are per control period, and the constants were measured at
+//! Δt = 10 ms only: at a faster sampling the loop is faster in seconds and
+//! most layouts do not survive it (see "sampling time" below).
 //!
 //! **Authority.** With G = M(home)⁻¹ W(home) (n × m, the acceleration one
 //! newton of each cable gives each degree of freedom), a_i = ‖row i of G‖₂
@@ -124,6 +126,37 @@
 //!
 //! **Sampling and horizons.** Δt = 10 ms, h_p = 6, h_c = 3: the paper's
 //! horizons at the rate its hardware class runs.
+//!
+//! **Sampling time.** Everything above is per period: K_Y pose ∝ 1/Δt⁴,
+//! K_Y velocity ∝ 1/Δt², k_p a fraction of a deadbeat step, T_i = 100 Δt,
+//! with h_p and h_c in periods. A description that gives its own Δt gets
+//! these formulas at that Δt, and the loop is then faster in seconds (on a
+//! double integrator the unconstrained MPC's first move corrects a fixed
+//! fraction of the pose and velocity errors per period, so its rates in
+//! seconds go as 1/Δt). Measured with `cdpr check` on the eight layouts
+//! of `tests/layouts/` from their core fields: at 20 ms seven are sound
+//! (radial_box unstable at one pose), at 5 ms four are unstable
+//! (kntu_planar, cogiro_loaded, radial_box, and cogiro at ρ 1.00026), at
+//! 2 ms seven (cable_robot_simulator alone sound). HRPCable from its core
+//! fields stays sound at both (ζ 0.061 and 0.051). Tried on the same
+//! layouts and not kept, each keeping 10 ms as it is:
+//!
+//! - the tension loop constant in seconds (k_p ∝ Δt/10 ms, T_i = 1 s):
+//!   none of five layouts sound at 2 ms;
+//! - with it, the state weights matched to the first move's gains in
+//!   seconds on a double integrator (pose and velocity errors to tension
+//!   rate, h_p = 6, h_c = 3: pose ×7.0e-4 and velocity ×1.95e-3 of the
+//!   per-period formulas at 2 ms, ×2.5e-2 and ×3.0e-2 at 5 ms): slow
+//!   modes unstable on all five at 2 ms (1.8-3.8 Hz) and on three at 5 ms
+//!   (2.4-3.0 Hz), because the first move then forgets the last set-point
+//!   more slowly (at 2 ms its lag is 31 ms instead of 14.5 ms);
+//! - matching that lag too, which takes K_U ×107 at 2 ms: kntu_planar and
+//!   ipanema well damped (ζ 0.45-0.58), HRPCable drifting (ρ 1.00056),
+//!   cogiro_loaded lost, and a steady pose bias 6000× the 10 ms one on the
+//!   double integrator: K_U is the tension's weight, not a lag's.
+//!
+//! So a Δt other than 10 ms is left to the stability analysis, which
+//! `cdpr check` runs and says so beside a given Δt with derived weights.
 
 use crate::dynamics::model_accelerations;
 use crate::kinematics::{cable_lengths, length_jacobian};

@@ -1,8 +1,13 @@
 //! Remedies for a loop that [`super::margin_at`] finds unstable or lightly
 //! damped: one field of the description changed by a few factors, the
-//! first that makes the loop at the failing pose well damped reported.
+//! first that makes the loop well damped at the failing pose *and at every
+//! other pose the analysis holds* reported. Checked at the failing pose
+//! alone, a remedy could move the trouble elsewhere: on kntu_planar at
+//! Δt = 2 ms, velocity weights at 1 % of the derived ones damped the
+//! failing pose (ζ 0.061) and left home unstable (ρ 1.10), and `cdpr check`
+//! printed that as a fix.
 
-use super::{margin_at, Margin};
+use super::{analysis_poses, margin_at, margins_at, worst, Margin};
 use crate::plant::PlantParams;
 use cdpr_reference::robot::Robot;
 use cdpr_reference::tuning::{state_weights, Knobs};
@@ -15,8 +20,12 @@ pub struct Remedy {
     pub field: &'static str,
     /// Its new value, as YAML.
     pub value: String,
-    /// The margin with it, at the pose that failed.
+    /// The least margin with it over every pose the analysis holds
+    /// (the worst, as [`worst`] picks it).
     pub margin: Margin,
+    /// How many poses it was checked at (the failing one and the
+    /// [`analysis_poses`] that could be linearised).
+    pub poses: usize,
 }
 
 fn yaml_list(v: &[f64]) -> String {
@@ -24,30 +33,51 @@ fn yaml_list(v: &[f64]) -> String {
     format!("[{}]", items.join(", "))
 }
 
-/// The one-field changes that make the loop holding `pose` stable and well
-/// damped, each the smallest of a few factors tried: more velocity weight
-/// (damping), less pose weight (a slower MPC), a slower tension loop, a
-/// slower disturbance estimate, a heavier tension rate term.
+/// The one-field changes that make the loop stable and well damped holding
+/// `pose` and every other of the [`analysis_poses`], each the smallest of
+/// a few factors tried: more velocity weight (damping), less pose weight (a
+/// slower MPC), a slower tension loop, a slower disturbance estimate, a
+/// heavier tension rate term. The failing pose is tried first, and the
+/// others only for a change that makes it sound.
 pub fn remedies(
     robot: &Robot,
     plant_robot: &Robot,
     params: &PlantParams,
     pose: &DVector<f64>,
 ) -> Vec<Remedy> {
+    // The changes are of weights and gains: the poses stay the robot's.
+    let others: Vec<DVector<f64>> = analysis_poses(robot)
+        .into_iter()
+        .filter(|p| p != pose)
+        .collect();
     let mut found = Vec::new();
     for (field, change, factors) in changes() {
         for k in factors {
             let mut r = robot.clone();
             let value = change.apply(&mut r, k);
-            if let Some(m) = margin_at(&r, plant_robot, params, pose) {
-                if m.well_damped() {
+            let Some(at_pose) = margin_at(&r, plant_robot, params, pose) else {
+                continue;
+            };
+            if !at_pose.well_damped() {
+                continue;
+            }
+            let mut margins = vec![at_pose];
+            margins.extend(
+                margins_at(&r, plant_robot, params, &others)
+                    .into_iter()
+                    .flatten(),
+            );
+            if margins.iter().all(Margin::well_damped) {
+                let poses = margins.len();
+                if let Some(least) = worst(&margins).cloned() {
                     found.push(Remedy {
                         field,
                         value,
-                        margin: m,
+                        margin: least,
+                        poses,
                     });
-                    break;
                 }
+                break;
             }
         }
     }
