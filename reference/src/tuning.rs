@@ -153,7 +153,13 @@
 //! - matching that lag too, which takes K_U ×107 at 2 ms: kntu_planar and
 //!   ipanema well damped (ζ 0.45-0.58), HRPCable drifting (ρ 1.00056),
 //!   cogiro_loaded lost, and a steady pose bias 6000× the 10 ms one on the
-//!   double integrator: K_U is the tension's weight, not a lag's.
+//!   double integrator: K_U is the tension's weight, not a lag's; the
+//!   same three gains from a weight of the first move's Δτ of its own
+//!   (K_D = k_Δu diag(κ I, I, …), κ = 0.0104 at 2 ms and 1.40 at 5 ms, no
+//!   bias): the same verdicts at 2 ms, and at 5 ms ipanema,
+//!   cogiro_loaded and radial_box unstable at 2.6-3.3 Hz. The first move's
+//!   gains of one DOF are not the loop: the later moves, the couplings and
+//!   the cables' elasticity are not matched.
 //!
 //! So a Δt other than 10 ms is left to the stability analysis, which
 //! `cdpr check` runs and says so beside a given Δt with derived weights.
