@@ -34,32 +34,39 @@ fn summary(path: &std::path::Path, checked: &Checked) -> String {
         + &derived(checked)
 }
 
-/// A sampling time the description gives, other than the one the derived
-/// weights and gains were measured at, with any of them derived: the
-/// derivation is per period, and faster sampling makes its loop faster in
-/// seconds (reference/src/tuning.rs, "sampling time"), which most published
-/// layouts do not survive.
+/// A sampling time other than the one the derivation's constants were
+/// measured at, with values derived from them by per-period formulas (the
+/// horizons in periods, the state weights, the tension loop's gains;
+/// reference/src/tuning.rs, "sampling time"): at a faster sampling the
+/// loop they give is faster in seconds, and half the published layouts
+/// are unstable with it at 5 ms.
 fn sampling_note(checked: &Checked) -> String {
     use cdpr_reference::tuning::DEFAULT_DT;
     let r = &checked.robot;
-    let given = !checked.derived.iter().any(|d| d.key == "dt");
-    let tuned = ["state", "tension", "tension_rate", "kp", "ki"];
-    let derived: Vec<&str> = checked
+    let per_period = [
+        ("mpc", "prediction_horizon"),
+        ("mpc", "control_horizon"),
+        ("mpc.weights", "state"),
+        ("tension_loop", "kp"),
+        ("tension_loop", "ki"),
+    ];
+    let derived: Vec<String> = checked
         .derived
         .iter()
-        .map(|d| d.key)
-        .filter(|k| tuned.contains(k))
+        .filter(|d| per_period.contains(&(d.section, d.key)))
+        .map(|d| format!("{}.{}", d.section, d.key))
         .collect();
-    if !given || derived.is_empty() || (r.mpc.dt - DEFAULT_DT).abs() <= 1e-12 * DEFAULT_DT {
+    // A derived dt is DEFAULT_DT itself.
+    if derived.is_empty() || (r.mpc.dt - DEFAULT_DT).abs() <= 1e-12 * DEFAULT_DT {
         return String::new();
     }
     let measured = if r.mpc.dt < DEFAULT_DT {
-        "with them 4 of the 8 layouts of tests/layouts/ are unstable at 5 ms and 7 at 2 ms"
+        "at 5 ms 4 of the 8 layouts of tests/layouts/ are unstable with them, at 2 ms 7"
     } else {
-        "at 20 ms 7 of the 8 layouts of tests/layouts/ are sound with them"
+        "at 20 ms 7 of the 8 layouts of tests/layouts/ are stable with them"
     };
     format!(
-        "\n  sampling  dt = {} s is the description's, and the derived {} were measured at {DEFAULT_DT} s: {measured} (reference/src/tuning.rs, \"sampling time\"); the stability analysis decides",
+        "\n  sampling  dt = {} s, and {} derived from constants measured at {DEFAULT_DT} s by formulas per period: {measured} (reference/src/tuning.rs, \"sampling time\"); the stability analysis (without --no-stability) decides",
         r.mpc.dt,
         derived.join(", ")
     )
@@ -189,10 +196,16 @@ fn stability(path: &std::path::Path, checked: &Checked) -> bool {
         pose_text(&worst.pose),
         margin_text(worst),
     );
-    let fixes = stability::remedies(robot, robot, &params, &worst.pose);
+    let verdicts: Vec<_> = margins.iter().map(|m| m.pose.clone()).collect();
+    let fixes = stability::remedies(robot, robot, &params, &worst.pose, &verdicts);
     if fixes.is_empty() {
         let weak: Vec<&str> = weak_dofs(robot).into_iter().map(|(name, _)| name).collect();
-        if weak.is_empty() {
+        // G's limit was measured at the default period (G ∝ 1/Δt²); at
+        // another a weakly seen DOF says little, and `cdpr tune` searches
+        // (kntu_planar at 2 ms has G = 70 on its angle and a sound tuning).
+        let default_dt = (robot.mpc.dt - cdpr_reference::tuning::DEFAULT_DT).abs()
+            <= 1e-12 * cdpr_reference::tuning::DEFAULT_DT;
+        if weak.is_empty() || !default_dt {
             errln!("  no single change of the MPC weights or tension-loop gains tried makes it sound: try `cdpr tune`");
         } else {
             errln!(
@@ -203,12 +216,13 @@ fn stability(path: &std::path::Path, checked: &Checked) -> bool {
     }
     for f in fixes {
         errln!(
-            "  would fix it: {}: {} (checked at {} poses; the least: {} at {})",
+            "  would fix it: {}: {} (checked at {} pose{}; the least, holding {}: {})",
             f.field,
             f.value,
             f.poses,
-            margin_text(&f.margin),
-            pose_text(&f.margin.pose)
+            if f.poses == 1 { "" } else { "s" },
+            pose_text(&f.margin.pose),
+            margin_text(&f.margin)
         );
     }
     worst.stable()

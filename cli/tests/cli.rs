@@ -68,9 +68,9 @@ fn check_names_a_weakly_seen_dof() {
     );
 }
 
-/// A faster sampling than the derived tuning was measured at, with the
-/// weights left to the derivation: `cdpr check` says so; with its weights
-/// given (or at 10 ms) it does not.
+/// Another sampling than the derivation's constants were measured at, with
+/// values derived per period: `cdpr check` says so, faster or slower; with
+/// its weights and gains given (gantry8 at 20 ms) or at 10 ms it does not.
 #[test]
 fn check_says_when_the_derived_tuning_is_used_at_another_sampling_time() {
     let dir = std::env::temp_dir().join(format!("cdpr-cli-dt-{}", std::process::id()));
@@ -80,25 +80,67 @@ fn check_says_when_the_derived_tuning_is_used_at_another_sampling_time() {
         "/../tests/layouts/kntu_planar.yaml"
     ))
     .unwrap();
-    let fast = dir.join("fast.yaml");
-    std::fs::write(&fast, layout.clone() + "\nmpc:\n  dt: 0.002\n").unwrap();
-    let default = dir.join("default.yaml");
-    std::fs::write(&default, layout + "\nmpc:\n  dt: 0.01\n").unwrap();
-    let fast = fast.to_string_lossy().into_owned();
-    let default = default.to_string_lossy().into_owned();
+    let at = |name: &str, dt: &str| {
+        let file = dir.join(name);
+        std::fs::write(&file, layout.clone() + &format!("\nmpc:\n  dt: {dt}\n")).unwrap();
+        file.to_string_lossy().into_owned()
+    };
+    let (fast, slow, default) = (
+        at("fast.yaml", "0.002"),
+        at("slow.yaml", "0.02"),
+        at("default.yaml", "0.01"),
+    );
     let (code, out, err) = cdpr(&[
         "check",
         "--no-stability",
         &fast,
+        &slow,
         &default,
         "robots/hrpcable.yaml",
+        "robots/gantry8.yaml",
     ]);
     assert_eq!(code, 0, "{err}");
-    assert_eq!(out.matches("  sampling  ").count(), 1, "{out}");
+    assert_eq!(out.matches("  sampling  ").count(), 2, "{out}");
     assert!(
-        out.contains("  sampling  dt = 0.002 s is the description's, and the derived tension_rate, tension, state, kp, ki were measured at 0.01 s: with them 4 of the 8 layouts of tests/layouts/ are unstable at 5 ms and 7 at 2 ms"),
+        out.contains("  sampling  dt = 0.002 s, and mpc.prediction_horizon, mpc.control_horizon, mpc.weights.state, tension_loop.kp, tension_loop.ki derived from constants measured at 0.01 s by formulas per period: at 5 ms 4 of the 8 layouts of tests/layouts/ are unstable with them, at 2 ms 7"),
         "{out}"
     );
+    assert!(
+        out.contains("  sampling  dt = 0.02 s, and mpc.prediction_horizon, mpc.control_horizon, mpc.weights.state, tension_loop.kp, tension_loop.ki derived from constants measured at 0.01 s by formulas per period: at 20 ms 7 of the 8 layouts of tests/layouts/ are stable with them"),
+        "{out}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `cdpr tune` climbs out of an unstable derived tuning: kntu_planar from
+/// its core fields at 2 ms is unstable (`cdpr check`), and no single change
+/// makes it sound; the search, ranking unsound tunings by how far they are
+/// from sound, finds one that meets every figure and is well damped at
+/// every pose `cdpr check` holds, and says so.
+#[test]
+fn tune_finds_a_sound_tuning_where_the_derived_one_is_unstable() {
+    let dir = std::env::temp_dir().join(format!("cdpr-cli-tune-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let layout = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../tests/layouts/kntu_planar.yaml"
+    ))
+    .unwrap();
+    let file = dir.join("fast.yaml");
+    std::fs::write(&file, layout + "\nmpc:\n  dt: 0.002\n").unwrap();
+    let path = file.to_string_lossy().into_owned();
+    let (code, out, err) = cdpr(&["tune", &path]);
+    assert_eq!(code, 0, "{out}\n{err}");
+    assert!(out.contains("(not well damped)   score inf"), "{out}");
+    assert!(out.contains("not yet well damped"), "{out}");
+    assert!(
+        out.contains("  checked at 7 poses: the least, holding ["),
+        "{out}"
+    );
+    let after = out.lines().find(|l| l.starts_with("  after ")).unwrap();
+    assert!(!after.contains("not well damped"), "{after}");
+    let score: f64 = after.rsplit(' ').next().unwrap().parse().unwrap();
+    assert!(score < 1.0, "{after}");
     std::fs::remove_dir_all(&dir).ok();
 }
 

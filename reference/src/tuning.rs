@@ -5,9 +5,10 @@
 //! one. Every value below is therefore a dimensionless constant ([`Knobs`])
 //! times a scale computed from the robot at home, so that the same constants
 //! give the same closed-loop behaviour on a 5 kg and a 500 kg robot. The
-//! scales are per control period, and the constants were measured at
-//! Δt = 10 ms only: at a faster sampling the loop is faster in seconds and
-//! most layouts do not survive it (see "sampling time" below).
+//! weights' and gains' scales are per control period, and the constants
+//! were measured at Δt = 10 ms only: at a faster sampling the loop is
+//! faster in seconds, and half the published layouts are unstable with it
+//! at 5 ms, seven of eight at 2 ms (see "sampling time" below).
 //!
 //! **Authority.** With G = M(home)⁻¹ W(home) (n × m, the acceleration one
 //! newton of each cable gives each degree of freedom), a_i = ‖row i of G‖₂
@@ -127,22 +128,24 @@
 //! **Sampling and horizons.** Δt = 10 ms, h_p = 6, h_c = 3: the paper's
 //! horizons at the rate its hardware class runs.
 //!
-//! **Sampling time.** Everything above is per period: K_Y pose ∝ 1/Δt⁴,
+//! **Sampling time.** The weights and the tension loop's gains above are
+//! per period: K_Y pose ∝ 1/Δt⁴,
 //! K_Y velocity ∝ 1/Δt², k_p a fraction of a deadbeat step, T_i = 100 Δt,
 //! with h_p and h_c in periods. A description that gives its own Δt gets
 //! these formulas at that Δt, and the loop is then faster in seconds (on a
 //! double integrator the unconstrained MPC's first move corrects a fixed
 //! fraction of the pose and velocity errors per period, so its rates in
 //! seconds go as 1/Δt). Measured with `cdpr check` on the eight layouts
-//! of `tests/layouts/` from their core fields: at 20 ms seven are sound
+//! of `tests/layouts/` from their core fields: at 20 ms seven are stable
 //! (radial_box unstable at one pose), at 5 ms four are unstable
 //! (kntu_planar, cogiro_loaded, radial_box, and cogiro at ρ 1.00026), at
-//! 2 ms seven (cable_robot_simulator alone sound). HRPCable from its core
-//! fields stays sound at both (ζ 0.061 and 0.051). Tried on the same
+//! 2 ms seven (cable_robot_simulator alone stable). HRPCable from its core
+//! fields stays well damped at 5 and 2 ms (ζ 0.061 and 0.051). Tried on the same
 //! layouts and not kept, each keeping 10 ms as it is:
 //!
-//! - the tension loop constant in seconds (k_p ∝ Δt/10 ms, T_i = 1 s):
-//!   none of five layouts sound at 2 ms;
+//! - the tension loop constant in seconds (α ∝ Δt/10 ms, T_i = 1 s):
+//!   kntu_planar, ipanema, cogiro_loaded, radial_box and HRPCable all
+//!   unstable at 2 ms;
 //! - with it, the state weights matched to the first move's gains in
 //!   seconds on a double integrator (pose and velocity errors to tension
 //!   rate, h_p = 6, h_c = 3: pose ×7.0e-4 and velocity ×1.95e-3 of the
@@ -162,7 +165,15 @@
 //!   the cables' elasticity are not matched.
 //!
 //! So a Δt other than 10 ms is left to the stability analysis, which
-//! `cdpr check` runs and says so beside a given Δt with derived weights.
+//! `cdpr check` runs and says so beside a given Δt with derived weights,
+//! and to `cdpr tune`, which searches these constants against the loop's
+//! margin at the poses `cdpr check` holds and the robot's own runs. At
+//! 2 ms (24 evaluations each) it finds a tuning that meets every figure
+//! and is well damped at every pose for five of the seven layouts unstable
+//! there (kntu_planar, kntu_vertical, ipanema, caroca, cogiro: 0.09-1.23 mm
+//! on pick-and-place, least ζ 0.07-0.11), not for cogiro_loaded and
+//! radial_box; at 5 ms cogiro_loaded meets every figure but drifts at the
+//! top of its workspace, and radial_box is not helped.
 
 use crate::dynamics::model_accelerations;
 use crate::kinematics::{cable_lengths, length_jacobian};

@@ -8,7 +8,7 @@
 
 use cdpr_reference::robot::Robot;
 use cdpr_reference::tuning::{state_weights, Knobs};
-use cdpr_simulator::stability::{analyse, margin_at, remedies, worst};
+use cdpr_simulator::stability::{analyse, margin_at, remedies, worst, Margin, Remedy};
 use cdpr_simulator::PlantParams;
 
 /// kntu_planar from its core fields, sampled every `dt` s.
@@ -21,6 +21,38 @@ fn kntu_planar_at(dt: f64) -> Robot {
     cdpr_description::check_source(&path, text.as_bytes())
         .unwrap_or_else(|d| panic!("{d}"))
         .robot
+}
+
+/// `robot` with `fix` pasted in, as a user would (the printed value parsed).
+fn applied(robot: &Robot, fix: &Remedy) -> Robot {
+    let mut r = robot.clone();
+    let number = || fix.value.parse::<f64>().unwrap();
+    match fix.field {
+        "mpc.weights.state" => {
+            r.mpc.state_weights = fix
+                .value
+                .trim_matches(|c| c == '[' || c == ']')
+                .split(", ")
+                .map(|x| x.parse().unwrap())
+                .collect();
+        }
+        "mpc.weights.tension" => r.mpc.tension_weight = number(),
+        "mpc.weights.tension_rate" => r.mpc.tension_rate_weight = number(),
+        "mpc.disturbance_gain" => r.mpc.disturbance_gain = number(),
+        "tension_loop.kp" => r.tension_loop.kp = number(),
+        "tension_loop.ki" => r.tension_loop.ki = number(),
+        other => panic!("a fix of {other}"),
+    }
+    r
+}
+
+/// The margins of `robot` at the poses of `before` (the loop as described).
+fn sound_where_analysed(robot: &Robot, params: &PlantParams, before: &[Margin]) {
+    let after = analyse(robot, robot, params);
+    assert_eq!(after.len(), before.len());
+    for m in &after {
+        assert!(m.well_damped(), "{m:?}");
+    }
 }
 
 #[test]
@@ -45,33 +77,27 @@ fn a_fix_that_only_damps_the_failing_pose_is_not_offered() {
     let home = margin_at(&slower, &slower, &params, &robot.home).unwrap();
     assert!(!home.stable(), "{home:?}");
 
-    let fixes = remedies(&robot, &robot, &params, &failing.pose);
-    for fix in &fixes {
+    let verdicts: Vec<_> = margins.iter().map(|m| m.pose.clone()).collect();
+    for fix in remedies(&robot, &robot, &params, &failing.pose, &verdicts) {
         assert!(fix.margin.well_damped(), "{fix:?}");
         assert_eq!(fix.poses, margins.len(), "{fix:?}");
-        assert_ne!(
-            (fix.field, fix.value.as_str()),
-            (
-                "mpc.weights.state",
-                format!(
-                    "[{}]",
-                    slower
-                        .mpc
-                        .state_weights
-                        .iter()
-                        .map(|x| format!("{x:.4e}"))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                )
-                .as_str()
-            ),
-            "the fix that leaves home unstable is offered"
+        let pasted = applied(&robot, &fix);
+        let same = pasted
+            .mpc
+            .state_weights
+            .iter()
+            .zip(&slower.mpc.state_weights)
+            .all(|(a, b)| (a - b).abs() <= 1e-3 * b.abs());
+        assert!(
+            !same,
+            "the fix that leaves home unstable is offered: {fix:?}"
         );
+        sound_where_analysed(&pasted, &params, &margins);
     }
 }
 
-/// At 5 ms a fix exists (a heavier tension rate term), and applied it makes
-/// the loop sound at every pose.
+/// At 5 ms a fix exists (a heavier tension rate term), and pasted in it
+/// makes the loop sound at every pose.
 #[test]
 fn a_fix_offered_makes_every_pose_sound() {
     let robot = kntu_planar_at(0.005);
@@ -79,16 +105,13 @@ fn a_fix_offered_makes_every_pose_sound() {
     let margins = analyse(&robot, &robot, &params);
     let failing = worst(&margins).unwrap().clone();
     assert!(!failing.well_damped(), "{failing:?}");
-    let fixes = remedies(&robot, &robot, &params, &failing.pose);
-    let fix = fixes
-        .iter()
-        .find(|f| f.field == "mpc.weights.tension_rate")
-        .unwrap_or_else(|| panic!("no tension-rate fix in {fixes:?}"));
-    let mut fixed = robot.clone();
-    fixed.mpc.tension_rate_weight = fix.value.parse().unwrap();
-    let after = analyse(&fixed, &fixed, &params);
-    assert_eq!(after.len(), margins.len());
-    for m in &after {
-        assert!(m.well_damped(), "{m:?}");
+    let verdicts: Vec<_> = margins.iter().map(|m| m.pose.clone()).collect();
+    let fixes = remedies(&robot, &robot, &params, &failing.pose, &verdicts);
+    assert!(
+        fixes.iter().any(|f| f.field == "mpc.weights.tension_rate"),
+        "no tension-rate fix in {fixes:?}"
+    );
+    for fix in &fixes {
+        sound_where_analysed(&applied(&robot, fix), &params, &margins);
     }
 }

@@ -464,9 +464,10 @@ pub fn analyse(robot: &Robot, plant_robot: &Robot, params: &PlantParams) -> Vec<
 }
 
 /// [`margin_at`] at each of `poses`, in their order. Each pose's loop is its
-/// own (a fresh plant and controller settled there), so the poses are
-/// shared among the machine's cores: the margins are the ones a pose-by-pose
-/// loop gives, bit for bit, in a half of its time on two cores.
+/// own (a fresh plant and controller settled there, nothing shared), so the
+/// poses are shared among the machine's cores: the margins are the ones a
+/// pose-by-pose loop gives, bit for bit, sooner (`cdpr check` on HRPCable's
+/// nine poses: 7.9 → 6.7 s with the remedies' checks added).
 pub fn margins_at(
     robot: &Robot,
     plant_robot: &Robot,
@@ -484,7 +485,7 @@ pub fn margins_at(
             .collect();
     }
     let next = AtomicUsize::new(0);
-    let mut found: Vec<(usize, Option<Margin>)> = std::thread::scope(|scope| {
+    let found: Vec<(usize, Option<Margin>)> = std::thread::scope(|scope| {
         let handles: Vec<_> = (0..workers)
             .map(|_| {
                 scope.spawn(|| {
@@ -501,12 +502,11 @@ pub fn margins_at(
             .collect();
         handles
             .into_iter()
-            // A worker that panicked (it cannot: margin_at returns its
-            // failures) leaves its poses without a verdict.
-            .flat_map(|h| h.join().unwrap_or_default())
+            // A worker's panic is the caller's, as it would be in one
+            // thread: a pose must not lose its verdict silently.
+            .flat_map(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
             .collect()
     });
-    found.sort_by_key(|(i, _)| *i);
     let mut margins = vec![None; poses.len()];
     for (i, m) in found {
         if let Some(slot) = margins.get_mut(i) {

@@ -7,7 +7,7 @@
 //! failing pose (ζ 0.061) and left home unstable (ρ 1.10), and `cdpr check`
 //! printed that as a fix.
 
-use super::{analysis_poses, margin_at, margins_at, worst, Margin};
+use super::{margin_at, margins_at, worst, Margin};
 use crate::plant::PlantParams;
 use cdpr_reference::robot::Robot;
 use cdpr_reference::tuning::{state_weights, Knobs};
@@ -23,8 +23,8 @@ pub struct Remedy {
     /// The least margin with it over every pose the analysis holds
     /// (the worst, as [`worst`] picks it).
     pub margin: Margin,
-    /// How many poses it was checked at (the failing one and the
-    /// [`analysis_poses`] that could be linearised).
+    /// How many poses it was checked at (the failing one and the others
+    /// with a verdict).
     pub poses: usize,
 }
 
@@ -34,22 +34,21 @@ fn yaml_list(v: &[f64]) -> String {
 }
 
 /// The one-field changes that make the loop stable and well damped holding
-/// `pose` and every other of the [`analysis_poses`], each the smallest of
-/// a few factors tried: more velocity weight (damping), less pose weight (a
-/// slower MPC), a slower tension loop, a slower disturbance estimate, a
-/// heavier tension rate term. The failing pose is tried first, and the
-/// others only for a change that makes it sound.
+/// `pose` and each of `verdicts` (the poses the loop as described could be
+/// linearised at, as [`super::analyse`] returns them), each the smallest
+/// of a few factors tried: more velocity weight (damping), less pose
+/// weight (a slower MPC), a slower tension loop, a slower disturbance
+/// estimate, a heavier tension rate term. The failing pose is tried first,
+/// and the others only for a change that makes it sound; a change after
+/// which one of them can no longer be linearised is no fix.
 pub fn remedies(
     robot: &Robot,
     plant_robot: &Robot,
     params: &PlantParams,
     pose: &DVector<f64>,
+    verdicts: &[DVector<f64>],
 ) -> Vec<Remedy> {
-    // The changes are of weights and gains: the poses stay the robot's.
-    let others: Vec<DVector<f64>> = analysis_poses(robot)
-        .into_iter()
-        .filter(|p| p != pose)
-        .collect();
+    let others: Vec<DVector<f64>> = verdicts.iter().filter(|p| *p != pose).cloned().collect();
     let mut found = Vec::new();
     for (field, change, factors) in changes() {
         for k in factors {
@@ -61,12 +60,14 @@ pub fn remedies(
             if !at_pose.well_damped() {
                 continue;
             }
+            let Some(rest) = margins_at(&r, plant_robot, params, &others)
+                .into_iter()
+                .collect::<Option<Vec<Margin>>>()
+            else {
+                continue;
+            };
             let mut margins = vec![at_pose];
-            margins.extend(
-                margins_at(&r, plant_robot, params, &others)
-                    .into_iter()
-                    .flatten(),
-            );
+            margins.extend(rest);
             if margins.iter().all(Margin::well_damped) {
                 let poses = margins.len();
                 if let Some(least) = worst(&margins).cloned() {
