@@ -68,27 +68,30 @@ fn check_names_a_weakly_seen_dof() {
     );
 }
 
+/// kntu_planar from its core fields sampled every `dt` s, written into
+/// `dir` as `name`; its path.
+fn kntu_planar_at(dir: &std::path::Path, name: &str, dt: &str) -> String {
+    std::fs::create_dir_all(dir).unwrap();
+    let layout = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../tests/layouts/kntu_planar.yaml"
+    ))
+    .unwrap();
+    let file = dir.join(name);
+    std::fs::write(&file, layout + &format!("\nmpc:\n  dt: {dt}\n")).unwrap();
+    file.to_string_lossy().into_owned()
+}
+
 /// Another sampling than the derivation's constants were measured at, with
 /// values derived per period: `cdpr check` says so, faster or slower; with
 /// its weights and gains given (gantry8 at 20 ms) or at 10 ms it does not.
 #[test]
 fn check_says_when_the_derived_tuning_is_used_at_another_sampling_time() {
     let dir = std::env::temp_dir().join(format!("cdpr-cli-dt-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let layout = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../tests/layouts/kntu_planar.yaml"
-    ))
-    .unwrap();
-    let at = |name: &str, dt: &str| {
-        let file = dir.join(name);
-        std::fs::write(&file, layout.clone() + &format!("\nmpc:\n  dt: {dt}\n")).unwrap();
-        file.to_string_lossy().into_owned()
-    };
     let (fast, slow, default) = (
-        at("fast.yaml", "0.002"),
-        at("slow.yaml", "0.02"),
-        at("default.yaml", "0.01"),
+        kntu_planar_at(&dir, "fast.yaml", "0.002"),
+        kntu_planar_at(&dir, "slow.yaml", "0.02"),
+        kntu_planar_at(&dir, "default.yaml", "0.01"),
     );
     let (code, out, err) = cdpr(&[
         "check",
@@ -120,15 +123,7 @@ fn check_says_when_the_derived_tuning_is_used_at_another_sampling_time() {
 #[test]
 fn tune_finds_a_sound_tuning_where_the_derived_one_is_unstable() {
     let dir = std::env::temp_dir().join(format!("cdpr-cli-tune-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let layout = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../tests/layouts/kntu_planar.yaml"
-    ))
-    .unwrap();
-    let file = dir.join("fast.yaml");
-    std::fs::write(&file, layout + "\nmpc:\n  dt: 0.002\n").unwrap();
-    let path = file.to_string_lossy().into_owned();
+    let path = kntu_planar_at(&dir, "fast.yaml", "0.002");
     let (code, out, err) = cdpr(&["tune", &path]);
     assert_eq!(code, 0, "{out}\n{err}");
     assert!(out.contains("(not well damped)   score inf"), "{out}");
