@@ -4,8 +4,9 @@
 //! YAML fragment of the MPC weights, tension-loop gains and disturbance gain
 //! it found, with the figures before (the description as written) and after.
 //!
-//! **Score.** A tuning is admissible when the loop holding home is stable
-//! and well damped ([`stability::margin_at`]); its score is the largest of
+//! **Score.** A tuning is admissible when the loop holding each judged pose
+//! (home, and those below) is stable and well damped
+//! ([`stability::margins_at`]); its score is the largest of
 //! the pick-and-place translation error over 5 mm, its orientation error
 //! over 0.3° and the payload run's translation error over 10 mm (the
 //! acceptance figures of a new robot), plus 10 for any fault step, limit
@@ -13,22 +14,29 @@
 //! tuning is ranked by how far its loop is from sound ([`Figures::unsound`]:
 //! an unstable one by its growth rate, a lightly damped one by its damping
 //! deficit) and not simulated: without that ranking a search that starts
-//! from an unstable tuning (every published layout from its core fields at
-//! a sampling of 2 ms, whose derivation is per period) had no better move
-//! to take, and ended where it began.
+//! from an unstable tuning (seven of the eight layouts of `tests/layouts/`
+//! from their core fields at a sampling of 2 ms, whose derivation is per
+//! period) had no better move to take, and ended where it began. A loop
+//! that cannot be linearised (it diverges or saturates while settling)
+//! ranks last, and ties with any other such.
 //!
 //! **Search.** Coordinate descent in log space over β_p, β_v, α, T_i and
 //! T_d: each constant in turn is multiplied and divided by the current
 //! factor, a better tuning is kept, and the factor shrinks from 4 to 2 to
 //! √2 when a sweep finds nothing. An admissible evaluation is two simulated
 //! runs (about 2-5 s in release), so the search is bounded by
-//! `--evaluations`. A tuning is judged holding home; the one a search ends
-//! with is then analysed at every pose `cdpr check` holds, and where its
-//! loop is not well damped that pose is judged too and the search goes on
-//! from there (at most [`MAX_JUDGED`] poses judged: each costs every
-//! evaluation a linearisation; each round but the last gets half the
-//! evaluations left): cogiro_loaded at 5 ms met every figure with
-//! a tuning judged at home alone, and drifted at the top of its workspace.
+//! `--evaluations`. A tuning is judged holding home; the one a round of
+//! the search ends with is analysed at every pose `cdpr check` holds, and
+//! where its loop is not well damped (or not linearised) that pose is
+//! judged too and the search goes on from there (at most [`MAX_JUDGED`]
+//! poses judged: each costs every evaluation a linearisation; while a pose
+//! may still be added a round gets half the evaluations left, and a round
+//! that used its budget without converging is followed by another).
+//! Judged at home alone, cogiro_loaded at 5 ms met every figure with a
+//! tuning unstable at its yawed pose (ρ 1.00010). Reported is the
+//! best tuning sound at every pose, else the last one sound at the poses
+//! judged, else the nearest to sound; the exit code is 0 only for one that
+//! meets every figure and is well damped at every pose.
 
 use crate::run::{simulate, Run};
 use cdpr_codegen::Checked;
@@ -51,10 +59,11 @@ struct Figures {
     radius: f64,
     damped: bool,
     score: f64,
-    /// How far the loop holding home is from well damped: 0 when it is,
-    /// in [0, 0.05) when stable but lightly damped (the damping deficit),
-    /// 1 + its growth rate per second when unstable, ∞ when it could not
-    /// be linearised.
+    /// How far the loop at the judged poses (the worst of them) is from
+    /// well damped: 0 when it is, the damping deficit 0.05 − ζ when stable
+    /// but lightly damped (below 0.06: a stable oscillatory mode has
+    /// ζ > −0.66 Δt/s), 1 + its growth rate per second when unstable, ∞
+    /// when it could not be linearised.
     unsound: f64,
 }
 
@@ -200,7 +209,7 @@ pub fn run(path: &Path, evaluations: usize) -> ExitCode {
         )
         .ok()
     };
-    outln!("{shown}: tuning against the loop's margin at home and the robot's own pick-and-place and payload runs");
+    outln!("{shown}: tuning against the loop's margin at home (and where a tuning found fails) and the robot's own pick-and-place and payload runs");
     let mut judged = vec![as_written.robot.home.clone()];
     let before = evaluate(&as_written, &params, &judged, true);
     outln!("{}", line("before", &before));
@@ -209,57 +218,89 @@ pub fn run(path: &Path, evaluations: usize) -> ExitCode {
     };
     let best = evaluate(&best_checked, &params, &judged, true);
     outln!("{}", line("derived", &best));
-    let mut previous: Option<Found> = None;
     let mut found = Found {
         knobs: Knobs::default(),
         checked: best_checked,
         figures: best,
         used: 1,
     };
-    // Home is judged every time; a pose where the tuning found then fails
-    // is judged too from then on, at most MAX_JUDGED of them.
-    let everywhere = loop {
-        // Half of what is left for each round but the last, so that a pose
-        // found failing still has evaluations to be searched for.
+    // The last tuning sound at every judged pose before a pose was added,
+    // and the best one sound at every pose `cdpr check` holds.
+    let mut previous: Option<Found> = None;
+    let mut everywhere: Option<(Found, Verdict)> = None;
+    loop {
+        // Half of what is left while poses may still be added, so that a
+        // pose found failing still has evaluations to be searched for.
         let budget = if judged.len() < MAX_JUDGED {
             found.used + (evaluations.saturating_sub(found.used) / 2).max(1)
         } else {
             evaluations
         };
-        found = search(&check, &params, &judged, budget, found);
-        let failing = if found.figures.damped {
-            failing_pose(&found.checked, &params)
-        } else {
-            None
-        };
-        match failing {
-            Some(pose) if judged.len() < MAX_JUDGED && found.used < evaluations => {
-                outln!(
-                    "  also judged from now on: the loop holding {}",
-                    pose_text(&pose)
-                );
-                judged.push(pose);
-                let figures = evaluate(&found.checked, &params, &judged, false);
-                previous.get_or_insert_with(|| found.clone());
-                found.figures = figures;
+        let (next, converged) = search(
+            &check,
+            &params,
+            &judged,
+            budget.min(evaluations.max(found.used)),
+            found,
+        );
+        found = next;
+        if found.figures.damped {
+            let v = verdict(&found.checked, &params);
+            outln!("  {}", v.describe("this round's tuning"));
+            match &v.failing {
+                None => {
+                    if everywhere
+                        .as_ref()
+                        .is_none_or(|(e, _)| found.figures.better_than(&e.figures))
+                    {
+                        everywhere = Some((found.clone(), v));
+                    }
+                }
+                Some(pose) if judged.len() < MAX_JUDGED && !judged.contains(pose) => {
+                    outln!(
+                        "  also judged from now on: the loop holding {}",
+                        pose_text(pose)
+                    );
+                    judged.push(pose.clone());
+                    previous = Some(found.clone());
+                    found.figures = rejudged(&found, &params, &judged);
+                    continue;
+                }
+                Some(_) => {}
             }
-            Some(_) => break false,
-            None => break found.figures.damped,
         }
-    };
-    // A round that found nothing sound at the poses added is no better than
-    // the tuning it started from, sound at home and meeting its figures.
+        // A search that ran out of steps would only repeat itself; one that
+        // ran out of its budget goes on while evaluations are left.
+        if converged || found.used >= evaluations {
+            break;
+        }
+    }
+    let used = found.used;
+    // What is reported: the best tuning sound everywhere, else the last one
+    // sound at the poses judged, else the nearest to sound.
     if !found.figures.damped {
-        if let Some(mut kept) = previous {
-            outln!("  no tuning tried is well damped at every pose judged: the first one sound holding home is kept");
-            kept.used = found.used;
+        if let Some(kept) = previous.take() {
+            outln!("  no tuning tried is well damped at every pose judged: the last one that was is kept");
             found = kept;
         }
     }
+    let final_verdict = match everywhere {
+        Some((e, v)) if !(found.figures.damped && v.failing.is_none()) => {
+            found = e;
+            v
+        }
+        _ => verdict(&found.checked, &params),
+    };
+    found.used = used;
     outln!("{}", line("after", &found.figures));
+    outln!("  {}", final_verdict.describe("the tuning found"));
     print_tuned(&found);
-    if found.figures.score < 1.0 && everywhere {
+    let sound = found.figures.damped && final_verdict.failing.is_none();
+    if found.figures.score < 1.0 && sound {
         ExitCode::SUCCESS
+    } else if !found.figures.damped {
+        errln!("{shown}: warning: no tuning tried is well damped holding the poses judged: the one printed is the nearest to sound, and its runs were not simulated");
+        ExitCode::FAILURE
     } else if found.figures.score < 1.0 {
         errln!("{shown}: warning: the tuning found meets every figure but its loop is not well damped at every pose (above): `cdpr check` will say so; more `--evaluations` may find one");
         ExitCode::FAILURE
@@ -280,24 +321,81 @@ fn pose_text(p: &DVector<f64>) -> String {
     format!("[{}]", items.join(", "))
 }
 
-/// The tuning, analysed at every pose `cdpr check` holds: the least margin
-/// printed, and the pose where the loop is not well damped, if any (the
-/// least damped of them).
-fn failing_pose(checked: &Checked, params: &PlantParams) -> Option<DVector<f64>> {
+/// A tuning's loop at every pose `cdpr check` holds.
+#[derive(Clone, Debug)]
+struct Verdict {
+    poses: usize,
+    /// The margins of the poses it could be linearised at.
+    margins: Vec<stability::Margin>,
+    /// A pose without a verdict, else the worst pose if it is not well damped.
+    failing: Option<DVector<f64>>,
+}
+
+impl Verdict {
+    fn describe(&self, what: &str) -> String {
+        let linearised = if self.margins.len() == self.poses {
+            String::new()
+        } else {
+            format!(" ({} linearised)", self.margins.len())
+        };
+        let largest = self
+            .margins
+            .iter()
+            .map(|m| m.spectral_radius)
+            .fold(0.0, f64::max);
+        let least = self
+            .margins
+            .iter()
+            .min_by(|a, b| a.min_damping.total_cmp(&b.min_damping));
+        match least {
+            Some(l) => format!(
+                "{what}, checked at {} poses{linearised}: largest ρ {largest:.5}, least damping ζ = {:.3} at {:.2} Hz holding {}{}",
+                self.poses,
+                l.min_damping,
+                l.min_damping_hz,
+                pose_text(&l.pose),
+                if self.failing.is_some() { ": not well damped everywhere" } else { "" }
+            ),
+            None => format!("{what}: the loop could not be linearised at any of {} poses", self.poses),
+        }
+    }
+}
+
+/// The tuning's [`Verdict`] at every analysis pose.
+fn verdict(checked: &Checked, params: &PlantParams) -> Verdict {
     let robot = &checked.robot;
-    let margins = stability::analyse(robot, robot, params);
-    let Some(least) = stability::worst(&margins) else {
-        return Some(robot.home.clone());
-    };
-    outln!(
-        "  checked at {} poses: the least, holding {}: ρ = {:.5}, least damping ζ = {:.3} at {:.2} Hz",
-        margins.len(),
-        pose_text(&least.pose),
-        least.spectral_radius,
-        least.min_damping,
-        least.min_damping_hz,
-    );
-    (!least.well_damped()).then(|| least.pose.clone())
+    let poses = stability::analysis_poses(robot);
+    let all = stability::margins_at(robot, robot, params, &poses);
+    let margins: Vec<stability::Margin> = all.iter().flatten().cloned().collect();
+    let unlinearised = poses
+        .iter()
+        .zip(&all)
+        .find(|(_, m)| m.is_none())
+        .map(|(p, _)| p.clone());
+    let failing = unlinearised.or_else(|| {
+        stability::worst(&margins)
+            .filter(|m| !m.well_damped())
+            .map(|m| m.pose.clone())
+    });
+    Verdict {
+        poses: poses.len(),
+        margins,
+        failing,
+    }
+}
+
+/// `found`'s figures with its loop judged again at `judged` (its runs, which
+/// the poses do not change, kept).
+fn rejudged(found: &Found, params: &PlantParams, judged: &[DVector<f64>]) -> Figures {
+    let fresh = evaluate(&found.checked, params, judged, false);
+    let mut f = found.figures.clone();
+    f.radius = fresh.radius;
+    f.damped = fresh.damped;
+    f.unsound = fresh.unsound;
+    if !f.damped {
+        f.score = f64::INFINITY;
+    }
+    f
 }
 
 /// The best tuning a search has found, and how many it evaluated.
@@ -311,14 +409,16 @@ struct Found {
 
 /// A coordinate search over the derivation's constants from `found`: each
 /// constant scaled up and down by a factor that shrinks (4, 2, √2, …) when
-/// no move improves the score, until `evaluations` tunings were tried.
+/// no move gives a better tuning, until `evaluations` tunings were tried in
+/// all (a running total, `found.used`) or the factor falls to 1.2; the
+/// tuning found, and whether it was the factor (converged).
 fn search(
     check: &dyn Fn(Knobs) -> Option<Checked>,
     params: &PlantParams,
     judged: &[DVector<f64>],
     evaluations: usize,
     mut found: Found,
-) -> Found {
+) -> (Found, bool) {
     let mut factor: f64 = 4.0;
     type Axis = fn(&mut Knobs) -> &mut f64;
     let axes: [(&str, Axis); 5] = [
@@ -347,8 +447,9 @@ fn search(
                         outln!("  {name} ×{step:.3}: score {:.3}", f.score);
                     } else {
                         outln!(
-                            "  {name} ×{step:.3}: ρ {:.5}, not yet well damped",
-                            f.radius
+                            "  {name} ×{step:.3}: not yet well damped (ρ {:.5}, {:.4} from sound)",
+                            f.radius,
+                            f.unsound
                         );
                     }
                     found.figures = f;
@@ -363,7 +464,9 @@ fn search(
             factor = factor.sqrt();
         }
     }
-    found
+    // Converged: the factor shrank below its floor without a better move.
+    let converged = factor <= 1.2;
+    (found, converged)
 }
 
 /// The tuning found, as a fragment to paste into the description.
@@ -384,7 +487,7 @@ fn print_tuned(found: &Found) {
         .cloned()
         .collect();
     outln!(
-        "  {} tunings tried (β_p {:.3e}, β_v {:.3e}, α {:.3}, T_i {:.0} Δt, T_d {:.3} s); paste into the description:",
+        "  {} tunings tried (β_p {:.3e}, β_v {:.3e}, α {:.3}, T_i {:.1} Δt, T_d {:.3} s); paste into the description:",
         found.used,
         found.knobs.pose,
         found.knobs.velocity,
@@ -394,5 +497,71 @@ fn print_tuned(found: &Found) {
     );
     for l in cdpr_description::derive::fragment(&tuned).lines() {
         outln!("    {l}");
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn margin(rho: f64, zeta: f64) -> stability::Margin {
+        stability::Margin {
+            pose: DVector::zeros(3),
+            spectral_radius: rho,
+            min_damping: zeta,
+            min_damping_hz: 5.0,
+            dominant: String::new(),
+            states: 10,
+            period: 0.01,
+        }
+    }
+
+    fn figures(damped: bool, score: f64, unsound: f64) -> Figures {
+        Figures {
+            pick_te_mm: 1.0,
+            pick_oe_deg: 0.1,
+            payload_te_mm: 1.0,
+            bad_steps: 0,
+            radius: 1.0,
+            damped,
+            score,
+            unsound,
+        }
+    }
+
+    /// Sound, then lightly damped by its deficit, then unstable by its
+    /// growth, then not linearised: the order the climb needs.
+    #[test]
+    fn an_unsound_loop_ranks_by_how_far_it_is_from_sound() {
+        let ranks = [
+            unsoundness(Some(&margin(0.999, 0.2))),
+            unsoundness(Some(&margin(0.999, 0.01))),
+            unsoundness(Some(&margin(0.999, 0.001))),
+            unsoundness(Some(&margin(1.001, -0.01))),
+            unsoundness(Some(&margin(1.01, -0.05))),
+            unsoundness(Some(&margin(f64::INFINITY, f64::NEG_INFINITY))),
+            unsoundness(None),
+        ];
+        assert_eq!(ranks[0], 0.0);
+        for pair in ranks[..5].windows(2) {
+            assert!(pair[0] < pair[1], "{ranks:?}");
+        }
+        assert!(ranks[2] < 1.0 && ranks[3] > 1.0, "{ranks:?}");
+        assert!(ranks[5].is_infinite() && ranks[6].is_infinite());
+    }
+
+    /// A sound tuning beats any unsound one whatever its score; sound ones
+    /// by score, unsound ones by how near to sound.
+    #[test]
+    fn a_sound_tuning_is_better_than_any_unsound_one() {
+        let sound_poor = figures(true, 50.0, 0.0);
+        let sound_good = figures(true, 0.5, 0.0);
+        let near = figures(false, f64::INFINITY, 0.01);
+        let far = figures(false, f64::INFINITY, 2.0);
+        assert!(sound_poor.better_than(&near));
+        assert!(!near.better_than(&sound_poor));
+        assert!(sound_good.better_than(&sound_poor));
+        assert!(near.better_than(&far));
+        assert!(!far.better_than(&far));
     }
 }

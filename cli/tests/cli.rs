@@ -116,26 +116,28 @@ fn check_says_when_the_derived_tuning_is_used_at_another_sampling_time() {
 }
 
 /// `cdpr tune` climbs out of an unstable derived tuning: kntu_planar from
-/// its core fields at 2 ms is unstable (`cdpr check`), and no single change
-/// makes it sound; the search, ranking unsound tunings by how far they are
-/// from sound, finds one that meets every figure and is well damped at
-/// every pose `cdpr check` holds, and says so.
+/// its core fields at 2 ms is unstable (`cdpr check`: no single change
+/// makes it sound); the search, ranking unsound tunings by how far they are
+/// from sound, finds one that meets every figure (exit 0) and is well
+/// damped at every pose `cdpr check` holds, and says so.
 #[test]
 fn tune_finds_a_sound_tuning_where_the_derived_one_is_unstable() {
     let dir = std::env::temp_dir().join(format!("cdpr-cli-tune-{}", std::process::id()));
     let path = kntu_planar_at(&dir, "fast.yaml", "0.002");
-    let (code, out, err) = cdpr(&["tune", &path]);
+    // No search: the derived tuning judged and reported as it is.
+    let (code, out, err) = cdpr(&["tune", &path, "--evaluations", "1"]);
+    assert_eq!(code, 1, "{out}\n{err}");
+    assert!(out.contains("  1 tunings tried ("), "{out}");
+    assert!(err.contains("no tuning tried is well damped"), "{err}");
+    let (code, out, err) = cdpr(&["tune", &path, "--evaluations", "24"]);
     assert_eq!(code, 0, "{out}\n{err}");
     assert!(out.contains("(not well damped)   score inf"), "{out}");
     assert!(out.contains("not yet well damped"), "{out}");
-    assert!(
-        out.contains("  checked at 7 poses: the least, holding ["),
-        "{out}"
-    );
-    let after = out.lines().find(|l| l.starts_with("  after ")).unwrap();
-    assert!(!after.contains("not well damped"), "{after}");
-    let score: f64 = after.rsplit(' ').next().unwrap().parse().unwrap();
-    assert!(score < 1.0, "{after}");
+    let found = out
+        .lines()
+        .find(|l| l.starts_with("  the tuning found, checked at 7 poses: "))
+        .unwrap_or_else(|| panic!("{out}"));
+    assert!(!found.contains("not well damped"), "{found}");
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -168,12 +168,12 @@
 //! `cdpr check` runs and says so beside a given Δt with derived weights,
 //! and to `cdpr tune`, which searches these constants against the loop's
 //! margin at the poses `cdpr check` holds and the robot's own runs. At
-//! 2 ms (24 evaluations each) it finds a tuning that meets every figure
+//! 2 ms (24 evaluations each) it found a tuning that meets every figure
 //! and is well damped at every pose for five of the seven layouts unstable
 //! there (kntu_planar, kntu_vertical, ipanema, caroca, cogiro: 0.09-1.23 mm
-//! on pick-and-place, least ζ 0.07-0.11), not for cogiro_loaded and
-//! radial_box; at 5 ms cogiro_loaded meets every figure but drifts at the
-//! top of its workspace, and radial_box is not helped.
+//! on pick-and-place, least ζ 0.070-0.105), not for cogiro_loaded and
+//! radial_box; at 5 ms cogiro_loaded meets every figure with a tuning
+//! unstable at its yawed pose, and radial_box gets none that meets them.
 
 use crate::dynamics::model_accelerations;
 use crate::kinematics::{cable_lengths, length_jacobian};
