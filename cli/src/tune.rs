@@ -299,7 +299,7 @@ pub fn run(path: &Path, evaluations: usize) -> ExitCode {
     if found.figures.score < 1.0 && sound {
         ExitCode::SUCCESS
     } else if !found.figures.damped {
-        errln!("{shown}: warning: no tuning tried is well damped holding the poses judged: the one printed is the nearest to sound, and its runs were not simulated");
+        errln!("{shown}: warning: no tuning tried is well damped holding the poses judged: the one printed is the nearest to sound (an `inf` above: its runs were not simulated)");
         ExitCode::FAILURE
     } else if found.figures.score < 1.0 {
         errln!("{shown}: warning: the tuning found meets every figure but its loop is not well damped at every pose (above): `cdpr check` will say so; more `--evaluations` may find one");
