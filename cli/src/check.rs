@@ -57,7 +57,7 @@ fn sampling_note(checked: &Checked) -> String {
         .map(|d| format!("{}.{}", d.section, d.key))
         .collect();
     // A derived dt is DEFAULT_DT itself.
-    if derived.is_empty() || (r.mpc.dt - DEFAULT_DT).abs() <= 1e-12 * DEFAULT_DT {
+    if derived.is_empty() || at_default_dt(r) {
         return String::new();
     }
     let measured = if r.mpc.dt < DEFAULT_DT {
@@ -70,6 +70,13 @@ fn sampling_note(checked: &Checked) -> String {
         r.mpc.dt,
         derived.join(", ")
     )
+}
+
+/// Whether `r` is sampled at the period the derivation's constants were
+/// measured at.
+fn at_default_dt(r: &cdpr_reference::robot::Robot) -> bool {
+    let default = cdpr_reference::tuning::DEFAULT_DT;
+    (r.mpc.dt - default).abs() <= 1e-12 * default
 }
 
 /// The DOFs whose estimate moves more under a misread tension than the
@@ -125,7 +132,7 @@ fn derived(checked: &Checked) -> String {
     )
 }
 
-fn pose_text(p: &nalgebra::DVector<f64>) -> String {
+pub(crate) fn pose_text(p: &nalgebra::DVector<f64>) -> String {
     let items: Vec<String> = p.iter().map(|x| format!("{x:.3}")).collect();
     format!("[{}]", items.join(", "))
 }
@@ -203,9 +210,7 @@ fn stability(path: &std::path::Path, checked: &Checked) -> bool {
         // G's limit was measured at the default period (G ∝ 1/Δt²); at
         // another a weakly seen DOF says little, and `cdpr tune` searches
         // (kntu_planar at 2 ms has G = 70 on its angle and a sound tuning).
-        let default_dt = (robot.mpc.dt - cdpr_reference::tuning::DEFAULT_DT).abs()
-            <= 1e-12 * cdpr_reference::tuning::DEFAULT_DT;
-        if weak.is_empty() || !default_dt {
+        if weak.is_empty() || !at_default_dt(robot) {
             errln!("  no single change of the MPC weights or tension-loop gains tried makes it sound: try `cdpr tune`");
         } else {
             errln!(

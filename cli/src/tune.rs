@@ -38,6 +38,7 @@
 //! judged, else the nearest to sound; the exit code is 0 only for one that
 //! meets every figure and is well damped at every pose.
 
+use crate::check::pose_text;
 use crate::run::{simulate, Run};
 use cdpr_codegen::Checked;
 use cdpr_description::Tuning;
@@ -97,17 +98,10 @@ fn unsoundness(margin: Option<&stability::Margin>) -> f64 {
     }
 }
 
-/// The figures of `checked` on the plant of `params` (the description's
-/// plant, checked once by `run`: a tuning does not change the plant), its
-/// loop judged holding each of `judged` (home, and the poses a tuning found
-/// before failed at); an unsound loop's runs only when `always_run` (the
-/// search skips them).
-fn evaluate(
-    checked: &Checked,
-    params: &PlantParams,
-    judged: &[DVector<f64>],
-    always_run: bool,
-) -> Figures {
+/// The loop of `checked` judged holding each of `judged`: the worst
+/// margin's ρ, whether every pose is well damped, and
+/// [`Figures::unsound`].
+fn judgement(checked: &Checked, params: &PlantParams, judged: &[DVector<f64>]) -> (f64, bool, f64) {
     let robot = &checked.robot;
     let margins: Option<Vec<stability::Margin>> =
         stability::margins_at(robot, robot, params, judged)
@@ -120,6 +114,22 @@ fn evaluate(
             margins.iter().flatten().all(stability::Margin::well_damped),
         )
     });
+    (radius, damped, unsoundness(margin))
+}
+
+/// The figures of `checked` on the plant of `params` (the description's
+/// plant, checked once by `run`: a tuning does not change the plant), its
+/// loop judged holding each of `judged` (home, and the poses a tuning found
+/// before failed at); an unsound loop's runs only when `always_run` (the
+/// search skips them).
+fn evaluate(
+    checked: &Checked,
+    params: &PlantParams,
+    judged: &[DVector<f64>],
+    always_run: bool,
+) -> Figures {
+    let robot = &checked.robot;
+    let (radius, damped, unsound) = judgement(checked, params, judged);
     let s = sizing(robot);
     let mut figures = Figures {
         pick_te_mm: f64::INFINITY,
@@ -129,7 +139,7 @@ fn evaluate(
         radius,
         damped,
         score: f64::INFINITY,
-        unsound: unsoundness(margin),
+        unsound,
     };
     if !damped && !always_run {
         return figures;
@@ -316,11 +326,6 @@ pub fn run(path: &Path, evaluations: usize) -> ExitCode {
 /// Most poses the search judges a tuning at (home and those found failing).
 const MAX_JUDGED: usize = 4;
 
-fn pose_text(p: &DVector<f64>) -> String {
-    let items: Vec<String> = p.iter().map(|x| format!("{x:.3}")).collect();
-    format!("[{}]", items.join(", "))
-}
-
 /// A tuning's loop at every pose `cdpr check` holds.
 #[derive(Clone, Debug)]
 struct Verdict {
@@ -387,11 +392,8 @@ fn verdict(checked: &Checked, params: &PlantParams) -> Verdict {
 /// `found`'s figures with its loop judged again at `judged` (its runs, which
 /// the poses do not change, kept).
 fn rejudged(found: &Found, params: &PlantParams, judged: &[DVector<f64>]) -> Figures {
-    let fresh = evaluate(&found.checked, params, judged, false);
     let mut f = found.figures.clone();
-    f.radius = fresh.radius;
-    f.damped = fresh.damped;
-    f.unsound = fresh.unsound;
+    (f.radius, f.damped, f.unsound) = judgement(&found.checked, params, judged);
     if !f.damped {
         f.score = f64::INFINITY;
     }
