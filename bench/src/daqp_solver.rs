@@ -12,7 +12,10 @@
 //! shows what each costs.
 //!
 //! Each DAQP solve is paired with the generated solver on the same QP,
-//! timed back to back in alternating order, so the ratio of the two
+//! both inputs copied into their solver's buffers before either clock
+//! starts (DAQP's workspace, the generated solver's `Replay::stage`: each
+//! starts with its input in cache, as a control step's QP does), timed
+//! back to back in alternating order, so the ratio of the two
 //! (`Contender::paired_ratio`, the median over QPs) sees the same machine
 //! load: on a shared machine it moves much less than the ratio of medians
 //! taken minutes apart. With several passes, `Contender::paired_min_ratio`
@@ -99,6 +102,7 @@ pub fn time(
                 Start::Cold => &[],
             };
             load(qp, warm, &mut hessian, &mut linear, &mut sense);
+            generated.stage(k);
             for (b, (l, u)) in lower.iter_mut().zip(upper.iter_mut()).enumerate() {
                 *l = qp.lower[b];
                 *u = qp.upper[b];
@@ -107,14 +111,14 @@ pub fn time(
             let generated_first = (k + pass) % 2 == 0;
             let mut generated_ns = 0;
             if generated_first {
-                generated_ns = time_generated(generated, k);
+                generated_ns = time_generated(generated);
             }
             let begin = Instant::now();
             // SAFETY: as for the setup; x has n entries.
             let flag = unsafe { cdpr_daqp_solve(x.as_mut_ptr(), &mut it) };
             let daqp_ns = begin.elapsed().as_nanos() as u64;
             if !generated_first {
-                generated_ns = time_generated(generated, k);
+                generated_ns = time_generated(generated);
             }
             t.ns.push(daqp_ns);
             ratios.push(daqp_ns as f64 / generated_ns.max(1) as f64);
@@ -184,9 +188,9 @@ fn describe(
 }
 
 /// The generated solver on recorded QP `k`, ns.
-fn time_generated(generated: &dyn Replay, k: usize) -> u64 {
+fn time_generated(generated: &dyn Replay) -> u64 {
     let begin = Instant::now();
-    generated.solve_one(std::hint::black_box(k));
+    generated.solve_staged();
     begin.elapsed().as_nanos() as u64
 }
 

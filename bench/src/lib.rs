@@ -189,8 +189,13 @@ pub trait Replay {
     fn replay(&self);
     /// Every recorded QP once, with the generated solver.
     fn solve_all(&self);
-    /// Recorded QP `k` once, with the generated solver from its warm start.
-    fn solve_one(&self, k: usize);
+    /// Copy recorded QP `k` (H, d and its warm start) into the generated
+    /// solver's input buffer, untimed, as DAQP's harness copies it into
+    /// DAQP's workspace: either solver then starts with its input in cache,
+    /// as in a control step, where the prediction has just written H and d.
+    fn stage(&self, k: usize);
+    /// The QP [`Replay::stage`] copied, once, with the generated solver from its warm start.
+    fn solve_staged(&self);
     /// Steps in the recording.
     fn steps(&self) -> usize;
     /// QPs in the recording.
@@ -218,7 +223,14 @@ macro_rules! generated_bench {
                 )>,
                 /// One workspace for every solve, as DAQP's is set up once.
                 pub(super) workspace: std::cell::RefCell<g::QpWorkspace>,
+                /// The QP `stage` copied, as the solver's input.
+                pub(super) staged: std::cell::RefCell<StagedQp>,
             }
+            pub(super) type StagedQp = (
+                [[f64; g::QP_SIZE]; g::QP_SIZE],
+                [f64; g::QP_SIZE],
+                [Bound; g::QP_SIZE],
+            );
             /// The recording in this controller's types.
             fn convert(recording: &Recording) -> Prepared {
                 let copy = |v: &DVector<f64>| -> [f64; g::CABLES] { std::array::from_fn(|i| v[i]) };
@@ -254,6 +266,11 @@ macro_rules! generated_bench {
                         })
                         .collect(),
                     workspace: std::cell::RefCell::new(g::QpWorkspace::new()),
+                    staged: std::cell::RefCell::new((
+                        [[0.0; g::QP_SIZE]; g::QP_SIZE],
+                        [0.0; g::QP_SIZE],
+                        [Bound::Free; g::QP_SIZE],
+                    )),
                 }
             }
             impl Replay for Prepared {
@@ -275,14 +292,18 @@ macro_rules! generated_bench {
                         ));
                     }
                 }
-                fn solve_one(&self, k: usize) {
-                    if let Some((h, d, w)) = self.qps.get(k) {
-                        std::hint::black_box(self.workspace.borrow_mut().solve_box_qp(
-                            std::hint::black_box(h),
-                            std::hint::black_box(d),
-                            std::hint::black_box(w),
-                        ));
+                fn stage(&self, k: usize) {
+                    if let Some(qp) = self.qps.get(k) {
+                        *self.staged.borrow_mut() = *qp;
                     }
+                }
+                fn solve_staged(&self) {
+                    let (h, d, w) = &*self.staged.borrow();
+                    std::hint::black_box(self.workspace.borrow_mut().solve_box_qp(
+                        std::hint::black_box(h),
+                        std::hint::black_box(d),
+                        std::hint::black_box(w),
+                    ));
                 }
                 fn steps(&self) -> usize {
                     self.steps.len()
@@ -324,7 +345,9 @@ macro_rules! generated_bench {
                     };
                     let mut workspace = g::QpWorkspace::new();
                     for pass in 0..passes {
-                        for (k, (h, d, w)) in prepared.qps.iter().enumerate() {
+                        for (k, qp) in prepared.qps.iter().enumerate() {
+                            // Copied before the clock starts, as DAQP's input is (`Replay::stage`).
+                            let (h, d, w) = &std::hint::black_box(*qp);
                             let start = Instant::now();
                             let s = workspace.solve_box_qp(
                                 std::hint::black_box(h),

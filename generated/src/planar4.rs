@@ -1720,7 +1720,12 @@ mod generated_controller {
         worst
     }
 
-    /// tol = 1e-10 · max(‖d‖∞, ‖H‖∞ ‖U‖∞, 1), below which a multiplier makes
+    /// Relative tolerance on the multipliers, the reference's
+    /// `MULTIPLIER_TOLERANCE` (whose docs say why it is this small: a few tens
+    /// of the rounding of g = H U + d, no more).
+    const MULTIPLIER_TOLERANCE: f64 = 1e-13;
+
+    /// tol = MULTIPLIER_TOLERANCE · max(‖d‖∞, ‖H‖∞ ‖U‖∞, 1), below which a multiplier makes
     /// its variable leave; max H_ii and ‖H‖∞ are computed once, when first needed.
     struct MultiplierTolerance {
         d_norm: f64,
@@ -1763,7 +1768,7 @@ mod generated_controller {
                             ),
                         )
                 });
-            let tol_bound = 1e-10
+            let tol_bound = MULTIPLIER_TOLERANCE
                 * self.d_norm.max(QP_SIZE as f64 * diag_max * x_norm).max(1.0);
             if lambda < -tol_bound {
                 return true;
@@ -1775,7 +1780,7 @@ mod generated_controller {
                         .map(|row| row.iter().fold(0.0, |acc, v| acc + libm::fabs(*v)))
                         .fold(0.0, larger)
                 });
-            let tol = 1e-10 * self.d_norm.max(h_norm * x_norm).max(1.0);
+            let tol = MULTIPLIER_TOLERANCE * self.d_norm.max(h_norm * x_norm).max(1.0);
             lambda < -tol
         }
     }

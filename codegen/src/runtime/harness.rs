@@ -146,6 +146,40 @@ mod tests {
     solver_tests!(seven, seven_variable_solves_match_the_reference);
     solver_tests!(eighteen, eighteen_variable_solves_match_the_reference);
 
+    /// A bound held by a multiplier far above rounding but small against
+    /// the QP's scale, in a direction of little curvature (cable_robot_simulator's
+    /// recorded QPs have such: H's eigenvalues 3.5e-5 to 0.99, a multiplier
+    /// of −6.4e-7 at a scale of 6.5e3): the variable must leave, or U stays
+    /// |λ|/h = 1e-4 from the optimum. Both solvers, from the warm start that
+    /// holds it, end at the optimum to rounding.
+    #[test]
+    fn a_weakly_held_bound_leaves() {
+        use super::seven::{solve_qp, Bound, QpScratch, QpStatus, QP_SIZE};
+        let soft = 3.5e-5;
+        let mut h = [[0.0; QP_SIZE]; QP_SIZE];
+        for (i, row) in h.iter_mut().enumerate() {
+            row[i] = if i == QP_SIZE - 1 { soft } else { 1.0 };
+        }
+        // The optimum: 100 N everywhere but the soft variable, 1e-4 N above its lower bound.
+        let optimum: [f64; QP_SIZE] =
+            std::array::from_fn(|i| if i == QP_SIZE - 1 { 10.0 + 1e-4 } else { 100.0 });
+        let d: [f64; QP_SIZE] = std::array::from_fn(|i| -h[i][i] * optimum[i]);
+        let mut warm = [Bound::Free; QP_SIZE];
+        warm[QP_SIZE - 1] = Bound::Lower;
+        // Its multiplier there, −3.5e-9, is above the tolerance of 1e-10 · scale (2e-8) and below 1e-13 · scale.
+        let ours = solve_qp(&mut QpScratch::new(), &h, &d, &warm, 10.0, 200.0);
+        let qp = reference_qp(&h, &d);
+        let theirs = active_set::solve(&qp, Some(&warm), 200);
+        assert_eq!(ours.status, QpStatus::Optimal);
+        assert_eq!(theirs.status, QpStatus::Optimal);
+        for (i, &want) in optimum.iter().enumerate() {
+            let (a, b) = (ours.x[i], theirs.x[i]);
+            assert!((a - want).abs() < 1e-9, "generated {i}: {a} vs {want}");
+            assert!((b - want).abs() < 1e-9, "reference {i}: {b} vs {want}");
+        }
+        assert_eq!(ours.active_set, [Bound::Free; QP_SIZE]);
+    }
+
     /// The gap a capped solve states is a true bound: at points all over
     /// the box, f(U) − f(U*) ≤ gap(U) and ½ μ ‖U − U*‖² ≤ gap(U) (μ the
     /// smallest eigenvalue of H), it vanishes at the optimum, and a point that

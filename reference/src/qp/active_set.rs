@@ -24,14 +24,22 @@
 //! The objective strictly decreases between distinct working sets, so the
 //! method terminates; the iteration cap (EQP solves) bounds the work of a
 //! control period, and the iterate returned at the cap is still feasible.
-//! The tolerance `tol = 1e-10 · scale` ([`BoxQp::scale`]) is relative.
+//! The tolerance `tol = 1e-13 · scale` ([`BoxQp::scale`]) is relative, and
+//! as small as rounding allows: g_i = Σ_j H_ij U_j + d_i is computed with an
+//! error of at most about n ε Σ_j |H_ij U_j| ≤ n ε · scale (ε = 1.1e-16;
+//! 2.7e-15 · scale for n = 24), so a multiplier below −tol is not rounding.
+//! A looser tolerance keeps a bound whose multiplier is small against the
+//! scale but real, and where H has little curvature along that variable
+//! the optimum lies |λ|/h off it: with 1e-10, recorded QPs of a layout with
+//! tensions up to 14 kN (H's eigenvalues 3.5e-5 to 0.99) ended 1.3e-3 N
+//! from the optimum, at a cost 4e-10 above it.
 
 use super::cholesky::{cholesky, cholesky_solve};
 use super::{Bound, BoxQp, BoxQpSolver, QpSolution, QpStatus};
 use nalgebra::{DMatrix, DVector};
 
 /// Relative tolerance on the multipliers.
-pub const MULTIPLIER_TOLERANCE: f64 = 1e-10;
+pub const MULTIPLIER_TOLERANCE: f64 = 1e-13;
 
 /// The active-set solver, with its iteration cap.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
