@@ -2,6 +2,7 @@
 
 use cdpr_codegen::Checked;
 use cdpr_simulator::stability::{self, Margin};
+use nalgebra::DVector;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -158,9 +159,26 @@ fn stability(path: &std::path::Path, checked: &Checked) -> bool {
     let Some(params) = crate::plants::plant_params_or_report(path, checked) else {
         return false;
     };
-    let margins = stability::analyse(robot, robot, &params);
-    let Some(home) = margins.first() else {
-        return true;
+    let poses = stability::analysis_poses(robot);
+    let found = stability::margins_at(robot, robot, &params, &poses);
+    // A pose whose loop cannot be linearised (a perturbed period faulted) has no verdict, and that is a failure, not a pass: home above all.
+    let unlinearised: Vec<&DVector<f64>> = poses
+        .iter()
+        .zip(found.iter())
+        .filter(|(_, m)| m.is_none())
+        .map(|(p, _)| p)
+        .collect();
+    let margins: Vec<Margin> = found.iter().flatten().cloned().collect();
+    let home = match found.first() {
+        Some(Some(home)) => home,
+        _ => {
+            errln!(
+                "{}: error: the closed loop cannot be linearised holding home ({}): a perturbed control period faulted there, so the loop is not smooth; `cdpr simulate` shows the fault",
+                crate::shown(path),
+                pose_text(&robot.home),
+            );
+            return false;
+        }
     };
     let worst = stability::worst(&margins).unwrap_or(home);
     // No linearisation (it diverged, saturated, or had no eigenvalues): the reason instead of a mode.
@@ -178,12 +196,19 @@ fn stability(path: &std::path::Path, checked: &Checked) -> bool {
     outln!(
         "  stability {} at home; worst of {} workspace poses: {} at {} ({mode})",
         margin_text(home),
-        margins.len(),
+        poses.len(),
         margin_text(worst),
         pose_text(&worst.pose),
     );
+    for pose in &unlinearised {
+        errln!(
+            "{}: error: the closed loop cannot be linearised holding {} (a perturbed control period faulted there): no verdict at that pose",
+            crate::shown(path),
+            pose_text(pose),
+        );
+    }
     if worst.well_damped() {
-        return true;
+        return unlinearised.is_empty();
     }
     let (level, what) = if worst.stable() {
         (
@@ -230,7 +255,7 @@ fn stability(path: &std::path::Path, checked: &Checked) -> bool {
             margin_text(&f.margin)
         );
     }
-    worst.stable()
+    worst.stable() && unlinearised.is_empty()
 }
 
 /// Check every file; exit non-zero if any has a problem.

@@ -173,6 +173,35 @@ fn check_fails_on_an_unstable_loop() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// A residual limit no measured lengths meet (1e-9 m: the stretch alone
+/// leaves more): the step fails forward kinematics every period and holds.
+/// `cdpr check` says that, at home, instead of calling the open loop it
+/// then sees a controller's mode, and fails.
+#[test]
+fn check_says_when_the_step_fails_every_period() {
+    let dir = std::env::temp_dir().join(format!("cdpr-cli-holding-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("strict_residual.yaml");
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../robots/planar4.yaml"
+    ))
+    .unwrap()
+        + "forward_kinematics:\n  residual_limit: 1.0e-9\n";
+    std::fs::write(&file, text).unwrap();
+    let path = file.to_string_lossy().into_owned();
+    let (code, out, err) = cdpr(&["check", &path]);
+    assert_eq!(code, 1, "{out}\n{err}");
+    assert!(
+        out.contains("at home; worst of 7 workspace poses: ρ = inf")
+            && out.contains("the controller's step fails there (ForwardKinematicsFailed in 10 of the last 10 periods)"),
+        "{out}"
+    );
+    assert!(err.contains(&format!("{path}: error: ")), "{err}");
+    assert!(!err.contains("would fix it"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn check_reports_every_problem_and_fails() {
     let dir = std::env::temp_dir().join(format!("cdpr-cli-test-{}", std::process::id()));

@@ -137,7 +137,8 @@
 //! fraction of the pose and velocity errors per period, so its rates in
 //! seconds go as 1/Δt). Measured with `cdpr check` on the eight layouts
 //! of `tests/layouts/` from their core fields: at 20 ms seven are stable
-//! (radial_box unstable at one pose), at 5 ms four are unstable
+//! (radial_box unstable at one pose, and at another its step fails forward
+//! kinematics every period), at 5 ms four are unstable
 //! (kntu_planar, cogiro_loaded, radial_box, and cogiro at ρ 1.00026), at
 //! 2 ms seven (cable_robot_simulator alone stable). HRPCable from its core
 //! fields stays well damped at 5 and 2 ms (ζ 0.061 and 0.051). Tried on the same

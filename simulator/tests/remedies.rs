@@ -3,8 +3,10 @@
 //! at the one that failed. The case: the KNTU planar robot from its core
 //! fields at a sampling time of 2 ms, where the derived tuning (measured at
 //! 10 ms) is unstable, and where velocity weights at 1 % of the derived
-//! ones damp the failing pose and leave home unstable: checked at the
-//! failing pose alone, that was printed as a fix.
+//! ones leave home unstable and were called well damped at the failing
+//! pose: checked there alone, that was printed as a fix. (Their step in
+//! fact fails forward kinematics at that pose every period and holds; the
+//! analysis now says so instead of linearising the open loop.)
 
 use cdpr_reference::robot::Robot;
 use cdpr_reference::tuning::{state_weights, Knobs};
@@ -64,8 +66,10 @@ fn a_fix_that_only_damps_the_failing_pose_is_not_offered() {
     assert!(!failing.stable(), "{failing:?}");
     assert_ne!(failing.pose, robot.home);
 
-    // The velocity weights at 1 % of the derived ones: sound where the loop
-    // failed, unstable at home.
+    // The velocity weights at 1 % of the derived ones, the fix `cdpr check`
+    // once printed: unstable at home, and where the loop failed not damped
+    // either: its step fails forward kinematics there, so it holds (the
+    // analysis once linearised that open loop and called it well damped).
     let mut slower = robot.clone();
     let n = robot.dof();
     let derived = state_weights(&robot, &Knobs::default()).unwrap();
@@ -73,7 +77,13 @@ fn a_fix_that_only_damps_the_failing_pose_is_not_offered() {
         *w = d * 0.01;
     }
     let there = margin_at(&slower, &slower, &params, &failing.pose).unwrap();
-    assert!(there.well_damped(), "{there:?}");
+    assert!(!there.stable(), "{there:?}");
+    assert!(
+        there
+            .dominant
+            .contains("the controller's step fails there (ForwardKinematicsFailed"),
+        "{there:?}"
+    );
     let home = margin_at(&slower, &slower, &params, &robot.home).unwrap();
     assert!(!home.stable(), "{home:?}");
 

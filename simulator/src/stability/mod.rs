@@ -36,7 +36,7 @@
 
 use crate::plant::{Plant, PlantParams, Pretension};
 use crate::workspace;
-use cdpr_reference::controller::{Controller, Measurements};
+use cdpr_reference::controller::{Controller, Measurements, StepStatus};
 use cdpr_reference::length_model::LengthModel;
 use cdpr_reference::prediction::hold_reference;
 use cdpr_reference::robot::Robot;
@@ -108,6 +108,8 @@ struct Loop {
     reference: DVector<f64>,
     /// The last period commanded a motor at its velocity limit.
     saturated: bool,
+    /// The last period's step held instead of controlling (a fault status).
+    faulted: Option<StepStatus>,
 }
 
 impl Loop {
@@ -136,6 +138,7 @@ impl Loop {
             calibration,
             reference,
             saturated: false,
+            faulted: None,
         }
     }
 
@@ -150,6 +153,10 @@ impl Loop {
             &self.reference,
         );
         let limit = self.robot.drives.max_motor_velocity;
+        self.faulted = match out.diagnostics.status {
+            StepStatus::Ok | StepStatus::QpIterationLimit => None,
+            fault => Some(fault),
+        };
         self.saturated = out
             .motor_velocity_commands
             .iter()
@@ -279,9 +286,15 @@ pub fn margin_at(
     // Only the last periods count: the transient of the first unconstrained
     // set-points may touch the limit once and settle.
     let mut saturated = false;
+    let (mut faults, mut fault) = (0, None);
     for k in 0..UNCONSTRAINED_PERIODS {
         lp.period();
-        saturated |= lp.saturated && k + SATURATION_PERIODS >= UNCONSTRAINED_PERIODS;
+        let last = k + SATURATION_PERIODS >= UNCONSTRAINED_PERIODS;
+        saturated |= lp.saturated && last;
+        if let (Some(status), true) = (lp.faulted, last) {
+            faults += 1;
+            fault = Some(status);
+        }
     }
     // At the motors' velocity limit the loop is not linear: its finite
     // differences see the clamp's zero slope and call a limit cycle stable
@@ -291,6 +304,17 @@ pub fn margin_at(
             robot,
             pose,
             "the motors at their velocity limit (a limit cycle)",
+        ));
+    }
+    // A step that fails holds its set-point: what the finite differences
+    // would see is the open loop, not the controller (kntu_planar at 2 ms
+    // with 1 % of its velocity weights was called well damped at a pose
+    // where its forward kinematics failed every period).
+    if let Some(status) = fault {
+        return Some(unstable(
+            robot,
+            pose,
+            &format!("the controller's step fails there ({status:?} in {faults} of the last {SATURATION_PERIODS} periods): it holds, it does not control"),
         ));
     }
     let centre = lp.state();
@@ -311,6 +335,7 @@ pub fn margin_at(
             calibration: lp.calibration.clone(),
             reference: lp.reference.clone(),
             saturated: false,
+            faulted: None,
         };
         l.set_state(x);
         l.period();
