@@ -7,7 +7,7 @@
 //! ([`record`]), then replayed through each ([`run`]).
 //!
 //! Each call is timed on its own (`Instant` around it; the clock's own cost,
-//! ~20 ns here, is in every figure), over `passes` replays of the whole
+//! [`timer_cost_ns`], ~30 ns here, is in every figure), over `passes` replays of the whole
 //! recording, each through a fresh controller so that warm starts evolve as
 //! in the run. Statistics are over all timed calls: median, 99th percentile
 //! and maximum. Accuracy is against the exact optimum of each QP (the
@@ -164,6 +164,22 @@ pub struct Contender {
     /// ratio of the two minima, its median over QPs (interference only ever
     /// adds time, so a minimum over passes is the QP's own cost).
     pub paired_min_ratio: Option<f64>,
+}
+
+/// What timing itself costs: the median over 100,000 timings of nothing
+/// (`Instant::now()` and `elapsed()`, as every timed call above is taken),
+/// ns. Every time the bench reports includes it once, which pulls the
+/// ratio of two sub-microsecond solves toward 1.
+pub fn timer_cost_ns() -> f64 {
+    let mut t = Timings {
+        ns: Vec::with_capacity(100_000),
+    };
+    for _ in 0..100_000 {
+        let start = Instant::now();
+        std::hint::black_box(());
+        t.ns.push(start.elapsed().as_nanos() as u64);
+    }
+    t.median()
 }
 
 /// A generated controller, replayable on a recording.

@@ -104,6 +104,7 @@ fn print_json(t: &Timed) {
     map.insert("qp_size".into(), json!(robot.qp_size()));
     map.insert("osqp".into(), json!(cdpr_bench::WITH_OSQP));
     map.insert("daqp".into(), json!(cdpr_bench::WITH_DAQP));
+    map.insert("timer_ns_median".into(), json!(cdpr_bench::timer_cost_ns()));
     let mut iterations_max = 0;
     for c in contenders {
         let k = c.key;
@@ -206,6 +207,10 @@ fn print_table(o: &Options, t: &Timed) {
     if !fastest.is_empty() && o.passes > 1 {
         outln!("the same from each QP's fastest paired solve over the {} passes (median of min time / min generated time): {}", o.passes, fastest.join(", "));
     }
+    outln!(
+        "every time above includes the timer's own cost once: {:.0} ns (the median of 100,000 timings of nothing)",
+        cdpr_bench::timer_cost_ns()
+    );
     if !cdpr_bench::WITH_DAQP {
         outln!("(DAQP: build with `--features daqp` and DAQP_SRC set to a checkout of https://github.com/darnstrom/daqp)");
     }

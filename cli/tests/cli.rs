@@ -454,6 +454,10 @@ fn bench_reports_every_contender() {
     }
     assert_eq!(v["steps"], 100);
     assert!(v["generated_step_ns_median"].as_f64().unwrap() > 0.0);
+    // What timing itself costs, which every figure includes once.
+    assert!(
+        v["timer_ns_median"].as_f64().unwrap() < v["generated_step_ns_median"].as_f64().unwrap()
+    );
     assert!(v["qp_iterations_max"].as_u64().unwrap() >= 1);
     // Every solver reached the exact optimum to within what it promises.
     assert!(
