@@ -5,7 +5,8 @@
 //! keeps its equivalence tests here (`cdpr_tests::gantry8_unrolled`); and
 //! the held-out layout whose cables barely see the platform's yaw
 //! (`tests/layouts/radial_box.yaml`, `cdpr_tests::radial_box`), where forward
-//! kinematics takes its secant steps.
+//! kinematics takes its secant steps; and a layout sampled at 2 ms, whose
+//! control moves are blocked over 5 periods (`cdpr_tests::kntu_planar_2ms`).
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -21,6 +22,12 @@ fn main() -> ExitCode {
             .module_name("radial_box")
             .shared_types(cdpr_codegen::SharedTypes::CdprTypes)
             .compile(root.join("tests/layouts/radial_box.yaml"))
+    });
+    let built = built.and_then(|_| {
+        cdpr_codegen::Builder::new()
+            .module_name("kntu_planar_2ms")
+            .shared_types(cdpr_codegen::SharedTypes::CdprTypes)
+            .compile(root.join("tests/sampling/kntu_planar_2ms.yaml"))
     });
     match built {
         Ok(_) => ExitCode::SUCCESS,

@@ -19,6 +19,9 @@
 
 #![allow(clippy::needless_range_loop)]
 
+mod common;
+
+use common::Rng;
 use std::time::Instant;
 
 const M: usize = 8;
@@ -26,15 +29,6 @@ const N: usize = 6;
 const HC: usize = 3;
 const Q: usize = M * HC;
 const R: usize = N * HC;
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
 fn chol_in_place<const K: usize>(a: &mut [[f64; K]; K], k: usize) {
     for j in 0..k {
         let d = a[j][j].sqrt();

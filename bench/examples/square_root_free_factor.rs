@@ -10,18 +10,12 @@
 
 #![allow(clippy::needless_range_loop)]
 
+mod common;
+
+use common::Rng;
 use std::time::Instant;
 
 const N: usize = 12;
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
 fn spd(rng: &mut Rng) -> [[f64; N]; N] {
     let mut a = [[0.0; N]; N];
     for i in 0..N {

@@ -15,7 +15,7 @@ fn summary(path: &std::path::Path, checked: &Checked) -> String {
     let r = &checked.robot;
     let (n, m) = (r.dof(), r.cable_count());
     format!(
-        "{}: ok\n  robot     {} ({}, n = {n} DOF, m = {m} cables, redundancy {})\n  horizons  h_p = {}, h_c = {}, dt = {} s\n  qp        {} variables (m·h_c), {} bounds, tensions in [{}, {}] N, at most {} iterations\n  home      {}, tension margin {:.3} N",
+        "{}: ok\n  robot     {} ({}, n = {n} DOF, m = {m} cables, redundancy {})\n  horizons  h_p = {}, h_c = {}, dt = {} s{}\n  qp        {} variables (m·h_c), {} bounds, tensions in [{}, {}] N, at most {} iterations\n  home      {}, tension margin {:.3} N",
         crate::shown(path),
         r.name,
         r.motion.name(),
@@ -23,6 +23,14 @@ fn summary(path: &std::path::Path, checked: &Checked) -> String {
         r.mpc.prediction_horizon,
         r.mpc.control_horizon,
         r.mpc.dt,
+        if r.mpc.move_blocking > 1 {
+            format!(
+                ", each of the first h_c − 1 moves held {} periods",
+                r.mpc.move_blocking
+            )
+        } else {
+            String::new()
+        },
         r.qp_size(),
         2 * r.qp_size(),
         r.tension_min,
@@ -36,13 +44,13 @@ fn summary(path: &std::path::Path, checked: &Checked) -> String {
 }
 
 /// A sampling time other than the one the derivation's constants were
-/// measured at, with values derived from them by per-period formulas (the
-/// horizons in periods, the state weights, the tension loop's gains;
-/// reference/src/tuning.rs, "sampling time"): at a faster sampling the
-/// loop they give is faster in seconds, and half the published layouts
-/// are unstable with it at 5 ms.
+/// measured at, with values derived from them (reference/src/tuning.rs,
+/// "sampling time"): with the moves blocked to the design period b·Δt the
+/// constants apply as measured, and the line says so; unblocked (b = 1,
+/// which a given h_p implies) the per-period formulas give a loop faster
+/// in seconds, unstable on most published layouts at 2 ms.
 fn sampling_note(checked: &Checked) -> String {
-    use cdpr_reference::tuning::DEFAULT_DT;
+    use cdpr_reference::tuning::{design_period, DEFAULT_DT};
     let r = &checked.robot;
     let per_period = [
         ("mpc", "prediction_horizon"),
@@ -57,27 +65,41 @@ fn sampling_note(checked: &Checked) -> String {
         .filter(|d| per_period.contains(&(d.section, d.key)))
         .map(|d| format!("{}.{}", d.section, d.key))
         .collect();
-    // A derived dt is DEFAULT_DT itself.
-    if derived.is_empty() || at_default_dt(r) {
+    if derived.is_empty() || (r.mpc.dt - DEFAULT_DT).abs() <= 1e-12 * DEFAULT_DT {
         return String::new();
     }
-    let measured = if r.mpc.dt < DEFAULT_DT {
-        "at 5 ms 4 of the 8 layouts of tests/layouts/ are unstable with them, at 2 ms 7"
+    let design = design_period(r);
+    let measured = if r.mpc.move_blocking > 1 {
+        format!(
+            "each control move held {} periods, so they apply at the design period {} s ({} derived there; with moves 10 ms long every layout of tests/layouts/ is stable at 2 and 5 ms)",
+            r.mpc.move_blocking,
+            design,
+            derived.join(", ")
+        )
+    } else if r.mpc.dt < DEFAULT_DT {
+        format!(
+            "one control move per period (mpc.move_blocking 1, or h_p given), so {} derived per period of {} s give a loop faster in seconds: at 2 ms 7 of the 8 layouts of tests/layouts/ are unstable with them (leave prediction_horizon out for moves 10 ms long)",
+            derived.join(", "),
+            r.mpc.dt
+        )
     } else {
-        "at 20 ms 7 of the 8 layouts of tests/layouts/ are stable with them"
+        format!(
+            "{} derived per period of {} s: at 20 ms 7 of the 8 layouts of tests/layouts/ are stable with them",
+            derived.join(", "),
+            r.mpc.dt
+        )
     };
     format!(
-        "\n  sampling  dt = {} s, and {} derived from constants measured at {DEFAULT_DT} s by formulas per period: {measured} (reference/src/tuning.rs, \"sampling time\"); the stability analysis (without --no-stability) decides",
-        r.mpc.dt,
-        derived.join(", ")
+        "\n  sampling  dt = {} s, the derivation's constants measured at {DEFAULT_DT} s: {measured} (reference/src/tuning.rs, \"sampling time\"); the stability analysis (without --no-stability) decides",
+        r.mpc.dt
     )
 }
 
-/// Whether `r` is sampled at the period the derivation's constants were
-/// measured at.
+/// Whether `r`'s design period (one control move, b·Δt) is the period the
+/// derivation's constants were measured at.
 fn at_default_dt(r: &cdpr_reference::robot::Robot) -> bool {
     let default = cdpr_reference::tuning::DEFAULT_DT;
-    (r.mpc.dt - default).abs() <= 1e-12 * default
+    (cdpr_reference::tuning::design_period(r) - default).abs() <= 1e-12 * default
 }
 
 /// The DOFs whose estimate moves more under a misread tension than the

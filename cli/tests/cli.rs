@@ -71,6 +71,11 @@ fn check_names_a_weakly_seen_dof() {
 /// kntu_planar from its core fields sampled every `dt` s, written into
 /// `dir` as `name`; its path.
 fn kntu_planar_at(dir: &std::path::Path, name: &str, dt: &str) -> String {
+    kntu_planar_with(dir, name, &format!("  dt: {dt}\n"))
+}
+
+/// kntu_planar from its core fields with the `mpc` section `mpc` (its lines).
+fn kntu_planar_with(dir: &std::path::Path, name: &str, mpc: &str) -> String {
     std::fs::create_dir_all(dir).unwrap();
     let layout = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
@@ -78,18 +83,21 @@ fn kntu_planar_at(dir: &std::path::Path, name: &str, dt: &str) -> String {
     ))
     .unwrap();
     let file = dir.join(name);
-    std::fs::write(&file, layout + &format!("\nmpc:\n  dt: {dt}\n")).unwrap();
+    std::fs::write(&file, layout + "\nmpc:\n" + mpc).unwrap();
     file.to_string_lossy().into_owned()
 }
 
 /// Another sampling than the derivation's constants were measured at, with
-/// values derived per period: `cdpr check` says so, faster or slower; with
-/// its weights and gains given (gantry8 at 20 ms) or at 10 ms it does not.
+/// values derived: `cdpr check` says how they apply. Faster, the moves are
+/// blocked to 10 ms (and the loop is then well damped at every pose); with
+/// one move per period, or slower, the formulas are per period; with its
+/// weights and gains given (gantry8 at 20 ms) or at 10 ms it says nothing.
 #[test]
 fn check_says_when_the_derived_tuning_is_used_at_another_sampling_time() {
     let dir = std::env::temp_dir().join(format!("cdpr-cli-dt-{}", std::process::id()));
-    let (fast, slow, default) = (
+    let (fast, unblocked, slow, default) = (
         kntu_planar_at(&dir, "fast.yaml", "0.002"),
+        kntu_planar_with(&dir, "unblocked.yaml", "  dt: 0.002\n  move_blocking: 1\n"),
         kntu_planar_at(&dir, "slow.yaml", "0.02"),
         kntu_planar_at(&dir, "default.yaml", "0.01"),
     );
@@ -97,33 +105,48 @@ fn check_says_when_the_derived_tuning_is_used_at_another_sampling_time() {
         "check",
         "--no-stability",
         &fast,
+        &unblocked,
         &slow,
         &default,
         "robots/hrpcable.yaml",
         "robots/gantry8.yaml",
     ]);
     assert_eq!(code, 0, "{err}");
-    assert_eq!(out.matches("  sampling  ").count(), 2, "{out}");
+    assert_eq!(out.matches("  sampling  ").count(), 3, "{out}");
     assert!(
-        out.contains("  sampling  dt = 0.002 s, and mpc.prediction_horizon, mpc.control_horizon, mpc.weights.state, tension_loop.kp, tension_loop.ki derived from constants measured at 0.01 s by formulas per period: at 5 ms 4 of the 8 layouts of tests/layouts/ are unstable with them, at 2 ms 7"),
+        out.contains("  horizons  h_p = 30, h_c = 3, dt = 0.002 s, each of the first h_c − 1 moves held 5 periods")
+            && out.contains("      move_blocking: 5\n"),
         "{out}"
     );
     assert!(
-        out.contains("  sampling  dt = 0.02 s, and mpc.prediction_horizon, mpc.control_horizon, mpc.weights.state, tension_loop.kp, tension_loop.ki derived from constants measured at 0.01 s by formulas per period: at 20 ms 7 of the 8 layouts of tests/layouts/ are stable with them"),
+        out.contains("  sampling  dt = 0.002 s, the derivation's constants measured at 0.01 s: each control move held 5 periods, so they apply at the design period 0.01 s ("),
         "{out}"
     );
+    assert!(
+        out.contains("  sampling  dt = 0.002 s, the derivation's constants measured at 0.01 s: one control move per period (mpc.move_blocking 1, or h_p given), so mpc.prediction_horizon, mpc.control_horizon, mpc.weights.state, tension_loop.kp, tension_loop.ki derived per period of 0.002 s give a loop faster in seconds: at 2 ms 7 of the 8 layouts"),
+        "{out}"
+    );
+    assert!(
+        out.contains("  sampling  dt = 0.02 s, the derivation's constants measured at 0.01 s: mpc.prediction_horizon, mpc.control_horizon, mpc.weights.state, tension_loop.kp, tension_loop.ki derived per period of 0.02 s: at 20 ms 7 of the 8 layouts of tests/layouts/ are stable with them"),
+        "{out}"
+    );
+    // Blocked, the derived tuning at 2 ms is well damped at every pose (one move per period it is unstable: the tune test below).
+    let (code, out, err) = cdpr(&["check", &fast]);
+    assert_eq!(code, 0, "{out}\n{err}");
+    assert!(!err.contains("warning") && !err.contains("error"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
 
 /// `cdpr tune` climbs out of an unstable derived tuning: kntu_planar from
-/// its core fields at 2 ms is unstable (`cdpr check`: no single change
-/// makes it sound); the search, ranking unsound tunings by how far they are
-/// from sound, finds one that meets every figure (exit 0) and is well
-/// damped at every pose `cdpr check` holds, and says so.
+/// its core fields at 2 ms with one control move per period is unstable
+/// (`cdpr check`: no single change makes it sound); the search, ranking
+/// unsound tunings by how far they are from sound, finds one that meets
+/// every figure (exit 0) and is well damped at every pose `cdpr check`
+/// holds, and says so.
 #[test]
 fn tune_finds_a_sound_tuning_where_the_derived_one_is_unstable() {
     let dir = std::env::temp_dir().join(format!("cdpr-cli-tune-{}", std::process::id()));
-    let path = kntu_planar_at(&dir, "fast.yaml", "0.002");
+    let path = kntu_planar_with(&dir, "fast.yaml", "  dt: 0.002\n  move_blocking: 1\n");
     // No search: the derived tuning judged and reported as it is.
     let (code, out, err) = cdpr(&["tune", &path, "--evaluations", "1"]);
     assert_eq!(code, 1, "{out}\n{err}");

@@ -77,6 +77,10 @@ pub fn fill(raw: &RawDescription, robot: &mut Robot, knobs: &Knobs) -> Vec<Deriv
             robot.mpc.control_horizon.to_string(),
         );
     }
+    // Listed when it blocks: pasted with the listed h_p, a missing one is 1 (see `validate::horizons`).
+    if raw.move_blocking.is_none() && robot.mpc.move_blocking > 1 {
+        note("mpc", "move_blocking", robot.mpc.move_blocking.to_string());
+    }
     if raw.disturbance_gain.is_none() {
         robot.mpc.disturbance_gain = round4(tuning::disturbance_gain(robot, knobs));
         note(

@@ -153,14 +153,14 @@ fn sampling_time_and_horizons() {
             ("control_horizon: 3", "control_horizon: 0"),
         ]),
         &[
-            "robot.yaml:20:23: error: `mpc.prediction_horizon` is 0; expected h_p, a whole number from 1 to 100 (default 6, or h_c if larger)",
+            "robot.yaml:20:23: error: `mpc.prediction_horizon` is 0; expected h_p, a whole number from 1 to 100 (default 6 · move_blocking, or more to fit h_c's moves)",
             "robot.yaml:21:20: error: `mpc.control_horizon` is 0; expected h_c, a whole number from 1 to h_p (default 3, or h_p if smaller)",
         ],
     );
     expect(
         planar(&[("prediction_horizon: 6", "prediction_horizon: 101")]),
         &[
-            "robot.yaml:20:23: error: `mpc.prediction_horizon` is 101; expected h_p, a whole number from 1 to 100 (default 6, or h_c if larger)",
+            "robot.yaml:20:23: error: `mpc.prediction_horizon` is 101; expected h_p, a whole number from 1 to 100 (default 6 · move_blocking, or more to fit h_c's moves)",
         ],
     );
     expect(
@@ -168,6 +168,30 @@ fn sampling_time_and_horizons() {
         &[
             "robot.yaml:21:20: error: `mpc.control_horizon` is `2.5`, not a whole number; expected h_c, a whole number from 1 to h_p (default 3, or h_p if smaller)",
         ],
+    );
+    let blocking = "b, the periods each of the first h_c − 1 control moves is held for (the last to the end of the horizon), a whole number from 1 to 20 with (h_c − 1) · b < h_p (default: the moves 0.01 s long, round(0.01 s / dt) below 10 ms, else 1; 1 when prediction_horizon is given)";
+    expect(
+        planar(&[(
+            "control_horizon: 3",
+            "control_horizon: 3\n  move_blocking: 0",
+        )]),
+        &[&format!(
+            "robot.yaml:22:18: error: `mpc.move_blocking` is 0; expected {blocking}"
+        )],
+    );
+    expect(
+        planar(&[(
+            "control_horizon: 3",
+            "control_horizon: 3\n  move_blocking: 21",
+        )]),
+        &[&format!(
+            "robot.yaml:22:18: error: `mpc.move_blocking` is 21; expected {blocking}"
+        )],
+    );
+    // h_c = 3 moves of 3 periods: the first two end at period 6, the horizon's end.
+    expect(
+        planar(&[("control_horizon: 3", "control_horizon: 3\n  move_blocking: 3")]),
+        &[&format!("robot.yaml:22:18: error: `mpc.move_blocking` (3) holds the first h_c − 1 = 2 moves for 6 periods, not fewer than the 6 of the prediction horizon: the last move would never act; expected {blocking}")],
     );
 }
 

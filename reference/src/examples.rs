@@ -31,6 +31,7 @@ pub fn planar_robot() -> Robot {
             dt: 0.01,
             prediction_horizon: 6,
             control_horizon: 3,
+            move_blocking: 1,
             state_weights: vec![2e7, 2e7, 2e6, 1e-3, 1e-3, 1e-3],
             tension_weight: 3.3e-3,
             tension_rate_weight: 0.3,

@@ -1,18 +1,23 @@
 //! Condensed prediction (eq. 4) and the MPC's quadratic program (eqs. 5-11).
 //!
-//! Holding A, B, v over the horizon and τ(t+k) = τ(t+h_c−1) for k ≥ h_c, the
-//! recursion of eq. (3) gives Y = D y + E U + F (eq. 4), where block row
-//! k = 1..h_p predicts y(t+kΔt):
+//! Holding A, B, v over the horizon, the recursion of eq. (3) gives
+//! Y = D y + E U + F (eq. 4), where block row k = 1..h_p predicts y(t+kΔt).
+//! The input of period i (i = 0..h_p−1) is the control move
+//! j(i) = min(⌊i / b⌋, h_c − 1): with move blocking b each of the first
+//! h_c − 1 moves is held for b periods and the last to the end of the
+//! horizon (b = 1 is the paper's τ(t+k) = τ(t+h_c−1) for k ≥ h_c):
 //!
 //! ```text
 //! D_k      = A^k
 //! F_k      = Σ_{i=0}^{k−1} A^i v
-//! E_{k,j}  = A^{k−1−j} B                     for j < h_c−1 and j ≤ k−1 (else 0)
-//! E_{k,h_c−1} = Σ_{i=0}^{k−h_c} A^i B        for k ≥ h_c (else 0)
+//! E_{k,j}  = Σ_{i<k, j(i)=j} A^{k−1−i} B
 //! ```
 //!
-//! The last block column collects every input held after the control horizon
-//! (the "sums of powers" of the paper's E).
+//! With b = 1, E_{k,j} = A^{k−1−j} B for j < h_c−1 and j ≤ k−1, and the
+//! last block column collects every input held after the control horizon
+//! (the "sums of powers" of the paper's E). Blocking is how a sampling
+//! time shorter than the one a tuning was made at keeps its horizons in
+//! seconds with the same h_c (`crate::tuning`, "sampling time").
 //!
 //! The cost J = J_Y + J_U + J_D (eqs. 5-7), with ΔU = Q U − z (eq. 9) and
 //! K_D = k_Δu I, is, up to terms that do not depend on U and a factor 2,
@@ -50,11 +55,13 @@ impl CondensedPrediction {
     }
 }
 
-/// D, E, F over `prediction_horizon` steps with `control_horizon` free inputs.
+/// D, E, F over `prediction_horizon` steps with `control_horizon` free
+/// inputs, each but the last held for `move_blocking` periods.
 pub fn condensed_prediction(
     model: &DiscreteModel,
     prediction_horizon: usize,
     control_horizon: usize,
+    move_blocking: usize,
 ) -> CondensedPrediction {
     let s = model.a.nrows();
     let m = model.b.ncols();
@@ -65,15 +72,13 @@ pub fn condensed_prediction(
         let next = &model.a * &powers[i - 1];
         powers.push(next);
     }
-    // partial sums of A^i B and A^i v: sum_b[k] = Σ_{i<k} A^i B
-    let mut sum_b = vec![DMatrix::zeros(s, m)];
+    // partial sums of A^i v: sum_v[k] = Σ_{i<k} A^i v
     let mut sum_v = vec![DVector::zeros(s)];
     for i in 0..hp {
-        let nb = &sum_b[i] + &powers[i] * &model.b;
         let nv = &sum_v[i] + &powers[i] * &model.v;
-        sum_b.push(nb);
         sum_v.push(nv);
     }
+    let blocking = move_blocking.max(1);
     let mut d = DMatrix::zeros(s * hp, s);
     let mut e = DMatrix::zeros(s * hp, m * hc);
     let mut f = DVector::zeros(s * hp);
@@ -81,15 +86,10 @@ pub fn condensed_prediction(
         let row = (k - 1) * s;
         d.view_mut((row, 0), (s, s)).copy_from(&powers[k]);
         f.rows_mut(row, s).copy_from(&sum_v[k]);
-        for j in 0..hc {
-            let block = if j + 1 < hc {
-                (j < k).then(|| &powers[k - 1 - j] * &model.b)
-            } else {
-                (k >= hc).then(|| sum_b[k - hc + 1].clone())
-            };
-            if let Some(block) = block {
-                e.view_mut((row, j * m), (s, m)).copy_from(&block);
-            }
+        for i in 0..k {
+            let j = (i / blocking).min(hc - 1);
+            let mut block = e.view_mut((row, j * m), (s, m));
+            block += &powers[k - 1 - i] * &model.b;
         }
     }
     CondensedPrediction { d, e, f }
@@ -176,6 +176,7 @@ pub fn holding_qp(
         &model,
         robot.mpc.prediction_horizon,
         robot.mpc.control_horizon,
+        robot.mpc.move_blocking,
     );
     Some(mpc_qp(
         robot,

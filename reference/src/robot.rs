@@ -88,6 +88,11 @@ pub struct MpcParams {
     pub prediction_horizon: usize,
     /// Control horizon h_c ≤ h_p.
     pub control_horizon: usize,
+    /// Periods each of the first h_c − 1 control moves is held for (move
+    /// blocking, b ≥ 1; the last move is held to the end of the horizon):
+    /// the moves span (h_c − 1) b periods, so (h_c − 1) b < h_p. 1 is the
+    /// paper's one move per period ([`crate::prediction`]).
+    pub move_blocking: usize,
     /// Diagonal of K_Y for one predicted state (2n values: pose, then twist);
     /// repeated over the prediction horizon.
     pub state_weights: Vec<f64>,

@@ -5,10 +5,9 @@
 //! one. Every value below is therefore a dimensionless constant ([`Knobs`])
 //! times a scale computed from the robot at home, so that the same constants
 //! give the same closed-loop behaviour on a 5 kg and a 500 kg robot. The
-//! weights' and gains' scales are per control period, and the constants
-//! were measured at Δt = 10 ms only: at a faster sampling the loop is
-//! faster in seconds, and half the published layouts are unstable with it
-//! at 5 ms, seven of eight at 2 ms (see "sampling time" below).
+//! weights' and gains' scales are per control move, and the constants
+//! were measured with moves Δt = 10 ms long: a faster sampling blocks the
+//! moves to that length and applies them there (see "sampling time" below).
 //!
 //! **Authority.** With G = M(home)⁻¹ W(home) (n × m, the acceleration one
 //! newton of each cable gives each degree of freedom), a_i = ‖row i of G‖₂
@@ -128,25 +127,54 @@
 //! **Sampling and horizons.** Δt = 10 ms, h_p = 6, h_c = 3: the paper's
 //! horizons at the rate its hardware class runs.
 //!
-//! **Sampling time.** The weights and the tension loop's gains above are
-//! per period: K_Y pose ∝ 1/Δt⁴,
-//! K_Y velocity ∝ 1/Δt², k_p a fraction of a deadbeat step, T_i = 100 Δt,
-//! with h_p and h_c in periods. A description that gives its own Δt gets
-//! these formulas at that Δt, and the loop is then faster in seconds (on a
-//! double integrator the unconstrained MPC's first move corrects a fixed
-//! fraction of the pose and velocity errors per period, so its rates in
-//! seconds go as 1/Δt). Measured with `cdpr check` on the eight layouts
-//! of `tests/layouts/` from their core fields: at 20 ms seven are stable
-//! (radial_box unstable at one pose, and at another its step fails forward
-//! kinematics every period), at 5 ms four are unstable
+//! **Sampling time.** The formulas above are per control move: K_Y pose ∝
+//! 1/Δt_d⁴, K_Y velocity ∝ 1/Δt_d², k_p a fraction of a deadbeat step over
+//! Δt_d, T_i = 100 Δt_d, where Δt_d = b Δt is the design period, one move's
+//! length, and b the move blocking (`crate::prediction`: each of the first
+//! h_c − 1 moves held b periods, the last to the end of the horizon). A
+//! description sampled faster than 10 ms gets b = round(10 ms / Δt) and
+//! h_p = 6 b (h_c = 3): the same horizons in seconds, the same moves, the
+//! constants applied at the period they were measured at, and K_Y / b,
+//! because the horizon then samples the same motion b times as often
+//! (the cost of a predicted trajectory stays what it was). The tension
+//! loop's feed-forward ẋ_MPC is the twist at the end of the first move
+//! (b periods of τ_d; one period without blocking, as before). The QP keeps
+//! its m·h_c variables; what grows is the prediction (h_p reference
+//! samples, and E's rows). The disturbance estimate's T_d is in seconds at
+//! any Δt. The loop is then the 10 ms loop re-planned every Δt. Measured
+//! with `cdpr check` from core fields, every layout of `tests/layouts/` and
+//! `tests/held_out/` is stable at every analysed pose at 1, 2, 3 and 5 ms;
+//! the least damping, kntu_planar's and radial_box's (0.051 and 0.010 at
+//! 10 ms): 0.059 / 0.067 at 1 ms, 0.051 / 0.060 at 2 ms, 0.035 / 0.047 at
+//! 3 ms and 0.037 / 0.043 at 5 ms (lightly damped, warned, at 3 and 5 ms),
+//! the others 0.12-0.68; HRPCable from its core fields 0.191 at 2 ms and
+//! 0.152 at 5 ms. Pick-and-place (`cdpr simulate F --scenario
+//! pick-and-place --fidelity exact`, max TE) at 2 ms against 10 ms:
+//! kntu_planar 0.40 / 1.45 mm, kntu_vertical 0.43 / 1.52, desk4 0.65 /
+//! 2.32, ipanema 0.49 / 1.09, caroca 0.70 / 1.93, cogiro 0.43 / 1.51,
+//! cogiro_loaded 0.23 / 0.57, light8 1.03 / 2.29, offset8 1.47 / 2.72,
+//! cable_robot_simulator 1.53 / 2.28, radial_box 2.49 / 5.88. With the
+//! twist one period ahead as the feed-forward instead, the blocked loop was
+//! as stable (least damping 0.061-0.57 at 2 ms) but 3-5× behind the 10 ms
+//! one (kntu_planar 4.98 mm, light8 12.5, radial_box 13.7): the feed-forward
+//! then led the cables by 2 ms where the 10 ms loop's leads them by 10,
+//! and k_p alone (5×) recovered kntu_planar (1.26 mm) but left
+//! cogiro_loaded unstable at 40 Hz.
+//!
+//! One move per period (b = 1 given, or h_p given, which implies it) is
+//! the derivation the constants were first applied with at another Δt,
+//! and the loop it gives is faster in seconds the faster the sampling:
+//! at 5 ms four of the eight layouts of `tests/layouts/` are unstable
 //! (kntu_planar, cogiro_loaded, radial_box, and cogiro at ρ 1.00026), at
-//! 2 ms seven (cable_robot_simulator alone stable). HRPCable from its core
-//! fields stays well damped at 5 and 2 ms (ζ 0.061 and 0.051). Tried on the same
-//! layouts and not kept, each keeping 10 ms as it is:
+//! 2 ms seven (cable_robot_simulator alone stable); HRPCable stays well
+//! damped (ζ 0.061 and 0.051). Tried before the moves were blocked, on the
+//! same layouts and not kept, each keeping 10 ms as it is:
 //!
 //! - the tension loop constant in seconds (α ∝ Δt/10 ms, T_i = 1 s):
 //!   kntu_planar, ipanema, cogiro_loaded, radial_box and HRPCable all
-//!   unstable at 2 ms;
+//!   unstable at 2 ms (with the moves blocked it is what the design period
+//!   gives; with them blocked and the gains per period of 2 ms instead,
+//!   cogiro_loaded is unstable and radial_box's step fails);
 //! - with it, the state weights matched to the first move's gains in
 //!   seconds on a double integrator (pose and velocity errors to tension
 //!   rate, h_p = 6, h_c = 3: pose ×7.0e-4 and velocity ×1.95e-3 of the
@@ -163,18 +191,18 @@
 //!   bias): the same verdicts at 2 ms, and at 5 ms ipanema,
 //!   cogiro_loaded and radial_box unstable at 2.6-3.3 Hz. The first move's
 //!   gains of one DOF are not the loop: the later moves, the couplings and
-//!   the cables' elasticity are not matched.
+//!   the cables' elasticity are not matched; blocking keeps them all.
 //!
-//! So a Δt other than 10 ms is left to the stability analysis, which
-//! `cdpr check` runs and says so beside a given Δt with derived weights,
-//! and to `cdpr tune`, which searches these constants against the loop's
-//! margin at the poses `cdpr check` holds and the robot's own runs. At
-//! 2 ms (24 evaluations each) it found a tuning that meets every figure
-//! and is well damped at every pose for five of the seven layouts unstable
-//! there (kntu_planar, kntu_vertical, ipanema, caroca, cogiro: 0.09-1.23 mm
-//! on pick-and-place, least ζ 0.070-0.105), not for cogiro_loaded and
-//! radial_box; at 5 ms cogiro_loaded meets every figure with a tuning
-//! unstable at its yawed pose, and radial_box gets none that meets them.
+//! `cdpr tune` searches these constants against the loop's margin at the
+//! poses `cdpr check` holds and the robot's own runs, at any b: with one
+//! move per period at 2 ms (24 evaluations each) it found a tuning that
+//! meets every figure and is well damped at every pose for five of the
+//! seven layouts unstable there (kntu_planar, kntu_vertical, ipanema,
+//! caroca, cogiro: 0.09-1.23 mm on pick-and-place, least ζ 0.070-0.105),
+//! not for cogiro_loaded and radial_box. A Δt slower than 10 ms keeps b = 1
+//! (a move is at least a period): at 20 ms seven of the eight are stable
+//! (radial_box unstable at one pose, and at another its step fails forward
+//! kinematics every period).
 
 use crate::dynamics::model_accelerations;
 use crate::kinematics::{cable_lengths, length_jacobian};
@@ -271,20 +299,45 @@ pub fn estimate_sensitivities(robot: &Robot) -> Option<Vec<f64>> {
     s.iter().all(|v| v.is_finite()).then_some(s)
 }
 
-/// G_i = s_i / (a_i Δt²): the newtons of command a weight of the derived
+/// The period the derived constants apply at: Δt_d = b Δt, one control
+/// move's length (b the move blocking), so that a description sampled
+/// faster with its moves blocked to the same length gets the loop the
+/// constants were measured on (module docs, "sampling time").
+pub fn design_period(robot: &Robot) -> f64 {
+    robot.mpc.dt * robot.mpc.move_blocking.max(1) as f64
+}
+
+/// The move blocking b derived for sampling time `dt`: a control move as
+/// long as [`DEFAULT_DT`], the period the constants were measured at (1 at
+/// `DEFAULT_DT` and slower, 5 at 2 ms, 2 at 5 ms).
+pub fn move_blocking(dt: f64) -> usize {
+    if dt > 0.0 && dt < DEFAULT_DT {
+        ((DEFAULT_DT / dt).round() as usize).clamp(1, MAX_MOVE_BLOCKING)
+    } else {
+        1
+    }
+}
+
+/// The largest move blocking a description may give or derive.
+pub const MAX_MOVE_BLOCKING: usize = 20;
+
+/// G_i = s_i / (a_i Δt_d²): the newtons of command a weight of the derived
 /// form answers one newton of misread tension with on DOF i (module docs).
 pub fn estimate_gains(robot: &Robot) -> Option<Vec<f64>> {
     let a = authorities(robot)?;
     let seen = estimate_sensitivities(robot)?;
-    let dt2 = robot.mpc.dt * robot.mpc.dt;
+    let dt2 = design_period(robot).powi(2);
     Some(seen.iter().zip(&a).map(|(s, a)| s / (a * dt2)).collect())
 }
 
-/// The K_Y diagonal (2n values) for `robot`'s dt and k_Δu.
+/// The K_Y diagonal (2n values) for `robot`'s design period Δt_d and k_Δu,
+/// divided by the move blocking b: with moves b periods long the horizon
+/// samples the same motion b times as often, and K_Y / b keeps its cost.
 pub fn state_weights(robot: &Robot, knobs: &Knobs) -> Option<Vec<f64>> {
     let a = authorities(robot)?;
     let seen = estimate_sensitivities(robot)?;
-    let dt = robot.mpc.dt;
+    let dt = design_period(robot);
+    let per_sample = 1.0 / robot.mpc.move_blocking.max(1) as f64;
     let k_d = robot.mpc.tension_rate_weight;
     // The weights of a DOF that moves `per_period` per newton in one period².
     let pose_weight = |per_period: f64| knobs.pose * k_d / per_period.powi(2);
@@ -309,7 +362,11 @@ pub fn state_weights(robot: &Robot, knobs: &Knobs) -> Option<Vec<f64>> {
         pose[i] = pose[i].min(pose_weight(seen_per_period));
         velocity[i] = velocity[i].min(velocity_weight(seen_per_period));
     }
-    let w: Vec<f64> = pose.into_iter().chain(velocity).collect();
+    let w: Vec<f64> = pose
+        .into_iter()
+        .chain(velocity)
+        .map(|v| v * per_sample)
+        .collect();
     w.iter().all(|v| v.is_finite()).then_some(w)
 }
 
@@ -318,17 +375,17 @@ pub fn tension_weight(robot: &Robot, knobs: &Knobs) -> f64 {
     knobs.tension * robot.mpc.tension_rate_weight
 }
 
-/// k_p, (m/s)/N, for cables of stiffness `ea` at `robot`'s home and dt.
+/// k_p, (m/s)/N, for cables of stiffness `ea` at `robot`'s home, at the design period Δt_d (a fraction of a deadbeat step over one control move).
 pub fn tension_loop_kp(robot: &Robot, ea: f64, knobs: &Knobs) -> f64 {
     let shortest = cable_lengths(robot, &robot.home)
         .iter()
         .fold(f64::INFINITY, |a, &l| a.min(l));
-    knobs.loop_gain * shortest / (ea * robot.mpc.dt)
+    knobs.loop_gain * shortest / (ea * design_period(robot))
 }
 
-/// k_i, (m/s)/(N s), for proportional gain `kp`.
+/// k_i, (m/s)/(N s), for proportional gain `kp`: T_i = `integral_periods` Δt_d.
 pub fn tension_loop_ki(robot: &Robot, kp: f64, knobs: &Knobs) -> f64 {
-    kp / (knobs.integral_periods * robot.mpc.dt)
+    kp / (knobs.integral_periods * design_period(robot))
 }
 
 /// The tension loop's integral bound, N s.

@@ -1,7 +1,7 @@
 //! The fixes `cdpr check` prints for an unstable or lightly damped loop
 //! (`stability::remedies`) hold at every pose the analysis holds, not only
 //! at the one that failed. The case: the KNTU planar robot from its core
-//! fields at a sampling time of 2 ms, where the derived tuning (measured at
+//! fields at a sampling time of 2 ms with one control move per period, where the derived tuning (measured at
 //! 10 ms) is unstable, and where velocity weights at 1 % of the derived
 //! ones leave home unstable and were called well damped at the failing
 //! pose: checked there alone, that was printed as a fix. (Their step in
@@ -13,13 +13,15 @@ use cdpr_reference::tuning::{state_weights, Knobs};
 use cdpr_simulator::stability::{analyse, margin_at, remedies, worst, Margin, Remedy};
 use cdpr_simulator::PlantParams;
 
-/// kntu_planar from its core fields, sampled every `dt` s.
+/// kntu_planar from its core fields, sampled every `dt` s with one control
+/// move per period (the per-period derivation, unstable at 2 ms).
 fn kntu_planar_at(dt: f64) -> Robot {
     let path = format!(
         "{}/../tests/layouts/kntu_planar.yaml",
         env!("CARGO_MANIFEST_DIR")
     );
-    let text = std::fs::read_to_string(&path).unwrap() + &format!("\nmpc:\n  dt: {dt}\n");
+    let text = std::fs::read_to_string(&path).unwrap()
+        + &format!("\nmpc:\n  dt: {dt}\n  move_blocking: 1\n");
     cdpr_description::check_source(&path, text.as_bytes())
         .unwrap_or_else(|d| panic!("{d}"))
         .robot

@@ -61,34 +61,52 @@ fn dynamics_terms_have_their_structure() {
     }
 }
 
-/// Y = D y + E U + F equals the recursion of eq. (3) with τ held after h_c.
+/// Y = D y + E U + F equals the recursion of eq. (3) with τ held after h_c,
+/// and with each move held for b periods (move blocking, b = 2 and 5 with
+/// h_p = 6b).
 #[test]
 fn condensed_prediction_equals_explicit_rollout() {
     for (name, robot) in bundled_robots() {
+        for (blocking, cases) in [(robot.mpc.move_blocking, 200), (2, 50), (5, 50)] {
+            condensed_prediction_rollout(&name, &robot, blocking, cases);
+        }
+    }
+}
+
+fn condensed_prediction_rollout(name: &str, robot: &Robot, blocking: usize, cases: usize) {
+    {
+        let robot = robot.clone();
         let mut rng = rng(3);
         let (m, hp, hc) = (
             robot.cable_count(),
-            robot.mpc.prediction_horizon,
+            if blocking == robot.mpc.move_blocking {
+                robot.mpc.prediction_horizon
+            } else {
+                6 * blocking
+            },
             robot.mpc.control_horizon,
         );
         let s = robot.state_dim();
-        for _ in 0..200 {
+        for _ in 0..cases {
             let y0 = state(
                 &random_pose(&robot, &mut rng, 1.0),
                 &random_twist(&robot, &mut rng, 0.5),
             );
             let model = discrete_model(&robot, &y0).unwrap();
-            let pred = condensed_prediction(&model, hp, hc);
+            let pred = condensed_prediction(&model, hp, hc, blocking);
             let u = DVector::from_fn(m * hc, |_, _| rng_tension(&robot, &mut rng));
             let condensed = pred.predict(&y0, &u);
             let mut y = y0.clone();
             for k in 0..hp {
-                let j = k.min(hc - 1);
+                let j = (k / blocking).min(hc - 1);
                 let tau = u.rows(j * m, m).into_owned();
                 y = model.step(&y, &tau);
                 let block = condensed.rows(k * s, s);
                 let err = (&y - block).amax() / (1.0 + y.amax());
-                assert!(err < 1e-12, "{name}: step {k} differs by {err:e}");
+                assert!(
+                    err < 1e-12,
+                    "{name}, b = {blocking}: step {k} differs by {err:e}"
+                );
             }
         }
     }
@@ -129,7 +147,12 @@ fn random_qp(robot: &Robot, rng: &mut rand::rngs::StdRng, reach: f64) -> BoxQp {
     let twist = random_twist(robot, rng, 0.5);
     let y = state(&pose, &twist);
     let model = discrete_model(robot, &y).unwrap();
-    let pred = condensed_prediction(&model, hp, robot.mpc.control_horizon);
+    let pred = condensed_prediction(
+        &model,
+        hp,
+        robot.mpc.control_horizon,
+        robot.mpc.move_blocking,
+    );
     let goal = &pose + random_twist(robot, rng, reach);
     let mut reference = hold_reference(robot, &goal);
     for k in 0..hp {

@@ -4,7 +4,7 @@
 //! timing's compensation) are emitted only for a robot whose description
 //! asks for them, each as a [`Feature`].
 
-use super::tokens::u;
+use super::tokens::{f, u};
 use super::Ctx;
 use proc_macro2::TokenStream;
 use quote::quote;
@@ -415,13 +415,20 @@ fn optimise(
     compensation: &Compensation,
 ) -> TokenStream {
     let (n, m) = (ctx.n, ctx.m);
+    let blocking = ctx.robot.mpc.move_blocking;
+    // With the moves blocked, ẋ_MPC is the twist at the end of the first move: ν + b (v_v + B_v τ_d).
     let mpc_twist = (0..n).map(|r| {
         let rl = u(r);
         let terms = (0..m).map(|i| {
             let il = u(i);
             quote!(prediction.b_v[#rl][#il] * setpoints[#il])
         });
-        quote!(prediction.free_velocity[#rl] #(+ #terms)*)
+        if blocking > 1 {
+            let factor = f(blocking as f64);
+            quote!(prediction.free_velocity[#rl] + #factor * (0.0 #(+ #terms)*))
+        } else {
+            quote!(prediction.free_velocity[#rl] #(+ #terms)*)
+        }
     });
     let setpoints = (0..m).map(|i| {
         let il = u(i);

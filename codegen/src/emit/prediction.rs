@@ -6,7 +6,7 @@
 //!
 //! ```text
 //! A^k B = [(k+1) P; B_v]                  Σ_{i<q} A^i B = [q(q+1)/2 P; q B_v]
-//! E_{k,j} = [α_kj P; β_kj B_v]            (integers α, β fixed by k, j, h_c)
+//! E_{k,j} = [α_kj P; β_kj B_v]            (integers α, β fixed by k, j, h_c and the move blocking b)
 //! D_k y + F_k = [x + kΔt Tν + k(k+1)/2 v_p;  ν + k v_v]
 //! ```
 //!
@@ -25,26 +25,21 @@ use super::Ctx;
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 
-/// α_kj and β_kj for k = 1..h_p (index k−1) and j = 0..h_c−1.
-pub fn block_coefficients(hp: usize, hc: usize) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
+/// α_kj and β_kj for k = 1..h_p (index k−1) and j = 0..h_c−1, with each of
+/// the first h_c − 1 moves held `blocking` periods: period i's input is move
+/// j(i) = min(⌊i/b⌋, h_c − 1) (`cdpr_reference::prediction`), and A^{k−1−i} B =
+/// [(k − i) P; B_v], so α_kj = Σ_{i<k, j(i)=j} (k − i) and β_kj counts those
+/// periods. With b = 1: α = k − j, β = 1 for j < min(k, h_c − 1), and the last
+/// move's q(q+1)/2 and q, q = k − h_c + 1. Integers, so the sums are exact.
+pub fn block_coefficients(hp: usize, hc: usize, blocking: usize) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
     let mut alpha = vec![vec![0.0; hc]; hp];
     let mut beta = vec![vec![0.0; hc]; hp];
+    let blocking = blocking.max(1);
     for k in 1..=hp {
-        for j in 0..hc {
-            let (a, b) = if j + 1 < hc {
-                if j < k {
-                    ((k - j) as f64, 1.0)
-                } else {
-                    (0.0, 0.0)
-                }
-            } else if k >= hc {
-                let q = (k - hc + 1) as f64;
-                (q * (q + 1.0) / 2.0, q)
-            } else {
-                (0.0, 0.0)
-            };
-            alpha[k - 1][j] = a;
-            beta[k - 1][j] = b;
+        for i in 0..k {
+            let j = (i / blocking).min(hc.saturating_sub(1));
+            alpha[k - 1][j] += (k - i) as f64;
+            beta[k - 1][j] += 1.0;
         }
     }
     (alpha, beta)
@@ -116,7 +111,7 @@ impl Blocks<'_> {
 pub fn emit(ctx: &Ctx) -> TokenStream {
     let r = ctx.robot;
     let (n, hp, hc) = (ctx.n, ctx.hp, ctx.hc);
-    let (alpha, beta) = block_coefficients(hp, hc);
+    let (alpha, beta) = block_coefficients(hp, hc, r.mpc.move_blocking);
     let b = Blocks {
         ctx,
         n,
@@ -475,9 +470,23 @@ fn hessian_blocks(b: &Blocks, body: &mut Vec<TokenStream>) {
     }
 }
 
-/// eq. (3): the velocity rows of A y + v, for ẋ_MPC.
+/// eq. (3): the velocity rows of A y + v, for ẋ_MPC; with the moves
+/// blocked, of A^b y + Σ_{i<b} A^i v = ν + b v_v, the free velocity at the
+/// end of the first move (the velocity rows of A^i are [0, I]).
 fn free_velocity(b: &Blocks, body: &mut Vec<TokenStream>) {
     let n = b.n;
+    let blocking = b.ctx.robot.mpc.move_blocking;
+    if blocking > 1 {
+        body.push(comment(&format!(
+            "eq. (3): velocity rows of A^b y + Σ_{{i<b}} A^i v, b = {blocking}: the free velocity at the end of the first move, for ẋ_MPC"
+        )));
+        let factor = f(blocking as f64);
+        for row in 0..n {
+            let rl = u(row);
+            body.push(quote!(free_velocity[#rl] = twist[#rl] + #factor * v_v[#rl];));
+        }
+        return;
+    }
     body.push(comment("eq. (3): velocity rows of A y + v, for ẋ_MPC"));
     for row in 0..n {
         let rl = u(row);

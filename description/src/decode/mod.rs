@@ -18,6 +18,7 @@
 //!   dt: 0.01
 //!   prediction_horizon: 6
 //!   control_horizon: 3
+//!   move_blocking: 1               # optional: periods each control move is held (default: moves 10 ms long)
 //!   weights: { state: [...2n values...], tension: 3.3e-3, tension_rate: 0.3 }
 //!   qp_max_iterations: 82          # optional, default 3·m·h_c + 10
 //!   previous_tension: commanded    # optional: commanded (default) | measured
@@ -158,6 +159,7 @@ const MPC: &[Field] = &[
     optional("dt"),
     optional("prediction_horizon"),
     optional("control_horizon"),
+    optional("move_blocking"),
     optional("weights"),
     optional("qp_max_iterations"),
     optional("previous_tension"),
@@ -239,6 +241,7 @@ pub struct RawDescription {
     pub dt: Num,
     pub prediction_horizon: Count,
     pub control_horizon: Count,
+    pub move_blocking: Count,
     pub weights: Option<Mark>,
     pub state_weights: List,
     pub tension_weight: Num,
@@ -367,6 +370,7 @@ fn mpc_section(dec: &mut Decoder, top: &Section, raw: &mut RawDescription) {
         raw.dt = field_number(dec, &m, "dt");
         raw.prediction_horizon = field_count(dec, &m, "prediction_horizon");
         raw.control_horizon = field_count(dec, &m, "control_horizon");
+        raw.move_blocking = field_count(dec, &m, "move_blocking");
         raw.qp_max_iterations = field_count(dec, &m, "qp_max_iterations");
         raw.disturbance_gain = field_number(dec, &m, "disturbance_gain");
         raw.previous_tension = m.get("previous_tension").and_then(|n| {

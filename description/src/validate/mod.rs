@@ -112,19 +112,25 @@ fn or<T: Copy>(v: &Option<Spanned<T>>, default: T) -> T {
     v.as_ref().map(|s| s.value).unwrap_or(default)
 }
 
-/// h_p and h_c as given, or derived: the defaults, with h_c at most h_p
-/// and h_p at least h_c when only one is given.
-fn horizons(raw: &RawDescription) -> (usize, usize) {
+/// h_p, h_c and the move blocking b as given, or derived: b from Δt
+/// (`tuning::move_blocking`: moves as long as the default period) unless
+/// h_p is given (then 1: the horizon the description counts in periods),
+/// h_c the default at most h_p, h_p the default's 6 moves of b periods,
+/// and at least long enough for h_c's moves ((h_c − 1) b < h_p) and h_c.
+pub(crate) fn horizons(raw: &RawDescription) -> (usize, usize, usize) {
     let given = |v: &Option<Spanned<usize>>| v.as_ref().map(|s| s.value);
-    match (given(&raw.prediction_horizon), given(&raw.control_horizon)) {
-        (Some(hp), Some(hc)) => (hp, hc),
-        (Some(hp), None) => (hp, tuning::DEFAULT_CONTROL_HORIZON.min(hp)),
-        (None, Some(hc)) => (tuning::DEFAULT_PREDICTION_HORIZON.max(hc), hc),
-        (None, None) => (
-            tuning::DEFAULT_PREDICTION_HORIZON,
-            tuning::DEFAULT_CONTROL_HORIZON,
-        ),
-    }
+    let (hp, hc) = (given(&raw.prediction_horizon), given(&raw.control_horizon));
+    let blocking = given(&raw.move_blocking).unwrap_or_else(|| match hp {
+        Some(_) => 1,
+        None => tuning::move_blocking(or(&raw.dt, tuning::DEFAULT_DT)),
+    });
+    let hc = hc.unwrap_or_else(|| tuning::DEFAULT_CONTROL_HORIZON.min(hp.unwrap_or(usize::MAX)));
+    let hp = hp.unwrap_or_else(|| {
+        (tuning::DEFAULT_PREDICTION_HORIZON * blocking)
+            .max(hc.saturating_sub(1) * blocking + 1)
+            .max(hc)
+    });
+    (hp, hc, blocking)
 }
 
 /// The robot, once the first stage found nothing (every required value is
@@ -155,7 +161,7 @@ fn assemble_given(raw: &RawDescription, inertia: Matrix3<f64>) -> Option<Robot> 
             })
         })
         .collect::<Option<_>>()?;
-    let (prediction_horizon, control_horizon) = horizons(raw);
+    let (prediction_horizon, control_horizon, move_blocking) = horizons(raw);
     let qp_size = cables.len() * control_horizon;
     let cable_count = cables.len();
     Some(Robot {
@@ -177,6 +183,7 @@ fn assemble_given(raw: &RawDescription, inertia: Matrix3<f64>) -> Option<Robot> 
             dt: or(&raw.dt, tuning::DEFAULT_DT),
             prediction_horizon,
             control_horizon,
+            move_blocking,
             state_weights: raw
                 .state_weights
                 .as_ref()
@@ -298,6 +305,7 @@ pub fn check_model(robot: &Robot, raw: &RawDescription, report: &mut Reporter) -
             &model,
             robot.mpc.prediction_horizon,
             robot.mpc.control_horizon,
+            robot.mpc.move_blocking,
         );
         let z = DVector::from_element(robot.cable_count(), robot.tension_min);
         let qp = mpc_qp(

@@ -90,6 +90,29 @@ pub(super) fn mpc_rules(r: &mut Rules, raw: &RawDescription) {
             );
         }
     }
+    r.count_in(
+        &raw.move_blocking,
+        "mpc.move_blocking",
+        1,
+        cdpr_reference::tuning::MAX_MOVE_BLOCKING,
+    );
+    // The first h_c − 1 moves must end inside the horizon, or the last one has no period of its own.
+    if let Some(b) = &raw.move_blocking {
+        let (hp, hc, _) = super::horizons(raw);
+        let span = hc.saturating_sub(1) * b.value;
+        let in_range = (1..=cdpr_reference::tuning::MAX_MOVE_BLOCKING).contains(&b.value);
+        if in_range && hc <= hp && span >= hp {
+            r.report.error(
+                b.mark,
+                format!(
+                    "`mpc.move_blocking` ({}) holds the first h_c − 1 = {} moves for {span} periods, not fewer than the {hp} of the prediction horizon: the last move would never act",
+                    b.value,
+                    hc - 1
+                ),
+                format!("expected {}", help("mpc.move_blocking")),
+            );
+        }
+    }
     r.count_in(&raw.qp_max_iterations, "mpc.qp_max_iterations", 1, 10_000);
     r.non_negative(&raw.tension_weight, "mpc.weights.tension");
     r.non_negative(&raw.tension_rate_weight, "mpc.weights.tension_rate");

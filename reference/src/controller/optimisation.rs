@@ -118,6 +118,7 @@ impl Controller {
             &model,
             robot.mpc.prediction_horizon,
             robot.mpc.control_horizon,
+            robot.mpc.move_blocking,
         );
         let previous = self.previous_tensions(measurements);
         let (state, reference_ahead) =
@@ -134,7 +135,14 @@ impl Controller {
             }
         };
         let setpoints = self.setpoints_of(&solution.x);
-        let next = model.step(&state, &setpoints);
+        // ẋ_MPC, the tension loop's feed-forward: the twist at the end of the
+        // first move, b periods of τ_d (one period without blocking). The
+        // twist one period ahead instead left the moves-blocked loop 3-5×
+        // behind the 10 ms one on pick-and-place (tuning, "sampling time").
+        let mut next = model.step(&state, &setpoints);
+        for _ in 1..robot.mpc.move_blocking {
+            next = model.step(&next, &setpoints);
+        }
         let mpc_twist = next.rows(n, n).into_owned();
         if !(twist.iter().chain(mpc_twist.iter()).all(|v| v.is_finite())) {
             self.last_pose = fk.pose;

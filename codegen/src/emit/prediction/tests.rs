@@ -156,3 +156,49 @@ fn zero_weights_leave_no_binding_unread() {
         }
     }
 }
+
+/// The integer coefficients the emitter builds E from are the reference's
+/// E block for block: E_{k,j} = [α_kj P; β_kj B_v] with B = [P; B_v], for
+/// one move per period and with the moves blocked (b = 2, 5; h_p = 6b),
+/// on a planar and a spatial robot.
+#[test]
+fn the_block_coefficients_are_the_references_prediction() {
+    use cdpr_reference::discrete::discrete_model;
+    use cdpr_reference::prediction::condensed_prediction;
+    use nalgebra::DVector;
+    let robots = Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots");
+    for name in ["planar4", "hrpcable"] {
+        let source = std::fs::read_to_string(robots.join(format!("{name}.yaml"))).unwrap();
+        let robot = cdpr_description::check_source(name, source.as_bytes())
+            .unwrap_or_else(|e| panic!("{name}: {e:?}"))
+            .robot;
+        let (n, m, hc) = (robot.dof(), robot.cable_count(), robot.mpc.control_horizon);
+        let mut state = DVector::zeros(2 * n);
+        state.rows_mut(0, n).copy_from(&robot.home);
+        let model = discrete_model(&robot, &state).unwrap();
+        let (p, b_v) = (
+            model.b.rows(0, n).into_owned(),
+            model.b.rows(n, n).into_owned(),
+        );
+        for blocking in [1, 2, 5] {
+            let hp = 6 * blocking;
+            let pred = condensed_prediction(&model, hp, hc, blocking);
+            let (alpha, beta) = block_coefficients(hp, hc, blocking);
+            for k in 1..=hp {
+                for j in 0..hc {
+                    let block = pred.e.view(((k - 1) * 2 * n, j * m), (2 * n, m));
+                    let want_p = &p * alpha[k - 1][j];
+                    let want_v = &b_v * beta[k - 1][j];
+                    let scale = 1.0 + want_p.amax() + want_v.amax();
+                    let err = (block.rows(0, n) - want_p)
+                        .amax()
+                        .max((block.rows(n, n) - want_v).amax());
+                    assert!(
+                        err <= 1e-12 * scale,
+                        "{name}, b = {blocking}: E[{k}, {j}] off by {err:e}"
+                    );
+                }
+            }
+        }
+    }
+}
