@@ -43,18 +43,17 @@ fn summary(path: &std::path::Path, checked: &Checked) -> String {
         + &derived(checked)
 }
 
-/// A sampling time other than the one the derivation's constants were
-/// measured at, with values derived from them (reference/src/tuning.rs,
-/// "sampling time"): with the moves blocked to the design period b·Δt the
-/// constants apply as measured, and the line says so; unblocked (b = 1,
-/// which a given h_p implies) the per-period formulas give a loop faster
-/// in seconds, unstable on most published layouts at 2 ms.
+/// A sampling or a move length other than the one the derivation's
+/// constants were measured at (10 ms moves), with values derived from them
+/// (reference/src/tuning.rs, "sampling time"): with the moves blocked to
+/// the design period b·Δt the weights and gains apply there, and the line
+/// says whether that is the measured period; one move per period below
+/// 10 ms, the per-period formulas give a loop faster in seconds, unstable
+/// on most published layouts at 2 ms.
 fn sampling_note(checked: &Checked) -> String {
-    use cdpr_reference::tuning::{design_period, DEFAULT_DT};
+    use cdpr_reference::tuning::{design_period, move_blocking, DEFAULT_DT};
     let r = &checked.robot;
     let per_period = [
-        ("mpc", "prediction_horizon"),
-        ("mpc", "control_horizon"),
         ("mpc.weights", "state"),
         ("tension_loop", "kp"),
         ("tension_loop", "ki"),
@@ -65,32 +64,45 @@ fn sampling_note(checked: &Checked) -> String {
         .filter(|d| per_period.contains(&(d.section, d.key)))
         .map(|d| format!("{}.{}", d.section, d.key))
         .collect();
-    if derived.is_empty() || (r.mpc.dt - DEFAULT_DT).abs() <= 1e-12 * DEFAULT_DT {
+    let same = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b;
+    let design = design_period(r);
+    if derived.is_empty() || (same(r.mpc.dt, DEFAULT_DT) && same(design, DEFAULT_DT)) {
         return String::new();
     }
-    let design = design_period(r);
-    let measured = if r.mpc.move_blocking > 1 {
+    // Δt_d to the microsecond: b·Δt in floating point is not the decimal a user wrote.
+    let design_text = format!("{}", (design * 1e6).round() / 1e6);
+    let derived = derived.join(", ");
+    let measured = if r.mpc.move_blocking > 1 && same(design, DEFAULT_DT) {
         format!(
-            "each control move held {} periods, so they apply at the design period {} s ({} derived there; with moves 10 ms long every layout of tests/layouts/ is stable at 2 and 5 ms)",
-            r.mpc.move_blocking,
-            design,
-            derived.join(", ")
+            "each control move is held {} periods, so {derived} are derived at the design period {design_text} s, where the constants were measured (with moves 10 ms long every layout of tests/layouts/ is stable at 1, 2, 3 and 5 ms)",
+            r.mpc.move_blocking
+        )
+    } else if r.mpc.move_blocking > 1 {
+        format!(
+            "each control move is held {} periods, so {derived} are derived at the design period {design_text} s, not the {DEFAULT_DT} s the constants were measured at",
+            r.mpc.move_blocking
         )
     } else if r.mpc.dt < DEFAULT_DT {
+        let hint = if move_blocking(r.mpc.dt) > 1 {
+            format!(
+                " (without mpc.move_blocking and mpc.prediction_horizon the moves would be {} periods, 10 ms long)",
+                move_blocking(r.mpc.dt)
+            )
+        } else {
+            String::new()
+        };
         format!(
-            "one control move per period (mpc.move_blocking 1, or h_p given), so {} derived per period of {} s give a loop faster in seconds: at 2 ms 7 of the 8 layouts of tests/layouts/ are unstable with them (leave prediction_horizon out for moves 10 ms long)",
-            derived.join(", "),
+            "one control move per period, so {derived} derived per period of {} s give a loop faster in seconds: at 2 ms 7 of the 8 layouts of tests/layouts/ are unstable with them{hint}",
             r.mpc.dt
         )
     } else {
         format!(
-            "{} derived per period of {} s: at 20 ms 7 of the 8 layouts of tests/layouts/ are stable with them",
-            derived.join(", "),
+            "{derived} derived per period of {} s: at 20 ms 7 of the 8 layouts of tests/layouts/ are stable with them",
             r.mpc.dt
         )
     };
     format!(
-        "\n  sampling  dt = {} s, the derivation's constants measured at {DEFAULT_DT} s: {measured} (reference/src/tuning.rs, \"sampling time\"); the stability analysis (without --no-stability) decides",
+        "\n  sampling  dt = {} s, the derivation's constants measured with moves of {DEFAULT_DT} s: {measured} (reference/src/tuning.rs, \"sampling time\"); the stability analysis (without --no-stability) decides",
         r.mpc.dt
     )
 }

@@ -15,8 +15,9 @@
 //! an unstable one by its growth rate, a lightly damped one by its damping
 //! deficit) and not simulated: without that ranking a search that starts
 //! from an unstable tuning (seven of the eight layouts of `tests/layouts/`
-//! from their core fields at a sampling of 2 ms, whose derivation is per
-//! period) had no better move to take, and ended where it began. A loop
+//! from their core fields at a sampling of 2 ms with one control move per
+//! period, whose derivation is then per period) had no better move to take,
+//! and ended where it began. A loop
 //! that cannot be linearised (it diverges or saturates while settling)
 //! ranks last, and ties with any other such.
 //!
@@ -427,7 +428,7 @@ fn search(
         ("pose weight β_p", |k| &mut k.pose),
         ("velocity weight β_v", |k| &mut k.velocity),
         ("tension loop α", |k| &mut k.loop_gain),
-        ("tension loop T_i / Δt", |k| &mut k.integral_periods),
+        ("tension loop T_i / Δt_d", |k| &mut k.integral_periods),
         ("disturbance T_d", |k| &mut k.disturbance_time),
     ];
     'search: while found.used < evaluations && factor > 1.2 {
@@ -489,7 +490,7 @@ fn print_tuned(found: &Found) {
         .cloned()
         .collect();
     outln!(
-        "  {} tunings tried (β_p {:.3e}, β_v {:.3e}, α {:.3}, T_i {:.1} Δt, T_d {:.3} s); paste into the description:",
+        "  {} tunings tried (β_p {:.3e}, β_v {:.3e}, α {:.3}, T_i {:.1} Δt_d, T_d {:.3} s); paste into the description:",
         found.used,
         found.knobs.pose,
         found.knobs.velocity,

@@ -169,7 +169,7 @@ fn sampling_time_and_horizons() {
             "robot.yaml:21:20: error: `mpc.control_horizon` is `2.5`, not a whole number; expected h_c, a whole number from 1 to h_p (default 3, or h_p if smaller)",
         ],
     );
-    let blocking = "b, the periods each of the first h_c − 1 control moves is held for (the last to the end of the horizon), a whole number from 1 to 20 with (h_c − 1) · b < h_p (default: the moves 0.01 s long, round(0.01 s / dt) below 10 ms, else 1; 1 when prediction_horizon is given)";
+    let blocking = "b, the periods each of the first h_c − 1 control moves is held for (the last to the end of the horizon), a whole number from 1 to 16 with b <= h_p and (h_c − 1) · b < h_p (default: the moves 0.01 s long, round(0.01 s / dt) below 10 ms, else 1; 1 when prediction_horizon is given)";
     expect(
         planar(&[(
             "control_horizon: 3",
@@ -182,16 +182,78 @@ fn sampling_time_and_horizons() {
     expect(
         planar(&[(
             "control_horizon: 3",
-            "control_horizon: 3\n  move_blocking: 21",
+            "control_horizon: 3\n  move_blocking: 17",
         )]),
         &[&format!(
-            "robot.yaml:22:18: error: `mpc.move_blocking` is 21; expected {blocking}"
+            "robot.yaml:22:18: error: `mpc.move_blocking` is 17; expected {blocking}"
         )],
     );
     // h_c = 3 moves of 3 periods: the first two end at period 6, the horizon's end.
     expect(
         planar(&[("control_horizon: 3", "control_horizon: 3\n  move_blocking: 3")]),
         &[&format!("robot.yaml:22:18: error: `mpc.move_blocking` (3) holds the first h_c − 1 = 2 moves for 6 periods, not fewer than the 6 of the prediction horizon: the last move would never act; expected {blocking}")],
+    );
+}
+
+/// The horizons a faster sampling derives: moves 10 ms long unless h_p is
+/// given (then one move per period), h_p six moves' worth and long enough
+/// for h_c's moves, and a derived b small enough to keep h_p within 100.
+#[test]
+fn move_blocking_is_derived_from_the_sampling_time() {
+    let horizons = |text: String| {
+        let r = cdpr_description::check_source("robot.yaml", text.as_bytes())
+            .unwrap_or_else(|d| panic!("{d}"))
+            .robot;
+        (
+            r.mpc.prediction_horizon,
+            r.mpc.control_horizon,
+            r.mpc.move_blocking,
+        )
+    };
+    let fast = [("dt: 0.01", "dt: 0.002")];
+    // planar4 gives h_p = 6: one move per period.
+    assert_eq!(horizons(planar(&fast)), (6, 3, 1));
+    let derived_hp = [("dt: 0.01", "dt: 0.002"), ("prediction_horizon: 6", "")];
+    assert_eq!(horizons(planar(&derived_hp)), (30, 3, 5));
+    assert_eq!(
+        horizons(planar(&[
+            ("dt: 0.01", "dt: 0.005"),
+            ("prediction_horizon: 6", "")
+        ])),
+        (12, 3, 2)
+    );
+    // h_c = 8 moves of 5 periods: h_p at least (h_c − 1)·5 + 1 = 36.
+    assert_eq!(
+        horizons(planar(&[
+            ("dt: 0.01", "dt: 0.002"),
+            ("prediction_horizon: 6", ""),
+            ("control_horizon: 3", "control_horizon: 8"),
+        ])),
+        (36, 8, 5)
+    );
+    // 2 kHz: b = 20 would make h_p 120; the derived b stops at 16 (h_p 96), and with h_c = 10 at 11 (h_p 100).
+    let khz = [("dt: 0.01", "dt: 0.0005"), ("prediction_horizon: 6", "")];
+    assert_eq!(horizons(planar(&khz)), (96, 3, 16));
+    assert_eq!(
+        horizons(planar(&[
+            ("dt: 0.01", "dt: 0.0005"),
+            ("prediction_horizon: 6", ""),
+            ("control_horizon: 3", "control_horizon: 10"),
+        ])),
+        (100, 10, 11)
+    );
+    // A given b that would derive an h_p over 100 is refused, as is a move longer than the horizon.
+    let blocking = "b, the periods each of the first h_c − 1 control moves is held for (the last to the end of the horizon), a whole number from 1 to 16 with b <= h_p and (h_c − 1) · b < h_p (default: the moves 0.01 s long, round(0.01 s / dt) below 10 ms, else 1; 1 when prediction_horizon is given)";
+    expect(
+        planar(&[
+            ("prediction_horizon: 6", ""),
+            ("control_horizon: 3", "control_horizon: 10\n  move_blocking: 16"),
+        ]),
+        &[&format!("robot.yaml:22:18: error: `mpc.move_blocking` (16) with h_c = 10 makes a prediction horizon of 145 periods, above 100; expected {blocking}")],
+    );
+    expect(
+        planar(&[("control_horizon: 3", "control_horizon: 1\n  move_blocking: 8")]),
+        &[&format!("robot.yaml:22:18: error: `mpc.move_blocking` (8) is longer than the 6 periods of the prediction horizon; expected {blocking}")],
     );
 }
 

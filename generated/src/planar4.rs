@@ -24,6 +24,9 @@ mod generated_controller {
     /// h_c.
     pub const CONTROL_HORIZON: usize = 3;
 
+    /// b, the periods each of the first h_c − 1 control moves is held for (the last to the end of the horizon; 1: one move per period).
+    pub const MOVE_BLOCKING: usize = 1;
+
     /// m·h_c, the number of QP variables.
     pub const QP_SIZE: usize = 12;
 
@@ -307,7 +310,7 @@ mod generated_controller {
         gradient: [f64; QP_SIZE],
         /// B_v = Δt M⁻¹W, the velocity rows of B.
         b_v: [[f64; CABLES]; DOF],
-        /// ν + v_v: the velocity rows of A y + v.
+        /// ν + b v_v: the velocity rows of A^b y + Σ_{i<b} A^i v, the free velocity at the end of the first control move (b = MOVE_BLOCKING periods; with b = 1, of A y + v).
         free_velocity: [f64; DOF],
     }
 
@@ -2594,7 +2597,7 @@ mod generated_controller {
                 clamp(solution.x[2], tension_min, tension_max),
                 clamp(solution.x[3], tension_min, tension_max),
             ];
-            // ẋ_MPC: the velocity rows of y(t + Δt) = A y + B τ_d + v (eq. 3).
+            // ẋ_MPC, the tension loop's feed-forward: the velocity rows of y at the end of the first control move, MOVE_BLOCKING periods of τ_d (eq. 3; with one move per period y(t + Δt) = A y + B τ_d + v).
             let mpc_twist = [
                 prediction.free_velocity[0] + prediction.b_v[0][0] * setpoints[0]
                     + prediction.b_v[0][1] * setpoints[1]

@@ -87,7 +87,7 @@ pub fn condensed_prediction(
         d.view_mut((row, 0), (s, s)).copy_from(&powers[k]);
         f.rows_mut(row, s).copy_from(&sum_v[k]);
         for i in 0..k {
-            let j = (i / blocking).min(hc - 1);
+            let j = (i / blocking).min(hc.saturating_sub(1));
             let mut block = e.view_mut((row, j * m), (s, m));
             block += &powers[k - 1 - i] * &model.b;
         }

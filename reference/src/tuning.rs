@@ -59,10 +59,11 @@
 //!
 //! applied after the rotations' floor above, so that it bounds what the
 //! floor adds too (a rotation the cables cannot see is not weighted up to
-//! the translations'). Like the weights, G is per control period
-//! (∝ 1/Δt²): the limit was measured at Δt = 10 ms only, and at a shorter
-//! period it binds sooner (CoGiRo at 491 kg has G_z = 50 at 10 ms, 1250 at
-//! 2 ms), which no run has checked. At 10 ms, on the bundled robots, the
+//! the translations'). Like the weights, G is per control move (∝ 1/Δt_d²,
+//! Δt_d the design period, see "sampling time"): the limit was measured
+//! with 10 ms moves, which a faster sampling keeps by blocking its moves;
+//! with one move per period at a shorter Δt it binds sooner (CoGiRo at
+//! 491 kg has G_z = 50 at 10 ms, 1250 at 2 ms), which no run has checked. At 10 ms, on the bundled robots, the
 //! seven published layouts and the twelve random ones of the property test
 //! G_i ≤ 50 (CoGiRo at 491 kg, in z), and the published layouts' derived
 //! weights are the same with the limit lifted. It was set on the one family
@@ -141,7 +142,11 @@
 //! (b periods of τ_d; one period without blocking, as before). The QP keeps
 //! its m·h_c variables; what grows is the prediction (h_p reference
 //! samples, and E's rows). The disturbance estimate's T_d is in seconds at
-//! any Δt. The loop is then the 10 ms loop re-planned every Δt. Measured
+//! any Δt. The loop is then the 10 ms loop re-planned every Δt, but for
+//! the first move's tension-rate term: z of eq. 9 is the set-point of one
+//! period ago (the last one commanded), so k_Δu weighs the first move's
+//! change over one period and the later moves' over b; k_Δu is not
+//! rescaled for that (measured as it is, below). Measured
 //! with `cdpr check` from core fields, every layout of `tests/layouts/` and
 //! `tests/held_out/` is stable at every analysed pose at 1, 2, 3 and 5 ms;
 //! the least damping, kntu_planar's and radial_box's (0.051 and 0.010 at
@@ -236,7 +241,7 @@ pub struct Knobs {
     pub tension: f64,
     /// α: the tension loop's proportional step as a fraction of deadbeat.
     pub loop_gain: f64,
-    /// T_i / Δt of the tension loop's integral.
+    /// T_i / Δt_d of the tension loop's integral (Δt_d the design period, one control move).
     pub integral_periods: f64,
     /// T_d, s, of the disturbance estimate (0: off).
     pub disturbance_time: f64,
@@ -318,8 +323,11 @@ pub fn move_blocking(dt: f64) -> usize {
     }
 }
 
-/// The largest move blocking a description may give or derive.
-pub const MAX_MOVE_BLOCKING: usize = 20;
+/// The largest move blocking a description may give or derive: the
+/// default six moves of it stay within the 100 periods a prediction
+/// horizon may have (a 0.6 ms sampling and faster keep 16, moves shorter
+/// than 10 ms).
+pub const MAX_MOVE_BLOCKING: usize = 16;
 
 /// G_i = s_i / (a_i Δt_d²): the newtons of command a weight of the derived
 /// form answers one newton of misread tension with on DOF i (module docs).
@@ -433,6 +441,49 @@ mod tests {
         assert!((l - (1.0 - (-robot.mpc.dt / knobs.disturbance_time).exp())).abs() < 1e-12);
         let lf = disturbance_gain(&fast, &knobs);
         assert!(((1.0 - lf).powi(2) - (1.0 - l)).abs() < 1e-12);
+    }
+
+    /// Sampled b times faster with its moves b periods long, a robot gets
+    /// the state weights of its 10 ms self divided by b and the same
+    /// tension-loop gains (the design period is 10 ms either way), and the
+    /// disturbance estimate's gain of the faster period (T_d in seconds).
+    #[test]
+    fn blocked_moves_keep_the_design_period() {
+        let robot = planar_robot();
+        let knobs = Knobs::default();
+        let ea = 1e5;
+        for b in [2usize, 5] {
+            let mut fast = robot.clone();
+            fast.mpc.dt = robot.mpc.dt / b as f64;
+            fast.mpc.move_blocking = b;
+            assert!((design_period(&fast) - robot.mpc.dt).abs() < 1e-15);
+            assert_eq!(move_blocking(fast.mpc.dt), b);
+            let (w, wf) = (
+                state_weights(&robot, &knobs).unwrap(),
+                state_weights(&fast, &knobs).unwrap(),
+            );
+            for (a, f) in w.iter().zip(&wf) {
+                assert!((f * b as f64 / a - 1.0).abs() < 1e-12, "b = {b}: {a} {f}");
+            }
+            let (kp, kpf) = (
+                tension_loop_kp(&robot, ea, &knobs),
+                tension_loop_kp(&fast, ea, &knobs),
+            );
+            assert!((kpf / kp - 1.0).abs() < 1e-12);
+            let (ki, kif) = (
+                tension_loop_ki(&robot, kp, &knobs),
+                tension_loop_ki(&fast, kpf, &knobs),
+            );
+            assert!((kif / ki - 1.0).abs() < 1e-12);
+            let (l, lf) = (
+                disturbance_gain(&robot, &knobs),
+                disturbance_gain(&fast, &knobs),
+            );
+            assert!(((1.0 - lf).powi(b as i32) - (1.0 - l)).abs() < 1e-12);
+        }
+        assert_eq!(move_blocking(0.01), 1);
+        assert_eq!(move_blocking(0.02), 1);
+        assert_eq!(move_blocking(0.0005), MAX_MOVE_BLOCKING);
     }
 
     /// Cables soft enough that a misread newton moves the worst DOF's

@@ -20,7 +20,11 @@ home: [0, 0, 0]
 
 # Sampled at 2 ms with everything else derived: each control move is held
 # 5 periods (h_p = 30), the derived tuning applied at 10 ms moves
-# (reference/src/tuning.rs, "sampling time"). The equivalence tests of
+# (reference/src/tuning.rs, "sampling time"); and a 6 ms actuation delay,
+# over which the MPC predicts its state, so that the blocked prediction
+# starts from the state ahead. The equivalence tests of
 # tests/tests/generated.rs run its generated module (tests/build.rs).
 mpc:
   dt: 0.002
+drives:
+  actuation_delay: 0.006

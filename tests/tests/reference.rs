@@ -75,7 +75,6 @@ fn condensed_prediction_equals_explicit_rollout() {
 
 fn condensed_prediction_rollout(name: &str, robot: &Robot, blocking: usize, cases: usize) {
     {
-        let robot = robot.clone();
         let mut rng = rng(3);
         let (m, hp, hc) = (
             robot.cable_count(),
@@ -89,12 +88,12 @@ fn condensed_prediction_rollout(name: &str, robot: &Robot, blocking: usize, case
         let s = robot.state_dim();
         for _ in 0..cases {
             let y0 = state(
-                &random_pose(&robot, &mut rng, 1.0),
-                &random_twist(&robot, &mut rng, 0.5),
+                &random_pose(robot, &mut rng, 1.0),
+                &random_twist(robot, &mut rng, 0.5),
             );
-            let model = discrete_model(&robot, &y0).unwrap();
+            let model = discrete_model(robot, &y0).unwrap();
             let pred = condensed_prediction(&model, hp, hc, blocking);
-            let u = DVector::from_fn(m * hc, |_, _| rng_tension(&robot, &mut rng));
+            let u = DVector::from_fn(m * hc, |_, _| rng_tension(robot, &mut rng));
             let condensed = pred.predict(&y0, &u);
             let mut y = y0.clone();
             for k in 0..hp {

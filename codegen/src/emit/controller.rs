@@ -480,7 +480,7 @@ fn optimise(
             };
             __cdpr_comment!("τ_d: the first m entries of U* (inside the limits up to rounding, clamped for that).");
             let setpoints = [#(#setpoints),*];
-            __cdpr_comment!("ẋ_MPC: the velocity rows of y(t + Δt) = A y + B τ_d + v (eq. 3).");
+            __cdpr_comment!("ẋ_MPC, the tension loop's feed-forward: the velocity rows of y at the end of the first control move, MOVE_BLOCKING periods of τ_d (eq. 3; with one move per period y(t + Δt) = A y + B τ_d + v).");
             let mpc_twist = [#(#mpc_twist),*];
             if !(all_finite(&twist) && all_finite(&mpc_twist)) {
                 self.last_pose = pose;

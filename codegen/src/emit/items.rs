@@ -39,6 +39,7 @@ fn size_constants(ctx: &Ctx) -> TokenStream {
     let (n, m, hp, hc, nq) = (u(ctx.n), u(ctx.m), u(ctx.hp), u(ctx.hc), u(ctx.nq));
     let s = u(2 * ctx.n);
     let name = &ctx.robot.name;
+    let blocking = u(ctx.robot.mpc.move_blocking);
     quote! {
         /// The robot's name in its description.
         pub const NAME: &str = #name;
@@ -52,6 +53,8 @@ fn size_constants(ctx: &Ctx) -> TokenStream {
         pub const PREDICTION_HORIZON: usize = #hp;
         /// h_c.
         pub const CONTROL_HORIZON: usize = #hc;
+        /// b, the periods each of the first h_c − 1 control moves is held for (the last to the end of the horizon; 1: one move per period).
+        pub const MOVE_BLOCKING: usize = #blocking;
         /// m·h_c, the number of QP variables.
         pub const QP_SIZE: usize = #nq;
     }

@@ -45,7 +45,7 @@ pub fn help(path: &str) -> &'static str {
         "mpc.dt" => "the MPC sampling time in s, a number > 0 (default 0.01)",
         "mpc.prediction_horizon" => "h_p, a whole number from 1 to 100 (default 6 · move_blocking, or more to fit h_c's moves)",
         "mpc.control_horizon" => "h_c, a whole number from 1 to h_p (default 3, or h_p if smaller)",
-        "mpc.move_blocking" => "b, the periods each of the first h_c − 1 control moves is held for (the last to the end of the horizon), a whole number from 1 to 20 with (h_c − 1) · b < h_p (default: the moves 0.01 s long, round(0.01 s / dt) below 10 ms, else 1; 1 when prediction_horizon is given)",
+        "mpc.move_blocking" => "b, the periods each of the first h_c − 1 control moves is held for (the last to the end of the horizon), a whole number from 1 to 16 with b <= h_p and (h_c − 1) · b < h_p (default: the moves 0.01 s long, round(0.01 s / dt) below 10 ms, else 1; 1 when prediction_horizon is given)",
         "mpc.weights" => "a mapping with optional state: [..], tension: .. and tension_rate: .. (each derived from the robot when absent)",
         "mpc.weights.state" => "the K_Y diagonal: 2n numbers >= 0 (pose, then velocity; default derived from the robot's authority, see `cdpr check`)",
         "mpc.weights.tension" => "K_U = tension · I, a number >= 0 (default 3e-4 · tension_rate)",

@@ -120,11 +120,15 @@ fn or<T: Copy>(v: &Option<Spanned<T>>, default: T) -> T {
 pub(crate) fn horizons(raw: &RawDescription) -> (usize, usize, usize) {
     let given = |v: &Option<Spanned<usize>>| v.as_ref().map(|s| s.value);
     let (hp, hc) = (given(&raw.prediction_horizon), given(&raw.control_horizon));
+    let hc = hc.unwrap_or_else(|| tuning::DEFAULT_CONTROL_HORIZON.min(hp.unwrap_or(usize::MAX)));
+    // A derived b keeps the derived h_p within MAX_PREDICTION_HORIZON, whatever h_c is given.
+    let fits = (MAX_PREDICTION_HORIZON - 1) / hc.saturating_sub(1).max(1);
     let blocking = given(&raw.move_blocking).unwrap_or_else(|| match hp {
         Some(_) => 1,
-        None => tuning::move_blocking(or(&raw.dt, tuning::DEFAULT_DT)),
+        None => tuning::move_blocking(or(&raw.dt, tuning::DEFAULT_DT))
+            .min(fits)
+            .max(1),
     });
-    let hc = hc.unwrap_or_else(|| tuning::DEFAULT_CONTROL_HORIZON.min(hp.unwrap_or(usize::MAX)));
     let hp = hp.unwrap_or_else(|| {
         (tuning::DEFAULT_PREDICTION_HORIZON * blocking)
             .max(hc.saturating_sub(1) * blocking + 1)

@@ -96,12 +96,32 @@ pub(super) fn mpc_rules(r: &mut Rules, raw: &RawDescription) {
         1,
         cdpr_reference::tuning::MAX_MOVE_BLOCKING,
     );
-    // The first h_c − 1 moves must end inside the horizon, or the last one has no period of its own.
+    // The first h_c − 1 moves must end inside the horizon, or the last one
+    // has no period of its own; a move longer than the horizon is none; and
+    // the h_p it makes, when derived, within MAX_PREDICTION_HORIZON.
     if let Some(b) = &raw.move_blocking {
         let (hp, hc, _) = super::horizons(raw);
         let span = hc.saturating_sub(1) * b.value;
         let in_range = (1..=cdpr_reference::tuning::MAX_MOVE_BLOCKING).contains(&b.value);
-        if in_range && hc <= hp && span >= hp {
+        if in_range && raw.prediction_horizon.is_none() && hp > MAX_PREDICTION_HORIZON {
+            r.report.error(
+                b.mark,
+                format!(
+                    "`mpc.move_blocking` ({}) with h_c = {hc} makes a prediction horizon of {hp} periods, above {MAX_PREDICTION_HORIZON}",
+                    b.value
+                ),
+                format!("expected {}", help("mpc.move_blocking")),
+            );
+        } else if in_range && b.value > hp {
+            r.report.error(
+                b.mark,
+                format!(
+                    "`mpc.move_blocking` ({}) is longer than the {hp} periods of the prediction horizon",
+                    b.value
+                ),
+                format!("expected {}", help("mpc.move_blocking")),
+            );
+        } else if in_range && hc <= hp && span >= hp {
             r.report.error(
                 b.mark,
                 format!(

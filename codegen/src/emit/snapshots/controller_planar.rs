@@ -273,7 +273,7 @@ impl Controller {
             clamp(solution.x[2], tension_min, tension_max),
             clamp(solution.x[3], tension_min, tension_max),
         ];
-        // ẋ_MPC: the velocity rows of y(t + Δt) = A y + B τ_d + v (eq. 3).
+        // ẋ_MPC, the tension loop's feed-forward: the velocity rows of y at the end of the first control move, MOVE_BLOCKING periods of τ_d (eq. 3; with one move per period y(t + Δt) = A y + B τ_d + v).
         let mpc_twist = [
             prediction.free_velocity[0] + prediction.b_v[0][0] * setpoints[0]
                 + prediction.b_v[0][1] * setpoints[1]

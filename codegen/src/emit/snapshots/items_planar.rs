@@ -18,6 +18,9 @@ pub const PREDICTION_HORIZON: usize = 2;
 /// h_c.
 pub const CONTROL_HORIZON: usize = 1;
 
+/// b, the periods each of the first h_c − 1 control moves is held for (the last to the end of the horizon; 1: one move per period).
+pub const MOVE_BLOCKING: usize = 1;
+
 /// m·h_c, the number of QP variables.
 pub const QP_SIZE: usize = 4;
 

@@ -11,7 +11,7 @@ struct Prediction {
     gradient: [f64; QP_SIZE],
     /// B_v = Δt M⁻¹W, the velocity rows of B.
     b_v: [[f64; CABLES]; DOF],
-    /// ν + v_v: the velocity rows of A y + v.
+    /// ν + b v_v: the velocity rows of A^b y + Σ_{i<b} A^i v, the free velocity at the end of the first control move (b = MOVE_BLOCKING periods; with b = 1, of A y + v).
     free_velocity: [f64; DOF],
 }
 
