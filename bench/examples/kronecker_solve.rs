@@ -288,25 +288,32 @@ fn main() {
         for pass in 0..10 {
             for (k, c) in cases.iter().enumerate() {
                 let mut x = [0.0; Q];
-                if (k + pass) % 2 == 0 {
+                // Each solve timed on its own, the two in alternating order.
+                let mut timed = |solve: &dyn Fn(&mut [f64; Q])| {
                     let t = Instant::now();
-                    dense(std::hint::black_box(c), &mut x);
+                    solve(&mut x);
                     std::hint::black_box(&x);
-                    td += t.elapsed().as_nanos();
-                    let t = Instant::now();
-                    woodbury(std::hint::black_box(c), &d, &s_inv, &mut x);
-                    std::hint::black_box(&x);
-                    tw += t.elapsed().as_nanos();
+                    t.elapsed().as_nanos()
+                };
+                let c = std::hint::black_box(c);
+                let dense_first = (k + pass) % 2 == 0;
+                let first = if dense_first {
+                    timed(&|x| dense(c, x))
                 } else {
-                    let t = Instant::now();
-                    woodbury(std::hint::black_box(c), &d, &s_inv, &mut x);
-                    std::hint::black_box(&x);
-                    tw += t.elapsed().as_nanos();
-                    let t = Instant::now();
-                    dense(std::hint::black_box(c), &mut x);
-                    std::hint::black_box(&x);
-                    td += t.elapsed().as_nanos();
-                }
+                    timed(&|x| woodbury(c, &d, &s_inv, x))
+                };
+                let second = if dense_first {
+                    timed(&|x| woodbury(c, &d, &s_inv, x))
+                } else {
+                    timed(&|x| dense(c, x))
+                };
+                let (dense_ns, woodbury_ns) = if dense_first {
+                    (first, second)
+                } else {
+                    (second, first)
+                };
+                td += dense_ns;
+                tw += woodbury_ns;
             }
         }
         println!("round {round}: dense Cholesky of H_FF + solve {:.0} ns, Woodbury {:.0} ns, Woodbury / dense {:.2}", td as f64 / 3e4, tw as f64 / 3e4, tw as f64 / td as f64);

@@ -68,11 +68,14 @@ fn every_entry_of_the_prediction_is_written() {
     let robots = Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots");
     for name in ["planar4", "hrpcable", "spatial7", "gantry8"] {
         let source = std::fs::read_to_string(robots.join(format!("{name}.yaml"))).unwrap();
-        for (hp, hc) in [
-            (None, None),
-            (Some(1), Some(1)),
-            (Some(5), Some(2)),
-            (Some(9), Some(4)),
+        // (h_p, h_c, b): the last two with the moves blocked.
+        for (hp, hc, blocking) in [
+            (None, None, 1),
+            (Some(1), Some(1), 1),
+            (Some(5), Some(2), 1),
+            (Some(9), Some(4), 1),
+            (Some(12), Some(3), 2),
+            (Some(20), Some(4), 5),
         ] {
             let mut text = source.clone();
             if let (Some(hp), Some(hc)) = (hp, hc) {
@@ -83,7 +86,7 @@ fn every_entry_of_the_prediction_is_written() {
                             format!("  prediction_horizon: {hp}")
                         }
                         t if t.starts_with("control_horizon:") => {
-                            format!("  control_horizon: {hc}")
+                            format!("  control_horizon: {hc}\n  move_blocking: {blocking}")
                         }
                         _ => l.to_string(),
                     })
@@ -95,7 +98,8 @@ fn every_entry_of_the_prediction_is_written() {
             let ctx = Ctx::new(&checked.robot, &checked.generator, Default::default());
             let emitted = emit(&ctx).to_string().replace(' ', "");
             let (n, m, q) = (ctx.n, ctx.m, ctx.nq);
-            let what = format!("{name} (h_p {}, h_c {})", ctx.hp, ctx.hc);
+            assert_eq!(checked.robot.mpc.move_blocking, blocking, "{name}");
+            let what = format!("{name} (h_p {}, h_c {}, b {blocking})", ctx.hp, ctx.hc);
             assert_eq!(assigned(&emitted, "hessian"), all(&[q, q]), "{what}: H_c");
             assert_eq!(assigned(&emitted, "gradient"), all(&[q]), "{what}: d");
             assert_eq!(assigned(&emitted, "b_v"), all(&[n, m]), "{what}: B_v");
