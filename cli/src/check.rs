@@ -64,15 +64,15 @@ fn sampling_note(checked: &Checked) -> String {
         .filter(|d| per_period.contains(&(d.section, d.key)))
         .map(|d| format!("{}.{}", d.section, d.key))
         .collect();
-    let same = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b;
     let design = design_period(r);
-    if derived.is_empty() || (same(r.mpc.dt, DEFAULT_DT) && same(design, DEFAULT_DT)) {
+    let at_measured_period = at_default_dt(r);
+    if derived.is_empty() || (r.mpc.move_blocking == 1 && at_measured_period) {
         return String::new();
     }
     // Δt_d to the microsecond: b·Δt in floating point is not the decimal a user wrote.
     let design_text = format!("{}", (design * 1e6).round() / 1e6);
     let derived = derived.join(", ");
-    let measured = if r.mpc.move_blocking > 1 && same(design, DEFAULT_DT) {
+    let measured = if r.mpc.move_blocking > 1 && at_measured_period {
         format!(
             "each control move is held {} periods, so {derived} are derived at the design period {design_text} s, where the constants were measured (with moves 10 ms long every layout of tests/layouts/ is stable at 1, 2, 3 and 5 ms)",
             r.mpc.move_blocking
@@ -83,10 +83,10 @@ fn sampling_note(checked: &Checked) -> String {
             r.mpc.move_blocking
         )
     } else if r.mpc.dt < DEFAULT_DT {
-        let hint = if move_blocking(r.mpc.dt) > 1 {
+        let derivable = move_blocking(r.mpc.dt);
+        let hint = if derivable > 1 {
             format!(
-                " (without mpc.move_blocking and mpc.prediction_horizon the moves would be {} periods, 10 ms long)",
-                move_blocking(r.mpc.dt)
+                " (without mpc.move_blocking and mpc.prediction_horizon the moves would be {derivable} periods, 10 ms long)"
             )
         } else {
             String::new()

@@ -78,6 +78,8 @@ pub fn condensed_prediction(
         let nv = &sum_v[i] + &powers[i] * &model.v;
         sum_v.push(nv);
     }
+    // powers_b[q] = A^q B, q = 0..h_p−1: each is a term of many blocks of E.
+    let powers_b: Vec<DMatrix<f64>> = powers[..hp].iter().map(|p| p * &model.b).collect();
     let blocking = move_blocking.max(1);
     let mut d = DMatrix::zeros(s * hp, s);
     let mut e = DMatrix::zeros(s * hp, m * hc);
@@ -89,7 +91,7 @@ pub fn condensed_prediction(
         for i in 0..k {
             let j = (i / blocking).min(hc.saturating_sub(1));
             let mut block = e.view_mut((row, j * m), (s, m));
-            block += &powers[k - 1 - i] * &model.b;
+            block += &powers_b[k - 1 - i];
         }
     }
     CondensedPrediction { d, e, f }

@@ -4,7 +4,7 @@
 //! timing's compensation) are emitted only for a robot whose description
 //! asks for them, each as a [`Feature`].
 
-use super::tokens::{f, u};
+use super::tokens::u;
 use super::Ctx;
 use proc_macro2::TokenStream;
 use quote::quote;
@@ -424,8 +424,8 @@ fn optimise(
             quote!(prediction.b_v[#rl][#il] * setpoints[#il])
         });
         if blocking > 1 {
-            let factor = f(blocking as f64);
-            quote!(prediction.free_velocity[#rl] + #factor * (0.0 #(+ #terms)*))
+            let sum = super::prediction::scaled_by_blocking(blocking, quote!((0.0 #(+ #terms)*)));
+            quote!(prediction.free_velocity[#rl] + #sum)
         } else {
             quote!(prediction.free_velocity[#rl] #(+ #terms)*)
         }

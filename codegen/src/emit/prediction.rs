@@ -474,23 +474,29 @@ fn hessian_blocks(b: &Blocks, body: &mut Vec<TokenStream>) {
 /// blocked, of A^b y + Σ_{i<b} A^i v = ν + b v_v, the free velocity at the
 /// end of the first move (the velocity rows of A^i are [0, I]).
 fn free_velocity(b: &Blocks, body: &mut Vec<TokenStream>) {
-    let n = b.n;
     let blocking = b.ctx.robot.mpc.move_blocking;
-    if blocking > 1 {
-        body.push(comment(&format!(
+    body.push(if blocking > 1 {
+        comment(&format!(
             "eq. (3): velocity rows of A^b y + Σ_{{i<b}} A^i v, b = {blocking}: the free velocity at the end of the first move, for ẋ_MPC"
-        )));
-        let factor = f(blocking as f64);
-        for row in 0..n {
-            let rl = u(row);
-            body.push(quote!(free_velocity[#rl] = twist[#rl] + #factor * v_v[#rl];));
-        }
-        return;
-    }
-    body.push(comment("eq. (3): velocity rows of A y + v, for ẋ_MPC"));
-    for row in 0..n {
+        ))
+    } else {
+        comment("eq. (3): velocity rows of A y + v, for ẋ_MPC")
+    });
+    for row in 0..b.n {
         let rl = u(row);
-        body.push(quote!(free_velocity[#rl] = twist[#rl] + v_v[#rl];));
+        let step = scaled_by_blocking(blocking, quote!(v_v[#rl]));
+        body.push(quote!(free_velocity[#rl] = twist[#rl] + #step;));
+    }
+}
+
+/// `term` over the b periods of the first control move: b · (term), or
+/// `term` itself with one move per period (the emitted text as it was).
+pub(crate) fn scaled_by_blocking(blocking: usize, term: TokenStream) -> TokenStream {
+    if blocking > 1 {
+        let factor = f(blocking as f64);
+        quote!(#factor * #term)
+    } else {
+        term
     }
 }
 

@@ -99,36 +99,36 @@ pub(super) fn mpc_rules(r: &mut Rules, raw: &RawDescription) {
     // The first h_c − 1 moves must end inside the horizon, or the last one
     // has no period of its own; a move longer than the horizon is none; and
     // the h_p it makes, when derived, within MAX_PREDICTION_HORIZON.
-    if let Some(b) = &raw.move_blocking {
+    if let Some(b) = raw
+        .move_blocking
+        .as_ref()
+        .filter(|b| (1..=cdpr_reference::tuning::MAX_MOVE_BLOCKING).contains(&b.value))
+    {
         let (hp, hc, _) = super::horizons(raw);
         let span = hc.saturating_sub(1) * b.value;
-        let in_range = (1..=cdpr_reference::tuning::MAX_MOVE_BLOCKING).contains(&b.value);
-        if in_range && raw.prediction_horizon.is_none() && hp > MAX_PREDICTION_HORIZON {
+        let problem = if raw.prediction_horizon.is_none() && hp > MAX_PREDICTION_HORIZON {
+            Some(format!(
+                "`mpc.move_blocking` ({}) with h_c = {hc} makes a prediction horizon of {hp} periods, above {MAX_PREDICTION_HORIZON}",
+                b.value
+            ))
+        } else if b.value > hp {
+            Some(format!(
+                "`mpc.move_blocking` ({}) is longer than the {hp} periods of the prediction horizon",
+                b.value
+            ))
+        } else if hc <= hp && span >= hp {
+            Some(format!(
+                "`mpc.move_blocking` ({}) holds the first h_c − 1 = {} moves for {span} periods, not fewer than the {hp} of the prediction horizon: the last move would never act",
+                b.value,
+                hc - 1
+            ))
+        } else {
+            None
+        };
+        if let Some(problem) = problem {
             r.report.error(
                 b.mark,
-                format!(
-                    "`mpc.move_blocking` ({}) with h_c = {hc} makes a prediction horizon of {hp} periods, above {MAX_PREDICTION_HORIZON}",
-                    b.value
-                ),
-                format!("expected {}", help("mpc.move_blocking")),
-            );
-        } else if in_range && b.value > hp {
-            r.report.error(
-                b.mark,
-                format!(
-                    "`mpc.move_blocking` ({}) is longer than the {hp} periods of the prediction horizon",
-                    b.value
-                ),
-                format!("expected {}", help("mpc.move_blocking")),
-            );
-        } else if in_range && hc <= hp && span >= hp {
-            r.report.error(
-                b.mark,
-                format!(
-                    "`mpc.move_blocking` ({}) holds the first h_c − 1 = {} moves for {span} periods, not fewer than the {hp} of the prediction horizon: the last move would never act",
-                    b.value,
-                    hc - 1
-                ),
+                problem,
                 format!("expected {}", help("mpc.move_blocking")),
             );
         }
